@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+project(graspkit VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Grasp detection, hand-eye mapping and UR5 kinematics from one RGB-D image")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(GRASPKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRASPKIT_BUILD_BENCH "Build the benchmarks" ON)
+option(GRASPKIT_WITH_VISION "Build the OpenCV layers (data, vision) and the CLI" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wpedantic>)
+
+add_subdirectory(src)
+if(GRASPKIT_WITH_VISION)
+  add_subdirectory(apps/graspkit)
+endif()
+
+if(GRASPKIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRASPKIT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- install / export: find_package(graspkit) gives graspkit::core, graspkit::config, ...
+install(DIRECTORY include/graspkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT graspkitTargets NAMESPACE graspkit::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)
+configure_package_config_file(cmake/graspkitConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/graspkitConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)

@@ -1,0 +1,13 @@
+#include "commands.h"
+
+namespace graspkit::cli {
+
+void RegisterBenchIk(CLI::App& bench);  // cmd_ik.cpp
+
+void RegisterBench(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print a table (or JSON with --json)");
+  bench->require_subcommand(1);
+  RegisterBenchIk(*bench);
+}
+
+}  // namespace graspkit::cli

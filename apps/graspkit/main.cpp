@@ -1,0 +1,47 @@
+// graspkit — grasp detection and robot mapping from one RGB-D image.
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "graspkit/core/error.h"
+
+#ifndef GRASPKIT_VERSION
+#define GRASPKIT_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"graspkit: grasp rectangles, base-frame grasp poses and UR5 joint angles from one RGB-D image",
+               "graspkit"};
+  app.set_version_flag("--version", "graspkit " GRASPKIT_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  graspkit::cli::RegisterDemo(app);
+  graspkit::cli::RegisterDataset(app);
+  graspkit::cli::RegisterDraw(app);
+  graspkit::cli::RegisterScore(app);
+  graspkit::cli::RegisterPose(app);
+  graspkit::cli::RegisterKinematics(app);
+  graspkit::cli::RegisterBench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "graspkit: error: " << e.what() << " (see graspkit --help)\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "graspkit: error: " << e.what() << "\n";
+    return 2;
+  } catch (const graspkit::DataError& e) {
+    std::cerr << "graspkit: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "graspkit: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

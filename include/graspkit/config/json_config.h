@@ -1,0 +1,32 @@
+#pragma once
+/// @file
+/// Strict JSON ↔ typed structs for the camera and the hand-eye calibration. Strict: a missing
+/// key, a key of the wrong type and an unknown key are errors that name the key (Drake's
+/// yaml_io_options habit). Takes parsed JSON or text, never a path (STYLE.md habit 3).
+
+#include <string>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json_fwd.hpp>
+
+#include "graspkit/core/camera.h"
+
+namespace graspkit {
+
+/// {"fx", "fy", "cx", "cy", "width", "height"} → intrinsics, validated.
+/// @throws DataError naming the missing, unknown or bad key.
+CameraIntrinsics IntrinsicsFromJson(const nlohmann::json& j);
+nlohmann::json IntrinsicsToJson(const CameraIntrinsics& K);
+
+/// The hand-eye transform X_BC (camera C in base B) as a 4×4 row-major array, either bare
+/// `[[...],[...],[...],[...]]` or as `{"X_BC": [[...], ...]}`. The last row must be 0 0 0 1 and
+/// the rotation orthonormal (within 1e-6).
+/// @throws DataError naming what is wrong.
+Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j);
+nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC);
+
+/// Parses JSON text; `what` names the source in the error ("camera.json").
+/// @throws DataError with the parser's position on a syntax error.
+nlohmann::json ParseJson(const std::string& text, const std::string& what);
+
+}  // namespace graspkit

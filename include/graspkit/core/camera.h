@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// Pinhole camera: intrinsics (paper eq 2), robust depth at a pixel and deprojection
+/// (eqs 3-4). Frames: C is the camera (x right, y down, z along the optical axis, metres).
+
+#include <cstddef>
+#include <optional>
+
+#include <Eigen/Core>
+
+namespace graspkit {
+
+/// Pinhole intrinsics K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (eq 2), in pixels.
+struct CameraIntrinsics {
+  double fx = 0.0;   ///< @pre > 0, finite.
+  double fy = 0.0;   ///< @pre > 0, finite.
+  double cx = 0.0;   ///< Principal point column. @pre finite.
+  double cy = 0.0;   ///< Principal point row. @pre finite.
+  int width = 0;     ///< Image width, pixels. @pre > 0.
+  int height = 0;    ///< Image height, pixels. @pre > 0.
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+};
+
+/// A read-only view of a float32 depth image in metres (row-major). Non-owning.
+struct DepthImageView {
+  const float* data = nullptr;
+  int width = 0;
+  int height = 0;
+  std::size_t row_stride = 0;  ///< Elements (not bytes) between rows; 0 means `width`.
+
+  float at(int col, int row) const {
+    return data[static_cast<std::size_t>(row) * (row_stride ? row_stride : width) + col];
+  }
+};
+
+/// Parameters of the robust depth lookup.
+struct DepthWindowParams {
+  int half_window_px = 3;   ///< Window is (2r+1)². @pre ≥ 0.
+  double min_depth_m = 0.05;  ///< Depths at or below this are invalid (0 = hole). @pre ≥ 0.
+  double max_depth_m = 10.0;  ///< Depths above this are invalid. @pre > min_depth_m.
+};
+
+/// The depth at a pixel: the median of the valid depths in a window (SPEC §2).
+struct DepthReading {
+  std::optional<double> depth_m;  ///< Empty when no pixel of the window holds a valid depth.
+  int valid_pixels = 0;           ///< Valid (finite, in range) pixels used.
+  int window_pixels = 0;          ///< Pixels of the window inside the image.
+  explicit operator bool() const { return depth_m.has_value(); }
+};
+
+/// Robust depth at pixel (u, v) (column, row; rounded to the nearest pixel).
+/// @throws std::invalid_argument when the view is empty, (u, v) is not finite or lies outside
+///   the image, or the parameters are out of range.
+DepthReading RobustDepthAt(const DepthImageView& depth, double u, double v,
+                           const DepthWindowParams& params = {});
+
+/// Deprojects pixel (u, v) at depth Z: p_C = ((u − cx)/fx · Z, (v − cy)/fy · Z, Z) (eqs 3-4).
+/// @throws std::invalid_argument when Z is not finite and positive.
+Eigen::Vector3d Deproject(const CameraIntrinsics& K, double u, double v, double z_m);
+
+/// Projects a point in the camera frame to a pixel. @pre p_C.z() > 0.
+/// @throws std::invalid_argument when the point is not in front of the camera.
+Eigen::Vector2d Project(const CameraIntrinsics& K, const Eigen::Vector3d& p_C);
+
+}  // namespace graspkit

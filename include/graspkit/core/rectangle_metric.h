@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// The rectangle metric (paper eq 12, SPEC §5): a predicted grasp is correct when some
+/// ground-truth rectangle has an angle difference below 30° (modulo 180°) and a Jaccard index
+/// (rotated-rectangle IoU) above J.
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "graspkit/core/grasp.h"
+
+namespace graspkit {
+
+/// Parameters of the rectangle metric.
+struct RectangleMetricParams {
+  double jaccard_threshold = 0.25;  ///< J; correct when IoU > J. @pre 0 ≤ J < 1.
+  double max_angle_deg = 30.0;      ///< Correct when |Δθ| (mod 180°) < this. @pre > 0.
+};
+
+/// The Jaccard thresholds reported side by side: 0.25 (the paper's) and the stricter ones.
+inline constexpr std::array<double, 4> kReportedJaccardThresholds{0.25, 0.30, 0.35, 0.40};
+
+/// True when `prediction` matches at least one of `ground_truth` under `params`.
+/// An empty ground truth, or a non-finite prediction, is never matched.
+/// @throws std::invalid_argument for thresholds outside their ranges.
+bool IsCorrectGrasp(const Grasp& prediction, const std::vector<Grasp>& ground_truth,
+                    const RectangleMetricParams& params = {});
+
+/// The largest IoU of `prediction` with any ground-truth rectangle within the angle limit
+/// (0 when none is within it).
+double BestMatchingIoU(const Grasp& prediction, const std::vector<Grasp>& ground_truth,
+                       double max_angle_deg = 30.0);
+
+/// Accumulates top-1 accuracy at the reported thresholds.
+class RectangleMetricAccumulator {
+ public:
+  /// Scores one image: the top-1 prediction (nullptr when the model gave none: counted wrong).
+  void Add(const Grasp* top1, const std::vector<Grasp>& ground_truth);
+  int images() const { return images_; }
+  /// Fraction correct at threshold J (one of kReportedJaccardThresholds).
+  double Accuracy(double jaccard_threshold) const;
+  /// Threshold label ("0.25") → accuracy, for JSON.
+  std::map<std::string, double> AccuracyTable() const;
+
+ private:
+  int images_ = 0;
+  std::array<int, kReportedJaccardThresholds.size()> correct_{};
+};
+
+}  // namespace graspkit

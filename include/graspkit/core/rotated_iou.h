@@ -1,0 +1,26 @@
+#pragma once
+/// @file
+/// Exact intersection-over-union of rotated rectangles by convex polygon clipping
+/// (Sutherland–Hodgman); no rasterising. The Jaccard index of paper eq 12.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "graspkit/core/grasp.h"
+
+namespace graspkit {
+
+/// A convex polygon, vertices in order (either orientation).
+using Polygon = std::vector<Eigen::Vector2d>;
+
+/// Signed area (positive when counter-clockwise in a y-up frame).
+double SignedArea(const Polygon& p);
+
+/// Intersection of two convex polygons. Empty when they do not overlap.
+Polygon ClipConvex(const Polygon& subject, const Polygon& clip);
+
+/// Exact IoU of the two grasp rectangles, in [0, 1]. Degenerate (zero-area) rectangles give 0.
+double RotatedIoU(const Grasp& a, const Grasp& b);
+
+}  // namespace graspkit

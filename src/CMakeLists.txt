@@ -1,0 +1,37 @@
+# Libraries, cut along the heavy dependencies (STYLE.md habit 2).
+function(graspkit_library name)
+  add_library(graspkit_${name} ${ARGN})
+  add_library(graspkit::${name} ALIAS graspkit_${name})
+  set_target_properties(graspkit_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME graspkit_${name})
+  target_include_directories(graspkit_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  install(TARGETS graspkit_${name} EXPORT graspkitTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+# core: Eigen only — geometry, camera, kinematics.
+file(GLOB GRASPKIT_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp core/kinematics/*.cpp)
+graspkit_library(core ${GRASPKIT_CORE_SOURCES})
+target_link_libraries(graspkit_core PUBLIC Eigen3::Eigen)
+
+# config: strict JSON <-> typed structs (intrinsics, hand-eye, ...). nlohmann-json only.
+file(GLOB GRASPKIT_CONFIG_SOURCES CONFIGURE_DEPENDS config/*.cpp)
+graspkit_library(config ${GRASPKIT_CONFIG_SOURCES})
+target_link_libraries(graspkit_config PUBLIC graspkit::core nlohmann_json::nlohmann_json)
+
+if(GRASPKIT_WITH_VISION)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  # data: Cornell loader, splits. OpenCV for image I/O.
+  file(GLOB GRASPKIT_DATA_SOURCES CONFIGURE_DEPENDS data/*.cpp)
+  graspkit_library(data ${GRASPKIT_DATA_SOURCES})
+  target_link_libraries(graspkit_data PUBLIC graspkit::core ${OpenCV_LIBS})
+  target_include_directories(graspkit_data PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+  # vision: drawing, image <-> core views, background differencing.
+  file(GLOB GRASPKIT_VISION_SOURCES CONFIGURE_DEPENDS vision/*.cpp)
+  graspkit_library(vision ${GRASPKIT_VISION_SOURCES})
+  target_link_libraries(graspkit_vision PUBLIC graspkit::core ${OpenCV_LIBS})
+  target_include_directories(graspkit_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
+endif()

@@ -1,0 +1,66 @@
+#include "graspkit/core/grasp_pose.h"
+
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+
+namespace graspkit {
+namespace {
+
+const CameraIntrinsics kK{600.0, 600.0, 320.0, 240.0, 640, 480};
+
+// Camera 1 m above the base origin looking straight down: x_C = x_B, y_C = −y_B, z_C = −z_B.
+Eigen::Isometry3d OverheadCamera() {
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  X_BC.translation() << 0.5, 0.0, 1.0;
+  return X_BC;
+}
+
+TEST(GraspPose, HandComputedBaseFramePose) {
+  // Pixel (380, 180) at Z = 0.8: p_C = (60/600·0.8, −60/600·0.8, 0.8) = (0.08, −0.08, 0.8).
+  // p_B = (0.5 + 0.08, 0 + 0.08, 1 − 0.8) = (0.58, 0.08, 0.2).
+  const Grasp g{380, 180, 60, 20, DegToRad(30)};
+  const GripperPose pose = GraspToBaseAtDepth(g, 0.8, kK, OverheadCamera());
+  EXPECT_TRUE(pose.X_BG.translation().isApprox(Eigen::Vector3d(0.58, 0.08, 0.2), 1e-12));
+  // Approach (z_G) points down in the base frame.
+  EXPECT_TRUE(pose.X_BG.linear().col(2).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+  // Opening direction: image (cos30, −sin30) → camera (cos30, −sin30, 0) → base (cos30, sin30, 0).
+  const double c = std::cos(DegToRad(30)), s = std::sin(DegToRad(30));
+  EXPECT_TRUE(pose.X_BG.linear().col(0).isApprox(Eigen::Vector3d(c, s, 0), 1e-12));
+  EXPECT_NEAR(pose.X_BG.linear().determinant(), 1.0, 1e-12);
+  EXPECT_NEAR(pose.opening_m, 60 * 0.8 / 600.0, 1e-12);
+  EXPECT_NEAR(pose.jaw_m, 20 * 0.8 / 600.0, 1e-12);
+}
+
+TEST(GraspPose, UsesTheRobustDepth) {
+  std::vector<float> d(640 * 480, 0.75f);
+  d[240 * 640 + 320] = NAN;  // a hole at the centre
+  const DepthImageView view{d.data(), 640, 480, 0};
+  const GripperPose pose = GraspToBase({320, 240, 40, 10, 0}, view, kK, OverheadCamera());
+  EXPECT_NEAR(pose.depth_m, 0.75, 1e-6);
+  EXPECT_EQ(pose.depth_valid_pixels, 48);
+  EXPECT_TRUE(pose.X_BG.translation().isApprox(Eigen::Vector3d(0.5, 0, 0.25), 1e-6));
+}
+
+TEST(GraspPose, NoDepthAndWrongSizeAreDataErrors) {
+  std::vector<float> d(640 * 480, 0.0f);
+  const DepthImageView view{d.data(), 640, 480, 0};
+  EXPECT_THROW(GraspToBase({320, 240, 40, 10, 0}, view, kK, OverheadCamera()), DataError);
+  const DepthImageView small{d.data(), 320, 240, 0};
+  EXPECT_THROW(GraspToBase({20, 20, 40, 10, 0}, small, kK, OverheadCamera()), DataError);
+}
+
+TEST(GraspPose, BadArgumentsThrow) {
+  EXPECT_THROW(GraspToBaseAtDepth({NAN, 0, 1, 1, 0}, 1, kK, OverheadCamera()), std::invalid_argument);
+  EXPECT_THROW(GraspToBaseAtDepth({0, 0, -1, 1, 0}, 1, kK, OverheadCamera()), std::invalid_argument);
+  Eigen::Isometry3d bad = OverheadCamera();
+  bad.linear() *= 2.0;
+  EXPECT_THROW(GraspToBaseAtDepth({0, 0, 1, 1, 0}, 1, kK, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace graspkit

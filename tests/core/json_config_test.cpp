@@ -1,0 +1,72 @@
+#include "graspkit/config/json_config.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "graspkit/core/error.h"
+
+namespace graspkit {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(JsonConfig, IntrinsicsRoundTrip) {
+  const CameraIntrinsics K{600, 601, 320, 240, 640, 480};
+  const CameraIntrinsics r = IntrinsicsFromJson(IntrinsicsToJson(K));
+  EXPECT_EQ(r.fx, 600);
+  EXPECT_EQ(r.fy, 601);
+  EXPECT_EQ(r.width, 640);
+}
+
+TEST(JsonConfig, IntrinsicsStrictKeys) {
+  nlohmann::json j = IntrinsicsToJson({600, 600, 320, 240, 640, 480});
+  j["fxx"] = 1;
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("unknown key \"fxx\""), std::string::npos);
+  j.erase("fxx");
+  j.erase("cy");
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("missing key \"cy\""), std::string::npos);
+  j["cy"] = "240";
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("\"cy\" must be a number"), std::string::npos);
+  j["cy"] = 240;
+  j["width"] = 640.5;
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("\"width\" must be an integer"), std::string::npos);
+  j["width"] = 640;
+  j["fx"] = 0;
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("fx"), std::string::npos);
+}
+
+TEST(JsonConfig, HandEyeForms) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() << 1, 2, 3;
+  const Eigen::Isometry3d r = HandEyeFromJson(HandEyeToJson(X));
+  EXPECT_TRUE(r.isApprox(X));
+  const Eigen::Isometry3d bare = HandEyeFromJson(HandEyeToJson(X).at("X_BC"));
+  EXPECT_TRUE(bare.isApprox(X));
+}
+
+TEST(JsonConfig, HandEyeErrors) {
+  nlohmann::json j = HandEyeToJson(Eigen::Isometry3d::Identity());
+  j["X_BC"][0][0] = 2.0;
+  EXPECT_NE(ErrorOf([&] { HandEyeFromJson(j); }).find("orthonormal"), std::string::npos);
+  j["X_BC"][0][0] = 1.0;
+  j["X_BC"][3][3] = 2.0;
+  EXPECT_NE(ErrorOf([&] { HandEyeFromJson(j); }).find("last row"), std::string::npos);
+  j["X_BC"][3] = {0, 0, 1};
+  EXPECT_NE(ErrorOf([&] { HandEyeFromJson(j); }).find("row 3"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { HandEyeFromJson(nlohmann::json::array({1, 2})); }).find("4 rows"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { HandEyeFromJson({{"X_CB", 1}}); }).find("unknown key"), std::string::npos);
+}
+
+TEST(JsonConfig, ParseErrorNamesTheSource) {
+  EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": ", "cam.json"); }).find("cam.json"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace graspkit

@@ -1,0 +1,67 @@
+#include "graspkit/core/rotated_iou.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "graspkit/core/angles.h"
+
+namespace graspkit {
+namespace {
+
+TEST(RotatedIoU, IdenticalIsOne) {
+  const Grasp g{100, 80, 50, 20, DegToRad(33)};
+  EXPECT_NEAR(RotatedIoU(g, g), 1.0, 1e-12);
+}
+
+TEST(RotatedIoU, DisjointIsZero) {
+  EXPECT_EQ(RotatedIoU({0, 0, 10, 10, 0}, {100, 0, 10, 10, 0}), 0.0);
+  // Close enough to pass the bounding-circle test but still apart.
+  EXPECT_NEAR(RotatedIoU({0, 0, 10, 10, 0}, {10.5, 0, 10, 10, DegToRad(0.0)}), 0.0, 1e-12);
+}
+
+TEST(RotatedIoU, SquareAgainstItselfTurned45Degrees) {
+  // The intersection is a regular octagon with side s(√2 − 1): area 2(√2 − 1)s².
+  const double s = 10.0;
+  const double inter = 2.0 * (std::sqrt(2.0) - 1.0) * s * s;
+  const double expected = inter / (2 * s * s - inter);
+  EXPECT_NEAR(RotatedIoU({0, 0, s, s, 0}, {0, 0, s, s, DegToRad(45)}), expected, 1e-12);
+}
+
+TEST(RotatedIoU, KnownPartialOverlap) {
+  // Two 10×10 axis-aligned squares offset by 5 px in x: intersection 50, union 150.
+  EXPECT_NEAR(RotatedIoU({0, 0, 10, 10, 0}, {5, 0, 10, 10, 0}), 1.0 / 3.0, 1e-12);
+  // Offset by (5, 5): intersection 25, union 175.
+  EXPECT_NEAR(RotatedIoU({0, 0, 10, 10, 0}, {5, 5, 10, 10, 0}), 25.0 / 175.0, 1e-12);
+  // A 20×2 bar crossing a 2×20 bar (a cross): intersection 4, union 76.
+  EXPECT_NEAR(RotatedIoU({0, 0, 20, 2, 0}, {0, 0, 20, 2, DegToRad(90)}), 4.0 / 76.0, 1e-12);
+  // One rectangle inside another: IoU = area ratio.
+  EXPECT_NEAR(RotatedIoU({0, 0, 20, 20, 0.3}, {0, 0, 10, 10, 0.3}), 0.25, 1e-12);
+}
+
+TEST(RotatedIoU, SymmetricAndBounded) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> pos(0, 60), size(1, 50), ang(-kPi / 2, kPi / 2);
+  for (int i = 0; i < 2000; ++i) {
+    const Grasp a{pos(rng), pos(rng), size(rng), size(rng), ang(rng)};
+    const Grasp b{pos(rng), pos(rng), size(rng), size(rng), ang(rng)};
+    const double ab = RotatedIoU(a, b), ba = RotatedIoU(b, a);
+    EXPECT_NEAR(ab, ba, 1e-9);
+    EXPECT_GE(ab, 0.0);
+    EXPECT_LE(ab, 1.0);
+  }
+}
+
+TEST(RotatedIoU, PeriodPiInTheAngle) {
+  const Grasp a{10, 10, 30, 10, DegToRad(80)};
+  Grasp b = a;
+  b.theta = DegToRad(80 - 180);
+  EXPECT_NEAR(RotatedIoU(a, b), 1.0, 1e-9);
+}
+
+TEST(RotatedIoU, DegenerateIsZero) {
+  EXPECT_EQ(RotatedIoU({0, 0, 0, 10, 0}, {0, 0, 10, 10, 0}), 0.0);
+}
+
+}  // namespace
+}  // namespace graspkit
