@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+find_package(Threads REQUIRED)
 
 # One test binary per layer keeps link time down; each file is one concept's tests.
 function(graspkit_test_binary name)
@@ -10,6 +11,7 @@ function(graspkit_test_binary name)
     GRASPKIT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE Threads::Threads)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 namespace graspkit::cli {
 
@@ -29,6 +30,8 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 // Writes via a temporary file in the same folder and a rename, so a failure never leaves a
 // half-written file nor destroys the old one.
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
+// Encodes the image by the path's extension (.png, .tiff, .jpg) and writes it atomically.
+void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
 

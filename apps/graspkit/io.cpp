@@ -4,6 +4,8 @@
 #include <random>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "commands.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
@@ -44,6 +46,19 @@ void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& t
     std::filesystem::remove(tmp);
     throw DataError("cannot write " + path.string() + ": " + ec.message());
   }
+}
+
+void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(path.extension().string(), image, bytes);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  GRASPKIT_CHECK_DATA(ok, "cannot encode an image as \"", path.extension().string(), "\" for ", path.string(),
+                      " (use .png, .tiff or .jpg)");
+  WriteTextFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }

@@ -13,7 +13,9 @@ int main(int argc, char** argv) {
   CLI::App app{"graspkit: grasp rectangles, base-frame grasp poses and UR5 joint angles from one RGB-D image",
                "graspkit"};
   app.set_version_flag("--version", "graspkit " GRASPKIT_VERSION);
-  app.require_subcommand(1);
+  // At most one command; "none given" is checked after parsing so that an unknown argument is
+  // reported by name first.
+  app.require_subcommand(0, 1);
   app.fallthrough(false);
   graspkit::cli::RegisterDemo(app);
   graspkit::cli::RegisterDataset(app);
@@ -24,6 +26,10 @@ int main(int argc, char** argv) {
   graspkit::cli::RegisterBench(app);
   try {
     app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      std::cerr << "graspkit: error: a command is required (see graspkit --help)\n";
+      return 2;
+    }
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

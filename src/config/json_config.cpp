@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/rotation.h"
 
@@ -96,6 +97,41 @@ Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j) {
   X_BC.linear() = R;
   X_BC.translation() = M.topRightCorner<3, 1>();
   return X_BC;
+}
+
+Grasp GraspFromJson(const nlohmann::json& j, const std::string& what) {
+  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected an object {\"x\",\"y\",\"w\",\"h\",\"theta_deg\"}, got ",
+                      j.dump());
+  const std::set<std::string> required{"x", "y", "w", "h", "theta_deg"};
+  for (const auto& item : j.items()) {
+    GRASPKIT_CHECK_DATA(required.count(item.key()) != 0 || item.key() == "score", what, ": unknown key \"",
+                        item.key(), "\"");
+  }
+  for (const std::string& key : required) {
+    GRASPKIT_CHECK_DATA(j.contains(key), what, ": missing key \"", key, "\"");
+  }
+  Grasp g;
+  g.x = Number(j, "x", what);
+  g.y = Number(j, "y", what);
+  g.w = Number(j, "w", what);
+  g.h = Number(j, "h", what);
+  g.theta = WrapHalfPi(DegToRad(Number(j, "theta_deg", what)));
+  if (j.contains("score")) g.score = Number(j, "score", what);
+  GRASPKIT_CHECK_DATA(g.IsFinite(), what, ": values must be finite, got ", j.dump());
+  GRASPKIT_CHECK_DATA(g.w >= 0 && g.h >= 0, what, ": w and h must be >= 0, got w=", g.w, " h=", g.h);
+  return g;
+}
+
+nlohmann::json GraspToJson(const Grasp& g) {
+  return {{"x", g.x}, {"y", g.y}, {"w", g.w}, {"h", g.h}, {"theta_deg", RadToDeg(g.theta)}, {"score", g.score}};
+}
+
+std::vector<Grasp> GraspListFromJson(const nlohmann::json& j, const std::string& what) {
+  GRASPKIT_CHECK_DATA(j.is_array(), what, ": expected an array of grasps, got ", j.type_name());
+  std::vector<Grasp> out;
+  out.reserve(j.size());
+  for (size_t i = 0; i < j.size(); ++i) out.push_back(GraspFromJson(j[i], what + "[" + std::to_string(i) + "]"));
+  return out;
 }
 
 nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC) {

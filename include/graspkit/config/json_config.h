@@ -10,6 +10,8 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "graspkit/core/camera.h"
+#include "graspkit/core/grasp.h"
+#include <vector>
 
 namespace graspkit {
 
@@ -24,6 +26,14 @@ nlohmann::json IntrinsicsToJson(const CameraIntrinsics& K);
 /// @throws DataError naming what is wrong.
 Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j);
 nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC);
+
+/// A grasp as {"x", "y", "w", "h", "theta_deg"} (+ optional "score"): centre and sizes in
+/// pixels, θ in degrees in the convention of grasp.h.
+/// @throws DataError naming the missing, unknown or non-numeric key; `what` prefixes it.
+Grasp GraspFromJson(const nlohmann::json& j, const std::string& what = "grasp");
+nlohmann::json GraspToJson(const Grasp& g);
+/// A JSON array of grasps (ranked, best first).
+std::vector<Grasp> GraspListFromJson(const nlohmann::json& j, const std::string& what);
 
 /// Parses JSON text; `what` names the source in the error ("camera.json").
 /// @throws DataError with the parser's position on a syntax error.

@@ -1,0 +1,211 @@
+// graspkit dataset stats / to-pred, graspkit draw, graspkit score.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+#include "commands.h"
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/rectangle_metric.h"
+#include "graspkit/data/cornell.h"
+#include "graspkit/vision/draw.h"
+
+namespace graspkit::cli {
+namespace {
+
+struct Summary {
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  double sum = 0;
+  long n = 0;
+  void Add(double v) {
+    min = std::min(min, v);
+    max = std::max(max, v);
+    sum += v;
+    ++n;
+  }
+  nlohmann::json Json() const {
+    if (n == 0) return {{"min", nullptr}, {"mean", nullptr}, {"max", nullptr}};
+    return {{"min", min}, {"mean", sum / n}, {"max", max}};
+  }
+};
+
+std::pair<double, double> ParseShift(const std::string& text) {
+  double dx = 0, dy = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%lf %lf %c", &dx, &dy, &extra) != 2 || !std::isfinite(dx) || !std::isfinite(dy)) {
+    throw UsageError("--shift expects two numbers \"dx dy\" in pixels, got \"" + text + "\"");
+  }
+  return {dx, dy};
+}
+
+void RegisterStats(CLI::App& dataset) {
+  auto* cmd = dataset.add_subcommand("stats", "Count images and rectangles of a Cornell folder");
+  auto dir = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_option("DIR", *dir, "Cornell root (folders 01..10) or a flat folder of samples")->required();
+  cmd->add_flag("--json", *json, "Print JSON");
+  cmd->callback([dir, json] {
+    const std::vector<CornellSample> samples = ScanCornell(*dir);
+    long positive = 0, negative = 0, skipped = 0, with_depth = 0;
+    Summary per_image, w, h, theta;
+    for (const CornellSample& s : samples) {
+      const CornellLabels labels = LoadLabels(s);
+      positive += static_cast<long>(labels.positive.size());
+      negative += static_cast<long>(labels.negative.size());
+      skipped += labels.skipped_nan;
+      with_depth += s.depth.empty() ? 0 : 1;
+      per_image.Add(static_cast<double>(labels.positive.size()));
+      for (const Grasp& g : labels.positive) {
+        w.Add(g.w);
+        h.Add(g.h);
+        theta.Add(RadToDeg(g.theta));
+      }
+    }
+    if (*json) {
+      PrintJson({{"images", samples.size()},
+                 {"with_depth", with_depth},
+                 {"positive", positive},
+                 {"negative", negative},
+                 {"skipped_nan", skipped},
+                 {"per_image", per_image.Json()},
+                 {"w_px", w.Json()},
+                 {"h_px", h.Json()},
+                 {"theta_deg", theta.Json()}});
+      return;
+    }
+    std::printf("%-22s %ld (%ld with depth)\n", "images", static_cast<long>(samples.size()), with_depth);
+    std::printf("%-22s %ld\n%-22s %ld\n%-22s %ld\n", "positive rectangles", positive, "negative rectangles",
+                negative, "skipped (NaN corners)", skipped);
+    std::printf("%-22s %8s %8s %8s\n", "", "min", "mean", "max");
+    auto row = [](const char* name, const Summary& s) {
+      std::printf("%-22s %8.1f %8.1f %8.1f\n", name, s.min, s.n ? s.sum / s.n : 0.0, s.max);
+    };
+    row("positives per image", per_image);
+    row("w (opening) px", w);
+    row("h (jaw) px", h);
+    row("theta deg", theta);
+  });
+}
+
+void RegisterToPred(CLI::App& dataset) {
+  auto* cmd = dataset.add_subcommand(
+      "to-pred", "Write a folder's positive labels as a prediction file (for checking `score`, or as a baseline)");
+  struct Opts {
+    std::string dir, out, shift = "0 0";
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("DIR", o->dir, "Cornell folder")->required();
+  cmd->add_option("-o,--out", o->out, "PRED.json to write")->required();
+  cmd->add_option("--shift", o->shift, "\"dx dy\": move every rectangle by this many pixels");
+  cmd->callback([o] {
+    const auto [dx, dy] = ParseShift(o->shift);
+    nlohmann::json pred = nlohmann::json::object();
+    for (const CornellSample& s : ScanCornell(o->dir)) {
+      nlohmann::json list = nlohmann::json::array();
+      for (Grasp g : LoadLabels(s).positive) {
+        g.x += dx;
+        g.y += dy;
+        list.push_back(GraspToJson(g));
+      }
+      pred[s.name] = list;
+    }
+    WriteTextFileAtomic(o->out, pred.dump(1) + "\n");
+  });
+}
+
+}  // namespace
+
+void RegisterDataset(CLI::App& app) {
+  auto* dataset = app.add_subcommand("dataset", "Inspect Cornell grasping data");
+  dataset->require_subcommand(1);
+  RegisterStats(*dataset);
+  RegisterToPred(*dataset);
+}
+
+void RegisterDraw(CLI::App& app) {
+  auto* cmd = app.add_subcommand("draw", "Draw grasp rectangles: red jaw plates, blue opening");
+  struct Opts {
+    std::string rgb, labels, out;
+    int thickness = 2;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("RGB", o->rgb, "Image")->required();
+  cmd->add_option("LABELS", o->labels, "Cornell cpos/cneg .txt, or a .json array of grasps")->required();
+  cmd->add_option("-o,--out", o->out, "Output image (.png)")->required();
+  cmd->add_option("--thickness", o->thickness, "Line thickness, pixels")->check(CLI::Range(1, 20));
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    cv::Mat image = ReadRgbImage(o->rgb);
+    std::vector<Grasp> grasps;
+    int skipped = 0;
+    if (std::filesystem::path(o->labels).extension() == ".json") {
+      grasps = GraspListFromJson(ReadJsonFile(o->labels), o->labels);
+    } else {
+      RectangleFile file = ReadCornellRectangles(o->labels);
+      grasps = std::move(file.grasps);
+      skipped = file.skipped_nan;
+    }
+    DrawStyle style;
+    style.thickness_px = o->thickness;
+    DrawGrasps(image, grasps, style);
+    WriteImageAtomic(o->out, image);
+    if (o->json) {
+      PrintJson({{"output", o->out}, {"drawn", grasps.size()}, {"skipped_nan", skipped}});
+    } else {
+      std::printf("drew %zu rectangle(s) (%d skipped: NaN) to %s\n", grasps.size(), skipped, o->out.c_str());
+    }
+  });
+}
+
+void RegisterScore(CLI::App& app) {
+  auto* cmd = app.add_subcommand("score", "Score ranked grasp predictions with the rectangle metric (eq 12)");
+  struct Opts {
+    std::string pred, data;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--pred", o->pred, "PRED.json: {\"pcd0100\": [{\"x\",\"y\",\"w\",\"h\",\"theta_deg\"}, ...], ...}")
+      ->required();
+  cmd->add_option("--data", o->data, "Cornell folder with the ground truth")->required();
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    const nlohmann::json pred = ReadJsonFile(o->pred);
+    GRASPKIT_CHECK_DATA(pred.is_object(), o->pred, ": expected an object mapping sample names to grasp lists, got ",
+                        pred.type_name());
+    std::map<std::string, CornellSample> by_name;
+    for (CornellSample& s : ScanCornell(o->data)) by_name.emplace(s.name, std::move(s));
+    RectangleMetricAccumulator acc;
+    int no_ground_truth = 0;
+    for (const auto& item : pred.items()) {
+      const auto it = by_name.find(item.key());
+      GRASPKIT_CHECK_DATA(it != by_name.end(), o->pred, ": sample \"", item.key(), "\" is not in ", o->data);
+      const std::vector<Grasp> ranked = GraspListFromJson(item.value(), o->pred + ": " + item.key());
+      const CornellLabels labels = LoadLabels(it->second);
+      if (labels.positive.empty()) {
+        ++no_ground_truth;
+        continue;
+      }
+      acc.Add(ranked.empty() ? nullptr : &ranked.front(), labels.positive);
+    }
+    GRASPKIT_CHECK_DATA(acc.images() > 0, o->pred, ": no prediction to score");
+    const int unpredicted = static_cast<int>(by_name.size()) - static_cast<int>(pred.size());
+    if (o->json) {
+      PrintJson({{"images", acc.images()},
+                 {"accuracy", acc.AccuracyTable()},
+                 {"unpredicted", unpredicted},
+                 {"skipped_no_ground_truth", no_ground_truth}});
+      return;
+    }
+    std::printf("images scored: %d (%d in the folder without a prediction, %d without ground truth)\n", acc.images(),
+                unpredicted, no_ground_truth);
+    std::printf("%-10s %s\n", "Jaccard >", "top-1 accuracy (|dtheta| < 30 deg)");
+    for (const auto& [j, a] : acc.AccuracyTable()) std::printf("%-10s %.4f\n", j.c_str(), a);
+  });
+}
+
+}  // namespace graspkit::cli

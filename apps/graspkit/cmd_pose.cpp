@@ -1,0 +1,151 @@
+// graspkit pose / graspkit demo: an image grasp → the gripper pose in the robot base frame.
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/grasp_pose.h"
+#include "graspkit/core/rotation.h"
+#include "graspkit/data/cornell.h"
+#include "graspkit/vision/draw.h"
+#include "graspkit/vision/image_view.h"
+#include "graspkit/vision/synthetic_scene.h"
+
+namespace graspkit::cli {
+namespace {
+
+Grasp ParseGraspArg(const std::string& text) {
+  std::istringstream in(text);
+  double v[5];
+  int n = 0;
+  std::string tok;
+  while (in >> tok) {
+    if (n == 5) throw UsageError("--grasp expects 5 numbers \"x y w h theta_deg\", got \"" + text + "\"");
+    try {
+      size_t used = 0;
+      v[n] = std::stod(tok, &used);
+      if (used != tok.size()) throw std::invalid_argument(tok);
+    } catch (const std::exception&) {
+      throw UsageError("--grasp: \"" + tok + "\" is not a number (expected \"x y w h theta_deg\")");
+    }
+    ++n;
+  }
+  if (n != 5) throw UsageError("--grasp expects 5 numbers \"x y w h theta_deg\", got \"" + text + "\"");
+  const Grasp g{v[0], v[1], v[2], v[3], WrapHalfPi(DegToRad(v[4]))};
+  if (!g.IsFinite()) throw UsageError("--grasp values must be finite, got \"" + text + "\"");
+  if (g.w < 0 || g.h < 0) throw UsageError("--grasp: w and h must be >= 0, got \"" + text + "\"");
+  return g;
+}
+
+nlohmann::json PoseJson(const GripperPose& pose) {
+  const Eigen::Matrix3d& R = pose.X_BG.linear();
+  const Eigen::Quaterniond q(R);
+  const Eigen::Vector3d rpy = RpyFromRotation(R);
+  const Eigen::Vector3d& p = pose.X_BG.translation();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({R(r, 0), R(r, 1), R(r, 2)});
+  return {{"p_BG_m", {p.x(), p.y(), p.z()}},
+          {"R_BG", rows},
+          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+          {"rpy_deg", {RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z())}},
+          {"opening_m", pose.opening_m},
+          {"jaw_m", pose.jaw_m},
+          {"depth_m", pose.depth_m},
+          {"depth_valid_pixels", pose.depth_valid_pixels}};
+}
+
+void PrintPoseText(const Grasp& g, const GripperPose& pose) {
+  const Eigen::Vector3d& p = pose.X_BG.translation();
+  const Eigen::Vector3d rpy = RpyFromRotation(pose.X_BG.linear());
+  std::printf("grasp (px, deg)      x %.1f  y %.1f  w %.1f  h %.1f  theta %.1f\n", g.x, g.y, g.w, g.h,
+              RadToDeg(g.theta));
+  std::printf("depth at centre      %.4f m (median of %d valid pixels)\n", pose.depth_m, pose.depth_valid_pixels);
+  std::printf("p_BG (m)             %.4f %.4f %.4f\n", p.x(), p.y(), p.z());
+  std::printf("rpy_BG (deg)         %.2f %.2f %.2f\n", RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z()));
+  std::printf("opening / jaw (m)    %.4f / %.4f\n", pose.opening_m, pose.jaw_m);
+}
+
+}  // namespace
+
+void RegisterPose(CLI::App& app) {
+  auto* cmd = app.add_subcommand("pose", "Map an image grasp to the gripper pose in the robot base frame (eqs 2-6)");
+  struct Opts {
+    std::string grasp, depth, camera, hand_eye;
+    int window = 3;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--grasp", o->grasp, "\"x y w h theta_deg\": centre, opening, jaw (pixels), angle (degrees)")
+      ->required();
+  cmd->add_option("--depth", o->depth, "Depth image, float32 TIFF in metres")->required();
+  cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height}")->required();
+  cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: X_BC as a 4x4 (camera in base)")->required();
+  cmd->add_option("--window", o->window, "Half-size of the median depth window, pixels")
+      ->check(CLI::Range(0, 50));
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    const Grasp g = ParseGraspArg(o->grasp);
+    const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o->camera));
+    const Eigen::Isometry3d X_BC = HandEyeFromJson(ReadJsonFile(o->hand_eye));
+    const cv::Mat depth = ReadDepthImage(o->depth, cv::Size(K.width, K.height));
+    if (g.x < 0 || g.x > K.width - 1 || g.y < 0 || g.y > K.height - 1) {
+      throw UsageError("--grasp centre (" + std::to_string(g.x) + ", " + std::to_string(g.y) +
+                       ") lies outside the " + std::to_string(K.width) + "x" + std::to_string(K.height) + " image");
+    }
+    DepthWindowParams window;
+    window.half_window_px = o->window;
+    const GripperPose pose = GraspToBase(g, ViewOfDepth(depth), K, X_BC, window);
+    if (o->json) {
+      nlohmann::json j = PoseJson(pose);
+      j["grasp"] = GraspToJson(g);
+      PrintJson(j);
+    } else {
+      PrintPoseText(g, pose);
+    }
+  });
+}
+
+void RegisterDemo(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "Built-in example: a grasp on a synthetic RGB-D image mapped to the base frame");
+  struct Opts {
+    std::string out_dir;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("-o,--out", o->out_dir, "Also write r.png, d.tiff, camera.json, X_BC.json and grasp.png here");
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    const SyntheticScene scene = MakeSyntheticScene();
+    const GripperPose pose = GraspToBase(scene.grasp, ViewOfDepth(scene.depth), scene.camera, scene.X_BC);
+    const double position_error_m = (pose.X_BG.translation() - scene.X_BO.translation()).norm();
+    if (!o->out_dir.empty()) {
+      std::filesystem::create_directories(o->out_dir);
+      const std::filesystem::path dir(o->out_dir);
+      cv::Mat drawn = scene.rgb.clone();
+      DrawGrasps(drawn, {scene.grasp});
+      WriteImageAtomic(dir / "r.png", scene.rgb);
+      WriteImageAtomic(dir / "d.tiff", scene.depth);
+      WriteImageAtomic(dir / "grasp.png", drawn);
+      WriteTextFileAtomic(dir / "camera.json", IntrinsicsToJson(scene.camera).dump(2) + "\n");
+      WriteTextFileAtomic(dir / "X_BC.json", HandEyeToJson(scene.X_BC).dump(2) + "\n");
+    }
+    if (o->json) {
+      nlohmann::json j = PoseJson(pose);
+      j["grasp"] = GraspToJson(scene.grasp);
+      j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
+      j["position_error_m"] = position_error_m;
+      PrintJson(j);
+      return;
+    }
+    std::printf("graspkit demo: a box on a table seen by an overhead RGB-D camera (640x480, built in)\n");
+    PrintPoseText(scene.grasp, pose);
+    const Eigen::Vector3d& t = scene.X_BO.translation();
+    std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), position_error_m);
+    if (!o->out_dir.empty()) std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o->out_dir.c_str());
+  });
+}
+
+}  // namespace graspkit::cli

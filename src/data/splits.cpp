@@ -1,0 +1,46 @@
+#include "graspkit/data/splits.h"
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "graspkit/core/error.h"
+
+namespace graspkit {
+
+SplitKind ParseSplitKind(const std::string& name) {
+  if (name == "image") return SplitKind::kImageWise;
+  if (name == "object") return SplitKind::kObjectWise;
+  throw std::invalid_argument("unknown split \"" + name + "\", expected image or object");
+}
+
+std::string ToString(SplitKind kind) { return kind == SplitKind::kImageWise ? "image" : "object"; }
+
+std::vector<Fold> MakeFolds(const std::vector<int>& ids, int k, SplitKind kind, std::uint64_t seed) {
+  std::vector<int> unique = ids;
+  std::sort(unique.begin(), unique.end());
+  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+  GRASPKIT_CHECK_ARG(k >= 2, "number of folds must be >= 2, got ", k);
+  GRASPKIT_CHECK_ARG(k <= static_cast<int>(unique.size()), "number of folds (", k, ") exceeds the ",
+                     unique.size(), " distinct image ids");
+  std::map<int, int> fold_of_id;
+  const int n = static_cast<int>(unique.size());
+  if (kind == SplitKind::kImageWise) {
+    // Fisher–Yates with the raw 64-bit engine: std::shuffle and the distributions are
+    // implementation-defined, this is not.
+    std::mt19937_64 rng(seed);
+    for (int i = n - 1; i > 0; --i) std::swap(unique[i], unique[rng() % static_cast<std::uint64_t>(i + 1)]);
+    for (int i = 0; i < n; ++i) fold_of_id[unique[i]] = i % k;
+  } else {
+    // Contiguous blocks whose sizes differ by at most one.
+    for (int i = 0; i < n; ++i) fold_of_id[unique[i]] = static_cast<int>(static_cast<long>(i) * k / n);
+  }
+  std::vector<Fold> folds(k);
+  for (int s = 0; s < static_cast<int>(ids.size()); ++s) {
+    const int f = fold_of_id.at(ids[s]);
+    for (int j = 0; j < k; ++j) (j == f ? folds[j].test : folds[j].train).push_back(s);
+  }
+  return folds;
+}
+
+}  // namespace graspkit

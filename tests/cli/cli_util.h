@@ -1,0 +1,46 @@
+#pragma once
+// Runs the graspkit executable and captures its exit code and output.
+#include <array>
+#include <cstdio>
+#include <string>
+#include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace graspkit::test {
+
+struct RunResult {
+  int code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+  nlohmann::json json() const { return nlohmann::json::parse(out); }
+};
+
+// Runs `graspkit ARGS` through the shell; ARGS is shell-quoted by the caller.
+inline RunResult RunGraspkit(const std::string& args) {
+  char err_template[] = "/tmp/graspkit-cli-stderr-XXXXXX";
+  const int fd = mkstemp(err_template);
+  if (fd >= 0) close(fd);
+  const std::string err_file = err_template;
+  const std::string cmd = std::string("'") + GRASPKIT_EXE + "' " + args + " 2>'" + err_file + "'";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (FILE* e = std::fopen(err_file.c_str(), "r")) {
+    while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
+    std::fclose(e);
+  }
+  std::remove(err_file.c_str());
+  return r;
+}
+
+inline std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+}  // namespace graspkit::test

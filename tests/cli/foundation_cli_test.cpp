@@ -1,0 +1,207 @@
+// The foundation commands: help/version, dataset, draw, score, pose, demo — and their errors.
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/cli_util.h"
+#include "test_util.h"
+
+namespace graspkit::test {
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// One line on stderr, starting with "graspkit: error:".
+void ExpectOneLineError(const RunResult& r, int code, const std::string& needle) {
+  EXPECT_EQ(r.code, code) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("graspkit: error:"));
+  EXPECT_THAT(r.err, HasSubstr(needle));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST(Cli, HelpAndVersion) {
+  const RunResult help = RunGraspkit("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_THAT(help.out, HasSubstr("dataset"));
+  const RunResult version = RunGraspkit("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_THAT(version.out, HasSubstr("graspkit 0."));
+  EXPECT_EQ(RunGraspkit("score --help").code, 0);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  ExpectOneLineError(RunGraspkit("--frobnicate"), 2, "frobnicate");
+  ExpectOneLineError(RunGraspkit("nosuchcommand"), 2, "nosuchcommand");
+  ExpectOneLineError(RunGraspkit("score --pred x.json"), 2, "--data");
+  EXPECT_EQ(RunGraspkit("").code, 2);
+}
+
+TEST(Cli, DatasetStatsOnFixtures) {
+  TempDir tmp;
+  WriteSample(tmp.path(), 101, true);
+  WriteSample(tmp.path(), 102, false);
+  std::ofstream(tmp.path() / "pcd0102cpos.txt", std::ios::app) << "NaN NaN\nNaN NaN\nNaN NaN\nNaN NaN\n";
+  const RunResult r = RunGraspkit("dataset stats --json " + Quote(tmp.path()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = r.json();
+  EXPECT_EQ(j["images"], 2);
+  EXPECT_EQ(j["positive"], 4);
+  EXPECT_EQ(j["negative"], 1);
+  EXPECT_EQ(j["skipped_nan"], 1);
+  EXPECT_EQ(j["per_image"]["max"], 2.0);
+  EXPECT_DOUBLE_EQ(j["w_px"]["min"].get<double>(), 20.0);
+  EXPECT_TRUE(j["theta_deg"].contains("mean"));
+  EXPECT_EQ(RunGraspkit("dataset stats " + Quote(tmp.path())).code, 0);
+}
+
+TEST(Cli, DatasetErrors) {
+  TempDir tmp;
+  ExpectOneLineError(RunGraspkit("dataset stats " + Quote(tmp.path() / "missing")), 1, "not a folder");
+  ExpectOneLineError(RunGraspkit("dataset stats " + Quote(tmp.path())), 1, "no Cornell samples");
+  WriteSample(tmp.path(), 5, true);
+  std::ofstream(tmp.path() / "pcd0005cpos.txt") << "1 2\n3 oops\n";
+  ExpectOneLineError(RunGraspkit("dataset stats " + Quote(tmp.path())), 1, "pcd0005cpos.txt:2");
+}
+
+TEST(Cli, ScoreSelfIsOneAndShiftedIsZero) {
+  TempDir tmp;
+  WriteSample(tmp.path(), 11, true);
+  WriteSample(tmp.path(), 12, true);
+  const fs::path pred = tmp.path() / "pred.json", moved = tmp.path() / "moved.json";
+  ASSERT_EQ(RunGraspkit("dataset to-pred " + Quote(tmp.path()) + " -o " + Quote(pred)).code, 0);
+  ASSERT_EQ(RunGraspkit("dataset to-pred " + Quote(tmp.path()) + " -o " + Quote(moved) + " --shift '100 0'").code, 0);
+  const RunResult self = RunGraspkit("score --json --pred " + Quote(pred) + " --data " + Quote(tmp.path()));
+  ASSERT_EQ(self.code, 0) << self.err;
+  EXPECT_EQ(self.json()["images"], 2);
+  for (const char* j : {"0.25", "0.30", "0.35", "0.40"}) EXPECT_DOUBLE_EQ(self.json()["accuracy"][j].get<double>(), 1.0);
+  const RunResult off = RunGraspkit("score --json --pred " + Quote(moved) + " --data " + Quote(tmp.path()));
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_DOUBLE_EQ(off.json()["accuracy"]["0.25"].get<double>(), 0.0);
+  EXPECT_EQ(RunGraspkit("score --pred " + Quote(pred) + " --data " + Quote(tmp.path())).code, 0);
+}
+
+TEST(Cli, ScoreErrors) {
+  TempDir tmp;
+  WriteSample(tmp.path(), 11, true);
+  const fs::path pred = tmp.path() / "pred.json";
+  const std::string data = " --data " + Quote(tmp.path());
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "file not found");
+  std::ofstream(pred) << "{\"pcd0011\": [{\"x\": 1, \"y\": 2";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "invalid JSON");
+  std::ofstream(pred) << "{\"pcd0999\": []}";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "pcd0999");
+  std::ofstream(pred) << "{\"pcd0011\": [{\"x\": 1, \"y\": 2, \"w\": 3, \"h\": 4}]}";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "theta_deg");
+  std::ofstream(pred) << "{\"pcd0011\": [{\"x\": 1, \"y\": 2, \"w\": 3, \"h\": 4, \"theta\": 0, \"theta_deg\": 0}]}";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "unknown key \"theta\"");
+  std::ofstream(pred) << "[1, 2]";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "expected an object");
+  // An empty ranked list is a wrong answer, not an error.
+  std::ofstream(pred) << "{\"pcd0011\": []}";
+  const RunResult r = RunGraspkit("score --json --pred " + Quote(pred) + data);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_DOUBLE_EQ(r.json()["accuracy"]["0.25"].get<double>(), 0.0);
+}
+
+TEST(Cli, DrawWritesAndKeepsOldOutputOnError) {
+  TempDir tmp;
+  WriteSample(tmp.path(), 21, true);
+  const fs::path out = tmp.path() / "out.png";
+  const std::string rgb = Quote(tmp.path() / "pcd0021r.png");
+  RunResult r = RunGraspkit("draw " + rgb + " " + Quote(tmp.path() / "pcd0021cpos.txt") + " -o " + Quote(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  const auto size = fs::file_size(out);
+  std::ofstream(tmp.path() / "bad.txt") << "1 2\n3\n";
+  ExpectOneLineError(RunGraspkit("draw " + rgb + " " + Quote(tmp.path() / "bad.txt") + " -o " + Quote(out)), 1,
+                     "bad.txt:2");
+  EXPECT_EQ(fs::file_size(out), size);
+  ExpectOneLineError(RunGraspkit("draw " + Quote(tmp.path() / "none.png") + " " +
+                                 Quote(tmp.path() / "pcd0021cpos.txt") + " -o " + Quote(out)),
+                     1, "image not found");
+  ExpectOneLineError(RunGraspkit("draw " + rgb + " " + Quote(tmp.path() / "pcd0021cpos.txt") + " -o " +
+                                 Quote(tmp.path() / "out.xyz")),
+                     1, ".xyz");
+  std::ofstream(tmp.path() / "g.json") << "[{\"x\": 30, \"y\": 20, \"w\": 20, \"h\": 8, \"theta_deg\": 45}]";
+  r = RunGraspkit("draw --json " + rgb + " " + Quote(tmp.path() / "g.json") + " -o " + Quote(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["drawn"], 1);
+}
+
+class PoseCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const RunResult r = RunGraspkit("demo -o " + Quote(tmp_.path()));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const RunResult j = RunGraspkit("demo --json");
+    ASSERT_EQ(j.code, 0) << j.err;
+    demo_ = j.json();
+  }
+  std::string Args(const std::string& grasp, const fs::path& depth) const {
+    return "pose --json --grasp " + Quote(grasp) + " --depth " + Quote(depth) + " --camera " +
+           Quote(tmp_.path() / "camera.json") + " --hand-eye " + Quote(tmp_.path() / "X_BC.json");
+  }
+  std::string DemoGrasp() const {
+    const auto& g = demo_["grasp"];
+    return std::to_string(g["x"].get<double>()) + " " + std::to_string(g["y"].get<double>()) + " " +
+           std::to_string(g["w"].get<double>()) + " " + std::to_string(g["h"].get<double>()) + " " +
+           std::to_string(g["theta_deg"].get<double>());
+  }
+  TempDir tmp_;
+  nlohmann::json demo_;
+};
+
+TEST_F(PoseCli, MatchesTheDemo) {
+  const RunResult r = RunGraspkit(Args(DemoGrasp(), tmp_.path() / "d.tiff"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = r.json();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(j["p_BG_m"][i].get<double>(), demo_["true_p_BG_m"][i].get<double>(), 2e-3);
+  EXPECT_LT(demo_["position_error_m"].get<double>(), 2e-3);
+  EXPECT_NEAR(j["R_BG"][2][2].get<double>(), -1.0, 1e-9);  // approach straight down
+  EXPECT_GT(j["depth_valid_pixels"].get<int>(), 0);
+}
+
+TEST_F(PoseCli, Errors) {
+  const fs::path depth = tmp_.path() / "d.tiff";
+  ExpectOneLineError(RunGraspkit(Args("1 2 3", depth)), 2, "5 numbers");
+  ExpectOneLineError(RunGraspkit(Args("1 2 3 4 abc", depth)), 2, "\"abc\"");
+  ExpectOneLineError(RunGraspkit(Args("900 20 30 10 0", depth)), 2, "outside");
+  ExpectOneLineError(RunGraspkit(Args(DemoGrasp(), tmp_.path() / "none.tiff")), 1, "none.tiff");
+  // A grasp on the NaN hole with a window smaller than the hole: no valid depth.
+  ExpectOneLineError(RunGraspkit(Args(DemoGrasp(), depth) + " --window 1"), 1, "no valid depth");
+  // Zero depth everywhere.
+  cv::imwrite((tmp_.path() / "zero.tiff").string(), cv::Mat(480, 640, CV_32FC1, cv::Scalar(0)));
+  ExpectOneLineError(RunGraspkit(Args("320 240 30 10 0", tmp_.path() / "zero.tiff")), 1, "no valid depth");
+  // An image of the wrong size.
+  cv::imwrite((tmp_.path() / "small.tiff").string(), cv::Mat(240, 320, CV_32FC1, cv::Scalar(0.7)));
+  ExpectOneLineError(RunGraspkit(Args("100 100 30 10 0", tmp_.path() / "small.tiff")), 1, "expected 640x480");
+  // A camera file with a misspelt key.
+  std::ofstream(tmp_.path() / "camera.json") << "{\"fx\": 600, \"fy\": 600, \"cx\": 320, \"cy\": 240, "
+                                                "\"width\": 640, \"heigth\": 480}";
+  ExpectOneLineError(RunGraspkit(Args("320 240 30 10 0", depth)), 1, "heigth");
+}
+
+// The shared Cornell data (skipped when absent).
+TEST(CliShared, StatsAndScoreOnCornell01) {
+  const fs::path root = fs::path(GRASPKIT_SHARED_DIR) / "data" / "cornell";
+  if (!fs::exists(root / "01")) GTEST_SKIP() << "no Cornell data at " << root;
+  const RunResult stats = RunGraspkit("dataset stats --json " + Quote(root));
+  ASSERT_EQ(stats.code, 0) << stats.err;
+  EXPECT_EQ(stats.json()["images"], 100);
+  EXPECT_EQ(stats.json()["skipped_nan"], 1);
+  TempDir tmp;
+  const fs::path pred = tmp.path() / "pred.json", moved = tmp.path() / "moved.json";
+  ASSERT_EQ(RunGraspkit("dataset to-pred " + Quote(root) + " -o " + Quote(pred)).code, 0);
+  ASSERT_EQ(RunGraspkit("dataset to-pred " + Quote(root) + " -o " + Quote(moved) + " --shift '100 100'").code, 0);
+  const RunResult self = RunGraspkit("score --json --pred " + Quote(pred) + " --data " + Quote(root));
+  ASSERT_EQ(self.code, 0) << self.err;
+  EXPECT_EQ(self.json()["images"], 100);
+  EXPECT_DOUBLE_EQ(self.json()["accuracy"]["0.25"].get<double>(), 1.0);
+  const RunResult off = RunGraspkit("score --json --pred " + Quote(moved) + " --data " + Quote(root));
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_DOUBLE_EQ(off.json()["accuracy"]["0.25"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace graspkit::test

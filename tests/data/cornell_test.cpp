@@ -1,0 +1,144 @@
+#include "graspkit/data/cornell.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "test_util.h"
+
+namespace graspkit {
+namespace {
+namespace fs = std::filesystem;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CornellParse, CrlfTrailingSpacesAndBlankLines) {
+  const std::string text = "253 319.7 \r\n309 324 \r\n307 350 \r\n251 345.7\r\n\r\n";
+  const RectangleFile f = ParseCornellRectangles(text, "t.txt");
+  ASSERT_EQ(f.grasps.size(), 1u);
+  EXPECT_EQ(f.skipped_nan, 0);
+  EXPECT_NEAR(f.grasps[0].w, (std::hypot(56, 4.3) + std::hypot(56, 4.3)) / 2, 1e-9);
+}
+
+TEST(CornellParse, NanRectanglesAreSkippedAndCounted) {
+  const std::string text = "NaN NaN\nNaN NaN\nNaN NaN\nNaN NaN\n0 0\n10 0\n10 5\n0 5\n";
+  const RectangleFile f = ParseCornellRectangles(text, "t.txt");
+  ASSERT_EQ(f.grasps.size(), 1u);
+  EXPECT_EQ(f.skipped_nan, 1);
+  EXPECT_NEAR(f.grasps[0].theta, 0.0, 1e-12);
+}
+
+TEST(CornellParse, EmptyFileGivesNothing) {
+  EXPECT_TRUE(ParseCornellRectangles("", "t.txt").grasps.empty());
+  EXPECT_TRUE(ParseCornellRectangles("\r\n  \n", "t.txt").grasps.empty());
+}
+
+TEST(CornellParse, MalformedLinesNameFileAndLine) {
+  EXPECT_NE(ErrorOf([] { ParseCornellRectangles("1 2\n3 x\n", "a.txt"); }).find("a.txt:2"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseCornellRectangles("1 2 3\n", "a.txt"); }).find("\"1 2 3\""), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseCornellRectangles("1 2\n3 4\n5 6\n", "a.txt"); }).find("3 corner line(s)"),
+            std::string::npos);
+}
+
+TEST(CornellScan, FlatAndFullLayoutsOnFixtures) {
+  test::TempDir tmp;
+  // Full layout: root/01 with two samples, one without depth or negatives; plus backgrounds/.
+  fs::create_directories(tmp.path() / "01");
+  fs::create_directories(tmp.path() / "backgrounds");
+  test::WriteSample(tmp.path() / "01", 105, true);
+  test::WriteSample(tmp.path() / "01", 103, false);
+  const auto samples = ScanCornell(tmp.path());
+  ASSERT_EQ(samples.size(), 2u);
+  EXPECT_EQ(samples[0].name, "pcd0103");
+  EXPECT_TRUE(samples[0].depth.empty());
+  EXPECT_TRUE(samples[0].negative.empty());
+  EXPECT_FALSE(samples[1].depth.empty());
+  const CornellLabels labels = LoadLabels(samples[1]);
+  EXPECT_EQ(labels.positive.size(), 2u);
+  EXPECT_EQ(labels.negative.size(), 1u);
+  const cv::Mat rgb = ReadRgb(samples[1]);
+  EXPECT_EQ(rgb.size(), cv::Size(64, 48));
+  const cv::Mat depth = ReadDepth(samples[1], rgb.size());
+  EXPECT_EQ(depth.type(), CV_32FC1);
+  EXPECT_NEAR(depth.at<float>(10, 10), 0.7f, 1e-6);
+  // Flat layout: the sub-folder itself.
+  EXPECT_EQ(ScanCornell(tmp.path() / "01").size(), 2u);
+}
+
+TEST(CornellScan, ErrorsNameTheProblem) {
+  test::TempDir tmp;
+  EXPECT_NE(ErrorOf([&] { ScanCornell(tmp.path() / "nope"); }).find("not a folder"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ScanCornell(tmp.path()); }).find("no Cornell samples"), std::string::npos);
+  test::WriteSample(tmp.path(), 7, true);
+  fs::remove(tmp.path() / "pcd0007cpos.txt");
+  EXPECT_NE(ErrorOf([&] { ScanCornell(tmp.path()); }).find("pcd0007cpos.txt"), std::string::npos);
+}
+
+TEST(CornellRead, CorruptAndWrongSizeImages) {
+  test::TempDir tmp;
+  test::WriteSample(tmp.path(), 9, true);
+  std::ofstream(tmp.path() / "pcd0009r.png") << "not a png";
+  auto samples = ScanCornell(tmp.path());
+  EXPECT_NE(ErrorOf([&] { ReadRgb(samples[0]); }).find("cannot decode"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadDepth(samples[0], cv::Size(640, 480)); }).find("expected 640x480"), std::string::npos);
+  cv::imwrite((tmp.path() / "pcd0009d.tiff").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
+  EXPECT_NE(ErrorOf([&] { ReadDepth(samples[0]); }).find("float32"), std::string::npos);
+}
+
+TEST(CornellId, FromName) {
+  EXPECT_EQ(CornellIdFromName("pcd0165cpos.txt"), 165);
+  EXPECT_EQ(CornellIdFromName("pcd01x5"), -1);
+  EXPECT_EQ(CornellIdFromName("abc"), -1);
+}
+
+// The shared data (skipped when absent): the counts its README gives.
+TEST(CornellShared, Folder01) {
+  const fs::path root = fs::path(GRASPKIT_SHARED_DIR) / "data" / "cornell";
+  if (!fs::exists(root / "01")) GTEST_SKIP() << "no Cornell data at " << root;
+  const auto samples = ScanCornell(root);
+  ASSERT_EQ(samples.size(), 100u);
+  EXPECT_EQ(samples.front().name, "pcd0100");
+  EXPECT_EQ(samples.back().name, "pcd0199");
+  for (const auto& s : samples) {
+    ASSERT_FALSE(s.depth.empty()) << s.name;
+    ASSERT_FALSE(s.negative.empty()) << s.name;
+  }
+  const auto by_name = [&](const std::string& n) {
+    return *std::find_if(samples.begin(), samples.end(), [&](const CornellSample& s) { return s.name == n; });
+  };
+  const CornellLabels l165 = LoadLabels(by_name("pcd0165"));
+  EXPECT_EQ(l165.skipped_nan, 1);
+  EXPECT_FALSE(l165.positive.empty());
+  EXPECT_TRUE(LoadLabels(by_name("pcd0154")).negative.empty());
+  const CornellSample s0 = samples.front();
+  const cv::Mat rgb = ReadRgb(s0);
+  EXPECT_EQ(rgb.size(), cv::Size(640, 480));
+  const cv::Mat depth = ReadDepth(s0, rgb.size());
+  const float z = depth.at<float>(240, 320);
+  EXPECT_TRUE(std::isfinite(z));
+  EXPECT_GT(z, 0.3f);
+  EXPECT_LT(z, 2.0f);
+}
+
+TEST(CornellShared, Crops) {
+  const fs::path root = fs::path(GRASPKIT_SHARED_DIR) / "data" / "cornell-crops";
+  if (!fs::exists(root)) GTEST_SKIP() << "no Cornell crops at " << root;
+  const auto samples = ScanCornell(root);
+  EXPECT_EQ(samples.size(), 555u);
+  EXPECT_TRUE(samples.front().depth.empty());
+  EXPECT_EQ(ReadRgb(samples.front()).size(), cv::Size(224, 224));
+  EXPECT_FALSE(LoadLabels(samples.front()).positive.empty());
+}
+
+}  // namespace
+}  // namespace graspkit
