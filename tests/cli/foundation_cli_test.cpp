@@ -60,6 +60,7 @@ TEST(Cli, DatasetErrors) {
   ExpectOneLineError(RunGraspkit("dataset stats " + Quote(tmp.path() / "missing")), 1, "not a folder");
   ExpectOneLineError(RunGraspkit("dataset stats " + Quote(tmp.path())), 1, "no Cornell samples");
   WriteSample(tmp.path(), 5, true);
+  ExpectOneLineError(RunGraspkit("dataset to-pred " + Quote(tmp.path()) + " -o x.json --shift '1 two'"), 2, "--shift");
   std::ofstream(tmp.path() / "pcd0005cpos.txt") << "1 2\n3 oops\n";
   ExpectOneLineError(RunGraspkit("dataset stats " + Quote(tmp.path())), 1, "pcd0005cpos.txt:2");
 }
@@ -176,6 +177,9 @@ TEST_F(PoseCli, Errors) {
   // An image of the wrong size.
   cv::imwrite((tmp_.path() / "small.tiff").string(), cv::Mat(240, 320, CV_32FC1, cv::Scalar(0.7)));
   ExpectOneLineError(RunGraspkit(Args("100 100 30 10 0", tmp_.path() / "small.tiff")), 1, "expected 640x480");
+  // A hand-eye transform whose rotation is not a rotation.
+  std::ofstream(tmp_.path() / "X_BC.json") << "{\"X_BC\": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}";
+  ExpectOneLineError(RunGraspkit(Args("320 240 30 10 0", depth)), 1, "orthonormal");
   // A camera file with a misspelt key.
   std::ofstream(tmp_.path() / "camera.json") << "{\"fx\": 600, \"fy\": 600, \"cx\": 320, \"cy\": 240, "
                                                 "\"width\": 640, \"heigth\": 480}";
