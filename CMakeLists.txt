@@ -41,6 +41,16 @@ endif()
 install(DIRECTORY include/graspkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT graspkitTargets NAMESPACE graspkit::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)
+if(TARGET graspkit_sim)
+  set(GRASPKIT_HAS_SIM 1)
+else()
+  set(GRASPKIT_HAS_SIM 0)
+endif()
+if(TARGET graspkit_nets)
+  set(GRASPKIT_HAS_NETS 1)
+else()
+  set(GRASPKIT_HAS_NETS 0)
+endif()
 configure_package_config_file(cmake/graspkitConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)

@@ -35,3 +35,29 @@ if(GRASPKIT_WITH_VISION)
   target_link_libraries(graspkit_vision PUBLIC graspkit::core ${OpenCV_LIBS})
   target_include_directories(graspkit_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
 endif()
+
+# sim: the MuJoCo 2.2.2 work cell (scene, headless EGL rendering, grasp trials). MuJoCo + EGL,
+# no OpenCV; skipped when either is missing.
+option(GRASPKIT_WITH_SIM "Build the MuJoCo simulation layer (graspkit::sim)" ON)
+if(GRASPKIT_WITH_SIM)
+  find_package(mujoco QUIET)
+  find_package(OpenGL QUIET COMPONENTS EGL)
+  if(mujoco_FOUND AND OpenGL_EGL_FOUND)
+    # Debian's mujoco target names /usr/include/libqhull_r, which only libqhull-dev provides:
+    # keep the include folders that exist. Global, so that apps/ and tests/ see it too.
+    get_target_property(_mj_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+    set(_mj_existing)
+    foreach(_dir IN LISTS _mj_includes)
+      if(EXISTS "${_dir}")
+        list(APPEND _mj_existing "${_dir}")
+      endif()
+    endforeach()
+    set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_existing}"
+                          IMPORTED_GLOBAL TRUE)
+    file(GLOB GRASPKIT_SIM_SOURCES CONFIGURE_DEPENDS sim/*.cpp)
+    graspkit_library(sim ${GRASPKIT_SIM_SOURCES})
+    target_link_libraries(graspkit_sim PUBLIC graspkit::core mujoco::mujoco PRIVATE OpenGL::EGL)
+  else()
+    message(STATUS "graspkit: MuJoCo or EGL not found, graspkit::sim is not built")
+  endif()
+endif()

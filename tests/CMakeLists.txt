@@ -36,3 +36,9 @@ add_test(NAME cmake_export_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_export_work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.cmake)
 set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
+
+# The MuJoCo simulation layer (its assets-dependent tests skip when ../shared is absent).
+if(TARGET graspkit::sim)
+  file(GLOB SIM_TESTS CONFIGURE_DEPENDS sim/*_test.cpp)
+  graspkit_test_binary(sim_tests SOURCES ${SIM_TESTS} LIBS graspkit::sim)
+endif()

@@ -23,6 +23,7 @@ void RegisterScore(CLI::App& app);
 void RegisterPose(CLI::App& app);
 void RegisterKinematics(CLI::App& app);  // ik
 void RegisterBench(CLI::App& app);       // bench ...
+void RegisterSim(CLI::App& app);         // sim torque | trials | render
 
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);

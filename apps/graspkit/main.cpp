@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   graspkit::cli::RegisterPose(app);
   graspkit::cli::RegisterKinematics(app);
   graspkit::cli::RegisterBench(app);
+  graspkit::cli::RegisterSim(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -1,0 +1,453 @@
+// graspkit sim torque / trials / render: the MuJoCo work cell of SPEC §7-§8.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "commands.h"
+#include "graspkit/core/error.h"
+
+#ifdef GRASPKIT_HAVE_SIM
+#include <opencv2/core.hpp>
+
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/grasp_pose.h"
+#include "graspkit/sim/grasp_source.h"
+#include "graspkit/sim/renderer.h"
+#include "graspkit/sim/torque_experiment.h"
+#include "graspkit/sim/trials.h"
+#include "graspkit/vision/draw.h"
+#endif
+
+namespace graspkit::cli {
+
+#ifdef GRASPKIT_HAVE_SIM
+namespace {
+
+namespace fs = std::filesystem;
+
+// Options every sim command shares: which arm, and the high-fidelity models.
+struct CellOpts {
+  std::string robot = "ur5";
+  std::string assets;
+};
+
+void AddCellOptions(CLI::App* cmd, CellOpts& o) {
+  cmd->add_option("--robot", o.robot, "Arm of the primitive scene, from its DH table: ur5 or ur5e")
+      ->check(CLI::IsMember({"ur5", "ur5e"}));
+  cmd->add_option(
+      "--assets", o.assets,
+      "Use the high-fidelity models (Menagerie UR5e + Robotiq 2F-85 + YCB objects) from this folder "
+      "(shared/assets/mujoco)");
+}
+
+sim::SceneParams SceneFrom(const CellOpts& o) {
+  sim::SceneParams p;
+  p.robot = RobotModel::FromName(o.robot);
+  if (!o.assets.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(o.assets, ec)) throw DataError("--assets: no such folder: " + o.assets);
+    p.fidelity = sim::SceneFidelity::kHighFidelity;
+    p.asset_dir = o.assets;
+  }
+  return p;
+}
+
+std::string CellName(const sim::SceneParams& p) {
+  if (p.fidelity == sim::SceneFidelity::kHighFidelity) return "Menagerie UR5e + Robotiq 2F-85 + YCB objects";
+  return (p.robot.name() == "ur5e" ? std::string("UR5e") : std::string("UR5")) +
+         " (DH capsules) + two-finger gripper";
+}
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::vector<std::string> ObjectList(const std::string& spec) {
+  if (spec == "all") return sim::BuiltinObjectNames();
+  if (spec == "table2") return sim::Table2ObjectNames();
+  if (spec == "paper") return sim::PaperObjectNames();
+  std::vector<std::string> names = SplitList(spec);
+  if (names.empty())
+    throw UsageError("--objects: expected all, table2, paper or NAME,NAME..., got \"" + spec + "\"");
+  for (const std::string& n : names) sim::BuiltinObject(n);  // names an unknown one
+  return names;
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// A private scratch folder, removed at scope exit.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("graspkit-sim-" + std::to_string(rd()) + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+void WriteTorqueCsv(const fs::path& path, const sim::TorqueExperimentResult& r) {
+  std::ostringstream os;
+  os << "angle_error_deg,t_s,t_from_close_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
+  char line[256];
+  for (const sim::TorqueRun& run : r.runs) {
+    for (const sim::WrenchSample& w : run.log) {
+      const auto& f = w.wrench.force_N;
+      const auto& m = w.wrench.torque_Nm;
+      std::snprintf(line, sizeof line, "%g,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", run.angle_error_deg,
+                    w.t, w.t - run.close_start_s, f.x(), f.y(), f.z(), m.x(), m.y(), m.z());
+      os << line;
+    }
+  }
+  WriteTextFileAtomic(path, os.str());
+}
+
+// Mz over time, one curve an angle error (the Fig 14 analogue), through gnuplot.
+void PlotTorque(const fs::path& png, const sim::TorqueExperimentResult& r) {
+  ScratchDir scratch;
+  const fs::path data = scratch.path() / "mz.dat";
+  {
+    std::ofstream out(data);
+    for (const sim::TorqueRun& run : r.runs) {
+      for (size_t i = 0; i < run.log.size(); i += 5) {  // every 10 ms is plenty for a plot
+        const double t = run.log[i].t - run.close_start_s;
+        if (t >= -0.3) out << t << " " << run.log[i].wrench.torque_Nm.z() << "\n";
+      }
+      out << "\n\n";
+    }
+  }
+  const fs::path out_png = fs::absolute(png);
+  const fs::path tmp_png = scratch.path() / "plot.png";
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,520 font ',11'\n"
+     << "set output " << ShellQuote(tmp_png.string()) << "\n"
+     << "set title \"Platform Z torque while grasping the " << r.object << " (fixed)\"\n"
+     << "set xlabel 'time from the start of closing (s)'\nset ylabel 'M_z (N m)'\nset grid\n"
+     << "set key top right\nplot ";
+  for (size_t i = 0; i < r.runs.size(); ++i) {
+    char title[64];
+    std::snprintf(title, sizeof title, "angle error %g deg", r.runs[i].angle_error_deg);
+    gp << (i ? ", " : "") << ShellQuote(data.string()) << " index " << i
+       << " using 1:2 with lines lw 2 title '" << title << "'";
+  }
+  gp << "\n";
+  const fs::path script = scratch.path() / "plot.gp";
+  std::ofstream(script) << gp.str();
+  const std::string cmd = "gnuplot " + ShellQuote(script.string()) + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::error_code ec;
+  if (rc != 0 || !fs::exists(tmp_png, ec)) {
+    throw DataError("--plot: gnuplot failed (exit " + std::to_string(rc) +
+                    "); install gnuplot-nox, or leave out --plot");
+  }
+  std::ifstream in(tmp_png, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  WriteTextFileAtomic(out_png, bytes.str());
+}
+
+cv::Mat BgrOf(const sim::RenderedFrame& f) {
+  cv::Mat rgb(f.height, f.width, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data()));
+  cv::Mat bgr(f.height, f.width, CV_8UC3);
+  for (int r = 0; r < f.height; ++r) {
+    for (int c = 0; c < f.width; ++c) {
+      const cv::Vec3b& p = rgb.at<cv::Vec3b>(r, c);
+      bgr.at<cv::Vec3b>(r, c) = cv::Vec3b(p[2], p[1], p[0]);
+    }
+  }
+  return bgr;
+}
+
+nlohmann::json TallyJson(const sim::Tally& t) { return {{"trials", t.trials}, {"success", t.success}}; }
+
+nlohmann::json VariantJson(const sim::TrialsResult& r, const std::string& variant) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [name, t] : r.PerObject(variant)) per[name] = TallyJson(t);
+  return {{"success_rate", r.Total(variant).rate()}, {"per_object", per}};
+}
+
+void RegisterTorque(CLI::App& sim_cmd) {
+  auto* cmd = sim_cmd.add_subcommand(
+      "torque", "Paper Fig 14: the platform's Z torque when grasping a fixed object with an angle error");
+  struct Opts {
+    CellOpts cell;
+    std::string object, csv, plot;
+    std::vector<double> errors{0.0, 10.0};
+    double yaw_deg = 20.0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--object", o->object,
+                  "screwdriver, banana, hammer, wrench (paper), or any built-in object")
+      ->required();
+  cmd->add_option("--angle-error", o->errors,
+                  "Angle errors added to the oracle's angle, degrees (comma list)")
+      ->delimiter(',');
+  cmd->add_option("--yaw", o->yaw_deg, "The object's yaw on the platform, degrees");
+  cmd->add_option("--csv", o->csv, "Write the sensor log (every physics step) as CSV");
+  cmd->add_option("--plot", o->plot, "Plot Mz over time per angle error (PNG, needs gnuplot)");
+  cmd->add_flag("--json", o->json, "Print JSON");
+  AddCellOptions(cmd, o->cell);
+  cmd->callback([o] {
+    sim::TorqueExperimentParams p;
+    p.object = o->object;
+    p.angle_errors_deg = o->errors;
+    p.yaw_rad = DegToRad(o->yaw_deg);
+    p.scene = SceneFrom(o->cell);
+    const sim::TorqueExperimentResult r = sim::RunTorqueExperiment(p);
+    if (!o->csv.empty()) WriteTorqueCsv(o->csv, r);
+    if (!o->plot.empty()) PlotTorque(o->plot, r);
+    if (o->json) {
+      nlohmann::json runs = nlohmann::json::array();
+      for (const sim::TorqueRun& run : r.runs) {
+        runs.push_back({{"angle_error_deg", run.angle_error_deg},
+                        {"peak_abs_mz_nm", run.peak_abs_mz_nm},
+                        {"mean_abs_mz_nm", run.mean_abs_mz_nm},
+                        {"outcome", sim::ToString(run.outcome)}});
+      }
+      PrintJson({{"object", r.object}, {"runs", runs}});
+      return;
+    }
+    std::printf("graspkit sim torque: %s fixed on the platform, %s\n", r.object.c_str(),
+                CellName(p.scene).c_str());
+    std::printf("%-18s %-16s %-16s %s\n", "angle error (deg)", "peak |Mz| (N m)", "mean |Mz| (N m)", "grip");
+    for (const sim::TorqueRun& run : r.runs) {
+      std::printf("%-18g %-16.4f %-16.4f %s\n", run.angle_error_deg, run.peak_abs_mz_nm, run.mean_abs_mz_nm,
+                  sim::ToString(run.outcome));
+    }
+    std::printf("(|Mz| from the start of closing to the end of a 1 s hold)\n");
+    if (!o->csv.empty()) std::printf("wrote %s\n", o->csv.c_str());
+    if (!o->plot.empty()) std::printf("wrote %s\n", o->plot.c_str());
+  });
+}
+
+void RegisterTrials(CLI::App& sim_cmd) {
+  auto* cmd =
+      sim_cmd.add_subcommand("trials", "Table 2 in simulation: grasp-and-lift trials at random placements");
+  struct Opts {
+    CellOpts cell;
+    std::string objects = "table2", detector;
+    int placements = 10;
+    std::uint32_t seed = 1;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--objects", o->objects, "all, table2 (default), paper, or NAME,NAME,...");
+  cmd->add_option("--placements", o->placements, "Random placements an object")->check(CLI::Range(1, 10000));
+  cmd->add_option("--seed", o->seed, "Seed of the placements");
+  cmd->add_option("--detector", o->detector,
+                  "Grasp from the rendered image through this detector model instead of the oracle");
+  cmd->add_flag("--json", o->json, "Print JSON");
+  AddCellOptions(cmd, o->cell);
+  cmd->callback([o] {
+    std::unique_ptr<sim::GraspSource> source;
+    if (!o->detector.empty()) {
+      sim::DetectorSourceParams dp;
+      dp.model = o->detector;
+      source = sim::MakeDetectorGraspSource(dp);  // throws until the detector exists
+    } else {
+      source = sim::MakeOracleGraspSource();
+    }
+    sim::TrialsParams p;
+    p.objects = ObjectList(o->objects);
+    p.placements = o->placements;
+    p.seed = o->seed;
+    p.scene = SceneFrom(o->cell);
+    const sim::TrialsResult r = sim::RunGraspTrials(p, *source);
+    const std::string& primary = r.variants.front();
+    if (o->json) {
+      nlohmann::json j = VariantJson(r, primary);
+      j["source"] = r.source;
+      j["realtime_factor"] = r.realtime_factor();
+      j["sim_time_s"] = r.sim_time_s;
+      j["wall_time_s"] = r.wall_time_s;
+      if (r.variants.size() > 1) {
+        nlohmann::json v = nlohmann::json::object();
+        for (const std::string& name : r.variants) v[name] = VariantJson(r, name);
+        j["variants"] = v;
+      }
+      nlohmann::json trials = nlohmann::json::array();
+      for (const sim::TrialRecord& t : r.trials) {
+        trials.push_back({{"object", t.object},
+                          {"placement", t.placement},
+                          {"variant", t.variant},
+                          {"x_m", t.x_m},
+                          {"y_m", t.y_m},
+                          {"yaw_deg", RadToDeg(t.yaw_rad)},
+                          {"grasp", GraspToJson(t.grasp)},
+                          {"outcome", sim::ToString(t.outcome)},
+                          {"success", t.outcome == sim::TrialOutcome::kSuccess},
+                          {"message", t.message},
+                          {"lift_m", t.lift_m},
+                          {"peak_abs_mz_nm", t.peak_abs_mz_nm},
+                          {"mean_abs_mz_nm", t.mean_abs_mz_nm},
+                          {"sim_time_s", t.sim_time_s},
+                          {"wall_time_s", t.wall_time_s}});
+      }
+      j["trials"] = trials;
+      PrintJson(j);
+      return;
+    }
+    std::printf("graspkit sim trials: %s grasps, %zu objects x %d placements (seed %u), %s\n",
+                r.source.c_str(), p.objects.size(), p.placements, p.seed, CellName(p.scene).c_str());
+    std::printf("%-14s", "object");
+    for (const std::string& v : r.variants) std::printf(" %10s", v.c_str());
+    std::printf("\n");
+    for (const std::string& name : p.objects) {
+      std::printf("%-14s", name.c_str());
+      for (const std::string& v : r.variants) {
+        const sim::Tally t = r.PerObject(v)[name];
+        std::printf(" %7d/%-2d", t.success, t.trials);
+      }
+      std::printf("\n");
+    }
+    std::printf("%-14s", "success rate");
+    for (const std::string& v : r.variants) std::printf(" %9.1f%%", 100.0 * r.Total(v).rate());
+    std::printf("   (paper, real robot: 88.3%%)\n");
+    for (const sim::TrialRecord& t : r.trials) {
+      if (t.outcome != sim::TrialOutcome::kSuccess) {
+        std::printf("  %s #%d (%s): %s: %s\n", t.object.c_str(), t.placement, t.variant.c_str(),
+                    sim::ToString(t.outcome), t.message.c_str());
+      }
+    }
+    std::printf("realtime factor %.1f (simulated s per wall-clock s of physics, one thread)\n",
+                r.realtime_factor());
+  });
+}
+
+void RegisterRender(CLI::App& sim_cmd) {
+  auto* cmd =
+      sim_cmd.add_subcommand("render", "Render the overhead RGB-D camera over one object, to look at");
+  struct Opts {
+    CellOpts cell;
+    std::string object, out, frames, trial_frames;
+    double x = 0.0, y = 0.0, yaw_deg = 30.0, fps = 10.0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--object", o->object, "A built-in object (or NAME,NAME,... side by side)")->required();
+  cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
+  cmd->add_option("--frames", o->frames,
+                  "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
+                  "k object k, 255 robot), camera.json, X_BC.json, grasp.json (the oracle's) and grasp.png");
+  cmd->add_option("--trial-frames", o->trial_frames, "Run the oracle grasp and write its frames here (PNG)");
+  cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames")->check(CLI::Range(0.5, 100.0));
+  cmd->add_option("--x", o->x, "Object position on the platform, x (m)");
+  cmd->add_option("--y", o->y, "Object position on the platform, y (m)");
+  cmd->add_option("--yaw", o->yaw_deg, "Object yaw, degrees");
+  cmd->add_flag("--json", o->json, "Print JSON");
+  AddCellOptions(cmd, o->cell);
+  cmd->callback([o] {
+    sim::SceneParams p = SceneFrom(o->cell);
+    const std::vector<std::string> names = SplitList(o->object);
+    if (names.empty()) throw UsageError("--object: expected a name, got \"" + o->object + "\"");
+    for (size_t i = 0; i < names.size(); ++i) {
+      sim::ObjectPlacement pl;
+      pl.model = sim::BuiltinObject(names[i]);
+      // One object at (x, y); several on a 3-wide grid around it.
+      const bool grid = names.size() > 1;
+      pl.x_m = o->x + (grid ? 0.15 * (static_cast<int>(i % 3) - 1) : 0.0);
+      pl.y_m = o->y + (grid ? 0.12 * (1 - static_cast<int>(i / 3)) : 0.0);
+      pl.yaw_rad = DegToRad(o->yaw_deg);
+      p.objects.push_back(pl);
+    }
+    sim::Scene scene(p);
+    scene.Settle(0.3);
+    sim::Renderer renderer(scene);
+    const sim::RenderedFrame f = renderer.Render(scene);
+    const cv::Mat bgr = BgrOf(f);
+    WriteImageAtomic(o->out, bgr);
+    const sim::GraspCandidate grasp = sim::OracleGrasp(scene, 0);
+    std::vector<std::string> written{o->out};
+    if (!o->frames.empty()) {
+      const fs::path dir(o->frames);
+      fs::create_directories(dir);
+      const cv::Mat depth(f.height, f.width, CV_32FC1, const_cast<float*>(f.depth_m.data()));
+      const cv::Mat mask(f.height, f.width, CV_8UC1, const_cast<std::uint8_t*>(f.segmentation.data()));
+      cv::Mat drawn = bgr.clone();
+      DrawGrasps(drawn, {grasp.grasp});
+      WriteImageAtomic(dir / "r.png", bgr);
+      WriteImageAtomic(dir / "d.tiff", depth);
+      WriteImageAtomic(dir / "mask.png", mask);
+      WriteImageAtomic(dir / "grasp.png", drawn);
+      WriteTextFileAtomic(dir / "camera.json", IntrinsicsToJson(scene.camera()).dump(2) + "\n");
+      WriteTextFileAtomic(dir / "X_BC.json", HandEyeToJson(scene.X_BC()).dump(2) + "\n");
+      WriteTextFileAtomic(dir / "grasp.json", GraspToJson(grasp.grasp).dump(2) + "\n");
+      for (const char* n :
+           {"r.png", "d.tiff", "mask.png", "grasp.png", "camera.json", "X_BC.json", "grasp.json"}) {
+        written.push_back((dir / n).string());
+      }
+    }
+    std::string outcome;
+    if (!o->trial_frames.empty()) {
+      const fs::path dir(o->trial_frames);
+      fs::create_directories(dir);
+      const GripperPose pose = GraspToBaseAtDepth(grasp.grasp, *grasp.depth_m, scene.camera(), scene.X_BC());
+      int frame = 0;
+      double next_t = 0.0;
+      const sim::GraspTrialResult r = sim::RunGraspTrial(scene, 0, pose, {}, [&](sim::Scene& s, double t) {
+        if (t + 1e-9 < next_t) return;
+        next_t += 1.0 / o->fps;
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04d.png", frame++);
+        WriteImageAtomic(dir / name, BgrOf(renderer.Render(s)));
+      });
+      outcome = sim::ToString(r.outcome);
+      written.push_back((dir / "frame_*.png").string() + " (" + std::to_string(frame) + " frames, grasp " +
+                        outcome + ")");
+    }
+    if (o->json) {
+      PrintJson({{"object", o->object},
+                 {"written", written},
+                 {"oracle_grasp", GraspToJson(grasp.grasp)},
+                 {"trial", outcome.empty() ? nlohmann::json() : nlohmann::json(outcome)}});
+      return;
+    }
+    for (const std::string& w : written) std::printf("wrote %s\n", w.c_str());
+  });
+}
+
+}  // namespace
+
+void RegisterSim(CLI::App& app) {
+  auto* cmd =
+      app.add_subcommand("sim", "MuJoCo simulation: the paper's torque experiment and Table 2 grasp trials");
+  cmd->require_subcommand(1);
+  RegisterTorque(*cmd);
+  RegisterTrials(*cmd);
+  RegisterRender(*cmd);
+}
+
+#else
+
+void RegisterSim(CLI::App& app) {
+  auto* cmd = app.add_subcommand("sim", "MuJoCo simulation (not in this build)");
+  cmd->allow_extras();
+  cmd->callback(
+      [] { throw DataError("this graspkit was built without MuJoCo (libmujoco-dev) and EGL: no sim"); });
+}
+
+#endif
+
+}  // namespace graspkit::cli

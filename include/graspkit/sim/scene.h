@@ -1,0 +1,215 @@
+#pragma once
+/// @file
+/// The simulated work cell of SPEC §7 in MuJoCo 2.2.2: a UR arm built from the kinematics'
+/// DH table, a parallel-jaw gripper, a platform on a six-axis force/torque sensor, a fixed
+/// overhead RGB-D camera and the objects. The scene writes its own MJCF (`BuildSceneXml`) and
+/// owns the compiled mjModel / mjData (`Scene`).
+///
+/// Frames: B the robot base = MuJoCo's world frame (z up); i = 1..6 the DH frames, each the
+/// frame of MuJoCo body `link<i>` (so MuJoCo's joint angles are the kinematics' joint angles);
+/// F = frame 6, the flange; T the tool centre point (between the pads, at their middle);
+/// P the platform top centre (axes parallel to B); S the force/torque sensor site under the
+/// platform (axes parallel to B); C the camera (x right, y down, z along the optical axis);
+/// O an object's frame (objects.h).
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "graspkit/core/camera.h"
+#include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/sim/objects.h"
+
+struct mjModel_;
+struct mjData_;
+
+namespace graspkit::sim {
+
+/// The platform on the force/torque sensor.
+struct PlatformParams {
+  Eigen::Vector3d p_BP{0.45, 0.0, 0.10};    ///< Top centre in the base frame, metres. @pre finite.
+  Eigen::Vector2d half_size_m{0.25, 0.20};  ///< Half extents along x_B, y_B. @pre > 0.
+  double thickness_m = 0.02;                ///< @pre > 0.
+  double friction = 0.5;                    ///< @pre > 0.
+};
+
+/// The built-in parallel-jaw gripper: two fingers on prismatic joints, each driven by its own
+/// force-limited position servo, with friction pads.
+struct GripperParams {
+  double max_opening_m = 0.10;     ///< Pad-to-pad distance fully open. @pre in (0.02, 0.2].
+  double grip_force_n = 30.0;      ///< Force limit of each finger servo. @pre > 0.
+  double pad_friction = 1.2;       ///< @pre > 0.
+  double jaw_m = 0.022;            ///< Pad extent across the closing direction (the grasp's h). @pre > 0.
+  double pad_length_m = 0.04;      ///< Pad extent along the approach axis. @pre in (0.005, 0.06].
+  double closing_speed_mps = 0.1;  ///< Speed of each finger's servo target when closing. @pre > 0.
+};
+
+/// Where an object lies. Position in the platform frame P (on its top surface), yaw about z.
+struct ObjectPlacement {
+  ObjectModel model;
+  double x_m = 0.0;  ///< @pre inside the platform.
+  double y_m = 0.0;  ///< @pre inside the platform.
+  double yaw_rad = 0.0;
+  /// Welded to the platform (the torque experiment) rather than free (grasp-and-lift).
+  bool fixed = false;
+};
+
+/// Which models make up the scene.
+enum class SceneFidelity {
+  kPrimitive,     ///< The project's own: DH capsule arm, two-finger gripper, primitive objects.
+  kHighFidelity,  ///< Menagerie UR5e + Robotiq 2F-85 + YCB objects from `asset_dir`.
+};
+
+/// Everything that defines a scene.
+struct SceneParams {
+  /// The arm (its DH table shapes the MJCF arm). High fidelity uses RobotModel::Ur5e().
+  RobotModel robot = RobotModel::Ur5();
+  /// Overhead camera intrinsics. MuJoCo 2.2.2 renders square pixels only. @pre fx == fy.
+  CameraIntrinsics camera{615.0, 615.0, 320.0, 240.0, 640, 480};
+  double camera_height_m = 0.70;  ///< Optical centre above the platform top. @pre > 0.1.
+  /// Camera position offset from the point above the platform centre (x_B, y_B), metres.
+  Eigen::Vector2d camera_offset_m{0.0, 0.0};
+  PlatformParams platform;
+  GripperParams gripper;
+  std::vector<ObjectPlacement> objects;
+  double timestep_s = 0.002;  ///< @pre in (0, 0.01].
+  SceneFidelity fidelity = SceneFidelity::kPrimitive;
+  /// The folder holding `menagerie/` and `ycb/` (shared/assets/mujoco). High fidelity only.
+  std::filesystem::path asset_dir;
+
+  /// @throws std::invalid_argument naming the first bad field or placement.
+  void Validate() const;
+};
+
+/// The platform sensor's reading: the force and torque the sensor exerts on the platform
+/// (and everything welded to it), in the sensor frame S (axes parallel to B), torque about S.
+struct Wrench {
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_Nm = Eigen::Vector3d::Zero();
+};
+
+/// The MJCF text of the primitive scene (SceneFidelity::kPrimitive).
+/// @throws std::invalid_argument as SceneParams::Validate.
+std::string BuildSceneXml(const SceneParams& params);
+
+/// A compiled scene and its simulation state (MuJoCo's model/data split, owned together).
+class Scene {
+ public:
+  /// Writes the MJCF, compiles it and places the arm at start_configuration().
+  /// @throws std::invalid_argument as SceneParams::Validate, or when the start pose (0.3 m
+  ///   above and beside the platform) is out of the arm's reach.
+  /// @throws DataError when an asset is missing (high fidelity: names the path) or MuJoCo
+  ///   rejects the model (with MuJoCo's message).
+  explicit Scene(const SceneParams& params);
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  const mjModel_* model() const { return model_.get(); }
+  mjData_* data() { return data_.get(); }
+  const mjData_* data() const { return data_.get(); }
+  const SceneParams& params() const { return params_; }
+  const std::string& xml() const { return xml_; }
+
+  /// The arm's kinematics with the gripper's flange → TCP offset X_FT; IK with it reaches T.
+  const RobotModel& robot() const { return robot_; }
+  /// The overhead camera in the base frame.
+  const Eigen::Isometry3d& X_BC() const { return X_BC_; }
+  const CameraIntrinsics& camera() const { return params_.camera; }
+  /// Height of the platform top in B, metres.
+  double platform_top_z() const { return params_.platform.p_BP.z(); }
+  /// The arm's configuration at construction: the tool above and beside the platform, out of
+  /// the camera's view, pointing down.
+  const JointVector& start_configuration() const { return q_start_; }
+
+  int num_objects() const { return static_cast<int>(objects_.size()); }
+  /// @throws std::invalid_argument naming the object and the ones present.
+  int FindObject(const std::string& name) const;
+  const std::string& object_name(int i) const;
+  bool object_fixed(int i) const;
+  /// MuJoCo body id of object i.
+  int object_body(int i) const;
+  /// X_BO of object i now.
+  Eigen::Isometry3d ObjectPose(int i) const;
+  /// Centre of mass of object i in B now.
+  Eigen::Vector3d ObjectCom(int i) const;
+  /// The object's principal axis of least inertia (its long axis) projected on the horizontal
+  /// plane, unit, in B.
+  Eigen::Vector3d ObjectLongAxis(int i) const;
+  /// The object a MuJoCo geom belongs to, or −1.
+  int ObjectOfGeom(int geom_id) const;
+
+  /// Arm joint angles now.
+  JointVector ArmPositions() const;
+  /// Puts the arm at q at rest (servo targets = q) and the gripper open; recomputes the state.
+  void ResetArm(const JointVector& q);
+  /// The tool frame T in B from the simulation (MuJoCo site `tcp`).
+  Eigen::Isometry3d ToolPose() const;
+
+  /// Commands the gripper to open to a pad-to-pad distance (clamped to what it can do).
+  void OpenGripper(double opening_m);
+  /// Commands the gripper to close with its force-limited servos.
+  void CloseGripper();
+  /// Pad-to-pad distance now, metres.
+  double GripperOpening() const;
+  /// Pad-to-pad distance fully open, metres.
+  double max_opening_m() const { return max_opening_m_; }
+  /// How far the fingertips reach beyond the TCP along the approach axis, metres.
+  double tcp_to_fingertip_m() const { return tcp_to_fingertip_m_; }
+  /// Sum of MuJoCo's warning counters (instability, buffer overflows) since construction.
+  int WarningCount() const;
+
+  /// One control period: arm servo targets q_des with velocity and gravity feed-forward
+  /// (what a UR controller adds to its position loop), then one physics step.
+  void Step(const JointVector& q_des, const JointVector& qd_des);
+  /// Physics steps with the arm holding its servo targets.
+  void Settle(double duration_s);
+  double time() const;
+  double timestep() const { return params_.timestep_s; }
+
+  /// The platform's six-axis sensor now (valid after a step or Forward()).
+  Wrench PlatformWrench() const;
+
+  /// Recomputes positions, velocities and sensors for the current state without stepping.
+  void Forward();
+
+ private:
+  struct ModelDeleter {
+    void operator()(mjModel_* m) const;
+  };
+  struct DataDeleter {
+    void operator()(mjData_* d) const;
+  };
+  struct ObjectInfo {
+    std::string name;
+    int body = -1;
+    bool fixed = false;
+  };
+  void Bind();
+
+  SceneParams params_;
+  std::string xml_;
+  std::unique_ptr<mjModel_, ModelDeleter> model_;
+  std::unique_ptr<mjData_, DataDeleter> data_;
+  RobotModel robot_;
+  Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity();
+  JointVector q_start_ = JointVector::Zero();
+  std::vector<ObjectInfo> objects_;
+  std::vector<int> object_of_body_;
+  int arm_qpos_[6]{}, arm_dof_[6]{}, arm_act_[6]{};
+  JointVector arm_damping_ = JointVector::Zero();
+  int finger_act_[2]{-1, -1}, finger_qpos_[2]{-1, -1};
+  int gripper_act_ = -1;                            // high fidelity: the 2F-85's single actuator
+  double finger_target_ = 0.0, finger_goal_ = 0.0;  // servo target (ramped) and where it goes
+  JointVector q_hold_ = JointVector::Zero();
+  int tcp_site_ = -1, flange_site_ = -1;
+  int force_adr_ = -1, torque_adr_ = -1;
+  double max_opening_m_ = 0.0, tcp_to_fingertip_m_ = 0.0;
+};
+
+}  // namespace graspkit::sim

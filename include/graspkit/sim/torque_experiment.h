@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// The paper's torque experiment (§3.3, Fig 14): the object is fixed on the platform, the arm
+/// grasps it with the oracle's angle plus a chosen angle error, and the platform's six-axis
+/// sensor records the Z torque. An angle error makes the jaws meet the object off its
+/// principal axis and twist it: the "harmful" Mz that the stage-2 angle correction reduces.
+
+#include <string>
+#include <vector>
+
+#include "graspkit/sim/grasp_trial.h"
+#include "graspkit/sim/scene.h"
+
+namespace graspkit::sim {
+
+/// Settings of the torque experiment. The statistics of a run cover the samples from the
+/// start of closing to the end of the hold.
+struct TorqueExperimentParams {
+  std::string object = "screwdriver";               ///< A built-in object (objects.h).
+  std::vector<double> angle_errors_deg{0.0, 10.0};  ///< One run each. @pre finite, not empty.
+  double yaw_rad = 0.3;                             ///< The object's yaw on the platform. @pre finite.
+  /// Where the object's centre of mass sits on the platform (P frame), metres; (0, 0) puts it
+  /// over the sensor.
+  double x_m = 0.0, y_m = 0.0;
+  SceneParams scene;       ///< The cell; its `objects` are replaced by the one fixed object.
+  GraspTrialParams trial;  ///< `lift` is forced off: the arm keeps gripping.
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+};
+
+/// One run of the experiment.
+struct TorqueRun {
+  double angle_error_deg = 0.0;
+  double peak_abs_mz_nm = 0.0;  ///< max |Mz| from the start of closing to the end.
+  double mean_abs_mz_nm = 0.0;  ///< mean |Mz| over the same window.
+  double close_start_s = 0.0;
+  TrialOutcome outcome = TrialOutcome::kMissed;
+  std::string message;
+  double sim_time_s = 0.0, wall_time_s = 0.0;
+  std::vector<WrenchSample> log;  ///< Every physics step from the start of the motion.
+};
+
+/// All runs of one object.
+struct TorqueExperimentResult {
+  std::string object;
+  std::vector<TorqueRun> runs;
+};
+
+/// Runs the experiment: one fresh scene a run, so the runs differ only in the angle error.
+/// @throws std::invalid_argument for bad parameters, an unknown object, or a grasp that is out
+///   of the arm's reach (names the pose).
+TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params);
+
+}  // namespace graspkit::sim

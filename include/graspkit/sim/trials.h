@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// Grasp-and-lift trials (SPEC §8, Table 2, in simulation): each object, free on the platform,
+/// at seeded random placements; the grasp comes from a GraspSource (the oracle now, the
+/// detector later); success = lifted ≥ 5 cm and held for 1 s.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "graspkit/core/grasp.h"
+#include "graspkit/sim/grasp_source.h"
+#include "graspkit/sim/grasp_trial.h"
+#include "graspkit/sim/scene.h"
+
+namespace graspkit::sim {
+
+/// Settings of a series of trials.
+struct TrialsParams {
+  std::vector<std::string> objects{"pliers", "shampoo", "mouse", "glasses_case", "glue_stick", "screwdriver"};
+  int placements = 10;                   ///< Random placements an object. @pre ≥ 1.
+  std::uint32_t seed = 1;                ///< Placement k of object "name" depends on (seed, name, k) only.
+  double placement_half_range_m = 0.08;  ///< x, y uniform in ±this on the platform. @pre ≥ 0.
+  double settle_s = 0.3;                 ///< The object settles this long before the grasp. @pre ≥ 0.
+  SceneParams scene;                     ///< The cell; its `objects` are replaced by the one free object.
+  GraspTrialParams trial;                ///< `lift` is forced on.
+
+  /// @throws std::invalid_argument naming the first bad field or unknown object.
+  void Validate() const;
+};
+
+/// One grasp of one placement by one variant of the source.
+struct TrialRecord {
+  std::string object;
+  int placement = 0;
+  std::string variant;
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;  ///< The placement (platform frame P).
+  Grasp grasp;                                 ///< The image grasp that was executed.
+  TrialOutcome outcome = TrialOutcome::kMissed;
+  std::string message;
+  double lift_m = 0.0;
+  double peak_abs_mz_nm = 0.0;  ///< Platform Z torque from the start of closing.
+  double mean_abs_mz_nm = 0.0;
+  double sim_time_s = 0.0, wall_time_s = 0.0;
+};
+
+/// Successes out of trials.
+struct Tally {
+  int trials = 0;
+  int success = 0;
+  double rate() const { return trials ? static_cast<double>(success) / trials : 0.0; }
+};
+
+/// The whole series.
+struct TrialsResult {
+  std::string source;                 ///< GraspSource::name().
+  std::vector<std::string> variants;  ///< GraspSource::variants().
+  std::vector<TrialRecord> trials;
+  double sim_time_s = 0.0;   ///< Simulated seconds: settling and grasp motions.
+  double wall_time_s = 0.0;  ///< Wall-clock seconds their physics took (one thread, no rendering).
+
+  /// Simulated seconds per wall-clock second of the physics.
+  double realtime_factor() const { return wall_time_s > 0 ? sim_time_s / wall_time_s : 0.0; }
+  /// All trials of a variant.
+  Tally Total(const std::string& variant) const;
+  /// Per object, for a variant.
+  std::map<std::string, Tally> PerObject(const std::string& variant) const;
+};
+
+/// The placement k of an object: (x, y, yaw) from (seed, object name, k).
+struct Placement {
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+};
+Placement RandomPlacement(std::uint32_t seed, const std::string& object, int k, double half_range_m);
+
+/// Runs every object × placement × variant of `source`. Each grasp starts from a freshly built
+/// and settled scene, so the variants see identical placements.
+/// @throws std::invalid_argument as TrialsParams::Validate.
+TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source);
+
+}  // namespace graspkit::sim

@@ -1,0 +1,185 @@
+#include "graspkit/sim/grasp_source.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/camera.h"
+#include "graspkit/core/error.h"
+
+namespace graspkit::sim {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+struct RayHit {
+  double z = 0.0;
+  int object = -1;
+};
+
+// A vertical ray down onto the platform at (x, y): the first surface it meets.
+std::optional<RayHit> SurfaceBelow(const Scene& scene, const Vector2d& xy) {
+  const mjtNum pnt[3] = {xy.x(), xy.y(), scene.platform_top_z() + 0.25};
+  const mjtNum vec[3] = {0, 0, -1};
+  int geom = -1;
+  const mjtNum dist = mj_ray(scene.model(), scene.data(), pnt, vec, nullptr, /*flg_static=*/1,
+                             /*bodyexclude=*/-1, &geom);
+  if (dist < 0) return std::nullopt;
+  return RayHit{pnt[2] - dist, scene.ObjectOfGeom(geom)};
+}
+
+class OracleSource final : public GraspSource {
+ public:
+  explicit OracleSource(const OracleParams& p) : params_(p) {}
+  std::string name() const override { return "oracle"; }
+  std::vector<std::string> variants() const override { return {"oracle"}; }
+  bool needs_image() const override { return false; }
+  std::vector<GraspCandidate> Propose(const GraspQuery& query) override {
+    GRASPKIT_CHECK_ARG(query.scene != nullptr, "grasp query without a scene");
+    return {OracleGrasp(*query.scene, query.object, params_)};
+  }
+
+ private:
+  OracleParams params_;
+};
+
+}  // namespace
+
+std::unique_ptr<GraspSource> MakeOracleGraspSource(const OracleParams& params) {
+  GRASPKIT_CHECK_ARG(std::isfinite(params.opening_margin_m) && params.opening_margin_m >= 0,
+                     "oracle opening margin must be >= 0, got ", params.opening_margin_m);
+  GRASPKIT_CHECK_ARG(std::isfinite(params.angle_offset_rad), "oracle angle offset must be finite");
+  return std::make_unique<OracleSource>(params);
+}
+
+GraspCandidate OracleGrasp(const Scene& scene, int object, const OracleParams& params) {
+  GRASPKIT_CHECK_ARG(object >= 0 && object < scene.num_objects(), "object index ", object,
+                     " out of range (the scene has ", scene.num_objects(), " objects)");
+  const Vector3d com = scene.ObjectCom(object);
+  const Vector3d axis = scene.ObjectLongAxis(object);
+  const Vector3d closing(-axis.y(), axis.x(), 0.0);
+
+  // The object's extent along the closing line through the centre of mass, from the camera's
+  // side (vertical rays). The grasp is centred between the two sides, so that both jaws touch
+  // together, as a detector's rectangle would be; for a symmetric section that is the centre of
+  // mass itself.
+  constexpr double kStep = 0.002;
+  double s_min = 1e9, s_max = -1e9;
+  for (double s = -0.12; s <= 0.12 + 1e-9; s += kStep) {
+    const std::optional<RayHit> hit = SurfaceBelow(scene, com.head<2>() + s * closing.head<2>());
+    if (hit && hit->object == object) {
+      s_min = std::min(s_min, s);
+      s_max = std::max(s_max, s);
+    }
+  }
+  GRASPKIT_CHECK_DATA(s_max >= s_min, "the camera's rays do not meet '", scene.object_name(object),
+                      "' across its centre of mass");
+  // Refine both edges by bisection to well below a millimetre: an off-centre grasp lets one
+  // jaw touch first and push.
+  auto on_object = [&](double s) {
+    const std::optional<RayHit> hit = SurfaceBelow(scene, com.head<2>() + s * closing.head<2>());
+    return hit && hit->object == object;
+  };
+  auto refine = [&](double inside, double outside) {
+    for (int k = 0; k < 16; ++k) {
+      const double mid = (inside + outside) / 2;
+      (on_object(mid) ? inside : outside) = mid;
+    }
+    return (inside + outside) / 2;
+  };
+  s_min = refine(s_min, s_min - kStep);
+  s_max = refine(s_max, s_max + kStep);
+  const double s_centre = (s_min + s_max) / 2;
+  const double reach = (s_max - s_min) / 2;
+  const Eigen::Vector2d xy = com.head<2>() + s_centre * closing.head<2>();
+  // The seen surface there (the platform when a gap lies there, as between pliers handles).
+  const std::optional<RayHit> top = SurfaceBelow(scene, xy);
+  GRASPKIT_CHECK_DATA(top.has_value(), "no surface below the grasp centre of '", scene.object_name(object),
+                      "'");
+
+  const CameraIntrinsics& K = scene.camera();
+  const Eigen::Isometry3d X_CB = scene.X_BC().inverse();
+  const Vector3d p_C = X_CB * Vector3d(xy.x(), xy.y(), top->z);
+  GRASPKIT_CHECK_DATA(p_C.z() > 0, "'", scene.object_name(object), "' is behind the camera");
+  const Vector2d px = Project(K, p_C);
+  GRASPKIT_CHECK_DATA(px.x() >= 0 && px.x() <= K.width - 1 && px.y() >= 0 && px.y() <= K.height - 1, "'",
+                      scene.object_name(object), "' is outside the camera's view (pixel ", px.x(), ", ",
+                      px.y(), ")");
+  const Vector3d c_C = X_CB.linear() * closing;
+  GraspCandidate g;
+  g.variant = "oracle";
+  g.grasp.x = px.x();
+  g.grasp.y = px.y();
+  g.grasp.theta = WrapHalfPi(std::atan2(-c_C.y(), c_C.x()) + params.angle_offset_rad);
+  g.grasp.w = (2.0 * reach + params.opening_margin_m) * K.fx / p_C.z();
+  g.grasp.h = scene.params().gripper.jaw_m * K.fy / p_C.z();
+  g.grasp.score = 1.0;
+  g.depth_m = p_C.z();
+  return g;
+}
+
+namespace {
+
+class DetectorSource final : public GraspSource {
+ public:
+  explicit DetectorSource(DetectorSourceParams p) : params_(std::move(p)) {}
+  std::string name() const override { return "detector"; }
+  std::vector<std::string> variants() const override {
+    if (params_.has_stage2) return {"stage1", "fused"};
+    return {"stage1"};
+  }
+  bool needs_image() const override { return true; }
+  std::vector<GraspCandidate> Propose(const GraspQuery& query) override {
+    GRASPKIT_CHECK_ARG(query.scene != nullptr && query.frame != nullptr,
+                       "the detector needs the rendered frame");
+    GRASPKIT_CHECK_ARG(query.object >= 0 && query.object < query.scene->num_objects(), "object index ",
+                       query.object, " out of range");
+    const DetectorOutput out = params_.detect(*query.frame);
+    std::vector<GraspCandidate> candidates;
+    auto add = [&](const char* variant, const std::vector<Grasp>& ranked) {
+      const std::optional<Grasp> g = BestGraspOnObject(ranked, *query.frame, query.object);
+      GRASPKIT_CHECK_DATA(g.has_value(), "the detector (", variant, ", ", ranked.size(),
+                          " grasps) found no grasp centred on '", query.scene->object_name(query.object),
+                          "'");
+      candidates.push_back({variant, *g, std::nullopt});
+    };
+    add("stage1", out.stage1);
+    if (params_.has_stage2) {
+      GRASPKIT_CHECK_DATA(out.fused.has_value(), "the detector gave no fused (stage 2) grasps");
+      add("fused", *out.fused);
+    }
+    return candidates;
+  }
+
+ private:
+  DetectorSourceParams params_;
+};
+
+}  // namespace
+
+std::optional<Grasp> BestGraspOnObject(const std::vector<Grasp>& ranked, const RenderedFrame& frame,
+                                       int object) {
+  std::optional<Grasp> best;
+  for (const Grasp& g : ranked) {
+    if (!g.IsFinite()) continue;
+    const long u = std::lround(g.x), v = std::lround(g.y);
+    if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) continue;
+    if (frame.segmentation[static_cast<size_t>(v) * frame.width + u] != object + 1) continue;
+    if (!best || g.score > best->score) best = g;
+  }
+  return best;
+}
+
+std::unique_ptr<GraspSource> MakeDetectorGraspSource(const DetectorSourceParams& params) {
+  GRASPKIT_CHECK_ARG(
+      static_cast<bool>(params.detect), "detector not available in this build yet (model '",
+      params.model.string(),
+      "'): no grasp detector backend (SPEC §3-§4) is linked into the simulation; use the oracle");
+  return std::make_unique<DetectorSource>(params);
+}
+
+}  // namespace graspkit::sim

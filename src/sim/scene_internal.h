@@ -1,0 +1,54 @@
+#pragma once
+// Internal to graspkit::sim: shared by the primitive and the high-fidelity scene writers.
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "graspkit/sim/scene.h"
+
+struct mjModel_;
+
+namespace graspkit::sim::internal {
+
+// Flange → TCP distance of the built-in gripper (middle of the pads), metres.
+double TcpOffset(const GripperParams& g);
+
+// Pieces of the MJCF shared by the primitive and the high-fidelity scenes.
+void WriteHeader(std::ostringstream& os, const SceneParams& p);     // <mujoco>, compiler .. statistic
+void WriteCellAssets(std::ostringstream& os);                       // floor and platform materials
+void WriteCellWorld(std::ostringstream& os, const SceneParams& p);  // floor, light, camera, pedestal
+using ObjectWriter =
+    std::function<void(std::ostringstream& os, const ObjectPlacement& o, const std::string& indent)>;
+void WritePrimitiveObject(std::ostringstream& os, const ObjectPlacement& o, const std::string& indent);
+// The platform with its sensor site and fixed objects, then the free objects; `z_offsets`
+// raises an object's frame (meshes whose origin is not at their lowest point).
+void WritePlatformAndObjects(std::ostringstream& os, const SceneParams& p, const ObjectWriter& write_object,
+                             const std::map<std::string, double>& z_offsets);
+void WriteSensors(std::ostringstream& os);
+
+// Parses and compiles MJCF text (files it names are read from disk).
+// Throws DataError with MuJoCo's message.
+mjModel_* CompileXml(const std::string& xml);
+
+// The high-fidelity scene (UR5e + 2F-85 + YCB objects from params.asset_dir) as MJCF text.
+// Throws DataError naming a missing asset file or folder.
+// `z_offsets`: as WritePlatformAndObjects.
+std::string BuildHighFidelityXml(const SceneParams& params, const std::map<std::string, double>& z_offsets);
+
+// Whether the high-fidelity scene has a YCB model for a built-in object.
+bool HasHighFidelityModel(const std::string& object);
+
+// Joint, actuator and site names of the two arms.
+inline constexpr const char* kPrimitiveJoints[6] = {"joint1", "joint2", "joint3",
+                                                    "joint4", "joint5", "joint6"};
+inline constexpr const char* kPrimitiveServos[6] = {"servo1", "servo2", "servo3",
+                                                    "servo4", "servo5", "servo6"};
+inline constexpr const char* kUr5eJoints[6] = {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                                               "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
+inline constexpr const char* kUr5eServos[6] = {"shoulder_pan", "shoulder_lift", "elbow",
+                                               "wrist_1",      "wrist_2",       "wrist_3"};
+
+}  // namespace graspkit::sim::internal

@@ -1,0 +1,159 @@
+#include "graspkit/sim/trials.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/grasp_pose.h"
+#include "graspkit/sim/renderer.h"
+
+namespace graspkit::sim {
+namespace {
+
+// A uniform double in [0, 1) from mt19937's output, which the standard fixes bit for bit
+// (std::uniform_real_distribution is implementation-defined).
+double Uniform01(std::mt19937& g) { return (static_cast<double>(g()) + 0.5) / 4294967296.0; }
+
+std::uint32_t NameHash(const std::string& s) {
+  std::uint32_t h = 2166136261u;  // FNV-1a
+  for (unsigned char c : s) h = (h ^ c) * 16777619u;
+  return h;
+}
+
+}  // namespace
+
+void TrialsParams::Validate() const {
+  GRASPKIT_CHECK_ARG(!objects.empty(), "trials need at least one object");
+  for (const std::string& o : objects) BuiltinObject(o);
+  GRASPKIT_CHECK_ARG(placements >= 1, "placements must be >= 1, got ", placements);
+  GRASPKIT_CHECK_ARG(
+      std::isfinite(placement_half_range_m) && placement_half_range_m >= 0 &&
+          placement_half_range_m < std::min(scene.platform.half_size_m.x(), scene.platform.half_size_m.y()),
+      "placement half range must be >= 0 and inside the platform, got ", placement_half_range_m);
+  GRASPKIT_CHECK_ARG(std::isfinite(settle_s) && settle_s >= 0, "settle time must be >= 0, got ", settle_s);
+  trial.Validate();
+}
+
+Placement RandomPlacement(std::uint32_t seed, const std::string& object, int k, double half_range_m) {
+  std::seed_seq seq{seed, NameHash(object), static_cast<std::uint32_t>(k)};
+  std::mt19937 g(seq);
+  Placement p;
+  p.x_m = (2 * Uniform01(g) - 1) * half_range_m;
+  p.y_m = (2 * Uniform01(g) - 1) * half_range_m;
+  p.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
+  return p;
+}
+
+Tally TrialsResult::Total(const std::string& variant) const {
+  Tally t;
+  for (const TrialRecord& r : trials) {
+    if (r.variant != variant) continue;
+    ++t.trials;
+    t.success += r.outcome == TrialOutcome::kSuccess;
+  }
+  return t;
+}
+
+std::map<std::string, Tally> TrialsResult::PerObject(const std::string& variant) const {
+  std::map<std::string, Tally> m;
+  for (const TrialRecord& r : trials) {
+    if (r.variant != variant) continue;
+    Tally& t = m[r.object];
+    ++t.trials;
+    t.success += r.outcome == TrialOutcome::kSuccess;
+  }
+  return m;
+}
+
+TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
+  params.Validate();
+  TrialsResult result;
+  result.source = source.name();
+  result.variants = source.variants();
+  GraspTrialParams tp = params.trial;
+  tp.lift = true;
+  for (const std::string& name : params.objects) {
+    for (int k = 0; k < params.placements; ++k) {
+      const Placement pl = RandomPlacement(params.seed, name, k, params.placement_half_range_m);
+      SceneParams sp = params.scene;
+      ObjectPlacement op;
+      op.model = BuiltinObject(name);
+      op.x_m = pl.x_m;
+      op.y_m = pl.y_m;
+      op.yaw_rad = pl.yaw_rad;
+      op.fixed = false;
+      sp.objects = {op};
+      // Settling is physics too: it counts in the realtime factor.
+      auto fresh_scene = [&] {
+        auto s = std::make_unique<Scene>(sp);
+        const auto wall0 = std::chrono::steady_clock::now();
+        s->Settle(params.settle_s);
+        result.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        result.sim_time_s += s->time();
+        return s;
+      };
+      std::unique_ptr<Scene> scene = fresh_scene();
+      RenderedFrame frame;
+      GraspQuery query;
+      query.scene = scene.get();
+      query.object = 0;
+      if (source.needs_image()) {
+        Renderer renderer(*scene);
+        frame = renderer.Render(*scene);
+        query.frame = &frame;
+      }
+      std::vector<GraspCandidate> candidates;
+      std::string failure;
+      try {
+        candidates = source.Propose(query);
+      } catch (const DataError& e) {
+        failure = e.what();
+      }
+      for (size_t v = 0; v < result.variants.size(); ++v) {
+        TrialRecord rec;
+        rec.object = name;
+        rec.placement = k;
+        rec.variant = result.variants[v];
+        rec.x_m = pl.x_m;
+        rec.y_m = pl.y_m;
+        rec.yaw_rad = pl.yaw_rad;
+        if (v >= candidates.size()) {
+          rec.outcome = TrialOutcome::kMissed;
+          rec.message = failure.empty() ? "the source gave no grasp" : failure;
+          result.trials.push_back(rec);
+          continue;
+        }
+        const GraspCandidate& c = candidates[v];
+        rec.grasp = c.grasp;
+        if (v > 0) scene = fresh_scene();  // every variant starts from the same state
+        GripperPose pose;
+        try {
+          pose = c.depth_m ? GraspToBaseAtDepth(c.grasp, *c.depth_m, scene->camera(), scene->X_BC())
+                           : GraspToBase(c.grasp, frame.depth_view(), scene->camera(), scene->X_BC());
+        } catch (const DataError& e) {
+          rec.outcome = TrialOutcome::kMissed;
+          rec.message = e.what();
+          result.trials.push_back(rec);
+          continue;
+        }
+        const GraspTrialResult r = RunGraspTrial(*scene, 0, pose, tp);
+        rec.outcome = r.outcome;
+        rec.message = r.message;
+        rec.lift_m = r.lift_m;
+        const TorqueStats s = ZTorqueStats(r.log, r.close_start_s);
+        rec.peak_abs_mz_nm = s.peak_abs_mz_nm;
+        rec.mean_abs_mz_nm = s.mean_abs_mz_nm;
+        rec.sim_time_s = r.end_s;
+        rec.wall_time_s = r.wall_time_s;
+        result.sim_time_s += r.end_s;
+        result.wall_time_s += r.wall_time_s;
+        result.trials.push_back(rec);
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace graspkit::sim

@@ -1,0 +1,154 @@
+#include <gtest/gtest.h>
+
+#include "graspkit/core/error.h"
+#include "graspkit/sim/renderer.h"
+#include "graspkit/sim/torque_experiment.h"
+#include "graspkit/sim/trials.h"
+
+namespace graspkit::sim {
+namespace {
+
+// The target: peak |Mz| at 0° at least 3× lower than at 10° for the paper's objects.
+TEST(TorqueExperiment, AngleErrorRaisesThePeakZTorqueOfEveryPaperObject) {
+  for (const std::string& name : PaperObjectNames()) {
+    TorqueExperimentParams p;
+    p.object = name;
+    p.angle_errors_deg = {0.0, 10.0};
+    const TorqueExperimentResult r = RunTorqueExperiment(p);
+    ASSERT_EQ(r.runs.size(), 2u);
+    for (const TorqueRun& run : r.runs) EXPECT_EQ(run.outcome, TrialOutcome::kSuccess) << name;
+    EXPECT_GT(r.runs[1].peak_abs_mz_nm, 3.0 * r.runs[0].peak_abs_mz_nm) << name;
+    EXPECT_GT(r.runs[1].mean_abs_mz_nm, 3.0 * r.runs[0].mean_abs_mz_nm) << name;
+    EXPECT_GT(r.runs[1].peak_abs_mz_nm, 0.2) << name;
+  }
+}
+
+TEST(TorqueExperiment, BadParametersThrow) {
+  TorqueExperimentParams p;
+  p.object = "spoon";
+  EXPECT_THROW(RunTorqueExperiment(p), std::invalid_argument);
+  p.object = "banana";
+  p.angle_errors_deg = {};
+  EXPECT_THROW(RunTorqueExperiment(p), std::invalid_argument);
+  p.angle_errors_deg = {0.0};
+  p.x_m = 0.4;  // off the platform
+  EXPECT_THROW(RunTorqueExperiment(p), std::invalid_argument);
+}
+
+TEST(Trials, PlacementsAreSeededAndIndependentOfTheObjectList) {
+  const Placement a = RandomPlacement(1, "mouse", 3, 0.08);
+  const Placement b = RandomPlacement(1, "mouse", 3, 0.08);
+  EXPECT_EQ(a.x_m, b.x_m);
+  EXPECT_EQ(a.yaw_rad, b.yaw_rad);
+  EXPECT_NE(RandomPlacement(2, "mouse", 3, 0.08).x_m, a.x_m);
+  EXPECT_NE(RandomPlacement(1, "pliers", 3, 0.08).x_m, a.x_m);
+  for (int k = 0; k < 50; ++k) {
+    const Placement p = RandomPlacement(7, "glue_stick", k, 0.08);
+    EXPECT_LE(std::abs(p.x_m), 0.08);
+    EXPECT_LE(std::abs(p.y_m), 0.08);
+    EXPECT_LE(std::abs(p.yaw_rad), 3.1416);
+  }
+}
+
+TEST(Trials, OracleGraspsLiftTheObjectsAndRepeatExactly) {
+  TrialsParams p;
+  p.objects = {"mouse", "glue_stick"};
+  p.placements = 2;
+  auto source = MakeOracleGraspSource();
+  const TrialsResult a = RunGraspTrials(p, *source);
+  ASSERT_EQ(a.trials.size(), 4u);
+  EXPECT_EQ(a.Total("oracle").trials, 4);
+  EXPECT_EQ(a.Total("oracle").success, 4);
+  EXPECT_EQ(a.PerObject("oracle").at("mouse").success, 2);
+  EXPECT_GT(a.sim_time_s, 20.0);
+  const TrialsResult b = RunGraspTrials(p, *source);
+  for (size_t i = 0; i < a.trials.size(); ++i) {
+    EXPECT_EQ(a.trials[i].lift_m, b.trials[i].lift_m);  // bit for bit
+    EXPECT_EQ(a.trials[i].peak_abs_mz_nm, b.trials[i].peak_abs_mz_nm);
+  }
+  p.objects = {"spoon"};
+  EXPECT_THROW(RunGraspTrials(p, *source), std::invalid_argument);
+}
+
+// The detector seam with a stand-in detector: a decoy off the object scores higher than the
+// oracle's grasp on it; the source must pick the one centred on the object's mask, and the
+// trials must run both variants over the same placements.
+TEST(Trials, DetectorSourcePicksTheBestGraspOnTheObjectMask) {
+  const Scene* current = nullptr;
+  DetectorSourceParams dp;
+  dp.model = "stand-in";
+  dp.has_stage2 = true;
+  dp.detect = [&current](const RenderedFrame& frame) {
+    EXPECT_EQ(frame.width, 640);
+    Grasp on = OracleGrasp(*current, 0).grasp;
+    on.score = 0.6;
+    Grasp decoy{40, 40, 30, 15, 0.3, 0.9};
+    DetectorOutput out;
+    out.stage1 = {decoy, on};
+    Grasp fused = on;
+    fused.theta += 0.01;
+    out.fused = std::vector<Grasp>{fused};
+    return out;
+  };
+  auto source = MakeDetectorGraspSource(dp);
+  EXPECT_EQ(source->variants(), (std::vector<std::string>{"stage1", "fused"}));
+  SceneParams sp;
+  ObjectPlacement o;
+  o.model = BuiltinObject("shampoo");
+  sp.objects = {o};
+  Scene scene(sp);
+  current = &scene;
+  RenderedFrame frame;
+  try {
+    Renderer renderer(scene);
+    frame = renderer.Render(scene);
+  } catch (const DataError& e) {
+    GTEST_SKIP() << "no headless rendering here: " << e.what();
+  }
+  GraspQuery q;
+  q.scene = &scene;
+  q.frame = &frame;
+  const std::vector<GraspCandidate> c = source->Propose(q);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].variant, "stage1");
+  EXPECT_DOUBLE_EQ(c[0].grasp.score, 0.6);
+  EXPECT_FALSE(c[0].depth_m.has_value());  // the trial reads it from the rendered depth
+  EXPECT_EQ(c[1].variant, "fused");
+  EXPECT_FALSE(BestGraspOnObject({Grasp{40, 40, 30, 15, 0.3, 0.9}}, frame, 0).has_value());
+}
+
+TEST(Trials, DetectorVariantsRunOverTheOraclesPlacements) {
+  // A stand-in detector that forwards the oracle: each scene is the one being queried.
+  TrialsParams p;
+  p.objects = {"glasses_case"};
+  p.placements = 1;
+  struct Forward final : GraspSource {
+    std::string name() const override { return "detector"; }
+    std::vector<std::string> variants() const override { return {"stage1", "fused"}; }
+    bool needs_image() const override { return true; }
+    std::vector<GraspCandidate> Propose(const GraspQuery& q) override {
+      EXPECT_NE(q.frame, nullptr);
+      GraspCandidate c = OracleGrasp(*q.scene, q.object);
+      c.depth_m.reset();  // from the rendered depth, as a detector's would be
+      GraspCandidate d = c;
+      c.variant = "stage1";
+      d.variant = "fused";
+      return {c, d};
+    }
+  } forward;
+  TrialsResult r;
+  try {
+    r = RunGraspTrials(p, forward);
+  } catch (const DataError& e) {
+    GTEST_SKIP() << "no headless rendering here: " << e.what();
+  }
+  ASSERT_EQ(r.trials.size(), 2u);
+  EXPECT_EQ(r.Total("stage1").success, 1) << r.trials[0].message;
+  EXPECT_EQ(r.Total("fused").success, 1) << r.trials[1].message;
+  const TrialsResult oracle = RunGraspTrials(p, *MakeOracleGraspSource());
+  EXPECT_EQ(oracle.trials[0].x_m, r.trials[0].x_m);
+  EXPECT_EQ(oracle.trials[0].yaw_rad, r.trials[1].yaw_rad);
+}
+
+}  // namespace
+}  // namespace graspkit::sim

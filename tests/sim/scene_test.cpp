@@ -1,0 +1,156 @@
+#include "graspkit/sim/scene.h"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <filesystem>
+#include <random>
+
+#include "graspkit/core/error.h"
+#include "graspkit/core/kinematics/robot_model.h"
+
+namespace graspkit::sim {
+namespace {
+
+TEST(Scene, CompilesWithEveryObject) {
+  SceneParams p;
+  double x = -0.2;
+  for (const std::string& name : BuiltinObjectNames()) {
+    ObjectPlacement o;
+    o.model = BuiltinObject(name);
+    o.x_m = x;
+    x += 0.045;
+    o.fixed = name == "hammer";
+    p.objects.push_back(o);
+  }
+  Scene scene(p);
+  EXPECT_EQ(scene.num_objects(), 9);
+  EXPECT_EQ(scene.model()->nu, 8);
+  EXPECT_EQ(scene.FindObject("banana"), 1);
+  EXPECT_TRUE(scene.object_fixed(scene.FindObject("hammer")));
+}
+
+// Each MJCF link body is a DH frame: MuJoCo's TCP site equals the kinematics' X_BT.
+TEST(Scene, ToolSiteMatchesForwardKinematics) {
+  for (const RobotModel& robot : {RobotModel::Ur5(), RobotModel::Ur5e()}) {
+    SceneParams p;
+    p.robot = robot;
+    Scene scene(p);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-3.0, 3.0);
+    for (int k = 0; k < 20; ++k) {
+      JointVector q;
+      for (int i = 0; i < 6; ++i) q[i] = u(rng);
+      scene.ResetArm(q);
+      const Eigen::Isometry3d X_sim = scene.ToolPose();
+      const Eigen::Isometry3d X_fk = ForwardKinematics(scene.robot(), q);
+      EXPECT_LT((X_sim.translation() - X_fk.translation()).norm(), 1e-9)
+          << robot.name() << " q=" << q.transpose();
+      EXPECT_LT((X_sim.linear() - X_fk.linear()).norm(), 1e-9) << robot.name();
+      EXPECT_TRUE(scene.ArmPositions().isApprox(q));
+    }
+  }
+}
+
+TEST(Scene, StartPoseRestsAndSensorWeighsThePlatform) {
+  SceneParams p;
+  ObjectPlacement o;
+  o.model = BoxObject("box", {0.03, 0.03, 0.03}, 0.5);
+  o.fixed = true;
+  p.objects.push_back(o);
+  Scene scene(p);
+  const JointVector q0 = scene.ArmPositions();
+  scene.Settle(0.5);
+  EXPECT_LT((scene.ArmPositions() - q0).cwiseAbs().maxCoeff(), 1e-3);
+  const Wrench w = scene.PlatformWrench();
+  // Platform 2 kg + box 0.5 kg hang on the sensor.
+  EXPECT_NEAR(w.force_N.z(), 2.5 * 9.81, 0.05);
+  EXPECT_NEAR(w.torque_Nm.z(), 0.0, 1e-6);
+}
+
+TEST(Scene, BadObjectNameIsAClearError) {
+  try {
+    BuiltinObject("spoon");
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown object 'spoon'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("glasses_case"), std::string::npos) << e.what();
+  }
+  Scene scene(SceneParams{});
+  EXPECT_THROW(scene.FindObject("banana"), std::invalid_argument);
+}
+
+TEST(Scene, PlacementOffThePlatformIsAClearError) {
+  SceneParams p;
+  ObjectPlacement o;
+  o.model = BuiltinObject("mouse");
+  o.x_m = 0.6;
+  p.objects.push_back(o);
+  try {
+    Scene scene(p);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'mouse' at (0.6, 0) m lies off the platform"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Scene, MissingAssetFolderIsAClearError) {
+  SceneParams p;
+  p.fidelity = SceneFidelity::kHighFidelity;
+  p.asset_dir = "/nonexistent/assets/mujoco";
+  try {
+    Scene scene(p);
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("high-fidelity asset not found: /nonexistent/assets/mujoco/menagerie"),
+        std::string::npos)
+        << e.what();
+  }
+  p.asset_dir.clear();
+  EXPECT_THROW(Scene{p}, std::invalid_argument);
+}
+
+// The Menagerie UR5e + 2F-85 + YCB scene, from ../shared (skipped when absent).
+class HighFidelityScene : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = GRASPKIT_SHARED_DIR "/assets/mujoco";
+    if (!std::filesystem::exists(dir_ / "menagerie")) GTEST_SKIP() << "no MuJoCo assets at " << dir_;
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(HighFidelityScene, CompilesAndFollowsTheUr5eDhTable) {
+  SceneParams p;
+  p.fidelity = SceneFidelity::kHighFidelity;
+  p.asset_dir = dir_;
+  ObjectPlacement banana;
+  banana.model = BuiltinObject("banana");
+  banana.fixed = true;
+  ObjectPlacement mouse;
+  mouse.model = BuiltinObject("mouse");
+  mouse.x_m = 0.15;
+  p.objects = {banana, mouse};
+  Scene scene(p);
+  EXPECT_EQ(scene.robot().name(), "ur5e");
+  // Menagerie's link lengths differ from UR's DH table by under a millimetre each.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int k = 0; k < 10; ++k) {
+    JointVector q;
+    for (int i = 0; i < 6; ++i) q[i] = u(rng);
+    scene.ResetArm(q);
+    const Eigen::Isometry3d X_sim = scene.ToolPose();
+    const Eigen::Isometry3d X_fk = ForwardKinematics(scene.robot(), q);
+    EXPECT_LT((X_sim.translation() - X_fk.translation()).norm(), 5e-3) << "q=" << q.transpose();
+    EXPECT_LT((X_sim.linear() - X_fk.linear()).norm(), 1e-6) << "q=" << q.transpose();
+  }
+  // The YCB banana rests on the platform: its lowest point at the platform top.
+  scene.ResetArm(scene.start_configuration());
+  EXPECT_GT(scene.ObjectPose(0).translation().z(), scene.platform_top_z() - 0.05);
+}
+
+}  // namespace
+}  // namespace graspkit::sim
