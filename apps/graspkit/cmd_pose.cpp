@@ -8,6 +8,8 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/core/kinematics/analytic_ik.h"
+#include "graspkit/core/kinematics/robot_model.h"
 #include "graspkit/core/rotation.h"
 #include "graspkit/data/cornell.h"
 #include "graspkit/vision/draw.h"
@@ -111,16 +113,29 @@ void RegisterPose(CLI::App& app) {
 void RegisterDemo(CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "Built-in example: a grasp on a synthetic RGB-D image mapped to the base frame");
   struct Opts {
-    std::string out_dir;
+    std::string out_dir, robot = "ur5";
+    double tool_m = 0.15;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("-o,--out", o->out_dir, "Also write r.png, d.tiff, camera.json, X_BC.json and grasp.png here");
+  cmd->add_option("--robot", o->robot, "Arm whose joint angles reach the grasp: ur5 or ur5e");
+  cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
+      ->check(CLI::Range(0.0, 0.5));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const SyntheticScene scene = MakeSyntheticScene();
     const GripperPose pose = GraspToBase(scene.grasp, ViewOfDepth(scene.depth), scene.camera, scene.X_BC);
     const double position_error_m = (pose.X_BG.translation() - scene.X_BO.translation()).norm();
+    // The arm: the tool frame T is the gripper frame G (z = approach), tool_m beyond the flange.
+    Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
+    X_FT.translation() = Eigen::Vector3d(0, 0, o->tool_m);
+    const RobotModel arm = RobotModel::FromName(o->robot).WithTool(X_FT);
+    JointVector q_home;
+    q_home << 0, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0;
+    const int branches = static_cast<int>(AnalyticIk(arm, pose.X_BG).size());
+    const std::optional<JointVector> q = NearestAnalyticIk(arm, pose.X_BG, q_home);
+    if (!q) throw DataError("the demo grasp is out of the " + o->robot + "'s reach");
     if (!o->out_dir.empty()) {
       std::filesystem::create_directories(o->out_dir);
       const std::filesystem::path dir(o->out_dir);
@@ -137,6 +152,9 @@ void RegisterDemo(CLI::App& app) {
       j["grasp"] = GraspToJson(scene.grasp);
       j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
       j["position_error_m"] = position_error_m;
+      j["robot"] = o->robot;
+      j["q_rad"] = {(*q)[0], (*q)[1], (*q)[2], (*q)[3], (*q)[4], (*q)[5]};
+      j["ik_branches"] = branches;
       PrintJson(j);
       return;
     }
@@ -144,6 +162,9 @@ void RegisterDemo(CLI::App& app) {
     PrintPoseText(scene.grasp, pose);
     const Eigen::Vector3d& t = scene.X_BO.translation();
     std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), position_error_m);
+    std::printf("%s joints (deg)     ", o->robot.c_str());
+    for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg((*q)[i]));
+    std::printf("  (closed form, nearest of %d branches to the home pose)\n", branches);
     if (!o->out_dir.empty()) std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o->out_dir.c_str());
   });
 }

@@ -161,6 +161,9 @@ TEST_F(PoseCli, MatchesTheDemo) {
   EXPECT_LT(demo_["position_error_m"].get<double>(), 2e-3);
   EXPECT_NEAR(j["R_BG"][2][2].get<double>(), -1.0, 1e-9);  // approach straight down
   EXPECT_GT(j["depth_valid_pixels"].get<int>(), 0);
+  EXPECT_EQ(demo_["q_rad"].size(), 6u);
+  EXPECT_GE(demo_["ik_branches"].get<int>(), 1);
+  ExpectOneLineError(RunGraspkit("demo --robot ur6"), 2, "ur6");
 }
 
 TEST_F(PoseCli, Errors) {
