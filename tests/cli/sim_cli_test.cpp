@@ -1,0 +1,65 @@
+// graspkit sim: the commands run, print what they promise, and fail with one clear line.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/cli_util.h"
+#include "test_util.h"
+
+namespace graspkit::test {
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// Skips when this build has no MuJoCo layer (GRASPKIT_WITH_SIM=OFF or MuJoCo/EGL missing).
+class SimCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const RunResult help = RunGraspkit("--help");
+    if (help.out.find("not in this build") != std::string::npos) GTEST_SKIP() << "graspkit was built without the sim layer";
+  }
+};
+
+void ExpectOneLineError(const RunResult& r, int code, const std::string& needle) {
+  EXPECT_EQ(r.code, code) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(needle));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(SimCli, TorqueJsonHasOneRunPerAngle) {
+  const RunResult r = RunGraspkit("sim torque --object wrench --angle-error 0,10 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = r.json();
+  EXPECT_EQ(j["object"], "wrench");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_LT(3 * j["runs"][0]["peak_abs_mz_nm"].get<double>(), j["runs"][1]["peak_abs_mz_nm"].get<double>());
+}
+
+TEST_F(SimCli, TrialsOracle) {
+  const RunResult r = RunGraspkit("sim trials --objects mouse --placements 2 --seed 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = r.json();
+  EXPECT_EQ(j["per_object"]["mouse"]["trials"], 2);
+  EXPECT_TRUE(j.contains("success_rate"));
+  EXPECT_GT(j["realtime_factor"].get<double>(), 0.0);
+}
+
+TEST_F(SimCli, RenderWritesAnImage) {
+  TempDir tmp;
+  const RunResult r = RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "b.png") + " --frames " +
+                                  Quote(tmp.path() / "frames"));
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(tmp.path() / "b.png"));
+  EXPECT_TRUE(fs::exists(tmp.path() / "frames" / "d.tiff"));
+}
+
+TEST_F(SimCli, Errors) {
+  ExpectOneLineError(RunGraspkit("sim render --object hamer -o /tmp/x.png"), 2, "unknown object 'hamer'");
+  ExpectOneLineError(RunGraspkit("sim torque --object banana --angle-error 0,abc"), 2, "--angle-error");
+  ExpectOneLineError(RunGraspkit("sim trials --objects mouse --assets /nonexistent/assets"), 1, "/nonexistent/assets");
+  ExpectOneLineError(RunGraspkit("sim trials --objects nothing"), 2, "nothing");
+  ExpectOneLineError(RunGraspkit("sim trials --detector some.pt"), 2, "detector");
+}
+
+}  // namespace
+}  // namespace graspkit::test
