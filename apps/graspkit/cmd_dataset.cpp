@@ -33,15 +33,6 @@ struct Summary {
   }
 };
 
-std::pair<double, double> ParseShift(const std::string& text) {
-  double dx = 0, dy = 0;
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%lf %lf %c", &dx, &dy, &extra) != 2 || !std::isfinite(dx) || !std::isfinite(dy)) {
-    throw UsageError("--shift expects two numbers \"dx dy\" in pixels, got \"" + text + "\"");
-  }
-  return {dx, dy};
-}
-
 void RegisterStats(CLI::App& dataset) {
   auto* cmd = dataset.add_subcommand("stats", "Count images and rectangles of a Cornell folder");
   auto dir = std::make_shared<std::string>();
@@ -96,14 +87,18 @@ void RegisterToPred(CLI::App& dataset) {
       "to-pred", "Write a folder's positive labels as a prediction file (for checking `score`, or as a baseline)");
   struct Opts {
     std::string dir, out, shift = "0 0";
+    bool json = false;
   };
   auto o = std::make_shared<Opts>();
+  cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_option("DIR", o->dir, "Cornell folder")->required();
   cmd->add_option("-o,--out", o->out, "PRED.json to write")->required();
   cmd->add_option("--shift", o->shift, "\"dx dy\": move every rectangle by this many pixels");
   cmd->callback([o] {
-    const auto [dx, dy] = ParseShift(o->shift);
+    const std::vector<double> shift = ParseNumbers(o->shift, "--shift", 2, "\"dx dy\" in pixels");
+    const double dx = shift[0], dy = shift[1];
     nlohmann::json pred = nlohmann::json::object();
+    long rectangles = 0;
     for (const CornellSample& s : ScanCornell(o->dir)) {
       nlohmann::json list = nlohmann::json::array();
       for (Grasp g : LoadLabels(s).positive) {
@@ -111,9 +106,15 @@ void RegisterToPred(CLI::App& dataset) {
         g.y += dy;
         list.push_back(GraspToJson(g));
       }
+      rectangles += static_cast<long>(list.size());
       pred[s.name] = list;
     }
     WriteTextFileAtomic(o->out, pred.dump(1) + "\n");
+    if (o->json) {
+      PrintJson({{"output", o->out}, {"images", pred.size()}, {"grasps", rectangles}});
+    } else {
+      std::printf("wrote %zu image(s), %ld grasp(s) to %s\n", pred.size(), rectangles, o->out.c_str());
+    }
   });
 }
 
@@ -179,21 +180,29 @@ void RegisterScore(CLI::App& app) {
                         pred.type_name());
     std::map<std::string, CornellSample> by_name;
     for (CornellSample& s : ScanCornell(o->data)) by_name.emplace(s.name, std::move(s));
-    RectangleMetricAccumulator acc;
-    int no_ground_truth = 0;
     for (const auto& item : pred.items()) {
-      const auto it = by_name.find(item.key());
-      GRASPKIT_CHECK_DATA(it != by_name.end(), o->pred, ": sample \"", item.key(), "\" is not in ", o->data);
-      const std::vector<Grasp> ranked = GraspListFromJson(item.value(), o->pred + ": " + item.key());
-      const CornellLabels labels = LoadLabels(it->second);
+      GRASPKIT_CHECK_DATA(by_name.count(item.key()) != 0, o->pred, ": sample \"", item.key(), "\" is not in ",
+                          o->data);
+    }
+    // Every image of the folder is scored: one without a prediction counts as wrong, so a
+    // prediction file cannot raise its accuracy by leaving out the hard images.
+    RectangleMetricAccumulator acc;
+    int no_ground_truth = 0, unpredicted = 0;
+    for (const auto& [name, sample] : by_name) {
+      const CornellLabels labels = LoadLabels(sample);
       if (labels.positive.empty()) {
         ++no_ground_truth;
         continue;
       }
+      if (!pred.contains(name)) {
+        ++unpredicted;
+        acc.Add(nullptr, labels.positive);
+        continue;
+      }
+      const std::vector<Grasp> ranked = GraspListFromJson(pred.at(name), o->pred + ": " + name);
       acc.Add(ranked.empty() ? nullptr : &ranked.front(), labels.positive);
     }
-    GRASPKIT_CHECK_DATA(acc.images() > 0, o->pred, ": no prediction to score");
-    const int unpredicted = static_cast<int>(by_name.size()) - static_cast<int>(pred.size());
+    GRASPKIT_CHECK_DATA(acc.images() > 0, o->data, ": no image with ground truth to score");
     if (o->json) {
       PrintJson({{"images", acc.images()},
                  {"accuracy", acc.AccuracyTable()},
@@ -201,8 +210,8 @@ void RegisterScore(CLI::App& app) {
                  {"skipped_no_ground_truth", no_ground_truth}});
       return;
     }
-    std::printf("images scored: %d (%d in the folder without a prediction, %d without ground truth)\n", acc.images(),
-                unpredicted, no_ground_truth);
+    std::printf("images scored: %d (%d of them without a prediction, counted wrong; %d without ground truth, skipped)\n",
+                acc.images(), unpredicted, no_ground_truth);
     std::printf("%-10s %s\n", "Jaccard >", "top-1 accuracy (|dtheta| < 30 deg)");
     for (const auto& [j, a] : acc.AccuracyTable()) std::printf("%-10s %.4f\n", j.c_str(), a);
   });

@@ -1,7 +1,6 @@
 // graspkit pose / graspkit demo: an image grasp → the gripper pose in the robot base frame.
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 #include "commands.h"
 #include "graspkit/config/json_config.h"
@@ -20,24 +19,8 @@ namespace graspkit::cli {
 namespace {
 
 Grasp ParseGraspArg(const std::string& text) {
-  std::istringstream in(text);
-  double v[5];
-  int n = 0;
-  std::string tok;
-  while (in >> tok) {
-    if (n == 5) throw UsageError("--grasp expects 5 numbers \"x y w h theta_deg\", got \"" + text + "\"");
-    try {
-      size_t used = 0;
-      v[n] = std::stod(tok, &used);
-      if (used != tok.size()) throw std::invalid_argument(tok);
-    } catch (const std::exception&) {
-      throw UsageError("--grasp: \"" + tok + "\" is not a number (expected \"x y w h theta_deg\")");
-    }
-    ++n;
-  }
-  if (n != 5) throw UsageError("--grasp expects 5 numbers \"x y w h theta_deg\", got \"" + text + "\"");
+  const std::vector<double> v = ParseNumbers(text, "--grasp", 5, "\"x y w h theta_deg\"");
   const Grasp g{v[0], v[1], v[2], v[3], WrapHalfPi(DegToRad(v[4]))};
-  if (!g.IsFinite()) throw UsageError("--grasp values must be finite, got \"" + text + "\"");
   if (g.w < 0 || g.h < 0) throw UsageError("--grasp: w and h must be >= 0, got \"" + text + "\"");
   return g;
 }

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -28,12 +30,49 @@ void RegisterSim(CLI::App& app);         // sim torque | trials | render
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);
 nlohmann::json ReadJsonFile(const std::filesystem::path& path);
-// Writes via a temporary file in the same folder and a rename, so a failure never leaves a
-// half-written file nor destroys the old one.
+// Writes via a temporary file in the same folder, fsync and a rename, so a failure never leaves
+// a half-written file nor destroys the old one.
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
 // Encodes the image by the path's extension (.png, .tiff, .jpg) and writes it atomically.
 void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
+
+// Exactly `count` finite numbers separated by white space, for options like --pose "x y z r p y".
+// `expected` describes them in the error ("\"x y z roll pitch yaw\"").
+// @throws UsageError naming `option` and the bad token.
+std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
+                                 const std::string& expected);
+
+// 'text' quoted for /bin/sh.
+std::string ShellQuote(const std::string& text);
+
+// A private folder under the system temp dir, removed with everything in it at scope exit.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A gnuplot run in a scratch folder (its working directory): the inputs are written there
+// first, the script writes its outputs there under relative names, and on success each output
+// is moved atomically to its destination. gnuplot's own messages never reach the terminal.
+struct GnuplotJob {
+  std::string script;
+  std::vector<std::pair<std::string, std::string>> inputs;               // file name → contents
+  std::vector<std::pair<std::string, std::filesystem::path>> outputs;    // file name → destination
+};
+// @throws DataError with gnuplot's first message line when it is missing or fails, or when
+//   an output was not produced; no destination is touched then.
+void RunGnuplot(const GnuplotJob& job);
+
+// Collapses a message to one line (exception texts from OpenCV end in newlines).
+std::string OneLine(const std::string& message);
 
 }  // namespace graspkit::cli

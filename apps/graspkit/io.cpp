@@ -1,4 +1,10 @@
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -9,46 +15,38 @@
 #include "commands.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
 
 namespace graspkit::cli {
+namespace fs = std::filesystem;
 
-std::string ReadTextFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  GRASPKIT_CHECK_DATA(std::filesystem::exists(path, ec), "file not found: ", path.string());
-  GRASPKIT_CHECK_DATA(std::filesystem::is_regular_file(path, ec), "not a regular file: ", path.string());
-  std::ifstream in(path, std::ios::binary);
-  GRASPKIT_CHECK_DATA(in.good(), "cannot open ", path.string());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadTextFile(const fs::path& path) { return ReadFileToString(path); }
 
-nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
-  return ParseJson(ReadTextFile(path), path.string());
-}
+nlohmann::json ReadJsonFile(const fs::path& path) { return ParseJson(ReadTextFile(path), path.string()); }
 
-void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path tmp = path;
+void WriteTextFileAtomic(const fs::path& path, const std::string& text) {
+  fs::path tmp = path;
   tmp += ".tmp-" + std::to_string(std::random_device{}());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    GRASPKIT_CHECK_DATA(out.good(), "cannot write ", path.string());
-    out << text;
-    out.close();
-    if (!out) {
-      std::filesystem::remove(tmp);
-      throw DataError("cannot write " + path.string());
-    }
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  GRASPKIT_CHECK_DATA(fd >= 0, "cannot write ", path.string());
+  size_t done = 0;
+  bool ok = true;
+  while (ok && done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    ok = n > 0;
+    if (ok) done += static_cast<size_t>(n);
   }
+  ok = ok && ::fsync(fd) == 0;
+  ok = (::close(fd) == 0) && ok;
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw DataError("cannot write " + path.string() + ": " + ec.message());
+  if (ok) fs::rename(tmp, path, ec);
+  if (!ok || ec) {
+    fs::remove(tmp, ec);
+    throw DataError("cannot write " + path.string());
   }
 }
 
-void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image) {
+void WriteImageAtomic(const fs::path& path, const cv::Mat& image) {
   std::vector<uchar> bytes;
   bool ok = false;
   try {
@@ -62,5 +60,91 @@ void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image) {
 }
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
+                                 const std::string& expected) {
+  std::istringstream in(text);
+  std::vector<double> v;
+  std::string tok;
+  while (in >> tok) {
+    double x = 0.0;
+    try {
+      size_t used = 0;
+      x = std::stod(tok, &used);
+      if (used != tok.size()) throw std::invalid_argument(tok);
+    } catch (const std::exception&) {
+      throw UsageError(option + ": \"" + tok + "\" is not a number (expected " + expected + ")");
+    }
+    if (!std::isfinite(x)) throw UsageError(option + ": values must be finite, got \"" + text + "\"");
+    v.push_back(x);
+  }
+  if (static_cast<int>(v.size()) != count) {
+    throw UsageError(option + " expects " + std::to_string(count) + " numbers " + expected + ", got \"" + text +
+                     "\"");
+  }
+  return v;
+}
+
+std::string ShellQuote(const std::string& text) {
+  std::string q = "'";
+  for (const char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+ScratchDir::ScratchDir() {
+  std::random_device rd;
+  path_ = fs::temp_directory_path() / ("graspkit-" + std::to_string(rd()) + std::to_string(rd()));
+  fs::create_directories(path_);
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+void RunGnuplot(const GnuplotJob& job) {
+  ScratchDir scratch;
+  for (const auto& [name, contents] : job.inputs) WriteTextFileAtomic(scratch.path() / name, contents);
+  WriteTextFileAtomic(scratch.path() / "plot.gp", job.script);
+  const fs::path log = scratch.path() / "gnuplot.log";
+  const std::string cmd = "cd " + ShellQuote(scratch.path().string()) + " && gnuplot plot.gp >" +
+                          ShellQuote(log.string()) + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::string first_line;
+  {
+    std::ifstream in(log);
+    while (first_line.empty() && std::getline(in, first_line)) {
+    }
+  }
+  if (rc != 0) {
+    const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
+    throw DataError(missing ? std::string("gnuplot is not installed (Debian package gnuplot-nox)")
+                            : "gnuplot failed: " + (first_line.empty() ? "exit status " + std::to_string(rc)
+                                                                       : OneLine(first_line)));
+  }
+  for (const auto& [name, dest] : job.outputs) {
+    std::error_code ec;
+    GRASPKIT_CHECK_DATA(fs::is_regular_file(scratch.path() / name, ec), "gnuplot did not write ", name,
+                        first_line.empty() ? "" : ": " + OneLine(first_line));
+  }
+  for (const auto& [name, dest] : job.outputs) {
+    WriteTextFileAtomic(dest, ReadFileToString(scratch.path() / name));
+  }
+}
+
+std::string OneLine(const std::string& message) {
+  std::string out;
+  bool space = false;
+  for (const char c : message) {
+    if (c == '\n' || c == '\r' || c == '\t') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += c;
+  }
+  return out;
+}
 
 }  // namespace graspkit::cli

@@ -9,6 +9,14 @@
 #define GRASPKIT_VERSION "unknown"
 #endif
 
+namespace {
+// Every failure is one line on stderr, then the exit code (2 usage, 1 data).
+int Fail(int code, const std::string& message) {
+  std::cerr << "graspkit: error: " << graspkit::cli::OneLine(message) << "\n";
+  return code;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"graspkit: grasp rectangles, base-frame grasp poses and UR5 joint angles from one RGB-D image",
                "graspkit"};
@@ -28,8 +36,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {
-      std::cerr << "graspkit: error: a command is required (see graspkit --help)\n";
-      return 2;
+      return Fail(2, "a command is required (see graspkit --help)");
     }
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -38,17 +45,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "graspkit: error: " << e.what() << " (see graspkit --help)\n";
-    return 2;
+    return Fail(2, std::string(e.what()) + " (see graspkit --help)");
   } catch (const std::invalid_argument& e) {
-    std::cerr << "graspkit: error: " << e.what() << "\n";
-    return 2;
-  } catch (const graspkit::DataError& e) {
-    std::cerr << "graspkit: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "graspkit: error: " << e.what() << "\n";
-    return 1;
+    return Fail(2, e.what());
+  } catch (const std::exception& e) {  // graspkit::DataError and everything else a run can meet
+    return Fail(1, e.what());
+  } catch (...) {
+    return Fail(1, "unexpected failure");
   }
   return 0;
 }

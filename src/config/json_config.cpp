@@ -1,6 +1,8 @@
 #include "graspkit/config/json_config.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -12,12 +14,15 @@
 namespace graspkit {
 namespace {
 
-void CheckKeys(const nlohmann::json& j, const std::set<std::string>& allowed, const std::string& what) {
-  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected a JSON object, got ", j.type_name());
+// Strict keys: every `required` key present, nothing outside `required` ∪ `optional`.
+void CheckKeys(const nlohmann::json& j, const std::set<std::string>& required, const std::string& what,
+               const std::set<std::string>& optional = {}) {
+  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected a JSON object, got ", j.dump());
   for (const auto& item : j.items()) {
-    GRASPKIT_CHECK_DATA(allowed.count(item.key()) != 0, what, ": unknown key \"", item.key(), "\"");
+    GRASPKIT_CHECK_DATA(required.count(item.key()) != 0 || optional.count(item.key()) != 0, what,
+                        ": unknown key \"", item.key(), "\"");
   }
-  for (const std::string& key : allowed) {
+  for (const std::string& key : required) {
     GRASPKIT_CHECK_DATA(j.contains(key), what, ": missing key \"", key, "\"");
   }
 }
@@ -32,7 +37,10 @@ int Integer(const nlohmann::json& j, const std::string& key, const std::string& 
   const nlohmann::json& v = j.at(key);
   GRASPKIT_CHECK_DATA(v.is_number_integer(), what, ": key \"", key, "\" must be an integer, got ",
                       v.dump());
-  return v.get<int>();
+  const std::int64_t i = v.get<std::int64_t>();
+  GRASPKIT_CHECK_DATA(i >= std::numeric_limits<int>::min() && i <= std::numeric_limits<int>::max(), what,
+                      ": key \"", key, "\" is out of range, got ", v.dump());
+  return static_cast<int>(i);
 }
 
 }  // namespace
@@ -42,6 +50,8 @@ nlohmann::json ParseJson(const std::string& text, const std::string& what) {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw DataError(internal::Concat(what, ": invalid JSON at byte ", e.byte));
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    throw DataError(internal::Concat(what, ": invalid JSON (", e.what(), ")"));
   }
 }
 
@@ -100,16 +110,7 @@ Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j) {
 }
 
 Grasp GraspFromJson(const nlohmann::json& j, const std::string& what) {
-  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected an object {\"x\",\"y\",\"w\",\"h\",\"theta_deg\"}, got ",
-                      j.dump());
-  const std::set<std::string> required{"x", "y", "w", "h", "theta_deg"};
-  for (const auto& item : j.items()) {
-    GRASPKIT_CHECK_DATA(required.count(item.key()) != 0 || item.key() == "score", what, ": unknown key \"",
-                        item.key(), "\"");
-  }
-  for (const std::string& key : required) {
-    GRASPKIT_CHECK_DATA(j.contains(key), what, ": missing key \"", key, "\"");
-  }
+  CheckKeys(j, {"x", "y", "w", "h", "theta_deg"}, what, {"score"});
   Grasp g;
   g.x = Number(j, "x", what);
   g.y = Number(j, "y", what);

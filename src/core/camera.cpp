@@ -31,9 +31,11 @@ DepthReading RobustDepthAt(const DepthImageView& depth, double u, double v,
   GRASPKIT_CHECK_ARG(params.min_depth_m >= 0 && params.max_depth_m > params.min_depth_m,
                      "depth range must satisfy 0 <= min < max, got [", params.min_depth_m, ", ",
                      params.max_depth_m, "]");
-  const int r = params.half_window_px;
+  // A window larger than the image is the whole image; clamping first keeps the arithmetic in range.
+  const int r = std::min(params.half_window_px, std::max(depth.width, depth.height));
   std::vector<float> valid;
-  valid.reserve(static_cast<size_t>((2 * r + 1) * (2 * r + 1)));
+  valid.reserve(static_cast<size_t>(std::min(2 * r + 1, depth.width)) *
+                static_cast<size_t>(std::min(2 * r + 1, depth.height)));
   DepthReading out;
   for (int y = std::max(0, row - r); y <= std::min(depth.height - 1, row + r); ++y) {
     for (int x = std::max(0, col - r); x <= std::min(depth.width - 1, col + r); ++x) {

@@ -21,8 +21,11 @@ GripperPose GraspToBaseAtDepth(const Grasp& grasp, double z_m, const CameraIntri
   pose.X_CG.linear() = Eigen::AngleAxisd(-grasp.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   pose.X_CG.translation() = p_CG;
   pose.X_BG = X_BC * pose.X_CG;
-  pose.opening_m = grasp.w * z_m / K.fx;
-  pose.jaw_m = grasp.h * z_m / K.fy;
+  // Metric sizes from the deprojected edges, so that fx ≠ fy is right at every θ.
+  const Eigen::Vector2d d = grasp.OpeningDirection();
+  const Eigen::Vector2d j(-d.y(), d.x());
+  pose.opening_m = z_m * std::hypot(grasp.w * d.x() / K.fx, grasp.w * d.y() / K.fy);
+  pose.jaw_m = z_m * std::hypot(grasp.h * j.x() / K.fx, grasp.h * j.y() / K.fy);
   return pose;
 }
 

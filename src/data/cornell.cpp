@@ -2,16 +2,15 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
 
 namespace graspkit {
 namespace fs = std::filesystem;
@@ -28,7 +27,6 @@ std::string Trim(const std::string& s) {
 bool ParseTwoNumbers(const std::string& line, double* x, double* y) {
   const char* p = line.c_str();
   char* end = nullptr;
-  errno = 0;
   *x = std::strtod(p, &end);
   if (end == p) return false;
   p = end;
@@ -38,14 +36,6 @@ bool ParseTwoNumbers(const std::string& line, double* x, double* y) {
     if (!std::isspace(static_cast<unsigned char>(*p))) return false;
   }
   return true;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  GRASPKIT_CHECK_DATA(in.good(), "cannot read ", path.string());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
@@ -73,6 +63,8 @@ RectangleFile ParseCornellRectangles(const std::string& text, const std::string&
     double x = 0, y = 0;
     GRASPKIT_CHECK_DATA(ParseTwoNumbers(line, &x, &y), what, ":", line_no,
                         ": expected two numbers \"x y\", got \"", line, "\"");
+    GRASPKIT_CHECK_DATA(!std::isinf(x) && !std::isinf(y), what, ":", line_no, ": coordinate out of range in \"",
+                        line, "\"");
     if (n == 0) first_line_of_rect = line_no;
     corners[n++] = Eigen::Vector2d(x, y);
     if (n == 4) {
@@ -92,9 +84,7 @@ RectangleFile ParseCornellRectangles(const std::string& text, const std::string&
 }
 
 RectangleFile ReadCornellRectangles(const fs::path& path) {
-  std::error_code ec;
-  GRASPKIT_CHECK_DATA(fs::is_regular_file(path, ec), "label file not found: ", path.string());
-  return ParseCornellRectangles(ReadFile(path), path.string());
+  return ParseCornellRectangles(ReadFileToString(path), path.string());
 }
 
 std::vector<CornellSample> ScanCornell(const fs::path& root) {

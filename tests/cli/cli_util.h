@@ -7,6 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 namespace graspkit::test {
@@ -42,5 +45,14 @@ inline RunResult RunGraspkit(const std::string& args) {
 }
 
 inline std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+// The failure contract of every command: exit `code`, and exactly one line on stderr,
+// "graspkit: error: ...", that contains `needle`.
+inline void ExpectOneLineError(const RunResult& r, int code, const std::string& needle) {
+  EXPECT_EQ(r.code, code) << r.err;
+  EXPECT_EQ(r.err.rfind("graspkit: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "expected \"" << needle << "\" in: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
 
 }  // namespace graspkit::test

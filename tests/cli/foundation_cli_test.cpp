@@ -12,14 +12,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// One line on stderr, starting with "graspkit: error:".
-void ExpectOneLineError(const RunResult& r, int code, const std::string& needle) {
-  EXPECT_EQ(r.code, code) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("graspkit: error:"));
-  EXPECT_THAT(r.err, HasSubstr(needle));
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-}
-
 TEST(Cli, HelpAndVersion) {
   const RunResult help = RunGraspkit("--help");
   EXPECT_EQ(help.code, 0);
@@ -80,6 +72,13 @@ TEST(Cli, ScoreSelfIsOneAndShiftedIsZero) {
   ASSERT_EQ(off.code, 0) << off.err;
   EXPECT_DOUBLE_EQ(off.json()["accuracy"]["0.25"].get<double>(), 0.0);
   EXPECT_EQ(RunGraspkit("score --pred " + Quote(pred) + " --data " + Quote(tmp.path())).code, 0);
+  // A prediction file that leaves an image out: that image counts as wrong.
+  std::ofstream(tmp.path() / "one.json") << "{\"pcd0011\": [{\"x\": 20, \"y\": 23, \"w\": 20, \"h\": 6, \"theta_deg\": 0}]}";
+  const RunResult half = RunGraspkit("score --json --pred " + Quote(tmp.path() / "one.json") + " --data " + Quote(tmp.path()));
+  ASSERT_EQ(half.code, 0) << half.err;
+  EXPECT_EQ(half.json()["images"], 2);
+  EXPECT_EQ(half.json()["unpredicted"], 1);
+  EXPECT_DOUBLE_EQ(half.json()["accuracy"]["0.25"].get<double>(), 0.5);
 }
 
 TEST(Cli, ScoreErrors) {
@@ -89,6 +88,8 @@ TEST(Cli, ScoreErrors) {
   const std::string data = " --data " + Quote(tmp.path());
   ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "file not found");
   std::ofstream(pred) << "{\"pcd0011\": [{\"x\": 1, \"y\": 2";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "invalid JSON");
+  std::ofstream(pred) << "{\"pcd0011\": [{\"x\": 1e400, \"y\": 2, \"w\": 3, \"h\": 4, \"theta_deg\": 0}]}";
   ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "invalid JSON");
   std::ofstream(pred) << "{\"pcd0999\": []}";
   ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "pcd0999");

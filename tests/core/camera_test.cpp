@@ -87,6 +87,15 @@ TEST(Camera, RobustDepthRejectsOutsidePixels) {
   EXPECT_THROW(RobustDepthAt(DepthImageView{}, 0, 0), std::invalid_argument);
 }
 
+TEST(Camera, HugeWindowIsTheWholeImage) {
+  std::vector<float> d{1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f};
+  const DepthImageView view{d.data(), 3, 2, 0};
+  const DepthReading r = RobustDepthAt(view, 0, 0, {2000000000, 0.05, 10});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r.window_pixels, 6);
+  EXPECT_NEAR(*r.depth_m, 3.5, 1e-6);
+}
+
 TEST(Camera, RowStrideIsHonoured) {
   // A 2×2 view into a 3-wide buffer.
   std::vector<float> d{1, 2, 99, 3, 4, 99};

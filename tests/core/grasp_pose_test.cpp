@@ -36,6 +36,15 @@ TEST(GraspPose, HandComputedBaseFramePose) {
   EXPECT_NEAR(pose.jaw_m, 20 * 0.8 / 600.0, 1e-12);
 }
 
+TEST(GraspPose, MetricSizesFollowTheAngleWhenFxDiffersFromFy) {
+  const CameraIntrinsics K{500.0, 1000.0, 320.0, 240.0, 640, 480};
+  // Opening along image x: w·Z/fx; along image y (θ = 90°): w·Z/fy.
+  EXPECT_NEAR(GraspToBaseAtDepth({320, 240, 100, 50, 0}, 1.0, K, OverheadCamera()).opening_m, 0.2, 1e-12);
+  const GripperPose vertical = GraspToBaseAtDepth({320, 240, 100, 50, DegToRad(90)}, 1.0, K, OverheadCamera());
+  EXPECT_NEAR(vertical.opening_m, 0.1, 1e-12);
+  EXPECT_NEAR(vertical.jaw_m, 0.1, 1e-12);  // the jaw then runs along x: 50·1/500
+}
+
 TEST(GraspPose, UsesTheRobustDepth) {
   std::vector<float> d(640 * 480, 0.75f);
   d[240 * 640 + 320] = NAN;  // a hole at the centre

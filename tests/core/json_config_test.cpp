@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 
 namespace graspkit {
@@ -37,9 +38,22 @@ TEST(JsonConfig, IntrinsicsStrictKeys) {
   j["cy"] = 240;
   j["width"] = 640.5;
   EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("\"width\" must be an integer"), std::string::npos);
+  j["width"] = 4294967936LL;  // 2^32 + 640 must not wrap to 640
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("out of range"), std::string::npos);
   j["width"] = 640;
   j["fx"] = 0;
   EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("fx"), std::string::npos);
+}
+
+TEST(JsonConfig, GraspStrictKeys) {
+  const Grasp g = GraspFromJson({{"x", 1}, {"y", 2}, {"w", 3}, {"h", 4}, {"theta_deg", 100}, {"score", 0.5}});
+  EXPECT_NEAR(g.theta, DegToRad(-80), 1e-12);  // wrapped into [−90°, 90°)
+  EXPECT_EQ(g.score, 0.5);
+  EXPECT_NE(ErrorOf([] { GraspFromJson({{"x", 1}, {"y", 2}, {"w", 3}, {"h", 4}}); }).find("theta_deg"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { GraspFromJson({{"x", 1}, {"y", 2}, {"w", -3}, {"h", 4}, {"theta_deg", 0}}); }).find("w and h"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { GraspListFromJson(nlohmann::json::object(), "p.json"); }).find("p.json"), std::string::npos);
 }
 
 TEST(JsonConfig, HandEyeForms) {
@@ -66,6 +80,7 @@ TEST(JsonConfig, HandEyeErrors) {
 
 TEST(JsonConfig, ParseErrorNamesTheSource) {
   EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": ", "cam.json"); }).find("cam.json"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": 1e400}", "cam.json"); }).find("cam.json"), std::string::npos);
 }
 
 }  // namespace
