@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -39,31 +38,6 @@ using Clock = std::chrono::steady_clock;
 
 double MillisecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// Exactly `count` finite numbers separated by spaces.
-std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
-                                 const std::string& expected) {
-  std::istringstream in(text);
-  std::vector<double> v;
-  std::string tok;
-  while (in >> tok) {
-    double x = 0.0;
-    try {
-      size_t used = 0;
-      x = std::stod(tok, &used);
-      if (used != tok.size()) throw std::invalid_argument(tok);
-    } catch (const std::exception&) {
-      throw UsageError(option + ": \"" + tok + "\" is not a number (expected " + expected + ")");
-    }
-    if (!std::isfinite(x)) throw UsageError(option + ": values must be finite, got \"" + text + "\"");
-    v.push_back(x);
-  }
-  if (static_cast<int>(v.size()) != count) {
-    throw UsageError(option + " expects " + std::to_string(count) + " numbers " + expected + ", got \"" +
-                     text + "\"");
-  }
-  return v;
 }
 
 Eigen::Isometry3d ParsePose(const std::string& text, bool degrees) {
@@ -171,6 +145,7 @@ void RunIk(const IkOptions& o) {
       j["ga_generations"] = result.ga_generations;
       j["ga_evaluations"] = result.ga_evaluations;
       j["newton_iterations"] = result.newton_iterations;
+      j["newton_rejected_steps"] = result.newton_rejected_steps;
       j["rounds"] = result.rounds;
     }
     PrintJson(j);
@@ -188,11 +163,14 @@ void RunIk(const IkOptions& o) {
       std::printf("branches     %zu within the limits (the one nearest the current joints is shown)\n",
                   solutions.size());
     } else if (o.solver == "newton") {
-      std::printf("iterations   %d Newton steps\n", result.newton_iterations);
+      std::printf("iterations   %d Newton steps (%d more rejected)\n", result.newton_iterations,
+                  result.newton_rejected_steps);
     } else {
       std::printf(
-          "iterations   %d GA generations (%d fitness evaluations), %d Newton steps, %d hand-over(s)\n",
-          result.ga_generations, result.ga_evaluations, result.newton_iterations, result.rounds);
+          "iterations   %d GA generations (%d fitness evaluations), %d Newton steps (%d more rejected), "
+          "%d hand-over(s)\n",
+          result.ga_generations, result.ga_evaluations, result.newton_iterations,
+          result.newton_rejected_steps, result.rounds);
     }
     std::printf("time         %.3f ms\n", ms);
   }
@@ -215,6 +193,8 @@ struct BenchOptions {
   std::uint64_t seed = 1;
   std::vector<std::string> solvers;
   double kdl_budget_ms = 5.0;
+  int max_rounds = GaNewtonParams{}.max_rounds;               // of ga-newton
+  double tabu_radius_rad = GaNewtonParams{}.tabu_radius_rad;  // of ga-newton
   std::string plots;
   bool json = false;
   bool retime = true;
@@ -225,10 +205,21 @@ struct Trial {
   Check check;
 };
 
+// What GA-Newton reports about one trial besides the joints.
+struct GaNewtonStats {
+  int rounds = 0;
+  int ga_generations = 0;
+  int ga_evaluations = 0;
+  int newton_iterations = 0;
+  int newton_rejected_steps = 0;
+  bool success = false;
+};
+
 struct SolverRun {
   std::string name;
   std::vector<Trial> trials;
-  int retimed = 0;  // trials timed again after an involuntary context switch
+  int retimed = 0;                       // trials timed again after an involuntary context switch
+  std::vector<GaNewtonStats> ga_newton;  // per trial, for ga-newton only
 };
 
 constexpr int kMaxRetimes = 5;
@@ -276,15 +267,40 @@ nlohmann::json Summary(const SolverRun& run) {
   double mean = 0.0;
   for (const double m : ms) mean += m;
   mean /= ms.size();
-  return {{"name", run.name},
-          {"success_rate", static_cast<double>(ok) / run.trials.size()},
-          {"mean_ms", mean},
-          {"median_ms", Percentile(ms, 0.5)},
-          {"p95_ms", Percentile(ms, 0.95)},
-          {"max_ms", *std::max_element(ms.begin(), ms.end())},
-          {"max_position_error_m", max_pos},
-          {"max_orientation_error_deg", RadToDeg(max_ori)},
-          {"retimed_trials", run.retimed}};
+  nlohmann::json j = {{"name", run.name},
+                      {"success_rate", static_cast<double>(ok) / run.trials.size()},
+                      {"failures", static_cast<int>(run.trials.size()) - ok},
+                      {"mean_ms", mean},
+                      {"median_ms", Percentile(ms, 0.5)},
+                      {"p95_ms", Percentile(ms, 0.95)},
+                      {"max_ms", *std::max_element(ms.begin(), ms.end())},
+                      {"max_position_error_m", max_pos},
+                      {"max_orientation_error_deg", RadToDeg(max_ori)},
+                      {"retimed_trials", run.retimed}};
+  if (!run.ga_newton.empty()) {
+    // A first hand-over fails when its Newton phase does not converge: the GA restarts (or, at
+    // max_rounds = 1, the solve fails).
+    int first_failed = 0, max_rounds = 0;
+    double rounds = 0, generations = 0, evaluations = 0, iterations = 0, rejected = 0;
+    for (const GaNewtonStats& g : run.ga_newton) {
+      first_failed += g.rounds > 1 || !g.success;
+      max_rounds = std::max(max_rounds, g.rounds);
+      rounds += g.rounds;
+      generations += g.ga_generations;
+      evaluations += g.ga_evaluations;
+      iterations += g.newton_iterations;
+      rejected += g.newton_rejected_steps;
+    }
+    const double n = static_cast<double>(run.ga_newton.size());
+    j["first_handover_failures"] = first_failed;
+    j["rounds_mean"] = rounds / n;
+    j["rounds_max"] = max_rounds;
+    j["ga_generations_per_round_mean"] = generations / rounds;
+    j["ga_evaluations_per_round_mean"] = evaluations / rounds;
+    j["newton_iterations_per_round_mean"] = iterations / rounds;
+    j["newton_rejected_steps_per_round_mean"] = rejected / rounds;
+  }
+  return j;
 }
 
 // What the plots need from the GA runs.
@@ -295,18 +311,20 @@ struct PlotData {
   const SolverRun* ga_newton = nullptr;         // Figs 12, 13
 };
 
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::vector<std::string> WritePlots(const std::filesystem::path& dir, const PlotData& d,
-                                    const std::string& robot, int n) {
+// The plot folder, created up front so that a bad --plots fails before the bench runs.
+void CreatePlotFolder(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   GRASPKIT_CHECK_DATA(!ec && std::filesystem::is_directory(dir), "cannot create the plot folder ",
                       dir.string(), ec ? ": " + ec.message() : "");
+}
+
+// Draws Figs 10-13 with gnuplot in a scratch folder; on success moves the PNGs into `dir` and
+// writes the .dat files and the script (plots.gp) there too, so that `cd DIR && gnuplot
+// plots.gp` redraws them. On failure nothing in `dir` is touched. Returns the PNG paths.
+std::vector<std::string> WritePlots(const std::filesystem::path& dir, const PlotData& d,
+                                    const std::string& robot, int n) {
+  GnuplotJob job;
   // Fig 10: the GA's best fitness per generation, trial 0 and the median over all trials.
   {
     std::ostringstream os;
@@ -319,18 +337,18 @@ std::vector<std::string> WritePlots(const std::filesystem::path& dir, const Plot
       const auto& first = d.ga_fitness.front();
       os << g << ' ' << (g < first.size() ? first[g] : first.back()) << ' ' << Percentile(at, 0.5) << '\n';
     }
-    WriteTextFileAtomic(dir / "fig10_ga_fitness.dat", os.str());
+    job.inputs.emplace_back("fig10_ga_fitness.dat", os.str());
   }
   // Fig 11: GA–Newton on the first trial solved in one hand-over, the GA's generations then the
-  // Newton iterates, in the same fitness (eq 14).
+  // Newton iterates (accepted steps only), in the same fitness (eq 14).
   const IkResult& r = d.ga_newton_example;
   {
     std::ostringstream os;
-    os << "# iteration  fitness (mm^2 + deg^2, eq 14)  phase (0 = GA generation, 1 = Newton step)\n";
+    os << "# iteration  fitness (mm^2 + deg^2, eq 14)  phase (0 = GA generation, 1 = Newton iterate)\n";
     int it = 0;
     for (const double f : r.fitness_per_generation) os << it++ << ' ' << std::max(f, 1e-30) << " 0\n";
     for (const PoseError& e : r.newton_errors) os << it++ << ' ' << std::max(e.fitness, 1e-30) << " 1\n";
-    WriteTextFileAtomic(dir / "fig11_ga_newton_error.dat", os.str());
+    job.inputs.emplace_back("fig11_ga_newton_error.dat", os.str());
   }
   // Figs 12, 13: every GA–Newton trial.
   {
@@ -342,8 +360,8 @@ std::vector<std::string> WritePlots(const std::filesystem::path& dir, const Plot
       err << i + 1 << ' ' << t.check.position_m * 1e3 << ' ' << RadToDeg(t.check.orientation_rad) << '\n';
       time << i + 1 << ' ' << t.ms << '\n';
     }
-    WriteTextFileAtomic(dir / "fig12_errors.dat", err.str());
-    WriteTextFileAtomic(dir / "fig13_time.dat", time.str());
+    job.inputs.emplace_back("fig12_errors.dat", err.str());
+    job.inputs.emplace_back("fig13_time.dat", time.str());
   }
   const double mean_ms = Summary(*d.ga_newton)["mean_ms"].get<double>();
   std::ostringstream gp;
@@ -357,7 +375,7 @@ std::vector<std::string> WritePlots(const std::filesystem::path& dir, const Plot
      << "     '' using 1:3 with lines lw 2 dt 2 title 'median over " << n << " poses'\n"
      << "set output 'fig11_ga_newton_error.png'\n"
      << "set title 'Fig 11: GA-Newton, error per iteration (pose " << d.example_trial + 1 << ")'\n"
-     << "set xlabel 'iteration (GA generations, then Newton steps)'\n"
+     << "set xlabel 'iteration (GA generations, then Newton iterates)'\n"
      << "set arrow 1 from " << r.fitness_per_generation.size() - 0.5 << ", graph 0 to "
      << r.fitness_per_generation.size() - 0.5 << ", graph 1 nohead dt 3\n"
      << "plot 'fig11_ga_newton_error.dat' using 1:($3 == 0 ? $2 : 1/0) with linespoints lw 2 pt 7 title "
@@ -379,16 +397,16 @@ std::vector<std::string> WritePlots(const std::filesystem::path& dir, const Plot
      << "set xlabel 'trial'\nset ylabel 'time (ms)'\nset yrange [0:*]\n"
      << "plot 'fig13_time.dat' using 1:2 with points pt 7 ps 0.4 title 'one solve', " << mean_ms
      << " with lines lw 2 title sprintf('mean %.3f ms', " << mean_ms << ")\n";
-  WriteTextFileAtomic(dir / "plots.gp", gp.str());
-  const std::string cmd = "cd " + ShellQuote(dir.string()) + " && gnuplot plots.gp";
-  const int rc = std::system(cmd.c_str());
-  GRASPKIT_CHECK_DATA(rc == 0, "gnuplot failed (status ", rc, ") on ", (dir / "plots.gp").string(),
-                      "; is gnuplot installed?");
+  job.script = gp.str();
   std::vector<std::string> files;
   for (const char* f :
        {"fig10_ga_fitness.png", "fig11_ga_newton_error.png", "fig12_errors.png", "fig13_time.png"}) {
+    job.outputs.emplace_back(f, dir / f);
     files.push_back((dir / f).string());
   }
+  RunGnuplot(job);
+  for (const auto& [name, contents] : job.inputs) WriteTextFileAtomic(dir / name, contents);
+  WriteTextFileAtomic(dir / "plots.gp", job.script);
   return files;
 }
 
@@ -407,6 +425,7 @@ void RunBenchIk(const BenchOptions& o) {
                 std::find(names.begin(), names.end(), "ga-newton") == names.end())) {
     throw UsageError("--plots needs the ga and ga-newton solvers");
   }
+  if (plots) CreatePlotFolder(o.plots);
 
   // The same poses for every solver: FK of uniform random joints within the limits.
   std::mt19937_64 rng(o.seed);
@@ -420,6 +439,7 @@ void RunBenchIk(const BenchOptions& o) {
   bench::KdlIk kdl(model);
 #endif
   std::vector<SolverRun> runs;
+  std::vector<GaNewtonStats> ga_newton_stats;
   for (const std::string& name : names) {
     std::function<JointVector(int, const Eigen::Isometry3d&)> solve;
     if (name == "analytic") {
@@ -427,10 +447,20 @@ void RunBenchIk(const BenchOptions& o) {
         return NearestAnalyticIk(model, X, JointVector::Zero()).value_or(JointVector::Constant(NAN));
       };
     } else if (name == "ga-newton") {
+      ga_newton_stats.assign(o.n, GaNewtonStats{});
       solve = [&](int i, const Eigen::Isometry3d& X) {
         GaNewtonParams params;
         params.seed = TrialSeed(o.seed, i);
+        params.max_rounds = o.max_rounds;
+        params.tabu_radius_rad = o.tabu_radius_rad;
         IkResult r = GaNewtonIk(model, X, params, &workspace);
+        GaNewtonStats& stats = ga_newton_stats[i];
+        stats.rounds = r.rounds;
+        stats.ga_generations = r.ga_generations;
+        stats.ga_evaluations = r.ga_evaluations;
+        stats.newton_iterations = r.newton_iterations;
+        stats.newton_rejected_steps = r.newton_rejected_steps;
+        stats.success = static_cast<bool>(r);
         if (plots && (i == 0 || (plot.ga_newton_example.rounds != 1 && r.rounds == 1))) {
           plot.example_trial = i;
           plot.ga_newton_example = r;
@@ -474,7 +504,7 @@ void RunBenchIk(const BenchOptions& o) {
     } else {
       throw UsageError("unknown solver \"" + name + "\" for bench ik");
     }
-    SolverRun run{name, {}, 0};
+    SolverRun run{name, {}, 0, {}};
     run.trials.reserve(o.n);
     solve(0, poses[0]);  // untimed warm-up: caches, lazy binding
     for (int i = 0; i < o.n; ++i) {
@@ -495,6 +525,7 @@ void RunBenchIk(const BenchOptions& o) {
       t.check = Verify(model, poses[i], q);
       run.trials.push_back(t);
     }
+    if (name == "ga-newton") run.ga_newton = ga_newton_stats;
     runs.push_back(std::move(run));
   }
 
@@ -509,13 +540,15 @@ void RunBenchIk(const BenchOptions& o) {
   nlohmann::json solvers = nlohmann::json::array();
   for (const SolverRun& run : runs) solvers.push_back(Summary(run));
   if (o.json) {
-    nlohmann::json j = {{"n", o.n},
-                        {"seed", o.seed},
-                        {"robot", model.name()},
-                        {"tolerance", {{"position_m", kPositionTolerance_m},
-                                       {"orientation_deg", RadToDeg(kOrientationTolerance_rad)}}},
-                        {"kdl_budget_ms", o.kdl_budget_ms},
-                        {"solvers", solvers}};
+    nlohmann::json j = {
+        {"n", o.n},
+        {"seed", o.seed},
+        {"robot", model.name()},
+        {"tolerance",
+         {{"position_m", kPositionTolerance_m}, {"orientation_deg", RadToDeg(kOrientationTolerance_rad)}}},
+        {"kdl_budget_ms", o.kdl_budget_ms},
+        {"ga_newton", {{"max_rounds", o.max_rounds}, {"tabu_radius_rad", o.tabu_radius_rad}}},
+        {"solvers", solvers}};
     if (plots) j["plots"] = plot_files;
     PrintJson(j);
     return;
@@ -532,6 +565,16 @@ void RunBenchIk(const BenchOptions& o) {
                 s["mean_ms"].get<double>(), s["median_ms"].get<double>(), s["p95_ms"].get<double>(),
                 s["max_ms"].get<double>(), s["max_position_error_m"].get<double>(),
                 s["max_orientation_error_deg"].get<double>(), s["retimed_trials"].get<int>());
+  }
+  for (const nlohmann::json& s : solvers) {
+    if (!s.contains("first_handover_failures")) continue;
+    std::printf(
+        "ga-newton: %d of %d first hand-overs failed (max_rounds %d, tabu %.3g rad); rounds mean %.3f, "
+        "max %d; per round %.2f GA generations, %.2f Newton steps, %.2f rejected\n",
+        s["first_handover_failures"].get<int>(), o.n, o.max_rounds, o.tabu_radius_rad,
+        s["rounds_mean"].get<double>(), s["rounds_max"].get<int>(),
+        s["ga_generations_per_round_mean"].get<double>(), s["newton_iterations_per_round_mean"].get<double>(),
+        s["newton_rejected_steps_per_round_mean"].get<double>());
   }
   std::printf("(wall-clock time per solve on one thread; %s compare solvers within one run)\n",
               o.retime ? "solves interrupted by the scheduler were timed again;" : "");
@@ -577,6 +620,13 @@ void RegisterBenchIk(CLI::App& bench) {
       ->check(CLI::IsMember(kBenchSolvers));
   cmd->add_option("--kdl-budget-ms", o->kdl_budget_ms, "Time budget per pose of kdl-nr-jl-restarts")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--max-rounds", o->max_rounds, "GA-Newton: at most this many GA hand-overs per pose")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--tabu-radius", o->tabu_radius_rad,
+                  "GA-Newton: tabu radius (rad, per joint) round a failed hand-over's end point; 0 = off")
+      ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--plots", o->plots, "Write the paper's Figs 10-13 as PNG (gnuplot) into this folder");
   cmd->add_flag("--json", o->json, "Print JSON");

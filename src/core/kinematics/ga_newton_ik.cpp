@@ -93,22 +93,24 @@ Vector6d TwistError(const Eigen::Isometry3d& X_target, const Eigen::Isometry3d& 
 // pose error. A step that does not reduce |e| is rejected and the damping raised ×10; an
 // accepted one lowers it ÷10, so the iteration is Gauss-Newton near the solution and gradient
 // descent where the Jacobian is near singular (at the workspace boundary, for instance).
-// Appends each iterate's error to `result`; true when the tolerances are met.
+// Only accepted steps are iterations: each appends its iterate's error to `result` (after the
+// seed's) and counts in newton_iterations; a rejected step leaves q unchanged and counts in
+// newton_rejected_steps. True when the tolerances are met.
 bool RunNewton(const RobotModel& model, const Eigen::Isometry3d& X_BT, const NewtonParams& p, JointVector* q,
                PoseError* error, IkResult* result) {
   Matrix6d J;
   Eigen::Isometry3d X = ForwardKinematicsAndJacobian(model, *q, &J);
   Vector6d e = TwistError(X_BT, X);
   double mu = p.damping * p.damping;
-  for (int it = 0;; ++it) {
-    *error = ComputePoseError(X_BT, X);
-    result->newton_errors.push_back(*error);
+  *error = ComputePoseError(X_BT, X);
+  result->newton_errors.push_back(*error);
+  int accepted = 0, rejected = 0;
+  while (true) {
     if (error->position_l1_m < p.position_tolerance_m &&
         error->orientation_rad < p.orientation_tolerance_rad) {
       return true;
     }
-    if (it == p.max_iterations) return false;
-    ++result->newton_iterations;
+    if (accepted == p.max_iterations) return false;
     const Matrix6d A = J * J.transpose() + mu * Matrix6d::Identity();
     JointVector dq = J.transpose() * A.ldlt().solve(e);
     const double biggest = dq.cwiseAbs().maxCoeff();
@@ -124,8 +126,14 @@ bool RunNewton(const RobotModel& model, const Eigen::Isometry3d& X_BT, const New
       J = J_try;
       e = e_try;
       mu = std::max(mu * 0.1, p.damping * p.damping);
+      ++accepted;
+      ++result->newton_iterations;
+      *error = ComputePoseError(X_BT, X);
+      result->newton_errors.push_back(*error);
     } else {
       mu = std::max(mu * 10.0, 1e-12);
+      ++result->newton_rejected_steps;
+      if (++rejected == p.max_rejected_steps) return false;
     }
   }
 }
@@ -444,6 +452,8 @@ void NewtonParams::Validate() const {
   GRASPKIT_CHECK_ARG(orientation_tolerance_rad > 0, "newton.orientation_tolerance_rad must be > 0, got ",
                      orientation_tolerance_rad);
   GRASPKIT_CHECK_ARG(max_iterations >= 1, "newton.max_iterations must be >= 1, got ", max_iterations);
+  GRASPKIT_CHECK_ARG(max_rejected_steps >= 1, "newton.max_rejected_steps must be >= 1, got ",
+                     max_rejected_steps);
   GRASPKIT_CHECK_ARG(damping >= 0, "newton.damping must be >= 0, got ", damping);
   GRASPKIT_CHECK_ARG(max_step_rad > 0, "newton.max_step_rad must be > 0, got ", max_step_rad);
 }
@@ -515,7 +525,7 @@ IkResult GaNewtonIk(const RobotModel& model, const Eigen::Isometry3d& X_BT, cons
     os << "not converged: " << result.rounds << " GA hand-overs, none reached "
        << params.newton.position_tolerance_m * 1e3 << " mm / "
        << RadToDeg(params.newton.orientation_tolerance_rad) << " deg within " << params.newton.max_iterations
-       << " Newton steps (best: " << Describe(best_error)
+       << " Newton iterations (best: " << Describe(best_error)
        << "); the pose may be unreachable within the joint limits";
     result.reason = os.str();
   }
@@ -569,7 +579,7 @@ IkResult NewtonIk(const RobotModel& model, const Eigen::Isometry3d& X_BT, const 
     std::ostringstream os;
     os << "not converged: Newton from the seed did not reach " << params.position_tolerance_m * 1e3
        << " mm / " << RadToDeg(params.orientation_tolerance_rad) << " deg within " << params.max_iterations
-       << " steps (" << Describe(result.error) << ")";
+       << " iterations (" << Describe(result.error) << ")";
     result.reason = os.str();
   }
   return result;

@@ -5,26 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include "core/kinematics/kinematics_test_util.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/rotation.h"
 
 namespace graspkit {
 namespace {
 
-JointVector RandomJoints(std::mt19937& rng, const RobotModel& model) {
-  JointVector q;
-  for (int i = 0; i < 6; ++i) {
-    q[i] = std::uniform_real_distribution<double>(model.lower_limits()[i], model.upper_limits()[i])(rng);
-  }
-  return q;
-}
-
-// Largest joint difference modulo 2π.
-double WrappedDistance(const JointVector& a, const JointVector& b) {
-  double d = 0.0;
-  for (int i = 0; i < 6; ++i) d = std::max(d, std::abs(WrapPi(a[i] - b[i])));
-  return d;
-}
+using test::RandomJoints;
+using test::WrappedDistance;
 
 void ExpectReaches(const RobotModel& model, const JointVector& q, const Eigen::Isometry3d& X_BT) {
   ASSERT_TRUE(q.allFinite()) << q.transpose();

@@ -5,25 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include "core/kinematics/kinematics_test_util.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/rotation.h"
 
 namespace graspkit {
 namespace {
 
-JointVector RandomJoints(std::mt19937& rng, const RobotModel& model) {
-  JointVector q;
-  for (int i = 0; i < 6; ++i) {
-    q[i] = std::uniform_real_distribution<double>(model.lower_limits()[i], model.upper_limits()[i])(rng);
-  }
-  return q;
-}
-
-double WrappedDistance(const JointVector& a, const JointVector& b) {
-  double d = 0.0;
-  for (int i = 0; i < 6; ++i) d = std::max(d, std::abs(WrapPi(a[i] - b[i])));
-  return d;
-}
+using test::RandomJoints;
+using test::WrappedDistance;
 
 // Checks the solver's own claims against an independent forward kinematics.
 void ExpectSolved(const RobotModel& model, const IkResult& r, const Eigen::Isometry3d& X_BT) {
@@ -70,6 +60,10 @@ TEST(GaNewtonIk, ReachesTheToleranceOnSeededPoses) {
     ASSERT_FALSE(r.fitness_per_generation.empty());
     ASSERT_FALSE(r.newton_errors.empty());
     EXPECT_EQ(r.newton_errors.back().position_l1_m, r.error.position_l1_m);
+    // One entry per round's seed and per accepted step; the step budgets hold.
+    EXPECT_EQ(r.newton_errors.size(), static_cast<std::size_t>(r.rounds + r.newton_iterations));
+    EXPECT_LE(r.newton_iterations, r.rounds * params.newton.max_iterations);
+    EXPECT_LE(r.newton_rejected_steps, r.rounds * params.newton.max_rejected_steps);
     // Cross-check against the closed form: the answer is one of the analytic branches (to within
     // what the 0.1° orientation tolerance leaves free).
     double nearest = 1e9;
@@ -149,6 +143,45 @@ TEST(GaNewtonIk, TargetJustOutOfReachDoesNotConverge) {
   EXPECT_NE(r.reason.find("not converged"), std::string::npos) << r.reason;
   EXPECT_TRUE(r.q.allFinite());
   EXPECT_GT(r.error.position_m, 0.05);
+}
+
+// Fig 11 plots newton_errors: rejected Levenberg-Marquardt steps leave the iterate unchanged,
+// so they must neither appear there nor count as iterations.
+TEST(GaNewtonIk, NewtonErrorsHoldAcceptedIteratesOnly) {
+  const RobotModel model = RobotModel::Ur5();
+  Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();
+  X_BT.translation() << 1.05, 0.0, 0.1;  // out of reach: Newton stalls and rejects steps
+  GaNewtonParams params;
+  params.max_rounds = 3;
+  const IkResult r = GaNewtonIk(model, X_BT, params);
+  ASSERT_FALSE(r);
+  EXPECT_GT(r.newton_rejected_steps, 0);
+  EXPECT_LE(r.newton_rejected_steps, r.rounds * params.newton.max_rejected_steps);
+  EXPECT_LE(r.newton_iterations, r.rounds * params.newton.max_iterations);
+  ASSERT_EQ(r.newton_errors.size(), static_cast<std::size_t>(r.rounds + r.newton_iterations));
+  for (std::size_t i = 1; i < r.newton_errors.size(); ++i) {
+    const PoseError& a = r.newton_errors[i - 1];
+    const PoseError& b = r.newton_errors[i];
+    EXPECT_FALSE(a.position_m == b.position_m && a.orientation_rad == b.orientation_rad)
+        << "iterate " << i << " repeats the one before";
+  }
+}
+
+TEST(NewtonIk, EveryRejectedStepIsCountedApartAndTheBudgetStopsIt) {
+  // From far away in a stretched pose the damping rule rejects steps; with a budget of one
+  // rejected step the phase ends at the first.
+  const RobotModel model = RobotModel::Ur5();
+  Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();
+  X_BT.translation() << 1.05, 0.0, 0.1;
+  NewtonParams params;
+  params.max_rejected_steps = 1;
+  const IkResult r = NewtonIk(model, X_BT, JointVector::Zero(), params);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.newton_rejected_steps, 1);
+  EXPECT_LT(r.newton_iterations, params.max_iterations);
+  EXPECT_EQ(r.newton_errors.size(), static_cast<std::size_t>(1 + r.newton_iterations));
+  params.max_rejected_steps = 0;
+  EXPECT_THROW(NewtonIk(model, X_BT, JointVector::Zero(), params), std::invalid_argument);
 }
 
 TEST(GaNewtonIk, PoseOnlyReachableOutsideTheLimitsFails) {

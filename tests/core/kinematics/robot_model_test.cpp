@@ -1,23 +1,19 @@
 #include "graspkit/core/kinematics/robot_model.h"
 
+#include <array>
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "core/kinematics/kinematics_test_util.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/rotation.h"
 
 namespace graspkit {
 namespace {
 
-JointVector RandomJoints(std::mt19937& rng, const RobotModel& model) {
-  JointVector q;
-  for (int i = 0; i < 6; ++i) {
-    q[i] = std::uniform_real_distribution<double>(model.lower_limits()[i], model.upper_limits()[i])(rng);
-  }
-  return q;
-}
+using test::RandomJoints;
 
 TEST(RobotModel, Ur5ForwardKinematicsAtZeroByHand) {
   // q = 0: frame 1 is Rx(π/2) at height d1; a2, a3 run along x; d4 runs along z1 = −y_B;
@@ -133,6 +129,23 @@ TEST(RobotModel, BadInputNamesTheValue) {
   Eigen::Isometry3d scaled = Eigen::Isometry3d::Identity();
   scaled.linear() *= 2.0;
   EXPECT_THROW(ur5.WithTool(scaled), std::invalid_argument);
+}
+
+TEST(RobotModel, DhRowDefaultsAreZeroAndAggregateOrderIsADThetaOffset) {
+  const DhRow zero{};
+  EXPECT_EQ(zero.a, 0.0);
+  EXPECT_EQ(zero.alpha, 0.0);
+  EXPECT_EQ(zero.d, 0.0);
+  EXPECT_EQ(zero.theta_offset, 0.0);
+  const DhRow row{0.1, 0.2, 0.3, 0.4};
+  EXPECT_EQ(row.a, 0.1);
+  EXPECT_EQ(row.alpha, 0.2);
+  EXPECT_EQ(row.d, 0.3);
+  EXPECT_EQ(row.theta_offset, 0.4);
+  // A table of default rows is six coaxial joints at the origin: the tool stays at B's origin.
+  const RobotModel m = RobotModel::FromDh("spinner", std::array<DhRow, 6>{}, JointVector::Constant(-kPi),
+                                          JointVector::Constant(kPi));
+  EXPECT_TRUE(ForwardKinematics(m, JointVector::Constant(0.3)).translation().isZero(0));
 }
 
 TEST(RobotModel, NonUrTableIsNotUrGeometry) {

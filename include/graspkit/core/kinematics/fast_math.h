@@ -14,8 +14,10 @@
 /// Marks a function whose loops use these: it is compiled twice, for AVX2 and for the baseline
 /// x86-64 (SSE2), and the loader picks the one the CPU runs (GCC/Clang function multiversioning,
 /// ELF ifunc). The same operations in the same order either way, so the results are identical
-/// (the build is ISO C++, so no multiply-adds are fused). Elsewhere it is empty.
-#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+/// (the build is ISO C++, so no multiply-adds are fused). Elsewhere it is empty, and in a build
+/// with -DGRASPKIT_NO_SIMD_CLONES (the baseline of the speed-up log, docs/kinematics.md).
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__)) && \
+    !defined(GRASPKIT_NO_SIMD_CLONES)
 #define GRASPKIT_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define GRASPKIT_SIMD_CLONES

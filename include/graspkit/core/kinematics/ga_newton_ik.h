@@ -72,7 +72,12 @@ struct NewtonParams {
   double position_tolerance_m = 1e-6;                ///< paper a3 = 0.001 mm on eq 17. @pre > 0.
   double orientation_tolerance_rad = DegToRad(0.1);  ///< paper a4 = 0.1°, on the geodesic angle
                                                      ///< (see docs/kinematics.md). @pre > 0.
-  int max_iterations = 25;   ///< per hand-over; the paper converges within 25 (Fig 11). @pre ≥ 1.
+  /// Accepted steps (iterations) per hand-over; the paper converges within 25 (Fig 11). @pre ≥ 1.
+  int max_iterations = 25;
+  /// ours: the Newton phase of a hand-over gives up at its max_rejected_steps-th rejected step
+  /// (one that does not reduce |e|: q stays, the damping grows ×10). A rejected step costs a
+  /// forward kinematics and Jacobian but is no iteration. @pre ≥ 1.
+  int max_rejected_steps = 10;
   double damping = 1e-4;     ///< ours: λ of Δq = Jᵀ(J·Jᵀ + λ²I)⁻¹e. @pre ≥ 0.
   double max_step_rad = 0.5; ///< ours: a step is scaled down so no joint moves more. @pre > 0.
 
@@ -132,12 +137,15 @@ struct IkResult {
   PoseError error;                    ///< Of FK(q) against the target.
   int ga_generations = 0;             ///< GA generations, all rounds.
   int ga_evaluations = 0;             ///< Fitness evaluations, all rounds.
-  int newton_iterations = 0;          ///< Newton steps, all rounds.
+  int newton_iterations = 0;          ///< Accepted Newton steps (iterations), all rounds.
+  int newton_rejected_steps = 0;      ///< Newton steps rejected by the damping rule, all rounds.
   int rounds = 0;                     ///< Hand-overs from the GA to Newton.
   /// Best fitness (eq 14) of the population after initialisation and after each generation, all
   /// rounds in order (Figs 10, 11).
   std::vector<double> fitness_per_generation;
-  /// The error of each Newton iterate, the seed first, all rounds in order (Fig 11).
+  /// The error of each Newton iterate, all rounds in order (Fig 11): per round the seed, then
+  /// one entry per accepted step (rejected steps leave the iterate unchanged and add none), so
+  /// newton_errors.size() == rounds + newton_iterations.
   std::vector<PoseError> newton_errors;
 
   explicit operator bool() const { return status == IkStatus::kSuccess; }

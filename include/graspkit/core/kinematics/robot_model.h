@@ -21,10 +21,13 @@ namespace graspkit {
 /// Joint angles q1..q6, radians.
 using JointVector = Eigen::Matrix<double, 6, 1>;
 
-/// One standard DH row: link length a and offset d in metres, twist α and joint-angle offset θ
-/// in radians.
+/// One standard DH row, X_{i−1,i} = Rz(q_i + θ_i)·Tz(d_i)·Tx(a_i)·Rx(α_i). Aggregate order
+/// {a, alpha, d, theta_offset}; the defaults are a row of zeros (a pure revolute joint about z).
 struct DhRow {
-  double a, alpha, d, theta_offset;
+  double a = 0.0;             ///< Link length a_i along x_i, metres. @pre finite.
+  double alpha = 0.0;         ///< Link twist α_i about x_i, radians. @pre finite.
+  double d = 0.0;             ///< Link offset d_i along z_{i−1}, metres. @pre finite.
+  double theta_offset = 0.0;  ///< Joint-angle offset θ_i added to q_i, radians. @pre finite.
 };
 
 /// An immutable 6R arm: DH table, joint limits and the flange → tool offset.
