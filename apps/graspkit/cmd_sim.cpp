@@ -1,9 +1,6 @@
 // graspkit sim torque / trials / render: the MuJoCo work cell of SPEC §7-§8.
+#include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <iostream>
-#include <random>
 #include <sstream>
 
 #include "commands.h"
@@ -83,30 +80,6 @@ std::vector<std::string> ObjectList(const std::string& spec) {
   return names;
 }
 
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// A private scratch folder, removed at scope exit.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("graspkit-sim-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 void WriteTorqueCsv(const fs::path& path, const sim::TorqueExperimentResult& r) {
   std::ostringstream os;
   os << "angle_error_deg,t_s,t_from_close_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
@@ -123,48 +96,37 @@ void WriteTorqueCsv(const fs::path& path, const sim::TorqueExperimentResult& r) 
   WriteTextFileAtomic(path, os.str());
 }
 
-// Mz over time, one curve an angle error (the Fig 14 analogue), through gnuplot.
+// Mz over time, one curve an angle error (the Fig 14 analogue), through gnuplot. gnuplot's own
+// messages never reach our stdout (RunGnuplot), so `--plot F --json` still prints only JSON.
 void PlotTorque(const fs::path& png, const sim::TorqueExperimentResult& r) {
-  ScratchDir scratch;
-  const fs::path data = scratch.path() / "mz.dat";
-  {
-    std::ofstream out(data);
-    for (const sim::TorqueRun& run : r.runs) {
-      for (size_t i = 0; i < run.log.size(); i += 5) {  // every 10 ms is plenty for a plot
-        const double t = run.log[i].t - run.close_start_s;
-        if (t >= -0.3) out << t << " " << run.log[i].wrench.torque_Nm.z() << "\n";
-      }
-      out << "\n\n";
+  // One data block (two blank lines apart) a run that moved; gnuplot skips leading blank lines,
+  // so a run without samples (unreachable) gets no block and no curve rather than an empty one.
+  std::ostringstream data, curves;
+  int blocks = 0;
+  for (const sim::TorqueRun& run : r.runs) {
+    if (run.log.empty()) continue;
+    for (size_t i = 0; i < run.log.size(); i += 5) {  // every 10 ms is plenty for a plot
+      const double t = run.log[i].t - run.close_start_s;
+      if (t >= -0.3) data << t << " " << run.log[i].wrench.torque_Nm.z() << "\n";
     }
+    data << "\n\n";
+    char title[64];
+    std::snprintf(title, sizeof title, "angle error %g deg", run.angle_error_deg);
+    curves << (blocks ? ", " : "") << "'mz.dat' index " << blocks << " using 1:2 with lines lw 2 title '"
+           << title << "'";
+    ++blocks;
   }
-  const fs::path out_png = fs::absolute(png);
-  const fs::path tmp_png = scratch.path() / "plot.png";
+  if (blocks == 0) throw DataError("--plot: no run moved the arm (all unreachable), nothing to plot");
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,520 font ',11'\n"
-     << "set output " << ShellQuote(tmp_png.string()) << "\n"
+  gp << "set terminal pngcairo size 900,520 font ',11'\nset output 'plot.png'\n"
      << "set title \"Platform Z torque while grasping the " << r.object << " (fixed)\"\n"
      << "set xlabel 'time from the start of closing (s)'\nset ylabel 'M_z (N m)'\nset grid\n"
-     << "set key top right\nplot ";
-  for (size_t i = 0; i < r.runs.size(); ++i) {
-    char title[64];
-    std::snprintf(title, sizeof title, "angle error %g deg", r.runs[i].angle_error_deg);
-    gp << (i ? ", " : "") << ShellQuote(data.string()) << " index " << i
-       << " using 1:2 with lines lw 2 title '" << title << "'";
-  }
-  gp << "\n";
-  const fs::path script = scratch.path() / "plot.gp";
-  std::ofstream(script) << gp.str();
-  const std::string cmd = "gnuplot " + ShellQuote(script.string()) + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::error_code ec;
-  if (rc != 0 || !fs::exists(tmp_png, ec)) {
-    throw DataError("--plot: gnuplot failed (exit " + std::to_string(rc) +
-                    "); install gnuplot-nox, or leave out --plot");
-  }
-  std::ifstream in(tmp_png, std::ios::binary);
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  WriteTextFileAtomic(out_png, bytes.str());
+     << "set key top right\nplot " << curves.str() << "\n";
+  GnuplotJob job;
+  job.script = gp.str();
+  job.inputs = {{"mz.dat", data.str()}};
+  job.outputs = {{"plot.png", png}};
+  RunGnuplot(job);
 }
 
 cv::Mat BgrOf(const sim::RenderedFrame& f) {
@@ -218,27 +180,46 @@ void RegisterTorque(CLI::App& sim_cmd) {
     const sim::TorqueExperimentResult r = sim::RunTorqueExperiment(p);
     if (!o->csv.empty()) WriteTorqueCsv(o->csv, r);
     if (!o->plot.empty()) PlotTorque(o->plot, r);
+    const sim::TorqueRun* failed = nullptr;  // the first run that did not grip
+    bool any_success = false;
+    for (const sim::TorqueRun& run : r.runs) {
+      any_success |= run.outcome == sim::TrialOutcome::kSuccess;
+      if (run.outcome != sim::TrialOutcome::kSuccess && !failed) failed = &run;
+    }
     if (o->json) {
       nlohmann::json runs = nlohmann::json::array();
       for (const sim::TorqueRun& run : r.runs) {
         runs.push_back({{"angle_error_deg", run.angle_error_deg},
                         {"peak_abs_mz_nm", run.peak_abs_mz_nm},
                         {"mean_abs_mz_nm", run.mean_abs_mz_nm},
-                        {"outcome", sim::ToString(run.outcome)}});
+                        {"outcome", sim::ToString(run.outcome)},
+                        {"message", run.message},
+                        {"sim_time_s", run.sim_time_s},
+                        {"wall_time_s", run.wall_time_s}});
       }
       PrintJson({{"object", r.object}, {"runs", runs}});
-      return;
+    } else {
+      std::printf("graspkit sim torque: %s fixed on the platform, %s\n", r.object.c_str(),
+                  CellName(p.scene).c_str());
+      std::printf("%-18s %-16s %-16s %s\n", "angle error (deg)", "peak |Mz| (N m)", "mean |Mz| (N m)",
+                  "grip");
+      for (const sim::TorqueRun& run : r.runs) {
+        std::printf("%-18g %-16.4f %-16.4f %s%s%s\n", run.angle_error_deg, run.peak_abs_mz_nm,
+                    run.mean_abs_mz_nm, sim::ToString(run.outcome), run.message.empty() ? "" : ": ",
+                    run.message.c_str());
+      }
+      std::printf("(|Mz| from the start of closing to the end of a 1 s hold)\n");
+      if (!o->csv.empty()) std::printf("wrote %s\n", o->csv.c_str());
+      if (!o->plot.empty()) std::printf("wrote %s\n", o->plot.c_str());
     }
-    std::printf("graspkit sim torque: %s fixed on the platform, %s\n", r.object.c_str(),
-                CellName(p.scene).c_str());
-    std::printf("%-18s %-16s %-16s %s\n", "angle error (deg)", "peak |Mz| (N m)", "mean |Mz| (N m)", "grip");
-    for (const sim::TorqueRun& run : r.runs) {
-      std::printf("%-18g %-16.4f %-16.4f %s\n", run.angle_error_deg, run.peak_abs_mz_nm, run.mean_abs_mz_nm,
-                  sim::ToString(run.outcome));
+    // The results are printed either way; without a single grip there is no torque to compare.
+    if (!any_success) {
+      char angle[32];
+      std::snprintf(angle, sizeof angle, "%g", failed->angle_error_deg);
+      throw DataError("no run gripped the " + r.object + " (angle error " + angle +
+                      " deg: " + sim::ToString(failed->outcome) +
+                      (failed->message.empty() ? std::string() : ": " + failed->message) + ")");
     }
-    std::printf("(|Mz| from the start of closing to the end of a 1 s hold)\n");
-    if (!o->csv.empty()) std::printf("wrote %s\n", o->csv.c_str());
-    if (!o->plot.empty()) std::printf("wrote %s\n", o->plot.c_str());
   });
 }
 
@@ -282,6 +263,10 @@ void RegisterTrials(CLI::App& sim_cmd) {
       j["realtime_factor"] = r.realtime_factor();
       j["sim_time_s"] = r.sim_time_s;
       j["wall_time_s"] = r.wall_time_s;
+      j["physics_steps"] = r.physics_steps;
+      j["step_wall_s"] = r.step_wall_s();
+      j["scenes_built"] = r.scenes_built;
+      j["scene_build_wall_s"] = r.scenes_built ? r.scene_build_wall_s / r.scenes_built : 0.0;
       if (r.variants.size() > 1) {
         nlohmann::json v = nlohmann::json::object();
         for (const std::string& name : r.variants) v[name] = VariantJson(r, name);
@@ -375,7 +360,10 @@ void RegisterRender(CLI::App& sim_cmd) {
     sim::Scene scene(p);
     scene.Settle(0.3);
     sim::Renderer renderer(scene);
+    const auto render0 = std::chrono::steady_clock::now();
     const sim::RenderedFrame f = renderer.Render(scene);
+    const double render_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - render0).count();
     const cv::Mat bgr = BgrOf(f);
     WriteImageAtomic(o->out, bgr);
     const sim::GraspCandidate grasp = sim::OracleGrasp(scene, 0);
@@ -421,6 +409,7 @@ void RegisterRender(CLI::App& sim_cmd) {
       PrintJson({{"object", o->object},
                  {"written", written},
                  {"oracle_grasp", GraspToJson(grasp.grasp)},
+                 {"render_wall_s", render_wall_s},
                  {"trial", outcome.empty() ? nlohmann::json() : nlohmann::json(outcome)}});
       return;
     }

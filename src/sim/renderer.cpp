@@ -4,11 +4,11 @@
 #include <EGL/eglext.h>
 #include <mujoco/mujoco.h>
 
-#include <cstdlib>
 #include <cstring>
 #include <string>
 
 #include "graspkit/core/error.h"
+#include "scene_internal.h"
 
 namespace graspkit::sim {
 namespace {
@@ -44,15 +44,32 @@ const char* EglErrorName(EGLint e) {
                   "(Debian packages libegl-mesa0, libgl1-mesa-dri)");
 }
 
-// One EGL display for the process (initialising it again is harmless but slow).
+bool HasExtension(const char* list, const char* name) {
+  if (list == nullptr) return false;
+  const size_t n = std::strlen(name);
+  for (const char* p = list; (p = std::strstr(p, name)) != nullptr; p += n) {
+    const bool starts = p == list || p[-1] == ' ';
+    const bool ends = p[n] == '\0' || p[n] == ' ';
+    if (starts && ends) return true;
+  }
+  return false;
+}
+
+// One EGL display for the process (initialising it again is harmless but slow). The platform is
+// chosen here, never through the process environment (a library must not setenv): Mesa's
+// surfaceless platform when the client extensions offer it, else EGL's default display, which
+// follows whatever EGL_PLATFORM the user set.
 EGLDisplay Display() {
-  static EGLDisplay display = [] {
-    setenv("EGL_PLATFORM", "surfaceless", /*overwrite=*/0);
+  static const EGLDisplay display = [] {
+    const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);  // NULL before EGL 1.5
     EGLDisplay d = EGL_NO_DISPLAY;
-    auto get_platform_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (get_platform_display != nullptr) {
-      d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (HasExtension(client, "EGL_EXT_platform_base") &&
+        HasExtension(client, "EGL_MESA_platform_surfaceless")) {
+      auto get_platform_display =
+          reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+      if (get_platform_display != nullptr) {
+        d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+      }
     }
     if (d == EGL_NO_DISPLAY) d = eglGetDisplay(EGL_DEFAULT_DISPLAY);
     return d;
@@ -61,7 +78,9 @@ EGLDisplay Display() {
     EGLint major = 0, minor = 0;
     return display != EGL_NO_DISPLAY && eglInitialize(display, &major, &minor) == EGL_TRUE;
   }();
-  if (display == EGL_NO_DISPLAY) EglFail("eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA)");
+  if (display == EGL_NO_DISPLAY) {
+    EglFail("eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA) and eglGetDisplay(EGL_DEFAULT_DISPLAY)");
+  }
   if (!initialised) EglFail("eglInitialize");
   return display;
 }
@@ -96,6 +115,7 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+  internal::InstallMujocoHandlers();
   Impl& r = *impl_;
   r.model = scene.model();
   r.display = Display();
@@ -124,13 +144,16 @@ Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   if (r.context == EGL_NO_CONTEXT) EglFail("eglCreateContext");
   r.MakeCurrent();
 
+  // MuJoCo's calls below may throw DataError (its error handler, scene.h). Their objects are
+  // marked for freeing before they are made, so ~Impl releases whatever was allocated: freeing
+  // a defaulted or half-made one is safe (mjv_makeScene and mjr_makeContext start by freeing).
   mjv_defaultScene(&r.scn);
-  mjv_makeScene(r.model, &r.scn, 2000);
   r.scene_made = true;
+  mjv_makeScene(r.model, &r.scn, 2000);
   mjv_defaultOption(&r.opt);
   mjr_defaultContext(&r.con);
-  mjr_makeContext(r.model, &r.con, mjFONTSCALE_100);
   r.context_made = true;
+  mjr_makeContext(r.model, &r.con, mjFONTSCALE_100);
   mjr_setBuffer(mjFB_OFFSCREEN, &r.con);
   GRASPKIT_CHECK_DATA(r.con.currentBuffer == mjFB_OFFSCREEN,
                       "MuJoCo could not create its offscreen framebuffer");

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
+#include <string>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
@@ -383,10 +385,43 @@ std::string BuildSceneXml(const SceneParams& p) {
 // Scene
 
 namespace internal {
+namespace {
+
+// MuJoCo's default error handler prints and calls exit(); a library must report instead.
+// Throwing from mju_user_error is MuJoCo's documented way out for C++: the exception unwinds
+// through its C frames (Scene.MujocoErrorsBecomeDataErrors checks that), and every MuJoCo object
+// graspkit makes is held by an RAII owner, so nothing leaks.
+[[noreturn]] void ThrowingError(const char* message) {
+  throw DataError(std::string("MuJoCo error: ") + (message ? message : "(no message)"));
+}
+
+// Its default warning handler prints to stdout; the library must stay silent. The warnings are
+// still counted in mjData::warning and reported by the trials.
+void QuietWarning(const char*) {}
+
+}  // namespace
+
+void InstallMujocoHandlers() {
+  // A function-local static: initialised once, thread-safe (C++11).
+  static const bool installed = [] {
+    mju_user_error = ThrowingError;
+    mju_user_warning = QuietWarning;
+    return true;
+  }();
+  (void)installed;
+}
 
 mjModel_* CompileXml(const std::string& xml) {
-  // MuJoCo 2.2.2 parses files only: hand it the text through its virtual file system.
-  auto vfs = std::make_unique<mjVFS>();
+  InstallMujocoHandlers();
+  // MuJoCo 2.2.2 parses files only: hand it the text through its virtual file system. The VFS
+  // holds heap copies of its files: free them on every way out.
+  struct VfsDeleter {
+    void operator()(mjVFS* vfs) const {
+      mj_deleteVFS(vfs);
+      delete vfs;
+    }
+  };
+  std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   const char* kName = "graspkit_scene.xml";
   GRASPKIT_CHECK_DATA(mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(xml.size())) == 0,
@@ -395,7 +430,6 @@ mjModel_* CompileXml(const std::string& xml) {
   std::memcpy(vfs->filedata[idx], xml.data(), xml.size());
   char error[1024] = "";
   mjModel* m = mj_loadXML(kName, vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
   GRASPKIT_CHECK_DATA(m != nullptr, "MuJoCo rejected the scene: ", error);
   return m;
 }
@@ -403,18 +437,6 @@ mjModel_* CompileXml(const std::string& xml) {
 }  // namespace internal
 
 namespace {
-
-// MuJoCo prints warnings to stdout by default; the library must stay silent. The warnings are
-// still counted in mjData::warning and reported by the trials.
-void QuietWarning(const char*) {}
-
-void InstallQuietHandlers() {
-  static const bool installed = [] {
-    mju_user_warning = QuietWarning;
-    return true;
-  }();
-  (void)installed;
-}
 
 int RequireId(const mjModel* m, int type, const char* name, const char* what) {
   const int id = mj_name2id(m, type, name);
@@ -436,7 +458,7 @@ void Scene::DataDeleter::operator()(mjData_* d) const { mj_deleteData(d); }
 
 Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) {
   params_.Validate();
-  InstallQuietHandlers();
+  internal::InstallMujocoHandlers();
   if (params_.fidelity == SceneFidelity::kPrimitive) {
     xml_ = BuildSceneXml(params_);
     model_.reset(internal::CompileXml(xml_));
@@ -485,9 +507,11 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
   X_BT.linear() << 0, 1, 0, 1, 0, 0, 0, 0, -1;
   X_BT.translation() = params_.platform.p_BP + Vector3d(-0.2, params_.platform.half_size_m.y() + 0.12, 0.3);
   const std::vector<JointVector> sols = AnalyticIk(robot_, X_BT);
-  GRASPKIT_CHECK_ARG(!sols.empty(), "the start pose above the platform at (", X_BT.translation().x(), ", ",
-                     X_BT.translation().y(), ", ", X_BT.translation().z(), ") is out of reach of ",
-                     robot_.name());
+  // Reachability depends on the arm and the whole cell, not on one field: a finding about the
+  // scene, not a malformed value.
+  GRASPKIT_CHECK_DATA(!sols.empty(), "the start pose above the platform at (", X_BT.translation().x(), ", ",
+                      X_BT.translation().y(), ", ", X_BT.translation().z(), ") is out of reach of ",
+                      robot_.name());
   double best = -1e9;
   for (const JointVector& q : sols) {
     const auto frames = LinkFrames(robot_, q);

@@ -29,7 +29,13 @@ void WritePlatformAndObjects(std::ostringstream& os, const SceneParams& p, const
                              const std::map<std::string, double>& z_offsets);
 void WriteSensors(std::ostringstream& os);
 
-// Parses and compiles MJCF text (files it names are read from disk).
+// Makes MuJoCo report instead of exiting: from then on mju_error throws DataError ("MuJoCo
+// error: ...") and warnings are only counted (mjData::warning), never printed. Installs both
+// handlers process-wide, once; thread-safe. Every entry point of graspkit::sim that calls MuJoCo
+// calls this first.
+void InstallMujocoHandlers();
+
+// Parses and compiles MJCF text (files it names are read from disk); the caller owns the model.
 // Throws DataError with MuJoCo's message.
 mjModel_* CompileXml(const std::string& xml);
 

@@ -8,19 +8,6 @@
 #include "graspkit/sim/grasp_source.h"
 
 namespace graspkit::sim {
-namespace {
-
-// Centre of mass of an object in its frame O (each primitive is symmetric about its centre).
-Eigen::Vector3d CentreOfMass(const ObjectModel& m) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const PrimitiveGeom& g : m.geoms) {
-    const bool axial = g.type == PrimitiveType::kCapsule || g.type == PrimitiveType::kCylinder;
-    sum += g.mass_kg * (axial ? Eigen::Vector3d((g.from_O + g.to_O) / 2) : g.p_O);
-  }
-  return sum / m.mass_kg();
-}
-
-}  // namespace
 
 void TorqueExperimentParams::Validate() const {
   BuiltinObject(object);  // throws for an unknown name
@@ -43,12 +30,12 @@ TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params)
   placement.fixed = true;
   placement.yaw_rad = params.yaw_rad;
   // Put the centre of mass over the sensor axis (or where asked): the jaws' forces then pass
-  // through it and only their twist shows in Mz. Measured on the compiled scene, so that it also
-  // holds for the high-fidelity meshes.
-  const Eigen::Vector2d com_O = CentreOfMass(placement.model).head<2>();
-  Eigen::Vector2d offset = Eigen::Rotation2Dd(params.yaw_rad) * com_O;
-  placement.x_m = params.x_m - offset.x();
-  placement.y_m = params.y_m - offset.y();
+  // through it and only their twist shows in Mz. The object's frame goes where the centre of
+  // mass should be, a probe scene measures how far the compiled centre of mass lies from there,
+  // and the frame is shifted by that much. Measured by MuJoCo, so it also holds for the
+  // high-fidelity meshes; the offset does not depend on the placement, so one shift is exact.
+  placement.x_m = params.x_m;
+  placement.y_m = params.y_m;
   SceneParams sp = params.scene;
   sp.objects = {placement};
   {
@@ -68,9 +55,9 @@ TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params)
     op.angle_offset_rad = DegToRad(error_deg);
     const GraspCandidate c = OracleGrasp(scene, 0, op);
     const GripperPose pose = GraspToBaseAtDepth(c.grasp, *c.depth_m, scene.camera(), scene.X_BC());
+    // An unreachable grasp is an outcome of this cell, not a bad argument: it is recorded in
+    // the run (no motion, so no samples and zero torques).
     GraspTrialResult r = RunGraspTrial(scene, 0, pose, tp);
-    GRASPKIT_CHECK_ARG(r.outcome != TrialOutcome::kUnreachable, "the grasp of '", params.object,
-                       "' is out of reach: ", r.message);
     TorqueRun run;
     run.angle_error_deg = error_deg;
     const TorqueStats s = ZTorqueStats(r.log, r.close_start_s);

@@ -87,11 +87,16 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
       sp.objects = {op};
       // Settling is physics too: it counts in the realtime factor.
       auto fresh_scene = [&] {
+        using Clock = std::chrono::steady_clock;
+        const auto build0 = Clock::now();
         auto s = std::make_unique<Scene>(sp);
-        const auto wall0 = std::chrono::steady_clock::now();
+        const auto wall0 = Clock::now();
+        result.scene_build_wall_s += std::chrono::duration<double>(wall0 - build0).count();
+        ++result.scenes_built;
         s->Settle(params.settle_s);
-        result.wall_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        result.wall_time_s += std::chrono::duration<double>(Clock::now() - wall0).count();
         result.sim_time_s += s->time();
+        result.physics_steps += std::lround(s->time() / s->timestep());
         return s;
       };
       std::unique_ptr<Scene> scene = fresh_scene();
@@ -149,6 +154,7 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
         rec.wall_time_s = r.wall_time_s;
         result.sim_time_s += r.end_s;
         result.wall_time_s += r.wall_time_s;
+        result.physics_steps += r.physics_steps;
         result.trials.push_back(rec);
       }
     }

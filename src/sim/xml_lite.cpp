@@ -24,15 +24,6 @@ void XmlNode::SetAttr(const std::string& name, const std::string& value) {
   attrs.emplace_back(name, value);
 }
 
-void XmlNode::RemoveAttr(const std::string& name) {
-  for (auto it = attrs.begin(); it != attrs.end(); ++it) {
-    if (it->first == name) {
-      attrs.erase(it);
-      return;
-    }
-  }
-}
-
 XmlNode* XmlNode::Child(const std::string& t) {
   for (XmlNode& c : children) {
     if (c.tag == t) return &c;

@@ -17,7 +17,6 @@ struct XmlNode {
 
   const std::string* Attr(const std::string& name) const;
   void SetAttr(const std::string& name, const std::string& value);
-  void RemoveAttr(const std::string& name);
   // The first direct child with this tag, or nullptr.
   XmlNode* Child(const std::string& tag);
   const XmlNode* Child(const std::string& tag) const;

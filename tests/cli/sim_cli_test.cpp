@@ -15,15 +15,10 @@ class SimCli : public ::testing::Test {
  protected:
   void SetUp() override {
     const RunResult help = RunGraspkit("--help");
-    if (help.out.find("not in this build") != std::string::npos) GTEST_SKIP() << "graspkit was built without the sim layer";
+    if (help.out.find("not in this build") != std::string::npos)
+      GTEST_SKIP() << "graspkit was built without the sim layer";
   }
 };
-
-void ExpectOneLineError(const RunResult& r, int code, const std::string& needle) {
-  EXPECT_EQ(r.code, code) << r.err;
-  EXPECT_THAT(r.err, HasSubstr(needle));
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-}
 
 TEST_F(SimCli, TorqueJsonHasOneRunPerAngle) {
   const RunResult r = RunGraspkit("sim torque --object wrench --angle-error 0,10 --json");
@@ -32,6 +27,30 @@ TEST_F(SimCli, TorqueJsonHasOneRunPerAngle) {
   EXPECT_EQ(j["object"], "wrench");
   ASSERT_EQ(j["runs"].size(), 2u);
   EXPECT_LT(3 * j["runs"][0]["peak_abs_mz_nm"].get<double>(), j["runs"][1]["peak_abs_mz_nm"].get<double>());
+  EXPECT_EQ(j["runs"][0]["outcome"], "success");
+  EXPECT_EQ(j["runs"][0]["message"], "");
+}
+
+// gnuplot's messages must not reach stdout: with --plot, --json still prints JSON only.
+TEST_F(SimCli, TorquePlotKeepsTheJsonClean) {
+  TempDir tmp;
+  const fs::path png = tmp.path() / "mz.png";
+  const RunResult r =
+      RunGraspkit("sim torque --object hammer --angle-error 0,10 --plot " + Quote(png) + " --json");
+  if (r.code != 0 && r.err.find("gnuplot is not installed") != std::string::npos) {
+    ExpectOneLineError(r, 1, "gnuplot is not installed");
+    GTEST_SKIP() << "no gnuplot here";
+  }
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_NO_THROW(r.json()) << r.out;
+  EXPECT_EQ(r.json()["runs"].size(), 2u);
+  EXPECT_GT(fs::file_size(png), 1000u);
+  // A plot that cannot be written: one error line, and stdout holds no half-printed JSON.
+  const RunResult bad = RunGraspkit("sim torque --object hammer --angle-error 0 --plot " +
+                                    Quote(tmp.path() / "no" / "mz.png") + " --json");
+  ExpectOneLineError(bad, 1, "mz.png");
+  EXPECT_EQ(bad.out, "");
 }
 
 TEST_F(SimCli, TrialsOracle) {
@@ -41,22 +60,35 @@ TEST_F(SimCli, TrialsOracle) {
   EXPECT_EQ(j["per_object"]["mouse"]["trials"], 2);
   EXPECT_TRUE(j.contains("success_rate"));
   EXPECT_GT(j["realtime_factor"].get<double>(), 0.0);
+  EXPECT_GT(j["physics_steps"].get<long>(), 0);
+  EXPECT_GT(j["step_wall_s"].get<double>(), 0.0);
+  EXPECT_EQ(j["scenes_built"], 2);
+  EXPECT_GT(j["scene_build_wall_s"].get<double>(), 0.0);
 }
 
 TEST_F(SimCli, RenderWritesAnImage) {
   TempDir tmp;
-  const RunResult r = RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "b.png") + " --frames " +
-                                  Quote(tmp.path() / "frames"));
+  const RunResult r = RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "b.png") +
+                                  " --frames " + Quote(tmp.path() / "frames"));
   if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(tmp.path() / "b.png"));
   EXPECT_TRUE(fs::exists(tmp.path() / "frames" / "d.tiff"));
 }
 
+TEST_F(SimCli, RenderJsonReportsTheFrameTime) {
+  TempDir tmp;
+  const RunResult r = RunGraspkit("sim render --object mouse -o " + Quote(tmp.path() / "m.png") + " --json");
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(r.json()["render_wall_s"].get<double>(), 0.0);
+}
+
 TEST_F(SimCli, Errors) {
   ExpectOneLineError(RunGraspkit("sim render --object hamer -o /tmp/x.png"), 2, "unknown object 'hamer'");
   ExpectOneLineError(RunGraspkit("sim torque --object banana --angle-error 0,abc"), 2, "--angle-error");
-  ExpectOneLineError(RunGraspkit("sim trials --objects mouse --assets /nonexistent/assets"), 1, "/nonexistent/assets");
+  ExpectOneLineError(RunGraspkit("sim trials --objects mouse --assets /nonexistent/assets"), 1,
+                     "/nonexistent/assets");
   ExpectOneLineError(RunGraspkit("sim trials --objects nothing"), 2, "nothing");
   ExpectOneLineError(RunGraspkit("sim trials --detector some.pt"), 2, "detector");
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "graspkit/core/error.h"
 #include "graspkit/sim/renderer.h"
 #include "graspkit/sim/torque_experiment.h"
@@ -35,6 +37,27 @@ TEST(TorqueExperiment, BadParametersThrow) {
   EXPECT_THROW(RunTorqueExperiment(p), std::invalid_argument);
 }
 
+// A grasp out of the arm's reach is an outcome of the run, not an argument error: the platform
+// is stretched to 1.2 m and the object (with the camera over it) placed at its far end.
+TEST(TorqueExperiment, UnreachableGraspIsRecordedInTheRun) {
+  TorqueExperimentParams p;
+  p.object = "screwdriver";
+  p.angle_errors_deg = {0.0, 10.0};
+  p.scene.platform.p_BP = Eigen::Vector3d(0.6, 0.0, 0.10);
+  p.scene.platform.half_size_m = Eigen::Vector2d(0.6, 0.2);
+  p.scene.camera_offset_m = Eigen::Vector2d(0.5, 0.0);
+  p.x_m = 0.5;
+  const TorqueExperimentResult r = RunTorqueExperiment(p);
+  ASSERT_EQ(r.runs.size(), 2u);
+  for (const TorqueRun& run : r.runs) {
+    EXPECT_EQ(run.outcome, TrialOutcome::kUnreachable);
+    EXPECT_NE(run.message.find("no IK solution for the pre-grasp pose at (1.1"), std::string::npos)
+        << run.message;
+    EXPECT_TRUE(run.log.empty());
+    EXPECT_EQ(run.peak_abs_mz_nm, 0.0);
+  }
+}
+
 TEST(Trials, PlacementsAreSeededAndIndependentOfTheObjectList) {
   const Placement a = RandomPlacement(1, "mouse", 3, 0.08);
   const Placement b = RandomPlacement(1, "mouse", 3, 0.08);
@@ -61,6 +84,9 @@ TEST(Trials, OracleGraspsLiftTheObjectsAndRepeatExactly) {
   EXPECT_EQ(a.Total("oracle").success, 4);
   EXPECT_EQ(a.PerObject("oracle").at("mouse").success, 2);
   EXPECT_GT(a.sim_time_s, 20.0);
+  EXPECT_EQ(a.scenes_built, 4);
+  EXPECT_GT(a.scene_build_wall_s, 0.0);
+  EXPECT_EQ(a.physics_steps, std::lround(a.sim_time_s / p.scene.timestep_s));
   const TrialsResult b = RunGraspTrials(p, *source);
   for (size_t i = 0; i < a.trials.size(); ++i) {
     EXPECT_EQ(a.trials[i].lift_m, b.trials[i].lift_m);  // bit for bit

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "graspkit/core/camera.h"
 #include "graspkit/core/error.h"
@@ -77,6 +78,22 @@ TEST(Renderer, SeesTheRobotAndIsDeterministic) {
   EXPECT_LT(a.depth_m[240 * 640 + 320], scene.params().camera_height_m - 0.3 - 0.1);
   EXPECT_EQ(a.rgb, b.rgb);
   EXPECT_EQ(a.depth_m, b.depth_m);
+}
+
+// A library must not change the process environment: the surfaceless platform is picked
+// through eglGetPlatformDisplayEXT, not by setting EGL_PLATFORM.
+TEST(Renderer, LeavesTheEnvironmentAlone) {
+  const char* before = std::getenv("EGL_PLATFORM");
+  const std::string saved = before ? before : "";
+  Scene scene(OneBox(0.0, 0.0, 0.0));
+  const auto renderer = MakeRenderer(scene);
+  if (!renderer) GTEST_SKIP() << "no headless EGL/OpenGL here";
+  renderer->Render(scene);
+  const char* after = std::getenv("EGL_PLATFORM");
+  EXPECT_EQ(after == nullptr, before == nullptr);
+  if (after && before) {
+    EXPECT_EQ(std::string(after), saved);
+  }
 }
 
 }  // namespace

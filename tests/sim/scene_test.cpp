@@ -112,6 +112,45 @@ TEST(Scene, MissingAssetFolderIsAClearError) {
   EXPECT_THROW(Scene{p}, std::invalid_argument);
 }
 
+// MuJoCo's default error handler calls exit(); the scene's handler throws instead, so a fatal
+// MuJoCo error (here a stack overflow in mj_step, from a deliberately tiny nstack) reaches the
+// caller as DataError and the process goes on.
+TEST(Scene, MujocoErrorsBecomeDataErrors) {
+  {
+    Scene scene(SceneParams{});
+    EXPECT_NE(mju_user_error, nullptr);
+    scene.data()->nstack = 10;  // the buffer stays as allocated; MuJoCo just may use less of it
+    try {
+      scene.Step(scene.start_configuration(), JointVector::Zero());
+      FAIL() << "expected DataError";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("MuJoCo error: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("Stack overflow"), std::string::npos) << e.what();
+    }
+  }  // the broken scene is destroyed without leaking or crashing
+  // MuJoCo is still usable afterwards.
+  Scene scene(SceneParams{});
+  const JointVector q0 = scene.ArmPositions();
+  scene.Settle(0.1);
+  EXPECT_LT((scene.ArmPositions() - q0).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// Whether the arm reaches its start pose depends on the whole cell: a DataError naming the
+// pose, not a bad-argument error.
+TEST(Scene, UnreachableStartPoseIsADataError) {
+  SceneParams p;
+  p.platform.p_BP = Eigen::Vector3d(1.6, 0.0, 0.10);
+  try {
+    Scene scene(p);
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("the start pose above the platform at (1.4, 0.32, 0.4)"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("out of reach of ur5"), std::string::npos) << e.what();
+  }
+}
+
 // The Menagerie UR5e + 2F-85 + YCB scene, from ../shared (skipped when absent).
 class HighFidelityScene : public ::testing::Test {
  protected:

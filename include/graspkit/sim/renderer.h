@@ -2,7 +2,7 @@
 /// @file
 /// Headless rendering of the overhead RGB-D camera (SPEC §7): colour, depth in metres and a
 /// per-object segmentation, through an EGL context without a window (Mesa's surfaceless
-/// platform, `EGL_PLATFORM=surfaceless`) and MuJoCo's offscreen framebuffer.
+/// platform, picked with `eglGetPlatformDisplayEXT`) and MuJoCo's offscreen framebuffer.
 
 #include <cstdint>
 #include <memory>
@@ -34,10 +34,13 @@ struct RenderedFrame {
 /// Rendering does not change the simulation.
 class Renderer {
  public:
-  /// Creates the EGL context (setting EGL_PLATFORM=surfaceless when unset) and uploads the
-  /// scene's model.
+  /// Creates the EGL context and uploads the scene's model. The display is Mesa's surfaceless
+  /// platform when EGL offers EGL_MESA_platform_surfaceless, else `eglGetDisplay(
+  /// EGL_DEFAULT_DISPLAY)` (which honours the caller's EGL_PLATFORM). The process environment
+  /// is never changed.
   /// @throws DataError when no EGL display or OpenGL context can be created (the message
-  ///   names the failing EGL call and the packages that provide it).
+  ///   names the failing EGL call and the packages that provide it), or when MuJoCo fails to
+  ///   make its rendering context (MuJoCo's message).
   explicit Renderer(const Scene& scene);
   ~Renderer();
   Renderer(const Renderer&) = delete;

@@ -96,13 +96,20 @@ struct Wrench {
 std::string BuildSceneXml(const SceneParams& params);
 
 /// A compiled scene and its simulation state (MuJoCo's model/data split, owned together).
+///
+/// MuJoCo's errors: its default handler prints and calls exit(). The first Scene installs, once
+/// and for the whole process, an `mju_user_error` handler that throws DataError("MuJoCo error:
+/// ...") instead, and an `mju_user_warning` handler that keeps warnings silent (they are still
+/// counted, WarningCount()). So every member that steps or recomputes the simulation (Step,
+/// Settle, Forward, ResetArm) may throw DataError, say on a MuJoCo stack overflow; the scene's
+/// state is unspecified afterwards and the scene should be discarded (destroying it is safe).
 class Scene {
  public:
   /// Writes the MJCF, compiles it and places the arm at start_configuration().
-  /// @throws std::invalid_argument as SceneParams::Validate, or when the start pose (0.3 m
-  ///   above and beside the platform) is out of the arm's reach.
-  /// @throws DataError when an asset is missing (high fidelity: names the path) or MuJoCo
-  ///   rejects the model (with MuJoCo's message).
+  /// @throws std::invalid_argument as SceneParams::Validate.
+  /// @throws DataError when an asset is missing (high fidelity: names the path), MuJoCo
+  ///   rejects the model or fails to allocate its data (with MuJoCo's message), or the start
+  ///   pose (0.3 m above and beside the platform) is out of the arm's reach (names the pose).
   explicit Scene(const SceneParams& params);
   ~Scene();
   Scene(Scene&&) noexcept;

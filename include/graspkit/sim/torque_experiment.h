@@ -35,8 +35,10 @@ struct TorqueRun {
   double peak_abs_mz_nm = 0.0;  ///< max |Mz| from the start of closing to the end.
   double mean_abs_mz_nm = 0.0;  ///< mean |Mz| over the same window.
   double close_start_s = 0.0;
+  /// kSuccess: the fingers stopped on the object; kMissed: they closed on nothing;
+  /// kUnreachable: no motion was made (see `message`).
   TrialOutcome outcome = TrialOutcome::kMissed;
-  std::string message;
+  std::string message;  ///< Why the run failed (empty on success).
   double sim_time_s = 0.0, wall_time_s = 0.0;
   std::vector<WrenchSample> log;  ///< Every physics step from the start of the motion.
 };
@@ -48,8 +50,11 @@ struct TorqueExperimentResult {
 };
 
 /// Runs the experiment: one fresh scene a run, so the runs differ only in the angle error.
-/// @throws std::invalid_argument for bad parameters, an unknown object, or a grasp that is out
-///   of the arm's reach (names the pose).
+/// A grasp out of the arm's reach is a run with outcome kUnreachable (its message names the
+/// pose, its log is empty and its torques zero); the other runs go on.
+/// @throws std::invalid_argument for bad parameters or an unknown object.
+/// @throws DataError as Scene (the cell's start pose out of reach, a MuJoCo error) and
+///   OracleGrasp (the object outside the camera's view).
 TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params);
 
 }  // namespace graspkit::sim

@@ -57,11 +57,16 @@ struct TrialsResult {
   std::string source;                 ///< GraspSource::name().
   std::vector<std::string> variants;  ///< GraspSource::variants().
   std::vector<TrialRecord> trials;
-  double sim_time_s = 0.0;   ///< Simulated seconds: settling and grasp motions.
-  double wall_time_s = 0.0;  ///< Wall-clock seconds their physics took (one thread, no rendering).
+  double sim_time_s = 0.0;          ///< Simulated seconds: settling and grasp motions.
+  double wall_time_s = 0.0;         ///< Wall-clock seconds their physics took (one thread, no rendering).
+  long physics_steps = 0;           ///< Physics steps in sim_time_s / wall_time_s.
+  int scenes_built = 0;             ///< Scenes constructed (one a placement and variant).
+  double scene_build_wall_s = 0.0;  ///< Wall-clock seconds spent constructing them, in total.
 
   /// Simulated seconds per wall-clock second of the physics.
   double realtime_factor() const { return wall_time_s > 0 ? sim_time_s / wall_time_s : 0.0; }
+  /// Wall-clock seconds a physics step took, on average.
+  double step_wall_s() const { return physics_steps > 0 ? wall_time_s / physics_steps : 0.0; }
   /// All trials of a variant.
   Tally Total(const std::string& variant) const;
   /// Per object, for a variant.
