@@ -4,6 +4,10 @@ BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 GRASPKIT := $(BUILD_DIR)/apps/graspkit/graspkit
+# LibTorch's OpenMP threads busy-wait by default, which collapses on a shared 2-core machine
+# (docs/detector.md); libgomp reads this at start-up, so it is set for everything make runs.
+OMP_WAIT_POLICY ?= PASSIVE
+export OMP_WAIT_POLICY
 
 .PHONY: setup configure build demo test clean
 

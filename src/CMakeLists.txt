@@ -61,3 +61,16 @@ if(GRASPKIT_WITH_SIM)
     message(STATUS "graspkit: MuJoCo or EGL not found, graspkit::sim is not built")
   endif()
 endif()
+
+# nets: the LibTorch grasp detector (Faster R-CNN + FPN/AFPN), its training and evaluation.
+# Only src/nets/{ops,layers,grasp_rcnn,detector,train}.cpp include LibTorch (slow to compile);
+# the public headers grasp_detector.h, train.h, evaluate.h, model_config.h, letterbox.h do not.
+option(GRASPKIT_WITH_NETS "Build the LibTorch grasp detector (graspkit::nets) and its commands" ON)
+if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
+  find_package(Torch REQUIRED)
+  file(GLOB GRASPKIT_NETS_SOURCES CONFIGURE_DEPENDS nets/*.cpp)
+  graspkit_library(nets ${GRASPKIT_NETS_SOURCES})
+  target_link_libraries(graspkit_nets PUBLIC graspkit::core graspkit::config ${TORCH_LIBRARIES} ${OpenCV_LIBS}
+                        nlohmann_json::nlohmann_json)
+  target_include_directories(graspkit_nets PUBLIC ${OpenCV_INCLUDE_DIRS})
+endif()

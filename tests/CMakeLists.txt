@@ -28,6 +28,13 @@ if(GRASPKIT_WITH_VISION)
   add_dependencies(cli_tests graspkit)
 endif()
 
+# The LibTorch grasp detector: ops against direct references, shapes, checkpoints, a tiny overfit.
+if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
+  find_package(Torch REQUIRED)  # its imported targets are directory-scoped
+  file(GLOB NETS_TESTS CONFIGURE_DEPENDS nets/*_test.cpp)
+  graspkit_test_binary(nets_tests SOURCES ${NETS_TESTS} LIBS graspkit::nets graspkit::data)
+endif()
+
 # A consumer project built against the installed package (OMPL's tests/cmake_export habit).
 add_test(NAME cmake_export_consumer
   COMMAND ${CMAKE_COMMAND}

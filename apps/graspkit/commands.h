@@ -26,6 +26,7 @@ void RegisterPose(CLI::App& app);
 void RegisterKinematics(CLI::App& app);  // ik
 void RegisterBench(CLI::App& app);       // bench ...
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
+void RegisterNets(CLI::App& app);        // train | eval | detect
 
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);

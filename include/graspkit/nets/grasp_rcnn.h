@@ -1,0 +1,81 @@
+#pragma once
+/// @file
+/// The stage-1 grasp detector of the paper (§2.1-§2.2, SPEC §3): ResNet backbone → FPN/AFPN →
+/// RPN → RoIAlign → grasp head (18 angle classes + background, box regression).
+///
+/// More heads attach to the same pyramid: `Features()` returns the pyramid maps and their strides,
+/// which the segmentation branch (ASPP, §2.3) and the R-CenterNet head (§2.4) of stage 2 take as
+/// input, next to the RPN and grasp head used here.
+
+#include <cstdint>
+#include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/nn/pimpl.h>
+
+#include "graspkit/core/grasp.h"
+#include "graspkit/nets/grasp_head.h"
+#include "graspkit/nets/model_config.h"
+#include "graspkit/nets/pyramid.h"
+#include "graspkit/nets/resnet.h"
+#include "graspkit/nets/rpn.h"
+
+namespace graspkit::nets {
+
+/// The pyramid maps of a batch: maps[i] is N×C×(H/strides[i])×(W/strides[i]).
+struct PyramidFeatures {
+  std::vector<torch::Tensor> maps;
+  std::vector<int> strides;
+};
+
+/// The four training losses (SPEC §3: RPN BCE + smooth L1, head CE + smooth L1).
+struct GraspLosses {
+  torch::Tensor rpn_objectness, rpn_box, head_class, head_box;
+  torch::Tensor Total() const { return rpn_objectness + rpn_box + head_class + head_box; }
+};
+
+/// Detections of one image on the canvas, ranked by score.
+struct RawDetections {
+  torch::Tensor boxes;   ///< D×4 (x1, y1, x2, y2), canvas px; the unrotated grasp rectangle.
+  torch::Tensor scores;  ///< D, probability of the angle class.
+  torch::Tensor bins;    ///< D int64, angle bin in [0, angle_bins).
+};
+
+/// Grasps (canvas px) → targets: box (x ± w/2, y ± h/2), label AngleToBin(θ) + 1.
+GraspTargets GraspsToTargets(const std::vector<Grasp>& grasps, int angle_bins, torch::Device device);
+
+/// Detections → grasps (canvas px): centre and size from the box, θ the bin's centre angle.
+std::vector<Grasp> DetectionsToGrasps(const RawDetections& d, int angle_bins);
+
+class GraspRcnnImpl : public torch::nn::Module {
+ public:
+  /// @throws std::invalid_argument when the config does not validate.
+  explicit GraspRcnnImpl(const ModelConfig& config);
+
+  /// Backbone + pyramid on normalised images N×3×H×W.
+  PyramidFeatures Features(const torch::Tensor& images);
+
+  /// Training losses for a batch (the module should be in train mode).
+  /// @throws std::invalid_argument when there is not one target per image.
+  GraspLosses Losses(const torch::Tensor& images, const std::vector<GraspTargets>& targets);
+
+  /// Ranked detections per image. Call in eval mode under torch::NoGradGuard.
+  std::vector<RawDetections> Detect(const torch::Tensor& images);
+
+  const ModelConfig& config() const { return config_; }
+  ResNet& backbone() { return backbone_; }
+  FeaturePyramid& pyramid() { return pyramid_; }
+
+ private:
+  // Pools proposals (per image) from the pyramid: K×C×R×R, with their batch indices as rois K×5.
+  torch::Tensor Pool(const PyramidFeatures& f, const std::vector<torch::Tensor>& boxes);
+
+  ModelConfig config_;
+  ResNet backbone_{nullptr};
+  FeaturePyramid pyramid_{nullptr};
+  RegionProposalNetwork rpn_{nullptr};
+  GraspHead head_{nullptr};
+};
+TORCH_MODULE(GraspRcnn);
+
+}  // namespace graspkit::nets

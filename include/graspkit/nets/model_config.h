@@ -1,0 +1,153 @@
+#pragma once
+/// @file
+/// Typed parameters of the grasp detector (SPEC §3) and of its training (SPEC §5), with strict
+/// JSON serialisation: a checkpoint carries both, so it knows its own architecture. Strict means
+/// a missing key, a key of the wrong type and an unknown key are errors that name the key.
+///
+/// This header does not include LibTorch: the command line and other layers use it freely.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace graspkit::nets {
+
+/// The feature pyramid on top of the backbone (SPEC §3, paper §2.2).
+enum class PyramidKind {
+  kFpn,   ///< FPN: lateral 1×1 convolutions and the top-down path (Lin et al. 2017).
+  kAfpn,  ///< AFPN: FPN + a bottom-up path (PANet) + the cosine non-local attention block A.
+};
+
+/// "fpn" | "afpn" → kind. @throws std::invalid_argument naming the value.
+PyramidKind ParsePyramidKind(const std::string& name);
+std::string ToString(PyramidKind kind);
+
+/// The architecture and the inference/sampling parameters of the Faster R-CNN grasp detector.
+/// Pixel quantities are on the network's input canvas (`input_width` × `input_height`), not on
+/// the original image: images are letterboxed into the canvas (see letterbox.h).
+struct ModelConfig {
+  // --- architecture (changes the weights' shapes) ---
+  int backbone_depth = 18;        ///< ResNet depth. @pre one of 18, 34, 50, 101 (the paper: 101).
+  double backbone_width = 0.5;    ///< Channel multiplier on ResNet's 64/128/256/512. @pre in (0, 4].
+  PyramidKind pyramid = PyramidKind::kAfpn;
+  int pyramid_channels = 64;      ///< Channels of every pyramid level. @pre ≥ 8.
+  int attention_channels = 32;    ///< Embedding channels of the non-local block (AFPN). @pre ≥ 1.
+  int input_width = 320;          ///< Canvas width, px. @pre a multiple of 16, ≥ 64.
+  int input_height = 240;         ///< Canvas height, px. @pre a multiple of 16, ≥ 64.
+  int angle_bins = 18;            ///< Angle classes over 180° (Chu et al. 2018: 18 bins of 10°). @pre ≥ 2.
+  /// Anchor size sqrt(w·h) on each level P2..P5 (strides 4, 8, 16, 32), canvas px. @pre 4 values > 0.
+  std::vector<double> anchor_sizes{16.0, 32.0, 64.0, 128.0};
+  /// Anchor aspect ratios h/w (jaw over opening). @pre non-empty, each > 0.
+  std::vector<double> anchor_ratios{0.5, 1.0, 2.0};
+  int head_hidden = 256;          ///< Width of the grasp head's two fully connected layers. @pre ≥ 8.
+  int roi_size = 7;               ///< RoIAlign output side, bins. @pre ≥ 1.
+  int roi_sampling_ratio = 1;     ///< RoIAlign samples per bin side (our RoIs span few cells). @pre ≥ 1.
+  /// A box of this sqrt(area) (canvas px) is pooled from P4; ×2 one level up (FPN eq 1). @pre > 0.
+  double roi_canonical_size = 64.0;
+  /// The head pools a square of side roi_context × max(w, h) around each box's centre (0: the box
+  /// itself, as Chu et al.). A grasp box is the unrotated rectangle, so for a steep grasp the box
+  /// alone cuts away the very structure that tells the angle. @pre 0 or ≥ 1.
+  double roi_context = 1.25;
+  std::vector<double> pixel_mean{0.485, 0.456, 0.406};  ///< RGB mean of [0,1] pixels. @pre 3 values.
+  std::vector<double> pixel_std{0.229, 0.224, 0.225};   ///< RGB std. @pre 3 values > 0.
+
+  // --- region proposal network (no effect on the weights) ---
+  double rpn_fg_iou = 0.7;         ///< Anchor positive at IoU ≥ this (or best for a ground truth).
+  double rpn_bg_iou = 0.3;         ///< Anchor negative at IoU < this.
+  int rpn_batch_per_image = 256;   ///< Anchors sampled per image for the RPN loss.
+  double rpn_positive_fraction = 0.5;
+  int rpn_pre_nms_train = 1000;    ///< Top anchors kept per level before NMS (training).
+  int rpn_post_nms_train = 500;    ///< Proposals kept per image after NMS (training).
+  int rpn_pre_nms_test = 500;
+  int rpn_post_nms_test = 100;
+  double rpn_nms_iou = 0.7;
+  double min_box_size = 1.0;       ///< Proposals narrower than this (canvas px) are dropped.
+
+  // --- grasp head (no effect on the weights) ---
+  double head_fg_iou = 0.5;        ///< Proposal positive at IoU ≥ this with a ground-truth box.
+  int head_batch_per_image = 128;  ///< Proposals sampled per image for the head loss.
+  double head_positive_fraction = 0.5;  ///< 0.5 learnt the angles faster than 0.25 (docs/detector.md).
+  double head_nms_iou = 0.3;       ///< Per-angle-class NMS of the final grasps.
+  double head_score_threshold = 0.01;
+  int detections_per_image = 50;
+
+  /// Checks every field. @throws std::invalid_argument naming the first bad field and value.
+  void Validate() const;
+};
+
+/// The two configurations named in SPEC §3/§5: the CPU one chosen by measurement (docs/detector.md)
+/// and the paper's (ResNet-101, 256 pyramid channels, full 640×480 frames, AFPN).
+ModelConfig CpuModelConfig();
+ModelConfig PaperModelConfig();
+/// "cpu" | "paper" → config. @throws std::invalid_argument naming the value.
+ModelConfig ModelPreset(const std::string& name);
+
+/// Data augmentation (SPEC §5: rotation, flip, translation, brightness, contrast, colour; and
+/// scale). The same affine map moves the pixels and the grasp labels.
+struct AugmentConfig {
+  bool enabled = true;
+  double rotation_deg = 180.0;     ///< Uniform in ±this. @pre ≥ 0.
+  double scale_min = 0.8;          ///< Uniform scale factor on top of the letterbox fit. @pre > 0.
+  double scale_max = 1.2;          ///< @pre ≥ scale_min.
+  double translation = 0.15;       ///< Uniform shift in ±this × canvas size. @pre ≥ 0.
+  double flip_probability = 0.5;   ///< Horizontal mirror. @pre in [0, 1].
+  double brightness = 0.15;        ///< Additive shift in ±this × 255. @pre ≥ 0.
+  double contrast = 0.2;           ///< Contrast factor in 1 ± this. @pre in [0, 1).
+  double colour = 0.1;             ///< Per-channel gain in 1 ± this. @pre in [0, 1).
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+};
+
+/// Learning-rate schedule after the linear warm-up.
+enum class LrSchedule { kCosine, kStep, kConstant };
+LrSchedule ParseLrSchedule(const std::string& name);  ///< "cosine" | "step" | "constant".
+std::string ToString(LrSchedule s);
+
+/// Training parameters (SPEC §5: SGD, lr 0.01, momentum 0.9, weight decay 1e-4, batch 12).
+struct TrainConfig {
+  int epochs = 30;               ///< @pre ≥ 1.
+  int batch_size = 12;           ///< @pre ≥ 1.
+  double lr = 0.01;              ///< Peak learning rate. @pre > 0.
+  double momentum = 0.9;         ///< @pre in [0, 1).
+  double weight_decay = 1e-4;    ///< @pre ≥ 0.
+  int warmup_iters = 200;        ///< Linear warm-up from lr·warmup_factor. @pre ≥ 0.
+  double warmup_factor = 0.001;  ///< @pre in (0, 1].
+  LrSchedule schedule = LrSchedule::kCosine;
+  std::vector<double> lr_steps{0.7, 0.9};  ///< kStep: fractions of the run where lr ×= lr_gamma.
+  double lr_gamma = 0.1;
+  double clip_grad_norm = 10.0;  ///< Gradient norm clip; 0 = off. @pre ≥ 0.
+  std::uint64_t seed = 0;
+  int threads = 2;               ///< Intra-op threads (process-wide). @pre ≥ 1.
+  std::string device = "cpu";    ///< "cpu", "cuda" or "cuda:N".
+  int checkpoint_every_iters = 25;  ///< Also at the end of every epoch; 0 = only then. @pre ≥ 0.
+  int monitor_every_epochs = 1;     ///< Accuracy on the monitor images every N epochs. @pre ≥ 1.
+  double max_minutes = 0.0;         ///< Stop (with a checkpoint) after this wall time; 0 = no limit.
+  AugmentConfig augment;
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+};
+
+/// Strict JSON. `FromJson` functions throw DataError naming the missing / unknown / bad key,
+/// prefixed with `what`, and validate the result.
+nlohmann::json ToJson(const ModelConfig& c);
+ModelConfig ModelConfigFromJson(const nlohmann::json& j, const std::string& what = "model config");
+nlohmann::json ToJson(const AugmentConfig& c);
+AugmentConfig AugmentConfigFromJson(const nlohmann::json& j, const std::string& what = "augment config");
+nlohmann::json ToJson(const TrainConfig& c);
+TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what = "train config");
+
+/// The keys whose values differ between two model configurations that change the weights'
+/// shapes (architecture fields only), "key: a vs b" each; empty when they are compatible.
+std::vector<std::string> ArchitectureDifferences(const ModelConfig& a, const ModelConfig& b);
+
+/// Angle bin of a grasp angle θ (radians, any value: wrapped with period π): bins of width
+/// π/bins starting at −π/2, i.e. bin k covers [−π/2 + kπ/bins, −π/2 + (k+1)π/bins).
+int AngleToBin(double theta_rad, int bins);
+/// Centre angle of bin k, radians, in (−π/2, π/2).
+double BinToAngle(int bin, int bins);
+
+}  // namespace graspkit::nets

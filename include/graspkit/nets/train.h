@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// Training the grasp detector (SPEC §5): SGD with momentum and weight decay, linear warm-up then
+/// a cosine/step schedule, augmentation that moves labels with pixels, checkpoints that carry the
+/// configurations and the optimiser state (resumable, and deterministic given the seed), and
+/// progress reported through an observer: the library never prints. No LibTorch in this header.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "graspkit/nets/labeled_image.h"
+#include "graspkit/nets/model_config.h"
+
+namespace graspkit::nets {
+
+/// The four loss terms and their sum.
+struct LossValues {
+  double total = 0, rpn_objectness = 0, rpn_box = 0, head_class = 0, head_box = 0;
+};
+
+/// One line of the training history (one epoch).
+struct EpochRecord {
+  int epoch = 0;            ///< 1-based.
+  std::int64_t step = 0;    ///< Iterations done after this epoch.
+  double lr = 0;            ///< At the epoch's last iteration.
+  LossValues loss;          ///< Means over the epoch's iterations.
+  double wall_s = 0;        ///< Training wall time so far (all invocations).
+  int monitor_images = 0;   ///< 0 when accuracy was not measured this epoch.
+  std::map<std::string, double> monitor_accuracy;  ///< "0.25" → top-1 accuracy on the monitor images.
+};
+
+/// Reported after every iteration.
+struct IterationReport {
+  int epoch = 0, epochs = 0;                   ///< 1-based epoch.
+  int iteration = 0, iterations_per_epoch = 0; ///< 1-based within the epoch.
+  std::int64_t step = 0, total_steps = 0;      ///< 1-based over the run.
+  double lr = 0;
+  LossValues loss;     ///< This iteration.
+  LossValues running;  ///< Mean over the epoch so far.
+  double seconds_per_iteration = 0;  ///< Mean over this invocation.
+  double elapsed_s = 0, eta_s = 0;   ///< Of the whole run.
+};
+
+/// Receives progress; every method has an empty default.
+class TrainObserver {
+ public:
+  virtual ~TrainObserver() = default;
+  virtual void OnIteration(const IterationReport& /*report*/) {}
+  virtual void OnEpoch(const EpochRecord& /*record*/, const std::vector<EpochRecord>& /*history*/) {}
+  virtual void OnCheckpoint(const std::filesystem::path& /*path*/, std::int64_t /*step*/) {}
+  virtual void OnMonitorProgress(int /*done*/, int /*total*/) {}
+};
+
+/// Where the run keeps its checkpoint.
+struct TrainRun {
+  std::filesystem::path checkpoint;  ///< Written atomically, often (TrainConfig::checkpoint_every_iters).
+  bool resume = false;               ///< Continue from `checkpoint` when it exists.
+};
+
+struct TrainResult {
+  bool finished = false;      ///< False when stopped by max_minutes (resume to continue).
+  int epochs_completed = 0;
+  std::int64_t steps = 0;
+  double wall_s = 0;          ///< All invocations together.
+  std::vector<EpochRecord> history;
+};
+
+/// Trains the detector on `train` and measures top-1 accuracy (rectangle metric) on `monitor`
+/// (may be empty) every `monitor_every_epochs` epochs and after the last.
+/// Resuming requires the checkpoint's architecture to equal `model`'s; the train config given here
+/// replaces the stored one (so epochs can be extended).
+/// @throws std::invalid_argument for bad configs, an empty training set or a bad device;
+///   DataError for an unreadable or mismatched checkpoint; std::runtime_error when the loss stays
+///   non-finite.
+TrainResult TrainDetector(const ModelConfig& model, const TrainConfig& train_config,
+                          const std::vector<LabeledImage>& train, const std::vector<LabeledImage>& monitor,
+                          const TrainRun& run, TrainObserver* observer = nullptr);
+
+}  // namespace graspkit::nets

@@ -1,0 +1,357 @@
+// Checkpoints (checkpoint.h), inference on one image, and the LibTorch GraspDetector behind
+// grasp_detector.h: one translation unit (LibTorch headers are slow to compile).
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <torch/cuda.h>
+#include <torch/torch.h>
+
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/error.h"
+#include "graspkit/nets/checkpoint.h"
+#include "graspkit/nets/grasp_detector.h"
+#include "graspkit/nets/image_tensor.h"
+#include "graspkit/nets/letterbox.h"
+
+namespace graspkit::nets {
+namespace {
+
+constexpr const char* kFormat = "graspkit-grasp-rcnn-1";
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+std::string FirstLine(const std::string& s) {
+  const size_t n = s.find('\n');
+  return n == std::string::npos ? s : s.substr(0, n);
+}
+
+nlohmann::json LossToJson(const LossValues& l) {
+  return {{"total", l.total},
+          {"rpn_objectness", l.rpn_objectness},
+          {"rpn_box", l.rpn_box},
+          {"head_class", l.head_class},
+          {"head_box", l.head_box}};
+}
+
+LossValues LossFromJson(const nlohmann::json& j) {
+  LossValues l;
+  l.total = j.at("total").get<double>();
+  l.rpn_objectness = j.at("rpn_objectness").get<double>();
+  l.rpn_box = j.at("rpn_box").get<double>();
+  l.head_class = j.at("head_class").get<double>();
+  l.head_box = j.at("head_box").get<double>();
+  return l;
+}
+
+nlohmann::json StateToJson(const TrainState& s) {
+  nlohmann::json history = nlohmann::json::array();
+  for (const EpochRecord& r : s.history) {
+    history.push_back({{"epoch", r.epoch},
+                       {"step", r.step},
+                       {"lr", r.lr},
+                       {"loss", LossToJson(r.loss)},
+                       {"wall_s", r.wall_s},
+                       {"monitor_images", r.monitor_images},
+                       {"monitor_accuracy", r.monitor_accuracy}});
+  }
+  return {{"config", ToJson(s.config)},   {"epoch", s.epoch}, {"iteration_in_epoch", s.iteration_in_epoch},
+          {"step", s.step},               {"wall_s", s.wall_s}, {"finished", s.finished},
+          {"history", history}};
+}
+
+TrainState StateFromJson(const nlohmann::json& j, const std::string& what) {
+  try {
+    TrainState s;
+    s.config = TrainConfigFromJson(j.at("config"), what + ": train config");
+    s.epoch = j.at("epoch").get<int>();
+    s.iteration_in_epoch = j.at("iteration_in_epoch").get<int>();
+    s.step = j.at("step").get<std::int64_t>();
+    s.wall_s = j.at("wall_s").get<double>();
+    s.finished = j.at("finished").get<bool>();
+    for (const auto& h : j.at("history")) {
+      EpochRecord r;
+      r.epoch = h.at("epoch").get<int>();
+      r.step = h.at("step").get<std::int64_t>();
+      r.lr = h.at("lr").get<double>();
+      r.loss = LossFromJson(h.at("loss"));
+      r.wall_s = h.at("wall_s").get<double>();
+      r.monitor_images = h.at("monitor_images").get<int>();
+      r.monitor_accuracy = h.at("monitor_accuracy").get<std::map<std::string, double>>();
+      s.history.push_back(r);
+    }
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw DataError(what + ": bad train state: " + e.what());
+  }
+}
+
+torch::serialize::InputArchive OpenArchive(const std::filesystem::path& path, torch::Device device) {
+  std::error_code ec;
+  GRASPKIT_CHECK_DATA(std::filesystem::is_regular_file(path, ec), "checkpoint not found: ", path.string());
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path.string(), device);
+  } catch (const c10::Error& e) {
+    throw DataError("checkpoint " + path.string() + ": not a LibTorch archive (" + FirstLine(e.what()) + ")");
+  }
+  c10::IValue format;
+  GRASPKIT_CHECK_DATA(archive.try_read("format", format) && format.isString() && format.toStringRef() == kFormat,
+                      "checkpoint ", path.string(), ": not a graspkit grasp-detector checkpoint (expected format \"",
+                      kFormat, "\")");
+  return archive;
+}
+
+ModelConfig ReadConfig(torch::serialize::InputArchive& archive, const std::filesystem::path& path) {
+  c10::IValue v;
+  GRASPKIT_CHECK_DATA(archive.try_read("model_config", v) && v.isString(), "checkpoint ", path.string(),
+                      ": no model_config");
+  return ModelConfigFromJson(ParseJson(v.toStringRef(), path.string() + ": model_config"),
+                             "checkpoint " + path.string() + ": model_config");
+}
+
+// Casts the floating-point parameters and buffers of `model` to `dtype` (integer buffers such as
+// BN's num_batches_tracked stay as they are).
+void CastFloating(GraspRcnn& model, torch::ScalarType dtype) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : model->named_parameters()) {
+    if (p.value().scalar_type() != dtype) p.value().set_data(p.value().to(dtype));
+  }
+  for (auto& b : model->named_buffers()) {
+    if (b.value().is_floating_point() && b.value().scalar_type() != dtype) b.value().set_data(b.value().to(dtype));
+  }
+}
+
+void ReadWeights(torch::serialize::InputArchive& archive, GraspRcnn& model, const std::filesystem::path& path) {
+  torch::serialize::InputArchive weights;
+  GRASPKIT_CHECK_DATA(archive.try_read("model", weights), "checkpoint ", path.string(), ": no weights");
+  // Exported models store float16 weights (ExportModel); LibTorch loads a tensor in place, so the
+  // model takes the stored type first and computes in float32 afterwards.
+  c10::IValue dtype;
+  const bool half = archive.try_read("weights_dtype", dtype) && dtype.isString() && dtype.toStringRef() == "float16";
+  if (half) CastFloating(model, torch::kHalf);
+  try {
+    model->load(weights);
+  } catch (const c10::Error& e) {
+    throw DataError("checkpoint " + path.string() + ": the weights do not fit the model configuration (" +
+                    FirstLine(e.what()) + ")");
+  }
+  if (half) CastFloating(model, torch::kFloat32);
+}
+
+// The LibTorch backend of GraspDetector.
+class TorchGraspDetector final : public GraspDetector {
+ public:
+  TorchGraspDetector(GraspRcnn model, torch::Device device, std::string source)
+      : model_(std::move(model)), device_(device), source_(std::move(source)) {
+    model_->eval();
+  }
+
+  std::vector<Grasp> DetectTimed(const cv::Mat& bgr, DetectionTiming* timing) override {
+    const auto t0 = Clock::now();
+    double model_ms = 0;
+    std::vector<Grasp> grasps = DetectWithModel(model_, bgr, device_, &model_ms);
+    if (timing) {
+      timing->model_ms = model_ms;
+      timing->total_ms = MsSince(t0);
+    }
+    return grasps;
+  }
+
+  std::string Describe() const override {
+    const ModelConfig& c = model_->config();
+    std::ostringstream os;
+    os << "Faster R-CNN grasp detector: ResNet-" << c.backbone_depth << " ×" << c.backbone_width << " + "
+       << ToString(c.pyramid) << " (" << c.pyramid_channels << " ch), " << c.angle_bins << " angle bins, input "
+       << c.input_width << "x" << c.input_height << ", " << ParameterCount(c) << " parameters, on "
+       << device_.str() << " (" << source_ << ")";
+    return os.str();
+  }
+
+  const ModelConfig& config() const override { return model_->config(); }
+
+ private:
+  GraspRcnn model_;
+  torch::Device device_;
+  std::string source_;
+};
+
+}  // namespace
+
+torch::Device ParseDevice(const std::string& name) {
+  if (name == "cpu") return torch::kCPU;
+  if (name == "cuda" || name.rfind("cuda:", 0) == 0) {
+    GRASPKIT_CHECK_ARG(torch::cuda::is_available(), "device \"", name,
+                       "\": this LibTorch has no CUDA device (built without CUDA, or no GPU visible)");
+    try {
+      return torch::Device(name);
+    } catch (const c10::Error&) {
+      throw std::invalid_argument("device: cannot parse \"" + name + "\"");
+    }
+  }
+  throw std::invalid_argument("device: expected \"cpu\", \"cuda\" or \"cuda:N\", got \"" + name + "\"");
+}
+
+void SaveCheckpoint(const std::filesystem::path& path, GraspRcnn& model, const TrainState* state,
+                    torch::optim::Optimizer* optimizer) {
+  torch::serialize::OutputArchive archive;
+  archive.write("format", c10::IValue(std::string(kFormat)));
+  archive.write("model_config", c10::IValue(ToJson(model->config()).dump()));
+  torch::serialize::OutputArchive weights;
+  model->save(weights);
+  archive.write("model", weights);
+  const bool half = !model->parameters().empty() && model->parameters().front().scalar_type() == torch::kHalf;
+  archive.write("weights_dtype", c10::IValue(std::string(half ? "float16" : "float32")));
+  if (state) archive.write("train_state", c10::IValue(StateToJson(*state).dump()));
+  if (optimizer) {
+    torch::serialize::OutputArchive opt;
+    optimizer->save(opt);
+    archive.write("optimizer", opt);
+  }
+  std::filesystem::path tmp = path;
+  tmp += ".tmp-" + std::to_string(std::random_device{}());
+  try {
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    archive.save_to(tmp.string());
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw DataError("cannot write checkpoint " + path.string() + ": " + FirstLine(e.what()));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw DataError("cannot write checkpoint " + path.string() + ": " + ec.message());
+  }
+}
+
+LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device) {
+  torch::serialize::InputArchive archive = OpenArchive(path, torch::kCPU);
+  LoadedCheckpoint out;
+  out.model = GraspRcnn(ReadConfig(archive, path));
+  ReadWeights(archive, out.model, path);
+  c10::IValue state;
+  if (archive.try_read("train_state", state) && state.isString()) {
+    out.state = StateFromJson(ParseJson(state.toStringRef(), path.string() + ": train_state"),
+                              "checkpoint " + path.string());
+  }
+  out.model->to(device);
+  out.model->eval();
+  return out;
+}
+
+void LoadWeightsInto(GraspRcnn& model, const std::filesystem::path& path) {
+  torch::serialize::InputArchive archive = OpenArchive(path, torch::kCPU);
+  const ModelConfig stored = ReadConfig(archive, path);
+  const std::vector<std::string> diffs = ArchitectureDifferences(stored, model->config());
+  if (!diffs.empty()) {
+    std::string msg = "checkpoint " + path.string() + " does not match the model (checkpoint vs model): ";
+    for (size_t i = 0; i < diffs.size(); ++i) msg += (i ? "; " : "") + diffs[i];
+    throw DataError(msg);
+  }
+  const torch::Device device = model->parameters().empty() ? torch::Device(torch::kCPU)
+                                                            : model->parameters().front().device();
+  model->to(torch::kCPU);
+  ReadWeights(archive, model, path);
+  model->to(device);
+}
+
+void LoadOptimizerState(torch::optim::Optimizer& optimizer, const std::filesystem::path& path, torch::Device device) {
+  torch::serialize::InputArchive archive = OpenArchive(path, device);
+  torch::serialize::InputArchive opt;
+  GRASPKIT_CHECK_DATA(archive.try_read("optimizer", opt), "checkpoint ", path.string(),
+                      ": no optimiser state (not a training checkpoint)");
+  try {
+    optimizer.load(opt);
+  } catch (const c10::Error& e) {
+    throw DataError("checkpoint " + path.string() + ": optimiser state does not fit (" + FirstLine(e.what()) + ")");
+  }
+}
+
+std::vector<Grasp> DetectWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::Device device, double* model_ms) {
+  GRASPKIT_CHECK_ARG(!bgr.empty(), "Detect: expected a non-empty image");
+  GRASPKIT_CHECK_ARG(bgr.type() == CV_8UC3, "Detect: expected an 8-bit 3-channel BGR image (CV_8UC3), got type ",
+                     bgr.type());
+  torch::NoGradGuard no_grad;
+  const ModelConfig& c = model->config();
+  const cv::Size canvas(c.input_width, c.input_height);
+  const Letterbox box = FitLetterbox(bgr.size(), canvas);
+  const cv::Mat input = ApplyLetterbox(bgr, box, canvas, FillColour(c));
+  PixelNormalization norm;
+  for (int k = 0; k < 3; ++k) {
+    norm.mean[k] = c.pixel_mean[k];
+    norm.std[k] = c.pixel_std[k];
+  }
+  const torch::Tensor x = BgrImageToTensor(input, norm).unsqueeze(0).to(device);
+  const auto t0 = Clock::now();
+  const std::vector<RawDetections> d = model->Detect(x);
+  std::vector<Grasp> grasps = DetectionsToGrasps(d.front(), c.angle_bins);  // copies to the CPU
+  if (model_ms) *model_ms = MsSince(t0);
+  for (Grasp& g : grasps) g = CanvasToImage(g, box);
+  return grasps;
+}
+
+std::unique_ptr<GraspDetector> CreateGraspDetector(const std::filesystem::path& checkpoint,
+                                                   const DetectorOptions& options) {
+  GRASPKIT_CHECK_ARG(options.threads >= 1, "threads: expected ≥ 1, got ", options.threads);
+  GRASPKIT_CHECK_ARG(options.max_detections >= 0, "max_detections: expected ≥ 0, got ", options.max_detections);
+  const torch::Device device = ParseDevice(options.device);
+  at::set_num_threads(options.threads);
+  LoadedCheckpoint loaded = LoadCheckpoint(checkpoint, torch::kCPU);
+  GraspRcnn model = loaded.model;
+  if (options.max_detections > 0) {
+    // The inference parameters are not part of the weights: rebuild with the override.
+    ModelConfig c = model->config();
+    c.detections_per_image = options.max_detections;
+    GraspRcnn m(c);
+    LoadWeightsInto(m, checkpoint);
+    model = m;
+  }
+  model->to(device);
+  return std::make_unique<TorchGraspDetector>(model, device, checkpoint.filename().string());
+}
+
+void ExportModel(const std::filesystem::path& checkpoint, const std::filesystem::path& out, bool half) {
+  LoadedCheckpoint loaded = LoadCheckpoint(checkpoint, torch::kCPU);
+  if (half) CastFloating(loaded.model, torch::kHalf);
+  SaveCheckpoint(out, loaded.model);
+}
+
+ModelConfig ReadCheckpointConfig(const std::filesystem::path& checkpoint) {
+  torch::serialize::InputArchive archive = OpenArchive(checkpoint, torch::kCPU);
+  return ReadConfig(archive, checkpoint);
+}
+
+int64_t ParameterCount(const ModelConfig& config) {
+  GraspRcnn model(config);
+  int64_t n = 0;
+  for (const torch::Tensor& p : model->parameters()) n += p.numel();
+  return n;
+}
+
+double ReferenceResNet18ForwardMs(int height, int width, int iterations, const DetectorOptions& options) {
+  GRASPKIT_CHECK_ARG(height >= 32 && width >= 32, "reference input: expected at least 32x32, got ", width, "x", height);
+  GRASPKIT_CHECK_ARG(iterations >= 1, "iterations: expected ≥ 1, got ", iterations);
+  const torch::Device device = ParseDevice(options.device);
+  at::set_num_threads(options.threads);
+  torch::NoGradGuard no_grad;
+  ResNet net(ResNetOptions{18, 1.0, 1000});
+  net->to(device);
+  net->eval();
+  const torch::Tensor x = torch::randn({1, 3, height, width}).to(device);
+  for (int i = 0; i < 2; ++i) net->Classify(x).to(torch::kCPU);
+  std::vector<double> ms;
+  for (int i = 0; i < iterations; ++i) {
+    const auto t0 = Clock::now();
+    net->Classify(x).to(torch::kCPU);  // the copy waits for a GPU
+    ms.push_back(MsSince(t0));
+  }
+  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+  return ms[ms.size() / 2];
+}
+
+}  // namespace graspkit::nets

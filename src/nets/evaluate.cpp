@@ -1,0 +1,34 @@
+#include "graspkit/nets/evaluate.h"
+
+namespace graspkit::nets {
+
+EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImage>& images,
+                          const std::function<void(int, int)>& progress) {
+  EvaluationResult r;
+  double model_ms = 0, total_ms = 0;
+  int timed = 0;
+  const int total = static_cast<int>(images.size());
+  for (int i = 0; i < total; ++i) {
+    const LabeledImage& image = images[i];
+    if (image.grasps.empty()) {
+      ++r.skipped_no_ground_truth;
+    } else {
+      DetectionTiming timing;
+      const std::vector<Grasp> ranked = detector.DetectTimed(image.bgr, &timing);
+      const Grasp* top1 = ranked.empty() ? nullptr : &ranked.front();
+      r.overall.Add(top1, image.grasps);
+      r.per_group[image.group].Add(top1, image.grasps);
+      model_ms += timing.model_ms;
+      total_ms += timing.total_ms;
+      ++timed;
+    }
+    if (progress) progress(i + 1, total);
+  }
+  if (timed > 0) {
+    r.model_ms_per_image = model_ms / timed;
+    r.ms_per_image = total_ms / timed;
+  }
+  return r;
+}
+
+}  // namespace graspkit::nets

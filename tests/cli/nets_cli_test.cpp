@@ -1,0 +1,131 @@
+// graspkit train / eval / detect / bench detect on a tiny synthetic folder (no shared data needed).
+#include <gtest/gtest.h>
+
+#include "cli/cli_util.h"
+#include "test_util.h"
+
+namespace graspkit::test {
+namespace {
+
+// A tiny detector so that each command runs in a second or two.
+const std::string kTiny =
+    " --width 0.125 --channels 16 --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3";
+
+bool BuiltWithNets() { return RunGraspkit("train --print-config").out.find("\"model\"") != std::string::npos; }
+
+class NetsCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!BuiltWithNets()) GTEST_SKIP() << "graspkit built without GRASPKIT_WITH_NETS";
+    for (int id = 100; id < 104; ++id) WriteSample(dir_.path(), id, true);
+  }
+  TempDir dir_;
+};
+
+TEST_F(NetsCli, PrintConfigIsStrictJsonThatRoundTrips) {
+  const RunResult r = RunGraspkit("train --print-config --preset paper --pyramid fpn --input 640x480");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j["model"]["backbone_depth"], 101);
+  EXPECT_EQ(j["model"]["pyramid"], "fpn");
+  EXPECT_EQ(j["train"]["lr"], 0.01);
+  EXPECT_EQ(j["train"]["batch_size"], 12);
+  std::ofstream(dir_.path() / "m.json") << j["model"].dump();
+  const RunResult back = RunGraspkit("train --print-config --model-config " + Quote((dir_.path() / "m.json").string()));
+  ASSERT_EQ(back.code, 0) << back.err;
+  EXPECT_EQ(back.json()["model"], j["model"]);
+  nlohmann::json bad = j["model"];
+  bad["backbone_dpeth"] = 18;
+  std::ofstream(dir_.path() / "bad.json") << bad.dump();
+  const RunResult e = RunGraspkit("train --print-config --model-config " + Quote((dir_.path() / "bad.json").string()));
+  EXPECT_EQ(e.code, 1);
+  EXPECT_NE(e.err.find("unknown key \"backbone_dpeth\""), std::string::npos) << e.err;
+}
+
+TEST_F(NetsCli, TrainEvalDetectBench) {
+  const std::string data = Quote(dir_.path().string());
+  const std::string ckpt = Quote((dir_.path() / "m.pt").string());
+  RunResult r = RunGraspkit("train --data " + data + " -o " + ckpt + kTiny + " --epochs 2 --json -q --log " +
+                            Quote((dir_.path() / "log.csv").string()) + " --plot " +
+                            Quote((dir_.path() / "plot.png").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = r.json();
+  EXPECT_TRUE(j["finished"].get<bool>());
+  EXPECT_EQ(j["epochs_completed"], 2);
+  EXPECT_EQ(j["monitor_set"], "train");
+  EXPECT_TRUE(std::filesystem::exists(dir_.path() / "log.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir_.path() / "plot.png"));
+
+  // Resume extends the same run; another architecture is refused with the differing key.
+  r = RunGraspkit("train --data " + data + " -o " + ckpt + kTiny + " --epochs 3 --resume --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["epochs_completed"], 3);
+  r = RunGraspkit("train --data " + data + " -o " + ckpt + kTiny + " --backbone 34 --epochs 4 --resume -q");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("backbone_depth: 18 vs 34"), std::string::npos) << r.err;
+
+  r = RunGraspkit("eval --data " + data + " --model " + ckpt + " --eval-threads 1 --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = r.json();
+  EXPECT_EQ(j["images"], 4);
+  EXPECT_EQ(j["split"], "none");
+  EXPECT_EQ(j["folds"], 0);
+  for (const char* t : {"0.25", "0.30", "0.35", "0.40"}) EXPECT_TRUE(j["accuracy"].contains(t)) << t;
+  EXPECT_GT(j["ms_per_image"].get<double>(), 0.0);
+  EXPECT_GE(j["ms_per_image"].get<double>(), j["model_ms_per_image"].get<double>());
+
+  const std::string rgb = Quote((dir_.path() / "pcd0100r.png").string());
+  const std::string png = (dir_.path() / "det.png").string();
+  r = RunGraspkit("detect " + rgb + " --model " + ckpt + " --top 3 --threads 1 --json -o " + Quote(png));
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = r.json();
+  EXPECT_LE(j["grasps"].size(), 3u);
+  EXPECT_TRUE(std::filesystem::exists(png));
+  // The default model comes from $GRASPKIT_MODEL.
+  r = RunGraspkit("detect " + rgb + " --threads 1 --json");  // uses whatever default exists, or fails cleanly
+  EXPECT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  r = RunGraspkit("detect " + rgb + " --model " + Quote((dir_.path() / "none.pt").string()));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("checkpoint not found"), std::string::npos) << r.err;
+
+  r = RunGraspkit("bench detect --model " + ckpt + " --iterations 1 --threads 1 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = r.json();
+  EXPECT_EQ(j["image"], "640x480");
+  EXPECT_GT(j["resnet18_224_ms"].get<double>(), 0.0);
+  EXPECT_GT(j["ratio_to_resnet18_224"].get<double>(), 0.0);
+}
+
+TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
+  const std::string work = Quote((dir_.path() / "folds").string());
+  const std::string cmd = "eval --data " + Quote(dir_.path().string()) + " --folds 2 --split object --epochs 1 --work " +
+                          work + kTiny + " --eval-threads 1 --json -q";
+  RunResult r = RunGraspkit(cmd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = r.json();
+  EXPECT_EQ(j["folds"], 2);
+  EXPECT_EQ(j["folds_completed"], 2);
+  EXPECT_EQ(j["split"], "object");
+  EXPECT_EQ(j["images"], 4);
+  EXPECT_TRUE(std::filesystem::exists(dir_.path() / "folds" / "fold1.json"));
+  // A second call reads the finished folds instead of training again.
+  r = RunGraspkit(cmd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["accuracy"], j["accuracy"]);
+}
+
+TEST_F(NetsCli, BadValuesAreUsageErrors) {
+  RunResult r = RunGraspkit("train --data " + Quote(dir_.path().string()) + " --backbone 19");
+  EXPECT_EQ(r.code, 2);
+  r = RunGraspkit("train --data " + Quote(dir_.path().string()) + " --input 640by480");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("WIDTHxHEIGHT"), std::string::npos) << r.err;
+  r = RunGraspkit("train --data " + Quote(dir_.path().string()) + " --input 330x240");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("input_width"), std::string::npos) << r.err;
+  r = RunGraspkit("detect " + Quote((dir_.path() / "pcd0100r.png").string()) + " --model x.pt --device tpu");
+  EXPECT_EQ(r.code, 2);
+}
+
+}  // namespace
+}  // namespace graspkit::test

@@ -1,0 +1,200 @@
+// Torch-free parts of graspkit::nets: configurations, angle bins, letterbox, augmentation.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/nets/letterbox.h"
+#include "graspkit/nets/model_config.h"
+
+namespace graspkit::nets {
+namespace {
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ModelConfig, JsonRoundTripIsExact) {
+  ModelConfig c = PaperModelConfig();
+  c.anchor_ratios = {0.3, 0.7};
+  c.pyramid = PyramidKind::kFpn;
+  EXPECT_EQ(ToJson(ModelConfigFromJson(ToJson(c))), ToJson(c));
+  TrainConfig t;
+  t.schedule = LrSchedule::kStep;
+  t.seed = 12345678901234ull;
+  t.augment.rotation_deg = 45;
+  EXPECT_EQ(ToJson(TrainConfigFromJson(ToJson(t))), ToJson(t));
+}
+
+TEST(ModelConfig, StrictJsonNamesTheKey) {
+  nlohmann::json j = ToJson(ModelConfig{});
+  j["backbone_dpeth"] = 18;
+  EXPECT_THROW(ModelConfigFromJson(j), DataError);
+  EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("unknown key \"backbone_dpeth\""), std::string::npos);
+  j = ToJson(ModelConfig{});
+  j.erase("pyramid");
+  EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("missing key \"pyramid\""), std::string::npos);
+  j = ToJson(ModelConfig{});
+  j["backbone_depth"] = "18";
+  EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("\"backbone_depth\" must be an integer"), std::string::npos);
+  j = ToJson(ModelConfig{});
+  j["backbone_depth"] = 19;
+  EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("backbone_depth: expected 18, 34, 50 or 101, got 19"),
+            std::string::npos);
+  j = ToJson(ModelConfig{});
+  j["pyramid"] = "pan";
+  EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("\"pan\""), std::string::npos);
+}
+
+TEST(ModelConfig, ValidateNamesTheField) {
+  ModelConfig c;
+  c.input_width = 330;
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  EXPECT_NE(ErrorOf([&] { c.Validate(); }).find("input_width"), std::string::npos);
+  TrainConfig t;
+  t.device = "tpu";
+  EXPECT_NE(ErrorOf([&] { t.Validate(); }).find("\"tpu\""), std::string::npos);
+  EXPECT_THROW(ModelPreset("gpu"), std::invalid_argument);
+  EXPECT_EQ(ModelPreset("paper").backbone_depth, 101);
+}
+
+TEST(ModelConfig, ArchitectureDifferencesListOnlyWeightShapes) {
+  ModelConfig a, b;
+  b.rpn_post_nms_test = 7;  // inference parameter: compatible
+  b.input_width = 640;
+  EXPECT_TRUE(ArchitectureDifferences(a, b).empty());
+  b.backbone_depth = 34;
+  b.pyramid = PyramidKind::kFpn;
+  const auto d = ArchitectureDifferences(a, b);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0], "backbone_depth: 18 vs 34");
+  EXPECT_EQ(d[1], "pyramid: \"afpn\" vs \"fpn\"");
+}
+
+TEST(AngleBins, CoverHalfTurnInTenDegreeBins) {
+  EXPECT_EQ(AngleToBin(DegToRad(-90), 18), 0);
+  EXPECT_EQ(AngleToBin(DegToRad(-80.01), 18), 0);
+  EXPECT_EQ(AngleToBin(DegToRad(-79.99), 18), 1);
+  EXPECT_EQ(AngleToBin(DegToRad(0.5), 18), 9);
+  EXPECT_EQ(AngleToBin(DegToRad(89.99), 18), 17);
+  EXPECT_EQ(AngleToBin(DegToRad(90), 18), 0);  // period π
+  EXPECT_EQ(AngleToBin(DegToRad(185), 18), AngleToBin(DegToRad(5), 18));
+  for (int b = 0; b < 18; ++b) {
+    EXPECT_EQ(AngleToBin(BinToAngle(b, 18), 18), b);
+    EXPECT_NEAR(RadToDeg(BinToAngle(b, 18)), -85.0 + 10.0 * b, 1e-9);
+  }
+}
+
+TEST(Letterbox, FitsCentresAndInverts) {
+  const Letterbox box = FitLetterbox({640, 480}, {320, 240});
+  EXPECT_DOUBLE_EQ(box.scale, 0.5);
+  EXPECT_DOUBLE_EQ(box.offset_x, 0.0);
+  EXPECT_DOUBLE_EQ(box.offset_y, 0.0);
+  const Letterbox crop = FitLetterbox({224, 224}, {320, 240});
+  EXPECT_NEAR(crop.scale, 240.0 / 224.0, 1e-12);
+  EXPECT_NEAR(crop.offset_x, 40.0, 1e-9);
+  const Grasp g{100.5, 80.25, 30, 12, 0.4, 0.7};
+  const Grasp back = CanvasToImage(ImageToCanvas(g, crop), crop);
+  EXPECT_NEAR(back.x, g.x, 1e-9);
+  EXPECT_NEAR(back.y, g.y, 1e-9);
+  EXPECT_NEAR(back.w, g.w, 1e-9);
+  EXPECT_NEAR(back.h, g.h, 1e-9);
+  EXPECT_EQ(back.theta, g.theta);
+  EXPECT_EQ(back.score, g.score);
+  EXPECT_THROW(FitLetterbox({0, 10}, {320, 240}), std::invalid_argument);
+  const cv::Mat out = ApplyLetterbox(cv::Mat(224, 224, CV_8UC3, cv::Scalar(10, 20, 30)), crop, {320, 240},
+                                     cv::Scalar(1, 2, 3));
+  EXPECT_EQ(out.size(), cv::Size(320, 240));
+  EXPECT_EQ(out.at<cv::Vec3b>(120, 5), cv::Vec3b(1, 2, 3));      // border
+  EXPECT_EQ(out.at<cv::Vec3b>(120, 160), cv::Vec3b(10, 20, 30));  // image
+}
+
+TEST(Letterbox, TransformGraspFollowsRotationAndMirror) {
+  const Grasp g{50, 40, 20, 10, DegToRad(30)};
+  // Mirror x → −x: θ → −θ.
+  const Grasp m = TransformGrasp(g, cv::Matx23d(-1, 0, 100, 0, 1, 0));
+  EXPECT_NEAR(m.x, 50, 1e-9);
+  EXPECT_NEAR(RadToDeg(m.theta), -30, 1e-9);
+  EXPECT_NEAR(m.w, 20, 1e-9);
+  EXPECT_NEAR(m.h, 10, 1e-9);
+  // Rotation counter-clockwise on screen by 40° (y down): θ → θ + 40°.
+  const double a = DegToRad(40);
+  const Grasp r = TransformGrasp(g, cv::Matx23d(std::cos(a), std::sin(a), 0, -std::sin(a), std::cos(a), 0));
+  EXPECT_NEAR(RadToDeg(r.theta), 70, 1e-9);
+  EXPECT_NEAR(r.w, 20, 1e-9);
+}
+
+// The augmentation moves labels with pixels: a grasp rectangle painted into the image must land
+// exactly where its transformed label says, for any seed.
+TEST(Augment, LabelsMoveWithThePixels) {
+  const cv::Size canvas(160, 128);
+  AugmentConfig aug;
+  aug.brightness = 0;
+  aug.contrast = 0;
+  aug.colour = 0;
+  aug.flip_probability = 0.5;
+  aug.translation = 0.1;
+  const Grasp g{120, 90, 60, 24, DegToRad(20)};
+  cv::Mat image(180, 240, CV_8UC3, cv::Scalar(0, 0, 0));
+  std::vector<cv::Point> poly;
+  for (const auto& c : g.ToCorners()) poly.emplace_back(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
+  cv::fillConvexPoly(image, poly, cv::Scalar(255, 255, 255));
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    const CanvasSample s = AugmentToCanvas(image, {g}, canvas, aug, cv::Scalar(0, 0, 0), rng);
+    ASSERT_EQ(s.bgr.size(), canvas);
+    if (s.grasps.empty()) continue;  // centre moved off the canvas
+    ASSERT_EQ(s.grasps.size(), 1u);
+    const Grasp& t = s.grasps[0];
+    const Eigen::Vector2d d = t.OpeningDirection();
+    const Eigen::Vector2d j(-d.y(), d.x());
+    int inside_bright = 0, inside = 0, outside_dark = 0, outside = 0;
+    for (double u = -0.4; u <= 0.4; u += 0.1) {
+      for (double v = -0.3; v <= 0.3; v += 0.15) {
+        const Eigen::Vector2d p = Eigen::Vector2d(t.x, t.y) + d * (u * t.w) + j * (v * t.h);
+        const Eigen::Vector2d q = Eigen::Vector2d(t.x, t.y) + d * ((u > 0 ? 0.75 : -0.75) * t.w) + j * (v * t.h);
+        auto px = [&](const Eigen::Vector2d& a) -> int {
+          const int x = static_cast<int>(std::lround(a.x())), y = static_cast<int>(std::lround(a.y()));
+          if (x < 0 || y < 0 || x >= canvas.width || y >= canvas.height) return -1;
+          return s.bgr.at<cv::Vec3b>(y, x)[0];
+        };
+        if (px(p) >= 0) {
+          ++inside;
+          inside_bright += px(p) > 200;
+        }
+        if (px(q) >= 0) {
+          ++outside;
+          outside_dark += px(q) < 50;
+        }
+      }
+    }
+    EXPECT_EQ(inside_bright, inside) << "seed " << seed;
+    EXPECT_EQ(outside_dark, outside) << "seed " << seed;
+  }
+}
+
+TEST(Augment, DisabledIsThePlainLetterbox) {
+  AugmentConfig aug;
+  aug.enabled = false;
+  std::mt19937_64 rng(0);
+  const cv::Mat image(48, 64, CV_8UC3, cv::Scalar(5, 6, 7));
+  const CanvasSample s = AugmentToCanvas(image, {Grasp{32, 24, 10, 5, 0.1}}, {128, 96}, aug, cv::Scalar(0, 0, 0), rng);
+  ASSERT_EQ(s.grasps.size(), 1u);
+  EXPECT_NEAR(s.grasps[0].x, 64, 1e-9);
+  EXPECT_NEAR(s.grasps[0].w, 20, 1e-9);
+  EXPECT_NEAR(s.grasps[0].theta, 0.1, 1e-9);
+  EXPECT_THROW(AugmentToCanvas(cv::Mat(), {}, {128, 96}, aug, cv::Scalar(), rng), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace graspkit::nets

@@ -1,0 +1,151 @@
+// Training: a tiny detector overfits a few synthetic images; resuming continues a run.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <torch/torch.h>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/rectangle_metric.h"
+#include "graspkit/nets/checkpoint.h"
+#include "graspkit/nets/evaluate.h"
+#include "graspkit/nets/grasp_detector.h"
+#include "graspkit/nets/train.h"
+#include "test_util.h"
+
+namespace graspkit::nets {
+namespace {
+
+// A light table with one dark bar per image; the grasp closes across the bar's middle.
+std::vector<LabeledImage> BarImages() {
+  struct Bar {
+    double x, y, angle_deg;
+  };
+  const std::vector<Bar> bars{{60, 45, 10}, {100, 70, 75}, {80, 50, -40}, {70, 65, 120}};
+  std::vector<LabeledImage> out;
+  for (size_t i = 0; i < bars.size(); ++i) {
+    LabeledImage im;
+    im.name = test::SampleName(static_cast<int>(100 + i));
+    im.id = static_cast<int>(100 + i);
+    im.group = "bars";
+    im.bgr = cv::Mat(120, 160, CV_8UC3, cv::Scalar(200, 210, 220));
+    // The bar: 70 px long along angle_deg, 14 px thick.
+    const Grasp bar{bars[i].x, bars[i].y, 70, 14, DegToRad(bars[i].angle_deg)};
+    std::vector<cv::Point> poly;
+    for (const auto& c : bar.ToCorners()) poly.emplace_back(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
+    cv::fillConvexPoly(im.bgr, poly, cv::Scalar(40, 60, 150));
+    // The grasp: opening across the bar (perpendicular), jaws 16 px.
+    im.grasps.push_back(Grasp{bars[i].x, bars[i].y, 30, 16, WrapHalfPi(DegToRad(bars[i].angle_deg + 90))});
+    out.push_back(im);
+  }
+  return out;
+}
+
+ModelConfig OverfitModel() {
+  ModelConfig c;
+  c.backbone_depth = 18;
+  c.backbone_width = 0.25;
+  c.pyramid = PyramidKind::kAfpn;
+  c.pyramid_channels = 32;
+  c.attention_channels = 16;
+  c.head_hidden = 64;
+  c.input_width = 128;
+  c.input_height = 96;
+  c.anchor_sizes = {16, 32, 64, 128};
+  c.rpn_pre_nms_train = 300;
+  c.rpn_post_nms_train = 100;
+  c.rpn_pre_nms_test = 200;
+  c.rpn_post_nms_test = 50;
+  c.head_batch_per_image = 64;
+  // Chu et al.'s pooling of the box itself: on these thin bars it learns the angles in about 50
+  // iterations, the context square (the default) in about twice as many.
+  c.roi_context = 0.0;
+  return c;
+}
+
+TrainConfig OverfitTraining() {
+  TrainConfig t;
+  t.epochs = 100;
+  t.batch_size = 4;
+  t.lr = 0.02;
+  t.warmup_iters = 10;
+  t.warmup_factor = 0.1;
+  t.schedule = LrSchedule::kCosine;
+  t.threads = 2;
+  t.seed = 1;
+  t.checkpoint_every_iters = 0;
+  t.monitor_every_epochs = 50;
+  t.augment.enabled = false;
+  return t;
+}
+
+class Recorder : public TrainObserver {
+ public:
+  void OnIteration(const IterationReport& r) override { losses.push_back(r.loss.total); }
+  std::vector<double> losses;
+};
+
+TEST(Train, TinyDetectorOverfitsAFewImages) {
+  test::TempDir dir;
+  const std::vector<LabeledImage> images = BarImages();
+  Recorder recorder;
+  const TrainResult r = TrainDetector(OverfitModel(), OverfitTraining(), images, images,
+                                      TrainRun{dir.path() / "overfit.pt", false}, &recorder);
+  ASSERT_TRUE(r.finished);
+  ASSERT_EQ(r.history.size(), 100u);
+  ASSERT_GE(recorder.losses.size(), 100u);
+  // The loss falls: the last five iterations average far below the first five.
+  double first = 0, last = 0;
+  for (int i = 0; i < 5; ++i) {
+    first += recorder.losses[i];
+    last += recorder.losses[recorder.losses.size() - 1 - i];
+  }
+  EXPECT_LT(last, 0.3 * first) << "first " << first / 5 << " last " << last / 5;
+  // The rectangle metric reaches 1.0 on the training images, measured by the loop...
+  EXPECT_EQ(r.history.back().monitor_images, 4);
+  EXPECT_DOUBLE_EQ(r.history.back().monitor_accuracy.at("0.25"), 1.0);
+  // ... and by the detector loaded from the checkpoint.
+  DetectorOptions options;
+  options.threads = 2;
+  const std::unique_ptr<GraspDetector> detector = CreateGraspDetector(dir.path() / "overfit.pt", options);
+  const EvaluationResult e = Evaluate(*detector, images);
+  EXPECT_EQ(e.overall.images(), 4);
+  EXPECT_DOUBLE_EQ(e.overall.Accuracy(0.25), 1.0);
+  EXPECT_GT(e.ms_per_image, 0.0);
+}
+
+TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
+  test::TempDir dir;
+  const std::vector<LabeledImage> images = BarImages();
+  ModelConfig m = OverfitModel();
+  m.backbone_width = 0.125;
+  m.pyramid_channels = 16;
+  m.head_hidden = 16;
+  TrainConfig t = OverfitTraining();
+  t.epochs = 1;
+  t.batch_size = 2;
+  t.augment.enabled = true;
+  const TrainRun run{dir.path() / "run.pt", true};
+  const TrainResult first = TrainDetector(m, t, images, {}, run);
+  ASSERT_TRUE(first.finished);
+  EXPECT_EQ(first.steps, 2);
+  LoadedCheckpoint c = LoadCheckpoint(run.checkpoint);
+  ASSERT_TRUE(c.state.has_value());
+  EXPECT_EQ(c.state->epoch, 1);
+  EXPECT_EQ(ToJson(c.state->config), ToJson(t));
+
+  t.epochs = 2;  // extend the run
+  const TrainResult second = TrainDetector(m, t, images, {}, run);
+  EXPECT_TRUE(second.finished);
+  EXPECT_EQ(second.steps, 4);
+  EXPECT_EQ(second.history.size(), 2u);
+  EXPECT_GE(second.wall_s, first.wall_s);
+
+  ModelConfig other = m;
+  other.backbone_depth = 34;
+  EXPECT_THROW(TrainDetector(other, t, images, {}, run), DataError);
+  EXPECT_THROW(TrainDetector(m, t, {}, {}, run), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace graspkit::nets
