@@ -98,9 +98,9 @@ std::vector<torch::Tensor> AnchorGenerator::Generate(const std::vector<torch::Te
 // ---------------------------------------------------------------- RPN
 
 RpnHeadImpl::RpnHeadImpl(int64_t channels, int64_t anchors_per_location) : anchors_(anchors_per_location) {
-  conv_ = register_module("conv", nn::Conv2d(nn::Conv2dOptions(channels, channels, 3).padding(1)));
-  cls_ = register_module("cls", nn::Conv2d(nn::Conv2dOptions(channels, anchors_per_location, 1)));
-  reg_ = register_module("reg", nn::Conv2d(nn::Conv2dOptions(channels, anchors_per_location * 4, 1)));
+  conv_ = register_module("conv", FastConv2d(channels, channels, 3, 1, 1));
+  cls_ = register_module("cls", FastConv2d(channels, anchors_per_location, 1));
+  reg_ = register_module("reg", FastConv2d(channels, anchors_per_location * 4, 1));
   torch::NoGradGuard no_grad;
   for (auto* conv : {&conv_, &cls_, &reg_}) {
     nn::init::normal_((*conv)->weight, 0.0, 0.01);
@@ -199,10 +199,10 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
 // ---------------------------------------------------------------- grasp head
 
 GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins) {
-  fc1_ = register_module("fc1", nn::Conv2d(nn::Conv2dOptions(channels, hidden, roi_size)));
-  fc2_ = register_module("fc2", nn::Conv2d(nn::Conv2dOptions(hidden, hidden, 1)));
-  cls_ = register_module("cls", nn::Conv2d(nn::Conv2dOptions(hidden, angle_bins + 1, 1)));
-  reg_ = register_module("reg", nn::Conv2d(nn::Conv2dOptions(hidden, 4, 1)));
+  fc1_ = register_module("fc1", FastConv2d(channels, hidden, roi_size));
+  fc2_ = register_module("fc2", FastConv2d(hidden, hidden, 1));
+  cls_ = register_module("cls", FastConv2d(hidden, angle_bins + 1, 1));
+  reg_ = register_module("reg", FastConv2d(hidden, 4, 1));
   torch::NoGradGuard no_grad;
   nn::init::normal_(cls_->weight, 0.0, 0.01);
   nn::init::zeros_(cls_->bias);
@@ -335,18 +335,27 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
 std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
   const PyramidFeatures f = Features(images);
   const RpnOutput rpn = rpn_(f.maps, images.size(2), images.size(3), nullptr);
-  const auto [logits, deltas] = head_(Pool(f, rpn.proposals));
+  // Pad every image's proposals to the same count (repeating the last): the head then always sees
+  // the same batch shape, so oneDNN reuses its compiled primitives instead of building new ones
+  // for every proposal count.
+  std::vector<torch::Tensor> padded;
+  for (const torch::Tensor& p : rpn.proposals) {
+    const int64_t k = p.size(0), target = config_.rpn_post_nms_test;
+    padded.push_back(k > 0 && k < target ? torch::cat({p, p.narrow(0, k - 1, 1).expand({target - k, 4})}) : p);
+  }
+  const auto [logits, deltas] = head_(Pool(f, padded));
   const torch::Tensor prob = torch::softmax(logits, 1);
   std::vector<RawDetections> out;
   int64_t start = 0;
   const int64_t bins = config_.angle_bins;
-  for (const torch::Tensor& proposals : rpn.proposals) {
+  for (size_t b = 0; b < rpn.proposals.size(); ++b) {
+    const torch::Tensor& proposals = rpn.proposals[b];
     const int64_t k = proposals.size(0);
     RawDetections d;
     const torch::Tensor p = prob.narrow(0, start, k).narrow(1, 1, bins);  // K×bins, background dropped
     torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, deltas.narrow(0, start, k), kHeadWeights),
                                   static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
-    start += k;
+    start += padded[b].size(0);
     // Candidates: every (proposal, angle class) pair above the threshold.
     const torch::Tensor flat = p.reshape({-1});
     const torch::Tensor cand = torch::nonzero(flat > config_.head_score_threshold).flatten();

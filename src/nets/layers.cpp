@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
+#include "graspkit/nets/conv.h"
 #include "graspkit/nets/pyramid.h"
 #include "graspkit/nets/resnet.h"
 
@@ -16,8 +17,8 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-nn::Conv2d Conv(int64_t in, int64_t out, int64_t kernel, int64_t stride = 1, bool bias = false) {
-  return nn::Conv2d(nn::Conv2dOptions(in, out, kernel).stride(stride).padding(kernel / 2).bias(bias));
+FastConv2d Conv(int64_t in, int64_t out, int64_t kernel, int64_t stride = 1, bool bias = false) {
+  return FastConv2d(in, out, kernel, stride, kernel / 2, bias);
 }
 
 // conv (no bias) + batch norm (+ ReLU).
@@ -52,6 +53,23 @@ torch::Tensor ResizeTo(const torch::Tensor& x, torch::IntArrayRef size) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- convolution
+
+FastConv2dImpl::FastConv2dImpl(int64_t in_channels, int64_t out_channels, int64_t kernel, int64_t stride,
+                               int64_t padding, bool bias)
+    : nn::Conv2dImpl(nn::Conv2dOptions(in_channels, out_channels, kernel).stride(stride).padding(padding).bias(bias)),
+      stride_(stride),
+      padding_(padding) {}
+
+torch::Tensor FastConv2dImpl::forward(const torch::Tensor& x) {
+  if (x.dim() == 4 && x.size(0) == 1 && x.device().is_cpu() && x.scalar_type() == torch::kFloat32 &&
+      weight.scalar_type() == torch::kFloat32 && !torch::GradMode::is_enabled() && at::hasMKLDNN()) {
+    const c10::optional<torch::Tensor> b = bias.defined() ? c10::optional<torch::Tensor>(bias) : c10::nullopt;
+    return at::mkldnn_convolution(x.contiguous(), weight, b, {padding_, padding_}, {stride_, stride_}, {1, 1}, 1);
+  }
+  return nn::Conv2dImpl::forward(x);
+}
 
 int64_t ScaledChannels(int64_t base, double width) {
   const int64_t c = static_cast<int64_t>(std::lround(base * width / 8.0)) * 8;

@@ -31,6 +31,26 @@ ModelConfig TinyConfig() {
 
 std::vector<int64_t> Shape(const torch::Tensor& t) { return t.sizes().vec(); }
 
+TEST(FastConv2d, SingleImageInferenceMatchesTheOrdinaryPath) {
+  torch::manual_seed(9);
+  for (int64_t kernel : {1, 3, 7}) {
+    for (int64_t stride : {1, 2}) {
+      FastConv2d conv(8, 12, kernel, stride, kernel / 2, kernel != 3);
+      const torch::Tensor x = torch::randn({1, 8, 9, 11});
+      torch::NoGradGuard no_grad;
+      const torch::Tensor fast = conv->forward(x);
+      const torch::Tensor plain = conv->torch::nn::Conv2dImpl::forward(x);
+      ASSERT_EQ(fast.sizes(), plain.sizes());
+      EXPECT_TRUE(torch::allclose(fast, plain, 1e-4, 1e-5)) << "kernel " << kernel << " stride " << stride;
+    }
+  }
+  // Same parameter names as torch::nn::Conv2d, so checkpoints are interchangeable.
+  FastConv2d conv(2, 3, 3, 1, 1, true);
+  std::vector<std::string> names;
+  for (const auto& p : conv->named_parameters()) names.push_back(p.key());
+  EXPECT_EQ(names, (std::vector<std::string>{"weight", "bias"}));
+}
+
 TEST(ResNet, OutputShapesForEveryDepth) {
   torch::NoGradGuard no_grad;
   const torch::Tensor x = torch::randn({2, 3, 80, 96});

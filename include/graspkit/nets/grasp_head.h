@@ -12,8 +12,9 @@
 #include <utility>
 
 #include <torch/nn/module.h>
-#include <torch/nn/modules/conv.h>
 #include <torch/nn/pimpl.h>
+
+#include "graspkit/nets/conv.h"
 
 namespace graspkit::nets {
 
@@ -25,7 +26,7 @@ class GraspHeadImpl : public torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& pooled);
 
  private:
-  torch::nn::Conv2d fc1_{nullptr}, fc2_{nullptr}, cls_{nullptr}, reg_{nullptr};
+  FastConv2d fc1_{nullptr}, fc2_{nullptr}, cls_{nullptr}, reg_{nullptr};
 };
 TORCH_MODULE(GraspHead);
 

@@ -19,10 +19,11 @@
 #include <torch/nn/modules/batchnorm.h>
 #include <torch/nn/modules/container/modulelist.h>
 #include <torch/nn/modules/container/sequential.h>
-#include <torch/nn/modules/conv.h>
 #include <torch/nn/pimpl.h>
 
 #include "graspkit/nets/model_config.h"
+
+#include "graspkit/nets/conv.h"
 
 namespace graspkit::nets {
 
@@ -37,7 +38,7 @@ class CosineNonLocalImpl : public torch::nn::Module {
   void ZeroInitOutput();
 
  private:
-  torch::nn::Conv2d theta_{nullptr}, phi_{nullptr}, g_{nullptr}, out_{nullptr};
+  FastConv2d theta_{nullptr}, phi_{nullptr}, g_{nullptr}, out_{nullptr};
   torch::nn::BatchNorm2d out_bn_{nullptr};
 };
 TORCH_MODULE(CosineNonLocal);

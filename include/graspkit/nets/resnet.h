@@ -11,9 +11,10 @@
 #include <torch/nn/module.h>
 #include <torch/nn/modules/batchnorm.h>
 #include <torch/nn/modules/container/sequential.h>
-#include <torch/nn/modules/conv.h>
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
+
+#include "graspkit/nets/conv.h"
 
 namespace graspkit::nets {
 
@@ -37,7 +38,7 @@ class BasicBlockImpl : public torch::nn::Module {
   void ZeroInitResidual();
 
  private:
-  torch::nn::Conv2d conv1_{nullptr}, conv2_{nullptr};
+  FastConv2d conv1_{nullptr}, conv2_{nullptr};
   torch::nn::BatchNorm2d bn1_{nullptr}, bn2_{nullptr};
   torch::nn::Sequential downsample_{nullptr};
 };
@@ -53,7 +54,7 @@ class BottleneckImpl : public torch::nn::Module {
   void ZeroInitResidual();
 
  private:
-  torch::nn::Conv2d conv1_{nullptr}, conv2_{nullptr}, conv3_{nullptr};
+  FastConv2d conv1_{nullptr}, conv2_{nullptr}, conv3_{nullptr};
   torch::nn::BatchNorm2d bn1_{nullptr}, bn2_{nullptr}, bn3_{nullptr};
   torch::nn::Sequential downsample_{nullptr};
 };
@@ -78,7 +79,7 @@ class ResNetImpl : public torch::nn::Module {
  private:
   ResNetOptions options_;
   std::vector<int64_t> out_channels_;
-  torch::nn::Conv2d stem_conv_{nullptr};
+  FastConv2d stem_conv_{nullptr};
   torch::nn::BatchNorm2d stem_bn_{nullptr};
   torch::nn::Sequential layer1_{nullptr}, layer2_{nullptr}, layer3_{nullptr}, layer4_{nullptr};
   torch::nn::Linear fc_{nullptr};

@@ -9,10 +9,11 @@
 #include <vector>
 
 #include <torch/nn/module.h>
-#include <torch/nn/modules/conv.h>
 #include <torch/nn/pimpl.h>
 
 #include "graspkit/nets/model_config.h"
+
+#include "graspkit/nets/conv.h"
 
 namespace graspkit::nets {
 
@@ -48,7 +49,7 @@ class RpnHeadImpl : public torch::nn::Module {
 
  private:
   int64_t anchors_;
-  torch::nn::Conv2d conv_{nullptr}, cls_{nullptr}, reg_{nullptr};
+  FastConv2d conv_{nullptr}, cls_{nullptr}, reg_{nullptr};
 };
 TORCH_MODULE(RpnHead);
 
