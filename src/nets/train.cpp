@@ -139,9 +139,19 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     GRASPKIT_CHECK_DATA(stored.state.has_value(), "checkpoint ", run.checkpoint.string(),
                         ": has no training state to resume from");
     state = *stored.state;
+    if (state.epoch >= config.epochs) {
+      // Nothing left to do: report the stored run and leave its checkpoint untouched (rewriting it
+      // would record the smaller epoch count as the run's own).
+      TrainResult done;
+      done.finished = true;
+      done.epochs_completed = state.epoch;
+      done.steps = state.step;
+      done.wall_s = state.wall_s;
+      done.history = state.history;
+      return done;
+    }
     state.config = config;
-    // A run extended to more epochs is not finished any more.
-    if (state.epoch < config.epochs) state.finished = false;
+    state.finished = false;  // extended, or interrupted
   }
   model->to(device);
   model->train();

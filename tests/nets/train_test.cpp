@@ -141,6 +141,16 @@ TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   EXPECT_EQ(second.history.size(), 2u);
   EXPECT_GE(second.wall_s, first.wall_s);
 
+  // Asking for fewer epochs than done changes nothing, on disk either.
+  const auto written = std::filesystem::last_write_time(run.checkpoint);
+  TrainConfig fewer = t;
+  fewer.epochs = 1;
+  const TrainResult same = TrainDetector(m, fewer, images, {}, run);
+  EXPECT_TRUE(same.finished);
+  EXPECT_EQ(same.epochs_completed, 2);
+  EXPECT_EQ(std::filesystem::last_write_time(run.checkpoint), written);
+  EXPECT_EQ(LoadCheckpoint(run.checkpoint).state->config.epochs, 2);
+
   ModelConfig other = m;
   other.backbone_depth = 34;
   EXPECT_THROW(TrainDetector(other, t, images, {}, run), DataError);
