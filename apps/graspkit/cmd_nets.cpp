@@ -226,14 +226,14 @@ void WritePlot(const std::filesystem::path& path, const std::vector<nets::EpochR
   const int n = static_cast<int>(history.size());
   auto panel = [&](int x0, const std::string& title) {
     cv::rectangle(img, {x0, pad}, {x0 + pw, pad + ph}, cv::Scalar(0, 0, 0), 1);
-    cv::putText(img, title, {x0, pad - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, title, {x0, pad - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     cv::putText(img, "epoch 1", {x0, pad + ph + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     cv::putText(img, std::to_string(std::max(1, n)), {x0 + pw - 20, pad + ph + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   };
   auto xpos = [&](int x0, int i) { return x0 + (n <= 1 ? pw / 2 : i * pw / (n - 1)); };
-  panel(pad, "loss per epoch (log): total black, head class red, RPN blue");
-  panel(2 * pad + pw, "top-1 accuracy on " + monitor + " images, J > 0.25");
+  panel(pad, "loss (log): total, head class (red), RPN (blue)");
+  panel(2 * pad + pw, "top-1 accuracy, J > 0.25, " + monitor + " images");
   double lo = 1e9, hi = -1e9;
   for (const auto& r : history) {
     for (double v : {r.loss.total, r.loss.head_class, r.loss.rpn_objectness + r.loss.rpn_box}) {
@@ -445,6 +445,53 @@ struct FoldScore {
   double model_ms = 0, ms = 0;
 };
 
+// What the results of a fold run depend on: the architecture, the training (less what only
+// changes speed or bookkeeping), the split and each fold's test ids. A work folder records it in
+// protocol.json, and a rerun with another protocol is refused instead of mixing stale fold results in.
+nlohmann::json FoldProtocol(const ModelConfig& model, const TrainConfig& train, const std::string& split,
+                            const std::vector<Fold>& folds) {
+  nlohmann::json t = nets::ToJson(train);
+  for (const char* key : {"max_minutes", "threads", "device", "checkpoint_every_iters", "monitor_every_epochs"}) {
+    t.erase(key);
+  }
+  nlohmann::json test_ids = nlohmann::json::array();
+  for (const Fold& f : folds) test_ids.push_back(f.test);
+  return {{"model", nets::ToJson(model)}, {"train", t}, {"split", split}, {"folds", folds.size()},
+          {"test_ids", test_ids}};
+}
+
+void CheckFoldProtocol(const std::filesystem::path& work, const nlohmann::json& protocol) {
+  const std::filesystem::path file = work / "protocol.json";
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) {
+    WriteTextFileAtomic(file, protocol.dump(2) + "\n");
+    return;
+  }
+  const nlohmann::json stored = ReadJsonFile(file);
+  if (stored == protocol) return;
+  const nlohmann::json a = stored.flatten(), b = protocol.flatten();
+  std::string key, there = "absent", here = "absent";
+  for (const auto& [k, v] : b.items()) {
+    if (!a.contains(k) || a.at(k) != v) {
+      key = k;
+      here = v.dump();
+      if (a.contains(k)) there = a.at(k).dump();
+      break;
+    }
+  }
+  if (key.empty()) {
+    for (const auto& [k, v] : a.items()) {
+      if (!b.contains(k)) {
+        key = k;
+        there = v.dump();
+        break;
+      }
+    }
+  }
+  throw DataError("work folder " + work.string() + " holds folds of another protocol (" + key + ": " + there +
+                  " there, " + here + " now); use another --work or the same options");
+}
+
 void RegisterEval(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "eval", "Top-1 rectangle-metric accuracy (J > 0.25/0.30/0.35/0.40) and time per image; with --folds, k-fold "
@@ -500,6 +547,7 @@ void RegisterEval(CLI::App& app) {
                           : std::filesystem::path(o->work);
       std::filesystem::create_directories(work);
       const std::vector<Fold> folds = MakeFolds(Ids(images), o->folds, kind, train.seed);
+      CheckFoldProtocol(work, FoldProtocol(model, train, o->split, folds));
       nlohmann::json per_fold = nlohmann::json::array();
       std::map<std::string, double> correct;
       int total_images = 0, done_folds = 0;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "cli/cli_util.h"
+#include "graspkit/core/file_io.h"
 #include "test_util.h"
 
 namespace graspkit::test {
@@ -112,6 +113,12 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   r = RunGraspkit(cmd);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.json()["accuracy"], j["accuracy"]);
+  // Another protocol in the same folder is refused, naming what differs; nothing is overwritten.
+  const std::string protocol = ReadFileToString(dir_.path() / "folds" / "protocol.json");
+  r = RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --folds 2 --split object --epochs 2 --work " + work +
+                  kTiny + " --eval-threads 1 --json -q");
+  ExpectOneLineError(r, 1, "train/epochs: 1 there, 2 now");
+  EXPECT_EQ(ReadFileToString(dir_.path() / "folds" / "protocol.json"), protocol);
 }
 
 TEST_F(NetsCli, BadValuesAreUsageErrors) {
