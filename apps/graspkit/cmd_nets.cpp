@@ -43,6 +43,8 @@ using nets::LabeledImage;
 using nets::ModelConfig;
 using nets::TrainConfig;
 
+}  // namespace
+
 // ------------------------------------------------------------------ model file resolution
 
 // --model, else $GRASPKIT_MODEL, else <exe>/../share/graspkit/models/default.pt (installed), else
@@ -68,6 +70,8 @@ std::filesystem::path ResolveModel(const std::string& flag) {
   throw DataError("no model given and no default model found (tried $GRASPKIT_MODEL and" + tried +
                   "); pass --model or train one with `graspkit train`");
 }
+
+namespace {
 
 // ------------------------------------------------------------------ data
 

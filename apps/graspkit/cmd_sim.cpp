@@ -17,6 +17,9 @@
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim/trials.h"
 #include "graspkit/vision/draw.h"
+#ifdef GRASPKIT_HAS_NETS
+#include "graspkit/nets/grasp_detector.h"
+#endif
 #endif
 
 namespace graspkit::cli {
@@ -146,7 +149,55 @@ nlohmann::json TallyJson(const sim::Tally& t) { return {{"trials", t.trials}, {"
 nlohmann::json VariantJson(const sim::TrialsResult& r, const std::string& variant) {
   nlohmann::json per = nlohmann::json::object();
   for (const auto& [name, t] : r.PerObject(variant)) per[name] = TallyJson(t);
-  return {{"success_rate", r.Total(variant).rate()}, {"per_object", per}};
+  const sim::VariantSummary s = r.Summarize(variant);
+  nlohmann::json j = {{"success_rate", s.tally.rate()},
+                      {"per_object", per},
+                      {"torque", {{"trials", s.torque_trials},
+                                  {"median_peak_abs_mz_nm", s.median_peak_abs_mz_nm},
+                                  {"mean_peak_abs_mz_nm", s.mean_peak_abs_mz_nm},
+                                  {"mean_abs_mz_nm", s.mean_abs_mz_nm}}}};
+  if (variant != "oracle" && s.angle_trials > 0) {
+    j["angle_to_oracle"] = {{"trials", s.angle_trials},
+                            {"median_deg", s.median_angle_to_oracle_deg},
+                            {"mean_deg", s.mean_angle_to_oracle_deg}};
+  }
+  return j;
+}
+
+// The grasp detector behind `sim trials --detector`: the rendered frame's RGB through
+// graspkit::nets, timed. "default" is the model `graspkit detect` uses without --model.
+struct SimDetector {
+  sim::DetectorSourceParams params;
+  std::shared_ptr<double> total_ms = std::make_shared<double>(0.0);
+  std::shared_ptr<int> calls = std::make_shared<int>(0);
+  std::string describe;
+};
+
+SimDetector MakeSimDetector(const std::string& model, int threads, const std::string& pick) {
+  SimDetector d;
+  d.params.pick = sim::ParseGraspPick(pick);
+#ifdef GRASPKIT_HAS_NETS
+  const fs::path path = ResolveModel(model == "default" ? std::string() : model);
+  nets::DetectorOptions options;
+  options.threads = threads;
+  std::shared_ptr<nets::GraspDetector> detector = nets::CreateGraspDetector(path, options);
+  d.describe = detector->Describe();
+  d.params.model = path;
+  d.params.with_oracle = true;
+  d.params.detect = [detector, total = d.total_ms, calls = d.calls](const sim::RenderedFrame& frame) {
+    nets::DetectionTiming timing;
+    sim::DetectorOutput out;
+    out.stage1 = detector->DetectTimed(BgrOf(frame), &timing);
+    *total += timing.total_ms;
+    ++*calls;
+    return out;
+  };
+#else
+  (void)threads;
+  throw UsageError("--detector " + model +
+                   ": this graspkit was built without the detector (configure with -DGRASPKIT_WITH_NETS=ON)");
+#endif
+  return d;
 }
 
 void RegisterTorque(CLI::App& sim_cmd) {
@@ -228,8 +279,8 @@ void RegisterTrials(CLI::App& sim_cmd) {
       sim_cmd.add_subcommand("trials", "Table 2 in simulation: grasp-and-lift trials at random placements");
   struct Opts {
     CellOpts cell;
-    std::string objects = "table2", detector;
-    int placements = 10;
+    std::string objects = "table2", detector, pick = "centroid";
+    int placements = 10, threads = 2;
     std::uint32_t seed = 1;
     bool json = false;
   };
@@ -238,15 +289,21 @@ void RegisterTrials(CLI::App& sim_cmd) {
   cmd->add_option("--placements", o->placements, "Random placements an object")->check(CLI::Range(1, 10000));
   cmd->add_option("--seed", o->seed, "Seed of the placements");
   cmd->add_option("--detector", o->detector,
-                  "Grasp from the rendered image through this detector model instead of the oracle");
+                  "Also grasp from the rendered image through this detector model ('default': the shipped "
+                  "one) and compare it with the oracle over the same placements");
+  cmd->add_option("--threads", o->threads, "Threads of the detector")->check(CLI::Range(1, 256));
+  cmd->add_option("--pick", o->pick,
+                  "Which detected grasp on the object: score (the best, the paper's rule) or centroid (of those "
+                  "scoring at least half the best, the nearest to the object's centroid)")
+      ->check(CLI::IsMember({"score", "centroid"}));
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
   cmd->callback([o] {
     std::unique_ptr<sim::GraspSource> source;
+    SimDetector detector;
     if (!o->detector.empty()) {
-      sim::DetectorSourceParams dp;
-      dp.model = o->detector;
-      source = sim::MakeDetectorGraspSource(dp);  // throws until the detector exists
+      detector = MakeSimDetector(o->detector, o->threads, o->pick);
+      source = sim::MakeDetectorGraspSource(detector.params);
     } else {
       source = sim::MakeOracleGraspSource();
     }
@@ -256,7 +313,9 @@ void RegisterTrials(CLI::App& sim_cmd) {
     p.seed = o->seed;
     p.scene = SceneFrom(o->cell);
     const sim::TrialsResult r = sim::RunGraspTrials(p, *source);
-    const std::string& primary = r.variants.front();
+    // The headline is the system's own grasp: the detector's last variant (the fused angle once
+    // stage 2 exists), else the oracle.
+    const std::string primary = r.variants.back();
     if (o->json) {
       nlohmann::json j = VariantJson(r, primary);
       j["source"] = r.source;
@@ -267,6 +326,14 @@ void RegisterTrials(CLI::App& sim_cmd) {
       j["step_wall_s"] = r.step_wall_s();
       j["scenes_built"] = r.scenes_built;
       j["scene_build_wall_s"] = r.scenes_built ? r.scene_build_wall_s / r.scenes_built : 0.0;
+      j["variant"] = primary;
+      if (*detector.calls > 0) {
+        j["detector"] = {{"model", detector.params.model.string()},
+                         {"pick", sim::ToString(detector.params.pick)},
+                         {"describe", detector.describe},
+                         {"detections", *detector.calls},
+                         {"mean_ms", *detector.total_ms / *detector.calls}};
+      }
       if (r.variants.size() > 1) {
         nlohmann::json v = nlohmann::json::object();
         for (const std::string& name : r.variants) v[name] = VariantJson(r, name);
@@ -310,6 +377,21 @@ void RegisterTrials(CLI::App& sim_cmd) {
     std::printf("%-14s", "success rate");
     for (const std::string& v : r.variants) std::printf(" %9.1f%%", 100.0 * r.Total(v).rate());
     std::printf("   (paper, real robot: 88.3%%)\n");
+    std::printf("%-14s", "median |Mz|");
+    for (const std::string& v : r.variants) std::printf(" %7.4f Nm", r.Summarize(v).median_peak_abs_mz_nm);
+    std::printf("   (peak from closing on, successful trials)\n");
+    if (r.variants.size() > 1) {
+      std::printf("%-14s", "angle-oracle");
+      for (const std::string& v : r.variants) {
+        const sim::VariantSummary s = r.Summarize(v);
+        if (v == "oracle" || s.angle_trials == 0) {
+          std::printf(" %10s", "-");
+        } else {
+          std::printf(" %8.1f d", s.median_angle_to_oracle_deg);
+        }
+      }
+      std::printf("   (median angle to the oracle's grasp, degrees)\n");
+    }
     for (const sim::TrialRecord& t : r.trials) {
       if (t.outcome != sim::TrialOutcome::kSuccess) {
         std::printf("  %s #%d (%s): %s: %s\n", t.object.c_str(), t.placement, t.variant.c_str(),
@@ -318,6 +400,10 @@ void RegisterTrials(CLI::App& sim_cmd) {
     }
     std::printf("realtime factor %.1f (simulated s per wall-clock s of physics, one thread)\n",
                 r.realtime_factor());
+    if (*detector.calls > 0) {
+      std::printf("detector: %s, %.1f ms a frame over %d frames\n", detector.describe.c_str(),
+                  *detector.total_ms / *detector.calls, *detector.calls);
+    }
   });
 }
 

@@ -76,4 +76,10 @@ void RunGnuplot(const GnuplotJob& job);
 // Collapses a message to one line (exception texts from OpenCV end in newlines).
 std::string OneLine(const std::string& message);
 
+#ifdef GRASPKIT_HAS_NETS
+/// The detector model to load: `flag` when not empty, else $GRASPKIT_MODEL, else the installed or
+/// source-tree models/default.pt. @throws DataError naming what was tried.
+std::filesystem::path ResolveModel(const std::string& flag);
+#endif
+
 }  // namespace graspkit::cli

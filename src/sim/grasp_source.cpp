@@ -129,8 +129,11 @@ class DetectorSource final : public GraspSource {
   explicit DetectorSource(DetectorSourceParams p) : params_(std::move(p)) {}
   std::string name() const override { return "detector"; }
   std::vector<std::string> variants() const override {
-    if (params_.has_stage2) return {"stage1", "fused"};
-    return {"stage1"};
+    std::vector<std::string> v;
+    if (params_.with_oracle) v.push_back("oracle");
+    v.push_back("stage1");
+    if (params_.has_stage2) v.push_back("fused");
+    return v;
   }
   bool needs_image() const override { return true; }
   std::vector<GraspCandidate> Propose(const GraspQuery& query) override {
@@ -138,14 +141,26 @@ class DetectorSource final : public GraspSource {
                        "the detector needs the rendered frame");
     GRASPKIT_CHECK_ARG(query.object >= 0 && query.object < query.scene->num_objects(), "object index ",
                        query.object, " out of range");
-    const DetectorOutput out = params_.detect(*query.frame);
     std::vector<GraspCandidate> candidates;
+    if (params_.with_oracle) {
+      try {
+        candidates.push_back(OracleGrasp(*query.scene, query.object));
+      } catch (const DataError& e) {
+        candidates.push_back({"oracle", Grasp{}, std::nullopt, e.what()});
+      }
+    }
+    const DetectorOutput out = params_.detect(*query.frame);
     auto add = [&](const char* variant, const std::vector<Grasp>& ranked) {
-      const std::optional<Grasp> g = BestGraspOnObject(ranked, *query.frame, query.object);
-      GRASPKIT_CHECK_DATA(g.has_value(), "the detector (", variant, ", ", ranked.size(),
-                          " grasps) found no grasp centred on '", query.scene->object_name(query.object),
-                          "'");
-      candidates.push_back({variant, *g, std::nullopt});
+      const std::optional<Grasp> g =
+          PickGraspOnObject(ranked, *query.frame, query.object, params_.pick, params_.keep_fraction);
+      if (g) {
+        candidates.push_back({variant, *g, std::nullopt, {}});
+      } else {
+        candidates.push_back({variant, Grasp{}, std::nullopt,
+                              "the detector (" + std::string(variant) + ", " + std::to_string(ranked.size()) +
+                                  " grasps) found no grasp centred on '" +
+                                  query.scene->object_name(query.object) + "'"});
+      }
     };
     add("stage1", out.stage1);
     if (params_.has_stage2) {
@@ -174,11 +189,54 @@ std::optional<Grasp> BestGraspOnObject(const std::vector<Grasp>& ranked, const R
   return best;
 }
 
+GraspPick ParseGraspPick(const std::string& name) {
+  if (name == "score") return GraspPick::kBestScore;
+  if (name == "centroid") return GraspPick::kNearCentroid;
+  throw std::invalid_argument("unknown grasp pick '" + name + "' (score or centroid)");
+}
+
+std::string ToString(GraspPick pick) { return pick == GraspPick::kBestScore ? "score" : "centroid"; }
+
+std::optional<Grasp> PickGraspOnObject(const std::vector<Grasp>& ranked, const RenderedFrame& frame, int object,
+                                       GraspPick pick, double keep_fraction) {
+  GRASPKIT_CHECK_ARG(keep_fraction > 0 && keep_fraction <= 1, "keep fraction must be in (0, 1], got ",
+                     keep_fraction);
+  const std::optional<Grasp> best = BestGraspOnObject(ranked, frame, object);
+  if (!best || pick == GraspPick::kBestScore) return best;
+  // The centroid of the object's pixels: where a grasp balances the object best that the image
+  // alone can tell (the centre of mass of a uniform object seen from above).
+  double su = 0, sv = 0;
+  long n = 0;
+  const auto label = static_cast<std::uint8_t>(object + 1);
+  for (int v = 0; v < frame.height; ++v) {
+    for (int u = 0; u < frame.width; ++u) {
+      if (frame.segmentation[static_cast<size_t>(v) * frame.width + u] != label) continue;
+      su += u;
+      sv += v;
+      ++n;
+    }
+  }
+  const double cu = su / static_cast<double>(n), cv = sv / static_cast<double>(n);
+  std::optional<Grasp> chosen;
+  double chosen_d2 = 0;
+  for (const Grasp& g : ranked) {
+    if (!g.IsFinite() || g.score < keep_fraction * best->score) continue;
+    const long u = std::lround(g.x), v = std::lround(g.y);
+    if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) continue;
+    if (frame.segmentation[static_cast<size_t>(v) * frame.width + u] != label) continue;
+    const double d2 = (g.x - cu) * (g.x - cu) + (g.y - cv) * (g.y - cv);
+    if (!chosen || d2 < chosen_d2 || (d2 == chosen_d2 && g.score > chosen->score)) {
+      chosen = g;
+      chosen_d2 = d2;
+    }
+  }
+  return chosen;
+}
+
 std::unique_ptr<GraspSource> MakeDetectorGraspSource(const DetectorSourceParams& params) {
   GRASPKIT_CHECK_ARG(
-      static_cast<bool>(params.detect), "detector not available in this build yet (model '",
-      params.model.string(),
-      "'): no grasp detector backend (SPEC §3-§4) is linked into the simulation; use the oracle");
+      static_cast<bool>(params.detect), "no detector backend for model '", params.model.string(),
+      "': DetectorSourceParams::detect is empty (the command line fills it from graspkit::nets)");
   return std::make_unique<DetectorSource>(params);
 }
 

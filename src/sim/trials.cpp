@@ -1,5 +1,6 @@
 #include "graspkit/sim/trials.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -67,6 +68,44 @@ std::map<std::string, Tally> TrialsResult::PerObject(const std::string& variant)
   return m;
 }
 
+VariantSummary TrialsResult::Summarize(const std::string& variant) const {
+  VariantSummary s;
+  s.tally = Total(variant);
+  std::vector<double> peaks, means, angles;
+  for (const TrialRecord& r : trials) {
+    if (r.variant != variant) continue;
+    if (r.outcome == TrialOutcome::kSuccess) {
+      peaks.push_back(r.peak_abs_mz_nm);
+      means.push_back(r.mean_abs_mz_nm);
+    }
+    if (variant == "oracle" || !r.has_grasp) continue;
+    for (const TrialRecord& o : trials) {
+      if (o.variant == "oracle" && o.has_grasp && o.object == r.object && o.placement == r.placement) {
+        angles.push_back(RadToDeg(GraspAngleDistance(r.grasp.theta, o.grasp.theta)));
+      }
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+  };
+  s.torque_trials = static_cast<int>(peaks.size());
+  s.median_peak_abs_mz_nm = median(peaks);
+  s.mean_peak_abs_mz_nm = mean(peaks);
+  s.mean_abs_mz_nm = mean(means);
+  s.angle_trials = static_cast<int>(angles.size());
+  s.median_angle_to_oracle_deg = median(angles);
+  s.mean_angle_to_oracle_deg = mean(angles);
+  return s;
+}
+
 TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
   params.Validate();
   TrialsResult result;
@@ -124,14 +163,17 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
         rec.x_m = pl.x_m;
         rec.y_m = pl.y_m;
         rec.yaw_rad = pl.yaw_rad;
-        if (v >= candidates.size()) {
+        if (v >= candidates.size() || !candidates[v].failure.empty()) {
           rec.outcome = TrialOutcome::kMissed;
-          rec.message = failure.empty() ? "the source gave no grasp" : failure;
+          rec.message = v < candidates.size() ? candidates[v].failure
+                        : failure.empty()     ? "the source gave no grasp"
+                                              : failure;
           result.trials.push_back(rec);
           continue;
         }
         const GraspCandidate& c = candidates[v];
         rec.grasp = c.grasp;
+        rec.has_grasp = true;
         if (v > 0) scene = fresh_scene();  // every variant starts from the same state
         GripperPose pose;
         try {

@@ -90,7 +90,32 @@ TEST_F(SimCli, Errors) {
   ExpectOneLineError(RunGraspkit("sim trials --objects mouse --assets /nonexistent/assets"), 1,
                      "/nonexistent/assets");
   ExpectOneLineError(RunGraspkit("sim trials --objects nothing"), 2, "nothing");
-  ExpectOneLineError(RunGraspkit("sim trials --detector some.pt"), 2, "detector");
+  const RunResult missing = RunGraspkit("sim trials --detector some.pt");
+  if (missing.code == 2) {
+    ExpectOneLineError(missing, 2, "built without the detector");
+  } else {
+    ExpectOneLineError(missing, 1, "some.pt");
+  }
+}
+
+// The shipped detector beside the oracle over the same placements (issue 5, step 5).
+TEST_F(SimCli, TrialsWithTheDetectorReportBothVariants) {
+  const RunResult r = RunGraspkit("sim trials --objects glasses_case --placements 1 --detector default --threads 1 --json");
+  if (r.code == 2 && r.err.find("built without the detector") != std::string::npos) GTEST_SKIP() << r.err;
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j["source"], "detector");
+  EXPECT_EQ(j["variant"], "stage1");
+  ASSERT_TRUE(j["variants"].contains("oracle"));
+  ASSERT_TRUE(j["variants"].contains("stage1"));
+  EXPECT_EQ(j["variants"]["oracle"]["success_rate"], 1.0);
+  EXPECT_EQ(j["success_rate"], j["variants"]["stage1"]["success_rate"]);
+  EXPECT_TRUE(j["variants"]["oracle"]["torque"].contains("median_peak_abs_mz_nm"));
+  EXPECT_EQ(j["detector"]["detections"], 1);
+  EXPECT_GT(j["detector"]["mean_ms"].get<double>(), 0.0);
+  ASSERT_EQ(j["trials"].size(), 2u);
+  EXPECT_EQ(j["trials"][0]["x_m"], j["trials"][1]["x_m"]);
 }
 
 }  // namespace

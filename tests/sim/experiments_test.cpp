@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/sim/renderer.h"
 #include "graspkit/sim/torque_experiment.h"
@@ -174,6 +175,99 @@ TEST(Trials, DetectorVariantsRunOverTheOraclesPlacements) {
   const TrialsResult oracle = RunGraspTrials(p, *MakeOracleGraspSource());
   EXPECT_EQ(oracle.trials[0].x_m, r.trials[0].x_m);
   EXPECT_EQ(oracle.trials[0].yaw_rad, r.trials[1].yaw_rad);
+}
+
+// With the oracle beside it, a detector that finds nothing on the object loses its own trial only:
+// the oracle's still runs, and the summary compares the angles where both grasped.
+TEST(Trials, DetectorBesideTheOracleFailsAloneAndIsComparedByAngle) {
+  TrialsParams p;
+  p.objects = {"glasses_case"};
+  p.placements = 2;
+  DetectorSourceParams dp;
+  dp.model = "stand-in";
+  dp.with_oracle = true;
+  int calls = 0;
+  dp.detect = [&calls](const RenderedFrame&) {
+    DetectorOutput out;
+    if (calls++ == 0) out.stage1 = {Grasp{40, 40, 30, 15, 0.3, 0.9}};  // off the object only; then nothing
+    return out;
+  };
+  auto source = MakeDetectorGraspSource(dp);
+  EXPECT_EQ(source->variants(), (std::vector<std::string>{"oracle", "stage1"}));
+  TrialsResult r;
+  try {
+    r = RunGraspTrials(p, *source);
+  } catch (const DataError& e) {
+    GTEST_SKIP() << "no headless rendering here: " << e.what();
+  }
+  ASSERT_EQ(r.trials.size(), 4u);
+  EXPECT_EQ(r.Total("oracle").success, 2) << r.trials[0].message;
+  EXPECT_EQ(r.Total("stage1").success, 0);
+  EXPECT_EQ(r.trials[1].outcome, TrialOutcome::kMissed);
+  EXPECT_FALSE(r.trials[1].has_grasp);
+  EXPECT_NE(r.trials[1].message.find("found no grasp centred on 'glasses_case'"), std::string::npos)
+      << r.trials[1].message;
+  const VariantSummary o = r.Summarize("oracle");
+  EXPECT_EQ(o.torque_trials, 2);
+  EXPECT_GE(o.median_peak_abs_mz_nm, 0.0);
+  EXPECT_EQ(o.angle_trials, 0);
+  const VariantSummary d = r.Summarize("stage1");
+  EXPECT_EQ(d.tally.trials, 2);
+  EXPECT_EQ(d.torque_trials, 0);
+  EXPECT_EQ(d.angle_trials, 0);
+}
+
+TEST(GraspSource, PickPrefersGraspsNearTheObjectsCentroid) {
+  // A 100×20 px object (label 1) on a 200×100 frame, centroid (99.5, 49.5).
+  RenderedFrame f;
+  f.width = 200;
+  f.height = 100;
+  f.segmentation.assign(200 * 100, 0);
+  for (int v = 40; v < 60; ++v) {
+    for (int u = 50; u < 150; ++u) f.segmentation[v * 200 + u] = 1;
+  }
+  const Grasp end{140, 50, 30, 15, 0.0, 0.9};      // best, at the object's end
+  const Grasp middle{105, 50, 30, 15, 0.0, 0.5};   // above half the best, near the centre
+  const Grasp centre{100, 50, 30, 15, 0.0, 0.2};   // at the centre, but below half the best
+  const Grasp off{100, 10, 30, 15, 0.0, 0.95};     // off the object
+  const std::vector<Grasp> ranked{off, end, middle, centre};
+  EXPECT_EQ(PickGraspOnObject(ranked, f, 0, GraspPick::kBestScore)->x, 140);
+  EXPECT_EQ(PickGraspOnObject(ranked, f, 0, GraspPick::kNearCentroid)->x, 105);
+  EXPECT_EQ(PickGraspOnObject(ranked, f, 0, GraspPick::kNearCentroid, 0.1)->x, 100);
+  EXPECT_FALSE(PickGraspOnObject({off}, f, 0, GraspPick::kNearCentroid).has_value());
+  EXPECT_THROW(PickGraspOnObject(ranked, f, 0, GraspPick::kNearCentroid, 0.0), std::invalid_argument);
+  EXPECT_EQ(ParseGraspPick("centroid"), GraspPick::kNearCentroid);
+  EXPECT_EQ(ToString(ParseGraspPick("score")), "score");
+  EXPECT_THROW(ParseGraspPick("nearest"), std::invalid_argument);
+}
+
+TEST(Trials, SummaryMeasuresTheAngleToTheOraclesGrasp) {
+  TrialsResult r;
+  r.variants = {"oracle", "stage1"};
+  auto record = [](const char* variant, int placement, double theta_deg, TrialOutcome outcome, double peak) {
+    TrialRecord t;
+    t.object = "mouse";
+    t.placement = placement;
+    t.variant = variant;
+    t.has_grasp = true;
+    t.grasp = Grasp{320, 240, 40, 20, DegToRad(theta_deg), 1.0};
+    t.outcome = outcome;
+    t.peak_abs_mz_nm = peak;
+    return t;
+  };
+  r.trials = {record("oracle", 0, 89.0, TrialOutcome::kSuccess, 0.001),
+              record("stage1", 0, -85.0, TrialOutcome::kSuccess, 0.1),  // 6° across the ±90° seam
+              record("oracle", 1, 10.0, TrialOutcome::kSuccess, 0.003),
+              record("stage1", 1, 30.0, TrialOutcome::kMissed, 0.0)};
+  const VariantSummary s = r.Summarize("stage1");
+  EXPECT_EQ(s.tally.trials, 2);
+  EXPECT_EQ(s.tally.success, 1);
+  EXPECT_EQ(s.torque_trials, 1);
+  EXPECT_DOUBLE_EQ(s.median_peak_abs_mz_nm, 0.1);
+  EXPECT_EQ(s.angle_trials, 2);
+  EXPECT_NEAR(s.median_angle_to_oracle_deg, 13.0, 1e-9);
+  EXPECT_NEAR(s.mean_angle_to_oracle_deg, 13.0, 1e-9);
+  EXPECT_NEAR(r.Summarize("oracle").median_peak_abs_mz_nm, 0.002, 1e-12);
 }
 
 }  // namespace

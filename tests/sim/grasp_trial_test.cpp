@@ -92,14 +92,14 @@ TEST(GraspTrial, BadArgumentsThrow) {
   EXPECT_THROW(OracleGrasp(scene, 3), std::invalid_argument);
 }
 
-TEST(GraspSource, DetectorIsNotAvailableYet) {
+TEST(GraspSource, DetectorNeedsABackend) {
   DetectorSourceParams p;
   p.model = "stage1.pt";
   try {
     MakeDetectorGraspSource(p);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("detector not available in this build yet (model 'stage1.pt')"),
+    EXPECT_NE(std::string(e.what()).find("no detector backend for model 'stage1.pt'"),
               std::string::npos)
         << e.what();
   }

@@ -6,8 +6,8 @@
 /// - The oracle knows the scene: it grasps across the object's principal axis of least inertia
 ///   at its centre of mass, and reads the depth there exactly as the depth camera would.
 /// - The detector (SPEC §3-§4, stage 1 and the stage-2 fused angle) reads the rendered RGB-D
-///   frame through a FrameDetector callback; until a backend is linked, MakeDetectorGraspSource
-///   says "detector not available in this build yet".
+///   frame through a FrameDetector callback (the command line wraps graspkit::nets' detector in
+///   it; the sim layer links no network).
 ///
 /// Every source gives its grasps as image grasps (graspkit/core/grasp.h): the trial maps them
 /// to the base frame through the camera module, like the real system.
@@ -41,6 +41,9 @@ struct GraspCandidate {
   /// The depth Z at the grasp centre when the source knows it; otherwise the trial takes the
   /// robust depth from the frame (SPEC §2).
   std::optional<double> depth_m;
+  /// Non-empty when this variant found no grasp (why); the trial counts it as missed and the
+  /// other variants still run.
+  std::string failure;
 };
 
 /// A grasp source.
@@ -85,24 +88,44 @@ struct DetectorOutput {
 /// frame's RGB to what the network takes.
 using FrameDetector = std::function<DetectorOutput(const RenderedFrame& frame)>;
 
+/// How the detector source picks one grasp for an object from the ranked grasps centred on its mask.
+enum class GraspPick {
+  kBestScore,     ///< The highest-scoring one (SPEC §3, the paper's rule).
+  kNearCentroid,  ///< Of those scoring ≥ `keep_fraction` × the best, the one nearest the mask's centroid.
+};
+/// "score" | "centroid" → pick. @throws std::invalid_argument naming the value.
+GraspPick ParseGraspPick(const std::string& name);
+std::string ToString(GraspPick pick);
+
 /// The detector source's settings.
 struct DetectorSourceParams {
   std::filesystem::path model;  ///< The detector's weights, for messages and reports.
-  FrameDetector detect;         ///< Empty: no detector backend is linked into this build.
+  FrameDetector detect;         ///< @pre not empty.
   bool has_stage2 = false;      ///< Whether `detect` fills DetectorOutput::fused.
+  /// Also propose the oracle's grasp, as the first variant ("oracle"), so that a series of trials
+  /// compares the detector with it over the same placements.
+  bool with_oracle = false;
+  GraspPick pick = GraspPick::kNearCentroid;  ///< Measured better than the paper's rule (docs/simulation.md).
+  double keep_fraction = 0.5;  ///< For kNearCentroid. @pre in (0, 1].
 };
 
 /// The detector source: the rendered frame through the detector, reported as "stage1" and, with
-/// stage 2, "fused". For the queried object it takes the highest-scoring grasp whose centre lies
-/// on that object's mask (SPEC §3; the mask is the renderer's segmentation, standing in for the
-/// paper's segmentation branch); the depth comes from the rendered depth image (SPEC §2).
-/// @throws std::invalid_argument "detector not available in this build yet" when
-///   `params.detect` is empty (no detector backend is linked).
+/// stage 2, "fused" (after "oracle" when `with_oracle`). For the queried object it takes the
+/// highest-scoring grasp whose centre lies on that object's mask (SPEC §3; the mask is the
+/// renderer's segmentation, standing in for the paper's segmentation branch); the depth comes
+/// from the rendered depth image (SPEC §2). A variant without a grasp on the object comes back
+/// with `failure` set.
+/// @throws std::invalid_argument "no detector backend" when `params.detect` is empty.
 std::unique_ptr<GraspSource> MakeDetectorGraspSource(const DetectorSourceParams& params);
 
 /// The highest-scoring grasp whose rounded centre lies on label `object + 1` of `frame`'s
 /// segmentation, or nothing.
 std::optional<Grasp> BestGraspOnObject(const std::vector<Grasp>& ranked, const RenderedFrame& frame,
                                        int object);
+
+/// The grasp `pick` chooses among those of `ranked` centred on label `object + 1`, or nothing.
+/// @pre keep_fraction in (0, 1].
+std::optional<Grasp> PickGraspOnObject(const std::vector<Grasp>& ranked, const RenderedFrame& frame, int object,
+                                       GraspPick pick, double keep_fraction = 0.5);
 
 }  // namespace graspkit::sim

@@ -36,6 +36,7 @@ struct TrialRecord {
   int placement = 0;
   std::string variant;
   double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;  ///< The placement (platform frame P).
+  bool has_grasp = false;                      ///< Whether the source gave a grasp.
   Grasp grasp;                                 ///< The image grasp that was executed.
   TrialOutcome outcome = TrialOutcome::kMissed;
   std::string message;
@@ -50,6 +51,21 @@ struct Tally {
   int trials = 0;
   int success = 0;
   double rate() const { return trials ? static_cast<double>(success) / trials : 0.0; }
+};
+
+/// One variant's trials in numbers.
+struct VariantSummary {
+  Tally tally;
+  /// Platform Z torque from the start of closing, over the successful trials (`torque_trials`).
+  int torque_trials = 0;
+  double median_peak_abs_mz_nm = 0.0;
+  double mean_peak_abs_mz_nm = 0.0;
+  double mean_abs_mz_nm = 0.0;  ///< Mean of the trials' mean |Mz|.
+  /// The grasp angle's distance (period 180°) to the oracle's on the same placement, over the
+  /// `angle_trials` placements where both gave a grasp; 0 with none (and for the oracle itself).
+  int angle_trials = 0;
+  double median_angle_to_oracle_deg = 0.0;
+  double mean_angle_to_oracle_deg = 0.0;
 };
 
 /// The whole series.
@@ -71,6 +87,8 @@ struct TrialsResult {
   Tally Total(const std::string& variant) const;
   /// Per object, for a variant.
   std::map<std::string, Tally> PerObject(const std::string& variant) const;
+  /// Success, torque and the angle against the "oracle" variant (when there is one), for a variant.
+  VariantSummary Summarize(const std::string& variant) const;
 };
 
 /// The placement k of an object: (x, y, yaw) from (seed, object name, k).
