@@ -112,6 +112,20 @@ RectangleMetricAccumulator MonitorAccuracy(GraspRcnn& model, const std::vector<L
 
 }  // namespace
 
+namespace {
+
+TrainResult ResultOf(const TrainState& state, bool finished) {
+  TrainResult r;
+  r.finished = finished;
+  r.epochs_completed = state.epoch;
+  r.steps = state.step;
+  r.wall_s = state.wall_s;
+  r.history = state.history;
+  return r;
+}
+
+}  // namespace
+
 TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& config,
                           const std::vector<LabeledImage>& train, const std::vector<LabeledImage>& monitor,
                           const TrainRun& run, TrainObserver* observer) {
@@ -142,13 +156,7 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     if (state.epoch >= config.epochs) {
       // Nothing left to do: report the stored run and leave its checkpoint untouched (rewriting it
       // would record the smaller epoch count as the run's own).
-      TrainResult done;
-      done.finished = true;
-      done.epochs_completed = state.epoch;
-      done.steps = state.step;
-      done.wall_s = state.wall_s;
-      done.history = state.history;
-      return done;
+      return ResultOf(state, true);
     }
     state.config = config;
     state.finished = false;  // extended, or interrupted
@@ -178,16 +186,10 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     SaveCheckpoint(run.checkpoint, model, &state, &optimizer);
     if (observer) observer->OnCheckpoint(run.checkpoint, state.step);
   };
-  TrainResult result;
   auto finish = [&](bool finished) {
     state.finished = finished;
     save();
-    result.finished = finished;
-    result.epochs_completed = state.epoch;
-    result.steps = state.step;
-    result.wall_s = state.wall_s;
-    result.history = state.history;
-    return result;
+    return ResultOf(state, finished);
   };
 
   const auto t_loop = Clock::now();
