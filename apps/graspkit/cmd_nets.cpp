@@ -449,25 +449,39 @@ struct FoldScore {
   double model_ms = 0, ms = 0;
 };
 
-// What the results of a fold run depend on: the architecture, the training (less what only
-// changes speed or bookkeeping), the split and each fold's test ids. A work folder records it in
-// protocol.json, and a rerun with another protocol is refused instead of mixing stale fold results in.
-nlohmann::json FoldProtocol(const ModelConfig& model, const TrainConfig& train, const std::string& split,
-                            const std::vector<Fold>& folds) {
+// What the results of a fold run depend on: the data (images per folder name: the paths differ
+// between machines), the architecture, the training (less what only changes speed or
+// bookkeeping), the split and each fold's test ids. A work folder records it in protocol.json, and
+// a rerun with another protocol is refused instead of mixing stale fold results in.
+nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const ModelConfig& model,
+                            const TrainConfig& train, const std::string& split, const std::vector<Fold>& folds) {
+  std::map<std::string, int> per_group;
+  for (const LabeledImage& im : images) ++per_group[im.group];
   nlohmann::json t = nets::ToJson(train);
   for (const char* key : {"max_minutes", "threads", "device", "checkpoint_every_iters", "monitor_every_epochs"}) {
     t.erase(key);
   }
   nlohmann::json test_ids = nlohmann::json::array();
   for (const Fold& f : folds) test_ids.push_back(f.test);
-  return {{"model", nets::ToJson(model)}, {"train", t}, {"split", split}, {"folds", folds.size()},
-          {"test_ids", test_ids}};
+  return {{"data", per_group},        {"model", nets::ToJson(model)}, {"train", t},
+          {"split", split},           {"folds", folds.size()},        {"test_ids", test_ids}};
 }
 
 void CheckFoldProtocol(const std::filesystem::path& work, const nlohmann::json& protocol) {
   const std::filesystem::path file = work / "protocol.json";
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) {
+  const bool present = std::filesystem::exists(file, ec);
+  if (ec) throw DataError("cannot read " + file.string() + ": " + ec.message());
+  if (!present) {
+    // Fold results without a protocol cannot be checked: refuse them rather than adopt them.
+    for (const auto& entry : std::filesystem::directory_iterator(work, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("fold", 0) == 0) {
+        throw DataError("work folder " + work.string() + " holds " + name +
+                        " but no protocol.json: its folds cannot be checked against this command; use another "
+                        "--work");
+      }
+    }
     WriteTextFileAtomic(file, protocol.dump(2) + "\n");
     return;
   }
@@ -492,6 +506,7 @@ void CheckFoldProtocol(const std::filesystem::path& work, const nlohmann::json& 
       }
     }
   }
+  if (!key.empty() && key.front() == '/') key.erase(0, 1);
   throw DataError("work folder " + work.string() + " holds folds of another protocol (" + key + ": " + there +
                   " there, " + here + " now); use another --work or the same options");
 }
@@ -551,7 +566,7 @@ void RegisterEval(CLI::App& app) {
                           : std::filesystem::path(o->work);
       std::filesystem::create_directories(work);
       const std::vector<Fold> folds = MakeFolds(Ids(images), o->folds, kind, train.seed);
-      CheckFoldProtocol(work, FoldProtocol(model, train, o->split, folds));
+      CheckFoldProtocol(work, FoldProtocol(images, model, train, o->split, folds));
       nlohmann::json per_fold = nlohmann::json::array();
       std::map<std::string, double> correct;
       int total_images = 0, done_folds = 0;

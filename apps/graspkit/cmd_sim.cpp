@@ -168,9 +168,16 @@ nlohmann::json VariantJson(const sim::TrialsResult& r, const std::string& varian
 // graspkit::nets, timed. "default" is the model `graspkit detect` uses without --model.
 struct SimDetector {
   sim::DetectorSourceParams params;
-  std::shared_ptr<double> total_ms = std::make_shared<double>(0.0);
-  std::shared_ptr<int> calls = std::make_shared<int>(0);
+  // Frame times; the first (oneDNN builds its kernels then) is kept apart from the mean.
+  std::shared_ptr<std::vector<double>> ms = std::make_shared<std::vector<double>>();
   std::string describe;
+  int calls() const { return static_cast<int>(ms->size()); }
+  double mean_ms_after_first() const {
+    if (ms->size() < 2) return ms->empty() ? 0.0 : ms->front();
+    double sum = 0.0;
+    for (size_t i = 1; i < ms->size(); ++i) sum += (*ms)[i];
+    return sum / static_cast<double>(ms->size() - 1);
+  }
 };
 
 SimDetector MakeSimDetector(const std::string& model, int threads, const std::string& pick) {
@@ -184,12 +191,11 @@ SimDetector MakeSimDetector(const std::string& model, int threads, const std::st
   d.describe = detector->Describe();
   d.params.model = path;
   d.params.with_oracle = true;
-  d.params.detect = [detector, total = d.total_ms, calls = d.calls](const sim::RenderedFrame& frame) {
+  d.params.detect = [detector, ms = d.ms](const sim::RenderedFrame& frame) {
     nets::DetectionTiming timing;
     sim::DetectorOutput out;
     out.stage1 = detector->DetectTimed(BgrOf(frame), &timing);
-    *total += timing.total_ms;
-    ++*calls;
+    ms->push_back(timing.total_ms);
     return out;
   };
 #else
@@ -288,17 +294,27 @@ void RegisterTrials(CLI::App& sim_cmd) {
   cmd->add_option("--objects", o->objects, "all, table2 (default), paper, or NAME,NAME,...");
   cmd->add_option("--placements", o->placements, "Random placements an object")->check(CLI::Range(1, 10000));
   cmd->add_option("--seed", o->seed, "Seed of the placements");
-  cmd->add_option("--detector", o->detector,
-                  "Also grasp from the rendered image through this detector model ('default': the shipped "
-                  "one) and compare it with the oracle over the same placements");
-  cmd->add_option("--threads", o->threads, "Threads of the detector")->check(CLI::Range(1, 256));
+  auto* det = cmd->add_option("--detector", o->detector,
+                              "Also grasp from the rendered image through this detector model ('default': the "
+                              "one `graspkit detect` uses without --model) and compare it with the oracle over "
+                              "the same placements");
+  det->check([](const std::string& v) { return v.empty() ? std::string("needs a model path or 'default'") : ""; });
+  cmd->add_option("--threads", o->threads, "Threads of the detector")->check(CLI::Range(1, 256))->needs(det);
   cmd->add_option("--pick", o->pick,
                   "Which detected grasp on the object: score (the best, the paper's rule) or centroid (of those "
                   "scoring at least half the best, the nearest to the object's centroid)")
-      ->check(CLI::IsMember({"score", "centroid"}));
+      ->check(CLI::IsMember({"score", "centroid"}))
+      ->needs(det);
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
   cmd->callback([o] {
+    // Everything the command line can get wrong is checked before the model loads.
+    sim::TrialsParams p;
+    p.objects = ObjectList(o->objects);
+    p.placements = o->placements;
+    p.seed = o->seed;
+    p.scene = SceneFrom(o->cell);
+    p.Validate();
     std::unique_ptr<sim::GraspSource> source;
     SimDetector detector;
     if (!o->detector.empty()) {
@@ -307,11 +323,6 @@ void RegisterTrials(CLI::App& sim_cmd) {
     } else {
       source = sim::MakeOracleGraspSource();
     }
-    sim::TrialsParams p;
-    p.objects = ObjectList(o->objects);
-    p.placements = o->placements;
-    p.seed = o->seed;
-    p.scene = SceneFrom(o->cell);
     const sim::TrialsResult r = sim::RunGraspTrials(p, *source);
     // The headline is the system's own grasp: the detector's last variant (the fused angle once
     // stage 2 exists), else the oracle.
@@ -327,12 +338,13 @@ void RegisterTrials(CLI::App& sim_cmd) {
       j["scenes_built"] = r.scenes_built;
       j["scene_build_wall_s"] = r.scenes_built ? r.scene_build_wall_s / r.scenes_built : 0.0;
       j["variant"] = primary;
-      if (*detector.calls > 0) {
+      if (detector.calls() > 0) {
         j["detector"] = {{"model", detector.params.model.string()},
                          {"pick", sim::ToString(detector.params.pick)},
                          {"describe", detector.describe},
-                         {"detections", *detector.calls},
-                         {"mean_ms", *detector.total_ms / *detector.calls}};
+                         {"detections", detector.calls()},
+                         {"first_ms", detector.ms->front()},
+                         {"mean_ms", detector.mean_ms_after_first()}};
       }
       if (r.variants.size() > 1) {
         nlohmann::json v = nlohmann::json::object();
@@ -347,7 +359,7 @@ void RegisterTrials(CLI::App& sim_cmd) {
                           {"x_m", t.x_m},
                           {"y_m", t.y_m},
                           {"yaw_deg", RadToDeg(t.yaw_rad)},
-                          {"grasp", GraspToJson(t.grasp)},
+                          {"grasp", t.has_grasp ? GraspToJson(t.grasp) : nlohmann::json(nullptr)},
                           {"outcome", sim::ToString(t.outcome)},
                           {"success", t.outcome == sim::TrialOutcome::kSuccess},
                           {"message", t.message},
@@ -400,9 +412,9 @@ void RegisterTrials(CLI::App& sim_cmd) {
     }
     std::printf("realtime factor %.1f (simulated s per wall-clock s of physics, one thread)\n",
                 r.realtime_factor());
-    if (*detector.calls > 0) {
-      std::printf("detector: %s, %.1f ms a frame over %d frames\n", detector.describe.c_str(),
-                  *detector.total_ms / *detector.calls, *detector.calls);
+    if (detector.calls() > 0) {
+      std::printf("detector: %s, %.1f ms a frame after the first (%.0f ms) over %d frames\n",
+                  detector.describe.c_str(), detector.mean_ms_after_first(), detector.ms->front(), detector.calls());
     }
   });
 }

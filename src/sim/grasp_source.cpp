@@ -149,7 +149,17 @@ class DetectorSource final : public GraspSource {
         candidates.push_back({"oracle", Grasp{}, std::nullopt, e.what()});
       }
     }
-    const DetectorOutput out = params_.detect(*query.frame);
+    DetectorOutput out;
+    try {
+      out = params_.detect(*query.frame);
+      GRASPKIT_CHECK_DATA(!params_.has_stage2 || out.fused.has_value(), "the detector gave no fused (stage 2) grasps");
+    } catch (const std::exception& e) {
+      // This frame's detection failed: its variants lose their trials, the oracle keeps its own.
+      for (const std::string& variant : variants()) {
+        if (variant != "oracle") candidates.push_back({variant, Grasp{}, std::nullopt, e.what()});
+      }
+      return candidates;
+    }
     auto add = [&](const char* variant, const std::vector<Grasp>& ranked) {
       const std::optional<Grasp> g =
           PickGraspOnObject(ranked, *query.frame, query.object, params_.pick, params_.keep_fraction);
@@ -163,10 +173,7 @@ class DetectorSource final : public GraspSource {
       }
     };
     add("stage1", out.stage1);
-    if (params_.has_stage2) {
-      GRASPKIT_CHECK_DATA(out.fused.has_value(), "the detector gave no fused (stage 2) grasps");
-      add("fused", *out.fused);
-    }
+    if (params_.has_stage2) add("fused", *out.fused);
     return candidates;
   }
 
@@ -237,6 +244,8 @@ std::unique_ptr<GraspSource> MakeDetectorGraspSource(const DetectorSourceParams&
   GRASPKIT_CHECK_ARG(
       static_cast<bool>(params.detect), "no detector backend for model '", params.model.string(),
       "': DetectorSourceParams::detect is empty (the command line fills it from graspkit::nets)");
+  GRASPKIT_CHECK_ARG(params.keep_fraction > 0 && params.keep_fraction <= 1, "keep fraction must be in (0, 1], got ",
+                     params.keep_fraction);
   return std::make_unique<DetectorSource>(params);
 }
 

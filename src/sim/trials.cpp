@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
@@ -71,6 +72,10 @@ std::map<std::string, Tally> TrialsResult::PerObject(const std::string& variant)
 VariantSummary TrialsResult::Summarize(const std::string& variant) const {
   VariantSummary s;
   s.tally = Total(variant);
+  std::map<std::pair<std::string, int>, const TrialRecord*> oracle;  // the first of each placement
+  for (const TrialRecord& o : trials) {
+    if (o.variant == "oracle" && o.has_grasp) oracle.emplace(std::make_pair(o.object, o.placement), &o);
+  }
   std::vector<double> peaks, means, angles;
   for (const TrialRecord& r : trials) {
     if (r.variant != variant) continue;
@@ -79,11 +84,8 @@ VariantSummary TrialsResult::Summarize(const std::string& variant) const {
       means.push_back(r.mean_abs_mz_nm);
     }
     if (variant == "oracle" || !r.has_grasp) continue;
-    for (const TrialRecord& o : trials) {
-      if (o.variant == "oracle" && o.has_grasp && o.object == r.object && o.placement == r.placement) {
-        angles.push_back(RadToDeg(GraspAngleDistance(r.grasp.theta, o.grasp.theta)));
-      }
-    }
+    const auto o = oracle.find({r.object, r.placement});
+    if (o != oracle.end()) angles.push_back(RadToDeg(GraspAngleDistance(r.grasp.theta, o->second->grasp.theta)));
   }
   auto median = [](std::vector<double> v) {
     if (v.empty()) return 0.0;

@@ -119,6 +119,12 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
                   kTiny + " --eval-threads 1 --json -q");
   ExpectOneLineError(r, 1, "train/epochs: 1 there, 2 now");
   EXPECT_EQ(ReadFileToString(dir_.path() / "folds" / "protocol.json"), protocol);
+  EXPECT_NE(protocol.find("\"data\""), std::string::npos);
+  // Fold results without a protocol are refused, not adopted.
+  std::filesystem::remove(dir_.path() / "folds" / "protocol.json");
+  r = RunGraspkit(cmd);
+  ExpectOneLineError(r, 1, "but no protocol.json");
+  EXPECT_FALSE(std::filesystem::exists(dir_.path() / "folds" / "protocol.json"));
 }
 
 TEST_F(NetsCli, BadValuesAreUsageErrors) {

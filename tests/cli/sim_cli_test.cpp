@@ -90,6 +90,10 @@ TEST_F(SimCli, Errors) {
   ExpectOneLineError(RunGraspkit("sim trials --objects mouse --assets /nonexistent/assets"), 1,
                      "/nonexistent/assets");
   ExpectOneLineError(RunGraspkit("sim trials --objects nothing"), 2, "nothing");
+  ExpectOneLineError(RunGraspkit("sim trials --pick score"), 2, "--detector");
+  ExpectOneLineError(RunGraspkit("sim trials --detector some.pt --pick nearest"), 2, "nearest");
+  // The command line is checked before the model loads.
+  ExpectOneLineError(RunGraspkit("sim trials --objects nothing --detector some.pt"), 2, "nothing");
   const RunResult missing = RunGraspkit("sim trials --detector some.pt");
   if (missing.code == 2) {
     ExpectOneLineError(missing, 2, "built without the detector");

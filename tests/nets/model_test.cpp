@@ -33,6 +33,7 @@ std::vector<int64_t> Shape(const torch::Tensor& t) { return t.sizes().vec(); }
 
 TEST(FastConv2d, SingleImageInferenceMatchesTheOrdinaryPath) {
   torch::manual_seed(9);
+  EXPECT_TRUE(at::hasMKLDNN()) << "the fast path needs oneDNN; without it only the ordinary path is tested";
   for (int64_t kernel : {1, 3, 7}) {
     for (int64_t stride : {1, 2}) {
       FastConv2d conv(8, 12, kernel, stride, kernel / 2, kernel != 3);
@@ -183,6 +184,18 @@ TEST(GraspRcnn, LossesAreFiniteAndDetectionsRanked) {
         EXPECT_LE(r.boxes.select(1, 2).max().item<double>(), 96.0);
         EXPECT_TRUE(torch::all((r.bins >= 0) & (r.bins < 18)).item<bool>());
       }
+    }
+    // Each image of a batch gets what it gets alone (the head pads every image's proposals to one
+    // count; the bookkeeping must slice each image's own rows back out).
+    for (int64_t i = 0; i < 2; ++i) {
+      const RawDetections alone = model->Detect(images.narrow(0, i, 1))[0];
+      ASSERT_EQ(alone.scores.size(0), d[i].scores.size(0)) << "image " << i;
+      if (alone.scores.size(0) == 0) continue;
+      EXPECT_TRUE(torch::allclose(std::get<0>(alone.scores.sort()), std::get<0>(d[i].scores.sort()), 1e-3, 1e-5))
+          << "image " << i;
+      EXPECT_NEAR(alone.boxes.sum().item<double>(), d[i].boxes.sum().item<double>(),
+                  1e-3 * (1.0 + std::abs(alone.boxes.sum().item<double>())))
+          << "image " << i;
     }
     const PyramidFeatures f = model->Features(images);
     EXPECT_EQ(f.strides, (std::vector<int>{4, 8, 16, 32}));

@@ -182,14 +182,30 @@ TEST(Trials, DetectorVariantsRunOverTheOraclesPlacements) {
 TEST(Trials, DetectorBesideTheOracleFailsAloneAndIsComparedByAngle) {
   TrialsParams p;
   p.objects = {"glasses_case"};
-  p.placements = 2;
+  p.placements = 3;
   DetectorSourceParams dp;
   dp.model = "stand-in";
   dp.with_oracle = true;
   int calls = 0;
-  dp.detect = [&calls](const RenderedFrame&) {
+  // Placement 0: a grasp off the object only; 1: the detection throws; 2: a grasp at the mask's
+  // centroid along the image x axis.
+  dp.detect = [&calls](const RenderedFrame& frame) {
     DetectorOutput out;
-    if (calls++ == 0) out.stage1 = {Grasp{40, 40, 30, 15, 0.3, 0.9}};  // off the object only; then nothing
+    const int call = calls++;
+    if (call == 0) out.stage1 = {Grasp{40, 40, 30, 15, 0.3, 0.9}};
+    if (call == 1) throw DataError("stand-in detector failed");
+    if (call == 2) {
+      double su = 0, sv = 0, n = 0;
+      for (int v = 0; v < frame.height; ++v) {
+        for (int u = 0; u < frame.width; ++u) {
+          if (frame.segmentation[static_cast<size_t>(v) * frame.width + u] != 1) continue;
+          su += u;
+          sv += v;
+          ++n;
+        }
+      }
+      out.stage1 = {Grasp{su / n, sv / n, 60, 20, 0.0, 0.8}};
+    }
     return out;
   };
   auto source = MakeDetectorGraspSource(dp);
@@ -200,21 +216,24 @@ TEST(Trials, DetectorBesideTheOracleFailsAloneAndIsComparedByAngle) {
   } catch (const DataError& e) {
     GTEST_SKIP() << "no headless rendering here: " << e.what();
   }
-  ASSERT_EQ(r.trials.size(), 4u);
-  EXPECT_EQ(r.Total("oracle").success, 2) << r.trials[0].message;
-  EXPECT_EQ(r.Total("stage1").success, 0);
+  ASSERT_EQ(r.trials.size(), 6u);
+  EXPECT_EQ(r.Total("oracle").success, 3) << r.trials[0].message << " / " << r.trials[2].message;
   EXPECT_EQ(r.trials[1].outcome, TrialOutcome::kMissed);
   EXPECT_FALSE(r.trials[1].has_grasp);
   EXPECT_NE(r.trials[1].message.find("found no grasp centred on 'glasses_case'"), std::string::npos)
       << r.trials[1].message;
+  EXPECT_EQ(r.trials[3].outcome, TrialOutcome::kMissed);
+  EXPECT_EQ(r.trials[3].message, "stand-in detector failed");
+  EXPECT_TRUE(r.trials[5].has_grasp);
   const VariantSummary o = r.Summarize("oracle");
-  EXPECT_EQ(o.torque_trials, 2);
-  EXPECT_GE(o.median_peak_abs_mz_nm, 0.0);
+  EXPECT_EQ(o.torque_trials, 3);
   EXPECT_EQ(o.angle_trials, 0);
   const VariantSummary d = r.Summarize("stage1");
-  EXPECT_EQ(d.tally.trials, 2);
-  EXPECT_EQ(d.torque_trials, 0);
-  EXPECT_EQ(d.angle_trials, 0);
+  EXPECT_EQ(d.tally.trials, 3);
+  EXPECT_EQ(d.angle_trials, 1);
+  EXPECT_NEAR(d.median_angle_to_oracle_deg,
+              RadToDeg(GraspAngleDistance(r.trials[5].grasp.theta, r.trials[4].grasp.theta)), 1e-9);
+  EXPECT_GT(d.median_angle_to_oracle_deg, 0.0);
 }
 
 TEST(GraspSource, PickPrefersGraspsNearTheObjectsCentroid) {

@@ -72,7 +72,8 @@ struct TrainResult {
 /// (may be empty) every `monitor_every_epochs` epochs and after the last.
 /// Resuming requires the checkpoint's architecture to equal `model`'s; the train config given here
 /// replaces the stored one (so epochs can be extended). Resuming a run that already has
-/// `epochs` epochs returns it as it is and writes nothing.
+/// `epochs` epochs returns it as it is, with `finished` set, and writes nothing — for a run
+/// interrupted past that epoch, `finished` then means "stopped here" (how a snapshot is exported).
 /// @throws std::invalid_argument for bad configs, an empty training set or a bad device;
 ///   DataError for an unreadable or mismatched checkpoint; std::runtime_error when the loss stays
 ///   non-finite.

@@ -110,12 +110,12 @@ struct DetectorSourceParams {
 };
 
 /// The detector source: the rendered frame through the detector, reported as "stage1" and, with
-/// stage 2, "fused" (after "oracle" when `with_oracle`). For the queried object it takes the
-/// highest-scoring grasp whose centre lies on that object's mask (SPEC §3; the mask is the
+/// stage 2, "fused" (after "oracle" when `with_oracle`). For the queried object it picks one of
+/// the grasps whose centre lies on that object's mask (`pick`; SPEC §3; the mask is the
 /// renderer's segmentation, standing in for the paper's segmentation branch); the depth comes
-/// from the rendered depth image (SPEC §2). A variant without a grasp on the object comes back
-/// with `failure` set.
-/// @throws std::invalid_argument "no detector backend" when `params.detect` is empty.
+/// from the rendered depth image (SPEC §2). A variant without a grasp on the object, or whose
+/// detection threw, comes back with `failure` set; the oracle's candidate is kept.
+/// @throws std::invalid_argument when `params.detect` is empty or `keep_fraction` is outside (0, 1].
 std::unique_ptr<GraspSource> MakeDetectorGraspSource(const DetectorSourceParams& params);
 
 /// The highest-scoring grasp whose rounded centre lies on label `object + 1` of `frame`'s
