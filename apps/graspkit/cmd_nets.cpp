@@ -71,6 +71,19 @@ std::filesystem::path ResolveModel(const std::string& flag) {
                   "); pass --model or train one with `graspkit train`");
 }
 
+DetectedGrasps DetectOnce(const cv::Mat& bgr, const std::string& model, int threads) {
+  DetectedGrasps d;
+  d.model = ResolveModel(model);
+  nets::DetectorOptions options;
+  options.threads = threads;
+  auto detector = nets::CreateGraspDetector(d.model, options);
+  d.describe = detector->Describe();
+  nets::DetectionTiming timing;
+  d.grasps = detector->DetectTimed(bgr, &timing);
+  d.total_ms = timing.total_ms;
+  return d;
+}
+
 namespace {
 
 // ------------------------------------------------------------------ data

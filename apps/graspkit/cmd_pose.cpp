@@ -1,4 +1,5 @@
 // graspkit pose / graspkit demo: an image grasp → the gripper pose in the robot base frame.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -9,6 +10,7 @@
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/core/rotated_iou.h"
 #include "graspkit/core/rotation.h"
 #include "graspkit/data/cornell.h"
 #include "graspkit/vision/draw.h"
@@ -94,21 +96,57 @@ void RegisterPose(CLI::App& app) {
 }
 
 void RegisterDemo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "Built-in example: a grasp on a synthetic RGB-D image mapped to the base frame");
+  auto* cmd = app.add_subcommand("demo", "Built-in example: the detector's grasp on a synthetic RGB-D image, mapped to the base frame, and the arm's joint angles");
   struct Opts {
-    std::string out_dir, robot = "ur5";
+    std::string out_dir, robot = "ur5", model;
     double tool_m = 0.15;
-    bool json = false;
+    bool json = false, reference = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("-o,--out", o->out_dir, "Also write r.png, d.tiff, camera.json, X_BC.json and grasp.png here");
+  cmd->add_option("--model", o->model, "Detector model (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
+  cmd->add_flag("--reference", o->reference,
+                "Use the scene's reference grasp (across the box at its centre) instead of the detector's");
   cmd->add_option("--robot", o->robot, "Arm whose joint angles reach the grasp: ur5 or ur5e");
   cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const SyntheticScene scene = MakeSyntheticScene();
-    const GripperPose pose = GraspToBase(scene.grasp, ViewOfDepth(scene.depth), scene.camera, scene.X_BC);
+    // The grasp: the detector's best on the colour image (the real pipeline), or the reference.
+    Grasp grasp = scene.grasp;
+    std::string source = "reference";
+    nlohmann::json detector_json;
+    std::string detector_line;
+#ifdef GRASPKIT_HAS_NETS
+    if (!o->reference) {
+      const DetectedGrasps d = DetectOnce(scene.rgb, o->model, 2);
+      if (d.grasps.empty()) throw DataError("the detector (" + d.model.string() + ") found no grasp in the demo image");
+      grasp = d.grasps.front();
+      source = "detector";
+      const double iou = RotatedIoU(grasp, scene.grasp);
+      const double angle_deg = RadToDeg(GraspAngleDistance(grasp.theta, scene.grasp.theta));
+      const double offset_px = std::hypot(grasp.x - scene.grasp.x, grasp.y - scene.grasp.y);
+      detector_json = {{"model", d.model.string()},
+                       {"describe", d.describe},
+                       {"grasps", d.grasps.size()},
+                       {"ms", d.total_ms},
+                       {"iou_with_reference", iou},
+                       {"angle_to_reference_deg", angle_deg},
+                       {"centre_offset_px", offset_px}};
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "detector             %s, %.0f ms (the first detection of a process)\nreference grasp      x "
+                    "%.1f  y %.1f  w %.1f  h %.1f  theta %.1f  (detected: centre %.1f px, angle %.1f deg away, IoU "
+                    "%.2f)\n",
+                    d.describe.c_str(), d.total_ms, scene.grasp.x, scene.grasp.y, scene.grasp.w, scene.grasp.h,
+                    RadToDeg(scene.grasp.theta), offset_px, angle_deg, iou);
+      detector_line = line;
+    }
+#else
+    if (!o->model.empty()) throw UsageError("--model: this graspkit was built without the detector");
+#endif
+    const GripperPose pose = GraspToBase(grasp, ViewOfDepth(scene.depth), scene.camera, scene.X_BC);
     const double position_error_m = (pose.X_BG.translation() - scene.X_BO.translation()).norm();
     // The arm: the tool frame T is the gripper frame G (z = approach), tool_m beyond the flange.
     Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
@@ -123,7 +161,7 @@ void RegisterDemo(CLI::App& app) {
       std::filesystem::create_directories(o->out_dir);
       const std::filesystem::path dir(o->out_dir);
       cv::Mat drawn = scene.rgb.clone();
-      DrawGrasps(drawn, {scene.grasp});
+      DrawGrasps(drawn, {grasp});
       WriteImageAtomic(dir / "r.png", scene.rgb);
       WriteImageAtomic(dir / "d.tiff", scene.depth);
       WriteImageAtomic(dir / "grasp.png", drawn);
@@ -132,7 +170,10 @@ void RegisterDemo(CLI::App& app) {
     }
     if (o->json) {
       nlohmann::json j = PoseJson(pose);
-      j["grasp"] = GraspToJson(scene.grasp);
+      j["grasp"] = GraspToJson(grasp);
+      j["grasp_source"] = source;
+      j["reference_grasp"] = GraspToJson(scene.grasp);
+      if (!detector_json.is_null()) j["detector"] = detector_json;
       j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
       j["position_error_m"] = position_error_m;
       j["robot"] = o->robot;
@@ -142,7 +183,9 @@ void RegisterDemo(CLI::App& app) {
       return;
     }
     std::printf("graspkit demo: a box on a table seen by an overhead RGB-D camera (640x480, built in)\n");
-    PrintPoseText(scene.grasp, pose);
+    std::printf("%s", detector_line.c_str());
+    PrintPoseText(grasp, pose);
+    if (source == "reference") std::printf("                     (the scene's reference grasp)\n");
     const Eigen::Vector3d& t = scene.X_BO.translation();
     std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), position_error_m);
     std::printf("%s joints (deg)     ", o->robot.c_str());

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "graspkit/core/grasp.h"
+
 namespace graspkit::cli {
 
 // A bad command line value that CLI11 cannot see (exit code 2).
@@ -80,6 +82,16 @@ std::string OneLine(const std::string& message);
 /// The detector model to load: `flag` when not empty, else $GRASPKIT_MODEL, else the installed or
 /// source-tree models/default.pt. @throws DataError naming what was tried.
 std::filesystem::path ResolveModel(const std::string& flag);
+
+/// One image through a detector model (`model` as ResolveModel's flag), for commands that only
+/// need its grasps.
+struct DetectedGrasps {
+  std::filesystem::path model;
+  std::string describe;
+  std::vector<Grasp> grasps;  ///< Best first.
+  double total_ms = 0.0;      ///< The detection (first in its process: includes building kernels).
+};
+DetectedGrasps DetectOnce(const cv::Mat& bgr, const std::string& model, int threads);
 #endif
 
 }  // namespace graspkit::cli

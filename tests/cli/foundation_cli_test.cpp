@@ -134,9 +134,9 @@ TEST(Cli, DrawWritesAndKeepsOldOutputOnError) {
 class PoseCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    const RunResult r = RunGraspkit("demo -o " + Quote(tmp_.path()));
+    const RunResult r = RunGraspkit("demo --reference -o " + Quote(tmp_.path()));
     ASSERT_EQ(r.code, 0) << r.err;
-    const RunResult j = RunGraspkit("demo --json");
+    const RunResult j = RunGraspkit("demo --reference --json");
     ASSERT_EQ(j.code, 0) << j.err;
     demo_ = j.json();
   }
@@ -165,6 +165,22 @@ TEST_F(PoseCli, MatchesTheDemo) {
   EXPECT_EQ(demo_["q_rad"].size(), 6u);
   EXPECT_GE(demo_["ik_branches"].get<int>(), 1);
   ExpectOneLineError(RunGraspkit("demo --robot ur6"), 2, "ur6");
+}
+
+// The default demo runs the whole pipeline: the shipped detector's best grasp → base frame → joints.
+TEST_F(PoseCli, DemoGraspsWithTheDetector) {
+  const RunResult r = RunGraspkit("demo --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = r.json();
+  EXPECT_EQ(demo_["grasp_source"], "reference");
+  if (j["grasp_source"] == "reference") GTEST_SKIP() << "built without the detector";
+  EXPECT_EQ(j["grasp_source"], "detector");
+  // Across the box near its centre (the detector's rectangle is wider than the tight reference).
+  EXPECT_LT(j["detector"]["angle_to_reference_deg"].get<double>(), 15.0) << j.dump();
+  EXPECT_LT(j["detector"]["centre_offset_px"].get<double>(), 30.0) << j.dump();
+  EXPECT_LT(j["position_error_m"].get<double>(), 0.03);
+  EXPECT_EQ(j["q_rad"].size(), 6u);
+  ExpectOneLineError(RunGraspkit("demo --model " + Quote(tmp_.path() / "none.pt")), 1, "none.pt");
 }
 
 TEST_F(PoseCli, Errors) {
