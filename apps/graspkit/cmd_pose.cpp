@@ -96,7 +96,9 @@ void RegisterPose(CLI::App& app) {
 }
 
 void RegisterDemo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "Built-in example: the detector's grasp on a synthetic RGB-D image, mapped to the base frame, and the arm's joint angles");
+  auto* cmd = app.add_subcommand("demo",
+                                 "Built-in example: the detector's grasp on a synthetic RGB-D image, mapped to the "
+                                 "base frame, and the arm's joint angles");
   struct Opts {
     std::string out_dir, robot = "ur5", model;
     double tool_m = 0.15;
@@ -104,9 +106,11 @@ void RegisterDemo(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("-o,--out", o->out_dir, "Also write r.png, d.tiff, camera.json, X_BC.json and grasp.png here");
-  cmd->add_option("--model", o->model, "Detector model (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
+  auto* model = cmd->add_option("--model", o->model,
+                                 "Detector model (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_flag("--reference", o->reference,
-                "Use the scene's reference grasp (across the box at its centre) instead of the detector's");
+                "Use the scene's reference grasp (across the box at its centre) instead of the detector's")
+      ->excludes(model);
   cmd->add_option("--robot", o->robot, "Arm whose joint angles reach the grasp: ur5 or ur5e");
   cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
       ->check(CLI::Range(0.0, 0.5));

@@ -181,6 +181,7 @@ TEST_F(PoseCli, DemoGraspsWithTheDetector) {
   EXPECT_LT(j["position_error_m"].get<double>(), 0.03);
   EXPECT_EQ(j["q_rad"].size(), 6u);
   ExpectOneLineError(RunGraspkit("demo --model " + Quote(tmp_.path() / "none.pt")), 1, "none.pt");
+  ExpectOneLineError(RunGraspkit("demo --reference --model m.pt"), 2, "--reference");
 }
 
 TEST_F(PoseCli, Errors) {
