@@ -183,15 +183,23 @@ class DetectorSource final : public GraspSource {
 
 }  // namespace
 
+namespace {
+
+// Whether a grasp's rounded centre lies on label `object + 1` of the frame's segmentation.
+bool CentredOnObject(const Grasp& g, const RenderedFrame& frame, int object) {
+  if (!g.IsFinite()) return false;
+  const long u = std::lround(g.x), v = std::lround(g.y);
+  if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) return false;
+  return frame.segmentation[static_cast<size_t>(v) * frame.width + u] == object + 1;
+}
+
+}  // namespace
+
 std::optional<Grasp> BestGraspOnObject(const std::vector<Grasp>& ranked, const RenderedFrame& frame,
                                        int object) {
   std::optional<Grasp> best;
   for (const Grasp& g : ranked) {
-    if (!g.IsFinite()) continue;
-    const long u = std::lround(g.x), v = std::lround(g.y);
-    if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) continue;
-    if (frame.segmentation[static_cast<size_t>(v) * frame.width + u] != object + 1) continue;
-    if (!best || g.score > best->score) best = g;
+    if (CentredOnObject(g, frame, object) && (!best || g.score > best->score)) best = g;
   }
   return best;
 }
@@ -227,10 +235,7 @@ std::optional<Grasp> PickGraspOnObject(const std::vector<Grasp>& ranked, const R
   std::optional<Grasp> chosen;
   double chosen_d2 = 0;
   for (const Grasp& g : ranked) {
-    if (!g.IsFinite() || g.score < keep_fraction * best->score) continue;
-    const long u = std::lround(g.x), v = std::lround(g.y);
-    if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) continue;
-    if (frame.segmentation[static_cast<size_t>(v) * frame.width + u] != label) continue;
+    if (g.score < keep_fraction * best->score || !CentredOnObject(g, frame, object)) continue;
     const double d2 = (g.x - cu) * (g.x - cu) + (g.y - cv) * (g.y - cv);
     if (!chosen || d2 < chosen_d2 || (d2 == chosen_d2 && g.score > chosen->score)) {
       chosen = g;
