@@ -114,6 +114,12 @@ std::vector<int> Ids(const std::vector<LabeledImage>& images) {
   return ids;
 }
 
+std::vector<std::string> Sources(const std::vector<LabeledImage>& images) {
+  std::vector<std::string> sources;
+  for (const LabeledImage& im : images) sources.push_back(im.group);
+  return sources;
+}
+
 std::vector<LabeledImage> Subset(const std::vector<LabeledImage>& images, const std::vector<int>& idx) {
   std::vector<LabeledImage> out;
   for (int i : idx) out.push_back(images[i]);
@@ -411,7 +417,7 @@ void RegisterTrain(CLI::App& app) {
     std::string monitor_name = "val";
     if (o->val_fraction > 0) {
       const int k = std::max(2, static_cast<int>(std::lround(1.0 / o->val_fraction)));
-      const Fold fold = MakeFolds(Ids(images), k, ParseSplitKind(o->split), train.seed).front();
+      const Fold fold = MakeFolds(Ids(images), k, ParseSplitKind(o->split), train.seed, Sources(images)).front();
       train_set = Subset(images, fold.train);
       monitor = Subset(images, fold.test);
     } else {
@@ -578,7 +584,7 @@ void RegisterEval(CLI::App& app) {
           o->work.empty() ? std::filesystem::path("folds-" + o->split + "-" + std::to_string(o->folds))
                           : std::filesystem::path(o->work);
       std::filesystem::create_directories(work);
-      const std::vector<Fold> folds = MakeFolds(Ids(images), o->folds, kind, train.seed);
+      const std::vector<Fold> folds = MakeFolds(Ids(images), o->folds, kind, train.seed, Sources(images));
       CheckFoldProtocol(work, FoldProtocol(images, model, train, o->split, folds));
       nlohmann::json per_fold = nlohmann::json::array();
       std::map<std::string, double> correct;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <set>
 
 #include "graspkit/core/error.h"
 
@@ -16,7 +17,10 @@ SplitKind ParseSplitKind(const std::string& name) {
 
 std::string ToString(SplitKind kind) { return kind == SplitKind::kImageWise ? "image" : "object"; }
 
-std::vector<Fold> MakeFolds(const std::vector<int>& ids, int k, SplitKind kind, std::uint64_t seed) {
+std::vector<Fold> MakeFolds(const std::vector<int>& ids, int k, SplitKind kind, std::uint64_t seed,
+                            const std::vector<std::string>& sources) {
+  GRASPKIT_CHECK_ARG(sources.empty() || sources.size() == ids.size(), "got ", sources.size(),
+                     " sample sources for ", ids.size(), " sample ids");
   std::vector<int> unique = ids;
   std::sort(unique.begin(), unique.end());
   unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
@@ -32,14 +36,24 @@ std::vector<Fold> MakeFolds(const std::vector<int>& ids, int k, SplitKind kind, 
     for (int i = n - 1; i > 0; --i) std::swap(unique[i], unique[rng() % static_cast<std::uint64_t>(i + 1)]);
     for (int i = 0; i < n; ++i) fold_of_id[unique[i]] = i % k;
   } else {
-    // Contiguous blocks whose sizes differ by at most one.
-    for (int i = 0; i < n; ++i) fold_of_id[unique[i]] = static_cast<int>(static_cast<long>(i) * k / n);
+    // Strata: ids that appear in the same set of sources. Within each, contiguous blocks of
+    // sorted ids whose sizes differ by at most one.
+    std::map<int, std::set<std::string>> sources_of_id;
+    for (size_t s = 0; s < ids.size(); ++s) sources_of_id[ids[s]].insert(sources.empty() ? "" : sources[s]);
+    std::map<std::set<std::string>, std::vector<int>> strata;
+    for (const int id : unique) strata[sources_of_id.at(id)].push_back(id);  // stays sorted
+    for (const auto& [key, members] : strata) {
+      const long m = static_cast<long>(members.size());
+      for (long i = 0; i < m; ++i) fold_of_id[members[i]] = static_cast<int>(i * k / m);
+    }
   }
   std::vector<Fold> folds(k);
   for (int s = 0; s < static_cast<int>(ids.size()); ++s) {
     const int f = fold_of_id.at(ids[s]);
     for (int j = 0; j < k; ++j) (j == f ? folds[j].test : folds[j].train).push_back(s);
   }
+  for (int j = 0; j < k; ++j)
+    GRASPKIT_CHECK_ARG(!folds[j].test.empty(), "fold ", j + 1, " of ", k, " would have no test sample");
   return folds;
 }
 

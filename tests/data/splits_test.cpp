@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <set>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -53,7 +55,43 @@ TEST(Splits, ObjectWiseIsContiguousBlocks) {
   EXPECT_EQ(*first.rbegin(), 129);
 }
 
+std::vector<std::string> Sources() {
+  std::vector<std::string> sources(100, "frames");
+  sources.resize(200, "crops");
+  return sources;
+}
+
+TEST(Splits, ObjectWiseBlocksAreCutWithinEachStratumOfSources) {
+  const auto ids = Ids();
+  const auto sources = Sources();
+  const auto folds = MakeFolds(ids, 5, SplitKind::kObjectWise, 0, sources);
+  CheckPartition(ids, folds);
+  // Strata: 100..149 (both sources), 150..199 (frames only), 300..349 (crops only): each fold
+  // tests 10 consecutive ids of each, so every fold sees full frames on both sides.
+  for (const Fold& f : folds) {
+    std::set<int> test_ids;
+    int frames = 0;
+    for (int s : f.test) {
+      test_ids.insert(ids[s]);
+      frames += sources[s] == "frames";
+    }
+    EXPECT_EQ(test_ids.size(), 30u);
+    EXPECT_EQ(frames, 20);
+  }
+  std::set<int> first;
+  for (int s : folds[0].test) first.insert(ids[s]);
+  EXPECT_EQ(std::vector<int>(first.begin(), first.end()),
+            (std::vector<int>{100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 150, 151, 152, 153, 154,
+                              155, 156, 157, 158, 159, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309}));
+  // Sources do not change the image-wise split.
+  EXPECT_EQ(MakeFolds(ids, 5, SplitKind::kImageWise, 42, sources)[2].test,
+            MakeFolds(ids, 5, SplitKind::kImageWise, 42)[2].test);
+}
+
 TEST(Splits, BadArguments) {
+  EXPECT_THROW(MakeFolds({1, 2, 3}, 2, SplitKind::kObjectWise, 0, {"a", "b"}), std::invalid_argument);
+  // Two strata of one id each would both land in fold 1, leaving fold 2 empty.
+  EXPECT_THROW(MakeFolds({1, 2}, 2, SplitKind::kObjectWise, 0, {"a", "b"}), std::invalid_argument);
   EXPECT_THROW(MakeFolds({1, 2, 3}, 1, SplitKind::kImageWise), std::invalid_argument);
   EXPECT_THROW(MakeFolds({1, 1, 2}, 3, SplitKind::kObjectWise), std::invalid_argument);
   EXPECT_THROW(ParseSplitKind("objects"), std::invalid_argument);
