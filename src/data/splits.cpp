@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <map>
 #include <random>
-#include <set>
 
 #include "graspkit/core/error.h"
 
@@ -36,12 +35,18 @@ std::vector<Fold> MakeFolds(const std::vector<int>& ids, int k, SplitKind kind, 
     for (int i = n - 1; i > 0; --i) std::swap(unique[i], unique[rng() % static_cast<std::uint64_t>(i + 1)]);
     for (int i = 0; i < n; ++i) fold_of_id[unique[i]] = i % k;
   } else {
-    // Strata: ids that appear in the same set of sources. Within each, contiguous blocks of
-    // sorted ids whose sizes differ by at most one.
-    std::map<int, std::set<std::string>> sources_of_id;
-    for (size_t s = 0; s < ids.size(); ++s) sources_of_id[ids[s]].insert(sources.empty() ? "" : sources[s]);
-    std::map<std::set<std::string>, std::vector<int>> strata;
-    for (const int id : unique) strata[sources_of_id.at(id)].push_back(id);  // stays sorted
+    // Strata: an id belongs to the first source (in sample order) that holds it. Within each,
+    // contiguous blocks of sorted ids whose sizes differ by at most one.
+    std::map<int, int> stratum_of_id;
+    std::map<std::string, int> stratum_of_source;
+    for (size_t s = 0; s < ids.size(); ++s) {
+      const int stratum = stratum_of_source
+                              .emplace(sources.empty() ? "" : sources[s], static_cast<int>(stratum_of_source.size()))
+                              .first->second;
+      stratum_of_id.emplace(ids[s], stratum);  // keeps the first
+    }
+    std::map<int, std::vector<int>> strata;
+    for (const int id : unique) strata[stratum_of_id.at(id)].push_back(id);  // stays sorted
     for (const auto& [key, members] : strata) {
       const long m = static_cast<long>(members.size());
       for (long i = 0; i < m; ++i) fold_of_id[members[i]] = static_cast<int>(i * k / m);

@@ -61,13 +61,13 @@ std::vector<std::string> Sources() {
   return sources;
 }
 
-TEST(Splits, ObjectWiseBlocksAreCutWithinEachStratumOfSources) {
+TEST(Splits, ObjectWiseBlocksAreCutWithinEachSource) {
   const auto ids = Ids();
   const auto sources = Sources();
   const auto folds = MakeFolds(ids, 5, SplitKind::kObjectWise, 0, sources);
   CheckPartition(ids, folds);
-  // Strata: 100..149 (both sources), 150..199 (frames only), 300..349 (crops only): each fold
-  // tests 10 consecutive ids of each, so every fold sees full frames on both sides.
+  // Ids 100..199 belong to "frames" (their first source), 300..349 to "crops": each fold tests 20
+  // consecutive frame ids and 10 consecutive crop ids, so every fold has frames on both sides.
   for (const Fold& f : folds) {
     std::set<int> test_ids;
     int frames = 0;
@@ -78,11 +78,12 @@ TEST(Splits, ObjectWiseBlocksAreCutWithinEachStratumOfSources) {
     EXPECT_EQ(test_ids.size(), 30u);
     EXPECT_EQ(frames, 20);
   }
+  std::vector<int> expected;
+  for (int i = 100; i < 120; ++i) expected.push_back(i);
+  for (int i = 300; i < 310; ++i) expected.push_back(i);
   std::set<int> first;
   for (int s : folds[0].test) first.insert(ids[s]);
-  EXPECT_EQ(std::vector<int>(first.begin(), first.end()),
-            (std::vector<int>{100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 150, 151, 152, 153, 154,
-                              155, 156, 157, 158, 159, 300, 301, 302, 303, 304, 305, 306, 307, 308, 309}));
+  EXPECT_EQ(std::vector<int>(first.begin(), first.end()), expected);
   // Sources do not change the image-wise split.
   EXPECT_EQ(MakeFolds(ids, 5, SplitKind::kImageWise, 42, sources)[2].test,
             MakeFolds(ids, 5, SplitKind::kImageWise, 42)[2].test);

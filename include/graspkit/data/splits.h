@@ -6,11 +6,11 @@
 /// - image-wise: ids shuffled with a seed, dealt round-robin into k folds;
 /// - object-wise (approximation): ids sorted and cut into k contiguous blocks, since consecutive
 ///   Cornell ids mostly show the same object and the object ids are not available. With samples
-///   from several sources (folders), the blocks are cut within each stratum of ids that appear in
-///   the same set of sources, so that every fold gets its share of each kind of image: the
-///   full frames here are ids 0100-0199 only, and plain blocks would test every full frame in
-///   fold 1 with none of them in training — a format shift, not an object split. One source
-///   gives plain blocks.
+///   from several sources (folders), each id belongs to the first source that holds it and the
+///   blocks are cut within each source's ids, so that every fold gets its share of each kind of
+///   image: the full frames here are ids 0100-0199 only, and plain blocks would test every full
+///   frame in fold 1 with none of them in training — a format shift, not an object split. One
+///   source gives plain blocks.
 
 #include <cstdint>
 #include <string>
