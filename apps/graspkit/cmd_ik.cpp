@@ -619,7 +619,7 @@ void RegisterBenchIk(CLI::App& bench) {
       ->delimiter(',')
       ->check(CLI::IsMember(kBenchSolvers));
   cmd->add_option("--kdl-budget-ms", o->kdl_budget_ms, "Time budget per pose of kdl-nr-jl-restarts")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   cmd->add_option("--max-rounds", o->max_rounds, "GA-Newton: at most this many GA hand-overs per pose")
       ->check(CLI::Range(1, 1000))

@@ -179,15 +179,15 @@ struct TrainFlags {
   bool no_augment = false;
 
   void Add(CLI::App* cmd) {
-    cmd->add_option("--epochs", t.epochs, "Epochs")->check(CLI::PositiveNumber);
-    cmd->add_option("--batch", t.batch_size, "Images per iteration (the paper: 12)")->check(CLI::PositiveNumber);
+    cmd->add_option("--epochs", t.epochs, "Epochs")->check(Positive());
+    cmd->add_option("--batch", t.batch_size, "Images per iteration (the paper: 12)")->check(Positive());
     cmd->add_option("--lr", t.lr, "Peak learning rate (SGD; the paper: 0.01)");
     cmd->add_option("--momentum", t.momentum, "SGD momentum");
     cmd->add_option("--weight-decay", t.weight_decay, "Weight decay");
     cmd->add_option("--warmup-iters", t.warmup_iters, "Linear warm-up iterations");
     cmd->add_option("--schedule", schedule, "cosine | step | constant")->check(CLI::IsMember({"cosine", "step", "constant"}));
     cmd->add_option("--seed", t.seed, "Seed (initial weights, order, augmentation)");
-    cmd->add_option("--threads", t.threads, "Intra-op threads")->check(CLI::PositiveNumber);
+    cmd->add_option("--threads", t.threads, "Intra-op threads")->check(Positive());
     cmd->add_option("--device", t.device, "cpu | cuda | cuda:N");
     cmd->add_option("--checkpoint-every", t.checkpoint_every_iters, "Also checkpoint every N iterations (0: per epoch only)");
     cmd->add_option("--monitor-every", t.monitor_every_epochs, "Measure accuracy every N epochs");
@@ -550,7 +550,7 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--split", o->split, "Folds by image (seeded ids) or object (contiguous id blocks within each set of folders)")
       ->check(CLI::IsMember({"image", "object"}));
   cmd->add_option("--work", o->work, "Folder for fold checkpoints and results (default folds-SPLIT-K); rerun to resume");
-  cmd->add_option("--eval-threads", o->threads, "Threads for evaluation")->check(CLI::PositiveNumber);
+  cmd->add_option("--eval-threads", o->threads, "Threads for evaluation")->check(Positive());
   cmd->add_option("--eval-device", o->device, "Device for evaluation");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
@@ -679,7 +679,7 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_option("-o,--out", o->out, "Draw the grasps on the image and write it here (.png)");
   cmd->add_option("--top", o->top, "How many grasps to print and draw")->check(CLI::Range(1, 1000));
-  cmd->add_option("--threads", o->threads, "Threads")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads, "Threads")->check(Positive());
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
@@ -753,7 +753,7 @@ void RegisterBenchDetect(CLI::App& bench) {
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_option("--image", o->image, "RGB image (default: a seeded random 640x480 image)");
   cmd->add_option("--iterations", o->iterations, "Timed runs of each")->check(CLI::Range(1, 10000));
-  cmd->add_option("--threads", o->threads, "Threads")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads, "Threads")->check(Positive());
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {

@@ -41,6 +41,10 @@ void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
 
+// CLI11 check: a number > 0 ("must be > 0, got 0" rather than CLI::PositiveNumber's
+// "not in range 0.000000 to 1.797e308").
+CLI::Validator Positive();
+
 // Exactly `count` finite numbers separated by white space, for options like --pose "x y z r p y".
 // `expected` describes them in the error ("\"x y z roll pitch yaw\"").
 // @throws UsageError naming `option` and the bad token.

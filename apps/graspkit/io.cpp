@@ -147,4 +147,15 @@ std::string OneLine(const std::string& message) {
   return out;
 }
 
+CLI::Validator Positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value)) return "must be a number, got \"" + text + "\"";
+        if (!(value > 0)) return "must be > 0, got " + text;
+        return {};
+      },
+      "> 0", "POSITIVE");
+}
+
 }  // namespace graspkit::cli

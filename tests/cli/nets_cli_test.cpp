@@ -138,6 +138,10 @@ TEST_F(NetsCli, BadValuesAreUsageErrors) {
   EXPECT_NE(r.err.find("input_width"), std::string::npos) << r.err;
   r = RunGraspkit("detect " + Quote((dir_.path() / "pcd0100r.png").string()) + " --model x.pt --device tpu");
   EXPECT_EQ(r.code, 2);
+  const std::string data = " --data " + Quote(dir_.path().string());
+  ExpectOneLineError(RunGraspkit("train" + data + " --epochs 0"), 2, "--epochs: must be > 0, got 0");
+  ExpectOneLineError(RunGraspkit("train" + data + " --batch x"), 2, "--batch: must be a number, got \"x\"");
+  ExpectOneLineError(RunGraspkit("eval" + data + " --folds 2 --split objects"), 2, "objects");
 }
 
 }  // namespace
