@@ -4,7 +4,7 @@ find_package(Threads REQUIRED)
 
 # One test binary per layer keeps link time down; each file is one concept's tests.
 function(graspkit_test_binary name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ENV" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -12,7 +12,7 @@ function(graspkit_test_binary name)
     GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE Threads::Threads)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "${T_ENV}")
 endfunction()
 
 file(GLOB CORE_TESTS CONFIGURE_DEPENDS core/*_test.cpp core/kinematics/*_test.cpp)
@@ -32,7 +32,10 @@ endif()
 if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
   find_package(Torch REQUIRED)  # its imported targets are directory-scoped
   file(GLOB NETS_TESTS CONFIGURE_DEPENDS nets/*_test.cpp)
-  graspkit_test_binary(nets_tests SOURCES ${NETS_TESTS} LIBS graspkit::nets graspkit::data)
+  # What the graspkit CLI sets with mallopt (apps/graspkit/main.cpp): keep freed memory, so that
+  # training steps do not fault their activations in again.
+  graspkit_test_binary(nets_tests SOURCES ${NETS_TESTS} LIBS graspkit::nets graspkit::data
+    ENV "GLIBC_TUNABLES=glibc.malloc.trim_threshold=18446744073709551615:glibc.malloc.mmap_max=0:glibc.malloc.top_pad=268435456")
 endif()
 
 # A consumer project built against the installed package (OMPL's tests/cmake_export habit).
