@@ -547,7 +547,7 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--model", o->model_path, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_option("--folds", o->folds, "k-fold cross-validation: train on k-1 folds, test on the held-out one")
       ->check(CLI::Range(2, 20));
-  cmd->add_option("--split", o->split, "Folds by image (seeded ids) or object (contiguous id blocks within each set of folders)")
+  cmd->add_option("--split", o->split, "Folds by image (seeded ids) or object (contiguous id blocks within each data folder)")
       ->check(CLI::IsMember({"image", "object"}));
   cmd->add_option("--work", o->work, "Folder for fold checkpoints and results (default folds-SPLIT-K); rerun to resume");
   cmd->add_option("--eval-threads", o->threads, "Threads for evaluation")->check(Positive());

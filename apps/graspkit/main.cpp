@@ -27,8 +27,9 @@ int Fail(int code, const std::string& message) {
 // activations in again, page by page: 25 % of a training step's samples were kernel page faults
 // (perf). One graspkit process runs one job, so it keeps what it has allocated: no trimming, no
 // mmap'ed blocks, the heap grown 256 MB at a time. Measured on `train` (1 epoch, 100 frames,
-// 2 threads): wall 27.7 -> 21.9 s, system time 5.8 -> 2.8 s, minor faults 748k -> 273k, peak
-// memory +4 %. GLIBC_TUNABLES naming glibc.malloc wins over this.
+// 2 threads): wall 27.7 -> 22.2 s, system time 5.8 -> 2.9 s, minor faults 748k -> 260k, peak
+// memory +4 %; a fold of `eval --folds` went from 1.9 to 1.0 s per step (docs/detector.md).
+// GLIBC_TUNABLES naming glibc.malloc wins over this.
 void KeepFreedMemory() {
 #if defined(__GLIBC__)
   const char* tunables = std::getenv("GLIBC_TUNABLES");
