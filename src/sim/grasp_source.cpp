@@ -181,10 +181,6 @@ class DetectorSource final : public GraspSource {
   DetectorSourceParams params_;
 };
 
-}  // namespace
-
-namespace {
-
 // Whether a grasp's rounded centre lies on label `object + 1` of the frame's segmentation.
 bool CentredOnObject(const Grasp& g, const RenderedFrame& frame, int object) {
   if (!g.IsFinite()) return false;
