@@ -217,9 +217,7 @@ std::string Clock(double seconds) {
 std::string AccuracyColumns(const nets::EpochRecord& r) {
   std::string out;
   for (double j : kReportedJaccardThresholds) {
-    char key[8];
-    std::snprintf(key, sizeof key, "%.2f", j);
-    const auto it = r.monitor_accuracy.find(key);
+    const auto it = r.monitor_accuracy.find(JaccardThresholdLabel(j));
     char buf[32];
     std::snprintf(buf, sizeof buf, ",%s", it == r.monitor_accuracy.end() ? "" : std::to_string(it->second).c_str());
     out += buf;
@@ -356,6 +354,32 @@ nlohmann::json EvaluationJson(const nets::EvaluationResult& r) {
   nlohmann::json per = nlohmann::json::object();
   for (const auto& [group, acc] : r.per_group) per[group] = {{"images", acc.images()}, {"accuracy", AccuracyJson(acc)}};
   return per;
+}
+
+// Each scored image, for paired comparisons (graspkit compare) and failure lists.
+nlohmann::json PerImageJson(const nets::EvaluationResult& r) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const nets::ImageScore& s : r.per_image) {
+    list.push_back({{"folder", s.group}, {"name", s.name}, {"id", s.id}, {"iou", s.iou}});
+  }
+  return list;
+}
+
+// `per_image` lists (PerImageJson) as CSV, one row per image, `fold` first when given.
+std::string PerImageCsv(const std::vector<std::pair<int, nlohmann::json>>& folds) {
+  std::string csv = "fold,folder,name,id,iou";
+  for (double t : kReportedJaccardThresholds) csv += ",correct_" + JaccardThresholdLabel(t);
+  csv += "\n";
+  for (const auto& [fold, list] : folds) {
+    for (const nlohmann::json& s : list) {
+      const double iou = s.at("iou").get<double>();
+      csv += internal::Concat(fold, ",", s.at("folder").get<std::string>(), ",", s.at("name").get<std::string>(), ",",
+                              s.at("id").get<int>(), ",", iou);
+      for (double t : kReportedJaccardThresholds) csv += iou > t ? ",1" : ",0";
+      csv += "\n";
+    }
+  }
+  return csv;
 }
 
 void PrintAccuracyTable(const std::map<std::string, double>& acc) {
@@ -536,9 +560,9 @@ void RegisterEval(CLI::App& app) {
               "cross-validation (trains each fold)");
   struct Opts {
     std::vector<std::string> data;
-    std::string model_path, split = "image", work, device = "cpu";
+    std::string model_path, split = "image", work, device = "cpu", per_image;
     int folds = 0, threads = 2;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, rescore = false;
     ModelFlags model;
     TrainFlags train;
   };
@@ -552,13 +576,20 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--work", o->work, "Folder for fold checkpoints and results (default folds-SPLIT-K); rerun to resume");
   cmd->add_option("--eval-threads", o->threads, "Threads for evaluation")->check(Positive());
   cmd->add_option("--eval-device", o->device, "Device for evaluation");
+  cmd->add_option("--per-image", o->per_image,
+                  "Also write each image's score here (CSV: fold, folder, name, id, IoU, correct at each J)");
+  auto* rescore = cmd->add_flag("--rescore", o->rescore,
+                                "With --folds: score the finished folds' checkpoints again and add their per-image "
+                                "results to foldK.json (the accuracy must come out the same)");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   o->model.Add(cmd);
   o->train.Add(cmd);
-  cmd->callback([o] {
+  cmd->callback([o, rescore] {
+    if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
     const std::vector<LabeledImage> images = LoadImages(o->data, o->quiet);
     nlohmann::json out;
+    std::vector<std::pair<int, nlohmann::json>> per_image;  // (fold or -1, PerImageJson)
     if (o->folds == 0) {
       const std::filesystem::path path = ResolveModel(o->model_path);
       auto detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
@@ -576,6 +607,7 @@ void RegisterEval(CLI::App& app) {
              {"model", path.string()},
              {"per_folder", EvaluationJson(r)},
              {"skipped_no_ground_truth", r.skipped_no_ground_truth}};
+      per_image.emplace_back(-1, PerImageJson(r));
     } else {
       const ModelConfig model = o->model.Build();
       TrainConfig train = o->train.Build();
@@ -598,6 +630,27 @@ void RegisterEval(CLI::App& app) {
         std::error_code ec;
         if (std::filesystem::is_regular_file(result_file, ec)) {
           result = ReadJsonFile(result_file);
+          if (o->rescore) {
+            // The fold's final checkpoint is the model its JSON scored: the same accuracy must come
+            // back, or the two do not belong together and nothing is written.
+            if (!std::filesystem::is_regular_file(ckpt, ec)) {
+              throw DataError("--rescore: " + ckpt.string() + " is missing (fold " + std::to_string(f) +
+                              "'s checkpoint)");
+            }
+            if (!o->quiet) std::fprintf(stderr, "fold %zu/%zu: scoring %s again\n", f + 1, folds.size(), ckpt.c_str());
+            auto detector = nets::CreateGraspDetector(ckpt, Options(o->device, o->threads));
+            const nets::EvaluationResult r = nets::Evaluate(*detector, Subset(images, folds[f].test));
+            const nlohmann::json again = AccuracyJson(r.overall);
+            for (const auto& [j, a] : result.at("accuracy").items()) {
+              if (std::abs(again.at(j).get<double>() - a.get<double>()) > 1e-9) {
+                throw DataError(internal::Concat("--rescore: ", ckpt.string(), " scores ", again.at(j).get<double>(),
+                                                 " at J > ", j, ", ", result_file.string(), " says ", a.get<double>(),
+                                                 ": they are not from the same model"));
+              }
+            }
+            result["per_image"] = PerImageJson(r);
+            WriteTextFileAtomic(result_file, result.dump(2) + "\n");
+          }
         } else {
           if (train.max_minutes > 0) {
             const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;
@@ -625,9 +678,18 @@ void RegisterEval(CLI::App& app) {
                     {"model_ms_per_image", r.model_ms_per_image},
                     {"ms_per_image", r.ms_per_image},
                     {"train_wall_s", tr.wall_s},
-                    {"per_folder", EvaluationJson(r)}};
+                    {"per_folder", EvaluationJson(r)},
+                    {"per_image", PerImageJson(r)}};
           WriteTextFileAtomic(result_file, result.dump(2) + "\n");
         }
+        if (!o->per_image.empty()) {
+          if (!result.contains("per_image")) {
+            throw DataError(result_file.string() + " has no per-image scores (written before they were kept): add "
+                            "--rescore to score its checkpoint again");
+          }
+          per_image.emplace_back(static_cast<int>(f), result.at("per_image"));
+        }
+        result.erase("per_image");  // in foldK.json and --per-image, not in the summary
         per_fold.push_back(result);
         ++done_folds;
         const int n = result.at("images").get<int>();
@@ -653,6 +715,7 @@ void RegisterEval(CLI::App& app) {
         std::fprintf(stderr, "%d of %d folds done; run the same command again to continue\n", done_folds, o->folds);
       }
     }
+    if (!o->per_image.empty()) WriteTextFileAtomic(o->per_image, PerImageCsv(per_image));
     if (o->json) {
       PrintJson(out);
       return;

@@ -29,6 +29,7 @@ void RegisterKinematics(CLI::App& app);  // ik
 void RegisterBench(CLI::App& app);       // bench ...
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
 void RegisterNets(CLI::App& app);        // train | eval | detect
+void RegisterCompare(CLI::App& app);     // compare (two eval --folds runs)
 
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);

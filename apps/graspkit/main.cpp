@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   graspkit::cli::RegisterKinematics(app);
   graspkit::cli::RegisterBench(app);
   graspkit::cli::RegisterNets(app);
+  graspkit::cli::RegisterCompare(app);
   graspkit::cli::RegisterSim(app);
   try {
     app.parse(argc, argv);

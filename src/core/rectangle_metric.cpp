@@ -9,6 +9,12 @@
 
 namespace graspkit {
 
+std::string JaccardThresholdLabel(double jaccard_threshold) {
+  char label[32];
+  std::snprintf(label, sizeof label, "%.2f", jaccard_threshold);
+  return label;
+}
+
 double BestMatchingIoU(const Grasp& prediction, const std::vector<Grasp>& ground_truth,
                        double max_angle_deg) {
   if (!prediction.IsFinite()) return 0.0;
@@ -30,13 +36,14 @@ bool IsCorrectGrasp(const Grasp& prediction, const std::vector<Grasp>& ground_tr
   return BestMatchingIoU(prediction, ground_truth, params.max_angle_deg) > params.jaccard_threshold;
 }
 
-void RectangleMetricAccumulator::Add(const Grasp* top1, const std::vector<Grasp>& ground_truth) {
+double RectangleMetricAccumulator::Add(const Grasp* top1, const std::vector<Grasp>& ground_truth) {
   ++images_;
-  if (top1 == nullptr) return;
+  if (top1 == nullptr) return 0.0;
   const double iou = BestMatchingIoU(*top1, ground_truth);
   for (size_t i = 0; i < kReportedJaccardThresholds.size(); ++i) {
     if (iou > kReportedJaccardThresholds[i]) ++correct_[i];
   }
+  return iou;
 }
 
 double RectangleMetricAccumulator::Accuracy(double jaccard_threshold) const {
@@ -51,11 +58,7 @@ double RectangleMetricAccumulator::Accuracy(double jaccard_threshold) const {
 
 std::map<std::string, double> RectangleMetricAccumulator::AccuracyTable() const {
   std::map<std::string, double> table;
-  for (double j : kReportedJaccardThresholds) {
-    char key[16];
-    std::snprintf(key, sizeof key, "%.2f", j);
-    table[key] = Accuracy(j);
-  }
+  for (double j : kReportedJaccardThresholds) table[JaccardThresholdLabel(j)] = Accuracy(j);
   return table;
 }
 

@@ -16,8 +16,9 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
       DetectionTiming timing;
       const std::vector<Grasp> ranked = detector.DetectTimed(image.bgr, &timing);
       const Grasp* top1 = ranked.empty() ? nullptr : &ranked.front();
-      r.overall.Add(top1, image.grasps);
+      const double iou = r.overall.Add(top1, image.grasps);
       r.per_group[image.group].Add(top1, image.grasps);
+      r.per_image.push_back({image.group, image.name, image.id, iou});
       model_ms += timing.model_ms;
       total_ms += timing.total_ms;
       ++timed;

@@ -1,4 +1,7 @@
 // graspkit train / eval / detect / bench detect on a tiny synthetic folder (no shared data needed).
+#include <algorithm>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "cli/cli_util.h"
@@ -65,10 +68,17 @@ TEST_F(NetsCli, TrainEvalDetectBench) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("backbone_depth: 18 vs 34"), std::string::npos) << r.err;
 
-  r = RunGraspkit("eval --data " + data + " --model " + ckpt + " --eval-threads 1 --json -q");
+  const std::filesystem::path csv = dir_.path() / "scores.csv";
+  r = RunGraspkit("eval --data " + data + " --model " + ckpt + " --eval-threads 1 --json -q --per-image " +
+                  Quote(csv.string()));
   ASSERT_EQ(r.code, 0) << r.err;
   j = r.json();
   EXPECT_EQ(j["images"], 4);
+  const std::string rows = ReadFileToString(csv);
+  EXPECT_EQ(rows.rfind("fold,folder,name,id,iou,correct_0.25,correct_0.30,correct_0.35,correct_0.40\n", 0), 0u) << rows;
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 5) << rows;
+  EXPECT_NE(rows.find("\n-1,"), std::string::npos) << rows;  // no fold
+  ExpectOneLineError(RunGraspkit("eval --data " + data + " --model " + ckpt + " --rescore"), 2, "--rescore needs --folds");
   EXPECT_EQ(j["split"], "none");
   EXPECT_EQ(j["folds"], 0);
   for (const char* t : {"0.25", "0.30", "0.35", "0.40"}) EXPECT_TRUE(j["accuracy"].contains(t)) << t;
@@ -109,10 +119,31 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   EXPECT_EQ(j["split"], "object");
   EXPECT_EQ(j["images"], 4);
   EXPECT_TRUE(std::filesystem::exists(dir_.path() / "folds" / "fold1.json"));
+  // Each fold keeps its images' scores, for graspkit compare; the summary does not repeat them.
+  const nlohmann::json fold1 = nlohmann::json::parse(ReadFileToString(dir_.path() / "folds" / "fold1.json"));
+  EXPECT_EQ(fold1["per_image"].size(), fold1["images"].get<size_t>());
+  EXPECT_FALSE(j["per_fold"][0].contains("per_image"));
   // A second call reads the finished folds instead of training again.
   r = RunGraspkit(cmd);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.json()["accuracy"], j["accuracy"]);
+  // --rescore scores the checkpoints again: the same numbers, and the per-image lists come back
+  // for folds written without them.
+  nlohmann::json old_fold = fold1;
+  old_fold.erase("per_image");
+  std::ofstream(dir_.path() / "folds" / "fold1.json") << old_fold.dump(2);
+  const std::string csv = (dir_.path() / "folds.csv").string();
+  ExpectOneLineError(RunGraspkit(cmd + " --per-image " + Quote(csv)), 1, "add --rescore");
+  EXPECT_FALSE(std::filesystem::exists(csv));
+  r = RunGraspkit(cmd + " --rescore --per-image " + Quote(csv));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["accuracy"], j["accuracy"]);
+  EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds" / "fold1.json")), fold1);
+  const std::string rows = ReadFileToString(csv);
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 5) << rows;
+  // Without its checkpoint a fold cannot be scored again.
+  std::filesystem::remove(dir_.path() / "folds" / "fold1.pt");
+  ExpectOneLineError(RunGraspkit(cmd + " --rescore"), 1, "fold1.pt is missing");
   // Another protocol in the same folder is refused, naming what differs; nothing is overwritten.
   const std::string protocol = ReadFileToString(dir_.path() / "folds" / "protocol.json");
   r = RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --folds 2 --split object --epochs 2 --work " + work +

@@ -57,9 +57,9 @@ TEST(RectangleMetric, AccumulatorReportsEveryThreshold) {
   RectangleMetricAccumulator acc;
   const Grasp gt{0, 0, 10, 10, 0};
   const Grasp half{5, 0, 10, 10, 0};  // IoU 1/3: right at 0.25 and 0.30, wrong at 0.35 and 0.40
-  acc.Add(&gt, {gt});
-  acc.Add(&half, {gt});
-  acc.Add(nullptr, {gt});
+  EXPECT_NEAR(acc.Add(&gt, {gt}), 1.0, 1e-9);  // each image's best IoU comes back
+  EXPECT_NEAR(acc.Add(&half, {gt}), 1.0 / 3.0, 1e-9);
+  EXPECT_EQ(acc.Add(nullptr, {gt}), 0.0);
   EXPECT_EQ(acc.images(), 3);
   EXPECT_NEAR(acc.Accuracy(0.25), 2.0 / 3.0, 1e-12);
   EXPECT_NEAR(acc.Accuracy(0.30), 2.0 / 3.0, 1e-12);

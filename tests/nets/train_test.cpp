@@ -112,6 +112,12 @@ TEST(Train, TinyDetectorOverfitsAFewImages) {
   EXPECT_EQ(e.overall.images(), 4);
   EXPECT_DOUBLE_EQ(e.overall.Accuracy(0.25), 1.0);
   EXPECT_GT(e.ms_per_image, 0.0);
+  ASSERT_EQ(e.per_image.size(), images.size());  // each image's score, in input order
+  for (size_t i = 0; i < images.size(); ++i) {
+    EXPECT_EQ(e.per_image[i].name, images[i].name);
+    EXPECT_EQ(e.per_image[i].id, images[i].id);
+    EXPECT_GT(e.per_image[i].iou, 0.25);
+  }
 }
 
 TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {

@@ -22,6 +22,9 @@ struct RectangleMetricParams {
 /// The Jaccard thresholds reported side by side: 0.25 (the paper's) and the stricter ones.
 inline constexpr std::array<double, 4> kReportedJaccardThresholds{0.25, 0.30, 0.35, 0.40};
 
+/// A threshold's label in tables and JSON: "0.25", "0.30", ...
+std::string JaccardThresholdLabel(double jaccard_threshold);
+
 /// True when `prediction` matches at least one of `ground_truth` under `params`.
 /// An empty ground truth, or a non-finite prediction, is never matched.
 /// @throws std::invalid_argument for thresholds outside their ranges.
@@ -37,7 +40,8 @@ double BestMatchingIoU(const Grasp& prediction, const std::vector<Grasp>& ground
 class RectangleMetricAccumulator {
  public:
   /// Scores one image: the top-1 prediction (nullptr when the model gave none: counted wrong).
-  void Add(const Grasp* top1, const std::vector<Grasp>& ground_truth);
+  /// Returns its BestMatchingIoU (0 for none): correct at J when it is above J.
+  double Add(const Grasp* top1, const std::vector<Grasp>& ground_truth);
   int images() const { return images_; }
   /// Fraction correct at threshold J (one of kReportedJaccardThresholds).
   double Accuracy(double jaccard_threshold) const;

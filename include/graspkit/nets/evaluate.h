@@ -14,12 +14,22 @@
 
 namespace graspkit::nets {
 
+/// One scored image: its top-1 grasp's BestMatchingIoU (0 when there was none), so it is
+/// correct at Jaccard threshold J when `iou > J`.
+struct ImageScore {
+  std::string group;  ///< LabeledImage::group.
+  std::string name;   ///< LabeledImage::name.
+  int id = -1;        ///< LabeledImage::id.
+  double iou = 0;
+};
+
 struct EvaluationResult {
   RectangleMetricAccumulator overall;
   std::map<std::string, RectangleMetricAccumulator> per_group;  ///< By LabeledImage::group.
   double model_ms_per_image = 0;  ///< Mean DetectionTiming::model_ms.
   double ms_per_image = 0;        ///< Mean DetectionTiming::total_ms (BGR image → grasps).
   int skipped_no_ground_truth = 0;
+  std::vector<ImageScore> per_image;  ///< The scored images, in input order.
 };
 
 /// Runs the detector on every image that has ground truth and scores its top-1 grasp.

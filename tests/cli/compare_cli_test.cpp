@@ -1,0 +1,112 @@
+// graspkit compare: paired comparison of two eval --folds work folders, on hand-written folds.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "cli/cli_util.h"
+#include "test_util.h"
+
+namespace graspkit::test {
+namespace {
+
+nlohmann::json Protocol(const std::string& pyramid) {
+  return {{"data", {{"crops", 6}}},
+          {"folds", 2},
+          {"split", "image"},
+          {"test_ids", {{1, 2, 3}, {4, 5, 6}}},
+          {"model", {{"pyramid", pyramid}, {"backbone_depth", 18}}},
+          {"train", {{"epochs", 30}}}};
+}
+
+// Writes protocol.json and, for each fold given, foldK.json with these IoUs for images 1.. of it.
+void WriteRun(const std::filesystem::path& work, const nlohmann::json& protocol,
+              const std::vector<std::vector<double>>& folds, bool per_image = true) {
+  std::filesystem::create_directories(work);
+  std::ofstream(work / "protocol.json") << protocol.dump(2);
+  for (size_t f = 0; f < folds.size(); ++f) {
+    nlohmann::json list = nlohmann::json::array();
+    for (size_t i = 0; i < folds[f].size(); ++i) {
+      const int id = static_cast<int>(3 * f + i + 1);
+      list.push_back({{"folder", "crops"}, {"name", "pcd010" + std::to_string(id)}, {"id", id}, {"iou", folds[f][i]}});
+    }
+    nlohmann::json result = {{"fold", f}, {"images", folds[f].size()}};
+    if (per_image) result["per_image"] = list;
+    std::ofstream(work / ("fold" + std::to_string(f) + ".json")) << result.dump(2);
+  }
+}
+
+class CompareCli : public ::testing::Test {
+ protected:
+  std::string A() const { return Quote((dir_.path() / "a").string()); }
+  std::string B() const { return Quote((dir_.path() / "b").string()); }
+  TempDir dir_;
+};
+
+TEST_F(CompareCli, PairsImagesPerFoldAndPooled) {
+  // Fold 0: A right on all 3, B on 1 (IoU 0.6); fold 1: A right on 1 (IoU 0.32: right at 0.25 and
+  // 0.30 only), B on 2.
+  WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}, {0.32, 0.0, 0.1}});
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}, {0.8, 0.7, 0.0}});
+  const RunResult r = RunGraspkit("compare " + A() + " " + B() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j["folds_compared"], nlohmann::json({0, 1}));
+  EXPECT_EQ(j["images"], 6);
+  ASSERT_EQ(j["protocol_differences"].size(), 1u);
+  EXPECT_EQ(j["protocol_differences"][0]["key"], "model/pyramid");
+  EXPECT_EQ(j["protocol_differences"][0]["a"], "afpn");
+  const nlohmann::json& t = j["thresholds"]["0.25"];
+  EXPECT_EQ(t["only_a"], 2);  // fold 0: images 2 and 3
+  EXPECT_EQ(t["only_b"], 1);  // fold 1: image 5
+  EXPECT_EQ(t["both"], 2);
+  EXPECT_EQ(t["neither"], 1);
+  EXPECT_NEAR(t["difference"].get<double>(), 1.0 / 6, 1e-12);
+  EXPECT_NEAR(t["p_value"].get<double>(), 1.0, 1e-12);
+  ASSERT_EQ(t["per_fold"].size(), 2u);
+  EXPECT_EQ(t["per_fold"][0]["only_a"], 2);
+  EXPECT_NEAR(t["per_fold"][0]["accuracy_a"].get<double>(), 1.0, 1e-12);
+  // At J > 0.35 A loses fold 1's 0.32 and fold 0's 0.3.
+  EXPECT_NEAR(j["thresholds"]["0.40"]["accuracy_a"].get<double>(), 2.0 / 6, 1e-12);
+
+  const RunResult text = RunGraspkit("compare " + A() + " " + B());
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("model/pyramid (A \"afpn\", B \"fpn\")"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("folds compared: 2 of 2"), std::string::npos) << text.out;
+}
+
+TEST_F(CompareCli, ComparesOnlyTheFoldsFinishedInBoth) {
+  WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}, {0.32, 0.0, 0.1}});
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}});
+  const RunResult r = RunGraspkit("compare " + A() + " " + B() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["folds_compared"], nlohmann::json({0}));
+  EXPECT_EQ(r.json()["images"], 3);
+}
+
+TEST_F(CompareCli, RefusesWhatCannotBePaired) {
+  WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}});
+  // Other test images: not a paired comparison.
+  nlohmann::json other = Protocol("fpn");
+  other["test_ids"] = {{1, 2, 4}, {3, 5, 6}};
+  WriteRun(dir_.path() / "b", other, {{0.6, 0.1, 0.2}});
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "differ in \"test_ids\"");
+  // Folds written before per-image scores were kept: says how to add them.
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}}, false);
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "--rescore");
+  // No fold finished in both.
+  std::filesystem::remove_all(dir_.path() / "b");
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {});
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "no fold is finished in both");
+  // Not a work folder; a missing folder; a corrupt fold file.
+  std::filesystem::remove(dir_.path() / "b" / "protocol.json");
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "has no protocol.json");
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + Quote((dir_.path() / "none").string())), 1,
+                     "is not a folder");
+  std::ofstream(dir_.path() / "a" / "fold0.json") << "{\"per_image\": [";
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}});
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json");
+  ExpectOneLineError(RunGraspkit("compare " + A()), 2, "B is required");
+}
+
+}  // namespace
+}  // namespace graspkit::test
