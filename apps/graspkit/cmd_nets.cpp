@@ -580,7 +580,7 @@ void RegisterEval(CLI::App& app) {
                   "Also write each image's score here (CSV: fold, folder, name, id, IoU, correct at each J)");
   auto* rescore = cmd->add_flag("--rescore", o->rescore,
                                 "With --folds: score the finished folds' checkpoints again and add their per-image "
-                                "results to foldK.json (the accuracy must come out the same)");
+                                "results to foldK.json (the accuracy must come out the same); trains no fold");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   o->model.Add(cmd);
@@ -652,6 +652,7 @@ void RegisterEval(CLI::App& app) {
             WriteTextFileAtomic(result_file, result.dump(2) + "\n");
           }
         } else {
+          if (o->rescore) continue;  // scores what is finished; trains nothing
           if (train.max_minutes > 0) {
             const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;
             if (used >= train.max_minutes) break;
@@ -712,7 +713,8 @@ void RegisterEval(CLI::App& app) {
              {"work", work.string()},
              {"per_fold", per_fold}};
       if (done_folds < o->folds && !o->quiet) {
-        std::fprintf(stderr, "%d of %d folds done; run the same command again to continue\n", done_folds, o->folds);
+        std::fprintf(stderr, "%d of %d folds done; run the same command again%s to continue\n", done_folds, o->folds,
+                     o->rescore ? " without --rescore" : "");
       }
     }
     if (!o->per_image.empty()) WriteTextFileAtomic(o->per_image, PerImageCsv(per_image));

@@ -141,6 +141,13 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds" / "fold1.json")), fold1);
   const std::string rows = ReadFileToString(csv);
   EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 5) << rows;
+  // --rescore trains nothing: an unfinished fold stays unfinished.
+  std::filesystem::rename(dir_.path() / "folds" / "fold1.json", dir_.path() / "fold1.json");
+  r = RunGraspkit(cmd + " --rescore");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["folds_completed"], 1);
+  EXPECT_FALSE(std::filesystem::exists(dir_.path() / "folds" / "fold1.json"));
+  std::filesystem::rename(dir_.path() / "fold1.json", dir_.path() / "folds" / "fold1.json");
   // Without its checkpoint a fold cannot be scored again.
   std::filesystem::remove(dir_.path() / "folds" / "fold1.pt");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore"), 1, "fold1.pt is missing");
