@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <set>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,60 +19,35 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
-  fs::path work;
-  nlohmann::json protocol;
-  std::map<int, std::map<std::string, double>> iou;  // fold → "folder/name" → IoU
-};
-
-Run ReadRun(const fs::path& work) {
-  Run run;
-  run.work = work;
+nlohmann::json ReadProtocol(const fs::path& work) {
   std::error_code ec;
   if (!fs::is_directory(work, ec)) throw DataError(work.string() + " is not a folder");
-  const fs::path protocol = work / "protocol.json";
-  if (!fs::is_regular_file(protocol, ec)) {
+  const fs::path file = work / "protocol.json";
+  if (!fs::is_regular_file(file, ec)) {
     throw DataError(work.string() + " has no protocol.json: not a work folder of graspkit eval --folds");
   }
-  run.protocol = ReadJsonFile(protocol);
-  GRASPKIT_CHECK_DATA(run.protocol.is_object() && run.protocol.contains("folds") &&
-                          run.protocol.at("folds").is_number_integer(),
-                      protocol.string(), ": no \"folds\" count");
-  const int folds = run.protocol.at("folds").get<int>();
-  for (int f = 0; f < folds; ++f) {
-    const fs::path file = work / ("fold" + std::to_string(f) + ".json");
-    if (!fs::is_regular_file(file, ec)) continue;  // not finished yet
-    const nlohmann::json result = ReadJsonFile(file);
-    if (!result.contains("per_image")) {
-      throw DataError(file.string() + " has no per-image scores (written before they were kept): run its graspkit "
-                      "eval --folds command again with --rescore");
-    }
-    std::map<std::string, double>& scores = run.iou[f];
-    for (const nlohmann::json& s : result.at("per_image")) {
-      GRASPKIT_CHECK_DATA(s.is_object() && s.contains("folder") && s.contains("name") && s.contains("iou") &&
-                              s.at("iou").is_number(),
-                          file.string(), ": malformed per_image entry ", s.dump());
-      const std::string key = s.at("folder").get<std::string>() + "/" + s.at("name").get<std::string>();
-      GRASPKIT_CHECK_DATA(scores.emplace(key, s.at("iou").get<double>()).second, file.string(), ": ", key,
-                          " is scored twice");
-    }
-  }
-  return run;
+  const nlohmann::json protocol = ReadJsonFile(file);
+  GRASPKIT_CHECK_DATA(protocol.is_object() && protocol.contains("folds") && protocol.at("folds").is_number_integer() &&
+                          protocol.at("folds").get<int>() > 0,
+                      file.string(), ": no \"folds\" count");
+  return protocol;
 }
 
-// The protocol keys whose values differ (flattened JSON pointers without the leading '/').
-nlohmann::json Differences(const nlohmann::json& a, const nlohmann::json& b) {
-  const nlohmann::json fa = a.flatten(), fb = b.flatten();
-  std::set<std::string> keys;
-  for (const auto& [k, v] : fa.items()) keys.insert(k);
-  for (const auto& [k, v] : fb.items()) keys.insert(k);
-  nlohmann::json out = nlohmann::json::array();
-  for (const std::string& k : keys) {
-    const nlohmann::json va = fa.contains(k) ? fa.at(k) : nlohmann::json(nullptr);
-    const nlohmann::json vb = fb.contains(k) ? fb.at(k) : nlohmann::json(nullptr);
-    if (va != vb) out.push_back({{"key", k.substr(1)}, {"a", va}, {"b", vb}});
+fs::path FoldFile(const fs::path& work, int fold) { return work / ("fold" + std::to_string(fold) + ".json"); }
+
+// A finished fold's per-image scores, "folder/name" → IoU.
+std::map<std::string, double> ReadFoldScores(const fs::path& file) {
+  const nlohmann::json result = ReadJsonFile(file);
+  if (!result.is_object() || !result.contains("per_image")) {
+    throw DataError(file.string() + " has no per-image scores (written before they were kept): run its graspkit "
+                    "eval --folds command again with --rescore");
   }
-  return out;
+  std::map<std::string, double> scores;
+  for (const ScoredImage& s : ReadPerImage(result.at("per_image"), file.string())) {
+    const std::string key = s.folder + "/" + s.name;
+    GRASPKIT_CHECK_DATA(scores.emplace(key, s.iou).second, file.string(), ": ", key, " is scored twice");
+  }
+  return scores;
 }
 
 nlohmann::json ComparisonJson(const PairedComparison& c) {
@@ -83,7 +58,7 @@ nlohmann::json ComparisonJson(const PairedComparison& c) {
 }
 
 void PrintRow(const std::string& label, const PairedComparison& c) {
-  std::printf("%-6s %6d  %6.3f  %6.3f  %+6.1f  %5.1f  %6d  %6d  %6.3f\n", label.c_str(), c.n, c.accuracy_a,
+  std::printf("%-6s %6d  %6.3f  %6.3f  %+6.1f  %5.1f  %6d  %6d  %6.2g\n", label.c_str(), c.n, c.accuracy_a,
               c.accuracy_b, 100 * c.difference, 100 * c.standard_error, c.only_a, c.only_b, c.p_value);
 }
 
@@ -103,45 +78,61 @@ void RegisterCompare(CLI::App& app) {
   cmd->add_option("B", o->b, "Work folder of the second run")->required();
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
-    const Run a = ReadRun(o->a), b = ReadRun(o->b);
+    const fs::path work_a = o->a, work_b = o->b;
+    const nlohmann::json protocol_a = ReadProtocol(work_a), protocol_b = ReadProtocol(work_b);
     // Pairing needs the same images in the same folds; everything else may differ and is listed.
     for (const char* key : {"data", "split", "folds", "test_ids"}) {
-      if (a.protocol.value(key, nlohmann::json()) != b.protocol.value(key, nlohmann::json())) {
-        throw DataError(std::string("the two runs were not tested on the same images (their protocols differ in \"") +
-                        key + "\"): a paired comparison needs the same data, --folds, --split and --seed");
+      const nlohmann::json va = protocol_a.value(key, nlohmann::json()), vb = protocol_b.value(key, nlohmann::json());
+      if (va != vb) {
+        const std::vector<JsonDifference> d = JsonDifferences(va, vb);
+        const std::string where = std::string(key) + (d.empty() || d.front().key.empty() ? "" : "/" + d.front().key);
+        throw DataError("the two runs were not tested on the same images: " + where + " is " +
+                        (d.empty() ? va.dump() : d.front().AText()) + " in " + work_a.string() + ", " +
+                        (d.empty() ? vb.dump() : d.front().BText()) + " in " + work_b.string() +
+                        " (a paired comparison needs the same data, --folds, --split and --seed)");
       }
     }
+    const int total_folds = protocol_a.at("folds").get<int>();
     std::vector<int> folds;
-    for (const auto& [f, scores] : a.iou) {
-      if (b.iou.count(f)) folds.push_back(f);
+    int finished_a = 0, finished_b = 0;
+    std::error_code ec;
+    for (int f = 0; f < total_folds; ++f) {
+      const bool in_a = fs::is_regular_file(FoldFile(work_a, f), ec);
+      const bool in_b = fs::is_regular_file(FoldFile(work_b, f), ec);
+      finished_a += in_a;
+      finished_b += in_b;
+      if (in_a && in_b) folds.push_back(f);
     }
     if (folds.empty()) {
-      throw DataError("no fold is finished in both " + a.work.string() + " (" + std::to_string(a.iou.size()) +
-                      " finished) and " + b.work.string() + " (" + std::to_string(b.iou.size()) + ")");
+      throw DataError(internal::Concat("no fold is finished in both ", work_a.string(), " (", finished_a,
+                                       " finished) and ", work_b.string(), " (", finished_b, ")"));
     }
     // Per threshold: per-fold and pooled correctness vectors, paired by image.
     std::map<std::string, std::vector<bool>> pooled_a, pooled_b;
     std::map<std::string, nlohmann::json> per_fold;
     std::map<std::string, std::vector<std::pair<int, PairedComparison>>> rows;
     for (int f : folds) {
-      const auto& sa = a.iou.at(f);
-      const auto& sb = b.iou.at(f);
+      const std::map<std::string, double> sa = ReadFoldScores(FoldFile(work_a, f));
+      const std::map<std::string, double> sb = ReadFoldScores(FoldFile(work_b, f));
       for (const auto& [key, iou] : sa) {
         if (!sb.count(key)) {
-          throw DataError(internal::Concat("fold ", f, ": ", key, " is scored in ", a.work.string(), " but not in ",
-                                           b.work.string()));
+          throw DataError(internal::Concat("fold ", f, ": ", key, " is scored in ", work_a.string(), " but not in ",
+                                           work_b.string()));
         }
       }
       if (sa.size() != sb.size()) {
-        throw DataError(internal::Concat("fold ", f, ": ", b.work.string(), " scores ", sb.size(), " images, ",
-                                         a.work.string(), " ", sa.size()));
+        throw DataError(internal::Concat("fold ", f, ": ", work_b.string(), " scores ", sb.size(), " images, ",
+                                         work_a.string(), " ", sa.size()));
+      }
+      if (sa.empty()) {
+        throw DataError(internal::Concat("fold ", f, ": no scored image in ", FoldFile(work_a, f).string()));
       }
       for (double t : kReportedJaccardThresholds) {
         const std::string label = JaccardThresholdLabel(t);
         std::vector<bool> ca, cb;
         for (const auto& [key, iou] : sa) {
-          ca.push_back(iou > t);
-          cb.push_back(sb.at(key) > t);
+          ca.push_back(IsCorrectAt(iou, t));
+          cb.push_back(IsCorrectAt(sb.at(key), t));
         }
         const PairedComparison c = ComparePaired(ca, cb);
         rows[label].emplace_back(f, c);
@@ -154,8 +145,10 @@ void RegisterCompare(CLI::App& app) {
     }
     std::map<std::string, PairedComparison> pooled;
     for (const auto& [label, ca] : pooled_a) pooled[label] = ComparePaired(ca, pooled_b.at(label));
-    const nlohmann::json differences = Differences(a.protocol, b.protocol);
-    const int total_folds = a.protocol.at("folds").get<int>();
+    nlohmann::json differences = nlohmann::json::array();
+    for (const JsonDifference& d : JsonDifferences(protocol_a, protocol_b)) {
+      differences.push_back({{"key", d.key}, {"a", d.a}, {"b", d.b}});
+    }
 
     if (o->json) {
       nlohmann::json thresholds = nlohmann::json::object();
@@ -163,8 +156,8 @@ void RegisterCompare(CLI::App& app) {
         thresholds[label] = ComparisonJson(c);
         thresholds[label]["per_fold"] = per_fold.at(label);
       }
-      PrintJson({{"a", a.work.string()},
-                 {"b", b.work.string()},
+      PrintJson({{"a", work_a.string()},
+                 {"b", work_b.string()},
                  {"protocol_differences", differences},
                  {"folds", total_folds},
                  {"folds_compared", folds},
@@ -172,7 +165,7 @@ void RegisterCompare(CLI::App& app) {
                  {"thresholds", thresholds}});
       return;
     }
-    std::printf("A: %s\nB: %s\n", a.work.string().c_str(), b.work.string().c_str());
+    std::printf("A: %s\nB: %s\n", work_a.string().c_str(), work_b.string().c_str());
     if (differences.empty()) {
       std::printf("the protocols are identical\n");
     } else {
@@ -183,8 +176,8 @@ void RegisterCompare(CLI::App& app) {
       }
       std::printf("\n");
     }
-    std::printf("folds compared: %zu of %d; accuracies in points are A - B, SE = paired standard error, p = exact "
-                "McNemar test (two-sided)\n\n",
+    std::printf("folds compared: %zu of %d; A, B: top-1 accuracy; A-B and SE (its paired standard error) in points; "
+                "only A / only B: images right for one run only; p: exact McNemar test, two-sided\n\n",
                 folds.size(), total_folds);
     const char* header = "%-6s %6s  %6s  %6s  %6s  %5s  %6s  %6s  %6s\n";
     std::printf("J > 0.25, by fold\n");

@@ -357,29 +357,10 @@ nlohmann::json EvaluationJson(const nets::EvaluationResult& r) {
 }
 
 // Each scored image, for paired comparisons (graspkit compare) and failure lists.
-nlohmann::json PerImageJson(const nets::EvaluationResult& r) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const nets::ImageScore& s : r.per_image) {
-    list.push_back({{"folder", s.group}, {"name", s.name}, {"id", s.id}, {"iou", s.iou}});
-  }
-  return list;
-}
-
-// `per_image` lists (PerImageJson) as CSV, one row per image, `fold` first when given.
-std::string PerImageCsv(const std::vector<std::pair<int, nlohmann::json>>& folds) {
-  std::string csv = "fold,folder,name,id,iou";
-  for (double t : kReportedJaccardThresholds) csv += ",correct_" + JaccardThresholdLabel(t);
-  csv += "\n";
-  for (const auto& [fold, list] : folds) {
-    for (const nlohmann::json& s : list) {
-      const double iou = s.at("iou").get<double>();
-      csv += internal::Concat(fold, ",", s.at("folder").get<std::string>(), ",", s.at("name").get<std::string>(), ",",
-                              s.at("id").get<int>(), ",", iou);
-      for (double t : kReportedJaccardThresholds) csv += iou > t ? ",1" : ",0";
-      csv += "\n";
-    }
-  }
-  return csv;
+std::vector<ScoredImage> Scores(const nets::EvaluationResult& r) {
+  std::vector<ScoredImage> out;
+  for (const nets::ImageScore& s : r.per_image) out.push_back({s.group, s.name, s.id, s.iou});
+  return out;
 }
 
 void PrintAccuracyTable(const std::map<std::string, double>& acc) {
@@ -486,11 +467,22 @@ void RegisterTrain(CLI::App& app) {
 
 // ------------------------------------------------------------------ eval
 
-struct FoldScore {
-  int images = 0;
-  std::map<std::string, double> accuracy;
-  double model_ms = 0, ms = 0;
-};
+// A finished fold's JSON, checked for what the summary reads from it.
+nlohmann::json ReadFoldResult(const std::filesystem::path& file) {
+  const nlohmann::json r = ReadJsonFile(file);
+  bool ok = r.is_object() && r.contains("images") && r.at("images").is_number_integer() && r.contains("accuracy") &&
+            r.at("accuracy").is_object();
+  for (const char* key : {"model_ms_per_image", "ms_per_image", "train_wall_s"}) {
+    ok = ok && r.contains(key) && r.at(key).is_number();
+  }
+  if (ok) {
+    for (const auto& [j, a] : r.at("accuracy").items()) ok = ok && a.is_number();
+  }
+  GRASPKIT_CHECK_DATA(ok, file.string(),
+                      ": not a fold result (expected images, accuracy, model_ms_per_image, ms_per_image, "
+                      "train_wall_s)");
+  return r;
+}
 
 // What the results of a fold run depend on: the data (images per folder name: the paths differ
 // between machines), the architecture, the training (less what only changes speed or
@@ -530,28 +522,9 @@ void CheckFoldProtocol(const std::filesystem::path& work, const nlohmann::json& 
   }
   const nlohmann::json stored = ReadJsonFile(file);
   if (stored == protocol) return;
-  const nlohmann::json a = stored.flatten(), b = protocol.flatten();
-  std::string key, there = "absent", here = "absent";
-  for (const auto& [k, v] : b.items()) {
-    if (!a.contains(k) || a.at(k) != v) {
-      key = k;
-      here = v.dump();
-      if (a.contains(k)) there = a.at(k).dump();
-      break;
-    }
-  }
-  if (key.empty()) {
-    for (const auto& [k, v] : a.items()) {
-      if (!b.contains(k)) {
-        key = k;
-        there = v.dump();
-        break;
-      }
-    }
-  }
-  if (!key.empty() && key.front() == '/') key.erase(0, 1);
-  throw DataError("work folder " + work.string() + " holds folds of another protocol (" + key + ": " + there +
-                  " there, " + here + " now); use another --work or the same options");
+  const JsonDifference d = JsonDifferences(stored, protocol).front();
+  throw DataError("work folder " + work.string() + " holds folds of another protocol (" + d.key + ": " + d.AText() +
+                  " there, " + d.BText() + " now); use another --work or the same options");
 }
 
 void RegisterEval(CLI::App& app) {
@@ -589,7 +562,7 @@ void RegisterEval(CLI::App& app) {
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
     const std::vector<LabeledImage> images = LoadImages(o->data, o->quiet);
     nlohmann::json out;
-    std::vector<std::pair<int, nlohmann::json>> per_image;  // (fold or -1, PerImageJson)
+    std::vector<std::pair<int, std::vector<ScoredImage>>> per_image;  // (fold or -1, its images)
     if (o->folds == 0) {
       const std::filesystem::path path = ResolveModel(o->model_path);
       auto detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
@@ -607,7 +580,7 @@ void RegisterEval(CLI::App& app) {
              {"model", path.string()},
              {"per_folder", EvaluationJson(r)},
              {"skipped_no_ground_truth", r.skipped_no_ground_truth}};
-      per_image.emplace_back(-1, PerImageJson(r));
+      per_image.emplace_back(-1, Scores(r));
     } else {
       const ModelConfig model = o->model.Build();
       TrainConfig train = o->train.Build();
@@ -615,9 +588,23 @@ void RegisterEval(CLI::App& app) {
       const std::filesystem::path work =
           o->work.empty() ? std::filesystem::path("folds-" + o->split + "-" + std::to_string(o->folds))
                           : std::filesystem::path(o->work);
+      std::error_code ec;
+      if (o->rescore && !std::filesystem::is_regular_file(work / "protocol.json", ec)) {
+        throw DataError("--rescore: " + work.string() + " has no protocol.json: not a work folder of finished folds");
+      }
       std::filesystem::create_directories(work);
       const std::vector<Fold> folds = MakeFolds(Ids(images), o->folds, kind, train.seed, Sources(images));
       CheckFoldProtocol(work, FoldProtocol(images, model, train, o->split, folds));
+      if (!o->per_image.empty() && !o->rescore) {
+        // Before any training: a finished fold without per-image scores would stop the CSV later.
+        for (size_t f = 0; f < folds.size(); ++f) {
+          const std::filesystem::path file = work / ("fold" + std::to_string(f) + ".json");
+          if (std::filesystem::is_regular_file(file, ec) && !ReadFoldResult(file).contains("per_image")) {
+            throw DataError(file.string() + " has no per-image scores (written before they were kept): add --rescore "
+                            "to score its checkpoint again");
+          }
+        }
+      }
       nlohmann::json per_fold = nlohmann::json::array();
       std::map<std::string, double> correct;
       int total_images = 0, done_folds = 0;
@@ -627,9 +614,8 @@ void RegisterEval(CLI::App& app) {
         const std::filesystem::path result_file = work / ("fold" + std::to_string(f) + ".json");
         const std::filesystem::path ckpt = work / ("fold" + std::to_string(f) + ".pt");
         nlohmann::json result;
-        std::error_code ec;
         if (std::filesystem::is_regular_file(result_file, ec)) {
-          result = ReadJsonFile(result_file);
+          result = ReadFoldResult(result_file);
           if (o->rescore) {
             // The fold's final checkpoint is the model its JSON scored: the same accuracy must come
             // back, or the two do not belong together and nothing is written.
@@ -641,14 +627,22 @@ void RegisterEval(CLI::App& app) {
             auto detector = nets::CreateGraspDetector(ckpt, Options(o->device, o->threads));
             const nets::EvaluationResult r = nets::Evaluate(*detector, Subset(images, folds[f].test));
             const nlohmann::json again = AccuracyJson(r.overall);
-            for (const auto& [j, a] : result.at("accuracy").items()) {
-              if (std::abs(again.at(j).get<double>() - a.get<double>()) > 1e-9) {
-                throw DataError(internal::Concat("--rescore: ", ckpt.string(), " scores ", again.at(j).get<double>(),
-                                                 " at J > ", j, ", ", result_file.string(), " says ", a.get<double>(),
-                                                 ": they are not from the same model"));
+            const int stored_images = result.at("images").get<int>();
+            if (stored_images != r.overall.images()) {
+              throw DataError(internal::Concat("--rescore: fold ", f, " now has ", r.overall.images(),
+                                               " test images with labels, ", result_file.string(), " scored ",
+                                               stored_images, ": not the same data"));
+            }
+            for (const auto& [j, a] : again.items()) {
+              const double stored = result.at("accuracy").value(j, -1.0);
+              if (std::abs(stored - a.get<double>()) > 1e-9) {
+                throw DataError(internal::Concat(
+                    "--rescore: ", ckpt.string(), " scores ", a.get<double>(), " at J > ", j, " where ",
+                    result_file.string(), " says ", stored,
+                    ": it does not reproduce the stored scores (another model, or another --eval-device)"));
               }
             }
-            result["per_image"] = PerImageJson(r);
+            result["per_image"] = PerImageJson(Scores(r));
             WriteTextFileAtomic(result_file, result.dump(2) + "\n");
           }
         } else {
@@ -680,7 +674,7 @@ void RegisterEval(CLI::App& app) {
                     {"ms_per_image", r.ms_per_image},
                     {"train_wall_s", tr.wall_s},
                     {"per_folder", EvaluationJson(r)},
-                    {"per_image", PerImageJson(r)}};
+                    {"per_image", PerImageJson(Scores(r))}};
           WriteTextFileAtomic(result_file, result.dump(2) + "\n");
         }
         if (!o->per_image.empty()) {
@@ -688,7 +682,7 @@ void RegisterEval(CLI::App& app) {
             throw DataError(result_file.string() + " has no per-image scores (written before they were kept): add "
                             "--rescore to score its checkpoint again");
           }
-          per_image.emplace_back(static_cast<int>(f), result.at("per_image"));
+          per_image.emplace_back(static_cast<int>(f), ReadPerImage(result.at("per_image"), result_file.string()));
         }
         result.erase("per_image");  // in foldK.json and --per-image, not in the summary
         per_fold.push_back(result);
@@ -712,6 +706,9 @@ void RegisterEval(CLI::App& app) {
              {"train_wall_s", train_wall},
              {"work", work.string()},
              {"per_fold", per_fold}};
+      if (o->rescore && done_folds == 0) {
+        throw DataError("--rescore: " + work.string() + " has no finished fold (foldK.json) to score again");
+      }
       if (done_folds < o->folds && !o->quiet) {
         std::fprintf(stderr, "%d of %d folds done; run the same command again%s to continue\n", done_folds, o->folds,
                      o->rescore ? " without --rescore" : "");

@@ -15,12 +15,13 @@ double McNemarExactP(int only_a, int only_b) {
   const int m = only_a + only_b;
   if (m == 0) return 1.0;
   const int k = std::min(only_a, only_b);
-  // P(X ≤ k) for X ~ Binomial(m, ½), term by term in log space (m reaches the thousands).
-  const double log_half_m = m * std::log(0.5);
+  // P(X ≤ k) for X ~ Binomial(m, ½): terms C(m, i) / 2^m by the recurrence
+  // C(m, i + 1) = C(m, i) · (m − i) / (i + 1), in log space (2^-m underflows from m ≈ 1075).
+  double log_term = m * std::log(0.5);
   double tail = 0;
   for (int i = 0; i <= k; ++i) {
-    const double log_choose = std::lgamma(m + 1.0) - std::lgamma(i + 1.0) - std::lgamma(m - i + 1.0);
-    tail += std::exp(log_choose + log_half_m);
+    tail += std::exp(log_term);
+    log_term += std::log(static_cast<double>(m - i)) - std::log(i + 1.0);
   }
   return std::min(1.0, 2.0 * tail);
 }

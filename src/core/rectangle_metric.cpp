@@ -41,7 +41,7 @@ double RectangleMetricAccumulator::Add(const Grasp* top1, const std::vector<Gras
   if (top1 == nullptr) return 0.0;
   const double iou = BestMatchingIoU(*top1, ground_truth);
   for (size_t i = 0; i < kReportedJaccardThresholds.size(); ++i) {
-    if (iou > kReportedJaccardThresholds[i]) ++correct_[i];
+    if (IsCorrectAt(iou, kReportedJaccardThresholds[i])) ++correct_[i];
   }
   return iou;
 }

@@ -65,13 +65,15 @@ TEST_F(CompareCli, PairsImagesPerFoldAndPooled) {
   ASSERT_EQ(t["per_fold"].size(), 2u);
   EXPECT_EQ(t["per_fold"][0]["only_a"], 2);
   EXPECT_NEAR(t["per_fold"][0]["accuracy_a"].get<double>(), 1.0, 1e-12);
-  // At J > 0.35 A loses fold 1's 0.32 and fold 0's 0.3.
+  // At J > 0.35 (and 0.40) A loses fold 1's 0.32 and fold 0's 0.3.
   EXPECT_NEAR(j["thresholds"]["0.40"]["accuracy_a"].get<double>(), 2.0 / 6, 1e-12);
 
   const RunResult text = RunGraspkit("compare " + A() + " " + B());
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("model/pyramid (A \"afpn\", B \"fpn\")"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("folds compared: 2 of 2"), std::string::npos) << text.out;
+  // The pooled J > 0.25 row: 6 images, A 4/6, B 3/6, +16.7 points, only A 2, only B 1, p 1.
+  EXPECT_NE(text.out.find("all         6   0.667   0.500   +16.7"), std::string::npos) << text.out;
 }
 
 TEST_F(CompareCli, ComparesOnlyTheFoldsFinishedInBoth) {
@@ -89,7 +91,16 @@ TEST_F(CompareCli, RefusesWhatCannotBePaired) {
   nlohmann::json other = Protocol("fpn");
   other["test_ids"] = {{1, 2, 4}, {3, 5, 6}};
   WriteRun(dir_.path() / "b", other, {{0.6, 0.1, 0.2}});
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "differ in \"test_ids\"");
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "test_ids/0/2 is 3 in ");
+  // The same protocol, but a fold's scored images differ.
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1}});
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "crops/pcd0103 is scored in");
+  // Malformed per-image lists name the file.
+  nlohmann::json bad = {{"per_image", {{{"folder", 5}, {"name", "x"}, {"id", 1}, {"iou", 0.5}}}}};
+  std::ofstream(dir_.path() / "b" / "fold0.json") << bad.dump();
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json: malformed per_image entry");
+  std::ofstream(dir_.path() / "b" / "fold0.json") << R"({"per_image": null})";
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "per_image is not a list");
   // Folds written before per-image scores were kept: says how to add them.
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}}, false);
   ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "--rescore");

@@ -148,6 +148,19 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   EXPECT_EQ(r.json()["folds_completed"], 1);
   EXPECT_FALSE(std::filesystem::exists(dir_.path() / "folds" / "fold1.json"));
   std::filesystem::rename(dir_.path() / "fold1.json", dir_.path() / "folds" / "fold1.json");
+  // A fold JSON the checkpoint does not reproduce is refused and left as it was.
+  nlohmann::json wrong = fold1;
+  wrong["accuracy"]["0.25"] = wrong["accuracy"]["0.25"].get<double>() == 1.0 ? 0.5 : 1.0;
+  std::ofstream(dir_.path() / "folds" / "fold1.json") << wrong.dump(2);
+  const std::string before = ReadFileToString(dir_.path() / "folds" / "fold1.json");
+  ExpectOneLineError(RunGraspkit(cmd + " --rescore"), 1, "does not reproduce the stored scores");
+  EXPECT_EQ(ReadFileToString(dir_.path() / "folds" / "fold1.json"), before);
+  std::ofstream(dir_.path() / "folds" / "fold1.json") << fold1.dump(2);
+  // --rescore needs a work folder with finished folds.
+  ExpectOneLineError(RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --folds 2 --split object --epochs 1" +
+                                 kTiny + " --rescore -q --work " + Quote((dir_.path() / "nowhere").string())),
+                     1, "has no protocol.json");
+  EXPECT_FALSE(std::filesystem::exists(dir_.path() / "nowhere"));
   // Without its checkpoint a fold cannot be scored again.
   std::filesystem::remove(dir_.path() / "folds" / "fold1.pt");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore"), 1, "fold1.pt is missing");

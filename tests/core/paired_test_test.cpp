@@ -1,6 +1,7 @@
 #include "graspkit/core/paired_test.h"
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@ TEST(PairedTest, McNemarExactMatchesTheBinomialTail) {
   EXPECT_NEAR(McNemarExactP(0, 5), 0.0625, 1e-12);
   EXPECT_NEAR(McNemarExactP(40, 60), 0.05688793364098079, 1e-10);
   EXPECT_NEAR(McNemarExactP(700, 800), 0.010559255466711544, 1e-9);  // large m: log space
+  EXPECT_NEAR(McNemarExactP(1000, 1200), 2.1817026407914712e-05, 1e-12);  // 2^-2200 underflows
   EXPECT_EQ(McNemarExactP(7, 7), 1.0);  // capped at 1
   EXPECT_EQ(McNemarExactP(0, 0), 1.0);
   EXPECT_THROW(McNemarExactP(-1, 3), std::invalid_argument);
@@ -47,6 +49,20 @@ TEST(PairedTest, TableDifferenceAndStandardError) {
   EXPECT_EQ(c.standard_error, 0.0);
   EXPECT_EQ(ComparePaired({}, {}).n, 0);
   EXPECT_THROW(ComparePaired(a, {true}), std::invalid_argument);
+  // The vector form and the table form agree on seeded random items.
+  std::mt19937 rng(7);
+  std::vector<bool> x(500), y(500);
+  int t[4] = {0, 0, 0, 0};
+  for (size_t i = 0; i < x.size(); ++i) {
+    x[i] = rng() % 10 < 8;
+    y[i] = rng() % 10 < 7;
+    ++t[(x[i] ? 0 : 2) + (y[i] ? 0 : 1)];
+  }
+  const PairedComparison v = ComparePaired(x, y), w = ComparePairedCounts(t[0], t[1], t[2], t[3]);
+  EXPECT_EQ(v.only_a, w.only_a);
+  EXPECT_EQ(v.only_b, w.only_b);
+  EXPECT_DOUBLE_EQ(v.difference, w.difference);
+  EXPECT_DOUBLE_EQ(v.p_value, w.p_value);
   EXPECT_THROW(ComparePairedCounts(1, -2, 0, 0), std::invalid_argument);
 }
 

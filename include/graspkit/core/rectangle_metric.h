@@ -25,6 +25,9 @@ inline constexpr std::array<double, 4> kReportedJaccardThresholds{0.25, 0.30, 0.
 /// A threshold's label in tables and JSON: "0.25", "0.30", ...
 std::string JaccardThresholdLabel(double jaccard_threshold);
 
+/// Whether a prediction whose BestMatchingIoU is `iou` is correct at threshold J: IoU above J.
+inline bool IsCorrectAt(double iou, double jaccard_threshold) { return iou > jaccard_threshold; }
+
 /// True when `prediction` matches at least one of `ground_truth` under `params`.
 /// An empty ground truth, or a non-finite prediction, is never matched.
 /// @throws std::invalid_argument for thresholds outside their ranges.
