@@ -1,7 +1,6 @@
 // graspkit compare A B: a paired comparison of two k-fold runs (graspkit eval --folds) tested on
 // the same images — an ablation's verdict with its uncertainty. No LibTorch here: it reads the
 // work folders' protocol.json and foldK.json.
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -84,11 +83,10 @@ void RegisterCompare(CLI::App& app) {
     for (const char* key : {"data", "split", "folds", "test_ids"}) {
       const nlohmann::json va = protocol_a.value(key, nlohmann::json()), vb = protocol_b.value(key, nlohmann::json());
       if (va != vb) {
-        const std::vector<JsonDifference> d = JsonDifferences(va, vb);
-        const std::string where = std::string(key) + (d.empty() || d.front().key.empty() ? "" : "/" + d.front().key);
-        throw DataError("the two runs were not tested on the same images: " + where + " is " +
-                        (d.empty() ? va.dump() : d.front().AText()) + " in " + work_a.string() + ", " +
-                        (d.empty() ? vb.dump() : d.front().BText()) + " in " + work_b.string() +
+        const JsonDifference d = JsonDifferences(va, vb).front();  // va != vb: there is one
+        const std::string where = std::string(key) + (d.key.empty() ? "" : "/" + d.key);
+        throw DataError("the two runs were not tested on the same images: " + where + " is " + d.AText() + " in " +
+                        work_a.string() + ", " + d.BText() + " in " + work_b.string() +
                         " (a paired comparison needs the same data, --folds, --split and --seed)");
       }
     }
@@ -109,7 +107,6 @@ void RegisterCompare(CLI::App& app) {
     }
     // Per threshold: per-fold and pooled correctness vectors, paired by image.
     std::map<std::string, std::vector<bool>> pooled_a, pooled_b;
-    std::map<std::string, nlohmann::json> per_fold;
     std::map<std::string, std::vector<std::pair<int, PairedComparison>>> rows;
     for (int f : folds) {
       const std::map<std::string, double> sa = ReadFoldScores(FoldFile(work_a, f));
@@ -136,9 +133,6 @@ void RegisterCompare(CLI::App& app) {
         }
         const PairedComparison c = ComparePaired(ca, cb);
         rows[label].emplace_back(f, c);
-        nlohmann::json j = ComparisonJson(c);
-        j["fold"] = f;
-        per_fold[label].push_back(j);
         pooled_a[label].insert(pooled_a[label].end(), ca.begin(), ca.end());
         pooled_b[label].insert(pooled_b[label].end(), cb.begin(), cb.end());
       }
@@ -153,8 +147,13 @@ void RegisterCompare(CLI::App& app) {
     if (o->json) {
       nlohmann::json thresholds = nlohmann::json::object();
       for (const auto& [label, c] : pooled) {
+        nlohmann::json per_fold = nlohmann::json::array();
+        for (const auto& [f, fc] : rows.at(label)) {
+          per_fold.push_back(ComparisonJson(fc));
+          per_fold.back()["fold"] = f;
+        }
         thresholds[label] = ComparisonJson(c);
-        thresholds[label]["per_fold"] = per_fold.at(label);
+        thresholds[label]["per_fold"] = per_fold;
       }
       PrintJson({{"a", work_a.string()},
                  {"b", work_b.string()},

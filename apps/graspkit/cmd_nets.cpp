@@ -484,6 +484,12 @@ nlohmann::json ReadFoldResult(const std::filesystem::path& file) {
   return r;
 }
 
+DataError NoPerImageScores(const std::filesystem::path& fold_file) {
+  return DataError(fold_file.string() +
+                   " has no per-image scores (written before they were kept): add --rescore to score its checkpoint "
+                   "again");
+}
+
 // What the results of a fold run depend on: the data (images per folder name: the paths differ
 // between machines), the architecture, the training (less what only changes speed or
 // bookkeeping), the split and each fold's test ids. A work folder records it in protocol.json, and
@@ -600,8 +606,7 @@ void RegisterEval(CLI::App& app) {
         for (size_t f = 0; f < folds.size(); ++f) {
           const std::filesystem::path file = work / ("fold" + std::to_string(f) + ".json");
           if (std::filesystem::is_regular_file(file, ec) && !ReadFoldResult(file).contains("per_image")) {
-            throw DataError(file.string() + " has no per-image scores (written before they were kept): add --rescore "
-                            "to score its checkpoint again");
+            throw NoPerImageScores(file);
           }
         }
       }
@@ -679,8 +684,7 @@ void RegisterEval(CLI::App& app) {
         }
         if (!o->per_image.empty()) {
           if (!result.contains("per_image")) {
-            throw DataError(result_file.string() + " has no per-image scores (written before they were kept): add "
-                            "--rescore to score its checkpoint again");
+            throw NoPerImageScores(result_file);
           }
           per_image.emplace_back(static_cast<int>(f), ReadPerImage(result.at("per_image"), result_file.string()));
         }
