@@ -19,8 +19,32 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+option(GRASPKIT_WITH_SIM "Build the MuJoCo simulation layer (graspkit::sim)" ON)
+option(GRASPKIT_WITH_NETS "Build the LibTorch grasp detector (graspkit::nets) and its commands" ON)
+
+# Every dependency is found once, here: imported targets are visible in this directory and all
+# below it (src/, apps/, tests/, bench/), so no subdirectory needs its own find_package.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+if(GRASPKIT_WITH_VISION)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+endif()
+set(GRASPKIT_HAS_SIM 0)
+if(GRASPKIT_WITH_SIM)
+  find_package(mujoco QUIET)
+  find_package(OpenGL QUIET COMPONENTS EGL)
+  if(mujoco_FOUND AND OpenGL_EGL_FOUND)
+    include(cmake/graspkitMujocoIncludes.cmake)  # shared with the installed package config
+    set(GRASPKIT_HAS_SIM 1)
+  else()
+    message(STATUS "graspkit: MuJoCo or EGL not found, graspkit::sim is not built")
+  endif()
+endif()
+set(GRASPKIT_HAS_NETS 0)
+if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
+  find_package(Torch REQUIRED)
+  set(GRASPKIT_HAS_NETS 1)
+endif()
 
 add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wpedantic>)
 
@@ -41,16 +65,6 @@ endif()
 install(DIRECTORY include/graspkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT graspkitTargets NAMESPACE graspkit::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)
-if(TARGET graspkit_sim)
-  set(GRASPKIT_HAS_SIM 1)
-else()
-  set(GRASPKIT_HAS_SIM 0)
-endif()
-if(TARGET graspkit_nets)
-  set(GRASPKIT_HAS_NETS 1)
-else()
-  set(GRASPKIT_HAS_NETS 0)
-endif()
 configure_package_config_file(cmake/graspkitConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)
@@ -58,4 +72,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/graspkitConfigVersi
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/graspkitConfigVersion.cmake
+              ${CMAKE_CURRENT_SOURCE_DIR}/cmake/graspkitMujocoIncludes.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspkit)

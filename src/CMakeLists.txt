@@ -1,4 +1,5 @@
-# Libraries, cut along the heavy dependencies (STYLE.md habit 2).
+# Libraries, cut along the heavy dependencies (STYLE.md habit 2). docs/architecture.md draws
+# the targets and what each may include. Every source is listed: a new file is a visible change.
 function(graspkit_library name)
   add_library(graspkit_${name} ${ARGN})
   add_library(graspkit::${name} ALIAS graspkit_${name})
@@ -11,66 +12,123 @@ function(graspkit_library name)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
-# core: Eigen only — geometry, camera, kinematics.
-file(GLOB GRASPKIT_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp core/kinematics/*.cpp)
-graspkit_library(core ${GRASPKIT_CORE_SOURCES})
+# core: Eigen only — geometry, camera, statistics, file I/O, kinematics.
+graspkit_library(core
+  core/camera.cpp
+  core/file_io.cpp
+  core/grasp.cpp
+  core/grasp_pose.cpp
+  core/paired_test.cpp
+  core/rectangle_metric.cpp
+  core/rotated_iou.cpp
+  core/rotation.cpp
+  core/stats.cpp
+  core/kinematics/analytic_ik.cpp
+  core/kinematics/ga_newton_ik.cpp
+  core/kinematics/ik_solve.cpp
+  core/kinematics/robot_model.cpp)
 target_link_libraries(graspkit_core PUBLIC Eigen3::Eigen)
 
-# config: strict JSON <-> typed structs (intrinsics, hand-eye, ...). nlohmann-json only.
-file(GLOB GRASPKIT_CONFIG_SOURCES CONFIGURE_DEPENDS config/*.cpp)
-graspkit_library(config ${GRASPKIT_CONFIG_SOURCES})
+# motion: grasp planning (pre-grasp offset, θ/θ + π flip, table clearance, the IK branch
+# nearest the current joints, reachability) and joint trajectories. Eigen only, like core: the
+# demo, the pipeline and the simulation all plan through it.
+graspkit_library(motion
+  motion/grasp_plan.cpp
+  motion/trajectory.cpp)
+target_link_libraries(graspkit_motion PUBLIC graspkit::core)
+
+# config: the strict-JSON engine and typed structs (intrinsics, hand-eye, grasps). nlohmann-json only.
+graspkit_library(config
+  config/json_config.cpp
+  config/strict_json.cpp)
 target_link_libraries(graspkit_config PUBLIC graspkit::core nlohmann_json::nlohmann_json)
 
 if(GRASPKIT_WITH_VISION)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
   # data: Cornell loader, splits. OpenCV for image I/O.
-  file(GLOB GRASPKIT_DATA_SOURCES CONFIGURE_DEPENDS data/*.cpp)
-  graspkit_library(data ${GRASPKIT_DATA_SOURCES})
-  target_link_libraries(graspkit_data PUBLIC graspkit::core ${OpenCV_LIBS})
-  target_include_directories(graspkit_data PUBLIC ${OpenCV_INCLUDE_DIRS})
+  graspkit_library(data
+    data/cornell.cpp
+    data/splits.cpp)
+  target_link_libraries(graspkit_data PUBLIC graspkit::core opencv_core opencv_imgcodecs PRIVATE opencv_imgproc)
 
-  # vision: drawing, image <-> core views, background differencing.
-  file(GLOB GRASPKIT_VISION_SOURCES CONFIGURE_DEPENDS vision/*.cpp)
-  graspkit_library(vision ${GRASPKIT_VISION_SOURCES})
-  target_link_libraries(graspkit_vision PUBLIC graspkit::core ${OpenCV_LIBS})
-  target_include_directories(graspkit_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
+  # vision: drawing, image <-> core views, the synthetic scene.
+  graspkit_library(vision
+    vision/draw.cpp
+    vision/image_view.cpp
+    vision/synthetic_scene.cpp)
+  target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc)
 endif()
 
 # sim: the MuJoCo 2.2.2 work cell (scene, headless EGL rendering, grasp trials). MuJoCo + EGL,
-# no OpenCV; skipped when either is missing.
-option(GRASPKIT_WITH_SIM "Build the MuJoCo simulation layer (graspkit::sim)" ON)
-if(GRASPKIT_WITH_SIM)
-  find_package(mujoco QUIET)
-  find_package(OpenGL QUIET COMPONENTS EGL)
-  if(mujoco_FOUND AND OpenGL_EGL_FOUND)
-    # Debian's mujoco target names /usr/include/libqhull_r, which only libqhull-dev provides:
-    # keep the include folders that exist. Global, so that apps/ and tests/ see it too.
-    get_target_property(_mj_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
-    set(_mj_existing)
-    foreach(_dir IN LISTS _mj_includes)
-      if(EXISTS "${_dir}")
-        list(APPEND _mj_existing "${_dir}")
-      endif()
-    endforeach()
-    set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_existing}"
-                          IMPORTED_GLOBAL TRUE)
-    file(GLOB GRASPKIT_SIM_SOURCES CONFIGURE_DEPENDS sim/*.cpp)
-    graspkit_library(sim ${GRASPKIT_SIM_SOURCES})
-    target_link_libraries(graspkit_sim PUBLIC graspkit::core mujoco::mujoco PRIVATE OpenGL::EGL)
-  else()
-    message(STATUS "graspkit: MuJoCo or EGL not found, graspkit::sim is not built")
-  endif()
+# no OpenCV.
+if(GRASPKIT_HAS_SIM)
+  graspkit_library(sim
+    sim/grasp_source.cpp
+    sim/grasp_trial.cpp
+    sim/objects.cpp
+    sim/renderer.cpp
+    sim/scene.cpp
+    sim/scene_hifi.cpp
+    sim/torque_experiment.cpp
+    sim/trials.cpp
+    sim/xml_lite.cpp)
+  target_link_libraries(graspkit_sim PUBLIC graspkit::core graspkit::motion mujoco::mujoco PRIVATE OpenGL::EGL)
 endif()
 
 # nets: the LibTorch grasp detector (Faster R-CNN + FPN/AFPN), its training and evaluation.
-# Only src/nets/{ops,layers,grasp_rcnn,detector,train}.cpp include LibTorch (slow to compile);
-# the public headers grasp_detector.h, train.h, evaluate.h, model_config.h, letterbox.h do not.
-option(GRASPKIT_WITH_NETS "Build the LibTorch grasp detector (graspkit::nets) and its commands" ON)
-if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
-  find_package(Torch REQUIRED)
-  file(GLOB GRASPKIT_NETS_SOURCES CONFIGURE_DEPENDS nets/*.cpp)
-  graspkit_library(nets ${GRASPKIT_NETS_SOURCES})
-  target_link_libraries(graspkit_nets PUBLIC graspkit::core graspkit::config ${TORCH_LIBRARIES} ${OpenCV_LIBS}
-                        nlohmann_json::nlohmann_json)
-  target_include_directories(graspkit_nets PUBLIC ${OpenCV_INCLUDE_DIRS})
+# Only ops, layers, grasp_rcnn, detector and train include LibTorch (slow to compile). The
+# public headers (include/graspkit/nets) include none; the LibTorch layer's headers are private
+# (src/nets/*.h), and so is LibTorch itself: consumers link it only at link time.
+if(GRASPKIT_HAS_NETS)
+  graspkit_library(nets
+    nets/bench_detect.cpp
+    nets/compare_runs.cpp
+    nets/cornell_images.cpp
+    nets/cross_validate.cpp
+    nets/detector.cpp
+    nets/evaluate.cpp
+    nets/fold_file.cpp
+    nets/grasp_rcnn.cpp
+    nets/layers.cpp
+    nets/letterbox.cpp
+    nets/model_config.cpp
+    nets/model_lookup.cpp
+    nets/ops.cpp
+    nets/train.cpp
+    nets/train_log.cpp)
+  target_include_directories(graspkit_nets PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(graspkit_nets PUBLIC graspkit::core graspkit::config graspkit::data opencv_core
+                        PRIVATE torch opencv_imgproc nlohmann_json::nlohmann_json)
+  # The default model's last fallback: <source tree>/models/default.pt (model_lookup.cpp).
+  target_compile_definitions(graspkit_nets PRIVATE GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# pipeline: image → grasp per object → base-frame pose → joints (graspkit/pipeline). The one
+# place the detector, the camera module and the planner meet; `demo` and `detect` run it.
+# Without the nets layer only PlanImageGrasp (a given grasp → pose → joints) is built.
+if(GRASPKIT_WITH_VISION)
+  set(_pipeline_sources pipeline/plan_image_grasp.cpp)
+  if(GRASPKIT_HAS_NETS)
+    list(APPEND _pipeline_sources pipeline/grasp_pipeline.cpp)
+  endif()
+  graspkit_library(pipeline ${_pipeline_sources})
+  target_include_directories(graspkit_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(graspkit_pipeline PUBLIC graspkit::motion graspkit::vision opencv_core)
+  if(GRASPKIT_HAS_NETS)
+    target_link_libraries(graspkit_pipeline PUBLIC graspkit::nets)
+  endif()
+endif()
+
+# sim_detector: the simulator's frames as OpenCV images and, with the nets layer, graspkit::nets'
+# detector behind sim::FrameDetector (sim trials --detector). Its own small target, so that
+# graspkit::sim links no network nor OpenCV, and graspkit::nets no simulator.
+if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
+  set(_sim_detector_sources sim_detector/frame_image.cpp)
+  if(GRASPKIT_HAS_NETS)
+    list(APPEND _sim_detector_sources sim_detector/nets_frame_detector.cpp)
+  endif()
+  graspkit_library(sim_detector ${_sim_detector_sources})
+  target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core)
+  if(GRASPKIT_HAS_NETS)
+    target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets)
+  endif()
 endif()

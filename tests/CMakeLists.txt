@@ -15,27 +15,75 @@ function(graspkit_test_binary name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "${T_ENV}")
 endfunction()
 
-file(GLOB CORE_TESTS CONFIGURE_DEPENDS core/*_test.cpp core/kinematics/*_test.cpp)
-graspkit_test_binary(core_tests SOURCES ${CORE_TESTS} LIBS graspkit::core graspkit::config)
+graspkit_test_binary(core_tests SOURCES
+    core/camera_test.cpp
+    core/file_io_test.cpp
+    core/grasp_pose_test.cpp
+    core/grasp_test.cpp
+    core/json_config_test.cpp
+    core/paired_test_test.cpp
+    core/rectangle_metric_test.cpp
+    core/rotated_iou_test.cpp
+    core/stats_test.cpp
+    core/strict_json_test.cpp
+    core/kinematics/analytic_ik_test.cpp
+    core/kinematics/fast_math_test.cpp
+    core/kinematics/ga_newton_ik_test.cpp
+    core/kinematics/ik_solve_test.cpp
+    core/kinematics/robot_model_test.cpp
+  LIBS graspkit::core graspkit::config)
+
+graspkit_test_binary(motion_tests SOURCES
+    motion/grasp_plan_test.cpp
+    motion/trajectory_test.cpp
+  LIBS graspkit::motion)
 
 if(GRASPKIT_WITH_VISION)
-  file(GLOB DATA_TESTS CONFIGURE_DEPENDS data/*_test.cpp vision/*_test.cpp)
-  graspkit_test_binary(data_vision_tests SOURCES ${DATA_TESTS} LIBS graspkit::data graspkit::vision)
+  graspkit_test_binary(data_vision_tests SOURCES
+      data/cornell_test.cpp
+      data/splits_test.cpp
+      vision/draw_test.cpp
+    LIBS graspkit::data graspkit::vision)
 
-  file(GLOB CLI_TESTS CONFIGURE_DEPENDS cli/*_test.cpp)
-  graspkit_test_binary(cli_tests SOURCES ${CLI_TESTS} LIBS graspkit::data nlohmann_json::nlohmann_json)
+  graspkit_test_binary(cli_tests SOURCES
+      cli/compare_cli_test.cpp
+      cli/foundation_cli_test.cpp
+      cli/ik_cli_test.cpp
+      cli/nets_cli_test.cpp
+      cli/sim_cli_test.cpp
+    LIBS graspkit::data nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
   add_dependencies(cli_tests graspkit)
 endif()
 
+# The IK bench harness behind `graspkit bench ik` (graspkit_bench, defined with the CLI).
+if(TARGET graspkit_bench)
+  graspkit_test_binary(bench_tests SOURCES
+      bench/ik_bench_test.cpp
+    LIBS graspkit_bench)
+endif()
+
 # The LibTorch grasp detector: ops against direct references, shapes, checkpoints, a tiny overfit.
-if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
-  find_package(Torch REQUIRED)  # its imported targets are directory-scoped
-  file(GLOB NETS_TESTS CONFIGURE_DEPENDS nets/*_test.cpp)
+# The suite also tests the private LibTorch layer (src/nets/*.h), so it includes src/ and links torch.
+if(GRASPKIT_HAS_NETS)
   # What the graspkit CLI sets with mallopt (apps/graspkit/main.cpp): keep freed memory, so that
   # training steps do not fault their activations in again.
-  graspkit_test_binary(nets_tests SOURCES ${NETS_TESTS} LIBS graspkit::nets graspkit::data
+  graspkit_test_binary(nets_tests SOURCES
+      nets/compare_runs_test.cpp
+      nets/config_letterbox_test.cpp
+      nets/fold_file_test.cpp
+      nets/model_test.cpp
+      nets/ops_test.cpp
+      nets/shipped_model_test.cpp
+      nets/train_test.cpp
+    LIBS graspkit::nets graspkit::data torch
     ENV "GLIBC_TUNABLES=glibc.malloc.trim_threshold=18446744073709551615:glibc.malloc.mmap_max=0:glibc.malloc.top_pad=268435456")
+  target_include_directories(nets_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+  # The pipeline with a detector of the test's own: no model file, no training.
+  graspkit_test_binary(pipeline_tests SOURCES
+      pipeline/grasp_pipeline_test.cpp
+    LIBS graspkit::pipeline graspkit::vision opencv_imgproc)
 endif()
 
 # A consumer project built against the installed package (OMPL's tests/cmake_export habit).
@@ -44,11 +92,16 @@ add_test(NAME cmake_export_consumer
     -DGRASPKIT_BINARY_DIR=${PROJECT_BINARY_DIR}
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/cmake_export
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_export_work
+    -DREADME=${PROJECT_SOURCE_DIR}/README.md
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.cmake)
 set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
 
 # The MuJoCo simulation layer (its assets-dependent tests skip when ../shared is absent).
 if(TARGET graspkit::sim)
-  file(GLOB SIM_TESTS CONFIGURE_DEPENDS sim/*_test.cpp)
-  graspkit_test_binary(sim_tests SOURCES ${SIM_TESTS} LIBS graspkit::sim)
+  graspkit_test_binary(sim_tests SOURCES
+      sim/experiments_test.cpp
+      sim/grasp_trial_test.cpp
+      sim/renderer_test.cpp
+      sim/scene_test.cpp
+    LIBS graspkit::sim)
 endif()

@@ -1,25 +1,37 @@
 find_package(CLI11 REQUIRED)
-file(GLOB GRASPKIT_CLI_SOURCES CONFIGURE_DEPENDS *.cpp)
-add_executable(graspkit ${GRASPKIT_CLI_SOURCES})
+add_executable(graspkit
+  main.cpp
+  io.cpp
+  cmd_bench.cpp
+  cmd_compare.cpp
+  cmd_dataset.cpp
+  cmd_detect.cpp
+  cmd_eval.cpp
+  cmd_ik.cpp
+  cmd_nets.cpp
+  cmd_pose.cpp
+  cmd_sim.cpp
+  cmd_train.cpp)
 target_compile_definitions(graspkit PRIVATE GRASPKIT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(graspkit PRIVATE graspkit::core graspkit::config graspkit::data graspkit::vision
+                      graspkit::motion graspkit::pipeline
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The `sim` commands (cmd_sim.cpp) when the MuJoCo layer is built.
 if(TARGET graspkit::sim)
-  target_link_libraries(graspkit PRIVATE graspkit::sim)
-  target_compile_definitions(graspkit PRIVATE GRASPKIT_HAVE_SIM=1)
+  target_sources(graspkit PRIVATE cmd_sim_trials.cpp)
+  target_link_libraries(graspkit PRIVATE graspkit::sim graspkit::sim_detector)
+  target_compile_definitions(graspkit PRIVATE GRASPKIT_HAS_SIM=1)
 endif()
-# `graspkit bench ik` compares against KDL through bench/kdl_ik.h (graspkit_bench_kdl, defined in
-# bench/ when orocos_kdl is found; the generator expressions test for it once all is configured).
-target_link_libraries(graspkit PRIVATE $<TARGET_NAME_IF_EXISTS:graspkit_bench_kdl>)
-target_compile_definitions(graspkit PRIVATE $<$<TARGET_EXISTS:graspkit_bench_kdl>:GRASPKIT_HAVE_KDL=1>)
+# `graspkit bench ik` runs the harness of bench/ik_bench.h (graspkit_bench, with the KDL baseline
+# when orocos_kdl is found), defined here whether or not GRASPKIT_BUILD_BENCH adds bench/.
+include(${PROJECT_SOURCE_DIR}/bench/graspkit_bench.cmake)
+target_link_libraries(graspkit PRIVATE graspkit_bench)
 install(TARGETS graspkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The detector commands (cmd_nets.cpp: train, eval, detect, bench detect). Without the nets layer
 # they are still registered and say how to enable them. The default model is looked up next to
 # an installed executable (share/graspkit/models) and then in this source tree (models/).
-if(GRASPKIT_WITH_NETS)
-  find_package(Torch REQUIRED)  # its imported targets are directory-scoped
+if(GRASPKIT_HAS_NETS)
   target_link_libraries(graspkit PRIVATE graspkit::nets)
   target_compile_definitions(graspkit PRIVATE GRASPKIT_HAS_NETS GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   install(FILES ${PROJECT_SOURCE_DIR}/models/default.pt DESTINATION ${CMAKE_INSTALL_DATADIR}/graspkit/models OPTIONAL)

@@ -1,53 +1,22 @@
 // graspkit compare A B: a paired comparison of two k-fold runs (graspkit eval --folds) tested on
-// the same images — an ablation's verdict with its uncertainty. No LibTorch here: it reads the
-// work folders' protocol.json and foldK.json.
+// the same images — an ablation's verdict with its uncertainty. The comparison is
+// nets::CompareRuns (no LibTorch); this file prints it.
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "commands.h"
-#include "graspkit/core/error.h"
 #include "graspkit/core/paired_test.h"
 #include "graspkit/core/rectangle_metric.h"
+#ifdef GRASPKIT_HAS_NETS
+#include "graspkit/nets/compare_runs.h"
+#endif
 
 namespace graspkit::cli {
+
+#ifdef GRASPKIT_HAS_NETS
 namespace {
-
-namespace fs = std::filesystem;
-
-nlohmann::json ReadProtocol(const fs::path& work) {
-  std::error_code ec;
-  if (!fs::is_directory(work, ec)) throw DataError(work.string() + " is not a folder");
-  const fs::path file = work / "protocol.json";
-  if (!fs::is_regular_file(file, ec)) {
-    throw DataError(work.string() + " has no protocol.json: not a work folder of graspkit eval --folds");
-  }
-  const nlohmann::json protocol = ReadJsonFile(file);
-  GRASPKIT_CHECK_DATA(protocol.is_object() && protocol.contains("folds") && protocol.at("folds").is_number_integer() &&
-                          protocol.at("folds").get<int>() > 0,
-                      file.string(), ": no \"folds\" count");
-  return protocol;
-}
-
-fs::path FoldFile(const fs::path& work, int fold) { return work / ("fold" + std::to_string(fold) + ".json"); }
-
-// A finished fold's per-image scores, "folder/name" → IoU.
-std::map<std::string, double> ReadFoldScores(const fs::path& file) {
-  const nlohmann::json result = ReadJsonFile(file);
-  if (!result.is_object() || !result.contains("per_image")) {
-    throw DataError(file.string() + " has no per-image scores (written before they were kept): run its graspkit "
-                    "eval --folds command again with --rescore");
-  }
-  std::map<std::string, double> scores;
-  for (const ScoredImage& s : ReadPerImage(result.at("per_image"), file.string())) {
-    const std::string key = s.folder + "/" + s.name;
-    GRASPKIT_CHECK_DATA(scores.emplace(key, s.iou).second, file.string(), ": ", key, " is scored twice");
-  }
-  return scores;
-}
 
 nlohmann::json ComparisonJson(const PairedComparison& c) {
   return {{"images", c.n},           {"accuracy_a", c.accuracy_a}, {"accuracy_b", c.accuracy_b},
@@ -77,94 +46,33 @@ void RegisterCompare(CLI::App& app) {
   cmd->add_option("B", o->b, "Work folder of the second run")->required();
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
-    const fs::path work_a = o->a, work_b = o->b;
-    const nlohmann::json protocol_a = ReadProtocol(work_a), protocol_b = ReadProtocol(work_b);
-    // Pairing needs the same images in the same folds; everything else may differ and is listed.
-    for (const char* key : {"data", "split", "folds", "test_ids"}) {
-      const nlohmann::json va = protocol_a.value(key, nlohmann::json()), vb = protocol_b.value(key, nlohmann::json());
-      if (va != vb) {
-        const JsonDifference d = JsonDifferences(va, vb).front();  // va != vb: there is one
-        const std::string where = std::string(key) + (d.key.empty() ? "" : "/" + d.key);
-        throw DataError("the two runs were not tested on the same images: " + where + " is " + d.AText() + " in " +
-                        work_a.string() + ", " + d.BText() + " in " + work_b.string() +
-                        " (a paired comparison needs the same data, --folds, --split and --seed)");
-      }
-    }
-    const int total_folds = protocol_a.at("folds").get<int>();
-    std::vector<int> folds;
-    int finished_a = 0, finished_b = 0;
-    std::error_code ec;
-    for (int f = 0; f < total_folds; ++f) {
-      const bool in_a = fs::is_regular_file(FoldFile(work_a, f), ec);
-      const bool in_b = fs::is_regular_file(FoldFile(work_b, f), ec);
-      finished_a += in_a;
-      finished_b += in_b;
-      if (in_a && in_b) folds.push_back(f);
-    }
-    if (folds.empty()) {
-      throw DataError(internal::Concat("no fold is finished in both ", work_a.string(), " (", finished_a,
-                                       " finished) and ", work_b.string(), " (", finished_b, ")"));
-    }
-    // Per threshold: per-fold and pooled correctness vectors, paired by image.
-    std::map<std::string, std::vector<bool>> pooled_a, pooled_b;
-    std::map<std::string, std::vector<std::pair<int, PairedComparison>>> rows;
-    for (int f : folds) {
-      const std::map<std::string, double> sa = ReadFoldScores(FoldFile(work_a, f));
-      const std::map<std::string, double> sb = ReadFoldScores(FoldFile(work_b, f));
-      for (const auto& [key, iou] : sa) {
-        if (!sb.count(key)) {
-          throw DataError(internal::Concat("fold ", f, ": ", key, " is scored in ", work_a.string(), " but not in ",
-                                           work_b.string()));
-        }
-      }
-      if (sa.size() != sb.size()) {
-        throw DataError(internal::Concat("fold ", f, ": ", work_b.string(), " scores ", sb.size(), " images, ",
-                                         work_a.string(), " ", sa.size()));
-      }
-      if (sa.empty()) {
-        throw DataError(internal::Concat("fold ", f, ": no scored image in ", FoldFile(work_a, f).string()));
-      }
-      for (double t : kReportedJaccardThresholds) {
-        const std::string label = JaccardThresholdLabel(t);
-        std::vector<bool> ca, cb;
-        for (const auto& [key, iou] : sa) {
-          ca.push_back(IsCorrectAt(iou, t));
-          cb.push_back(IsCorrectAt(sb.at(key), t));
-        }
-        const PairedComparison c = ComparePaired(ca, cb);
-        rows[label].emplace_back(f, c);
-        pooled_a[label].insert(pooled_a[label].end(), ca.begin(), ca.end());
-        pooled_b[label].insert(pooled_b[label].end(), cb.begin(), cb.end());
-      }
-    }
-    std::map<std::string, PairedComparison> pooled;
-    for (const auto& [label, ca] : pooled_a) pooled[label] = ComparePaired(ca, pooled_b.at(label));
+    const nets::RunComparison r = nets::CompareRuns(o->a, o->b);
+    const std::string work_a = std::filesystem::path(o->a).string(), work_b = std::filesystem::path(o->b).string();
     nlohmann::json differences = nlohmann::json::array();
-    for (const JsonDifference& d : JsonDifferences(protocol_a, protocol_b)) {
+    for (const nets::JsonDifference& d : r.protocol_differences) {
       differences.push_back({{"key", d.key}, {"a", d.a}, {"b", d.b}});
     }
-
     if (o->json) {
       nlohmann::json thresholds = nlohmann::json::object();
-      for (const auto& [label, c] : pooled) {
+      for (const auto& [label, t] : r.thresholds) {
         nlohmann::json per_fold = nlohmann::json::array();
-        for (const auto& [f, fc] : rows.at(label)) {
+        for (const auto& [f, fc] : t.per_fold) {
           per_fold.push_back(ComparisonJson(fc));
           per_fold.back()["fold"] = f;
         }
-        thresholds[label] = ComparisonJson(c);
+        thresholds[label] = ComparisonJson(t.pooled);
         thresholds[label]["per_fold"] = per_fold;
       }
-      PrintJson({{"a", work_a.string()},
-                 {"b", work_b.string()},
+      PrintJson({{"a", work_a},
+                 {"b", work_b},
                  {"protocol_differences", differences},
-                 {"folds", total_folds},
-                 {"folds_compared", folds},
-                 {"images", pooled.begin()->second.n},
+                 {"folds", r.folds},
+                 {"folds_compared", r.folds_compared},
+                 {"images", r.thresholds.begin()->second.pooled.n},
                  {"thresholds", thresholds}});
       return;
     }
-    std::printf("A: %s\nB: %s\n", work_a.string().c_str(), work_b.string().c_str());
+    std::printf("A: %s\nB: %s\n", work_a.c_str(), work_b.c_str());
     if (differences.empty()) {
       std::printf("the protocols are identical\n");
     } else {
@@ -177,16 +85,27 @@ void RegisterCompare(CLI::App& app) {
     }
     std::printf("folds compared: %zu of %d; A, B: top-1 accuracy; A-B and SE (its paired standard error) in points; "
                 "only A / only B: images right for one run only; p: exact McNemar test, two-sided\n\n",
-                folds.size(), total_folds);
+                r.folds_compared.size(), r.folds);
     const char* header = "%-6s %6s  %6s  %6s  %6s  %5s  %6s  %6s  %6s\n";
     std::printf("J > 0.25, by fold\n");
     std::printf(header, "fold", "images", "A", "B", "A-B", "SE", "only A", "only B", "p");
-    for (const auto& [f, c] : rows.at(JaccardThresholdLabel(0.25))) PrintRow(std::to_string(f), c);
-    PrintRow("all", pooled.at(JaccardThresholdLabel(0.25)));
+    const nets::ThresholdComparison& at25 = r.thresholds.at(JaccardThresholdLabel(0.25));
+    for (const auto& [f, c] : at25.per_fold) PrintRow(std::to_string(f), c);
+    PrintRow("all", at25.pooled);
     std::printf("\npooled, by Jaccard threshold\n");
     std::printf(header, "J >", "images", "A", "B", "A-B", "SE", "only A", "only B", "p");
-    for (const auto& [label, c] : pooled) PrintRow(label, c);
+    for (const auto& [label, t] : r.thresholds) PrintRow(label, t.pooled);
   });
 }
+
+#else  // built without GRASPKIT_WITH_NETS: the fold files are read by graspkit::nets
+
+void RegisterCompare(CLI::App& app) {
+  auto* cmd = app.add_subcommand("compare", "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
+  cmd->allow_extras();
+  cmd->callback([] { throw UsageError("graspkit compare: built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
+}
+
+#endif
 
 }  // namespace graspkit::cli

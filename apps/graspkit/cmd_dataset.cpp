@@ -187,21 +187,16 @@ void RegisterScore(CLI::App& app) {
     // Every image of the folder is scored: one without a prediction counts as wrong, so a
     // prediction file cannot raise its accuracy by leaving out the hard images.
     RectangleMetricAccumulator acc;
-    int no_ground_truth = 0, unpredicted = 0;
     for (const auto& [name, sample] : by_name) {
       const CornellLabels labels = LoadLabels(sample);
-      if (labels.positive.empty()) {
-        ++no_ground_truth;
-        continue;
-      }
       if (!pred.contains(name)) {
-        ++unpredicted;
-        acc.Add(nullptr, labels.positive);
+        acc.AddTop1(nullptr, labels.positive);
         continue;
       }
       const std::vector<Grasp> ranked = GraspListFromJson(pred.at(name), o->pred + ": " + name);
-      acc.Add(ranked.empty() ? nullptr : &ranked.front(), labels.positive);
+      acc.AddTop1(&ranked, labels.positive);
     }
+    const int unpredicted = acc.unpredicted(), no_ground_truth = acc.no_ground_truth();
     GRASPKIT_CHECK_DATA(acc.images() > 0, o->data, ": no image with ground truth to score");
     if (o->json) {
       PrintJson({{"images", acc.images()},

@@ -16,6 +16,8 @@
 #include "graspkit/vision/draw.h"
 #include "graspkit/vision/image_view.h"
 #include "graspkit/vision/synthetic_scene.h"
+#include "graspkit/motion/grasp_plan.h"
+#include "graspkit/pipeline/grasp_pipeline.h"
 
 namespace graspkit::cli {
 namespace {
@@ -43,6 +45,8 @@ nlohmann::json PoseJson(const GripperPose& pose) {
           {"depth_m", pose.depth_m},
           {"depth_valid_pixels", pose.depth_valid_pixels}};
 }
+
+nlohmann::json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
 
 void PrintPoseText(const Grasp& g, const GripperPose& pose) {
   const Eigen::Vector3d& p = pose.X_BG.translation();
@@ -117,24 +121,42 @@ void RegisterDemo(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const SyntheticScene scene = MakeSyntheticScene();
+    // The arm: the tool frame T is the gripper frame G (z = approach), tool_m beyond the flange.
+    Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
+    X_FT.translation() = Eigen::Vector3d(0, 0, o->tool_m);
+    PipelineInput input;
+    input.bgr = scene.rgb;
+    input.depth = scene.depth;
+    input.camera = scene.camera;
+    input.X_BC = scene.X_BC;
+    input.robot = RobotModel::FromName(o->robot).WithTool(X_FT);
+    input.q_current = motion::HomeJoints();
+    PipelineParams params;
+    params.model = o->model;
+    params.plan.table_z_m = 0.0;  // the scene's table is the base frame's z = 0 plane
     // The grasp: the detector's best on the colour image (the real pipeline), or the reference.
-    Grasp grasp = scene.grasp;
+    ObjectGrasp object;
     std::string source = "reference";
     nlohmann::json detector_json;
     std::string detector_line;
 #ifdef GRASPKIT_HAS_NETS
     if (!o->reference) {
-      const DetectedGrasps d = DetectOnce(scene.rgb, o->model, 2);
-      if (d.grasps.empty()) throw DataError("the detector (" + d.model.string() + ") found no grasp in the demo image");
-      grasp = d.grasps.front();
+      params.model = ResolveModel(o->model);
+      GraspPipeline pipeline(params);
+      const PipelineResult r = pipeline.Run(input);
+      object = r.objects.front();
+      if (!object.grasp) {
+        throw DataError("the detector (" + pipeline.model().string() + ") found no grasp in the demo image");
+      }
       source = "detector";
+      const Grasp& grasp = *object.grasp;
       const double iou = RotatedIoU(grasp, scene.grasp);
       const double angle_deg = RadToDeg(GraspAngleDistance(grasp.theta, scene.grasp.theta));
       const double offset_px = std::hypot(grasp.x - scene.grasp.x, grasp.y - scene.grasp.y);
-      detector_json = {{"model", d.model.string()},
-                       {"describe", d.describe},
-                       {"grasps", d.grasps.size()},
-                       {"ms", d.total_ms},
+      detector_json = {{"model", pipeline.model().string()},
+                       {"describe", pipeline.Describe()},
+                       {"grasps", r.ranked.size()},
+                       {"ms", r.detection.total_ms},
                        {"iou_with_reference", iou},
                        {"angle_to_reference_deg", angle_deg},
                        {"centre_offset_px", offset_px}};
@@ -143,24 +165,22 @@ void RegisterDemo(CLI::App& app) {
                     "detector             %s, %.0f ms (the first detection of a process)\nreference grasp      x "
                     "%.1f  y %.1f  w %.1f  h %.1f  theta %.1f  (detected: centre %.1f px, angle %.1f deg away, IoU "
                     "%.2f)\n",
-                    d.describe.c_str(), d.total_ms, scene.grasp.x, scene.grasp.y, scene.grasp.w, scene.grasp.h,
-                    RadToDeg(scene.grasp.theta), offset_px, angle_deg, iou);
+                    pipeline.Describe().c_str(), r.detection.total_ms, scene.grasp.x, scene.grasp.y, scene.grasp.w,
+                    scene.grasp.h, RadToDeg(scene.grasp.theta), offset_px, angle_deg, iou);
       detector_line = line;
     }
 #else
     if (!o->model.empty()) throw UsageError("--model: this graspkit was built without the detector");
 #endif
-    const GripperPose pose = GraspToBase(grasp, ViewOfDepth(scene.depth), scene.camera, scene.X_BC);
+    if (source == "reference") object = PlanImageGrasp(scene.grasp, input, params);
+    if (!object.pose) throw DataError("the demo grasp has no pose: " + object.reason);
+    if (!object) throw DataError("the demo grasp is out of the " + o->robot + "'s reach: " + object.reason);
+    const Grasp& grasp = *object.grasp;
+    const GripperPose& pose = *object.pose;
+    const motion::GraspPlan& plan = *object.plan;
     const double position_error_m = (pose.X_BG.translation() - scene.X_BO.translation()).norm();
-    // The arm: the tool frame T is the gripper frame G (z = approach), tool_m beyond the flange.
-    Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
-    X_FT.translation() = Eigen::Vector3d(0, 0, o->tool_m);
-    const RobotModel arm = RobotModel::FromName(o->robot).WithTool(X_FT);
-    JointVector q_home;
-    q_home << 0, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0;
-    const int branches = static_cast<int>(AnalyticIk(arm, pose.X_BG).size());
-    const std::optional<JointVector> q = NearestAnalyticIk(arm, pose.X_BG, q_home);
-    if (!q) throw DataError("the demo grasp is out of the " + o->robot + "'s reach");
+    const int branches = static_cast<int>(AnalyticIk(*input.robot, plan.X_BT_grasp).size());
+    const JointVector& q = plan.q_grasp;
     if (!o->out_dir.empty()) {
       std::filesystem::create_directories(o->out_dir);
       const std::filesystem::path dir(o->out_dir);
@@ -181,7 +201,8 @@ void RegisterDemo(CLI::App& app) {
       j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
       j["position_error_m"] = position_error_m;
       j["robot"] = o->robot;
-      j["q_rad"] = {(*q)[0], (*q)[1], (*q)[2], (*q)[3], (*q)[4], (*q)[5]};
+      j["q_rad"] = JointsJson(q);
+      j["q_pre_rad"] = JointsJson(plan.q_pre);
       j["ik_branches"] = branches;
       PrintJson(j);
       return;
@@ -193,8 +214,10 @@ void RegisterDemo(CLI::App& app) {
     const Eigen::Vector3d& t = scene.X_BO.translation();
     std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), position_error_m);
     std::printf("%s joints (deg)     ", o->robot.c_str());
-    for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg((*q)[i]));
-    std::printf("  (closed form, nearest of %d branches to the home pose)\n", branches);
+    for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg(q[i]));
+    std::printf("  (at the grasp, %.3f m past the seen surface; pre-grasp %.2f m above; nearest of %d closed-form "
+                "branches to the home pose)\n",
+                params.plan.grasp_depth_m, params.plan.approach_height_m, branches);
     if (!o->out_dir.empty()) std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o->out_dir.c_str());
   });
 }

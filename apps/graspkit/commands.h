@@ -29,6 +29,7 @@ void RegisterKinematics(CLI::App& app);  // ik
 void RegisterBench(CLI::App& app);       // bench ...
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
 void RegisterNets(CLI::App& app);        // train | eval | detect
+void RegisterDetect(CLI::App& app);      // detect (cmd_detect.cpp; called by RegisterNets)
 void RegisterCompare(CLI::App& app);     // compare (two eval --folds runs)
 
 // Helpers shared by the commands (io.cpp).
@@ -83,33 +84,9 @@ void RunGnuplot(const GnuplotJob& job);
 // Collapses a message to one line (exception texts from OpenCV end in newlines).
 std::string OneLine(const std::string& message);
 
-// Where two JSON documents differ: each leaf key (a JSON pointer without its leading '/') whose
-// value differs or exists in one only, in key order (fold_results.cpp).
-struct JsonDifference {
-  std::string key;
-  nlohmann::json a, b;      // null where absent
-  bool in_a = true, in_b = true;
-  std::string AText() const { return in_a ? a.dump() : "absent"; }
-  std::string BText() const { return in_b ? b.dump() : "absent"; }
-};
-std::vector<JsonDifference> JsonDifferences(const nlohmann::json& a, const nlohmann::json& b);
-
-// One test image's score in a fold's JSON (`per_image`, as `eval --folds` writes it): the best IoU
-// of its top-1 grasp with a ground-truth rectangle within 30°.
-struct ScoredImage {
-  std::string folder, name;
-  int id = -1;
-  double iou = 0;
-};
-nlohmann::json PerImageJson(const std::vector<ScoredImage>& scores);
-// @throws DataError naming `where` when `list` is not such a list.
-std::vector<ScoredImage> ReadPerImage(const nlohmann::json& list, const std::string& where);
-// CSV, one row per image: fold (-1 for none), folder, name, id, iou, correct at each reported J.
-std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds);
-
 #ifdef GRASPKIT_HAS_NETS
-/// The detector model to load: `flag` when not empty, else $GRASPKIT_MODEL, else the installed or
-/// source-tree models/default.pt. @throws DataError naming what was tried.
+/// The detector model to load: nets::ResolveModelPath(flag) (graspkit/nets/model_lookup.h).
+/// @throws DataError naming what was tried.
 std::filesystem::path ResolveModel(const std::string& flag);
 
 /// One image through a detector model (`model` as ResolveModel's flag), for commands that only

@@ -24,27 +24,7 @@ std::string ReadTextFile(const fs::path& path) { return ReadFileToString(path); 
 
 nlohmann::json ReadJsonFile(const fs::path& path) { return ParseJson(ReadTextFile(path), path.string()); }
 
-void WriteTextFileAtomic(const fs::path& path, const std::string& text) {
-  fs::path tmp = path;
-  tmp += ".tmp-" + std::to_string(std::random_device{}());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  GRASPKIT_CHECK_DATA(fd >= 0, "cannot write ", path.string());
-  size_t done = 0;
-  bool ok = true;
-  while (ok && done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    ok = n > 0;
-    if (ok) done += static_cast<size_t>(n);
-  }
-  ok = ok && ::fsync(fd) == 0;
-  ok = (::close(fd) == 0) && ok;
-  std::error_code ec;
-  if (ok) fs::rename(tmp, path, ec);
-  if (!ok || ec) {
-    fs::remove(tmp, ec);
-    throw DataError("cannot write " + path.string());
-  }
-}
+void WriteTextFileAtomic(const fs::path& path, const std::string& text) { WriteFileAtomic(path, text); }
 
 void WriteImageAtomic(const fs::path& path, const cv::Mat& image) {
   std::vector<uchar> bytes;

@@ -1,9 +1,6 @@
 #include "graspkit/config/json_config.h"
 
 #include <cmath>
-#include <cstdint>
-#include <limits>
-#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -12,59 +9,20 @@
 #include "graspkit/core/rotation.h"
 
 namespace graspkit {
-namespace {
 
-// Strict keys: every `required` key present, nothing outside `required` ∪ `optional`.
-void CheckKeys(const nlohmann::json& j, const std::set<std::string>& required, const std::string& what,
-               const std::set<std::string>& optional = {}) {
-  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected a JSON object, got ", j.dump());
-  for (const auto& item : j.items()) {
-    GRASPKIT_CHECK_DATA(required.count(item.key()) != 0 || optional.count(item.key()) != 0, what,
-                        ": unknown key \"", item.key(), "\"");
-  }
-  for (const std::string& key : required) {
-    GRASPKIT_CHECK_DATA(j.contains(key), what, ": missing key \"", key, "\"");
-  }
-}
-
-double Number(const nlohmann::json& j, const std::string& key, const std::string& what) {
-  const nlohmann::json& v = j.at(key);
-  GRASPKIT_CHECK_DATA(v.is_number(), what, ": key \"", key, "\" must be a number, got ", v.dump());
-  return v.get<double>();
-}
-
-int Integer(const nlohmann::json& j, const std::string& key, const std::string& what) {
-  const nlohmann::json& v = j.at(key);
-  GRASPKIT_CHECK_DATA(v.is_number_integer(), what, ": key \"", key, "\" must be an integer, got ",
-                      v.dump());
-  const std::int64_t i = v.get<std::int64_t>();
-  GRASPKIT_CHECK_DATA(i >= std::numeric_limits<int>::min() && i <= std::numeric_limits<int>::max(), what,
-                      ": key \"", key, "\" is out of range, got ", v.dump());
-  return static_cast<int>(i);
-}
-
-}  // namespace
-
-nlohmann::json ParseJson(const std::string& text, const std::string& what) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw DataError(internal::Concat(what, ": invalid JSON at byte ", e.byte));
-  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
-    throw DataError(internal::Concat(what, ": invalid JSON (", e.what(), ")"));
-  }
-}
+using config::ObjectReader;
+using config::Summarize;
 
 CameraIntrinsics IntrinsicsFromJson(const nlohmann::json& j) {
-  const std::string what = "camera intrinsics";
-  CheckKeys(j, {"fx", "fy", "cx", "cy", "width", "height"}, what);
+  ObjectReader r(j, "camera intrinsics");
   CameraIntrinsics K;
-  K.fx = Number(j, "fx", what);
-  K.fy = Number(j, "fy", what);
-  K.cx = Number(j, "cx", what);
-  K.cy = Number(j, "cy", what);
-  K.width = Integer(j, "width", what);
-  K.height = Integer(j, "height", what);
+  K.fx = r.Number("fx");
+  K.fy = r.Number("fy");
+  K.cx = r.Number("cx");
+  K.cy = r.Number("cy");
+  K.width = r.Integer("width");
+  K.height = r.Integer("height");
+  r.Finish();
   try {
     K.Validate();
   } catch (const std::invalid_argument& e) {
@@ -81,8 +39,9 @@ Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j) {
   const std::string what = "hand-eye X_BC";
   const nlohmann::json* rows = &j;
   if (j.is_object()) {
-    CheckKeys(j, {"X_BC"}, what);
-    rows = &j.at("X_BC");
+    ObjectReader r(j, what);
+    rows = r.Find("X_BC");
+    r.Finish();
   }
   GRASPKIT_CHECK_DATA(rows->is_array() && rows->size() == 4, what, ": expected 4 rows, got ",
                       rows->is_array() ? std::to_string(rows->size()) : rows->type_name());
@@ -90,11 +49,9 @@ Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j) {
   for (int r = 0; r < 4; ++r) {
     const nlohmann::json& row = (*rows)[r];
     GRASPKIT_CHECK_DATA(row.is_array() && row.size() == 4, what, ": row ", r,
-                        " must hold 4 numbers, got ", row.dump());
+                        " must hold 4 numbers, got ", Summarize(row));
     for (int c = 0; c < 4; ++c) {
-      GRASPKIT_CHECK_DATA(row[c].is_number(), what, ": element [", r, "][", c,
-                          "] must be a number, got ", row[c].dump());
-      M(r, c) = row[c].get<double>();
+      M(r, c) = config::AsNumber(row[c], internal::Concat(what, ": element [", r, "][", c, "]"));
       GRASPKIT_CHECK_DATA(std::isfinite(M(r, c)), what, ": element [", r, "][", c, "] is not finite");
     }
   }
@@ -110,15 +67,16 @@ Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j) {
 }
 
 Grasp GraspFromJson(const nlohmann::json& j, const std::string& what) {
-  CheckKeys(j, {"x", "y", "w", "h", "theta_deg"}, what, {"score"});
+  ObjectReader r(j, what);
   Grasp g;
-  g.x = Number(j, "x", what);
-  g.y = Number(j, "y", what);
-  g.w = Number(j, "w", what);
-  g.h = Number(j, "h", what);
-  g.theta = WrapHalfPi(DegToRad(Number(j, "theta_deg", what)));
-  if (j.contains("score")) g.score = Number(j, "score", what);
-  GRASPKIT_CHECK_DATA(g.IsFinite(), what, ": values must be finite, got ", j.dump());
+  g.x = r.Number("x");
+  g.y = r.Number("y");
+  g.w = r.Number("w");
+  g.h = r.Number("h");
+  g.theta = WrapHalfPi(DegToRad(r.Number("theta_deg")));
+  r.Read("score", g.score, ObjectReader::kOptional);
+  r.Finish();
+  GRASPKIT_CHECK_DATA(g.IsFinite(), what, ": values must be finite, got ", Summarize(j));
   GRASPKIT_CHECK_DATA(g.w >= 0 && g.h >= 0, what, ": w and h must be >= 0, got w=", g.w, " h=", g.h);
   return g;
 }

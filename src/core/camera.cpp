@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/stats.h"
 
 namespace graspkit {
 
@@ -46,13 +47,7 @@ DepthReading RobustDepthAt(const DepthImageView& depth, double u, double v,
   }
   out.valid_pixels = static_cast<int>(valid.size());
   if (valid.empty()) return out;
-  const size_t mid = valid.size() / 2;
-  std::nth_element(valid.begin(), valid.begin() + mid, valid.end());
-  double median = valid[mid];
-  if (valid.size() % 2 == 0) {
-    median = 0.5 * (median + *std::max_element(valid.begin(), valid.begin() + mid));
-  }
-  out.depth_m = median;
+  out.depth_m = Median(std::vector<double>(valid.begin(), valid.end()));
   return out;
 }
 

@@ -36,14 +36,43 @@ bool IsCorrectGrasp(const Grasp& prediction, const std::vector<Grasp>& ground_tr
   return BestMatchingIoU(prediction, ground_truth, params.max_angle_deg) > params.jaccard_threshold;
 }
 
-double RectangleMetricAccumulator::Add(const Grasp* top1, const std::vector<Grasp>& ground_truth) {
-  ++images_;
-  if (top1 == nullptr) return 0.0;
-  const double iou = BestMatchingIoU(*top1, ground_truth);
-  for (size_t i = 0; i < kReportedJaccardThresholds.size(); ++i) {
-    if (IsCorrectAt(iou, kReportedJaccardThresholds[i])) ++correct_[i];
+Top1Score ScoreTop1(const std::vector<Grasp>* ranked, const std::vector<Grasp>& ground_truth) {
+  Top1Score s;
+  s.scored = !ground_truth.empty();
+  s.predicted = ranked != nullptr && !ranked->empty();
+  if (s.scored && s.predicted) s.iou = BestMatchingIoU(ranked->front(), ground_truth);
+  return s;
+}
+
+double RectangleMetricAccumulator::Add(const Top1Score& score) {
+  if (!score.scored) {
+    ++no_ground_truth_;
+    return score.iou;
   }
-  return iou;
+  ++images_;
+  if (!score.predicted) {
+    ++unpredicted_;
+    return score.iou;
+  }
+  for (size_t i = 0; i < kReportedJaccardThresholds.size(); ++i) {
+    if (IsCorrectAt(score.iou, kReportedJaccardThresholds[i])) ++correct_[i];
+  }
+  return score.iou;
+}
+
+Top1Score RectangleMetricAccumulator::AddTop1(const std::vector<Grasp>* ranked,
+                                              const std::vector<Grasp>& ground_truth) {
+  const Top1Score s = ScoreTop1(ranked, ground_truth);
+  Add(s);
+  return s;
+}
+
+double RectangleMetricAccumulator::Add(const Grasp* top1, const std::vector<Grasp>& ground_truth) {
+  Top1Score s;
+  s.scored = true;
+  s.predicted = top1 != nullptr;
+  if (s.predicted) s.iou = BestMatchingIoU(*top1, ground_truth);
+  return Add(s);
 }
 
 double RectangleMetricAccumulator::Accuracy(double jaccard_threshold) const {

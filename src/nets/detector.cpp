@@ -11,9 +11,10 @@
 
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
-#include "graspkit/nets/checkpoint.h"
+#include "graspkit/core/file_io.h"
+#include "nets/checkpoint.h"
 #include "graspkit/nets/grasp_detector.h"
-#include "graspkit/nets/image_tensor.h"
+#include "nets/image_tensor.h"
 #include "graspkit/nets/letterbox.h"
 
 namespace graspkit::nets {
@@ -211,22 +212,14 @@ void SaveCheckpoint(const std::filesystem::path& path, GraspRcnn& model, const T
     optimizer->save(opt);
     archive.write("optimizer", opt);
   }
-  std::filesystem::path tmp = path;
-  tmp += ".tmp-" + std::to_string(std::random_device{}());
-  try {
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    archive.save_to(tmp.string());
-  } catch (const std::exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw DataError("cannot write checkpoint " + path.string() + ": " + FirstLine(e.what()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw DataError("cannot write checkpoint " + path.string() + ": " + ec.message());
-  }
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  WriteFileAtomic(path, [&](const std::filesystem::path& tmp) {
+    try {
+      archive.save_to(tmp.string());
+    } catch (const std::exception& e) {
+      throw DataError("cannot write checkpoint " + path.string() + ": " + FirstLine(e.what()));
+    }
+  });
 }
 
 LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device) {

@@ -11,14 +11,15 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
   for (int i = 0; i < total; ++i) {
     const LabeledImage& image = images[i];
     if (image.grasps.empty()) {
+      // Not scored (no ground truth), counted: no need to run the detector for it.
+      r.overall.AddTop1(nullptr, image.grasps);
       ++r.skipped_no_ground_truth;
     } else {
       DetectionTiming timing;
       const std::vector<Grasp> ranked = detector.DetectTimed(image.bgr, &timing);
-      const Grasp* top1 = ranked.empty() ? nullptr : &ranked.front();
-      const double iou = r.overall.Add(top1, image.grasps);
-      r.per_group[image.group].Add(top1, image.grasps);
-      r.per_image.push_back({image.group, image.name, image.id, iou});
+      const Top1Score score = r.overall.AddTop1(&ranked, image.grasps);
+      r.per_group[image.group].Add(score);
+      r.per_image.push_back({image.group, image.name, image.id, score.iou});
       model_ms += timing.model_ms;
       total_ms += timing.total_ms;
       ++timed;

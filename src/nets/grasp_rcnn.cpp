@@ -6,9 +6,9 @@
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
-#include "graspkit/nets/box_ops.h"
-#include "graspkit/nets/grasp_rcnn.h"
-#include "graspkit/nets/roi_align.h"
+#include "nets/box_ops.h"
+#include "nets/grasp_rcnn.h"
+#include "nets/roi_align.h"
 
 namespace graspkit::nets {
 

@@ -6,9 +6,9 @@
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
-#include "graspkit/nets/conv.h"
-#include "graspkit/nets/pyramid.h"
-#include "graspkit/nets/resnet.h"
+#include "nets/conv.h"
+#include "nets/pyramid.h"
+#include "nets/resnet.h"
 
 namespace graspkit::nets {
 

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "graspkit/config/strict_json.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 
@@ -103,54 +103,20 @@ nlohmann::json ValueToJson(PyramidKind v) { return ToString(v); }
 nlohmann::json ValueToJson(LrSchedule v) { return ToString(v); }
 nlohmann::json ValueToJson(const AugmentConfig& v) { return ToJson(v); }
 
-std::string Where(const std::string& what, const std::string& key) { return what + ": key \"" + key + "\""; }
-
-void ValueFromJson(const nlohmann::json& j, int& v, const std::string& w) {
-  GRASPKIT_CHECK_DATA(j.is_number_integer(), w, " must be an integer, got ", j.dump());
-  v = j.get<int>();
+// Reads one field through the strict-JSON engine; an absent key leaves the default for
+// Finish() to report.
+template <typename T>
+void ReadField(config::ObjectReader& r, const char* key, T& v) {
+  r.Read(key, v);
 }
-void ValueFromJson(const nlohmann::json& j, std::uint64_t& v, const std::string& w) {
-  GRASPKIT_CHECK_DATA(j.is_number_unsigned() || (j.is_number_integer() && j.get<long long>() >= 0), w,
-                      " must be a non-negative integer, got ", j.dump());
-  v = j.get<std::uint64_t>();
+void ReadField(config::ObjectReader& r, const char* key, PyramidKind& v) {
+  if (const nlohmann::json* j = r.Find(key)) v = config::AsEnum(*j, r.Where(key), ParsePyramidKind);
 }
-void ValueFromJson(const nlohmann::json& j, double& v, const std::string& w) {
-  GRASPKIT_CHECK_DATA(j.is_number(), w, " must be a number, got ", j.dump());
-  v = j.get<double>();
+void ReadField(config::ObjectReader& r, const char* key, LrSchedule& v) {
+  if (const nlohmann::json* j = r.Find(key)) v = config::AsEnum(*j, r.Where(key), ParseLrSchedule);
 }
-void ValueFromJson(const nlohmann::json& j, bool& v, const std::string& w) {
-  GRASPKIT_CHECK_DATA(j.is_boolean(), w, " must be true or false, got ", j.dump());
-  v = j.get<bool>();
-}
-void ValueFromJson(const nlohmann::json& j, std::string& v, const std::string& w) {
-  GRASPKIT_CHECK_DATA(j.is_string(), w, " must be a string, got ", j.dump());
-  v = j.get<std::string>();
-}
-void ValueFromJson(const nlohmann::json& j, std::vector<double>& v, const std::string& w) {
-  GRASPKIT_CHECK_DATA(j.is_array(), w, " must be an array of numbers, got ", j.dump());
-  v.clear();
-  for (const auto& e : j) {
-    GRASPKIT_CHECK_DATA(e.is_number(), w, " must be an array of numbers, got ", j.dump());
-    v.push_back(e.get<double>());
-  }
-}
-template <typename Enum, typename Parse>
-void EnumFromJson(const nlohmann::json& j, Enum& v, const std::string& w, Parse parse) {
-  GRASPKIT_CHECK_DATA(j.is_string(), w, " must be a string, got ", j.dump());
-  try {
-    v = parse(j.get<std::string>());
-  } catch (const std::invalid_argument& e) {
-    throw DataError(w + ": " + e.what());
-  }
-}
-void ValueFromJson(const nlohmann::json& j, PyramidKind& v, const std::string& w) {
-  EnumFromJson(j, v, w, ParsePyramidKind);
-}
-void ValueFromJson(const nlohmann::json& j, LrSchedule& v, const std::string& w) {
-  EnumFromJson(j, v, w, ParseLrSchedule);
-}
-void ValueFromJson(const nlohmann::json& j, AugmentConfig& v, const std::string& w) {
-  v = AugmentConfigFromJson(j, w);
+void ReadField(config::ObjectReader& r, const char* key, AugmentConfig& v) {
+  if (const nlohmann::json* j = r.Find(key)) v = AugmentConfigFromJson(*j, r.Where(key));
 }
 
 template <typename T>
@@ -163,17 +129,10 @@ nlohmann::json StructToJson(const T& c) {
 
 template <typename T>
 T StructFromJson(const nlohmann::json& j, const std::string& what) {
-  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected a JSON object, got ", j.type_name());
+  config::ObjectReader r(j, what);
   T c;
-  std::set<std::string> known;
-  VisitFields(c, [&](const char* key, auto& value) {
-    known.insert(key);
-    GRASPKIT_CHECK_DATA(j.contains(key), what, ": missing key \"", key, "\"");
-    ValueFromJson(j.at(key), value, Where(what, key));
-  });
-  for (const auto& item : j.items()) {
-    GRASPKIT_CHECK_DATA(known.count(item.key()) != 0, what, ": unknown key \"", item.key(), "\"");
-  }
+  VisitFields(c, [&](const char* key, auto& value) { ReadField(r, key, value); });
+  r.Finish();
   try {
     c.Validate();
   } catch (const std::invalid_argument& e) {

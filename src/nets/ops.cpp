@@ -9,9 +9,9 @@
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
-#include "graspkit/nets/box_ops.h"
-#include "graspkit/nets/image_tensor.h"
-#include "graspkit/nets/roi_align.h"
+#include "nets/box_ops.h"
+#include "nets/image_tensor.h"
+#include "nets/roi_align.h"
 
 namespace graspkit::nets {
 

@@ -9,8 +9,8 @@
 
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
-#include "graspkit/nets/checkpoint.h"
-#include "graspkit/nets/image_tensor.h"
+#include "nets/checkpoint.h"
+#include "nets/image_tensor.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/train.h"
 
@@ -102,7 +102,7 @@ RectangleMetricAccumulator MonitorAccuracy(GraspRcnn& model, const std::vector<L
   for (const LabeledImage& image : images) {
     if (!image.grasps.empty()) {
       const std::vector<Grasp> ranked = DetectWithModel(model, image.bgr, device);
-      acc.Add(ranked.empty() ? nullptr : &ranked.front(), image.grasps);
+      acc.AddTop1(&ranked, image.grasps);  // the one top-1 rule (score, Evaluate, this)
     }
     if (observer) observer->OnMonitorProgress(++done, static_cast<int>(images.size()));
   }

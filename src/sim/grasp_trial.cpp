@@ -5,9 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/kinematics/analytic_ik.h"
 
 namespace graspkit::sim {
 namespace {
@@ -69,35 +67,24 @@ GraspTrialResult RunGraspTrial(Scene& scene, int object, const GripperPose& pose
   GraspTrialResult r;
   const JointVector q0 = scene.ArmPositions();
 
-  // Waypoints of the tool centre point T (T's axes are G's: x closing, z approach).
-  Isometry3d X_grasp = pose.X_BG;
-  X_grasp.translation() += p.grasp_depth_m * approach;
-  const double z_min = scene.platform_top_z() + p.fingertip_clearance_m + scene.tcp_to_fingertip_m();
-  X_grasp.translation().z() = std::max(X_grasp.translation().z(), z_min);
-
-  // θ and θ + π are the same parallel-jaw grasp: take the one whose pre-grasp IK is nearer.
-  std::optional<JointVector> q_pre;
-  Isometry3d X_pre;
-  const Eigen::Matrix3d R_grasp = X_grasp.linear();
-  for (double flip : {0.0, kPi}) {
-    Isometry3d X_up = X_grasp;
-    X_up.linear() = R_grasp * Eigen::AngleAxisd(flip, Vector3d::UnitZ()).toRotationMatrix();
-    X_up.translation() -= p.approach_height_m * approach;
-    const std::optional<JointVector> q = NearestAnalyticIk(robot, X_up, q0);
-    if (q && (!q_pre || (*q - q0).norm() < (*q_pre - q0).norm())) {
-      q_pre = q;
-      X_pre = X_up;
-    }
-  }
-  if (q_pre) X_grasp.linear() = X_pre.linear();
-  if (!q_pre) {
+  // The approach, planned as for the real arm: the tool centre point T's target axes are G's.
+  motion::GraspPlanParams plan_params;
+  plan_params.approach_height_m = p.approach_height_m;
+  plan_params.grasp_depth_m = p.grasp_depth_m;
+  plan_params.table_z_m = scene.platform_top_z();
+  plan_params.fingertip_clearance_m = p.fingertip_clearance_m;
+  plan_params.tcp_to_fingertip_m = scene.tcp_to_fingertip_m();
+  plan_params.check_descent = false;  // the descent below is the trajectory itself
+  plan_params.motion = p.motion;
+  const motion::GraspPlan plan = motion::PlanGrasp(robot, pose, q0, plan_params);
+  if (!plan) {
     r.outcome = TrialOutcome::kUnreachable;
-    r.message = "no IK solution for the pre-grasp pose at " +
-                Where(X_grasp.translation() - p.approach_height_m * approach);
+    r.message = plan.reason;
     return r;
   }
-  JointTrajectory traj(q0);
-  traj.AddJointMove(*q_pre, p.motion);
+  const Isometry3d& X_grasp = plan.X_BT_grasp;
+  motion::JointTrajectory traj(q0);
+  traj.AddJointMove(plan.q_pre, p.motion);
   if (auto err = traj.AddStraightMove(robot, X_grasp, p.motion)) {
     r.outcome = TrialOutcome::kUnreachable;
     r.message = "cannot descend to the grasp at " + Where(X_grasp.translation()) + ": " + *err;

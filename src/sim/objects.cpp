@@ -187,6 +187,21 @@ const std::vector<std::string>& Table2ObjectNames() {
   return names;
 }
 
+std::vector<std::string> ObjectNamesFromSpec(const std::string& spec) {
+  if (spec == "all") return BuiltinObjectNames();
+  if (spec == "table2") return Table2ObjectNames();
+  if (spec == "paper") return PaperObjectNames();
+  std::vector<std::string> names;
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) names.push_back(item);
+  }
+  GRASPKIT_CHECK_ARG(!names.empty(), "object list: expected all, table2, paper or NAME,NAME,..., got \"", spec, "\"");
+  for (const std::string& n : names) BuiltinObject(n);  // names an unknown one
+  return names;
+}
+
 ObjectModel BuiltinObject(const std::string& name) {
   if (name == "screwdriver") return Screwdriver();
   if (name == "banana") return Banana();

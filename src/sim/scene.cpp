@@ -342,6 +342,11 @@ void WriteSensors(std::ostringstream& os) {
 
 }  // namespace internal
 
+std::string DescribeCell(const SceneParams& p) {
+  if (p.fidelity == SceneFidelity::kHighFidelity) return "Menagerie UR5e + Robotiq 2F-85 + YCB objects";
+  return (p.robot.name() == "ur5e" ? std::string("UR5e") : std::string("UR5")) + " (DH capsules) + two-finger gripper";
+}
+
 std::string BuildSceneXml(const SceneParams& p) {
   p.Validate();
   std::ostringstream os;

@@ -1,6 +1,8 @@
 #include "graspkit/sim/torque_experiment.h"
 
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
@@ -72,6 +74,50 @@ TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params)
     result.runs.push_back(std::move(run));
   }
   return result;
+}
+
+std::string TorqueCsv(const TorqueExperimentResult& r) {
+  std::ostringstream os;
+  os << "angle_error_deg,t_s,t_from_close_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
+  char line[256];
+  for (const TorqueRun& run : r.runs) {
+    for (const WrenchSample& w : run.log) {
+      const auto& f = w.wrench.force_N;
+      const auto& m = w.wrench.torque_Nm;
+      std::snprintf(line, sizeof line, "%g,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", run.angle_error_deg, w.t,
+                    w.t - run.close_start_s, f.x(), f.y(), f.z(), m.x(), m.y(), m.z());
+      os << line;
+    }
+  }
+  return os.str();
+}
+
+TorquePlot TorquePlotScript(const TorqueExperimentResult& r, const std::string& data_name,
+                            const std::string& png_name) {
+  // One data block (two blank lines apart) a run that moved; gnuplot skips leading blank lines,
+  // so a run without samples (unreachable) gets no block and no curve rather than an empty one.
+  std::ostringstream data, curves;
+  int blocks = 0;
+  for (const TorqueRun& run : r.runs) {
+    if (run.log.empty()) continue;
+    for (size_t i = 0; i < run.log.size(); i += 5) {  // every 10 ms is plenty for a plot
+      const double t = run.log[i].t - run.close_start_s;
+      if (t >= -0.3) data << t << " " << run.log[i].wrench.torque_Nm.z() << "\n";
+    }
+    data << "\n\n";
+    char title[64];
+    std::snprintf(title, sizeof title, "angle error %g deg", run.angle_error_deg);
+    curves << (blocks ? ", " : "") << "'" << data_name << "' index " << blocks << " using 1:2 with lines lw 2 title '"
+           << title << "'";
+    ++blocks;
+  }
+  GRASPKIT_CHECK_DATA(blocks > 0, "--plot: no run moved the arm (all unreachable), nothing to plot");
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,520 font ',11'\nset output '" << png_name << "'\n"
+     << "set title \"Platform Z torque while grasping the " << r.object << " (fixed)\"\n"
+     << "set xlabel 'time from the start of closing (s)'\nset ylabel 'M_z (N m)'\nset grid\n"
+     << "set key top right\nplot " << curves.str() << "\n";
+  return {data.str(), gp.str()};
 }
 
 }  // namespace graspkit::sim

@@ -8,6 +8,7 @@
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/stats.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/sim/renderer.h"
 
@@ -87,24 +88,13 @@ VariantSummary TrialsResult::Summarize(const std::string& variant) const {
     const auto o = oracle.find({r.object, r.placement});
     if (o != oracle.end()) angles.push_back(RadToDeg(GraspAngleDistance(r.grasp.theta, o->second->grasp.theta)));
   }
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  };
-  auto mean = [](const std::vector<double>& v) {
-    double sum = 0.0;
-    for (double x : v) sum += x;
-    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
-  };
   s.torque_trials = static_cast<int>(peaks.size());
-  s.median_peak_abs_mz_nm = median(peaks);
-  s.mean_peak_abs_mz_nm = mean(peaks);
-  s.mean_abs_mz_nm = mean(means);
+  s.median_peak_abs_mz_nm = Median(peaks);
+  s.mean_peak_abs_mz_nm = Mean(peaks);
+  s.mean_abs_mz_nm = Mean(means);
   s.angle_trials = static_cast<int>(angles.size());
-  s.median_angle_to_oracle_deg = median(angles);
-  s.mean_angle_to_oracle_deg = mean(angles);
+  s.median_angle_to_oracle_deg = Median(angles);
+  s.mean_angle_to_oracle_deg = Mean(angles);
   return s;
 }
 

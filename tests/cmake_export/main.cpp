@@ -1,15 +1,52 @@
-// Uses the installed graspkit: a grasp's IoU with itself and a deprojection.
+// Uses the installed graspkit: one call into every exported target, so that each links.
 #include <cmath>
 #include <cstdio>
 
+#include <graspkit/config/json_config.h>
 #include <graspkit/core/camera.h>
 #include <graspkit/core/rotated_iou.h>
+#include <graspkit/core/stats.h>
+#include <graspkit/data/splits.h>
+#include <graspkit/motion/grasp_plan.h>
+#include <graspkit/nets/model_config.h>
+#include <graspkit/pipeline/grasp_pipeline.h>
+#include <graspkit/sim/grasp_source.h>
+#include <graspkit/sim_detector/frame_image.h>
+#include <graspkit/vision/synthetic_scene.h>
+#include <nlohmann/json.hpp>
 
 int main() {
-  graspkit::Grasp g{320, 240, 40, 20, 0.3};
-  graspkit::CameraIntrinsics K{600, 600, 320, 240, 640, 480};
-  const auto p = graspkit::Deproject(K, 320, 240, 0.7);
-  const bool ok = std::abs(graspkit::RotatedIoU(g, g) - 1.0) < 1e-9 && std::abs(p.z() - 0.7) < 1e-12;
+  bool ok = true;
+  auto check = [&](bool c, const char* what) {
+    if (!c) std::printf("consumer: %s FAILED\n", what);
+    ok = ok && c;
+  };
+  const graspkit::Grasp g{320, 240, 40, 20, 0.3};
+  const graspkit::CameraIntrinsics K{600, 600, 320, 240, 640, 480};
+  check(std::abs(graspkit::RotatedIoU(g, g) - 1.0) < 1e-9, "core: RotatedIoU");
+  check(std::abs(graspkit::Deproject(K, 320, 240, 0.7).z() - 0.7) < 1e-12, "core: Deproject");
+  check(graspkit::Median({3, 1, 2}) == 2.0, "core: Median");
+  check(graspkit::IntrinsicsToJson(K).at("fx") == 600.0, "config: IntrinsicsToJson");
+  check(graspkit::MakeFolds({1, 2, 3, 4}, 2, graspkit::SplitKind::kImageWise).size() == 2, "data: MakeFolds");
+  const graspkit::SyntheticScene scene = graspkit::MakeSyntheticScene();
+  check(scene.rgb.cols == 640, "vision: MakeSyntheticScene");
+  graspkit::PipelineInput in;
+  in.bgr = scene.rgb;
+  in.depth = scene.depth;
+  in.camera = scene.camera;
+  in.X_BC = scene.X_BC;
+  in.robot = graspkit::RobotModel::Ur5();
+  const graspkit::ObjectGrasp o = graspkit::PlanImageGrasp(scene.grasp, in, {});
+  check(o.pose.has_value() && o.plan.has_value(), "pipeline + motion: PlanImageGrasp");
+  check(o.plan && o.plan->q_pre.allFinite(), "motion: GraspPlan");
+  check(graspkit::nets::ModelPreset("cpu").backbone_depth > 0, "nets: ModelPreset");
+  check(graspkit::sim::ParseGraspPick("score") == graspkit::sim::GraspPick::kBestScore, "sim: ParseGraspPick");
+  graspkit::sim::RenderedFrame f;
+  f.width = f.height = 1;
+  f.rgb = {10, 20, 30};
+  f.depth_m = {0.5f};
+  f.segmentation = {1};
+  check(graspkit::sim::BgrImageOf(f).at<cv::Vec3b>(0, 0)[0] == 30, "sim_detector: BgrImageOf");
   std::printf("consumer: %s\n", ok ? "ok" : "FAILED");
   return ok ? 0 : 1;
 }

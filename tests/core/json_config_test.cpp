@@ -78,6 +78,26 @@ TEST(JsonConfig, HandEyeErrors) {
   EXPECT_NE(ErrorOf([&] { HandEyeFromJson({{"X_CB", 1}}); }).find("unknown key"), std::string::npos);
 }
 
+TEST(JsonConfig, MessagesQuoteValuesShortened) {
+  nlohmann::json j = IntrinsicsToJson({600, 600, 320, 240, 640, 480});
+  j["fx"] = "abc";
+  EXPECT_EQ(ErrorOf([&] { IntrinsicsFromJson(j); }), "camera intrinsics: key \"fx\" must be a number, got \"abc\"");
+  j["fx"] = std::string(10000, 'x');
+  EXPECT_LT(ErrorOf([&] { IntrinsicsFromJson(j); }).size(), 150u);
+  // A misspelt key: the typo is unknown and the right key missing, in one line.
+  j.erase("fx");
+  j["fxx"] = 600;
+  EXPECT_EQ(ErrorOf([&] { IntrinsicsFromJson(j); }), "camera intrinsics: unknown key \"fxx\"; missing key \"fx\"");
+  nlohmann::json rows = HandEyeToJson(Eigen::Isometry3d::Identity()).at("X_BC");
+  rows[1][2] = "0";
+  EXPECT_EQ(ErrorOf([&] { HandEyeFromJson(rows); }), "hand-eye X_BC: element [1][2] must be a number, got \"0\"");
+  rows[1] = nlohmann::json::array();
+  for (int k = 0; k < 10000; ++k) rows[1].push_back(k);
+  EXPECT_LT(ErrorOf([&] { HandEyeFromJson(rows); }).size(), 150u);
+  EXPECT_EQ(ErrorOf([] { GraspFromJson(nlohmann::json::array({1, 2}), "p.json: pcd0100[0]"); }),
+            "p.json: pcd0100[0]: expected a JSON object, got [1,2]");
+}
+
 TEST(JsonConfig, ParseErrorNamesTheSource) {
   EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": ", "cam.json"); }).find("cam.json"), std::string::npos);
   EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": 1e400}", "cam.json"); }).find("cam.json"), std::string::npos);

@@ -5,9 +5,9 @@
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/nets/checkpoint.h"
+#include "nets/checkpoint.h"
 #include "graspkit/nets/grasp_detector.h"
-#include "graspkit/nets/grasp_rcnn.h"
+#include "nets/grasp_rcnn.h"
 #include "test_util.h"
 
 namespace graspkit::nets {

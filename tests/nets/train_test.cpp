@@ -7,7 +7,7 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
-#include "graspkit/nets/checkpoint.h"
+#include "nets/checkpoint.h"
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/train.h"

@@ -1,17 +1,19 @@
 #pragma once
 /// @file
-/// Strict JSON ↔ typed structs for the camera and the hand-eye calibration. Strict: a missing
-/// key, a key of the wrong type and an unknown key are errors that name the key (Drake's
-/// yaml_io_options habit). Takes parsed JSON or text, never a path (STYLE.md habit 3).
+/// Strict JSON ↔ typed structs for the camera, the hand-eye calibration and grasps. Strict: a
+/// missing key, a key of the wrong type and an unknown key are errors that name the key (Drake's
+/// yaml_io_options habit); the rules and messages are strict_json.h's. Takes parsed JSON or
+/// text, never a path (STYLE.md habit 3).
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
 
+#include "graspkit/config/strict_json.h"
 #include "graspkit/core/camera.h"
 #include "graspkit/core/grasp.h"
-#include <vector>
 
 namespace graspkit {
 
@@ -35,8 +37,7 @@ nlohmann::json GraspToJson(const Grasp& g);
 /// A JSON array of grasps (ranked, best first).
 std::vector<Grasp> GraspListFromJson(const nlohmann::json& j, const std::string& what);
 
-/// Parses JSON text; `what` names the source in the error ("camera.json").
-/// @throws DataError with the parser's position on a syntax error.
-nlohmann::json ParseJson(const std::string& text, const std::string& what);
+/// ParseJson is the engine's (strict_json.h); named here too for the callers in graspkit.
+using config::ParseJson;
 
 }  // namespace graspkit

@@ -11,13 +11,15 @@
 
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/sim/scene.h"
-#include "graspkit/sim/trajectory.h"
+#include "graspkit/motion/grasp_plan.h"
+#include "graspkit/motion/trajectory.h"
 
 namespace graspkit::sim {
 
-/// How the grasp is carried out.
+/// How the grasp is carried out. The approach (pre-grasp offset, depth, clearance, the θ/θ + π
+/// flip, the IK branch) is planned by graspkit::motion::PlanGrasp, as on the real arm.
 struct GraspTrialParams {
-  MotionLimits motion;
+  motion::MotionLimits motion;
   double approach_height_m = 0.10;  ///< Pre-grasp: this far back along the approach axis. @pre > 0.
   /// The pad centres go this far beyond the seen surface point along the approach. @pre ≥ 0.
   double grasp_depth_m = 0.015;

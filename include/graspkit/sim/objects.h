@@ -56,6 +56,10 @@ const std::vector<std::string>& PaperObjectNames();
 /// glue_stick, screwdriver.
 const std::vector<std::string>& Table2ObjectNames();
 
+/// An object list as a user writes it: "all", "table2", "paper" or "NAME,NAME,...".
+/// @throws std::invalid_argument for an empty list or an unknown name (naming it and the choices).
+std::vector<std::string> ObjectNamesFromSpec(const std::string& spec);
+
 /// A built-in object by name.
 /// @throws std::invalid_argument "unknown object 'x' (expected one of ...)".
 ObjectModel BuiltinObject(const std::string& name);

@@ -95,6 +95,10 @@ struct Wrench {
 /// @throws std::invalid_argument as SceneParams::Validate.
 std::string BuildSceneXml(const SceneParams& params);
 
+/// One line naming the cell: "UR5 (DH capsules) + two-finger gripper", or the high-fidelity
+/// models' names.
+std::string DescribeCell(const SceneParams& params);
+
 /// A compiled scene and its simulation state (MuJoCo's model/data split, owned together).
 ///
 /// MuJoCo's errors: its default handler prints and calls exit(). The first Scene installs, once

@@ -57,4 +57,18 @@ struct TorqueExperimentResult {
 ///   OracleGrasp (the object outside the camera's view).
 TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params);
 
+/// The sensor log of every run as CSV, one row a physics step: angle_error_deg, t_s,
+/// t_from_close_s, fx_n, fy_n, fz_n, mx_nm, my_nm, mz_nm.
+std::string TorqueCsv(const TorqueExperimentResult& result);
+
+/// A gnuplot job for Mz over time, one curve an angle error (the Fig 14 analogue): the data file
+/// `data_name` (one block a run that moved, every 10 ms) and a script that reads it and writes
+/// `png_name` in its working folder.
+struct TorquePlot {
+  std::string data, script;
+};
+/// @throws DataError when no run moved the arm (all unreachable): nothing to plot.
+TorquePlot TorquePlotScript(const TorqueExperimentResult& result, const std::string& data_name,
+                            const std::string& png_name);
+
 }  // namespace graspkit::sim

@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 #include <torch/optim/optimizer.h>
 
-#include "graspkit/nets/grasp_rcnn.h"
+#include "nets/grasp_rcnn.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/train.h"
 

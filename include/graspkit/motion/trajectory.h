@@ -11,7 +11,7 @@
 
 #include "graspkit/core/kinematics/robot_model.h"
 
-namespace graspkit::sim {
+namespace graspkit::motion {
 
 /// Speed limits that set the duration of a move.
 struct MotionLimits {
@@ -75,4 +75,4 @@ class JointTrajectory {
   double duration_ = 0;
 };
 
-}  // namespace graspkit::sim
+}  // namespace graspkit::motion

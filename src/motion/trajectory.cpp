@@ -1,4 +1,4 @@
-#include "graspkit/sim/trajectory.h"
+#include "graspkit/motion/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
 
-namespace graspkit::sim {
+namespace graspkit::motion {
 
 void MotionLimits::Validate() const {
   GRASPKIT_CHECK_ARG(std::isfinite(joint_speed_radps) && joint_speed_radps > 0,
@@ -158,4 +158,4 @@ void JointTrajectory::Sample(double t, JointVector* q, JointVector* qd) const {
   *qd = (1 - f) * vel(k) + f * vel(k + 1);
 }
 
-}  // namespace graspkit::sim
+}  // namespace graspkit::motion

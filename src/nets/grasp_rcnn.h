@@ -14,11 +14,11 @@
 #include <torch/nn/pimpl.h>
 
 #include "graspkit/core/grasp.h"
-#include "graspkit/nets/grasp_head.h"
+#include "nets/grasp_head.h"
 #include "graspkit/nets/model_config.h"
-#include "graspkit/nets/pyramid.h"
-#include "graspkit/nets/resnet.h"
-#include "graspkit/nets/rpn.h"
+#include "nets/pyramid.h"
+#include "nets/resnet.h"
+#include "nets/rpn.h"
 
 namespace graspkit::nets {
 

@@ -14,7 +14,7 @@
 #include <torch/nn/module.h>
 #include <torch/nn/pimpl.h>
 
-#include "graspkit/nets/conv.h"
+#include "nets/conv.h"
 
 namespace graspkit::nets {
 

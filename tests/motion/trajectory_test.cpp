@@ -1,10 +1,10 @@
-#include "graspkit/sim/trajectory.h"
+#include "graspkit/motion/trajectory.h"
 
 #include <gtest/gtest.h>
 
 #include "graspkit/core/kinematics/analytic_ik.h"
 
-namespace graspkit::sim {
+namespace graspkit::motion {
 namespace {
 
 // The elbow-up solution (as the scene's start configuration): far from the joint limits.
@@ -93,4 +93,4 @@ TEST(Trajectory, StraightMoveOutOfReachIsReported) {
 }
 
 }  // namespace
-}  // namespace graspkit::sim
+}  // namespace graspkit::motion

@@ -13,7 +13,7 @@
 
 #include "graspkit/nets/model_config.h"
 
-#include "graspkit/nets/conv.h"
+#include "nets/conv.h"
 
 namespace graspkit::nets {
 

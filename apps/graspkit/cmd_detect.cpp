@@ -1,0 +1,172 @@
+// graspkit detect: the pipeline (graspkit/pipeline) on one image — the best grasps, printed and
+// optionally drawn; with depth, intrinsics and hand-eye, each object's base-frame pose; with a
+// robot too, the joints that reach it.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/rotation.h"
+#include "graspkit/data/cornell.h"
+#include "graspkit/vision/draw.h"
+
+#ifdef GRASPKIT_HAS_NETS
+#include "graspkit/pipeline/grasp_pipeline.h"
+#endif
+
+namespace graspkit::cli {
+
+#ifdef GRASPKIT_HAS_NETS
+namespace {
+
+nlohmann::json Vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+nlohmann::json ObjectJson(const ObjectGrasp& o) {
+  nlohmann::json j = {{"label", o.label},
+                      {"status", ToString(o.status)},
+                      {"reason", o.reason},
+                      {"grasp", o.grasp ? GraspToJson(*o.grasp) : nlohmann::json(nullptr)},
+                      {"score", o.grasp ? nlohmann::json(o.grasp->score) : nlohmann::json(nullptr)},
+                      {"position_base_m", nullptr},
+                      {"rpy_base_deg", nullptr},
+                      {"opening_m", nullptr},
+                      {"pre_grasp_joints_rad", nullptr},
+                      {"joints_rad", nullptr}};
+  if (o.pose) {
+    const Eigen::Vector3d rpy = RpyFromRotation(o.pose->X_BG.linear());
+    j["position_base_m"] = Vec(o.pose->X_BG.translation());
+    j["rpy_base_deg"] = {RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z())};
+    j["opening_m"] = o.pose->opening_m;
+  }
+  if (o.plan && *o.plan) {
+    j["pre_grasp_joints_rad"] = Vec(o.plan->q_pre);
+    j["joints_rad"] = Vec(o.plan->q_grasp);
+  }
+  return j;
+}
+
+void PrintObject(const ObjectGrasp& o) {
+  std::printf("object %d: %s", o.label, ToString(o.status));
+  if (!o.reason.empty()) std::printf(" (%s)", o.reason.c_str());
+  std::printf("\n");
+  if (o.pose) {
+    const Eigen::Vector3d& p = o.pose->X_BG.translation();
+    const Eigen::Vector3d rpy = RpyFromRotation(o.pose->X_BG.linear());
+    std::printf("  p_BG (m) %.4f %.4f %.4f  rpy (deg) %.2f %.2f %.2f  opening %.4f m\n", p.x(), p.y(), p.z(),
+                RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z()), o.pose->opening_m);
+  }
+  if (o.plan && *o.plan) {
+    std::printf("  joints (deg)");
+    for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg(o.plan->q_grasp[i]));
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+void RegisterDetect(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "detect", "Detect grasps in one RGB image: print the best, optionally draw them; with --depth, --camera and "
+                "--hand-eye also the base-frame pose, with --robot the joints");
+  struct Opts {
+    std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current;
+    int top = 5, threads = 2;
+    double tool_m = 0.15;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("RGB", o->rgb, "Image")->required();
+  cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
+  cmd->add_option("-o,--out", o->out, "Draw the grasps on the image and write it here (.png)");
+  cmd->add_option("--top", o->top, "How many grasps to print and draw")->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", o->threads, "Threads")->check(Positive());
+  cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
+  auto* depth = cmd->add_option("--depth", o->depth, "Depth image, float32 TIFF in metres, the size of RGB");
+  auto* camera = cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height}");
+  auto* hand_eye = cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: X_BC as a 4x4 (camera in base)");
+  depth->needs(camera)->needs(hand_eye);
+  camera->needs(depth);
+  hand_eye->needs(depth);
+  auto* robot = cmd->add_option("--robot", o->robot, "Arm whose joints reach each grasp: ur5 or ur5e")->needs(depth);
+  cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
+      ->check(CLI::Range(0.0, 0.5))
+      ->needs(robot);
+  cmd->add_option("--current", o->current, "\"q1 ... q6\" (rad): the arm's joints now (default: home)")
+      ->needs(robot);
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    PipelineInput input;
+    input.bgr = ReadRgbImage(o->rgb);
+    if (!o->depth.empty()) {
+      const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o->camera));
+      input.camera = K;
+      input.X_BC = HandEyeFromJson(ReadJsonFile(o->hand_eye));
+      input.depth = ReadDepthImage(o->depth, cv::Size(K.width, K.height));
+    }
+    if (!o->robot.empty()) {
+      Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
+      X_FT.translation().z() = o->tool_m;
+      input.robot = RobotModel::FromName(o->robot).WithTool(X_FT);
+      if (!o->current.empty()) {
+        const std::vector<double> q = ParseNumbers(o->current, "--current", 6, "\"q1 ... q6\" (rad)");
+        input.q_current = Eigen::Map<const JointVector>(q.data());
+      }
+    }
+    PipelineParams params;
+    params.model = ResolveModel(o->model);
+    params.detector.device = o->device;
+    params.detector.threads = o->threads;
+    GraspPipeline pipeline(params);
+    const PipelineResult r = pipeline.Run(input);
+    std::vector<Grasp> grasps = r.ranked;
+    if (static_cast<int>(grasps.size()) > o->top) grasps.resize(o->top);
+    if (!o->out.empty()) {
+      cv::Mat canvas = input.bgr.clone();
+      // Draw the best last, so it stays on top.
+      std::vector<Grasp> reversed(grasps.rbegin(), grasps.rend());
+      DrawGrasps(canvas, reversed);
+      WriteImageAtomic(o->out, canvas);
+    }
+    if (o->json) {
+      nlohmann::json list = nlohmann::json::array(), objects = nlohmann::json::array();
+      for (const Grasp& g : grasps) list.push_back(GraspToJson(g));
+      for (const ObjectGrasp& obj : r.objects) objects.push_back(ObjectJson(obj));
+      PrintJson({{"image", o->rgb},
+                 {"model", pipeline.model().string()},
+                 {"grasps", list},
+                 {"objects", objects},
+                 {"model_ms", r.detection.model_ms},
+                 {"ms", r.detection.total_ms},
+                 {"plan_ms", r.plan_ms},
+                 {"output", o->out.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->out)}});
+      return;
+    }
+    std::printf("%s\n%zu grasp(s) in %.1f ms (model %.1f ms)\n", pipeline.Describe().c_str(), grasps.size(),
+                r.detection.total_ms, r.detection.model_ms);
+    std::printf("%-4s %8s %8s %8s %8s %9s %7s\n", "rank", "x", "y", "w", "h", "theta_deg", "score");
+    for (size_t i = 0; i < grasps.size(); ++i) {
+      const Grasp& g = grasps[i];
+      std::printf("%-4zu %8.1f %8.1f %8.1f %8.1f %9.1f %7.3f\n", i + 1, g.x, g.y, g.w, g.h, RadToDeg(g.theta), g.score);
+    }
+    if (!o->depth.empty()) {
+      for (const ObjectGrasp& obj : r.objects) PrintObject(obj);
+    }
+    if (!o->out.empty()) std::printf("drawn to %s\n", o->out.c_str());
+  });
+}
+
+#else  // built without GRASPKIT_WITH_NETS
+
+void RegisterDetect(CLI::App& app) {
+  auto* cmd = app.add_subcommand("detect", "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
+  cmd->allow_extras();
+  cmd->callback([] { throw UsageError("graspkit detect: built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
+}
+
+#endif
+
+}  // namespace graspkit::cli

@@ -1,0 +1,147 @@
+// graspkit eval: top-1 accuracy of a model (nets::Evaluate) or, with --folds, k-fold
+// cross-validation (nets::CrossValidate). Here: flags → parameters, progress on stderr, printing.
+#ifdef GRASPKIT_HAS_NETS
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.h"
+#include "graspkit/data/splits.h"
+#include "graspkit/nets/cornell_images.h"
+#include "graspkit/nets/cross_validate.h"
+#include "graspkit/nets/evaluate.h"
+#include "graspkit/nets/fold_file.h"
+#include "nets_flags.h"
+
+namespace graspkit::cli {
+namespace {
+
+using nets::LabeledImage;
+
+// Each fold's progress on stderr; its training through Progress.
+class FoldProgress : public nets::CrossValidationObserver {
+ public:
+  explicit FoldProgress(bool quiet) : quiet_(quiet), train_("", "", "val", quiet) {}
+  void OnFoldTraining(int fold, int folds, std::size_t train_images, std::size_t test_images) override {
+    if (!quiet_) {
+      std::fprintf(stderr, "fold %d/%d: training on %zu images, testing on %zu\n", fold + 1, folds, train_images,
+                   test_images);
+    }
+  }
+  nets::TrainObserver* FoldTrainObserver(int /*fold*/) override { return &train_; }
+  void OnFoldRescoring(int fold, int folds, const std::filesystem::path& checkpoint) override {
+    if (!quiet_) std::fprintf(stderr, "fold %d/%d: scoring %s again\n", fold + 1, folds, checkpoint.c_str());
+  }
+
+ private:
+  bool quiet_;
+  Progress train_;
+};
+
+}  // namespace
+
+void RegisterEval(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "eval", "Top-1 rectangle-metric accuracy (J > 0.25/0.30/0.35/0.40) and time per image; with --folds, k-fold "
+              "cross-validation (trains each fold)");
+  struct Opts {
+    std::vector<std::string> data;
+    std::string model_path, split = "image", work, device = "cpu", per_image;
+    int folds = 0, threads = 2;
+    bool json = false, quiet = false, rescore = false;
+    ModelFlags model;
+    TrainFlags train;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--data", o->data, "Cornell folders (full frames and flat crop folders)")->required();
+  cmd->add_option("--model", o->model_path, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
+  cmd->add_option("--folds", o->folds, "k-fold cross-validation: train on k-1 folds, test on the held-out one")
+      ->check(CLI::Range(2, 20));
+  cmd->add_option("--split", o->split, "Folds by image (seeded ids) or object (contiguous id blocks within each data folder)")
+      ->check(CLI::IsMember({"image", "object"}));
+  cmd->add_option("--work", o->work, "Folder for fold checkpoints and results (default folds-SPLIT-K); rerun to resume");
+  cmd->add_option("--eval-threads", o->threads, "Threads for evaluation")->check(Positive());
+  cmd->add_option("--eval-device", o->device, "Device for evaluation");
+  cmd->add_option("--per-image", o->per_image,
+                  "Also write each image's score here (CSV: fold, folder, name, id, IoU, correct at each J)");
+  auto* rescore = cmd->add_flag("--rescore", o->rescore,
+                                "With --folds: score the finished folds' checkpoints again and add their per-image "
+                                "results to foldK.json (the accuracy must come out the same); trains no fold");
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
+  o->model.Add(cmd);
+  o->train.Add(cmd);
+  cmd->callback([o, rescore] {
+    if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
+    const std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
+    nlohmann::json out;
+    std::vector<std::pair<int, std::vector<nets::ScoredImage>>> per_image;  // (fold or -1, its images)
+    if (o->folds == 0) {
+      const std::filesystem::path path = ResolveModel(o->model_path);
+      auto detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
+      if (!o->quiet) std::fprintf(stderr, "%s\n", detector->Describe().c_str());
+      const nets::EvaluationResult r = nets::Evaluate(*detector, images, [&](int done, int total) {
+        if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
+      });
+      if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
+      out = {{"images", r.overall.images()},
+             {"split", "none"},
+             {"folds", 0},
+             {"accuracy", r.overall.AccuracyTable()},
+             {"model_ms_per_image", r.model_ms_per_image},
+             {"ms_per_image", r.ms_per_image},
+             {"model", path.string()},
+             {"per_folder", nets::PerFolderJson(r)},
+             {"skipped_no_ground_truth", r.skipped_no_ground_truth}};
+      per_image.emplace_back(-1, nets::ToScoredImages(r));
+    } else {
+      nets::CrossValidationParams params;
+      params.model = o->model.Build();
+      params.train = o->train.Build();
+      params.folds = o->folds;
+      params.split = ParseSplitKind(o->split);
+      params.work = o->work.empty() ? std::filesystem::path("folds-" + o->split + "-" + std::to_string(o->folds))
+                                    : std::filesystem::path(o->work);
+      params.eval = Options(o->device, o->threads);
+      params.rescore = o->rescore;
+      params.collect_per_image = !o->per_image.empty();
+      FoldProgress progress(o->quiet);
+      nets::CrossValidationResult r = nets::CrossValidate(params, images, &progress);
+      per_image = std::move(r.per_image);
+      out = {{"images", r.images},
+             {"split", o->split},
+             {"folds", o->folds},
+             {"folds_completed", r.folds_completed},
+             {"accuracy", r.accuracy},
+             {"model_ms_per_image", r.model_ms_per_image},
+             {"ms_per_image", r.ms_per_image},
+             {"train_wall_s", r.train_wall_s},
+             {"work", params.work.string()},
+             {"per_fold", r.per_fold}};
+      if (r.folds_completed < o->folds && !o->quiet) {
+        std::fprintf(stderr, "%d of %d folds done; run the same command again%s to continue\n", r.folds_completed,
+                     o->folds, o->rescore ? " without --rescore" : "");
+      }
+    }
+    if (!o->per_image.empty()) WriteTextFileAtomic(o->per_image, nets::PerImageCsv(per_image));
+    if (o->json) {
+      PrintJson(out);
+      return;
+    }
+    std::printf("images %d, split %s, folds %d\n", out.at("images").get<int>(), out.at("split").get<std::string>().c_str(),
+                out.at("folds").get<int>());
+    PrintAccuracyTable(out.at("accuracy").get<std::map<std::string, double>>());
+    std::printf("model %.1f ms/image, end to end %.1f ms/image\n", out.at("model_ms_per_image").get<double>(),
+                out.at("ms_per_image").get<double>());
+  });
+}
+
+}  // namespace graspkit::cli
+
+#endif  // GRASPKIT_HAS_NETS

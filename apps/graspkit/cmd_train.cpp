@@ -1,0 +1,113 @@
+// graspkit train: flags → configurations, nets::TrainDetector, progress on stderr, the result.
+#ifdef GRASPKIT_HAS_NETS
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "graspkit/data/splits.h"
+#include "graspkit/nets/cornell_images.h"
+#include "graspkit/nets/labeled_image.h"
+#include "graspkit/nets/train.h"
+#include "nets_flags.h"
+
+namespace graspkit::cli {
+
+using nets::LabeledImage;
+using nets::ModelConfig;
+using nets::TrainConfig;
+
+void RegisterTrain(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "Train the Faster R-CNN grasp detector (SGD; resumable checkpoints)");
+  struct Opts {
+    std::vector<std::string> data;
+    std::string out = "graspkit-model.pt", log, plot, split = "image", export_path;
+    double val_fraction = 0;
+    int monitor_images = 64;
+    bool resume = false, json = false, quiet = false, print_config = false;
+    ModelFlags model;
+    TrainFlags train;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--data", o->data, "Cornell folders (full layout or flat crop folders); all are used");
+  cmd->add_flag("--print-config", o->print_config,
+                "Print the resolved model and train configurations as JSON and exit (edit and pass back with "
+                "--model-config)");
+  cmd->add_option("-o,--out", o->out, "Checkpoint to write (also the resume point)");
+  cmd->add_flag("--resume", o->resume, "Continue from --out when it exists (same architecture required)");
+  cmd->add_option("--export", o->export_path,
+                  "When the run has finished, also write the model alone (float16 weights, no optimiser state) here");
+  cmd->add_option("--val-fraction", o->val_fraction, "Hold out this fraction of image ids for validation (0: none)")
+      ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--split", o->split, "How ids are held out: image (seeded) or object (contiguous ids)")
+      ->check(CLI::IsMember({"image", "object"}));
+  cmd->add_option("--monitor-images", o->monitor_images,
+                  "Without validation: training images whose accuracy is logged (labelled 'train')");
+  cmd->add_option("--log", o->log, "CSV log, one row per epoch");
+  cmd->add_option("--plot", o->plot, "PNG plot of loss and accuracy");
+  cmd->add_flag("--json", o->json, "Print the result as JSON");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
+  o->model.Add(cmd);
+  o->train.Add(cmd);
+  cmd->callback([o] {
+    const ModelConfig model = o->model.Build();
+    const TrainConfig train = o->train.Build();
+    if (o->print_config) {
+      PrintJson({{"model", nets::ToJson(model)}, {"train", nets::ToJson(train)}});
+      return;
+    }
+    if (o->data.empty()) throw UsageError("train: --data is required");
+    const std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
+    std::vector<LabeledImage> train_set, monitor;
+    std::string monitor_name = "val";
+    if (o->val_fraction > 0) {
+      const int k = std::max(2, static_cast<int>(std::lround(1.0 / o->val_fraction)));
+      const Fold fold = MakeFolds(nets::ImageIds(images), k, ParseSplitKind(o->split), train.seed, nets::ImageGroups(images)).front();
+      train_set = nets::SubsetImages(images, fold.train);
+      monitor = nets::SubsetImages(images, fold.test);
+    } else {
+      train_set = images;
+      monitor_name = "train";
+      // A fixed, evenly spread subset of the training images: a training-set score, named so.
+      const int m = std::min<int>(o->monitor_images, static_cast<int>(images.size()));
+      for (int i = 0; i < m; ++i) monitor.push_back(images[static_cast<size_t>(i) * images.size() / m]);
+    }
+    if (!o->quiet) {
+      std::fprintf(stderr, "training on %zu images, monitoring %zu %s images; %lld parameters; checkpoint %s\n",
+                   train_set.size(), monitor.size(), monitor_name.c_str(),
+                   static_cast<long long>(nets::ParameterCount(model)), o->out.c_str());
+    }
+    Progress progress(o->log, o->plot, monitor_name, o->quiet);
+    const nets::TrainResult r = nets::TrainDetector(model, train, train_set, monitor, {o->out, o->resume}, &progress);
+    if (!o->export_path.empty() && r.finished) nets::ExportModel(o->out, o->export_path, true);
+    nlohmann::json last = nlohmann::json::object();
+    if (!r.history.empty()) {
+      const nets::EpochRecord& e = r.history.back();
+      last = {{"epoch", e.epoch}, {"loss", e.loss.total}, {"monitor_images", e.monitor_images},
+              {"monitor_accuracy", e.monitor_accuracy}};
+    }
+    if (o->json) {
+      PrintJson({{"checkpoint", o->out},
+                 {"exported", !o->export_path.empty() && r.finished ? nlohmann::json(o->export_path) : nlohmann::json(nullptr)},
+                 {"finished", r.finished},
+                 {"epochs_completed", r.epochs_completed},
+                 {"steps", r.steps},
+                 {"wall_s", r.wall_s},
+                 {"train_images", train_set.size()},
+                 {"monitor_set", monitor_name},
+                 {"last_epoch", last}});
+    } else {
+      std::printf("%s after %d epoch(s), %lld iterations, %s wall time; checkpoint %s\n",
+                  r.finished ? "finished" : "stopped (time limit; run again with --resume)", r.epochs_completed,
+                  static_cast<long long>(r.steps), Clock(r.wall_s).c_str(), o->out.c_str());
+      if (!o->export_path.empty() && r.finished) std::printf("model exported to %s\n", o->export_path.c_str());
+    }
+  });
+}
+
+}  // namespace graspkit::cli
+
+#endif  // GRASPKIT_HAS_NETS

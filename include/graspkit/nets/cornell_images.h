@@ -1,0 +1,35 @@
+#pragma once
+/// @file
+/// Cornell folders loaded as LabeledImage lists (what training and evaluation consume), and the
+/// index helpers that splits (data/splits.h) need. No LibTorch here.
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "graspkit/nets/labeled_image.h"
+
+namespace graspkit::nets {
+
+/// Called after each folder is loaded, with the folder as given and its image count.
+using FolderLoaded = std::function<void(const std::string& folder, std::size_t images)>;
+
+/// Every sample of each Cornell folder (full layout or flat crop folders; data/cornell.h), in
+/// folder order then the folder's sample order: its RGB image (8-bit BGR) and positive
+/// rectangles. LabeledImage::group is the folder's last path component ("01"; a trailing '/'
+/// is ignored).
+/// @throws DataError when a folder cannot be scanned, or an image or label file is unreadable.
+std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& folders,
+                                            const FolderLoaded& on_folder = {});
+
+/// LabeledImage::id of each image, in order (MakeFolds' `ids`).
+std::vector<int> ImageIds(const std::vector<LabeledImage>& images);
+/// LabeledImage::group of each image, in order (MakeFolds' `sources`).
+std::vector<std::string> ImageGroups(const std::vector<LabeledImage>& images);
+/// images[i] for each i of `indices`, in that order.
+/// @throws std::invalid_argument for an index outside `images`.
+std::vector<LabeledImage> SubsetImages(const std::vector<LabeledImage>& images, const std::vector<int>& indices);
+
+}  // namespace graspkit::nets

@@ -1,0 +1,99 @@
+#pragma once
+/// @file
+/// k-fold cross-validation of the grasp detector (`graspkit eval --folds`): train on k − 1
+/// folds, score the held-out one, pool. A work folder keeps each finished fold (fold_file.h), so
+/// a rerun resumes where the last stopped; protocol.json binds the folder to one protocol. No
+/// LibTorch here.
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "graspkit/data/splits.h"
+#include "graspkit/nets/evaluate.h"
+#include "graspkit/nets/fold_file.h"
+#include "graspkit/nets/grasp_detector.h"
+#include "graspkit/nets/labeled_image.h"
+#include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train.h"
+
+namespace graspkit::nets {
+
+/// What a cross-validation run does.
+struct CrossValidationParams {
+  ModelConfig model;  ///< The architecture every fold trains. @pre Validate() passes.
+  /// Every fold's training. `max_minutes` (> 0) bounds this whole call, across folds: a fold cut
+  /// short keeps its checkpoint and the next call resumes it. @pre Validate() passes.
+  TrainConfig train;
+  int folds = 5;                             ///< k. @pre 2 ≤ k ≤ 20.
+  SplitKind split = SplitKind::kImageWise;   ///< Folds by seeded image ids, or object blocks.
+  std::filesystem::path work;                ///< The work folder (created). @pre not empty.
+  DetectorOptions eval;                      ///< Device and threads for scoring the folds.
+  /// Score the finished folds' checkpoints again and add their per-image scores to foldK.json
+  /// (the accuracy must come out the same); trains nothing. The work folder must exist.
+  bool rescore = false;
+  /// Return each fold's per-image scores (CrossValidationResult::per_image). Without `rescore`,
+  /// a finished fold lacking them is refused before any training.
+  bool collect_per_image = false;
+  /// @throws std::invalid_argument naming the bad field.
+  void Validate() const;
+};
+
+/// Progress; every method has an empty default. Folds are 0-based.
+class CrossValidationObserver {
+ public:
+  virtual ~CrossValidationObserver() = default;
+  /// Before fold `fold` of `folds` trains (also when it resumes a checkpoint).
+  virtual void OnFoldTraining(int /*fold*/, int /*folds*/, std::size_t /*train_images*/, std::size_t /*test_images*/) {}
+  /// The observer of that fold's training; nullptr: none.
+  virtual TrainObserver* FoldTrainObserver(int /*fold*/) { return nullptr; }
+  /// Before a finished fold's checkpoint is scored again (rescore).
+  virtual void OnFoldRescoring(int /*fold*/, int /*folds*/, const std::filesystem::path& /*checkpoint*/) {}
+};
+
+/// The pooled result. Accuracies and times are image-weighted means over the finished folds.
+struct CrossValidationResult {
+  int folds = 0;             ///< k.
+  int folds_completed = 0;   ///< Finished folds (those in `per_fold`); < k when time ran out.
+  int images = 0;            ///< Test images over the finished folds.
+  std::map<std::string, double> accuracy;  ///< Threshold label ("0.25") → pooled top-1 accuracy.
+  double model_ms_per_image = 0;           ///< Network time per image (ms).
+  double ms_per_image = 0;                 ///< End-to-end time per image (ms).
+  double train_wall_s = 0;                 ///< Summed training wall time of the finished folds (s).
+  /// Each finished fold's foldK.json, less `per_image`, in fold order.
+  std::vector<nlohmann::json> per_fold;
+  /// (fold, its per-image scores) for each finished fold, with collect_per_image only.
+  std::vector<std::pair<int, std::vector<ScoredImage>>> per_image;
+};
+
+/// {folder: {"images", "accuracy"}} of an evaluation: the `per_folder` of foldK.json and of
+/// `graspkit eval`'s output.
+nlohmann::json PerFolderJson(const EvaluationResult& result);
+
+/// The evaluation's per-image scores as a fold file keeps them (ScoredImage::folder = group).
+std::vector<ScoredImage> ToScoredImages(const EvaluationResult& result);
+
+/// What the results of a fold run depend on: the images per folder name (paths differ between
+/// machines), the architecture, the training less what only changes speed or bookkeeping
+/// (max_minutes, threads, device, checkpoint_every_iters, monitor_every_epochs), the split and
+/// each fold's test ids. Stored as the work folder's protocol.json.
+nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const ModelConfig& model,
+                            const TrainConfig& train, SplitKind split, const std::vector<Fold>& folds);
+
+/// Runs (or resumes, or rescores) the cross-validation of `images` in params.work.
+/// Finished folds (foldK.json) are read back, not retrained; the others are trained from their
+/// checkpoint (foldK.pt) and scored (Evaluate), and their result written, one by one, until
+/// max_minutes is spent.
+/// @throws std::invalid_argument for bad params or a split the images cannot make;
+///   DataError when the work folder holds another protocol or folds without one, a fold file is
+///   malformed, per-image scores needed are missing, or for rescore: no protocol.json, a missing
+///   checkpoint, scores that do not reproduce the stored ones, or no finished fold.
+CrossValidationResult CrossValidate(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
+                                    CrossValidationObserver* observer = nullptr);
+
+}  // namespace graspkit::nets

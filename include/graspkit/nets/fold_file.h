@@ -1,0 +1,87 @@
+#pragma once
+/// @file
+/// The files of a k-fold work folder (nets::CrossValidate writes them, nets::CompareRuns reads
+/// them): `protocol.json` (what the folds' results depend on), `foldK.json` (a finished fold's
+/// scores, `per_image` among them) and `foldK.pt` (its checkpoint); and the per-image CSV.
+/// This header is the one owner of their format. No LibTorch here.
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace graspkit::nets {
+
+/// One test image's score in a fold's `per_image` list: the best IoU of its top-1 grasp with a
+/// ground-truth rectangle within 30° (0 without a prediction), so it is correct at J when iou > J.
+struct ScoredImage {
+  std::string folder;  ///< LabeledImage::group.
+  std::string name;    ///< LabeledImage::name ("pcd0100").
+  int id = -1;         ///< LabeledImage::id.
+  double iou = 0;      ///< In [0, 1].
+};
+
+/// Where two JSON documents differ: a leaf key (a JSON pointer without its leading '/') whose
+/// value differs or exists in one document only.
+struct JsonDifference {
+  std::string key;
+  nlohmann::json a, b;  ///< null where absent.
+  bool in_a = true, in_b = true;
+  /// `a.dump()`, or "absent".
+  std::string AText() const { return in_a ? a.dump() : "absent"; }
+  /// `b.dump()`, or "absent".
+  std::string BText() const { return in_b ? b.dump() : "absent"; }
+};
+
+/// Every leaf where `a` and `b` differ, in key order; empty when they are equal.
+std::vector<JsonDifference> JsonDifferences(const nlohmann::json& a, const nlohmann::json& b);
+
+/// `work`/protocol.json.
+std::filesystem::path ProtocolPath(const std::filesystem::path& work);
+/// `work`/fold<fold>.json: a finished fold's result.
+std::filesystem::path FoldResultPath(const std::filesystem::path& work, int fold);
+/// `work`/fold<fold>.pt: the fold's checkpoint (the resume point while it trains).
+std::filesystem::path FoldCheckpointPath(const std::filesystem::path& work, int fold);
+
+/// The `per_image` list: [{"folder", "name", "id", "iou"}, ...] in the order given.
+nlohmann::json PerImageJson(const std::vector<ScoredImage>& scores);
+
+/// Reads a `per_image` list.
+/// @throws DataError naming `where` when `list` is not a list, or an entry lacks folder, name,
+///   an integer id or a finite iou.
+std::vector<ScoredImage> ReadPerImage(const nlohmann::json& list, const std::string& where);
+
+/// CSV, one row per image: fold (-1 for none), folder, name, id, iou (exact, %.17g) and 0/1
+/// correct at each reported Jaccard threshold; fields quoted when they hold , " or line breaks.
+std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds);
+
+/// A finished fold's result file, checked for what a summary reads from it: an integer `images`,
+/// an `accuracy` object of numbers, and numbers `model_ms_per_image`, `ms_per_image`,
+/// `train_wall_s`. Other keys (`fold`, `per_folder`, `per_image`) are kept as they are.
+/// @throws DataError naming `file` when it is unreadable, not JSON, or lacks those keys.
+nlohmann::json ReadFoldResult(const std::filesystem::path& file);
+
+/// Writes a fold result (2-space indented JSON and a newline) atomically.
+/// @throws DataError naming `file` when it cannot be written.
+void WriteFoldResult(const std::filesystem::path& file, const nlohmann::json& result);
+
+/// A finished fold's per-image scores, for a comparison; needs only the `per_image` key.
+/// @throws DataError naming `file` when it is unreadable, has no `per_image` (written before
+///   they were kept), or the list is malformed.
+std::vector<ScoredImage> ReadFoldScores(const std::filesystem::path& file);
+
+/// The protocol of an existing work folder, for reading its folds back.
+/// @throws DataError when `work` is not a folder, has no protocol.json, or the protocol has no
+///   positive integer "folds".
+nlohmann::json ReadProtocol(const std::filesystem::path& work);
+
+/// Binds `work` to `protocol`: writes protocol.json when there is none (and no fold file either),
+/// returns when the stored one equals `protocol`.
+/// @throws DataError when `work` holds fold files but no protocol.json (they cannot be checked),
+///   or a protocol that differs (naming the first differing key and both values); nothing is
+///   written then.
+void CheckFoldProtocol(const std::filesystem::path& work, const nlohmann::json& protocol);
+
+}  // namespace graspkit::nets

@@ -1,0 +1,171 @@
+#include "graspkit/nets/cross_validate.h"
+
+#include <chrono>
+#include <cmath>
+#include <system_error>
+
+#include "graspkit/core/error.h"
+#include "graspkit/nets/cornell_images.h"
+
+namespace graspkit::nets {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+DataError NoPerImageScores(const fs::path& fold_file) {
+  return DataError(fold_file.string() +
+                   " has no per-image scores (written before they were kept): add --rescore to score its checkpoint "
+                   "again");
+}
+
+// Scores a finished fold's checkpoint again and adds its per-image scores to `result` (written
+// back): the same accuracy must come out, or the two do not belong together and nothing is written.
+void Rescore(const CrossValidationParams& params, const std::vector<LabeledImage>& test, int f,
+             const fs::path& result_file, const fs::path& ckpt, nlohmann::json& result) {
+  auto detector = CreateGraspDetector(ckpt, params.eval);
+  const EvaluationResult r = Evaluate(*detector, test);
+  const nlohmann::json again = r.overall.AccuracyTable();
+  const int stored_images = result.at("images").get<int>();
+  if (stored_images != r.overall.images()) {
+    throw DataError(internal::Concat("--rescore: fold ", f, " now has ", r.overall.images(),
+                                     " test images with labels, ", result_file.string(), " scored ", stored_images,
+                                     ": not the same data"));
+  }
+  for (const auto& [j, a] : again.items()) {
+    const double stored = result.at("accuracy").value(j, -1.0);
+    if (std::abs(stored - a.get<double>()) > 1e-9) {
+      throw DataError(internal::Concat("--rescore: ", ckpt.string(), " scores ", a.get<double>(), " at J > ", j,
+                                       " where ", result_file.string(), " says ", stored,
+                                       ": it does not reproduce the stored scores (another model, or another "
+                                       "--eval-device)"));
+    }
+  }
+  result["per_image"] = PerImageJson(ToScoredImages(r));
+  WriteFoldResult(result_file, result);
+}
+
+}  // namespace
+
+void CrossValidationParams::Validate() const {
+  GRASPKIT_CHECK_ARG(folds >= 2 && folds <= 20, "folds must be in [2, 20], got ", folds);
+  GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
+  GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
+  model.Validate();
+  train.Validate();
+}
+
+nlohmann::json PerFolderJson(const EvaluationResult& r) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [group, acc] : r.per_group) per[group] = {{"images", acc.images()}, {"accuracy", acc.AccuracyTable()}};
+  return per;
+}
+
+std::vector<ScoredImage> ToScoredImages(const EvaluationResult& r) {
+  std::vector<ScoredImage> out;
+  for (const ImageScore& s : r.per_image) out.push_back({s.group, s.name, s.id, s.iou});
+  return out;
+}
+
+nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const ModelConfig& model,
+                            const TrainConfig& train, SplitKind split, const std::vector<Fold>& folds) {
+  std::map<std::string, int> per_group;
+  for (const LabeledImage& im : images) ++per_group[im.group];
+  nlohmann::json t = ToJson(train);
+  for (const char* key : {"max_minutes", "threads", "device", "checkpoint_every_iters", "monitor_every_epochs"}) {
+    t.erase(key);
+  }
+  nlohmann::json test_ids = nlohmann::json::array();
+  for (const Fold& f : folds) test_ids.push_back(f.test);
+  return {{"data", per_group},       {"model", ToJson(model)}, {"train", t},
+          {"split", ToString(split)}, {"folds", folds.size()},  {"test_ids", test_ids}};
+}
+
+CrossValidationResult CrossValidate(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
+                                    CrossValidationObserver* observer) {
+  params.Validate();
+  const fs::path& work = params.work;
+  std::error_code ec;
+  if (params.rescore && !fs::is_regular_file(ProtocolPath(work), ec)) {
+    throw DataError("--rescore: " + work.string() + " has no protocol.json: not a work folder of finished folds");
+  }
+  fs::create_directories(work);
+  const std::vector<Fold> folds =
+      MakeFolds(ImageIds(images), params.folds, params.split, params.train.seed, ImageGroups(images));
+  CheckFoldProtocol(work, FoldProtocol(images, params.model, params.train, params.split, folds));
+  const int k = static_cast<int>(folds.size());
+  if (params.collect_per_image && !params.rescore) {
+    // Before any training: a finished fold without per-image scores would stop the list later.
+    for (int f = 0; f < k; ++f) {
+      const fs::path file = FoldResultPath(work, f);
+      if (fs::is_regular_file(file, ec) && !ReadFoldResult(file).contains("per_image")) throw NoPerImageScores(file);
+    }
+  }
+  CrossValidationResult out;
+  out.folds = params.folds;
+  std::map<std::string, double> correct;
+  double model_ms = 0, ms = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto minutes_used = [&t0] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;
+  };
+  for (int f = 0; f < k; ++f) {
+    const fs::path result_file = FoldResultPath(work, f);
+    const fs::path ckpt = FoldCheckpointPath(work, f);
+    nlohmann::json result;
+    if (fs::is_regular_file(result_file, ec)) {
+      result = ReadFoldResult(result_file);
+      if (params.rescore) {
+        // The fold's final checkpoint is the model its JSON scored.
+        if (!fs::is_regular_file(ckpt, ec)) {
+          throw DataError("--rescore: " + ckpt.string() + " is missing (fold " + std::to_string(f) + "'s checkpoint)");
+        }
+        if (observer) observer->OnFoldRescoring(f, k, ckpt);
+        Rescore(params, SubsetImages(images, folds[f].test), f, result_file, ckpt, result);
+      }
+    } else {
+      if (params.rescore) continue;  // scores what is finished; trains nothing
+      if (params.train.max_minutes > 0 && minutes_used() >= params.train.max_minutes) break;
+      if (observer) observer->OnFoldTraining(f, k, folds[f].train.size(), folds[f].test.size());
+      const std::vector<LabeledImage> test = SubsetImages(images, folds[f].test);
+      TrainConfig fold_train = params.train;  // max_minutes bounds the whole call
+      if (params.train.max_minutes > 0) fold_train.max_minutes = params.train.max_minutes - minutes_used();
+      const TrainResult tr = TrainDetector(params.model, fold_train, SubsetImages(images, folds[f].train), {},
+                                           {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
+      if (!tr.finished) break;  // time limit: call again to continue
+      auto detector = CreateGraspDetector(ckpt, params.eval);
+      const EvaluationResult r = Evaluate(*detector, test);
+      result = {{"fold", f},
+                {"images", r.overall.images()},
+                {"accuracy", r.overall.AccuracyTable()},
+                {"model_ms_per_image", r.model_ms_per_image},
+                {"ms_per_image", r.ms_per_image},
+                {"train_wall_s", tr.wall_s},
+                {"per_folder", PerFolderJson(r)},
+                {"per_image", PerImageJson(ToScoredImages(r))}};
+      WriteFoldResult(result_file, result);
+    }
+    if (params.collect_per_image) {
+      if (!result.contains("per_image")) throw NoPerImageScores(result_file);
+      out.per_image.emplace_back(f, ReadPerImage(result.at("per_image"), result_file.string()));
+    }
+    result.erase("per_image");  // in foldK.json and the per-image list, not in the summary
+    const int n = result.at("images").get<int>();
+    out.images += n;
+    for (const auto& [j, a] : result.at("accuracy").items()) correct[j] += a.get<double>() * n;
+    model_ms += result.at("model_ms_per_image").get<double>() * n;
+    ms += result.at("ms_per_image").get<double>() * n;
+    out.train_wall_s += result.at("train_wall_s").get<double>();
+    out.per_fold.push_back(std::move(result));
+    ++out.folds_completed;
+  }
+  for (const auto& [j, c] : correct) out.accuracy[j] = out.images ? c / out.images : 0.0;
+  out.model_ms_per_image = out.images ? model_ms / out.images : 0.0;
+  out.ms_per_image = out.images ? ms / out.images : 0.0;
+  if (params.rescore && out.folds_completed == 0) {
+    throw DataError("--rescore: " + work.string() + " has no finished fold (foldK.json) to score again");
+  }
+  return out;
+}
+
+}  // namespace graspkit::nets
