@@ -8,13 +8,16 @@
 #include <cstdarg>
 #include <cstdio>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
+#include "graspkit/core/rotation.h"
 #include "graspkit/core/stats.h"
 #ifdef GRASPKIT_HAS_KDL
 #include "kdl_ik.h"
@@ -57,16 +60,6 @@ bool Runs(const std::vector<IkBenchSolver>& solvers, IkBenchSolver s) {
   return std::find(solvers.begin(), solvers.end(), s) != solvers.end();
 }
 
-// printf into a string.
-void Appendf(std::string* out, const char* format, ...) __attribute__((format(printf, 2, 3)));
-void Appendf(std::string* out, const char* format, ...) {
-  char buffer[512];
-  va_list args;
-  va_start(args, format);
-  const int n = std::vsnprintf(buffer, sizeof buffer, format, args);
-  va_end(args);
-  if (n > 0) out->append(buffer, std::min<std::size_t>(static_cast<std::size_t>(n), sizeof buffer - 1));
-}
 
 }  // namespace
 
@@ -429,6 +422,103 @@ IkBenchPlots MakeIkBenchPlots(const IkBenchResult& result) {
   plots.script = gp.str();
   plots.images = {"fig10_ga_fitness.png", "fig11_ga_newton_error.png", "fig12_errors.png", "fig13_time.png"};
   return plots;
+}
+
+nlohmann::json IkSolverSummaryJson(const IkSolverSummary& s) {
+  nlohmann::json j = {{"name", s.name},
+                      {"success_rate", s.success_rate},
+                      {"failures", s.failures},
+                      {"mean_ms", s.mean_ms},
+                      {"median_ms", s.median_ms},
+                      {"p95_ms", s.p95_ms},
+                      {"max_ms", s.max_ms},
+                      {"max_position_error_m", s.max_position_error_m},
+                      {"max_orientation_error_deg", RadToDeg(s.max_orientation_error_rad)},
+                      {"retimed_trials", s.retimed_trials}};
+  if (s.has_ga_newton) {
+    j["first_handover_failures"] = s.first_handover_failures;
+    j["rounds_mean"] = s.rounds_mean;
+    j["rounds_max"] = s.rounds_max;
+    j["ga_generations_per_round_mean"] = s.ga_generations_per_round_mean;
+    j["ga_evaluations_per_round_mean"] = s.ga_evaluations_per_round_mean;
+    j["newton_iterations_per_round_mean"] = s.newton_iterations_per_round_mean;
+    j["newton_rejected_steps_per_round_mean"] = s.newton_rejected_steps_per_round_mean;
+  }
+  return j;
+}
+
+nlohmann::json IkBenchJson(const IkBenchResult& result) {
+  const IkBenchParams& p = result.params;
+  const IkTolerances& tol = result.tolerances;
+  nlohmann::json solvers = nlohmann::json::array();
+  for (const IkSolverRun& run : result.runs) solvers.push_back(IkSolverSummaryJson(Summarize(run)));
+  return {{"n", p.n},
+          {"seed", p.seed},
+          {"robot", p.model.name()},
+          {"tolerance", {{"position_m", tol.position_m}, {"orientation_deg", RadToDeg(tol.orientation_rad)}}},
+          {"kdl_budget_ms", p.kdl_budget_ms},
+          {"ga_newton", {{"max_rounds", p.max_rounds}, {"tabu_radius_rad", p.tabu_radius_rad}}},
+          {"solvers", solvers}};
+}
+
+nlohmann::json IkSolveJson(const std::string& robot, const Eigen::Isometry3d& X_BT,
+                           const IkSolveResult& solve) {
+  const auto joints = [](const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); };
+  const IkResult& ik = solve.ik;
+  const Eigen::Vector3d p_BTo = X_BT.translation();
+  const Eigen::Vector3d rpy = RpyFromRotation(X_BT.linear());
+  nlohmann::json j = {
+      {"robot", robot},
+      {"solver", ToString(solve.solver)},
+      {"pose", {{"xyz_m", {p_BTo.x(), p_BTo.y(), p_BTo.z()}}, {"rpy_rad", {rpy.x(), rpy.y(), rpy.z()}}}},
+      {"success", solve.success()},
+      {"status", ToString(ik.status)},
+      {"reason", ik.reason},
+      {"q_rad", joints(ik.q)},
+      {"position_error_m", solve.check.position_m},
+      {"orientation_error_deg", RadToDeg(solve.check.orientation_rad)},
+      {"time_ms", solve.time_ms}};
+  if (solve.solver == IkSolver::kAnalytic) {
+    nlohmann::json all = nlohmann::json::array();
+    for (const JointVector& q : solve.branches) all.push_back(joints(q));
+    j["solutions_rad"] = all;
+  } else {
+    j["ga_generations"] = ik.ga_generations;
+    j["ga_evaluations"] = ik.ga_evaluations;
+    j["newton_iterations"] = ik.newton_iterations;
+    j["newton_rejected_steps"] = ik.newton_rejected_steps;
+    j["rounds"] = ik.rounds;
+  }
+  return j;
+}
+
+std::string FormatIkSolveReport(const std::string& robot, const IkSolveResult& s) {
+  const IkResult& result = s.ik;
+  const bool ok = s.success();
+  std::string out;
+  Appendf(&out, "robot %s, solver %s: %s\n", robot.c_str(), ToString(s.solver), ok ? "success" : "failed");
+  const char* label = ok ? "q" : "best q";
+  Appendf(&out, "%-6s (rad)", label);
+  for (int i = 0; i < 6; ++i) Appendf(&out, " %9.5f", result.q[i]);
+  Appendf(&out, "\n%-6s (deg)", label);
+  for (int i = 0; i < 6; ++i) Appendf(&out, " %9.3f", RadToDeg(result.q[i]));
+  Appendf(&out, "\nerror        position %.3g m, orientation %.3g deg\n", s.check.position_m,
+          RadToDeg(s.check.orientation_rad));
+  if (s.solver == IkSolver::kAnalytic) {
+    Appendf(&out, "branches     %zu within the limits (the one nearest the current joints is shown)\n",
+            s.branches.size());
+  } else if (s.solver == IkSolver::kNewton) {
+    Appendf(&out, "iterations   %d Newton steps (%d more rejected)\n", result.newton_iterations,
+            result.newton_rejected_steps);
+  } else {
+    Appendf(&out,
+            "iterations   %d GA generations (%d fitness evaluations), %d Newton steps (%d more rejected), "
+            "%d hand-over(s)\n",
+            result.ga_generations, result.ga_evaluations, result.newton_iterations,
+            result.newton_rejected_steps, result.rounds);
+  }
+  Appendf(&out, "time         %.3f ms\n", s.time_ms);
+  return out;
 }
 
 }  // namespace graspkit::bench

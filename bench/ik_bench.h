@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -155,5 +156,25 @@ struct IkBenchPlots {
 };
 /// @throws std::invalid_argument when the result has no convergence data or no ga-newton run.
 IkBenchPlots MakeIkBenchPlots(const IkBenchResult& result);
+
+/// The JSON report of `graspkit bench ik --json`: n, seed, robot, tolerance (position_m,
+/// orientation_deg), kdl_budget_ms, ga_newton (max_rounds, tabu_radius_rad) and solvers, one
+/// object a run (IkSolverSummaryJson). The caller adds "plots".
+nlohmann::json IkBenchJson(const IkBenchResult& result);
+
+/// One run's row of IkBenchJson: the fields of IkSolverSummary, the orientation error in degrees
+/// (max_orientation_error_deg), and the ga-newton figures only when has_ga_newton.
+nlohmann::json IkSolverSummaryJson(const IkSolverSummary& summary);
+
+/// The JSON report of `graspkit ik --json` for one solve of `X_BT` (tool T in base B) on the arm
+/// `robot`: robot, solver, pose (xyz_m, rpy_rad: RpyFromRotation), success, status, reason,
+/// q_rad, position_error_m, orientation_error_deg, time_ms; then solutions_rad (every branch)
+/// for the analytic solver, else the GA and Newton counters and the rounds.
+nlohmann::json IkSolveJson(const std::string& robot, const Eigen::Isometry3d& X_BT,
+                           const IkSolveResult& solve);
+
+/// The text report of `graspkit ik` for one solve: success, q in rad and deg ("best q" on a
+/// failure), the residual, the branch or iteration counts of the solver, the time.
+std::string FormatIkSolveReport(const std::string& robot, const IkSolveResult& solve);
 
 }  // namespace graspkit::bench

@@ -18,11 +18,13 @@ graspkit_library(core
   core/file_io.cpp
   core/grasp.cpp
   core/grasp_pose.cpp
+  core/memory_policy.cpp
   core/paired_test.cpp
   core/rectangle_metric.cpp
   core/rotated_iou.cpp
   core/rotation.cpp
   core/stats.cpp
+  core/text.cpp
   core/kinematics/analytic_ik.cpp
   core/kinematics/ga_newton_ik.cpp
   core/kinematics/ik_solve.cpp
@@ -47,15 +49,18 @@ if(GRASPKIT_WITH_VISION)
   # data: Cornell loader, splits. OpenCV for image I/O.
   graspkit_library(data
     data/cornell.cpp
+    data/dataset_stats.cpp
     data/splits.cpp)
   target_link_libraries(graspkit_data PUBLIC graspkit::core opencv_core opencv_imgcodecs PRIVATE opencv_imgproc)
 
   # vision: drawing, image <-> core views, the synthetic scene.
   graspkit_library(vision
     vision/draw.cpp
+    vision/gnuplot.cpp
+    vision/image_io.cpp
     vision/image_view.cpp
     vision/synthetic_scene.cpp)
-  target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc)
+  target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc PRIVATE opencv_imgcodecs)
 endif()
 
 # sim: the MuJoCo 2.2.2 work cell (scene, headless EGL rendering, grasp trials). MuJoCo + EGL,
@@ -106,13 +111,13 @@ endif()
 # place the detector, the camera module and the planner meet; `demo` and `detect` run it.
 # Without the nets layer only PlanImageGrasp (a given grasp → pose → joints) is built.
 if(GRASPKIT_WITH_VISION)
-  set(_pipeline_sources pipeline/plan_image_grasp.cpp)
+  set(_pipeline_sources pipeline/object_report.cpp pipeline/plan_image_grasp.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _pipeline_sources pipeline/grasp_pipeline.cpp)
   endif()
   graspkit_library(pipeline ${_pipeline_sources})
   target_include_directories(graspkit_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(graspkit_pipeline PUBLIC graspkit::motion graspkit::vision opencv_core)
+  target_link_libraries(graspkit_pipeline PUBLIC graspkit::motion graspkit::vision graspkit::config opencv_core)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_pipeline PUBLIC graspkit::nets)
   endif()
@@ -127,7 +132,8 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
     list(APPEND _sim_detector_sources sim_detector/nets_frame_detector.cpp)
   endif()
   graspkit_library(sim_detector ${_sim_detector_sources})
-  target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core)
+  target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core
+                        PRIVATE graspkit::config graspkit::vision nlohmann_json::nlohmann_json)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets)
   endif()

@@ -41,6 +41,7 @@ graspkit_test_binary(motion_tests SOURCES
 if(GRASPKIT_WITH_VISION)
   graspkit_test_binary(data_vision_tests SOURCES
       data/cornell_test.cpp
+      data/dataset_stats_test.cpp
       data/splits_test.cpp
       vision/draw_test.cpp
     LIBS graspkit::data graspkit::vision)
@@ -60,6 +61,7 @@ endif()
 if(TARGET graspkit_bench)
   graspkit_test_binary(bench_tests SOURCES
       bench/ik_bench_test.cpp
+      bench/ik_json_test.cpp
     LIBS graspkit_bench)
 endif()
 
@@ -101,6 +103,7 @@ if(TARGET graspkit::sim)
   graspkit_test_binary(sim_tests SOURCES
       sim/experiments_test.cpp
       sim/grasp_trial_test.cpp
+      sim/trials_result_test.cpp
       sim/renderer_test.cpp
       sim/scene_test.cpp
     LIBS graspkit::sim)

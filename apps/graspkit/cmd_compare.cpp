@@ -98,14 +98,6 @@ void RegisterCompare(CLI::App& app) {
   });
 }
 
-#else  // built without GRASPKIT_WITH_NETS: the fold files are read by graspkit::nets
-
-void RegisterCompare(CLI::App& app) {
-  auto* cmd = app.add_subcommand("compare", "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
-  cmd->allow_extras();
-  cmd->callback([] { throw UsageError("graspkit compare: built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
-}
-
 #endif
 
 }  // namespace graspkit::cli

@@ -1,37 +1,24 @@
 // graspkit dataset stats / to-pred, graspkit draw, graspkit score.
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <limits>
 #include <map>
 
 #include "commands.h"
 #include "graspkit/config/json_config.h"
-#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
 #include "graspkit/data/cornell.h"
+#include "graspkit/data/dataset_stats.h"
 #include "graspkit/vision/draw.h"
 
 namespace graspkit::cli {
 namespace {
 
-struct Summary {
-  double min = std::numeric_limits<double>::infinity();
-  double max = -std::numeric_limits<double>::infinity();
-  double sum = 0;
-  long n = 0;
-  void Add(double v) {
-    min = std::min(min, v);
-    max = std::max(max, v);
-    sum += v;
-    ++n;
-  }
-  nlohmann::json Json() const {
-    if (n == 0) return {{"min", nullptr}, {"mean", nullptr}, {"max", nullptr}};
-    return {{"min", min}, {"mean", sum / n}, {"max", max}};
-  }
-};
+// {"min", "mean", "max"}, nulls for an empty sample.
+nlohmann::json RangeJson(const SampleSummary& s) {
+  if (s.count == 0) return {{"min", nullptr}, {"mean", nullptr}, {"max", nullptr}};
+  return {{"min", s.min}, {"mean", s.mean}, {"max", s.max}};
+}
 
 void RegisterStats(CLI::App& dataset) {
   auto* cmd = dataset.add_subcommand("stats", "Count images and rectangles of a Cornell folder");
@@ -40,45 +27,30 @@ void RegisterStats(CLI::App& dataset) {
   cmd->add_option("DIR", *dir, "Cornell root (folders 01..10) or a flat folder of samples")->required();
   cmd->add_flag("--json", *json, "Print JSON");
   cmd->callback([dir, json] {
-    const std::vector<CornellSample> samples = ScanCornell(*dir);
-    long positive = 0, negative = 0, skipped = 0, with_depth = 0;
-    Summary per_image, w, h, theta;
-    for (const CornellSample& s : samples) {
-      const CornellLabels labels = LoadLabels(s);
-      positive += static_cast<long>(labels.positive.size());
-      negative += static_cast<long>(labels.negative.size());
-      skipped += labels.skipped_nan;
-      with_depth += s.depth.empty() ? 0 : 1;
-      per_image.Add(static_cast<double>(labels.positive.size()));
-      for (const Grasp& g : labels.positive) {
-        w.Add(g.w);
-        h.Add(g.h);
-        theta.Add(RadToDeg(g.theta));
-      }
-    }
+    const CornellStats st = ComputeCornellStats(ScanCornell(*dir));
     if (*json) {
-      PrintJson({{"images", samples.size()},
-                 {"with_depth", with_depth},
-                 {"positive", positive},
-                 {"negative", negative},
-                 {"skipped_nan", skipped},
-                 {"per_image", per_image.Json()},
-                 {"w_px", w.Json()},
-                 {"h_px", h.Json()},
-                 {"theta_deg", theta.Json()}});
+      PrintJson({{"images", st.images},
+                 {"with_depth", st.with_depth},
+                 {"positive", st.positive},
+                 {"negative", st.negative},
+                 {"skipped_nan", st.skipped_nan},
+                 {"per_image", RangeJson(st.positives_per_image)},
+                 {"w_px", RangeJson(st.w_px)},
+                 {"h_px", RangeJson(st.h_px)},
+                 {"theta_deg", RangeJson(st.theta_deg)}});
       return;
     }
-    std::printf("%-22s %ld (%ld with depth)\n", "images", static_cast<long>(samples.size()), with_depth);
-    std::printf("%-22s %ld\n%-22s %ld\n%-22s %ld\n", "positive rectangles", positive, "negative rectangles",
-                negative, "skipped (NaN corners)", skipped);
+    std::printf("%-22s %ld (%ld with depth)\n", "images", st.images, st.with_depth);
+    std::printf("%-22s %ld\n%-22s %ld\n%-22s %ld\n", "positive rectangles", st.positive, "negative rectangles",
+                st.negative, "skipped (NaN corners)", st.skipped_nan);
     std::printf("%-22s %8s %8s %8s\n", "", "min", "mean", "max");
-    auto row = [](const char* name, const Summary& s) {
-      std::printf("%-22s %8.1f %8.1f %8.1f\n", name, s.min, s.n ? s.sum / s.n : 0.0, s.max);
+    auto row = [](const char* name, const SampleSummary& s) {
+      std::printf("%-22s %8.1f %8.1f %8.1f\n", name, s.min, s.mean, s.max);
     };
-    row("positives per image", per_image);
-    row("w (opening) px", w);
-    row("h (jaw) px", h);
-    row("theta deg", theta);
+    row("positives per image", st.positives_per_image);
+    row("w (opening) px", st.w_px);
+    row("h (jaw) px", st.h_px);
+    row("theta deg", st.theta_deg);
   });
 }
 

@@ -10,63 +10,17 @@
 #include "commands.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/angles.h"
-#include "graspkit/core/rotation.h"
 #include "graspkit/data/cornell.h"
 #include "graspkit/vision/draw.h"
 
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/pipeline/grasp_pipeline.h"
+#include "graspkit/pipeline/object_report.h"
 #endif
 
 namespace graspkit::cli {
 
 #ifdef GRASPKIT_HAS_NETS
-namespace {
-
-nlohmann::json Vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
-nlohmann::json ObjectJson(const ObjectGrasp& o) {
-  nlohmann::json j = {{"label", o.label},
-                      {"status", ToString(o.status)},
-                      {"reason", o.reason},
-                      {"grasp", o.grasp ? GraspToJson(*o.grasp) : nlohmann::json(nullptr)},
-                      {"score", o.grasp ? nlohmann::json(o.grasp->score) : nlohmann::json(nullptr)},
-                      {"position_base_m", nullptr},
-                      {"rpy_base_deg", nullptr},
-                      {"opening_m", nullptr},
-                      {"pre_grasp_joints_rad", nullptr},
-                      {"joints_rad", nullptr}};
-  if (o.pose) {
-    const Eigen::Vector3d rpy = RpyFromRotation(o.pose->X_BG.linear());
-    j["position_base_m"] = Vec(o.pose->X_BG.translation());
-    j["rpy_base_deg"] = {RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z())};
-    j["opening_m"] = o.pose->opening_m;
-  }
-  if (o.plan && *o.plan) {
-    j["pre_grasp_joints_rad"] = Vec(o.plan->q_pre);
-    j["joints_rad"] = Vec(o.plan->q_grasp);
-  }
-  return j;
-}
-
-void PrintObject(const ObjectGrasp& o) {
-  std::printf("object %d: %s", o.label, ToString(o.status));
-  if (!o.reason.empty()) std::printf(" (%s)", o.reason.c_str());
-  std::printf("\n");
-  if (o.pose) {
-    const Eigen::Vector3d& p = o.pose->X_BG.translation();
-    const Eigen::Vector3d rpy = RpyFromRotation(o.pose->X_BG.linear());
-    std::printf("  p_BG (m) %.4f %.4f %.4f  rpy (deg) %.2f %.2f %.2f  opening %.4f m\n", p.x(), p.y(), p.z(),
-                RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z()), o.pose->opening_m);
-  }
-  if (o.plan && *o.plan) {
-    std::printf("  joints (deg)");
-    for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg(o.plan->q_grasp[i]));
-    std::printf("\n");
-  }
-}
-
-}  // namespace
 
 void RegisterDetect(CLI::App& app) {
   auto* cmd = app.add_subcommand(
@@ -134,7 +88,7 @@ void RegisterDetect(CLI::App& app) {
     if (o->json) {
       nlohmann::json list = nlohmann::json::array(), objects = nlohmann::json::array();
       for (const Grasp& g : grasps) list.push_back(GraspToJson(g));
-      for (const ObjectGrasp& obj : r.objects) objects.push_back(ObjectJson(obj));
+      for (const ObjectGrasp& obj : r.objects) objects.push_back(ObjectGraspToJson(obj));
       PrintJson({{"image", o->rgb},
                  {"model", pipeline.model().string()},
                  {"grasps", list},
@@ -153,18 +107,10 @@ void RegisterDetect(CLI::App& app) {
       std::printf("%-4zu %8.1f %8.1f %8.1f %8.1f %9.1f %7.3f\n", i + 1, g.x, g.y, g.w, g.h, RadToDeg(g.theta), g.score);
     }
     if (!o->depth.empty()) {
-      for (const ObjectGrasp& obj : r.objects) PrintObject(obj);
+      for (const ObjectGrasp& obj : r.objects) std::printf("%s", FormatObjectGrasp(obj).c_str());
     }
     if (!o->out.empty()) std::printf("drawn to %s\n", o->out.c_str());
   });
-}
-
-#else  // built without GRASPKIT_WITH_NETS
-
-void RegisterDetect(CLI::App& app) {
-  auto* cmd = app.add_subcommand("detect", "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
-  cmd->allow_extras();
-  cmd->callback([] { throw UsageError("graspkit detect: built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
 }
 
 #endif

@@ -28,8 +28,6 @@ Eigen::Isometry3d ParsePose(const std::string& text, bool degrees) {
   return X;
 }
 
-nlohmann::json ToJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
-
 // ---------------------------------------------------------------------------------------------
 // graspkit ik
 
@@ -62,55 +60,9 @@ void RunIk(const IkOptions& o) {
   const bool ok = s.success();
 
   if (o.json) {
-    const Eigen::Vector3d rpy = RpyFromRotation(X_BT.linear());
-    nlohmann::json j = {{"robot", model.name()},
-                        {"solver", o.solver},
-                        {"pose",
-                         {{"xyz_m", {X_BT.translation().x(), X_BT.translation().y(), X_BT.translation().z()}},
-                          {"rpy_rad", {rpy.x(), rpy.y(), rpy.z()}}}},
-                        {"success", ok},
-                        {"status", ToString(result.status)},
-                        {"reason", result.reason},
-                        {"q_rad", ToJson(result.q)},
-                        {"position_error_m", s.check.position_m},
-                        {"orientation_error_deg", RadToDeg(s.check.orientation_rad)},
-                        {"time_ms", s.time_ms}};
-    if (request.solver == IkSolver::kAnalytic) {
-      nlohmann::json all = nlohmann::json::array();
-      for (const JointVector& q : s.branches) all.push_back(ToJson(q));
-      j["solutions_rad"] = all;
-    } else {
-      j["ga_generations"] = result.ga_generations;
-      j["ga_evaluations"] = result.ga_evaluations;
-      j["newton_iterations"] = result.newton_iterations;
-      j["newton_rejected_steps"] = result.newton_rejected_steps;
-      j["rounds"] = result.rounds;
-    }
-    PrintJson(j);
+    PrintJson(bench::IkSolveJson(model.name(), X_BT, s));
   } else {
-    std::printf("robot %s, solver %s: %s\n", model.name().c_str(), o.solver.c_str(),
-                ok ? "success" : "failed");
-    const char* label = ok ? "q" : "best q";
-    std::printf("%-6s (rad)", label);
-    for (int i = 0; i < 6; ++i) std::printf(" %9.5f", result.q[i]);
-    std::printf("\n%-6s (deg)", label);
-    for (int i = 0; i < 6; ++i) std::printf(" %9.3f", RadToDeg(result.q[i]));
-    std::printf("\nerror        position %.3g m, orientation %.3g deg\n", s.check.position_m,
-                RadToDeg(s.check.orientation_rad));
-    if (request.solver == IkSolver::kAnalytic) {
-      std::printf("branches     %zu within the limits (the one nearest the current joints is shown)\n",
-                  s.branches.size());
-    } else if (request.solver == IkSolver::kNewton) {
-      std::printf("iterations   %d Newton steps (%d more rejected)\n", result.newton_iterations,
-                  result.newton_rejected_steps);
-    } else {
-      std::printf(
-          "iterations   %d GA generations (%d fitness evaluations), %d Newton steps (%d more rejected), "
-          "%d hand-over(s)\n",
-          result.ga_generations, result.ga_evaluations, result.newton_iterations,
-          result.newton_rejected_steps, result.rounds);
-    }
-    std::printf("time         %.3f ms\n", s.time_ms);
+    std::printf("%s", bench::FormatIkSolveReport(model.name(), s).c_str());
   }
   if (!ok) {
     throw std::runtime_error(
@@ -155,61 +107,24 @@ std::vector<std::string> WritePlots(const std::filesystem::path& dir, const benc
   return files;
 }
 
-nlohmann::json ToJson(const bench::IkSolverSummary& s) {
-  nlohmann::json j = {{"name", s.name},
-                      {"success_rate", s.success_rate},
-                      {"failures", s.failures},
-                      {"mean_ms", s.mean_ms},
-                      {"median_ms", s.median_ms},
-                      {"p95_ms", s.p95_ms},
-                      {"max_ms", s.max_ms},
-                      {"max_position_error_m", s.max_position_error_m},
-                      {"max_orientation_error_deg", RadToDeg(s.max_orientation_error_rad)},
-                      {"retimed_trials", s.retimed_trials}};
-  if (s.has_ga_newton) {
-    j["first_handover_failures"] = s.first_handover_failures;
-    j["rounds_mean"] = s.rounds_mean;
-    j["rounds_max"] = s.rounds_max;
-    j["ga_generations_per_round_mean"] = s.ga_generations_per_round_mean;
-    j["ga_evaluations_per_round_mean"] = s.ga_evaluations_per_round_mean;
-    j["newton_iterations_per_round_mean"] = s.newton_iterations_per_round_mean;
-    j["newton_rejected_steps_per_round_mean"] = s.newton_rejected_steps_per_round_mean;
-  }
-  return j;
-}
-
 void RunBenchIk(BenchOptions o) {
   bench::IkBenchParams& p = o.params;
   p.model = RobotModel::FromName(o.robot);
-  for (const std::string& name : o.solvers) {
-    p.solvers.push_back(bench::ParseIkBenchSolver(name));
-    if (bench::NeedsKdl(p.solvers.back()) && !bench::HasKdl()) {
-      throw UsageError("solver " + name + " needs KDL, which this build lacks");
-    }
-  }
+  for (const std::string& name : o.solvers) p.solvers.push_back(bench::ParseIkBenchSolver(name));
   p.record_convergence = !o.plots.empty();
   if (p.record_convergence && !o.solvers.empty() &&
       (std::find(o.solvers.begin(), o.solvers.end(), "ga") == o.solvers.end() ||
        std::find(o.solvers.begin(), o.solvers.end(), "ga-newton") == o.solvers.end())) {
     throw UsageError("--plots needs the ga and ga-newton solvers");
   }
+  p.Validate();  // before the plot folder is made
   if (p.record_convergence) CreatePlotFolder(o.plots);
 
   const bench::IkBenchResult result = bench::RunIkBench(p);
   const std::vector<std::string> plot_files =
       p.record_convergence ? WritePlots(o.plots, result) : std::vector<std::string>{};
   if (o.json) {
-    const IkTolerances& tol = result.tolerances;
-    nlohmann::json solvers = nlohmann::json::array();
-    for (const bench::IkSolverRun& run : result.runs) solvers.push_back(ToJson(bench::Summarize(run)));
-    nlohmann::json j = {
-        {"n", p.n},
-        {"seed", p.seed},
-        {"robot", p.model.name()},
-        {"tolerance", {{"position_m", tol.position_m}, {"orientation_deg", RadToDeg(tol.orientation_rad)}}},
-        {"kdl_budget_ms", p.kdl_budget_ms},
-        {"ga_newton", {{"max_rounds", p.max_rounds}, {"tabu_radius_rad", p.tabu_radius_rad}}},
-        {"solvers", solvers}};
+    nlohmann::json j = bench::IkBenchJson(result);
     if (p.record_convergence) j["plots"] = plot_files;
     PrintJson(j);
     return;

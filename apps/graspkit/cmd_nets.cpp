@@ -27,62 +27,28 @@ namespace graspkit::cli {
 
 #ifdef GRASPKIT_HAS_NETS
 
-// The CLI's name for nets::ResolveModelPath (cmd_detect, cmd_pose, cmd_sim call it).
+// The CLI's name for nets::ResolveModelPath (cmd_detect, cmd_pose, cmd_sim_trials call it).
 std::filesystem::path ResolveModel(const std::string& flag) { return nets::ResolveModelPath(flag); }
 
-DetectedGrasps DetectOnce(const cv::Mat& bgr, const std::string& model, int threads) {
-  DetectedGrasps d;
-  d.model = ResolveModel(model);
-  auto detector = nets::CreateGraspDetector(d.model, Options("cpu", threads));
-  d.describe = detector->Describe();
-  nets::DetectionTiming timing;
-  d.grasps = detector->DetectTimed(bgr, &timing);
-  d.total_ms = timing.total_ms;
-  return d;
-}
-
 // ------------------------------------------------------------------ shared flags
-
-namespace {
-
-std::pair<int, int> ParseSize(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
-    throw UsageError("--input expects WIDTHxHEIGHT in pixels (e.g. 320x240), got \"" + text + "\"");
-  }
-  return {w, h};
-}
-
-}  // namespace
 
 void ModelFlags::Add(CLI::App* cmd) {
   cmd->add_option("--preset", preset, "Architecture preset: cpu (chosen by measurement, docs/detector.md) or paper "
                                       "(ResNet-101 + AFPN, 256 channels, 640x480)")
       ->check(CLI::IsMember({"cpu", "paper"}));
   cmd->add_option("--model-config", config_file, "Model configuration JSON (strict; replaces the preset)");
-  cmd->add_option("--backbone", backbone, "ResNet depth")->check(CLI::IsMember({18, 34, 50, 101}));
-  cmd->add_option("--width", width, "Backbone channel multiplier (1 = the paper's)");
-  cmd->add_option("--pyramid", pyramid, "fpn | afpn")->check(CLI::IsMember({"fpn", "afpn"}));
-  cmd->add_option("--channels", channels, "Pyramid channels");
-  cmd->add_option("--head-hidden", head_hidden, "Grasp head width");
-  cmd->add_option("--input", input, "Network canvas WIDTHxHEIGHT (images are letterboxed into it)");
+  cmd->add_option("--backbone", overrides.backbone_depth, "ResNet depth")->check(CLI::IsMember({18, 34, 50, 101}));
+  cmd->add_option("--width", overrides.backbone_width, "Backbone channel multiplier (1 = the paper's)");
+  cmd->add_option("--pyramid", overrides.pyramid, "fpn | afpn")->check(CLI::IsMember({"fpn", "afpn"}));
+  cmd->add_option("--channels", overrides.pyramid_channels, "Pyramid channels");
+  cmd->add_option("--head-hidden", overrides.head_hidden, "Grasp head width");
+  cmd->add_option("--input", overrides.input, "Network canvas WIDTHxHEIGHT (images are letterboxed into it)");
 }
 
 nets::ModelConfig ModelFlags::Build() const {
-  nets::ModelConfig c = nets::ModelPreset(preset);
-  if (!config_file.empty()) c = nets::ModelConfigFromJson(ReadJsonFile(config_file), config_file);
-  if (backbone) c.backbone_depth = backbone;
-  if (width > 0) c.backbone_width = width;
-  if (!pyramid.empty()) c.pyramid = nets::ParsePyramidKind(pyramid);
-  if (channels) {
-    c.pyramid_channels = channels;
-    c.attention_channels = std::max(1, channels / 2);
-  }
-  if (head_hidden) c.head_hidden = head_hidden;
-  if (!input.empty()) std::tie(c.input_width, c.input_height) = ParseSize(input);
-  c.Validate();
-  return c;
+  const nets::ModelConfig base = config_file.empty() ? nets::ModelPreset(preset)
+                                                     : nets::ModelConfigFromJson(ReadJsonFile(config_file), config_file);
+  return nets::ApplyModelOverrides(base, overrides);
 }
 
 void TrainFlags::Add(CLI::App* cmd) {
@@ -181,6 +147,7 @@ void RegisterNets(CLI::App& app) {
   RegisterTrain(app);
   RegisterEval(app);
   RegisterDetect(app);
+  RegisterCompare(app);
 }
 
 // ------------------------------------------------------------------ bench detect
@@ -201,14 +168,7 @@ void RegisterBenchDetect(CLI::App& bench) {
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
-    cv::Mat image;
-    if (o->image.empty()) {
-      image = cv::Mat(480, 640, CV_8UC3);
-      cv::theRNG().state = 12345;
-      cv::randu(image, 0, 255);
-    } else {
-      image = ReadRgbImage(o->image);
-    }
+    const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
     const std::filesystem::path model = ResolveModel(o->model);
     const nets::DetectorOptions options = Options(o->device, o->threads);
     auto detector = nets::CreateGraspDetector(model, options);
@@ -216,56 +176,29 @@ void RegisterBenchDetect(CLI::App& bench) {
     params.iterations = o->iterations;
     if (!o->image.empty()) params.image_file = o->image;
     const nets::DetectBenchResult b = nets::BenchDetect(*detector, image, options, params);
-    const SampleSummary &st = b.detect_ms, &sn = b.model_ms;
-    const double decode_ms = b.decode_ms.value_or(0.0), r224 = b.resnet18_224_ms, rfull = b.resnet18_full_ms;
-    const nets::ModelConfig& c = detector->config();
-    const std::string size = std::to_string(image.cols) + "x" + std::to_string(image.rows);
     if (o->json) {
-      PrintJson({{"model", model.string()},
-                 {"detector", detector->Describe()},
-                 {"image", size},
-                 {"canvas", std::to_string(c.input_width) + "x" + std::to_string(c.input_height)},
-                 {"threads", o->threads},
-                 {"device", o->device},
-                 {"iterations", o->iterations},
-                 {"detect_ms", {{"median", st.median}, {"mean", st.mean}, {"min", st.min}}},
-                 {"model_ms", {{"median", sn.median}, {"mean", sn.mean}, {"min", sn.min}}},
-                 {"decode_ms", o->image.empty() ? nlohmann::json(nullptr) : nlohmann::json(decode_ms)},
-                 {"resnet18_224_ms", r224},
-                 {"resnet18_full_ms", rfull},
-                 {"ratio_to_resnet18_224", st.median / r224},
-                 {"ratio_to_resnet18_full", st.median / rfull}});
-      return;
+      PrintJson(nets::BenchDetectJson(b, model));
+    } else {
+      std::printf("%s", nets::FormatBenchDetectReport(b).c_str());
     }
-    std::printf("%s\nimage %s, %d threads, %d runs (medians)\n", detector->Describe().c_str(), size.c_str(), o->threads,
-                o->iterations);
-    std::printf("%-34s %9.1f ms\n", "detect, end to end", st.median);
-    std::printf("%-34s %9.1f ms\n", "  of which the network", sn.median);
-    if (!o->image.empty()) std::printf("%-34s %9.1f ms\n", "decoding the image file (not above)", decode_ms);
-    std::printf("%-34s %9.1f ms   (detect / this = %.2f)\n", "ResNet-18 forward, 224x224", r224, st.median / r224);
-    std::printf("%-34s %9.1f ms   (detect / this = %.2f)\n", ("ResNet-18 forward, " + size).c_str(), rfull,
-                st.median / rfull);
   });
 }
 
-#else  // built without GRASPKIT_WITH_NETS
+#else  // built without GRASPKIT_WITH_NETS: the commands are there and say how to get them
+
+namespace {
+void RegisterUnbuilt(CLI::App& parent, const std::string& name, const std::string& full) {
+  auto* cmd = parent.add_subcommand(name, "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
+  cmd->allow_extras();
+  cmd->callback([full] { throw UsageError(full + ": built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
+}
+}  // namespace
 
 void RegisterNets(CLI::App& app) {
-  RegisterDetect(app);
-  for (const char* name : {"train", "eval"}) {
-    auto* cmd = app.add_subcommand(name, "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
-    cmd->allow_extras();
-    cmd->callback([name] {
-      throw UsageError(std::string("graspkit ") + name + ": built without the detector (-DGRASPKIT_WITH_NETS=OFF)");
-    });
-  }
+  for (const char* name : {"train", "eval", "detect", "compare"}) RegisterUnbuilt(app, name, std::string("graspkit ") + name);
 }
 
-void RegisterBenchDetect(CLI::App& bench) {
-  auto* cmd = bench.add_subcommand("detect", "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
-  cmd->allow_extras();
-  cmd->callback([] { throw UsageError("graspkit bench detect: built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
-}
+void RegisterBenchDetect(CLI::App& bench) { RegisterUnbuilt(bench, "detect", "graspkit bench detect"); }
 
 #endif
 

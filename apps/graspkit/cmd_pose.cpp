@@ -29,23 +29,6 @@ Grasp ParseGraspArg(const std::string& text) {
   return g;
 }
 
-nlohmann::json PoseJson(const GripperPose& pose) {
-  const Eigen::Matrix3d& R = pose.X_BG.linear();
-  const Eigen::Quaterniond q(R);
-  const Eigen::Vector3d rpy = RpyFromRotation(R);
-  const Eigen::Vector3d& p = pose.X_BG.translation();
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({R(r, 0), R(r, 1), R(r, 2)});
-  return {{"p_BG_m", {p.x(), p.y(), p.z()}},
-          {"R_BG", rows},
-          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
-          {"rpy_deg", {RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z())}},
-          {"opening_m", pose.opening_m},
-          {"jaw_m", pose.jaw_m},
-          {"depth_m", pose.depth_m},
-          {"depth_valid_pixels", pose.depth_valid_pixels}};
-}
-
 nlohmann::json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
 
 void PrintPoseText(const Grasp& g, const GripperPose& pose) {
@@ -90,7 +73,7 @@ void RegisterPose(CLI::App& app) {
     window.half_window_px = o->window;
     const GripperPose pose = GraspToBase(g, ViewOfDepth(depth), K, X_BC, window);
     if (o->json) {
-      nlohmann::json j = PoseJson(pose);
+      nlohmann::json j = GripperPoseToJson(pose);
       j["grasp"] = GraspToJson(g);
       PrintJson(j);
     } else {
@@ -193,7 +176,7 @@ void RegisterDemo(CLI::App& app) {
       WriteTextFileAtomic(dir / "X_BC.json", HandEyeToJson(scene.X_BC).dump(2) + "\n");
     }
     if (o->json) {
-      nlohmann::json j = PoseJson(pose);
+      nlohmann::json j = GripperPoseToJson(pose);
       j["grasp"] = GraspToJson(grasp);
       j["grasp_source"] = source;
       j["reference_grasp"] = GraspToJson(scene.grasp);

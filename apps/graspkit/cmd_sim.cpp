@@ -89,12 +89,6 @@ void RegisterTorque(CLI::App& sim_cmd) {
     const sim::TorqueExperimentResult r = sim::RunTorqueExperiment(p);
     if (!o->csv.empty()) WriteTextFileAtomic(o->csv, sim::TorqueCsv(r));
     if (!o->plot.empty()) PlotTorque(o->plot, r);
-    const sim::TorqueRun* failed = nullptr;  // the first run that did not grip
-    bool any_success = false;
-    for (const sim::TorqueRun& run : r.runs) {
-      any_success |= run.outcome == sim::TrialOutcome::kSuccess;
-      if (run.outcome != sim::TrialOutcome::kSuccess && !failed) failed = &run;
-    }
     if (o->json) {
       nlohmann::json runs = nlohmann::json::array();
       for (const sim::TorqueRun& run : r.runs) {
@@ -108,21 +102,13 @@ void RegisterTorque(CLI::App& sim_cmd) {
       }
       PrintJson({{"object", r.object}, {"runs", runs}});
     } else {
-      std::printf("graspkit sim torque: %s fixed on the platform, %s\n", r.object.c_str(),
-                  sim::DescribeCell(p.scene).c_str());
-      std::printf("%-18s %-16s %-16s %s\n", "angle error (deg)", "peak |Mz| (N m)", "mean |Mz| (N m)",
-                  "grip");
-      for (const sim::TorqueRun& run : r.runs) {
-        std::printf("%-18g %-16.4f %-16.4f %s%s%s\n", run.angle_error_deg, run.peak_abs_mz_nm,
-                    run.mean_abs_mz_nm, sim::ToString(run.outcome), run.message.empty() ? "" : ": ",
-                    run.message.c_str());
-      }
-      std::printf("(|Mz| from the start of closing to the end of a 1 s hold)\n");
+      std::printf("%s", sim::FormatTorqueReport(r, sim::DescribeCell(p.scene)).c_str());
       if (!o->csv.empty()) std::printf("wrote %s\n", o->csv.c_str());
       if (!o->plot.empty()) std::printf("wrote %s\n", o->plot.c_str());
     }
     // The results are printed either way; without a single grip there is no torque to compare.
-    if (!any_success) {
+    if (!r.any_gripped() && r.first_failure() != nullptr) {
+      const sim::TorqueRun* failed = r.first_failure();
       char angle[32];
       std::snprintf(angle, sizeof angle, "%g", failed->angle_error_deg);
       throw DataError("no run gripped the " + r.object + " (angle error " + angle +
@@ -180,22 +166,8 @@ void RegisterRender(CLI::App& sim_cmd) {
     const sim::GraspCandidate grasp = sim::OracleGrasp(scene, 0);
     std::vector<std::string> written{o->out};
     if (!o->frames.empty()) {
-      const fs::path dir(o->frames);
-      fs::create_directories(dir);
-      const cv::Mat depth(f.height, f.width, CV_32FC1, const_cast<float*>(f.depth_m.data()));
-      const cv::Mat mask(f.height, f.width, CV_8UC1, const_cast<std::uint8_t*>(f.segmentation.data()));
-      cv::Mat drawn = bgr.clone();
-      DrawGrasps(drawn, {grasp.grasp});
-      WriteImageAtomic(dir / "r.png", bgr);
-      WriteImageAtomic(dir / "d.tiff", depth);
-      WriteImageAtomic(dir / "mask.png", mask);
-      WriteImageAtomic(dir / "grasp.png", drawn);
-      WriteTextFileAtomic(dir / "camera.json", IntrinsicsToJson(scene.camera()).dump(2) + "\n");
-      WriteTextFileAtomic(dir / "X_BC.json", HandEyeToJson(scene.X_BC()).dump(2) + "\n");
-      WriteTextFileAtomic(dir / "grasp.json", GraspToJson(grasp.grasp).dump(2) + "\n");
-      for (const char* n :
-           {"r.png", "d.tiff", "mask.png", "grasp.png", "camera.json", "X_BC.json", "grasp.json"}) {
-        written.push_back((dir / n).string());
+      for (const fs::path& w : sim::WriteFrameFolder(o->frames, f, scene.camera(), scene.X_BC(), grasp.grasp)) {
+        written.push_back(w.string());
       }
     }
     std::string outcome;

@@ -126,7 +126,7 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
       j["physics_steps"] = r.physics_steps;
       j["step_wall_s"] = r.step_wall_s();
       j["scenes_built"] = r.scenes_built;
-      j["scene_build_wall_s"] = r.scenes_built ? r.scene_build_wall_s / r.scenes_built : 0.0;
+      j["scene_build_wall_s"] = r.scene_build_wall_s_mean();
       j["variant"] = primary;
       if (detector.calls() > 0) {
         j["detector"] = {{"model", detector.params.model.string()},
@@ -163,51 +163,12 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
       PrintJson(j);
       return;
     }
-    std::printf("graspkit sim trials: %s grasps, %zu objects x %d placements (seed %u), %s\n",
-                r.source.c_str(), p.objects.size(), p.placements, p.seed, sim::DescribeCell(p.scene).c_str());
-    std::printf("%-14s", "object");
-    for (const std::string& v : r.variants) std::printf(" %10s", v.c_str());
-    std::printf("\n");
-    for (const std::string& name : p.objects) {
-      std::printf("%-14s", name.c_str());
-      for (const std::string& v : r.variants) {
-        const sim::Tally t = r.PerObject(v)[name];
-        std::printf(" %7d/%-2d", t.success, t.trials);
-      }
-      std::printf("\n");
-    }
-    std::printf("%-14s", "success rate");
-    for (const std::string& v : r.variants) std::printf(" %9.1f%%", 100.0 * r.Total(v).rate());
-    std::printf("   (paper, real robot: 88.3%%)\n");
-    std::printf("%-14s", "median |Mz|");
-    for (const std::string& v : r.variants) std::printf(" %7.4f Nm", r.Summarize(v).median_peak_abs_mz_nm);
-    std::printf("   (peak from closing on, successful trials)\n");
-    if (r.variants.size() > 1) {
-      std::printf("%-14s", "angle-oracle");
-      for (const std::string& v : r.variants) {
-        const sim::VariantSummary s = r.Summarize(v);
-        if (v == "oracle" || s.angle_trials == 0) {
-          std::printf(" %10s", "-");
-        } else {
-          std::printf(" %8.1f d", s.median_angle_to_oracle_deg);
-        }
-      }
-      std::printf("   (median angle to the oracle's grasp, degrees)\n");
-    }
-    for (const sim::TrialRecord& t : r.trials) {
-      if (t.outcome != sim::TrialOutcome::kSuccess) {
-        std::printf("  %s #%d (%s): %s: %s\n", t.object.c_str(), t.placement, t.variant.c_str(),
-                    sim::ToString(t.outcome), t.message.c_str());
-      }
-    }
-    std::printf("realtime factor %.1f (simulated s per wall-clock s of physics, one thread)\n",
-                r.realtime_factor());
+    std::printf("%s", sim::FormatTrialsReport(p, r).c_str());
     if (detector.calls() > 0) {
       std::printf("detector: %s, %.1f ms a frame after the first (%.0f ms) over %d frames\n",
                   detector.describe.c_str(), detector.mean_ms_after_first(), detector.frame_ms->front(), detector.calls());
     }
   });
 }
-
 
 }  // namespace graspkit::cli

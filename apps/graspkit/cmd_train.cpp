@@ -61,20 +61,10 @@ void RegisterTrain(CLI::App& app) {
     }
     if (o->data.empty()) throw UsageError("train: --data is required");
     const std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
-    std::vector<LabeledImage> train_set, monitor;
-    std::string monitor_name = "val";
-    if (o->val_fraction > 0) {
-      const int k = std::max(2, static_cast<int>(std::lround(1.0 / o->val_fraction)));
-      const Fold fold = MakeFolds(nets::ImageIds(images), k, ParseSplitKind(o->split), train.seed, nets::ImageGroups(images)).front();
-      train_set = nets::SubsetImages(images, fold.train);
-      monitor = nets::SubsetImages(images, fold.test);
-    } else {
-      train_set = images;
-      monitor_name = "train";
-      // A fixed, evenly spread subset of the training images: a training-set score, named so.
-      const int m = std::min<int>(o->monitor_images, static_cast<int>(images.size()));
-      for (int i = 0; i < m; ++i) monitor.push_back(images[static_cast<size_t>(i) * images.size() / m]);
-    }
+    const nets::TrainMonitorSplit sets =
+        nets::SplitForTraining(images, o->val_fraction, o->split, train.seed, o->monitor_images);
+    const std::vector<LabeledImage>&train_set = sets.train, &monitor = sets.monitor;
+    const std::string& monitor_name = sets.monitor_name;
     if (!o->quiet) {
       std::fprintf(stderr, "training on %zu images, monitoring %zu %s images; %lld parameters; checkpoint %s\n",
                    train_set.size(), monitor.size(), monitor_name.c_str(),

@@ -11,7 +11,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "graspkit/core/error.h"
 #include "graspkit/core/grasp.h"
+#include "graspkit/vision/gnuplot.h"
+#include "graspkit/vision/image_io.h"
 
 namespace graspkit::cli {
 
@@ -28,9 +31,9 @@ void RegisterPose(CLI::App& app);
 void RegisterKinematics(CLI::App& app);  // ik
 void RegisterBench(CLI::App& app);       // bench ...
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
-void RegisterNets(CLI::App& app);        // train | eval | detect
+void RegisterNets(CLI::App& app);        // train | eval | detect | compare
 void RegisterDetect(CLI::App& app);      // detect (cmd_detect.cpp; called by RegisterNets)
-void RegisterCompare(CLI::App& app);     // compare (two eval --folds runs)
+void RegisterCompare(CLI::App& app);     // compare (cmd_compare.cpp; called by RegisterNets)
 
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);
@@ -38,8 +41,6 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 // Writes via a temporary file in the same folder, fsync and a rename, so a failure never leaves
 // a half-written file nor destroys the old one.
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
-// Encodes the image by the path's extension (.png, .tiff, .jpg) and writes it atomically.
-void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
 
@@ -53,51 +54,14 @@ CLI::Validator Positive();
 std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
                                  const std::string& expected);
 
-// 'text' quoted for /bin/sh.
-std::string ShellQuote(const std::string& text);
-
-// A private folder under the system temp dir, removed with everything in it at scope exit.
-class ScratchDir {
- public:
-  ScratchDir();
-  ~ScratchDir();
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-// A gnuplot run in a scratch folder (its working directory): the inputs are written there
-// first, the script writes its outputs there under relative names, and on success each output
-// is moved atomically to its destination. gnuplot's own messages never reach the terminal.
-struct GnuplotJob {
-  std::string script;
-  std::vector<std::pair<std::string, std::string>> inputs;               // file name → contents
-  std::vector<std::pair<std::string, std::filesystem::path>> outputs;    // file name → destination
-};
-// @throws DataError with gnuplot's first message line when it is missing or fails, or when
-//   an output was not produced; no destination is touched then.
-void RunGnuplot(const GnuplotJob& job);
-
-// Collapses a message to one line (exception texts from OpenCV end in newlines).
-std::string OneLine(const std::string& message);
+// GnuplotJob / RunGnuplot (graspkit/vision/gnuplot.h) and OneLine (graspkit/core/error.h) are
+// the libraries'; the commands use them unqualified.
 
 #ifdef GRASPKIT_HAS_NETS
 /// The detector model to load: nets::ResolveModelPath(flag) (graspkit/nets/model_lookup.h).
 /// @throws DataError naming what was tried.
 std::filesystem::path ResolveModel(const std::string& flag);
 
-/// One image through a detector model (`model` as ResolveModel's flag), for commands that only
-/// need its grasps.
-struct DetectedGrasps {
-  std::filesystem::path model;
-  std::string describe;
-  std::vector<Grasp> grasps;  ///< Best first.
-  double total_ms = 0.0;      ///< The detection (first in its process: includes building kernels).
-};
-DetectedGrasps DetectOnce(const cv::Mat& bgr, const std::string& model, int threads);
 #endif
 
 }  // namespace graspkit::cli

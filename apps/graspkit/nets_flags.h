@@ -21,11 +21,10 @@ void RegisterEval(CLI::App& app);   // cmd_eval.cpp
 
 // Architecture flags: a preset, optionally a JSON file, then individual overrides.
 struct ModelFlags {
-  std::string preset = "cpu", config_file, pyramid, input;
-  int backbone = 0, channels = 0, head_hidden = 0;
-  double width = 0;
+  std::string preset = "cpu", config_file;
+  nets::ModelOverrides overrides;
   void Add(CLI::App* cmd);
-  // @throws UsageError for a bad --input; what ModelConfig::Validate throws.
+  // @throws what nets::ApplyModelOverrides throws.
   nets::ModelConfig Build() const;
 };
 

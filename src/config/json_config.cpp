@@ -81,6 +81,23 @@ Grasp GraspFromJson(const nlohmann::json& j, const std::string& what) {
   return g;
 }
 
+nlohmann::json GripperPoseToJson(const GripperPose& pose) {
+  const Eigen::Matrix3d& R = pose.X_BG.linear();
+  const Eigen::Quaterniond q(R);
+  const Eigen::Vector3d rpy = RpyFromRotation(R);
+  const Eigen::Vector3d& p = pose.X_BG.translation();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({R(r, 0), R(r, 1), R(r, 2)});
+  return {{"p_BG_m", {p.x(), p.y(), p.z()}},
+          {"R_BG", rows},
+          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+          {"rpy_deg", {RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z())}},
+          {"opening_m", pose.opening_m},
+          {"jaw_m", pose.jaw_m},
+          {"depth_m", pose.depth_m},
+          {"depth_valid_pixels", pose.depth_valid_pixels}};
+}
+
 nlohmann::json GraspToJson(const Grasp& g) {
   return {{"x", g.x}, {"y", g.y}, {"w", g.w}, {"h", g.h}, {"theta_deg", RadToDeg(g.theta)}, {"score", g.score}};
 }

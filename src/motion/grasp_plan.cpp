@@ -14,13 +14,6 @@ namespace {
 using Eigen::Isometry3d;
 using Eigen::Vector3d;
 
-std::string Where(const Vector3d& p) {
-  std::ostringstream os;
-  os.precision(3);
-  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
-  return os.str();
-}
-
 GraspPlan Failed(GraspPlan plan, GraspPlanStatus status, std::string reason) {
   plan.status = status;
   plan.reason = std::move(reason);
@@ -28,6 +21,13 @@ GraspPlan Failed(GraspPlan plan, GraspPlanStatus status, std::string reason) {
 }
 
 }  // namespace
+
+std::string PositionText(const Eigen::Vector3d& p) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
+  return os.str();
+}
 
 void GraspPlanParams::Validate() const {
   motion.Validate();
@@ -114,7 +114,7 @@ GraspPlan PlanGrasp(const RobotModel& robot, const GripperPose& pose, const Join
     // Why: beyond the reach bound, or reachable only outside the joint limits, or neither.
     if (p_pre.norm() > robot.reach_bound_m()) {
       return Failed(plan, GraspPlanStatus::kOutOfReach,
-                    "the pre-grasp pose at " + Where(p_pre) + " is beyond the " + robot.name() + "'s reach");
+                    "the pre-grasp pose at " + PositionText(p_pre) + " is beyond the " + robot.name() + "'s reach");
     }
     const JointVector wide = JointVector::Constant(2 * kPi);  // the widest range a model may have
     const RobotModel unlimited = robot.WithLimits(-wide, wide);
@@ -122,10 +122,10 @@ GraspPlan PlanGrasp(const RobotModel& robot, const GripperPose& pose, const Join
     X_up.translation() = p_pre;
     if (!AnalyticIk(unlimited, X_up).empty()) {
       return Failed(plan, GraspPlanStatus::kOutOfJointLimits,
-                    "the pre-grasp pose at " + Where(p_pre) + " is reachable only outside the " + robot.name() +
+                    "the pre-grasp pose at " + PositionText(p_pre) + " is reachable only outside the " + robot.name() +
                         "'s joint limits");
     }
-    return Failed(plan, GraspPlanStatus::kUnreachable, "no IK solution for the pre-grasp pose at " + Where(p_pre));
+    return Failed(plan, GraspPlanStatus::kUnreachable, "no IK solution for the pre-grasp pose at " + PositionText(p_pre));
   }
   X_grasp.linear() = X_pre.linear();
   plan.X_BT_pre = X_pre;
@@ -135,14 +135,14 @@ GraspPlan PlanGrasp(const RobotModel& robot, const GripperPose& pose, const Join
     JointTrajectory descent(*q_pre);
     if (auto err = descent.AddStraightMove(robot, X_grasp, p.motion)) {
       return Failed(plan, GraspPlanStatus::kNoDescent,
-                    "cannot descend to the grasp at " + Where(X_grasp.translation()) + ": " + *err);
+                    "cannot descend to the grasp at " + PositionText(X_grasp.translation()) + ": " + *err);
     }
     plan.q_grasp = descent.end();
   } else {
     const std::optional<JointVector> q = NearestAnalyticIk(robot, X_grasp, *q_pre);
     if (!q) {
       return Failed(plan, GraspPlanStatus::kUnreachable,
-                    "no IK solution for the grasp pose at " + Where(X_grasp.translation()));
+                    "no IK solution for the grasp pose at " + PositionText(X_grasp.translation()));
     }
     plan.q_grasp = *q;
   }

@@ -1,7 +1,11 @@
 #include "graspkit/nets/cornell_images.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "graspkit/core/error.h"
 #include "graspkit/data/cornell.h"
+#include "graspkit/data/splits.h"
 
 namespace graspkit::nets {
 
@@ -47,6 +51,27 @@ std::vector<LabeledImage> SubsetImages(const std::vector<LabeledImage>& images, 
                        " is outside the ", images.size(), " images");
     out.push_back(images[i]);
   }
+  return out;
+}
+
+TrainMonitorSplit SplitForTraining(const std::vector<LabeledImage>& images, double val_fraction,
+                                   const std::string& split, std::uint64_t seed, int monitor_images) {
+  GRASPKIT_CHECK_ARG(val_fraction >= 0 && val_fraction <= 0.5, "validation fraction must be in [0, 0.5], got ",
+                     val_fraction);
+  GRASPKIT_CHECK_ARG(monitor_images >= 0, "monitor images must be >= 0, got ", monitor_images);
+  TrainMonitorSplit out;
+  if (val_fraction > 0) {
+    const int k = std::max(2, static_cast<int>(std::lround(1.0 / val_fraction)));
+    const Fold fold = MakeFolds(ImageIds(images), k, ParseSplitKind(split), seed, ImageGroups(images)).front();
+    out.train = SubsetImages(images, fold.train);
+    out.monitor = SubsetImages(images, fold.test);
+    out.monitor_name = "val";
+    return out;
+  }
+  out.train = images;
+  out.monitor_name = "train";
+  const int m = std::min<int>(monitor_images, static_cast<int>(images.size()));
+  for (int i = 0; i < m; ++i) out.monitor.push_back(images[static_cast<size_t>(i) * images.size() / m]);
   return out;
 }
 

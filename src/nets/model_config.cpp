@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -334,5 +335,26 @@ int AngleToBin(double theta_rad, int bins) {
 }
 
 double BinToAngle(int bin, int bins) { return -kPi / 2.0 + (bin + 0.5) * kPi / bins; }
+
+ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
+  if (o.backbone_depth) c.backbone_depth = o.backbone_depth;
+  if (o.backbone_width > 0) c.backbone_width = o.backbone_width;
+  if (!o.pyramid.empty()) c.pyramid = ParsePyramidKind(o.pyramid);
+  if (o.pyramid_channels) {
+    c.pyramid_channels = o.pyramid_channels;
+    c.attention_channels = std::max(1, o.pyramid_channels / 2);
+  }
+  if (o.head_hidden) c.head_hidden = o.head_hidden;
+  if (!o.input.empty()) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    GRASPKIT_CHECK_ARG(std::sscanf(o.input.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X'),
+                       "--input expects WIDTHxHEIGHT in pixels (e.g. 320x240), got \"", o.input, "\"");
+    c.input_width = w;
+    c.input_height = h;
+  }
+  c.Validate();
+  return c;
+}
 
 }  // namespace graspkit::nets

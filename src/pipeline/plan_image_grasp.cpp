@@ -137,14 +137,13 @@ ObjectGrasp PlanImageGrasp(const Grasp& grasp, const PipelineInput& in, const Pi
                                   SizeText(in.depth.cols, in.depth.rows), " depth image");
     return out;
   }
-  const DepthReading reading = RobustDepthAt(ViewOfDepth(in.depth), grasp.x, grasp.y, params.depth_window);
-  if (!reading) {
+  try {
+    out.pose = GraspToBase(grasp, ViewOfDepth(in.depth), *in.camera, *in.X_BC, params.depth_window);
+  } catch (const DataError& e) {  // the sizes are checked above: what is left is no valid depth
     out.status = ObjectStatus::kNoDepth;
-    out.reason = internal::Concat("no valid depth within ", params.depth_window.half_window_px,
-                                  " px of the grasp centre (", grasp.x, ", ", grasp.y, ")");
+    out.reason = e.what();
     return out;
   }
-  out.pose = GraspToBase(grasp, ViewOfDepth(in.depth), *in.camera, *in.X_BC, params.depth_window);
   if (!in.robot) {
     out.status = ObjectStatus::kPoseOnly;
     out.reason = "no robot model: the base-frame pose only";

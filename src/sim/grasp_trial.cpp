@@ -8,19 +8,9 @@
 #include "graspkit/core/error.h"
 
 namespace graspkit::sim {
-namespace {
 
 using Eigen::Isometry3d;
 using Eigen::Vector3d;
-
-std::string Where(const Vector3d& p) {
-  std::ostringstream os;
-  os.precision(3);
-  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
-  return os.str();
-}
-
-}  // namespace
 
 void GraspTrialParams::Validate() const {
   motion.Validate();
@@ -87,7 +77,7 @@ GraspTrialResult RunGraspTrial(Scene& scene, int object, const GripperPose& pose
   traj.AddJointMove(plan.q_pre, p.motion);
   if (auto err = traj.AddStraightMove(robot, X_grasp, p.motion)) {
     r.outcome = TrialOutcome::kUnreachable;
-    r.message = "cannot descend to the grasp at " + Where(X_grasp.translation()) + ": " + *err;
+    r.message = "cannot descend to the grasp at " + motion::PositionText(X_grasp.translation()) + ": " + *err;
     return r;
   }
   r.q_grasp = traj.end();
@@ -98,7 +88,7 @@ GraspTrialResult RunGraspTrial(Scene& scene, int object, const GripperPose& pose
     X_lift.translation().z() += p.lift_height_m;
     if (auto err = traj.AddStraightMove(robot, X_lift, p.motion)) {
       r.outcome = TrialOutcome::kUnreachable;
-      r.message = "cannot lift from " + Where(X_grasp.translation()) + ": " + *err;
+      r.message = "cannot lift from " + motion::PositionText(X_grasp.translation()) + ": " + *err;
       return r;
     }
   }

@@ -7,6 +7,7 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/core/text.h"
 #include "graspkit/sim/grasp_source.h"
 
 namespace graspkit::sim {
@@ -76,6 +77,18 @@ TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params)
   return result;
 }
 
+std::string FormatTorqueReport(const TorqueExperimentResult& r, const std::string& cell) {
+  std::string out;
+  Appendf(&out, "graspkit sim torque: %s fixed on the platform, %s\n", r.object.c_str(), cell.c_str());
+  Appendf(&out, "%-18s %-16s %-16s %s\n", "angle error (deg)", "peak |Mz| (N m)", "mean |Mz| (N m)", "grip");
+  for (const TorqueRun& run : r.runs) {
+    Appendf(&out, "%-18g %-16.4f %-16.4f %s%s%s\n", run.angle_error_deg, run.peak_abs_mz_nm,
+            run.mean_abs_mz_nm, ToString(run.outcome), run.message.empty() ? "" : ": ", run.message.c_str());
+  }
+  Appendf(&out, "(|Mz| from the start of closing to the end of a 1 s hold)\n");
+  return out;
+}
+
 std::string TorqueCsv(const TorqueExperimentResult& r) {
   std::ostringstream os;
   os << "angle_error_deg,t_s,t_from_close_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
@@ -84,8 +97,8 @@ std::string TorqueCsv(const TorqueExperimentResult& r) {
     for (const WrenchSample& w : run.log) {
       const auto& f = w.wrench.force_N;
       const auto& m = w.wrench.torque_Nm;
-      std::snprintf(line, sizeof line, "%g,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", run.angle_error_deg, w.t,
-                    w.t - run.close_start_s, f.x(), f.y(), f.z(), m.x(), m.y(), m.z());
+      std::snprintf(line, sizeof line, "%g,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", run.angle_error_deg,
+                    w.t, w.t - run.close_start_s, f.x(), f.y(), f.z(), m.x(), m.y(), m.z());
       os << line;
     }
   }
@@ -107,8 +120,8 @@ TorquePlot TorquePlotScript(const TorqueExperimentResult& r, const std::string& 
     data << "\n\n";
     char title[64];
     std::snprintf(title, sizeof title, "angle error %g deg", run.angle_error_deg);
-    curves << (blocks ? ", " : "") << "'" << data_name << "' index " << blocks << " using 1:2 with lines lw 2 title '"
-           << title << "'";
+    curves << (blocks ? ", " : "") << "'" << data_name << "' index " << blocks
+           << " using 1:2 with lines lw 2 title '" << title << "'";
     ++blocks;
   }
   GRASPKIT_CHECK_DATA(blocks > 0, "--plot: no run moved the arm (all unreachable), nothing to plot");

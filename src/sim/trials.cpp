@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <random>
 #include <utility>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/stats.h"
+#include "graspkit/core/text.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/core/stats.h"
 #include "graspkit/sim/renderer.h"
 
 namespace graspkit::sim {
@@ -86,7 +89,8 @@ VariantSummary TrialsResult::Summarize(const std::string& variant) const {
     }
     if (variant == "oracle" || !r.has_grasp) continue;
     const auto o = oracle.find({r.object, r.placement});
-    if (o != oracle.end()) angles.push_back(RadToDeg(GraspAngleDistance(r.grasp.theta, o->second->grasp.theta)));
+    if (o != oracle.end())
+      angles.push_back(RadToDeg(GraspAngleDistance(r.grasp.theta, o->second->grasp.theta)));
   }
   s.torque_trials = static_cast<int>(peaks.size());
   s.median_peak_abs_mz_nm = Median(peaks);
@@ -194,6 +198,51 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
     }
   }
   return result;
+}
+
+
+std::string FormatTrialsReport(const TrialsParams& p, const TrialsResult& r) {
+  std::string out;
+  Appendf(&out, "graspkit sim trials: %s grasps, %zu objects x %d placements (seed %u), %s\n",
+          r.source.c_str(), p.objects.size(), p.placements, p.seed, DescribeCell(p.scene).c_str());
+  Appendf(&out, "%-14s", "object");
+  for (const std::string& v : r.variants) Appendf(&out, " %10s", v.c_str());
+  Appendf(&out, "\n");
+  for (const std::string& name : p.objects) {
+    Appendf(&out, "%-14s", name.c_str());
+    for (const std::string& v : r.variants) {
+      const Tally t = r.PerObject(v)[name];
+      Appendf(&out, " %7d/%-2d", t.success, t.trials);
+    }
+    Appendf(&out, "\n");
+  }
+  Appendf(&out, "%-14s", "success rate");
+  for (const std::string& v : r.variants) Appendf(&out, " %9.1f%%", 100.0 * r.Total(v).rate());
+  Appendf(&out, "   (paper, real robot: 88.3%%)\n");
+  Appendf(&out, "%-14s", "median |Mz|");
+  for (const std::string& v : r.variants) Appendf(&out, " %7.4f Nm", r.Summarize(v).median_peak_abs_mz_nm);
+  Appendf(&out, "   (peak from closing on, successful trials)\n");
+  if (r.variants.size() > 1) {
+    Appendf(&out, "%-14s", "angle-oracle");
+    for (const std::string& v : r.variants) {
+      const VariantSummary s = r.Summarize(v);
+      if (v == "oracle" || s.angle_trials == 0) {
+        Appendf(&out, " %10s", "-");
+      } else {
+        Appendf(&out, " %8.1f d", s.median_angle_to_oracle_deg);
+      }
+    }
+    Appendf(&out, "   (median angle to the oracle's grasp, degrees)\n");
+  }
+  for (const TrialRecord& t : r.trials) {
+    if (t.outcome != TrialOutcome::kSuccess) {
+      Appendf(&out, "  %s #%d (%s): %s: %s\n", t.object.c_str(), t.placement, t.variant.c_str(),
+              ToString(t.outcome), t.message.c_str());
+    }
+  }
+  Appendf(&out, "realtime factor %.1f (simulated s per wall-clock s of physics, one thread)\n",
+          r.realtime_factor());
+  return out;
 }
 
 }  // namespace graspkit::sim

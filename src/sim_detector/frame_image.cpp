@@ -2,7 +2,14 @@
 
 #include <cstring>
 
+#include "graspkit/core/file_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
+#include "graspkit/vision/draw.h"
+#include "graspkit/vision/image_io.h"
 
 namespace graspkit::sim {
 namespace {
@@ -37,6 +44,27 @@ cv::Mat LabelImageOf(const RenderedFrame& f) {
   cv::Mat labels(f.height, f.width, CV_8UC1);
   std::memcpy(labels.data, f.segmentation.data(), f.segmentation.size());
   return labels;
+}
+
+std::vector<std::filesystem::path> WriteFrameFolder(const std::filesystem::path& dir, const RenderedFrame& f,
+                                                    const CameraIntrinsics& K, const Eigen::Isometry3d& X_BC,
+                                                    const Grasp& grasp) {
+  const cv::Mat bgr = BgrImageOf(f);
+  cv::Mat drawn = bgr.clone();
+  DrawGrasps(drawn, {grasp});
+  std::filesystem::create_directories(dir);
+  WriteImageAtomic(dir / "r.png", bgr);
+  WriteImageAtomic(dir / "d.tiff", DepthImageOf(f));
+  WriteImageAtomic(dir / "mask.png", LabelImageOf(f));
+  WriteImageAtomic(dir / "grasp.png", drawn);
+  WriteFileAtomic(dir / "camera.json", IntrinsicsToJson(K).dump(2) + "\n");
+  WriteFileAtomic(dir / "X_BC.json", HandEyeToJson(X_BC).dump(2) + "\n");
+  WriteFileAtomic(dir / "grasp.json", GraspToJson(grasp).dump(2) + "\n");
+  std::vector<std::filesystem::path> written;
+  for (const char* n : {"r.png", "d.tiff", "mask.png", "grasp.png", "camera.json", "X_BC.json", "grasp.json"}) {
+    written.push_back(dir / n);
+  }
+  return written;
 }
 
 }  // namespace graspkit::sim

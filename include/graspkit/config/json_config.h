@@ -14,6 +14,7 @@
 #include "graspkit/config/strict_json.h"
 #include "graspkit/core/camera.h"
 #include "graspkit/core/grasp.h"
+#include "graspkit/core/grasp_pose.h"
 
 namespace graspkit {
 
@@ -34,6 +35,10 @@ nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC);
 /// @throws DataError naming the missing, unknown or non-numeric key; `what` prefixes it.
 Grasp GraspFromJson(const nlohmann::json& j, const std::string& what = "grasp");
 nlohmann::json GraspToJson(const Grasp& g);
+/// The gripper pose as `graspkit pose --json` prints it: p_BG_m, R_BG (rows), quaternion_wxyz,
+/// rpy_deg (roll, pitch, yaw about the base axes, degrees), opening_m, jaw_m, depth_m,
+/// depth_valid_pixels. Written only (the pose is computed, never read back).
+nlohmann::json GripperPoseToJson(const GripperPose& pose);
 /// A JSON array of grasps (ranked, best first).
 std::vector<Grasp> GraspListFromJson(const nlohmann::json& j, const std::string& what);
 

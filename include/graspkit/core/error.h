@@ -31,6 +31,23 @@ std::string Concat(const Args&... args) {
 }
 }  // namespace internal
 
+/// `message` on one line: line breaks and tabs become single spaces (exception texts from OpenCV
+/// and LibTorch end in newlines).
+inline std::string OneLine(const std::string& message) {
+  std::string out;
+  bool space = false;
+  for (const char c : message) {
+    if (c == '\n' || c == '\r' || c == '\t') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += c;
+  }
+  return out;
+}
+
 }  // namespace graspkit
 
 /// Throws std::invalid_argument with the streamed message when `cond` is false.

@@ -74,6 +74,9 @@ struct GraspPlan {
 GraspPlan PlanGrasp(const RobotModel& robot, const GripperPose& pose, const JointVector& q_current,
                     const GraspPlanParams& params = {});
 
+/// "(x, y, z) m" with 3 significant digits, for messages that name a target position.
+std::string PositionText(const Eigen::Vector3d& p);
+
 /// The UR arms' usual start: shoulder lifted, elbow bent, wrist pointing down
 /// (0, −π/2, π/2, −π/2, −π/2, 0) rad.
 JointVector HomeJoints();

@@ -5,6 +5,9 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include <opencv2/core.hpp>
 
@@ -31,6 +34,11 @@ struct DetectBenchResult {
   std::optional<double> decode_ms;     ///< Median decode time of `image_file`, when given.
   double resnet18_224_ms = 0;          ///< ReferenceResNet18ForwardMs at 224×224.
   double resnet18_full_ms = 0;         ///< ReferenceResNet18ForwardMs at the image's size.
+  // What was timed, for the reports.
+  std::string detector;      ///< GraspDetector::Describe().
+  int image_width = 0, image_height = 0, canvas_width = 0, canvas_height = 0;
+  int iterations = 0, threads = 0;
+  std::string device;
   double RatioTo224() const { return detect_ms.median / resnet18_224_ms; }   ///< Median detect / reference.
   double RatioToFull() const { return detect_ms.median / resnet18_full_ms; } ///< Median detect / reference.
 };
@@ -42,5 +50,16 @@ struct DetectBenchResult {
 ///   cannot be decoded; what the detector throws.
 DetectBenchResult BenchDetect(GraspDetector& detector, const cv::Mat& image, const DetectorOptions& options,
                               const DetectBenchParams& params = {});
+
+/// A seeded random 640×480 BGR image: the default input of `graspkit bench detect`.
+cv::Mat DefaultBenchImage();
+
+/// `graspkit bench detect --json`: model (the checkpoint path given), detector, image, canvas,
+/// threads, device, iterations, detect_ms and model_ms ({median, mean, min}), decode_ms (null
+/// without an image file), resnet18_224_ms, resnet18_full_ms and the two ratios.
+nlohmann::json BenchDetectJson(const DetectBenchResult& result, const std::filesystem::path& model);
+
+/// The text report of `graspkit bench detect` (medians, the two ratios).
+std::string FormatBenchDetectReport(const DetectBenchResult& result);
 
 }  // namespace graspkit::nets

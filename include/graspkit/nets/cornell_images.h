@@ -4,6 +4,7 @@
 /// index helpers that splits (data/splits.h) need. No LibTorch here.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -31,5 +32,18 @@ std::vector<std::string> ImageGroups(const std::vector<LabeledImage>& images);
 /// images[i] for each i of `indices`, in that order.
 /// @throws std::invalid_argument for an index outside `images`.
 std::vector<LabeledImage> SubsetImages(const std::vector<LabeledImage>& images, const std::vector<int>& indices);
+
+/// The images a training run learns from and the ones whose accuracy it logs.
+struct TrainMonitorSplit {
+  std::vector<LabeledImage> train, monitor;
+  std::string monitor_name;  ///< "val" (held out) or "train" (a training-set score, named so).
+};
+
+/// With `val_fraction` > 0: one fold of k = round(1 / val_fraction) (at least 2) by `split`
+/// (graspkit/data/splits.h, seeded) is held out as "val". Otherwise every image trains and
+/// `monitor_images` of them, evenly spread, are the "train" monitor.
+/// @throws std::invalid_argument for val_fraction outside [0, 0.5] or monitor_images < 0.
+TrainMonitorSplit SplitForTraining(const std::vector<LabeledImage>& images, double val_fraction,
+                                   const std::string& split, std::uint64_t seed, int monitor_images);
 
 }  // namespace graspkit::nets

@@ -84,6 +84,23 @@ ModelConfig PaperModelConfig();
 /// "cpu" | "paper" → config. @throws std::invalid_argument naming the value.
 ModelConfig ModelPreset(const std::string& name);
 
+/// The architecture changes a user may ask for on top of a preset or a configuration file (what
+/// `graspkit train --backbone/--width/...` sets). A zero or empty field leaves the base's value.
+struct ModelOverrides {
+  int backbone_depth = 0;     ///< 18, 34, 50 or 101.
+  double backbone_width = 0;  ///< Channel multiplier (1 = the paper's).
+  std::string pyramid;        ///< "fpn" | "afpn".
+  /// Pyramid channels; the attention gets half of them (at least 1).
+  int pyramid_channels = 0;
+  int head_hidden = 0;        ///< Grasp head width.
+  std::string input;          ///< Network canvas "WIDTHxHEIGHT", pixels.
+};
+
+/// `base` with `overrides` applied, validated.
+/// @throws std::invalid_argument naming a malformed canvas size ("--input expects WIDTHxHEIGHT
+///   ...") or the first field ModelConfig::Validate rejects.
+ModelConfig ApplyModelOverrides(ModelConfig base, const ModelOverrides& overrides);
+
 /// Data augmentation (SPEC §5: rotation, flip, translation, brightness, contrast, colour; and
 /// scale). The same affine map moves the pixels and the grasp labels.
 struct AugmentConfig {

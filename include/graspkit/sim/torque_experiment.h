@@ -47,6 +47,20 @@ struct TorqueRun {
 struct TorqueExperimentResult {
   std::string object;
   std::vector<TorqueRun> runs;
+  /// Whether some run gripped the object (without one there is no torque to compare).
+  bool any_gripped() const {
+    for (const TorqueRun& r : runs) {
+      if (r.outcome == TrialOutcome::kSuccess) return true;
+    }
+    return false;
+  }
+  /// The first run that did not grip, or null.
+  const TorqueRun* first_failure() const {
+    for (const TorqueRun& r : runs) {
+      if (r.outcome != TrialOutcome::kSuccess) return &r;
+    }
+    return nullptr;
+  }
 };
 
 /// Runs the experiment: one fresh scene a run, so the runs differ only in the angle error.
@@ -56,6 +70,10 @@ struct TorqueExperimentResult {
 /// @throws DataError as Scene (the cell's start pose out of reach, a MuJoCo error) and
 ///   OracleGrasp (the object outside the camera's view).
 TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params);
+
+/// The text report of `graspkit sim torque`: peak and mean |Mz| and the grip outcome per angle
+/// error; `cell` names the work cell (DescribeCell).
+std::string FormatTorqueReport(const TorqueExperimentResult& result, const std::string& cell);
 
 /// The sensor log of every run as CSV, one row a physics step: angle_error_deg, t_s,
 /// t_from_close_s, fx_n, fy_n, fz_n, mx_nm, my_nm, mz_nm.

@@ -83,6 +83,10 @@ struct TrialsResult {
   double realtime_factor() const { return wall_time_s > 0 ? sim_time_s / wall_time_s : 0.0; }
   /// Wall-clock seconds a physics step took, on average.
   double step_wall_s() const { return physics_steps > 0 ? wall_time_s / physics_steps : 0.0; }
+  /// Wall-clock seconds constructing a scene took, on average; 0 when none was built.
+  double scene_build_wall_s_mean() const {
+    return scenes_built > 0 ? scene_build_wall_s / scenes_built : 0.0;
+  }
   /// All trials of a variant.
   Tally Total(const std::string& variant) const;
   /// Per object, for a variant.
@@ -101,5 +105,10 @@ Placement RandomPlacement(std::uint32_t seed, const std::string& object, int k, 
 /// and settled scene, so the variants see identical placements.
 /// @throws std::invalid_argument as TrialsParams::Validate.
 TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source);
+
+/// The text report of `graspkit sim trials`: successes per object and variant, the success
+/// rate, the median peak |Mz|, the median angle to the oracle's grasp, each failure with its
+/// reason, and the realtime factor.
+std::string FormatTrialsReport(const TrialsParams& params, const TrialsResult& result);
 
 }  // namespace graspkit::sim

@@ -1,0 +1,31 @@
+#pragma once
+/// @file
+/// What `graspkit dataset stats` reports about a Cornell folder: images, rectangles and the
+/// spread of the positive rectangles' sizes and angles.
+
+#include <vector>
+
+#include "graspkit/core/stats.h"
+#include "graspkit/data/cornell.h"
+
+namespace graspkit {
+
+/// Counts and statistics of a set of Cornell samples (ComputeCornellStats).
+struct CornellStats {
+  long images = 0;       ///< Samples.
+  long with_depth = 0;   ///< Samples with a depth image.
+  long positive = 0;     ///< Positive rectangles, NaN ones not counted.
+  long negative = 0;     ///< Negative rectangles, NaN ones not counted.
+  long skipped_nan = 0;  ///< Rectangles (positive or negative) dropped for a NaN or infinite corner.
+  /// Positive rectangles per sample, one value a sample.
+  SampleSummary positives_per_image;
+  /// Over every positive rectangle: opening w and jaw size h in pixels, angle theta in degrees.
+  /// All 0 (count 0) when there is no positive rectangle.
+  SampleSummary w_px, h_px, theta_deg;
+};
+
+/// Loads the labels of every sample (LoadLabels) and counts them.
+/// @throws DataError when a label file cannot be read or parsed.
+CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples);
+
+}  // namespace graspkit
