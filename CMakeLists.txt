@@ -48,7 +48,26 @@ endif()
 
 add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wpedantic>)
 
+# libFuzzer targets (fuzz/, docs/reliability.md): clang only. Every library is then compiled with
+# coverage instrumentation and ASan/UBSan, so configure a separate build folder for it
+# (`make fuzz` uses build-fuzz).
+option(GRASPKIT_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+set(GRASPKIT_HAS_FUZZ 0)
+if(GRASPKIT_BUILD_FUZZ)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    set(GRASPKIT_HAS_FUZZ 1)
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                        -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+  else()
+    message(STATUS "graspkit: fuzzing needs clang's libFuzzer, the compiler is ${CMAKE_CXX_COMPILER_ID}: fuzz targets skipped")
+  endif()
+endif()
+
 add_subdirectory(src)
+if(GRASPKIT_HAS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(GRASPKIT_WITH_VISION)
   add_subdirectory(apps/graspkit)
 endif()

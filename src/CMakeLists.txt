@@ -15,9 +15,11 @@ endfunction()
 # core: Eigen only — geometry, camera, statistics, file I/O, kinematics.
 graspkit_library(core
   core/camera.cpp
+  core/checksum.cpp
   core/file_io.cpp
   core/grasp.cpp
   core/grasp_pose.cpp
+  core/interrupt.cpp
   core/memory_policy.cpp
   core/paired_test.cpp
   core/rectangle_metric.cpp
@@ -111,7 +113,7 @@ endif()
 # place the detector, the camera module and the planner meet; `demo` and `detect` run it.
 # Without the nets layer only PlanImageGrasp (a given grasp → pose → joints) is built.
 if(GRASPKIT_WITH_VISION)
-  set(_pipeline_sources pipeline/object_report.cpp pipeline/plan_image_grasp.cpp)
+  set(_pipeline_sources pipeline/box_demo.cpp pipeline/object_report.cpp pipeline/plan_image_grasp.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _pipeline_sources pipeline/grasp_pipeline.cpp)
   endif()
@@ -120,20 +122,22 @@ if(GRASPKIT_WITH_VISION)
   target_link_libraries(graspkit_pipeline PUBLIC graspkit::motion graspkit::vision graspkit::config opencv_core)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_pipeline PUBLIC graspkit::nets)
+    target_compile_definitions(graspkit_pipeline PRIVATE GRASPKIT_PIPELINE_HAS_DETECTOR)
   endif()
 endif()
 
-# sim_detector: the simulator's frames as OpenCV images and, with the nets layer, graspkit::nets'
-# detector behind sim::FrameDetector (sim trials --detector). Its own small target, so that
-# graspkit::sim links no network nor OpenCV, and graspkit::nets no simulator.
+# sim_detector: the simulator's bridge to the rest of graspkit: frames as OpenCV images and as a
+# Cornell-layout folder, results as JSON and, with the nets layer, graspkit::nets' detector behind
+# sim::FrameDetector (sim trials --detector). Its own small target, so that graspkit::sim links
+# no network, OpenCV nor JSON, and graspkit::nets no simulator.
 if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
-  set(_sim_detector_sources sim_detector/frame_image.cpp)
+  set(_sim_detector_sources sim_detector/frame_image.cpp sim_detector/sim_json.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _sim_detector_sources sim_detector/nets_frame_detector.cpp)
   endif()
   graspkit_library(sim_detector ${_sim_detector_sources})
-  target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core
-                        PRIVATE graspkit::config graspkit::vision nlohmann_json::nlohmann_json)
+  target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core nlohmann_json::nlohmann_json
+                        PRIVATE graspkit::config graspkit::vision)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets)
   endif()

@@ -50,8 +50,11 @@ if(GRASPKIT_WITH_VISION)
       cli/compare_cli_test.cpp
       cli/foundation_cli_test.cpp
       cli/ik_cli_test.cpp
+      cli/interrupt_cli_test.cpp
       cli/nets_cli_test.cpp
+      cli/parsers_cli_test.cpp
       cli/sim_cli_test.cpp
+      cli/usage_cli_test.cpp
     LIBS graspkit::data nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
   add_dependencies(cli_tests graspkit)
@@ -73,6 +76,7 @@ if(GRASPKIT_HAS_NETS)
   graspkit_test_binary(nets_tests SOURCES
       nets/compare_runs_test.cpp
       nets/config_letterbox_test.cpp
+      nets/cornell_images_test.cpp
       nets/fold_file_test.cpp
       nets/model_test.cpp
       nets/ops_test.cpp

@@ -1,17 +1,7 @@
 find_package(CLI11 REQUIRED)
-add_executable(graspkit
-  main.cpp
-  io.cpp
-  cmd_bench.cpp
-  cmd_compare.cpp
-  cmd_dataset.cpp
-  cmd_detect.cpp
-  cmd_eval.cpp
-  cmd_ik.cpp
-  cmd_nets.cpp
-  cmd_pose.cpp
-  cmd_sim.cpp
-  cmd_train.cpp)
+# Flag parsing, one library call, printing (docs/architecture.md).
+add_executable(graspkit main.cpp io.cpp cmd_bench.cpp cmd_compare.cpp cmd_dataset.cpp cmd_detect.cpp cmd_eval.cpp
+               cmd_ik.cpp cmd_nets.cpp cmd_pose.cpp cmd_sim.cpp cmd_train.cpp)
 target_compile_definitions(graspkit PRIVATE GRASPKIT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(graspkit PRIVATE graspkit::core graspkit::config graspkit::data graspkit::vision
                       graspkit::motion graspkit::pipeline
@@ -28,11 +18,11 @@ include(${PROJECT_SOURCE_DIR}/bench/graspkit_bench.cmake)
 target_link_libraries(graspkit PRIVATE graspkit_bench)
 install(TARGETS graspkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The detector commands (cmd_nets.cpp: train, eval, detect, bench detect). Without the nets layer
-# they are still registered and say how to enable them. The default model is looked up next to
-# an installed executable (share/graspkit/models) and then in this source tree (models/).
+# The detector commands (train, eval, detect, compare, bench detect). Without the nets layer they
+# are still registered and say how to enable them. The shipped model is installed where
+# nets::DefaultModelSearch looks for it (share/graspkit/models beside bin/).
 if(GRASPKIT_HAS_NETS)
   target_link_libraries(graspkit PRIVATE graspkit::nets)
-  target_compile_definitions(graspkit PRIVATE GRASPKIT_HAS_NETS GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(graspkit PRIVATE GRASPKIT_HAS_NETS)
   install(FILES ${PROJECT_SOURCE_DIR}/models/default.pt DESTINATION ${CMAKE_INSTALL_DATADIR}/graspkit/models OPTIONAL)
 endif()

@@ -68,20 +68,16 @@ void RegisterToPred(CLI::App& dataset) {
   cmd->add_option("--shift", o->shift, "\"dx dy\": move every rectangle by this many pixels");
   cmd->callback([o] {
     const std::vector<double> shift = ParseNumbers(o->shift, "--shift", 2, "\"dx dy\" in pixels");
+    CheckOutputFile(o->out);
     const double dx = shift[0], dy = shift[1];
-    nlohmann::json pred = nlohmann::json::object();
+    Predictions pred;
     long rectangles = 0;
     for (const CornellSample& s : ScanCornell(o->dir)) {
-      nlohmann::json list = nlohmann::json::array();
-      for (Grasp g : LoadLabels(s).positive) {
-        g.x += dx;
-        g.y += dy;
-        list.push_back(GraspToJson(g));
-      }
+      std::vector<Grasp>& list = pred[s.name];
+      for (Grasp g : LoadLabels(s).positive) list.push_back({g.x + dx, g.y + dy, g.w, g.h, g.theta});
       rectangles += static_cast<long>(list.size());
-      pred[s.name] = list;
     }
-    WriteTextFileAtomic(o->out, pred.dump(1) + "\n");
+    WriteTextFileAtomic(o->out, PredictionsToJson(pred).dump(1) + "\n");
     if (o->json) {
       PrintJson({{"output", o->out}, {"images", pred.size()}, {"grasps", rectangles}});
     } else {
@@ -110,9 +106,11 @@ void RegisterDraw(CLI::App& app) {
   cmd->add_option("RGB", o->rgb, "Image")->required();
   cmd->add_option("LABELS", o->labels, "Cornell cpos/cneg .txt, or a .json array of grasps")->required();
   cmd->add_option("-o,--out", o->out, "Output image (.png)")->required();
-  cmd->add_option("--thickness", o->thickness, "Line thickness, pixels")->check(CLI::Range(1, 20));
+  cmd->add_option("--thickness", o->thickness, "Line thickness, pixels")->check(IntRange(1, 20));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
+    CheckImageOutput("-o", o->out);
+    CheckOutputFile(o->out);
     cv::Mat image = ReadRgbImage(o->rgb);
     std::vector<Grasp> grasps;
     int skipped = 0;
@@ -147,27 +145,8 @@ void RegisterScore(CLI::App& app) {
   cmd->add_option("--data", o->data, "Cornell folder with the ground truth")->required();
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
-    const nlohmann::json pred = ReadJsonFile(o->pred);
-    GRASPKIT_CHECK_DATA(pred.is_object(), o->pred, ": expected an object mapping sample names to grasp lists, got ",
-                        pred.type_name());
-    std::map<std::string, CornellSample> by_name;
-    for (CornellSample& s : ScanCornell(o->data)) by_name.emplace(s.name, std::move(s));
-    for (const auto& item : pred.items()) {
-      GRASPKIT_CHECK_DATA(by_name.count(item.key()) != 0, o->pred, ": sample \"", item.key(), "\" is not in ",
-                          o->data);
-    }
-    // Every image of the folder is scored: one without a prediction counts as wrong, so a
-    // prediction file cannot raise its accuracy by leaving out the hard images.
-    RectangleMetricAccumulator acc;
-    for (const auto& [name, sample] : by_name) {
-      const CornellLabels labels = LoadLabels(sample);
-      if (!pred.contains(name)) {
-        acc.AddTop1(nullptr, labels.positive);
-        continue;
-      }
-      const std::vector<Grasp> ranked = GraspListFromJson(pred.at(name), o->pred + ": " + name);
-      acc.AddTop1(&ranked, labels.positive);
-    }
+    const Predictions pred = PredictionsFromJson(ReadJsonFile(o->pred), o->pred);
+    const RectangleMetricAccumulator acc = ScorePredictions(pred, ScanCornell(o->data), o->pred);
     const int unpredicted = acc.unpredicted(), no_ground_truth = acc.no_ground_truth();
     GRASPKIT_CHECK_DATA(acc.images() > 0, o->data, ": no image with ground truth to score");
     if (o->json) {

@@ -36,8 +36,8 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("RGB", o->rgb, "Image")->required();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_option("-o,--out", o->out, "Draw the grasps on the image and write it here (.png)");
-  cmd->add_option("--top", o->top, "How many grasps to print and draw")->check(CLI::Range(1, 1000));
-  cmd->add_option("--threads", o->threads, "Threads")->check(Positive());
+  cmd->add_option("--top", o->top, "How many grasps to print and draw")->check(IntRange(1, 1000));
+  cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   auto* depth = cmd->add_option("--depth", o->depth, "Depth image, float32 TIFF in metres, the size of RGB");
   auto* camera = cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height}");
@@ -47,12 +47,16 @@ void RegisterDetect(CLI::App& app) {
   hand_eye->needs(depth);
   auto* robot = cmd->add_option("--robot", o->robot, "Arm whose joints reach each grasp: ur5 or ur5e")->needs(depth);
   cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
-      ->check(CLI::Range(0.0, 0.5))
+      ->check(FiniteRange(0.0, 0.5))
       ->needs(robot);
   cmd->add_option("--current", o->current, "\"q1 ... q6\" (rad): the arm's joints now (default: home)")
       ->needs(robot);
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
+    if (!o->out.empty()) {
+      CheckImageOutput("-o", o->out);
+      CheckOutputFile(o->out);
+    }
     PipelineInput input;
     input.bgr = ReadRgbImage(o->rgb);
     if (!o->depth.empty()) {

@@ -60,13 +60,15 @@ void RegisterEval(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--data", o->data, "Cornell folders (full frames and flat crop folders)")->required();
-  cmd->add_option("--model", o->model_path, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
-  cmd->add_option("--folds", o->folds, "k-fold cross-validation: train on k-1 folds, test on the held-out one")
-      ->check(CLI::Range(2, 20));
+  auto* model_path =
+      cmd->add_option("--model", o->model_path, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
+  auto* folds = cmd->add_option("--folds", o->folds, "k-fold cross-validation: train on k-1 folds, test on the held-out one")
+      ->check(IntRange(2, 20));
+  model_path->excludes(folds);
   cmd->add_option("--split", o->split, "Folds by image (seeded ids) or object (contiguous id blocks within each data folder)")
       ->check(CLI::IsMember({"image", "object"}));
   cmd->add_option("--work", o->work, "Folder for fold checkpoints and results (default folds-SPLIT-K); rerun to resume");
-  cmd->add_option("--eval-threads", o->threads, "Threads for evaluation")->check(Positive());
+  cmd->add_option("--eval-threads", o->threads, "Threads for evaluation (1 to 256)")->check(Threads());
   cmd->add_option("--eval-device", o->device, "Device for evaluation");
   cmd->add_option("--per-image", o->per_image,
                   "Also write each image's score here (CSV: fold, folder, name, id, IoU, correct at each J)");
@@ -79,7 +81,23 @@ void RegisterEval(CLI::App& app) {
   o->train.Add(cmd);
   cmd->callback([o, rescore] {
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
-    const std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
+    // Without --folds a checkpoint is scored as it is: architecture and training flags would be
+    // ignored, so they are refused.
+    if (o->folds == 0) {
+      const std::string model = o->model_path.empty() ? "the default model" : "the model " + o->model_path;
+      if (o->model.any()) {
+        throw UsageError(o->model.Given() + ": " + model + " fixes the architecture; architecture flags need --folds");
+      }
+      if (o->train.any()) {
+        throw UsageError(o->train.Given() + ": " + model + " is only scored; training flags need --folds");
+      }
+    }
+    if (!o->per_image.empty()) CheckOutputFile(o->per_image);
+    // --rescore only reads a finished work folder: CrossValidate refuses one without protocol.json.
+    if (o->folds != 0 && !o->work.empty() && !o->rescore) PrepareOutputFolder("--work", o->work);
+    // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
+    const std::vector<LabeledImage> images = nets::LoadCornellImages(
+        o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
     nlohmann::json out;
     std::vector<std::pair<int, std::vector<nets::ScoredImage>>> per_image;  // (fold or -1, its images)
     if (o->folds == 0) {
@@ -90,15 +108,7 @@ void RegisterEval(CLI::App& app) {
         if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
       });
       if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
-      out = {{"images", r.overall.images()},
-             {"split", "none"},
-             {"folds", 0},
-             {"accuracy", r.overall.AccuracyTable()},
-             {"model_ms_per_image", r.model_ms_per_image},
-             {"ms_per_image", r.ms_per_image},
-             {"model", path.string()},
-             {"per_folder", nets::PerFolderJson(r)},
-             {"skipped_no_ground_truth", r.skipped_no_ground_truth}};
+      out = nets::EvaluationSummaryJson(r, path);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
       nets::CrossValidationParams params;
@@ -114,16 +124,7 @@ void RegisterEval(CLI::App& app) {
       FoldProgress progress(o->quiet);
       nets::CrossValidationResult r = nets::CrossValidate(params, images, &progress);
       per_image = std::move(r.per_image);
-      out = {{"images", r.images},
-             {"split", o->split},
-             {"folds", o->folds},
-             {"folds_completed", r.folds_completed},
-             {"accuracy", r.accuracy},
-             {"model_ms_per_image", r.model_ms_per_image},
-             {"ms_per_image", r.ms_per_image},
-             {"train_wall_s", r.train_wall_s},
-             {"work", params.work.string()},
-             {"per_fold", r.per_fold}};
+      out = nets::CrossValidationSummaryJson(r, o->split, params.work);
       if (r.folds_completed < o->folds && !o->quiet) {
         std::fprintf(stderr, "%d of %d folds done; run the same command again%s to continue\n", r.folds_completed,
                      o->folds, o->rescore ? " without --rescore" : "");

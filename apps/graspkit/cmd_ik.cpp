@@ -82,14 +82,6 @@ struct BenchOptions {
   bool json = false;
 };
 
-// The plot folder, created up front so that a bad --plots fails before the bench runs.
-void CreatePlotFolder(const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  GRASPKIT_CHECK_DATA(!ec && std::filesystem::is_directory(dir), "cannot create the plot folder ",
-                      dir.string(), ec ? ": " + ec.message() : "");
-}
-
 // Draws Figs 10-13 with gnuplot in a scratch folder; on success moves the PNGs into `dir` and
 // writes the .dat files and the script (plots.gp) there too, so that `cd DIR && gnuplot
 // plots.gp` redraws them. On failure nothing in `dir` is touched. Returns the PNG paths.
@@ -118,7 +110,7 @@ void RunBenchIk(BenchOptions o) {
     throw UsageError("--plots needs the ga and ga-newton solvers");
   }
   p.Validate();  // before the plot folder is made
-  if (p.record_convergence) CreatePlotFolder(o.plots);
+  if (p.record_convergence) PrepareOutputFolder("--plots", o.plots);  // up front: a bad one fails before the bench
 
   const bench::IkBenchResult result = bench::RunIkBench(p);
   const std::vector<std::string> plot_files =
@@ -150,7 +142,7 @@ void RegisterKinematics(CLI::App& app) {
   cmd->add_option("--solver", o->solver, "analytic, ga-newton (the paper's) or newton")
       ->check(CLI::IsMember({"analytic", "ga-newton", "newton"}))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Random seed of the GA")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Random seed of the GA")->check(Seed())->capture_default_str();
   cmd->add_option("--current", o->current,
                   "\"q1 ... q6\" (rad): current joints; the analytic branch nearest them, Newton's seed "
                   "(default all 0)");
@@ -165,8 +157,8 @@ void RegisterBenchIk(CLI::App& bench) {
       "kdl-nr-jl-restarts");
   auto o = std::make_shared<BenchOptions>();
   bench::IkBenchParams& p = o->params;
-  cmd->add_option("--n", p.n, "Number of poses")->check(CLI::Range(1, 1000000))->capture_default_str();
-  cmd->add_option("--seed", p.seed, "Seed of the poses and of the solvers")->capture_default_str();
+  cmd->add_option("--n", p.n, "Number of poses")->check(IntRange(1, 1000000))->capture_default_str();
+  cmd->add_option("--seed", p.seed, "Seed of the poses and of the solvers")->check(Seed())->capture_default_str();
   cmd->add_option("--robot", o->robot, "Arm: ur5 or ur5e")->capture_default_str();
   cmd->add_option("--solvers", o->solvers, "Only these solvers (default all)")
       ->delimiter(',')
@@ -175,11 +167,11 @@ void RegisterBenchIk(CLI::App& bench) {
       ->check(Positive())
       ->capture_default_str();
   cmd->add_option("--max-rounds", p.max_rounds, "GA-Newton: at most this many GA hand-overs per pose")
-      ->check(CLI::Range(1, 1000))
+      ->check(IntRange(1, 1000))
       ->capture_default_str();
   cmd->add_option("--tabu-radius", p.tabu_radius_rad,
                   "GA-Newton: tabu radius (rad, per joint) round a failed hand-over's end point; 0 = off")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(FiniteRange(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--plots", o->plots, "Write the paper's Figs 10-13 as PNG (gnuplot) into this folder");
   cmd->add_flag("--json", o->json, "Print JSON");

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <string>
 #include <tuple>
@@ -32,17 +33,33 @@ std::filesystem::path ResolveModel(const std::string& flag) { return nets::Resol
 
 // ------------------------------------------------------------------ shared flags
 
+namespace {
+
+std::string FirstGiven(const std::vector<CLI::Option*>& options) {
+  for (const CLI::Option* opt : options) {
+    if (opt->count() > 0) return opt->get_name();
+  }
+  return {};
+}
+
+}  // namespace
+
 void ModelFlags::Add(CLI::App* cmd) {
-  cmd->add_option("--preset", preset, "Architecture preset: cpu (chosen by measurement, docs/detector.md) or paper "
-                                      "(ResNet-101 + AFPN, 256 channels, 640x480)")
-      ->check(CLI::IsMember({"cpu", "paper"}));
-  cmd->add_option("--model-config", config_file, "Model configuration JSON (strict; replaces the preset)");
-  cmd->add_option("--backbone", overrides.backbone_depth, "ResNet depth")->check(CLI::IsMember({18, 34, 50, 101}));
-  cmd->add_option("--width", overrides.backbone_width, "Backbone channel multiplier (1 = the paper's)");
-  cmd->add_option("--pyramid", overrides.pyramid, "fpn | afpn")->check(CLI::IsMember({"fpn", "afpn"}));
-  cmd->add_option("--channels", overrides.pyramid_channels, "Pyramid channels");
-  cmd->add_option("--head-hidden", overrides.head_hidden, "Grasp head width");
-  cmd->add_option("--input", overrides.input, "Network canvas WIDTHxHEIGHT (images are letterboxed into it)");
+  options_ = {
+      cmd->add_option("--preset", preset, "Architecture preset: cpu (chosen by measurement, docs/detector.md) or "
+                                          "paper (ResNet-101 + AFPN, 256 channels, 640x480)")
+          ->check(CLI::IsMember({"cpu", "paper"})),
+      cmd->add_option("--model-config", config_file, "Model configuration JSON (strict; replaces the preset)"),
+      cmd->add_option("--backbone", overrides.backbone_depth, "ResNet depth")
+          ->check(IntRange(0, 1000))
+          ->check(CLI::IsMember({18, 34, 50, 101})),
+      cmd->add_option("--width", overrides.backbone_width, "Backbone channel multiplier (1 = the paper's)")
+          ->check(Positive()),
+      cmd->add_option("--pyramid", overrides.pyramid, "fpn | afpn")->check(CLI::IsMember({"fpn", "afpn"})),
+      cmd->add_option("--channels", overrides.pyramid_channels, "Pyramid channels")->check(PositiveInt()),
+      cmd->add_option("--head-hidden", overrides.head_hidden, "Grasp head width")->check(PositiveInt()),
+      cmd->add_option("--input", overrides.input, "Network canvas WIDTHxHEIGHT (images are letterboxed into it)"),
+  };
 }
 
 nets::ModelConfig ModelFlags::Build() const {
@@ -51,22 +68,34 @@ nets::ModelConfig ModelFlags::Build() const {
   return nets::ApplyModelOverrides(base, overrides);
 }
 
+std::string ModelFlags::Given() const { return FirstGiven(options_); }
+
 void TrainFlags::Add(CLI::App* cmd) {
-  cmd->add_option("--epochs", t.epochs, "Epochs")->check(Positive());
-  cmd->add_option("--batch", t.batch_size, "Images per iteration (the paper: 12)")->check(Positive());
-  cmd->add_option("--lr", t.lr, "Peak learning rate (SGD; the paper: 0.01)");
-  cmd->add_option("--momentum", t.momentum, "SGD momentum");
-  cmd->add_option("--weight-decay", t.weight_decay, "Weight decay");
-  cmd->add_option("--warmup-iters", t.warmup_iters, "Linear warm-up iterations");
-  cmd->add_option("--schedule", schedule, "cosine | step | constant")->check(CLI::IsMember({"cosine", "step", "constant"}));
-  cmd->add_option("--seed", t.seed, "Seed (initial weights, order, augmentation)");
-  cmd->add_option("--threads", t.threads, "Intra-op threads")->check(Positive());
-  cmd->add_option("--device", t.device, "cpu | cuda | cuda:N");
-  cmd->add_option("--checkpoint-every", t.checkpoint_every_iters, "Also checkpoint every N iterations (0: per epoch only)");
-  cmd->add_option("--monitor-every", t.monitor_every_epochs, "Measure accuracy every N epochs");
-  cmd->add_option("--max-minutes", t.max_minutes, "Stop with a checkpoint after this many minutes (resume later)");
-  cmd->add_flag("--no-augment", no_augment, "Train without augmentation");
+  const int kMaxInt = std::numeric_limits<int>::max();
+  options_ = {
+      cmd->add_option("--epochs", t.epochs, "Epochs")->check(PositiveInt()),
+      cmd->add_option("--batch", t.batch_size, "Images per iteration (the paper: 12)")->check(PositiveInt()),
+      cmd->add_option("--lr", t.lr, "Peak learning rate (SGD; the paper: 0.01)")->check(Finite()),
+      cmd->add_option("--momentum", t.momentum, "SGD momentum")->check(Finite()),
+      cmd->add_option("--weight-decay", t.weight_decay, "Weight decay")->check(Finite()),
+      cmd->add_option("--warmup-iters", t.warmup_iters, "Linear warm-up iterations")->check(IntRange(0, kMaxInt)),
+      cmd->add_option("--schedule", schedule, "cosine | step | constant")
+          ->check(CLI::IsMember({"cosine", "step", "constant"})),
+      cmd->add_option("--seed", t.seed, "Seed (initial weights, order, augmentation)")->check(Seed()),
+      cmd->add_option("--threads", t.threads, "Intra-op threads (1 to 256)")->check(Threads()),
+      cmd->add_option("--device", t.device, "cpu | cuda | cuda:N"),
+      cmd->add_option("--checkpoint-every", t.checkpoint_every_iters,
+                      "Also checkpoint every N iterations (0: per epoch only)")
+          ->check(IntRange(0, kMaxInt)),
+      cmd->add_option("--monitor-every", t.monitor_every_epochs, "Measure accuracy every N epochs")
+          ->check(PositiveInt()),
+      cmd->add_option("--max-minutes", t.max_minutes, "Stop with a checkpoint after this many minutes (resume later)")
+          ->check(Finite()),
+      cmd->add_flag("--no-augment", no_augment, "Train without augmentation"),
+  };
 }
+
+std::string TrainFlags::Given() const { return FirstGiven(options_); }
 
 nets::TrainConfig TrainFlags::Build() const {
   nets::TrainConfig c = t;
@@ -77,14 +106,6 @@ nets::TrainConfig TrainFlags::Build() const {
 }
 
 // ------------------------------------------------------------------ progress
-
-std::string Clock(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
-  const long s = std::lround(seconds);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  return buf;
-}
 
 nets::FolderLoaded LoadedPrinter(bool quiet) {
   if (quiet) return {};
@@ -99,15 +120,7 @@ void Progress::OnIteration(const nets::IterationReport& r) {
   if (quiet_) return;
   const int every = 10;
   if (!tty_ && r.iteration % every != 0 && r.iteration != r.iterations_per_epoch) return;
-  const int width = 24;
-  const int filled = r.iterations_per_epoch ? width * r.iteration / r.iterations_per_epoch : 0;
-  std::string bar(filled, '#');
-  bar += std::string(width - filled, '.');
-  std::fprintf(stderr,
-               "%sepoch %d/%d [%s] %d/%d  loss %.3f (rpn %.3f+%.3f, head %.3f+%.3f)  lr %.4g  %.2f s/it  %s  ETA %s%s",
-               tty_ ? "\r" : "", r.epoch, r.epochs, bar.c_str(), r.iteration, r.iterations_per_epoch, r.running.total,
-               r.running.rpn_objectness, r.running.rpn_box, r.running.head_class, r.running.head_box, r.lr,
-               r.seconds_per_iteration, Clock(r.elapsed_s).c_str(), Clock(r.eta_s).c_str(), tty_ ? "" : "\n");
+  std::fprintf(stderr, "%s%s%s", tty_ ? "\r" : "", nets::FormatIterationLine(r).c_str(), tty_ ? "" : "\n");
   std::fflush(stderr);
 }
 
@@ -119,12 +132,7 @@ void Progress::OnMonitorProgress(int done, int total) {
 
 void Progress::OnEpoch(const nets::EpochRecord& r, const std::vector<nets::EpochRecord>& history) {
   if (!quiet_) {
-    std::fprintf(stderr, "%sepoch %d done: loss %.4f, lr %.4g, wall %s", tty_ ? "\r" : "", r.epoch, r.loss.total, r.lr,
-                 Clock(r.wall_s).c_str());
-    if (r.monitor_images > 0) {
-      std::fprintf(stderr, ", %s accuracy (J>0.25) %.4f on %d images", monitor_.c_str(),
-                   r.monitor_accuracy.at("0.25"), r.monitor_images);
-    }
+    std::fprintf(stderr, "%s%s", tty_ ? "\r" : "", nets::FormatEpochLine(r, monitor_).c_str());
     std::fprintf(stderr, "%30s\n", "");
   }
   if (!csv_.empty()) WriteTextFileAtomic(csv_, nets::TrainLogCsv(history, monitor_));
@@ -163,8 +171,8 @@ void RegisterBenchDetect(CLI::App& bench) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_option("--image", o->image, "RGB image (default: a seeded random 640x480 image)");
-  cmd->add_option("--iterations", o->iterations, "Timed runs of each")->check(CLI::Range(1, 10000));
-  cmd->add_option("--threads", o->threads, "Threads")->check(Positive());
+  cmd->add_option("--iterations", o->iterations, "Timed runs of each")->check(IntRange(1, 10000));
+  cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {

@@ -17,7 +17,7 @@
 #include "graspkit/vision/image_view.h"
 #include "graspkit/vision/synthetic_scene.h"
 #include "graspkit/motion/grasp_plan.h"
-#include "graspkit/pipeline/grasp_pipeline.h"
+#include "graspkit/pipeline/box_demo.h"
 
 namespace graspkit::cli {
 namespace {
@@ -58,7 +58,7 @@ void RegisterPose(CLI::App& app) {
   cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height}")->required();
   cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: X_BC as a 4x4 (camera in base)")->required();
   cmd->add_option("--window", o->window, "Half-size of the median depth window, pixels")
-      ->check(CLI::Range(0, 50));
+      ->check(IntRange(0, 50));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const Grasp g = ParseGraspArg(o->grasp);
@@ -100,72 +100,27 @@ void RegisterDemo(CLI::App& app) {
       ->excludes(model);
   cmd->add_option("--robot", o->robot, "Arm whose joint angles reach the grasp: ur5 or ur5e");
   cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
-      ->check(CLI::Range(0.0, 0.5));
+      ->check(FiniteRange(0.0, 0.5));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
-    const SyntheticScene scene = MakeSyntheticScene();
-    // The arm: the tool frame T is the gripper frame G (z = approach), tool_m beyond the flange.
-    Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
-    X_FT.translation() = Eigen::Vector3d(0, 0, o->tool_m);
-    PipelineInput input;
-    input.bgr = scene.rgb;
-    input.depth = scene.depth;
-    input.camera = scene.camera;
-    input.X_BC = scene.X_BC;
-    input.robot = RobotModel::FromName(o->robot).WithTool(X_FT);
-    input.q_current = motion::HomeJoints();
-    PipelineParams params;
-    params.model = o->model;
-    params.plan.table_z_m = 0.0;  // the scene's table is the base frame's z = 0 plane
-    // The grasp: the detector's best on the colour image (the real pipeline), or the reference.
-    ObjectGrasp object;
-    std::string source = "reference";
-    nlohmann::json detector_json;
-    std::string detector_line;
-#ifdef GRASPKIT_HAS_NETS
-    if (!o->reference) {
-      params.model = ResolveModel(o->model);
-      GraspPipeline pipeline(params);
-      const PipelineResult r = pipeline.Run(input);
-      object = r.objects.front();
-      if (!object.grasp) {
-        throw DataError("the detector (" + pipeline.model().string() + ") found no grasp in the demo image");
-      }
-      source = "detector";
-      const Grasp& grasp = *object.grasp;
-      const double iou = RotatedIoU(grasp, scene.grasp);
-      const double angle_deg = RadToDeg(GraspAngleDistance(grasp.theta, scene.grasp.theta));
-      const double offset_px = std::hypot(grasp.x - scene.grasp.x, grasp.y - scene.grasp.y);
-      detector_json = {{"model", pipeline.model().string()},
-                       {"describe", pipeline.Describe()},
-                       {"grasps", r.ranked.size()},
-                       {"ms", r.detection.total_ms},
-                       {"iou_with_reference", iou},
-                       {"angle_to_reference_deg", angle_deg},
-                       {"centre_offset_px", offset_px}};
-      char line[512];
-      std::snprintf(line, sizeof line,
-                    "detector             %s, %.0f ms (the first detection of a process)\nreference grasp      x "
-                    "%.1f  y %.1f  w %.1f  h %.1f  theta %.1f  (detected: centre %.1f px, angle %.1f deg away, IoU "
-                    "%.2f)\n",
-                    pipeline.Describe().c_str(), r.detection.total_ms, scene.grasp.x, scene.grasp.y, scene.grasp.w,
-                    scene.grasp.h, RadToDeg(scene.grasp.theta), offset_px, angle_deg, iou);
-      detector_line = line;
-    }
-#else
+    if (!o->out_dir.empty()) PrepareOutputFolder("-o", o->out_dir);
+#ifndef GRASPKIT_HAS_NETS
     if (!o->model.empty()) throw UsageError("--model: this graspkit was built without the detector");
 #endif
-    if (source == "reference") object = PlanImageGrasp(scene.grasp, input, params);
-    if (!object.pose) throw DataError("the demo grasp has no pose: " + object.reason);
-    if (!object) throw DataError("the demo grasp is out of the " + o->robot + "'s reach: " + object.reason);
-    const Grasp& grasp = *object.grasp;
-    const GripperPose& pose = *object.pose;
-    const motion::GraspPlan& plan = *object.plan;
-    const double position_error_m = (pose.X_BG.translation() - scene.X_BO.translation()).norm();
-    const int branches = static_cast<int>(AnalyticIk(*input.robot, plan.X_BT_grasp).size());
+    BoxDemoParams params;
+    params.robot = o->robot;
+    params.tool_m = o->tool_m;
+    params.reference = o->reference;
+#ifdef GRASPKIT_HAS_NETS
+    if (!o->reference) params.model = ResolveModel(o->model);
+#endif
+    const BoxDemoResult demo = RunBoxDemo(params);
+    const SyntheticScene& scene = demo.scene;
+    const Grasp& grasp = *demo.object.grasp;
+    const GripperPose& pose = *demo.object.pose;
+    const motion::GraspPlan& plan = *demo.object.plan;
     const JointVector& q = plan.q_grasp;
     if (!o->out_dir.empty()) {
-      std::filesystem::create_directories(o->out_dir);
       const std::filesystem::path dir(o->out_dir);
       cv::Mat drawn = scene.rgb.clone();
       DrawGrasps(drawn, {grasp});
@@ -178,29 +133,44 @@ void RegisterDemo(CLI::App& app) {
     if (o->json) {
       nlohmann::json j = GripperPoseToJson(pose);
       j["grasp"] = GraspToJson(grasp);
-      j["grasp_source"] = source;
+      j["grasp_source"] = demo.source;
       j["reference_grasp"] = GraspToJson(scene.grasp);
-      if (!detector_json.is_null()) j["detector"] = detector_json;
+      if (demo.source == "detector") {
+        j["detector"] = {{"model", demo.model.string()},
+                         {"describe", demo.describe},
+                         {"grasps", demo.grasps},
+                         {"ms", demo.detect_ms},
+                         {"iou_with_reference", demo.iou_with_reference},
+                         {"angle_to_reference_deg", demo.angle_to_reference_deg},
+                         {"centre_offset_px", demo.centre_offset_px}};
+      }
       j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
-      j["position_error_m"] = position_error_m;
+      j["position_error_m"] = demo.position_error_m;
       j["robot"] = o->robot;
       j["q_rad"] = JointsJson(q);
       j["q_pre_rad"] = JointsJson(plan.q_pre);
-      j["ik_branches"] = branches;
+      j["ik_branches"] = demo.ik_branches;
       PrintJson(j);
       return;
     }
     std::printf("graspkit demo: a box on a table seen by an overhead RGB-D camera (640x480, built in)\n");
-    std::printf("%s", detector_line.c_str());
+    if (demo.source == "detector") {
+      std::printf("detector             %s, %.0f ms (the first detection of a process)\n", demo.describe.c_str(),
+                  demo.detect_ms);
+      std::printf("reference grasp      x %.1f  y %.1f  w %.1f  h %.1f  theta %.1f  (detected: centre %.1f px, "
+                  "angle %.1f deg away, IoU %.2f)\n",
+                  scene.grasp.x, scene.grasp.y, scene.grasp.w, scene.grasp.h, RadToDeg(scene.grasp.theta),
+                  demo.centre_offset_px, demo.angle_to_reference_deg, demo.iou_with_reference);
+    }
     PrintPoseText(grasp, pose);
-    if (source == "reference") std::printf("                     (the scene's reference grasp)\n");
+    if (demo.source == "reference") std::printf("                     (the scene's reference grasp)\n");
     const Eigen::Vector3d& t = scene.X_BO.translation();
-    std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), position_error_m);
+    std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), demo.position_error_m);
     std::printf("%s joints (deg)     ", o->robot.c_str());
     for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg(q[i]));
     std::printf("  (at the grasp, %.3f m past the seen surface; pre-grasp %.2f m above; nearest of %d closed-form "
                 "branches to the home pose)\n",
-                params.plan.grasp_depth_m, params.plan.approach_height_m, branches);
+                demo.params.plan.grasp_depth_m, demo.params.plan.approach_height_m, demo.ik_branches);
     if (!o->out_dir.empty()) std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o->out_dir.c_str());
   });
 }

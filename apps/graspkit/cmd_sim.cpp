@@ -15,8 +15,8 @@
 #include "graspkit/sim/renderer.h"
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_detector/sim_json.h"
 #include "graspkit/vision/draw.h"
-#include "sim_commands.h"
 #endif
 
 namespace graspkit::cli {
@@ -74,13 +74,16 @@ void RegisterTorque(CLI::App& sim_cmd) {
       ->required();
   cmd->add_option("--angle-error", o->errors,
                   "Angle errors added to the oracle's angle, degrees (comma list)")
-      ->delimiter(',');
-  cmd->add_option("--yaw", o->yaw_deg, "The object's yaw on the platform, degrees");
+      ->delimiter(',')
+      ->check(Finite());
+  cmd->add_option("--yaw", o->yaw_deg, "The object's yaw on the platform, degrees")->check(Finite());
   cmd->add_option("--csv", o->csv, "Write the sensor log (every physics step) as CSV");
   cmd->add_option("--plot", o->plot, "Plot Mz over time per angle error (PNG, needs gnuplot)");
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
   cmd->callback([o] {
+    if (!o->csv.empty()) CheckOutputFile(o->csv);
+    if (!o->plot.empty()) CheckOutputFile(o->plot);
     sim::TorqueExperimentParams p;
     p.object = o->object;
     p.angle_errors_deg = o->errors;
@@ -90,17 +93,7 @@ void RegisterTorque(CLI::App& sim_cmd) {
     if (!o->csv.empty()) WriteTextFileAtomic(o->csv, sim::TorqueCsv(r));
     if (!o->plot.empty()) PlotTorque(o->plot, r);
     if (o->json) {
-      nlohmann::json runs = nlohmann::json::array();
-      for (const sim::TorqueRun& run : r.runs) {
-        runs.push_back({{"angle_error_deg", run.angle_error_deg},
-                        {"peak_abs_mz_nm", run.peak_abs_mz_nm},
-                        {"mean_abs_mz_nm", run.mean_abs_mz_nm},
-                        {"outcome", sim::ToString(run.outcome)},
-                        {"message", run.message},
-                        {"sim_time_s", run.sim_time_s},
-                        {"wall_time_s", run.wall_time_s}});
-      }
-      PrintJson({{"object", r.object}, {"runs", runs}});
+      PrintJson(sim::TorqueJson(r));
     } else {
       std::printf("%s", sim::FormatTorqueReport(r, sim::DescribeCell(p.scene)).c_str());
       if (!o->csv.empty()) std::printf("wrote %s\n", o->csv.c_str());
@@ -135,13 +128,17 @@ void RegisterRender(CLI::App& sim_cmd) {
                   "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
                   "k object k, 255 robot), camera.json, X_BC.json, grasp.json (the oracle's) and grasp.png");
   cmd->add_option("--trial-frames", o->trial_frames, "Run the oracle grasp and write its frames here (PNG)");
-  cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames")->check(CLI::Range(0.5, 100.0));
-  cmd->add_option("--x", o->x, "Object position on the platform, x (m)");
-  cmd->add_option("--y", o->y, "Object position on the platform, y (m)");
-  cmd->add_option("--yaw", o->yaw_deg, "Object yaw, degrees");
+  cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames")->check(FiniteRange(0.5, 100.0));
+  cmd->add_option("--x", o->x, "Object position on the platform, x (m)")->check(Finite());
+  cmd->add_option("--y", o->y, "Object position on the platform, y (m)")->check(Finite());
+  cmd->add_option("--yaw", o->yaw_deg, "Object yaw, degrees")->check(Finite());
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
   cmd->callback([o] {
+    // Every output is checked before anything is rendered or written (the folders are made
+    // once the scene's options are known to be good).
+    CheckImageOutput("-o", o->out);
+    CheckOutputFile(o->out);
     sim::SceneParams p = SceneFrom(o->cell);
     const std::vector<std::string> names = sim::ObjectNamesFromSpec(o->object);
     for (size_t i = 0; i < names.size(); ++i) {
@@ -154,6 +151,8 @@ void RegisterRender(CLI::App& sim_cmd) {
       pl.yaw_rad = DegToRad(o->yaw_deg);
       p.objects.push_back(pl);
     }
+    if (!o->frames.empty()) PrepareOutputFolder("--frames", o->frames);
+    if (!o->trial_frames.empty()) PrepareOutputFolder("--trial-frames", o->trial_frames);
     sim::Scene scene(p);
     scene.Settle(0.3);
     sim::Renderer renderer(scene);
@@ -173,7 +172,6 @@ void RegisterRender(CLI::App& sim_cmd) {
     std::string outcome;
     if (!o->trial_frames.empty()) {
       const fs::path dir(o->trial_frames);
-      fs::create_directories(dir);
       const GripperPose pose = GraspToBaseAtDepth(grasp.grasp, *grasp.depth_m, scene.camera(), scene.X_BC());
       int frame = 0;
       double next_t = 0.0;

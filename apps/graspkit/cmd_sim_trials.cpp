@@ -1,6 +1,7 @@
 // graspkit sim trials: grasp-and-lift trials at random placements, by the oracle and, beside it,
 // by the detector from the rendered image (graspkit::sim_detector).
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "commands.h"
@@ -9,33 +10,13 @@
 #include "graspkit/core/error.h"
 #include "graspkit/sim/grasp_source.h"
 #include "graspkit/sim/trials.h"
-#include "sim_commands.h"
+#include "graspkit/sim_detector/sim_json.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/sim_detector/nets_frame_detector.h"
 #endif
 
 namespace graspkit::cli {
 namespace {
-
-nlohmann::json TallyJson(const sim::Tally& t) { return {{"trials", t.trials}, {"success", t.success}}; }
-
-nlohmann::json VariantJson(const sim::TrialsResult& r, const std::string& variant) {
-  nlohmann::json per = nlohmann::json::object();
-  for (const auto& [name, t] : r.PerObject(variant)) per[name] = TallyJson(t);
-  const sim::VariantSummary s = r.Summarize(variant);
-  nlohmann::json j = {{"success_rate", s.tally.rate()},
-                      {"per_object", per},
-                      {"torque", {{"trials", s.torque_trials},
-                                  {"median_peak_abs_mz_nm", s.median_peak_abs_mz_nm},
-                                  {"mean_peak_abs_mz_nm", s.mean_peak_abs_mz_nm},
-                                  {"mean_abs_mz_nm", s.mean_abs_mz_nm}}}};
-  if (variant != "oracle" && s.angle_trials > 0) {
-    j["angle_to_oracle"] = {{"trials", s.angle_trials},
-                            {"median_deg", s.median_angle_to_oracle_deg},
-                            {"mean_deg", s.mean_angle_to_oracle_deg}};
-  }
-  return j;
-}
 
 // The grasp detector behind `sim trials --detector` (graspkit::sim_detector). "default" is the
 // model `graspkit detect` uses without --model.
@@ -82,14 +63,14 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--objects", o->objects, "all, table2 (default), paper, or NAME,NAME,...");
-  cmd->add_option("--placements", o->placements, "Random placements an object")->check(CLI::Range(1, 10000));
-  cmd->add_option("--seed", o->seed, "Seed of the placements");
+  cmd->add_option("--placements", o->placements, "Random placements an object")->check(IntRange(1, 10000));
+  cmd->add_option("--seed", o->seed, "Seed of the placements")->check(Seed(std::numeric_limits<std::uint32_t>::max()));
   auto* det = cmd->add_option("--detector", o->detector,
                               "Also grasp from the rendered image through this detector model ('default': the "
                               "one `graspkit detect` uses without --model) and compare it with the oracle over "
                               "the same placements");
   det->check([](const std::string& v) { return v.empty() ? std::string("needs a model path or 'default'") : ""; });
-  cmd->add_option("--threads", o->threads, "Threads of the detector")->check(CLI::Range(1, 256))->needs(det);
+  cmd->add_option("--threads", o->threads, "Threads of the detector (1 to 256)")->check(Threads())->needs(det);
   cmd->add_option("--pick", o->pick,
                   "Which detected grasp on the object: score (the best, the paper's rule) or centroid (of those "
                   "scoring at least half the best, the nearest to the object's centroid)")
@@ -114,20 +95,8 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
       source = sim::MakeOracleGraspSource();
     }
     const sim::TrialsResult r = sim::RunGraspTrials(p, *source);
-    // The headline is the system's own grasp: the detector's last variant (the fused angle once
-    // stage 2 exists), else the oracle.
-    const std::string primary = r.variants.back();
     if (o->json) {
-      nlohmann::json j = VariantJson(r, primary);
-      j["source"] = r.source;
-      j["realtime_factor"] = r.realtime_factor();
-      j["sim_time_s"] = r.sim_time_s;
-      j["wall_time_s"] = r.wall_time_s;
-      j["physics_steps"] = r.physics_steps;
-      j["step_wall_s"] = r.step_wall_s();
-      j["scenes_built"] = r.scenes_built;
-      j["scene_build_wall_s"] = r.scene_build_wall_s_mean();
-      j["variant"] = primary;
+      nlohmann::json j = sim::TrialsJson(r);
       if (detector.calls() > 0) {
         j["detector"] = {{"model", detector.params.model.string()},
                          {"pick", sim::ToString(detector.params.pick)},
@@ -136,30 +105,6 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
                          {"first_ms", detector.frame_ms->front()},
                          {"mean_ms", detector.mean_ms_after_first()}};
       }
-      if (r.variants.size() > 1) {
-        nlohmann::json v = nlohmann::json::object();
-        for (const std::string& name : r.variants) v[name] = VariantJson(r, name);
-        j["variants"] = v;
-      }
-      nlohmann::json trials = nlohmann::json::array();
-      for (const sim::TrialRecord& t : r.trials) {
-        trials.push_back({{"object", t.object},
-                          {"placement", t.placement},
-                          {"variant", t.variant},
-                          {"x_m", t.x_m},
-                          {"y_m", t.y_m},
-                          {"yaw_deg", RadToDeg(t.yaw_rad)},
-                          {"grasp", t.has_grasp ? GraspToJson(t.grasp) : nlohmann::json(nullptr)},
-                          {"outcome", sim::ToString(t.outcome)},
-                          {"success", t.outcome == sim::TrialOutcome::kSuccess},
-                          {"message", t.message},
-                          {"lift_m", t.lift_m},
-                          {"peak_abs_mz_nm", t.peak_abs_mz_nm},
-                          {"mean_abs_mz_nm", t.mean_abs_mz_nm},
-                          {"sim_time_s", t.sim_time_s},
-                          {"wall_time_s", t.wall_time_s}});
-      }
-      j["trials"] = trials;
       PrintJson(j);
       return;
     }

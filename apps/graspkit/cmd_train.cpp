@@ -1,13 +1,22 @@
 // graspkit train: flags → configurations, nets::TrainDetector, progress on stderr, the result.
 #ifdef GRASPKIT_HAS_NETS
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/interrupt.h"
+#include "graspkit/core/text.h"
 #include "graspkit/data/splits.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/labeled_image.h"
@@ -19,6 +28,34 @@ namespace graspkit::cli {
 using nets::LabeledImage;
 using nets::ModelConfig;
 using nets::TrainConfig;
+
+namespace {
+
+// Ctrl-C during training stops at the next iteration boundary with a checkpoint.
+class InterruptibleProgress : public Progress {
+ public:
+  InterruptibleProgress(const ScopedInterruptFlag& flag, std::string csv, std::string plot, std::string monitor,
+                        bool quiet)
+      : Progress(std::move(csv), std::move(plot), std::move(monitor), quiet), flag_(flag) {}
+  bool ShouldStop() override { return flag_.raised(); }
+
+ private:
+  const ScopedInterruptFlag& flag_;
+};
+
+// A checkpoint path train can write, checked before any work: its folder is created (as the
+// first checkpoint would) and must be writable. @throws DataError naming `out`.
+// The one output rule (CheckOutputFile: the folder must exist), and the folder must be
+// writable: checked before any data loads, not at the first checkpoint.
+void CheckWritableOutput(const std::string& out) {
+  CheckOutputFile(out);
+  const std::filesystem::path parent =
+      std::filesystem::path(out).has_parent_path() ? std::filesystem::path(out).parent_path() : ".";
+  GRASPKIT_CHECK_DATA(::access(parent.c_str(), W_OK) == 0, "cannot write ", out, ": the folder ", parent.string(),
+                      " is not writable (", std::strerror(errno), ")");
+}
+
+}  // namespace
 
 void RegisterTrain(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train the Faster R-CNN grasp detector (SGD; resumable checkpoints)");
@@ -41,7 +78,7 @@ void RegisterTrain(CLI::App& app) {
   cmd->add_option("--export", o->export_path,
                   "When the run has finished, also write the model alone (float16 weights, no optimiser state) here");
   cmd->add_option("--val-fraction", o->val_fraction, "Hold out this fraction of image ids for validation (0: none)")
-      ->check(CLI::Range(0.0, 0.5));
+      ->check(FiniteRange(0.0, 0.5));
   cmd->add_option("--split", o->split, "How ids are held out: image (seeded) or object (contiguous ids)")
       ->check(CLI::IsMember({"image", "object"}));
   cmd->add_option("--monitor-images", o->monitor_images,
@@ -60,18 +97,33 @@ void RegisterTrain(CLI::App& app) {
       return;
     }
     if (o->data.empty()) throw UsageError("train: --data is required");
+    CheckWritableOutput(o->out);
+    if (!o->export_path.empty()) CheckWritableOutput(o->export_path);
+    if (!o->log.empty()) CheckOutputFile(o->log);
+    if (!o->plot.empty()) {
+      CheckImageOutput("--plot", o->plot);
+      CheckOutputFile(o->plot);
+    }
     const std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
     const nets::TrainMonitorSplit sets =
         nets::SplitForTraining(images, o->val_fraction, o->split, train.seed, o->monitor_images);
     const std::vector<LabeledImage>&train_set = sets.train, &monitor = sets.monitor;
     const std::string& monitor_name = sets.monitor_name;
+    std::optional<ScopedInterruptFlag> ctrl_c;
+    ctrl_c.emplace();  // before the line below: once it is out, Ctrl-C checkpoints
     if (!o->quiet) {
       std::fprintf(stderr, "training on %zu images, monitoring %zu %s images; %lld parameters; checkpoint %s\n",
                    train_set.size(), monitor.size(), monitor_name.c_str(),
                    static_cast<long long>(nets::ParameterCount(model)), o->out.c_str());
     }
-    Progress progress(o->log, o->plot, monitor_name, o->quiet);
-    const nets::TrainResult r = nets::TrainDetector(model, train, train_set, monitor, {o->out, o->resume}, &progress);
+    InterruptibleProgress progress(*ctrl_c, o->log, o->plot, monitor_name, o->quiet);
+    const nets::TrainResult r =
+        nets::TrainDetector(model, train, train_set, monitor, {o->out, o->resume}, &progress);
+    ctrl_c.reset();
+    if (r.interrupted) {
+      // main() prints "graspkit: <message>" and exits with the code (128 + SIGINT, as a shell).
+      throw CLI::RuntimeError("interrupted: checkpoint written to " + o->out + " (resume with --resume)", 130);
+    }
     if (!o->export_path.empty() && r.finished) nets::ExportModel(o->out, o->export_path, true);
     nlohmann::json last = nlohmann::json::object();
     if (!r.history.empty()) {
@@ -92,7 +144,7 @@ void RegisterTrain(CLI::App& app) {
     } else {
       std::printf("%s after %d epoch(s), %lld iterations, %s wall time; checkpoint %s\n",
                   r.finished ? "finished" : "stopped (time limit; run again with --resume)", r.epochs_completed,
-                  static_cast<long long>(r.steps), Clock(r.wall_s).c_str(), o->out.c_str());
+                  static_cast<long long>(r.steps), FormatClock(r.wall_s).c_str(), o->out.c_str());
       if (!o->export_path.empty() && r.finished) std::printf("model exported to %s\n", o->export_path.c_str());
     }
   });

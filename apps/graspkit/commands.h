@@ -12,7 +12,9 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
 #include "graspkit/core/grasp.h"
+#include "graspkit/sim/scene.h"  // types only: no MuJoCo header
 #include "graspkit/vision/gnuplot.h"
 #include "graspkit/vision/image_io.h"
 
@@ -44,9 +46,31 @@ void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& t
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
 
-// CLI11 check: a number > 0 ("must be > 0, got 0" rather than CLI::PositiveNumber's
+// CLI11 checks. CLI11 prefixes each message with the option's name, so a failure reads
+// "--window: \"abc\" is not a number" or "--threads: must be an integer in [1, 256], got 100000".
+// Every one of them reports a value that is not a number as such, before any range.
+
+// A finite number > 0 ("must be > 0, got 0" rather than CLI::PositiveNumber's
 // "not in range 0.000000 to 1.797e308").
 CLI::Validator Positive();
+// A finite number (nan and inf are refused).
+CLI::Validator Finite();
+// A finite number in [lo, hi].
+CLI::Validator FiniteRange(double lo, double hi);
+// A decimal integer in [lo, hi] (no fraction, no exponent, no hex).
+CLI::Validator IntRange(long long lo, long long hi);
+// A decimal integer >= 1 that fits an int (counts such as --epochs, --batch).
+CLI::Validator PositiveInt();
+// A thread count: an integer in [1, kMaxThreads]. The cap keeps a typo such as 100000 from
+// starting thousands of threads; the hardware may have fewer cores.
+inline constexpr int kMaxThreads = 256;
+CLI::Validator Threads();
+// A seed: a non-negative decimal integer <= max ("must be a non-negative integer, got -1" rather
+// than the unsigned wrap-around).
+CLI::Validator Seed(unsigned long long max = 18446744073709551615ull);
+
+// Output checks, made up front before any work (CheckImageOutput: graspkit/vision/image_io.h;
+// CheckOutputFile, PrepareOutputFolder: graspkit/core/file_io.h).
 
 // Exactly `count` finite numbers separated by white space, for options like --pose "x y z r p y".
 // `expected` describes them in the error ("\"x y z roll pitch yaw\"").
@@ -62,6 +86,16 @@ std::vector<double> ParseNumbers(const std::string& text, const std::string& opt
 /// @throws DataError naming what was tried.
 std::filesystem::path ResolveModel(const std::string& flag);
 
+#endif
+
+#ifdef GRASPKIT_HAS_SIM
+// The sim commands' shared options (cmd_sim.cpp): which arm, and the high-fidelity models.
+struct CellOpts {
+  std::string robot = "ur5", assets;
+};
+void AddCellOptions(CLI::App* cmd, CellOpts& o);
+sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError when --assets is not a folder
+void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
 #endif
 
 }  // namespace graspkit::cli

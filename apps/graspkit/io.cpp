@@ -1,15 +1,11 @@
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+// What the commands share: JSON in and out, number options and their checks.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
-#include <random>
+#include <limits>
 #include <sstream>
-
 
 #include "commands.h"
 #include "graspkit/config/json_config.h"
@@ -51,15 +47,60 @@ std::vector<double> ParseNumbers(const std::string& text, const std::string& opt
   return v;
 }
 
-CLI::Validator Positive() {
+namespace {
+
+// The one number check behind every numeric option: `text` must be a number ("x" is not a
+// number), then finite, an integer when asked (decimal only: no fraction, exponent or hex), and
+// in [lo, hi]; `expected` words the range ("an integer in [1, 256]").
+CLI::Validator NumberCheck(long double lo, long double hi, bool integer, const std::string& expected,
+                           const std::string& name) {
   return CLI::Validator(
-      [](std::string& text) -> std::string {
-        double value = 0;
-        if (!CLI::detail::lexical_cast(text, value)) return "must be a number, got \"" + text + "\"";
-        if (!(value > 0)) return "must be > 0, got " + text;
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const bool blank = text.empty() || std::isspace(static_cast<unsigned char>(text.front()));
+        const long double value = blank ? 0 : std::strtold(text.c_str(), &end);
+        if (blank || end == text.c_str() || *end != '\0') return "\"" + text + "\" is not a number";
+        const bool decimal_integer =
+            text.find_first_not_of("+-0123456789") == std::string::npos && text.find_first_of("0123456789") != std::string::npos;
+        if (integer && lo == 0 && decimal_integer && value < 0) return "must be a non-negative integer, got " + text;
+        if (!std::isfinite(value) || (integer && !decimal_integer) || value < lo || value > hi) {
+          return "must be " + expected + ", got " + text;
+        }
         return {};
       },
-      "> 0", "POSITIVE");
+      expected, name);
+}
+
+std::string Num(long double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%Lg", x);
+  return buf;
+}
+
+constexpr long double kHuge = std::numeric_limits<long double>::max();
+
+}  // namespace
+
+CLI::Validator Positive() {
+  return NumberCheck(std::numeric_limits<double>::denorm_min(), kHuge, false, "a finite number > 0", "POSITIVE");
+}
+CLI::Validator Finite() { return NumberCheck(-kHuge, kHuge, false, "a finite number", "FINITE"); }
+CLI::Validator FiniteRange(double lo, double hi) {
+  return NumberCheck(lo, hi, false, "a finite number in [" + Num(lo) + ", " + Num(hi) + "]", "FINITE_RANGE");
+}
+CLI::Validator IntRange(long long lo, long long hi) {
+  return NumberCheck(lo, hi, true, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+                     "INT_RANGE");
+}
+CLI::Validator PositiveInt() {
+  return NumberCheck(1, std::numeric_limits<int>::max(), true, "an integer > 0", "POSITIVE_INT");
+}
+CLI::Validator Threads() { return IntRange(1, kMaxThreads); }
+CLI::Validator Seed(unsigned long long max) {
+  const std::string range = max == std::numeric_limits<unsigned long long>::max()
+                                ? "a non-negative integer"
+                                : "an integer in [0, " + std::to_string(max) + "]";
+  return NumberCheck(0, static_cast<long double>(max), true, range, "SEED");
 }
 
 }  // namespace graspkit::cli

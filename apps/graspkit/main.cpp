@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {  // a command that stops on purpose (train on Ctrl-C)
+    if (e.what() && *e.what()) std::cerr << "graspkit: " << graspkit::OneLine(e.what()) << "\n";
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     return Fail(2, std::string(e.what()) + " (see graspkit --help)");
   } catch (const std::invalid_argument& e) {

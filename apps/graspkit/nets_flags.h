@@ -26,6 +26,12 @@ struct ModelFlags {
   void Add(CLI::App* cmd);
   // @throws what nets::ApplyModelOverrides throws.
   nets::ModelConfig Build() const;
+  // The first of these flags given on the command line ("--backbone"), empty when none was.
+  std::string Given() const;
+  bool any() const { return !Given().empty(); }
+
+ private:
+  std::vector<CLI::Option*> options_;
 };
 
 struct TrainFlags {
@@ -34,13 +40,17 @@ struct TrainFlags {
   bool no_augment = false;
   void Add(CLI::App* cmd);
   nets::TrainConfig Build() const;
+  // The first of these flags given on the command line ("--epochs"), empty when none was.
+  std::string Given() const;
+  bool any() const { return !Given().empty(); }
+
+ private:
+  std::vector<CLI::Option*> options_;
 };
 
 // Prints "loaded N images from DIR" on stderr after each folder (nothing when quiet).
 nets::FolderLoaded LoadedPrinter(bool quiet);
 
-// h:mm:ss, or --:-- when unknown.
-std::string Clock(double seconds);
 
 // Training progress on stderr: a redrawn bar on a terminal, one line every 10 iterations
 // otherwise; after each epoch the CSV log and the plot are rewritten when their paths are set.

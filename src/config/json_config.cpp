@@ -6,6 +6,7 @@
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
 #include "graspkit/core/rotation.h"
 
 namespace graspkit {
@@ -108,6 +109,26 @@ std::vector<Grasp> GraspListFromJson(const nlohmann::json& j, const std::string&
   out.reserve(j.size());
   for (size_t i = 0; i < j.size(); ++i) out.push_back(GraspFromJson(j[i], what + "[" + std::to_string(i) + "]"));
   return out;
+}
+
+Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& what) {
+  GRASPKIT_CHECK_DATA(j.is_object(), what, ": expected an object mapping sample names to grasp lists, got ",
+                      j.type_name());
+  Predictions out;
+  for (const auto& item : j.items()) {
+    out[item.key()] = GraspListFromJson(item.value(), what + ": " + EscapeForMessage(item.key()));
+  }
+  return out;
+}
+
+nlohmann::json PredictionsToJson(const Predictions& predictions) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, grasps] : predictions) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const Grasp& g : grasps) list.push_back(GraspToJson(g));
+    j[name] = list;
+  }
+  return j;
 }
 
 nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC) {

@@ -6,12 +6,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "graspkit/core/text.h"
+
 namespace graspkit::config {
 namespace {
 
 constexpr int kSummaryDepth = 3;    // containers deeper than this show as [...] / {...}
 constexpr std::size_t kMaxKeysNamed = 5;
 constexpr std::size_t kMaxKeyChars = 60;
+constexpr std::size_t kSnippetChars = 24;  // text quoted after "invalid JSON at byte N near"
 
 bool IsUtf8Continuation(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
 
@@ -58,10 +61,8 @@ void AppendSummary(const nlohmann::json& v, int depth, std::size_t limit, std::s
   }
 }
 
-std::string QuoteKey(const std::string& key) {
-  const std::string cut = Utf8Prefix(key, kMaxKeyChars);
-  return "\"" + cut + (cut.size() < key.size() ? "...\"" : "\"");
-}
+// A key from the file, escaped (a JSON key may hold "\u001b") and shortened.
+std::string QuoteKey(const std::string& key) { return QuoteForMessage(key, kMaxKeyChars + 5); }
 
 std::string KeyList(const char* noun, const std::vector<std::string>& keys) {
   std::string s = std::string(noun) + (keys.size() > 1 ? " keys " : " key ");
@@ -73,12 +74,46 @@ std::string KeyList(const char* noun, const std::vector<std::string>& keys) {
 }  // namespace
 
 nlohmann::json ParseJson(const std::string& text, const std::string& what) {
+  // The keys of each open container (arrays keep an empty set), so that a duplicated key is an
+  // error rather than "the last one wins"; the stack's size is the nesting depth, checked before
+  // anything recurses over the value (dump(), copies, comparisons).
+  std::vector<std::set<std::string>> open;
+  const auto check = [&](int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        GRASPKIT_CHECK_DATA(open.size() < static_cast<std::size_t>(kMaxJsonDepth), what,
+                            ": JSON nested deeper than ", kMaxJsonDepth, " levels");
+        open.emplace_back();
+        break;
+      case Event::key: {
+        const std::string& key = parsed.get_ref<const std::string&>();
+        GRASPKIT_CHECK_DATA(!open.empty() && open.back().insert(key).second, what, ": duplicate key ",
+                            QuoteKey(key));
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        if (!open.empty()) open.pop_back();
+        break;
+      case Event::value:
+        break;
+    }
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, check);
   } catch (const nlohmann::json::parse_error& e) {
-    throw DataError(internal::Concat(what, ": invalid JSON at byte ", e.byte));
+    std::string message = internal::Concat(what, ": invalid JSON at byte ", e.byte);
+    const std::size_t at = e.byte > 0 ? e.byte - 1 : 0;
+    if (at < text.size()) {
+      message +=
+          " near " + QuoteForMessage(std::string_view(text).substr(at, kSnippetChars), kSnippetChars + 5);
+    }
+    throw DataError(message);
   } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
-    throw DataError(internal::Concat(what, ": invalid JSON (", e.what(), ")"));
+    throw DataError(internal::Concat(what, ": invalid JSON (", EscapeForMessage(e.what(), 120), ")"));
   }
 }
 

@@ -1,8 +1,11 @@
 #include "graspkit/core/file_io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -26,12 +29,50 @@ std::string ReadFileToString(const fs::path& path) {
 }
 
 namespace {
+// NAME.tmp-<pid>-<random>: the pid tells RemoveStaleTemporaries whether the writer still lives.
 fs::path TempPathBeside(const fs::path& path) {
   fs::path tmp = path;
-  tmp += ".tmp-" + std::to_string(std::random_device{}());
+  tmp += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}());
   return tmp;
 }
+
+bool AllDigits(const std::string& s) {
+  return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// Whether the temporary `suffix` (what follows "NAME.tmp-") belongs to no running writer.
+bool IsStale(const std::string& suffix, const fs::path& file) {
+  const size_t dash = suffix.find('-');
+  if (dash != std::string::npos) {
+    const std::string pid = suffix.substr(0, dash);
+    if (!AllDigits(pid) || !AllDigits(suffix.substr(dash + 1)) || pid.size() > 9) return false;
+    const long p = std::stol(pid);
+    return p > 0 && ::kill(static_cast<pid_t>(p), 0) != 0 && errno == ESRCH;
+  }
+  // The older NAME.tmp-<random> carries no pid: stale once nobody has written it for a while.
+  if (!AllDigits(suffix)) return false;
+  std::error_code ec;
+  const auto modified = fs::last_write_time(file, ec);
+  return !ec && fs::file_time_type::clock::now() - modified > std::chrono::minutes(10);
+}
 }  // namespace
+
+int RemoveStaleTemporaries(const fs::path& path) {
+  const std::string prefix = path.filename().string() + ".tmp-";
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  int removed = 0;
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    std::error_code type_ec;
+    if (!it->is_regular_file(type_ec)) continue;
+    std::error_code rm_ec;
+    if (IsStale(name.substr(prefix.size()), it->path()) && fs::remove(it->path(), rm_ec)) ++removed;
+  }
+  return removed;
+}
 
 void WriteFileAtomic(const fs::path& path, const std::function<void(const fs::path& tmp)>& write) {
   const fs::path tmp = TempPathBeside(path);
@@ -65,6 +106,30 @@ void WriteFileAtomic(const fs::path& path, const std::string& bytes) {
     ok = (::close(fd) == 0) && ok;
     GRASPKIT_CHECK_DATA(ok, "cannot write ", path.string());
   });
+}
+
+void CheckOutputFile(const fs::path& path) {
+  std::error_code ec;
+  const fs::path parent = path.parent_path();
+  if (!parent.empty()) {
+    if (!fs::exists(parent, ec)) {
+      throw DataError("cannot write " + path.string() + ": folder " + parent.string() + " does not exist");
+    }
+    if (!fs::is_directory(parent, ec)) {
+      throw DataError("cannot write " + path.string() + ": " + parent.string() + " is not a folder");
+    }
+  }
+  if (fs::is_directory(path, ec)) throw DataError("cannot write " + path.string() + ": it is a folder");
+}
+
+void PrepareOutputFolder(const std::string& flag, const fs::path& dir) {
+  std::error_code ec;
+  if (fs::is_directory(dir, ec)) return;
+  if (fs::exists(dir, ec)) throw DataError(flag + ": " + dir.string() + " exists and is not a folder");
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw DataError(flag + ": cannot create the folder " + dir.string() + (ec ? ": " + ec.message() : ""));
+  }
 }
 
 }  // namespace graspkit

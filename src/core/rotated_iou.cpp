@@ -59,7 +59,10 @@ double RotatedIoU(const Grasp& a, const Grasp& b) {
   if (std::hypot(a.x - b.x, a.y - b.y) >= reach) return 0.0;
   const Polygon inter = ClipConvex(FromGrasp(a), FromGrasp(b));
   if (inter.size() < 3) return 0.0;
-  const double ai = std::abs(SignedArea(inter));
+  // The overlap cannot exceed the smaller rectangle. Clipping a rectangle 1e125 px long leaves no
+  // precision in the clipped points, and the raw area then said IoU(a, b) = 1, IoU(b, a) = 0 for
+  // a sliver of area 1e-194 (found by fuzz/rotated_iou_fuzz.cpp).
+  const double ai = std::min(std::abs(SignedArea(inter)), std::min(area_a, area_b));
   const double uni = area_a + area_b - ai;
   return uni > 0.0 ? std::clamp(ai / uni, 0.0, 1.0) : 0.0;
 }

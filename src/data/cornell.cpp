@@ -1,16 +1,23 @@
 #include "graspkit/data/cornell.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "graspkit/core/checksum.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
+#include "graspkit/core/text.h"
 
 namespace graspkit {
 namespace fs = std::filesystem;
@@ -23,19 +30,120 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b);
 }
 
-// Parses exactly two numbers ("NaN" allowed) separated by whitespace.
-bool ParseTwoNumbers(const std::string& line, double* x, double* y) {
-  const char* p = line.c_str();
-  char* end = nullptr;
-  *x = std::strtod(p, &end);
-  if (end == p) return false;
-  p = end;
-  *y = std::strtod(p, &end);
-  if (end == p) return false;
-  for (p = end; *p; ++p) {
-    if (!std::isspace(static_cast<unsigned char>(*p))) return false;
+// Corners farther than this from the image origin are not pixels of any camera; the bound also
+// keeps the derived w and h finite.
+constexpr double kMaxCoordinatePx = 1e6;
+
+// The literal the Cornell files use for an unlabelled corner; such rectangles are skipped.
+constexpr std::string_view kCornellNaN = "NaN";
+
+// A plain decimal number: optional sign, digits with an optional '.', an optional exponent.
+// strtod alone would also take "0x1A", "inf", "nan(...)" and "1e5garbage" up to a NUL.
+bool IsDecimal(std::string_view t) {
+  std::size_t i = 0;
+  const auto digits = [&] {
+    const std::size_t from = i;
+    while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i;
+    return i - from;
+  };
+  if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+  std::size_t mantissa = digits();
+  if (i < t.size() && t[i] == '.') {
+    ++i;
+    mantissa += digits();
   }
+  if (mantissa == 0) return false;
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == t.size();
+}
+
+bool ParseNumber(std::string_view token, double* v) {
+  if (token == kCornellNaN) {
+    *v = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (!IsDecimal(token)) return false;
+  *v = std::strtod(std::string(token).c_str(), nullptr);
   return true;
+}
+
+bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+// Parses exactly two numbers (plain decimals or the literal NaN) separated by blanks. Works on
+// the whole string, so a NUL byte is an error rather than an end.
+bool ParseTwoNumbers(const std::string& line, double* x, double* y) {
+  std::vector<std::string_view> tokens;
+  const std::string_view s(line);
+  std::size_t i = 0;
+  while (i < s.size() && tokens.size() <= 2) {
+    while (i < s.size() && IsBlank(s[i])) ++i;
+    const std::size_t from = i;
+    while (i < s.size() && !IsBlank(s[i])) ++i;
+    if (i > from) tokens.push_back(s.substr(from, i - from));
+  }
+  return tokens.size() == 2 && ParseNumber(tokens[0], x) && ParseNumber(tokens[1], y);
+}
+
+// A coordinate that is NaN (a skipped corner) or a finite number of pixels within range.
+bool InRange(double v) { return std::isnan(v) || std::abs(v) <= kMaxCoordinatePx; }
+
+std::uint32_t BigEndian32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
+}
+
+constexpr std::string_view kPngSignature("\x89PNG\r\n\x1a\n", 8);
+
+bool HasPngSignature(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  return in.gcount() == 8 && std::string_view(head, 8) == kPngSignature;
+}
+
+// Checks a PNG's chunk structure (signature, IHDR first, every chunk inside the file with a
+// matching CRC-32, an IDAT, IEND) so that libpng, which prints its own line to stderr before
+// OpenCV reports a failure, never sees a broken file.
+// @throws DataError "<path>: corrupt PNG (chunk IDAT truncated)" and the like.
+void CheckPngChunks(const std::string& bytes, const fs::path& path) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const std::size_t size = bytes.size();
+  const auto fail = [&](const std::string& why) {
+    throw DataError(path.string() + ": corrupt PNG (" + why + ")");
+  };
+  if (size < 8 || std::string_view(bytes).substr(0, 8) != kPngSignature) fail("bad signature");
+  std::size_t at = 8;
+  bool idat = false;
+  std::string last = "signature";
+  for (int index = 0;; ++index) {
+    if (size - at < 8)
+      fail(at == size ? "no IEND chunk after " + last : "chunk header truncated after " + last);
+    const std::uint32_t length = BigEndian32(b + at);
+    const std::string type = EscapeForMessage(std::string_view(bytes).substr(at + 4, 4));
+    if (index == 0 && type != "IHDR") fail("first chunk is " + type + ", expected IHDR");
+    if (length > 0x7FFFFFFFu || length > size - at - 8 || size - at - 8 - length < 4) {
+      fail("chunk " + type + " truncated");
+    }
+    const std::uint32_t stored = BigEndian32(b + at + 8 + length);
+    if (Crc32(b + at + 4, 4 + std::size_t{length}) != stored) fail("chunk " + type + " has a bad CRC");
+    at += 12 + std::size_t{length};
+    idat = idat || type == "IDAT";
+    last = type;
+    if (type == "IEND") break;
+  }
+  if (!idat) fail("no IDAT chunk");
+}
+
+// cv::imread, except that a PNG is read into memory and its chunks checked first.
+cv::Mat ReadImage(const fs::path& path, int flags) {
+  if (!HasPngSignature(path)) return cv::imread(path.string(), flags);
+  const std::string bytes = ReadFileToString(path);
+  CheckPngChunks(bytes, path);
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+  return cv::imdecode(buffer, flags);
 }
 
 }  // namespace
@@ -62,9 +170,10 @@ RectangleFile ParseCornellRectangles(const std::string& text, const std::string&
     if (line.empty()) continue;
     double x = 0, y = 0;
     GRASPKIT_CHECK_DATA(ParseTwoNumbers(line, &x, &y), what, ":", line_no,
-                        ": expected two numbers \"x y\", got \"", line, "\"");
-    GRASPKIT_CHECK_DATA(!std::isinf(x) && !std::isinf(y), what, ":", line_no, ": coordinate out of range in \"",
-                        line, "\"");
+                        ": expected two decimal numbers \"x y\" (or NaN), got ", QuoteForMessage(line));
+    GRASPKIT_CHECK_DATA(InRange(x) && InRange(y), what, ":", line_no,
+                        ": coordinate out of range (|x|, |y| <= ", kMaxCoordinatePx, " px) in ",
+                        QuoteForMessage(line));
     if (n == 0) first_line_of_rect = line_no;
     corners[n++] = Eigen::Vector2d(x, y);
     if (n == 4) {
@@ -75,7 +184,10 @@ RectangleFile ParseCornellRectangles(const std::string& text, const std::string&
         ++out.skipped_nan;
         continue;
       }
-      out.grasps.push_back(Grasp::FromCorners(corners));
+      const Grasp g = Grasp::FromCorners(corners);
+      GRASPKIT_CHECK_DATA(std::isfinite(g.w) && std::isfinite(g.h), what, ": the rectangle starting at line ",
+                          first_line_of_rect, " has a non-finite size (w=", g.w, ", h=", g.h, ")");
+      out.grasps.push_back(g);
     }
   }
   GRASPKIT_CHECK_DATA(n == 0, what, ": the rectangle starting at line ", first_line_of_rect, " has ", n,
@@ -145,7 +257,7 @@ CornellLabels LoadLabels(const CornellSample& sample) {
 cv::Mat ReadRgbImage(const fs::path& path) {
   std::error_code ec;
   GRASPKIT_CHECK_DATA(fs::is_regular_file(path, ec), "image not found: ", path.string());
-  cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
+  cv::Mat img = ReadImage(path, cv::IMREAD_COLOR);
   GRASPKIT_CHECK_DATA(!img.empty(), "cannot decode image ", path.string());
   return img;
 }
@@ -153,7 +265,7 @@ cv::Mat ReadRgbImage(const fs::path& path) {
 cv::Mat ReadDepthImage(const fs::path& path, cv::Size expected_size) {
   std::error_code ec;
   GRASPKIT_CHECK_DATA(fs::is_regular_file(path, ec), "depth image not found: ", path.string());
-  cv::Mat depth = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  cv::Mat depth = ReadImage(path, cv::IMREAD_UNCHANGED);
   GRASPKIT_CHECK_DATA(!depth.empty(), "cannot decode depth image ", path.string());
   GRASPKIT_CHECK_DATA(depth.type() == CV_32FC1, path.string(),
                       ": expected single-channel float32 depth in metres, got ", depth.channels(),

@@ -1,5 +1,9 @@
 #include "graspkit/data/dataset_stats.h"
 
+#include "graspkit/core/text.h"
+
+#include "graspkit/core/error.h"
+
 #include "graspkit/core/angles.h"
 
 namespace graspkit {
@@ -26,6 +30,21 @@ CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples) {
   stats.h_px = Summarize(h);
   stats.theta_deg = Summarize(theta);
   return stats;
+}
+
+RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vector<Grasp>>& predictions,
+                                            const std::vector<CornellSample>& samples, const std::string& what) {
+  std::map<std::string, const CornellSample*> by_name;
+  for (const CornellSample& s : samples) by_name.emplace(s.name, &s);
+  for (const auto& [name, grasps] : predictions) {
+    GRASPKIT_CHECK_DATA(by_name.count(name) != 0, what, ": sample \"", EscapeForMessage(name), "\" is not in the data");
+  }
+  RectangleMetricAccumulator acc;
+  for (const auto& [name, sample] : by_name) {
+    const auto it = predictions.find(name);
+    acc.AddTop1(it == predictions.end() ? nullptr : &it->second, LoadLabels(*sample).positive);
+  }
+  return acc;
 }
 
 }  // namespace graspkit

@@ -1,6 +1,5 @@
 #include "graspkit/nets/compare_runs.h"
 
-#include <system_error>
 
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
@@ -40,10 +39,10 @@ RunComparison CompareRuns(const fs::path& work_a, const fs::path& work_b) {
   }
   out.folds = out.protocol_a.at("folds").get<int>();
   int finished_a = 0, finished_b = 0;
-  std::error_code ec;
   for (int f = 0; f < out.folds; ++f) {
-    const bool in_a = fs::is_regular_file(FoldResultPath(work_a, f), ec);
-    const bool in_b = fs::is_regular_file(FoldResultPath(work_b, f), ec);
+    // A fold file that is there but cannot be read (a folder) is an error, not an unfinished fold.
+    const bool in_a = FoldResultExists(FoldResultPath(work_a, f));
+    const bool in_b = FoldResultExists(FoldResultPath(work_b, f));
     finished_a += in_a;
     finished_b += in_b;
     if (in_a && in_b) out.folds_compared.push_back(f);

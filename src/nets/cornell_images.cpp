@@ -9,7 +9,8 @@
 
 namespace graspkit::nets {
 
-std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& folders, const FolderLoaded& on_folder) {
+std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& folders, const FolderLoaded& on_folder,
+                                            ImagePixels pixels) {
   std::vector<LabeledImage> out;
   for (const std::string& dir : folders) {
     const std::vector<CornellSample> samples = ScanCornell(dir);
@@ -20,13 +21,20 @@ std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& fold
       im.name = s.name;
       im.id = s.id;
       im.group = group;
-      im.bgr = ReadRgb(s);
+      im.file = s.rgb;
+      if (pixels == ImagePixels::kDecoded) im.bgr = ReadRgb(s);
       im.grasps = LoadLabels(s).positive;
       out.push_back(std::move(im));
     }
     if (on_folder) on_folder(dir, samples.size());
   }
   return out;
+}
+
+cv::Mat PixelsOf(const LabeledImage& image) {
+  if (!image.bgr.empty()) return image.bgr;
+  GRASPKIT_CHECK_ARG(!image.file.empty(), "image ", image.name, " has neither pixels nor a file");
+  return ReadRgbImage(image.file);
 }
 
 std::vector<int> ImageIds(const std::vector<LabeledImage>& images) {

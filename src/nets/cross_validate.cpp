@@ -168,4 +168,30 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
   return out;
 }
 
+nlohmann::json EvaluationSummaryJson(const EvaluationResult& r, const std::filesystem::path& model) {
+  return {{"images", r.overall.images()},
+          {"split", "none"},
+          {"folds", 0},
+          {"accuracy", r.overall.AccuracyTable()},
+          {"model_ms_per_image", r.model_ms_per_image},
+          {"ms_per_image", r.ms_per_image},
+          {"model", model.string()},
+          {"per_folder", PerFolderJson(r)},
+          {"skipped_no_ground_truth", r.skipped_no_ground_truth}};
+}
+
+nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const std::string& split,
+                                          const std::filesystem::path& work) {
+  return {{"images", r.images},
+          {"split", split},
+          {"folds", r.folds},
+          {"folds_completed", r.folds_completed},
+          {"accuracy", r.accuracy},
+          {"model_ms_per_image", r.model_ms_per_image},
+          {"ms_per_image", r.ms_per_image},
+          {"train_wall_s", r.train_wall_s},
+          {"work", work.string()},
+          {"per_fold", r.per_fold}};
+}
+
 }  // namespace graspkit::nets

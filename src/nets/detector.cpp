@@ -1,7 +1,10 @@
 // Checkpoints (checkpoint.h), inference on one image, and the LibTorch GraspDetector behind
 // grasp_detector.h: one translation unit (LibTorch headers are slow to compile).
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <random>
 #include <sstream>
 
@@ -10,6 +13,7 @@
 #include <torch/torch.h>
 
 #include "graspkit/config/json_config.h"
+#include "graspkit/core/checksum.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "nets/checkpoint.h"
@@ -28,6 +32,12 @@ double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 std::string FirstLine(const std::string& s) {
   const size_t n = s.find('\n');
   return n == std::string::npos ? s : s.substr(0, n);
+}
+
+// A LibTorch message on one line, at most 160 characters (some start with a line break).
+std::string Brief(const std::string& s) {
+  const std::string line = OneLine(s);
+  return line.size() > 160 ? line.substr(0, 160) + "..." : line;
 }
 
 nlohmann::json LossToJson(const LossValues& l) {
@@ -90,14 +100,120 @@ TrainState StateFromJson(const nlohmann::json& j, const std::string& what) {
   }
 }
 
+// --- the archive's own integrity: LibTorch's zip reader (miniz built without its CRC checks)
+// accepts flipped bytes, which then load as garbage weights. A torch::serialize archive is a zip
+// whose entries are STORED; every entry's CRC-32 is checked here before LibTorch sees the bytes.
+
+// Little-endian fields of a zip structure, bounds-checked against the whole file.
+class ZipBytes {
+ public:
+  ZipBytes(const std::string& bytes, const std::filesystem::path& path) : b_(bytes), path_(path) {}
+  size_t size() const { return b_.size(); }
+  const char* at(std::uint64_t offset, std::uint64_t n) const {
+    Require(offset <= b_.size() && n <= b_.size() - offset, "truncated: a zip record lies past the end of the file");
+    return b_.data() + offset;
+  }
+  std::uint64_t U(std::uint64_t offset, int bytes) const {
+    const char* p = at(offset, static_cast<std::uint64_t>(bytes));
+    std::uint64_t v = 0;
+    for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(p[i]);
+    return v;
+  }
+  bool Signature(std::uint64_t offset, std::uint32_t sig) const {
+    return offset <= b_.size() && b_.size() - offset >= 4 && U(offset, 4) == sig;
+  }
+  void Require(bool ok, const std::string& what) const {
+    if (!ok) throw DataError(path_.string() + ": corrupt checkpoint (" + what + ")");
+  }
+
+ private:
+  const std::string& b_;
+  const std::filesystem::path& path_;
+};
+
+// An entry name for a message: printable ASCII, at most 80 characters.
+std::string PrintableName(const char* p, size_t n) {
+  std::string out;
+  for (size_t i = 0; i < n && out.size() < 80; ++i) out += (p[i] >= 0x20 && p[i] < 0x7F) ? p[i] : '?';
+  return n > 80 ? out + "..." : out;
+}
+
+// Checks the zip structure of a LibTorch archive and the CRC-32 of every STORED entry.
+// @pre `bytes` starts with a zip local header.
+void VerifyZipArchive(const std::string& bytes, const std::filesystem::path& path) {
+  const ZipBytes z(bytes, path);
+  constexpr std::uint32_t kEnd = 0x06054b50, kEnd64 = 0x06064b50, kLocator64 = 0x07064b50;
+  constexpr std::uint32_t kCentral = 0x02014b50, kLocal = 0x04034b50;
+  // The end record is the last 22 bytes, or fewer than 64 KiB earlier with a comment.
+  std::uint64_t end = std::string::npos;
+  if (z.size() >= 22) {
+    const std::uint64_t lowest = z.size() >= 22 + 65535 ? z.size() - 22 - 65535 : 0;
+    for (std::uint64_t o = z.size() - 22 + 1; o-- > lowest;) {
+      if (z.Signature(o, kEnd)) {
+        end = o;
+        break;
+      }
+    }
+  }
+  z.Require(end != std::string::npos, "truncated: no zip end record");
+  std::uint64_t count = z.U(end + 10, 2), cd_size = z.U(end + 12, 4), cd_offset = z.U(end + 16, 4);
+  if (count == 0xFFFF || cd_size == 0xFFFFFFFF || cd_offset == 0xFFFFFFFF) {
+    z.Require(end >= 20 && z.Signature(end - 20, kLocator64), "no zip64 end record locator");
+    const std::uint64_t end64 = z.U(end - 20 + 8, 8);
+    z.Require(z.Signature(end64, kEnd64), "bad zip64 end record");
+    count = z.U(end64 + 32, 8);
+    cd_size = z.U(end64 + 40, 8);
+    cd_offset = z.U(end64 + 48, 8);
+  }
+  z.Require(cd_offset <= z.size() && cd_size <= z.size() - cd_offset, "truncated: the zip directory lies past the end");
+  std::uint64_t o = cd_offset;
+  for (std::uint64_t i = 0; i < count; ++i) {
+    z.Require(z.Signature(o, kCentral), "zip directory entry " + std::to_string(i) + " is damaged");
+    const std::uint64_t method = z.U(o + 10, 2), crc = z.U(o + 16, 4);
+    std::uint64_t comp = z.U(o + 20, 4), plain = z.U(o + 24, 4), local = z.U(o + 42, 4);
+    const std::uint64_t name_len = z.U(o + 28, 2), extra_len = z.U(o + 30, 2), comment_len = z.U(o + 32, 2);
+    const std::string name = PrintableName(z.at(o + 46, name_len), name_len);
+    // zip64: the fields that read 0xFFFFFFFF follow in the extra field 0x0001, in this order.
+    for (std::uint64_t e = o + 46 + name_len; e + 4 <= o + 46 + name_len + extra_len;) {
+      const std::uint64_t id = z.U(e, 2), len = z.U(e + 2, 2);
+      if (id == 0x0001) {
+        std::uint64_t f = e + 4;
+        const std::uint64_t f_end = f + len;
+        for (std::uint64_t* field : {&plain, &comp, &local}) {
+          if (*field == 0xFFFFFFFF && f + 8 <= f_end) {
+            *field = z.U(f, 8);
+            f += 8;
+          }
+        }
+      }
+      e += 4 + len;
+    }
+    z.Require(z.Signature(local, kLocal), "entry " + name + " has no local header");
+    const std::uint64_t data = local + 30 + z.U(local + 26, 2) + z.U(local + 28, 2);
+    if (method == 0) {
+      z.Require(comp == plain, "entry " + name + " has inconsistent sizes");
+      z.Require(static_cast<std::uint32_t>(crc) == Crc32(z.at(data, comp), comp),
+                "entry " + name + " fails its CRC check");
+    } else {
+      z.at(data, comp);  // a compressed entry (not written by LibTorch): LibTorch checks it
+    }
+    o += 46 + name_len + extra_len + comment_len;
+  }
+  z.Require(o <= cd_offset + cd_size, "the zip directory is damaged");
+}
+
 torch::serialize::InputArchive OpenArchive(const std::filesystem::path& path, torch::Device device) {
   std::error_code ec;
   GRASPKIT_CHECK_DATA(std::filesystem::is_regular_file(path, ec), "checkpoint not found: ", path.string());
+  const std::string bytes = ReadFileToString(path);
+  GRASPKIT_CHECK_DATA(bytes.size() >= 4 && std::memcmp(bytes.data(), "PK\x03\x04", 4) == 0, "checkpoint ",
+                      path.string(), ": not a LibTorch archive (no zip header)");
+  VerifyZipArchive(bytes, path);
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path.string(), device);
-  } catch (const c10::Error& e) {
-    throw DataError("checkpoint " + path.string() + ": not a LibTorch archive (" + FirstLine(e.what()) + ")");
+    archive.load_from(bytes.data(), bytes.size(), device);
+  } catch (const std::exception& e) {  // c10::Error, and TorchScript's ErrorReport for a damaged name
+    throw DataError(path.string() + ": corrupt checkpoint (LibTorch cannot read it: " + Brief(e.what()) + ")");
   }
   c10::IValue format;
   GRASPKIT_CHECK_DATA(archive.try_read("format", format) && format.isString() && format.toStringRef() == kFormat,
@@ -136,11 +252,19 @@ void ReadWeights(torch::serialize::InputArchive& archive, GraspRcnn& model, cons
   if (half) CastFloating(model, torch::kHalf);
   try {
     model->load(weights);
-  } catch (const c10::Error& e) {
+  } catch (const std::exception& e) {
     throw DataError("checkpoint " + path.string() + ": the weights do not fit the model configuration (" +
                     FirstLine(e.what()) + ")");
   }
   if (half) CastFloating(model, torch::kFloat32);
+  // A CRC-valid archive can still hold NaN or inf weights (written by a diverged run).
+  torch::NoGradGuard no_grad;
+  auto check_finite = [&](const std::string& name, const torch::Tensor& t) {
+    GRASPKIT_CHECK_DATA(!t.is_floating_point() || torch::isfinite(t).all().item<bool>(), path.string(),
+                        ": corrupt checkpoint (weight ", name, " is not finite)");
+  };
+  for (const auto& p : model->named_parameters()) check_finite(p.key(), p.value());
+  for (const auto& b : model->named_buffers()) check_finite(b.key(), b.value());
 }
 
 // The LibTorch backend of GraspDetector.
@@ -213,6 +337,7 @@ void SaveCheckpoint(const std::filesystem::path& path, GraspRcnn& model, const T
     archive.write("optimizer", opt);
   }
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  RemoveStaleTemporaries(path);  // left by a run killed mid-write
   WriteFileAtomic(path, [&](const std::filesystem::path& tmp) {
     try {
       archive.save_to(tmp.string());

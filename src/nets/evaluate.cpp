@@ -1,5 +1,7 @@
 #include "graspkit/nets/evaluate.h"
 
+#include "graspkit/nets/cornell_images.h"
+
 namespace graspkit::nets {
 
 EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImage>& images,
@@ -16,7 +18,8 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
       ++r.skipped_no_ground_truth;
     } else {
       DetectionTiming timing;
-      const std::vector<Grasp> ranked = detector.DetectTimed(image.bgr, &timing);
+      // One image's pixels at a time: streamed images are decoded here and freed after it.
+      const std::vector<Grasp> ranked = detector.DetectTimed(PixelsOf(image), &timing);
       const Top1Score score = r.overall.AddTop1(&ranked, image.grasps);
       r.per_group[image.group].Add(score);
       r.per_image.push_back({image.group, image.name, image.id, score.iou});

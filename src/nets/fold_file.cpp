@@ -26,6 +26,55 @@ std::string CsvField(const std::string& text) {
   return quoted + "\"";
 }
 
+// A key as it may appear in a message: at most 40 characters, control characters escaped.
+std::string KeyText(const std::string& key) {
+  std::string out;
+  for (unsigned char c : key.substr(0, 40)) {
+    if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return key.size() > 40 ? out + "..." : out;
+}
+
+// What every key of a fold result must be: each known key has one type, and an unknown key (a
+// misspelling, a file of another tool) is an error rather than ignored.
+void CheckFoldResultFields(const nlohmann::json& r, const fs::path& file) {
+  GRASPKIT_CHECK_DATA(r.is_object(), file.string(), ": not a fold result (expected a JSON object, got ", r.type_name(),
+                      ")");
+  for (const auto& [key, v] : r.items()) {
+    std::string expected;
+    bool ok = false;
+    if (key == "fold" || key == "images") {
+      expected = "a non-negative integer";
+      ok = v.is_number_integer() && v.get<long long>() >= 0;
+    } else if (key == "model_ms_per_image" || key == "ms_per_image" || key == "train_wall_s") {
+      expected = "a finite number";
+      ok = v.is_number() && std::isfinite(v.get<double>());
+    } else if (key == "accuracy") {
+      expected = "an object of numbers";
+      ok = v.is_object();
+      for (const auto& [j, a] : v.items()) ok = ok && a.is_number() && std::isfinite(a.get<double>());
+    } else if (key == "per_folder") {
+      expected = "an object";
+      ok = v.is_object();
+    } else if (key == "per_image") {
+      expected = "a list";
+      ok = v.is_array();
+    } else {
+      throw DataError(file.string() + ": unknown key \"" + KeyText(key) +
+                      "\" in a fold result (expected fold, images, accuracy, model_ms_per_image, ms_per_image, "
+                      "train_wall_s, per_folder, per_image)");
+    }
+    GRASPKIT_CHECK_DATA(ok, file.string(), ": key \"", key, "\" must be ", expected, ", got ",
+                        v.is_primitive() && v.dump().size() <= 40 ? v.dump() : std::string(v.type_name()));
+  }
+}
+
 }  // namespace
 
 std::vector<JsonDifference> JsonDifferences(const nlohmann::json& a, const nlohmann::json& b) {
@@ -50,6 +99,15 @@ fs::path ProtocolPath(const fs::path& work) { return work / "protocol.json"; }
 fs::path FoldResultPath(const fs::path& work, int fold) { return work / ("fold" + std::to_string(fold) + ".json"); }
 fs::path FoldCheckpointPath(const fs::path& work, int fold) { return work / ("fold" + std::to_string(fold) + ".pt"); }
 
+bool FoldResultExists(const fs::path& file) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(file, ec);
+  if (st.type() == fs::file_type::not_found) return false;
+  if (ec) throw DataError("cannot read " + file.string() + ": " + ec.message());
+  GRASPKIT_CHECK_DATA(fs::is_regular_file(st), file.string(), ": not a regular file (a fold result is a JSON file)");
+  return true;
+}
+
 nlohmann::json PerImageJson(const std::vector<ScoredImage>& scores) {
   nlohmann::json list = nlohmann::json::array();
   for (const ScoredImage& s : scores) {
@@ -65,7 +123,7 @@ std::vector<ScoredImage> ReadPerImage(const nlohmann::json& list, const std::str
     const bool ok = s.is_object() && s.contains("folder") && s.at("folder").is_string() && s.contains("name") &&
                     s.at("name").is_string() && s.contains("id") && s.at("id").is_number_integer() &&
                     s.contains("iou") && s.at("iou").is_number() && std::isfinite(s.at("iou").get<double>());
-    GRASPKIT_CHECK_DATA(ok, where, ": malformed per_image entry ", s.dump(),
+    GRASPKIT_CHECK_DATA(ok, where, ": malformed per_image entry ", config::Summarize(s),
                         " (expected folder, name, id and a finite iou)");
     out.push_back({s.at("folder").get<std::string>(), s.at("name").get<std::string>(), s.at("id").get<int>(),
                    s.at("iou").get<double>()});
@@ -92,6 +150,7 @@ std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage
 
 nlohmann::json ReadFoldResult(const fs::path& file) {
   const nlohmann::json r = ReadJson(file);
+  CheckFoldResultFields(r, file);
   bool ok = r.is_object() && r.contains("images") && r.at("images").is_number_integer() && r.contains("accuracy") &&
             r.at("accuracy").is_object();
   for (const char* key : {"model_ms_per_image", "ms_per_image", "train_wall_s"}) {
@@ -112,7 +171,8 @@ void WriteFoldResult(const fs::path& file, const nlohmann::json& result) {
 
 std::vector<ScoredImage> ReadFoldScores(const fs::path& file) {
   const nlohmann::json result = ReadJson(file);
-  if (!result.is_object() || !result.contains("per_image")) {
+  CheckFoldResultFields(result, file);
+  if (!result.contains("per_image")) {
     throw DataError(file.string() + " has no per-image scores (written before they were kept): run its graspkit "
                     "eval --folds command again with --rescore");
   }

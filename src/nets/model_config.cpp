@@ -14,6 +14,8 @@
 namespace graspkit::nets {
 namespace {
 
+constexpr int kMaxInputSide = 4096;  // px: 4× the paper's 640×480 frames, and more
+
 // Every struct lists its fields once, in VisitFields; JSON reading, writing and comparing are
 // written once over that list.
 template <typename V>
@@ -196,16 +198,18 @@ void ModelConfig::Validate() const {
                      "backbone_depth: expected 18, 34, 50 or 101, got ", backbone_depth);
   GRASPKIT_CHECK_ARG(std::isfinite(backbone_width) && backbone_width > 0 && backbone_width <= 4,
                      "backbone_width: expected a value in (0, 4], got ", backbone_width);
-  GRASPKIT_CHECK_ARG(pyramid_channels >= 8, "pyramid_channels: expected ≥ 8, got ", pyramid_channels);
+  GRASPKIT_CHECK_ARG(pyramid_channels >= 8 && pyramid_channels <= 4096, "pyramid_channels: expected 8..4096, got ",
+                     pyramid_channels);
   GRASPKIT_CHECK_ARG(attention_channels >= 1, "attention_channels: expected ≥ 1, got ", attention_channels);
-  GRASPKIT_CHECK_ARG(input_width >= 64 && input_width % 16 == 0,
-                     "input_width: expected a multiple of 16, at least 64, got ", input_width);
-  GRASPKIT_CHECK_ARG(input_height >= 64 && input_height % 16 == 0,
-                     "input_height: expected a multiple of 16, at least 64, got ", input_height);
+  // The upper bound keeps a mistyped size from reaching OpenCV's and LibTorch's allocators.
+  GRASPKIT_CHECK_ARG(input_width >= 64 && input_width <= kMaxInputSide && input_width % 16 == 0,
+                     "input_width: expected a multiple of 16 in [64, ", kMaxInputSide, "], got ", input_width);
+  GRASPKIT_CHECK_ARG(input_height >= 64 && input_height <= kMaxInputSide && input_height % 16 == 0,
+                     "input_height: expected a multiple of 16 in [64, ", kMaxInputSide, "], got ", input_height);
   GRASPKIT_CHECK_ARG(angle_bins >= 2 && angle_bins <= 180, "angle_bins: expected 2..180, got ", angle_bins);
   CheckPositiveList(anchor_sizes, 4, "anchor_sizes");
   CheckPositiveList(anchor_ratios, 0, "anchor_ratios");
-  GRASPKIT_CHECK_ARG(head_hidden >= 8, "head_hidden: expected ≥ 8, got ", head_hidden);
+  GRASPKIT_CHECK_ARG(head_hidden >= 8 && head_hidden <= 16384, "head_hidden: expected 8..16384, got ", head_hidden);
   GRASPKIT_CHECK_ARG(roi_size >= 1 && roi_size <= 32, "roi_size: expected 1..32, got ", roi_size);
   GRASPKIT_CHECK_ARG(roi_sampling_ratio >= 1 && roi_sampling_ratio <= 8, "roi_sampling_ratio: expected 1..8, got ",
                      roi_sampling_ratio);
@@ -322,7 +326,8 @@ std::vector<std::string> ArchitectureDifferences(const ModelConfig& a, const Mod
   std::vector<std::string> diffs;
   for (const auto& item : ja.items()) {
     if (item.value() != jb.at(item.key())) {
-      diffs.push_back(item.key() + ": " + item.value().dump() + " vs " + jb.at(item.key()).dump());
+      diffs.push_back(item.key() + ": " + config::Summarize(item.value()) + " vs " +
+                      config::Summarize(jb.at(item.key())));
     }
   }
   return diffs;
@@ -337,19 +342,19 @@ int AngleToBin(double theta_rad, int bins) {
 double BinToAngle(int bin, int bins) { return -kPi / 2.0 + (bin + 0.5) * kPi / bins; }
 
 ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
-  if (o.backbone_depth) c.backbone_depth = o.backbone_depth;
-  if (o.backbone_width > 0) c.backbone_width = o.backbone_width;
-  if (!o.pyramid.empty()) c.pyramid = ParsePyramidKind(o.pyramid);
+  if (o.backbone_depth) c.backbone_depth = *o.backbone_depth;
+  if (o.backbone_width) c.backbone_width = *o.backbone_width;
+  if (o.pyramid) c.pyramid = ParsePyramidKind(*o.pyramid);
   if (o.pyramid_channels) {
-    c.pyramid_channels = o.pyramid_channels;
-    c.attention_channels = std::max(1, o.pyramid_channels / 2);
+    c.pyramid_channels = *o.pyramid_channels;
+    c.attention_channels = std::max(1, *o.pyramid_channels / 2);
   }
-  if (o.head_hidden) c.head_hidden = o.head_hidden;
-  if (!o.input.empty()) {
+  if (o.head_hidden) c.head_hidden = *o.head_hidden;
+  if (o.input) {
     int w = 0, h = 0;
     char x = 0, extra = 0;
-    GRASPKIT_CHECK_ARG(std::sscanf(o.input.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X'),
-                       "--input expects WIDTHxHEIGHT in pixels (e.g. 320x240), got \"", o.input, "\"");
+    GRASPKIT_CHECK_ARG(std::sscanf(o.input->c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X'),
+                       "--input expects WIDTHxHEIGHT in pixels (e.g. 320x240), got \"", *o.input, "\"");
     c.input_width = w;
     c.input_height = h;
   }

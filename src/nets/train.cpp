@@ -114,9 +114,10 @@ RectangleMetricAccumulator MonitorAccuracy(GraspRcnn& model, const std::vector<L
 
 namespace {
 
-TrainResult ResultOf(const TrainState& state, bool finished) {
+TrainResult ResultOf(const TrainState& state, bool finished, bool interrupted = false) {
   TrainResult r;
   r.finished = finished;
+  r.interrupted = interrupted;
   r.epochs_completed = state.epoch;
   r.steps = state.step;
   r.wall_s = state.wall_s;
@@ -186,11 +187,12 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     SaveCheckpoint(run.checkpoint, model, &state, &optimizer);
     if (observer) observer->OnCheckpoint(run.checkpoint, state.step);
   };
-  auto finish = [&](bool finished) {
+  auto finish = [&](bool finished, bool interrupted = false) {
     state.finished = finished;
     save();
-    return ResultOf(state, finished);
+    return ResultOf(state, finished, interrupted);
   };
+  auto stop_requested = [&] { return observer && observer->ShouldStop(); };
 
   const auto t_loop = Clock::now();
   std::int64_t steps_this_run = 0;
@@ -254,7 +256,10 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
         observer->OnIteration(r);
       }
       const bool out_of_time = config.max_minutes > 0 && SecondsSince(t_start) > 60.0 * config.max_minutes;
-      if (out_of_time && it + 1 < iterations) return finish(false);
+      if (it + 1 < iterations) {
+        if (stop_requested()) return finish(false, true);
+        if (out_of_time) return finish(false);
+      }
       if (config.checkpoint_every_iters > 0 && (it + 1) % config.checkpoint_every_iters == 0 && it + 1 < iterations) {
         save();
       }
@@ -277,6 +282,7 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     state.history.push_back(record);
     if (observer) observer->OnEpoch(record, state.history);
     const bool out_of_time = config.max_minutes > 0 && SecondsSince(t_start) > 60.0 * config.max_minutes;
+    if (!last && stop_requested()) return finish(false, true);
     if (out_of_time && !last) return finish(false);
     save();
   }

@@ -1,5 +1,7 @@
 #include "graspkit/nets/train_log.h"
 
+#include "graspkit/core/text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -94,6 +96,29 @@ cv::Mat TrainPlot(const std::vector<EpochRecord>& history, const std::string& mo
       },
       cv::Scalar(0, 140, 0), x1, 0.0, 1.0, false);
   return img;
+}
+
+std::string FormatIterationLine(const IterationReport& r) {
+  const int width = 24;
+  const int filled = r.iterations_per_epoch ? width * r.iteration / r.iterations_per_epoch : 0;
+  const std::string bar = std::string(filled, '#') + std::string(width - filled, '.');
+  std::string out;
+  Appendf(&out, "epoch %d/%d [%s] %d/%d  loss %.3f (rpn %.3f+%.3f, head %.3f+%.3f)  lr %.4g  %.2f s/it  %s  ETA %s",
+          r.epoch, r.epochs, bar.c_str(), r.iteration, r.iterations_per_epoch, r.running.total,
+          r.running.rpn_objectness, r.running.rpn_box, r.running.head_class, r.running.head_box, r.lr,
+          r.seconds_per_iteration, FormatClock(r.elapsed_s).c_str(), FormatClock(r.eta_s).c_str());
+  return out;
+}
+
+std::string FormatEpochLine(const EpochRecord& r, const std::string& monitor_set) {
+  std::string out;
+  Appendf(&out, "epoch %d done: loss %.4f, lr %.4g, wall %s", r.epoch, r.loss.total, r.lr,
+          FormatClock(r.wall_s).c_str());
+  const auto it = r.monitor_accuracy.find("0.25");
+  if (r.monitor_images > 0 && it != r.monitor_accuracy.end()) {
+    Appendf(&out, ", %s accuracy (J>0.25) %.4f on %d images", monitor_set.c_str(), it->second, r.monitor_images);
+  }
+  return out;
 }
 
 }  // namespace graspkit::nets

@@ -37,6 +37,12 @@ void WriteRun(const std::filesystem::path& work, const nlohmann::json& protocol,
 
 class CompareCli : public ::testing::Test {
  protected:
+  // compare reads the fold files through graspkit::nets: a build without it has no compare.
+  void SetUp() override {
+    if (RunGraspkit("compare a b").err.find("built without the detector") != std::string::npos) {
+      GTEST_SKIP() << "built without the detector (-DGRASPKIT_WITH_NETS=OFF)";
+    }
+  }
   std::string A() const { return Quote((dir_.path() / "a").string()); }
   std::string B() const { return Quote((dir_.path() / "b").string()); }
   TempDir dir_;
@@ -100,7 +106,7 @@ TEST_F(CompareCli, RefusesWhatCannotBePaired) {
   std::ofstream(dir_.path() / "b" / "fold0.json") << bad.dump();
   ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json: malformed per_image entry");
   std::ofstream(dir_.path() / "b" / "fold0.json") << R"({"per_image": null})";
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "per_image is not a list");
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json: key \"per_image\" must be a list");
   // Folds written before per-image scores were kept: says how to add them.
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}}, false);
   ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "--rescore");
@@ -117,6 +123,35 @@ TEST_F(CompareCli, RefusesWhatCannotBePaired) {
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}});
   ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json");
   ExpectOneLineError(RunGraspkit("compare " + A()), 2, "B is required");
+}
+
+// A fold file that cannot be read, or holds what no fold result holds, is an error: it used to
+// be left out (or read in part), and the comparison ran on fewer images with exit 0.
+TEST_F(CompareCli, StrictAboutFoldFiles) {
+  WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}, {0.32, 0.0, 0.1}});
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}, {0.8, 0.7, 0.0}});
+  ASSERT_EQ(RunGraspkit("compare " + A() + " " + B()).code, 0);
+  const std::filesystem::path fold1 = dir_.path() / "b" / "fold1.json";
+  // A folder where fold1.json should be.
+  std::filesystem::remove(fold1);
+  std::filesystem::create_directories(fold1);
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, fold1.string() + ": not a regular file");
+  std::filesystem::remove(fold1);
+  // A field of the wrong type.
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}, {0.8, 0.7, 0.0}});
+  std::ifstream in(fold1);
+  nlohmann::json result = nlohmann::json::parse(in);
+  in.close();
+  result["images"] = "many";
+  std::ofstream(fold1) << result.dump();
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1,
+                     fold1.string() + ": key \"images\" must be a non-negative integer, got \"many\"");
+  // An unknown key (a misspelling of per_image, say).
+  result["images"] = 3;
+  result["per_images"] = result["per_image"];
+  std::ofstream(fold1) << result.dump();
+  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1,
+                     fold1.string() + ": unknown key \"per_images\" in a fold result");
 }
 
 }  // namespace

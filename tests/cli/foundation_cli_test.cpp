@@ -124,7 +124,7 @@ TEST(Cli, DrawWritesAndKeepsOldOutputOnError) {
                      1, "image not found");
   ExpectOneLineError(RunGraspkit("draw " + rgb + " " + Quote(tmp.path() / "pcd0021cpos.txt") + " -o " +
                                  Quote(tmp.path() / "out.xyz")),
-                     1, ".xyz");
+                     2, ".xyz is not an image file name");  // a command-line mistake
   std::ofstream(tmp.path() / "g.json") << "[{\"x\": 30, \"y\": 20, \"w\": 20, \"h\": 8, \"theta_deg\": 45}]";
   r = RunGraspkit("draw --json " + rgb + " " + Quote(tmp.path() / "g.json") + " -o " + Quote(out));
   ASSERT_EQ(r.code, 0) << r.err;

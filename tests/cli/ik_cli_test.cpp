@@ -266,7 +266,7 @@ TEST(IkCli, MissingGnuplotIsOneLine) {
 
 TEST(IkCli, UncreatablePlotFolderFailsBeforeTheBench) {
   ExpectOneLineError(RunGraspkit("bench ik --n 2 --solvers ga,ga-newton --plots /proc/graspkit_no/plots"), 1,
-                     "cannot create the plot folder");
+                     "--plots: cannot create the folder /proc/graspkit_no/plots");
 }
 
 }  // namespace

@@ -190,8 +190,8 @@ TEST_F(NetsCli, BadValuesAreUsageErrors) {
   r = RunGraspkit("detect " + Quote((dir_.path() / "pcd0100r.png").string()) + " --model x.pt --device tpu");
   EXPECT_EQ(r.code, 2);
   const std::string data = " --data " + Quote(dir_.path().string());
-  ExpectOneLineError(RunGraspkit("train" + data + " --epochs 0"), 2, "--epochs: must be > 0, got 0");
-  ExpectOneLineError(RunGraspkit("train" + data + " --batch x"), 2, "--batch: must be a number, got \"x\"");
+  ExpectOneLineError(RunGraspkit("train" + data + " --epochs 0"), 2, "--epochs: must be an integer > 0, got 0");
+  ExpectOneLineError(RunGraspkit("train" + data + " --batch x"), 2, "--batch: \"x\" is not a number");
   ExpectOneLineError(RunGraspkit("eval" + data + " --folds 2 --split objects"), 2, "objects");
 }
 

@@ -76,6 +76,30 @@ TEST_F(SimCli, RenderWritesAnImage) {
   EXPECT_TRUE(fs::exists(tmp.path() / "frames" / "d.tiff"));
 }
 
+// Every output is checked before any is written: a bad --frames used to fail after -o was written.
+TEST_F(SimCli, RenderChecksEveryOutputBeforeWriting) {
+  TempDir tmp;
+  const fs::path png = tmp.path() / "b.png", file = tmp.path() / "not-a-dir";
+  std::ofstream(file) << "x";
+  ExpectOneLineError(RunGraspkit("sim render --object banana -o " + Quote(png) + " --frames " + Quote(file)), 1,
+                     "--frames: " + file.string() + " exists and is not a folder");
+  EXPECT_FALSE(fs::exists(png));
+  ExpectOneLineError(RunGraspkit("sim render --object banana -o " + Quote(png) + " --trial-frames " +
+                                 Quote(file / "sub")),
+                     1, "--trial-frames: cannot create the folder");
+  EXPECT_FALSE(fs::exists(png));
+  ExpectOneLineError(RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "b.txt") + " --frames " +
+                                 Quote(tmp.path() / "frames")),
+                     2, "b.txt is not an image file name");
+  ExpectOneLineError(RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "nodir" / "b.png")), 1,
+                     "folder " + (tmp.path() / "nodir").string() + " does not exist");
+  // A bad object is found before any folder is made.
+  ExpectOneLineError(RunGraspkit("sim render --object hamer -o " + Quote(png) + " --frames " +
+                                 Quote(tmp.path() / "frames")),
+                     2, "hamer");
+  EXPECT_FALSE(fs::exists(tmp.path() / "frames"));
+}
+
 TEST_F(SimCli, RenderJsonReportsTheFrameTime) {
   TempDir tmp;
   const RunResult r = RunGraspkit("sim render --object mouse -o " + Quote(tmp.path() / "m.png") + " --json");

@@ -1,9 +1,13 @@
 #include "graspkit/core/file_io.h"
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <stdexcept>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -63,6 +67,49 @@ TEST_F(FileIo, MissingFolderNamesThePath) {
   }
   EXPECT_THROW(ReadFileToString(dir_ / "missing.txt"), DataError);
   EXPECT_THROW(ReadFileToString(dir_), DataError);
+}
+
+// The pid of a process that has exited and been reaped: no process has it (until reused).
+pid_t DeadPid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+TEST_F(FileIo, TemporaryNameCarriesTheWritersPid) {
+  const fs::path f = dir_ / "m.pt";
+  std::string seen;
+  WriteFileAtomic(f, [&](const fs::path& tmp) {
+    seen = tmp.filename().string();
+    std::ofstream(tmp) << "x";
+  });
+  const std::string prefix = "m.pt.tmp-" + std::to_string(::getpid()) + "-";
+  EXPECT_EQ(seen.rfind(prefix, 0), 0u) << seen;
+}
+
+TEST_F(FileIo, StaleTemporariesOfDeadWritersAreRemoved) {
+  const fs::path f = dir_ / "m.pt";
+  const pid_t dead = DeadPid();
+  const fs::path stale = dir_ / ("m.pt.tmp-" + std::to_string(dead) + "-12345");
+  const fs::path live = dir_ / ("m.pt.tmp-" + std::to_string(::getpid()) + "-678");  // a writer at work
+  const fs::path old_form = dir_ / "m.pt.tmp-3141592653";                            // before the pid
+  const fs::path recent_old_form = dir_ / "m.pt.tmp-2718281828";
+  const fs::path other = dir_ / ("n.pt.tmp-" + std::to_string(dead) + "-1");         // another file's
+  const fs::path unrelated = dir_ / "m.pt.tmp-notes";
+  for (const fs::path& p : {stale, live, old_form, recent_old_form, other, unrelated}) std::ofstream(p) << "half";
+  fs::last_write_time(old_form, fs::file_time_type::clock::now() - std::chrono::hours(1));
+  EXPECT_EQ(RemoveStaleTemporaries(f), 2);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_FALSE(fs::exists(old_form));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(recent_old_form));
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_TRUE(fs::exists(unrelated));
+  // A missing folder, or a bare file name: nothing to do, no exception.
+  EXPECT_EQ(RemoveStaleTemporaries(dir_ / "no" / "such" / "m.pt"), 0);
+  EXPECT_NO_THROW(RemoveStaleTemporaries("graspkit-no-such-file.pt"));
 }
 
 }  // namespace

@@ -103,5 +103,25 @@ TEST(JsonConfig, ParseErrorNamesTheSource) {
   EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": 1e400}", "cam.json"); }).find("cam.json"), std::string::npos);
 }
 
+TEST(JsonConfig, DuplicateAndDeepInputsAreRejectedWhenParsed) {
+  // Issue 14 rows 1 and 5: "fx" twice in camera.json was accepted (the last won).
+  EXPECT_EQ(ErrorOf([] {
+              IntrinsicsFromJson(ParseJson(
+                  "{\"fx\": 600, \"fy\": 600, \"cx\": 320, \"cy\": 240, \"width\": 640, \"height\": 480, "
+                  "\"fx\": 60}",
+                  "cam.json"));
+            }),
+            "cam.json: duplicate key \"fx\"");
+  EXPECT_EQ(ErrorOf([] {
+              HandEyeFromJson(ParseJson("{\"X_BC\": " + std::string(100000, '[') + "}", "X_BC.json"));
+            }),
+            "X_BC.json: JSON nested deeper than 200 levels");
+  // A grasp list of 10k numbers in place of a grasp: shortened.
+  std::string list = "[[";
+  for (int k = 0; k < 10000; ++k) list += (k ? "," : "") + std::to_string(k);
+  list += "]]";
+  EXPECT_LT(ErrorOf([&] { GraspListFromJson(ParseJson(list, "g.json"), "g.json"); }).size(), 150u);
+}
+
 }  // namespace
 }  // namespace graspkit

@@ -63,5 +63,15 @@ TEST(RotatedIoU, DegenerateIsZero) {
   EXPECT_EQ(RotatedIoU({0, 0, 0, 10, 0}, {0, 0, 10, 10, 0}), 0.0);
 }
 
+// Found by fuzz/rotated_iou_fuzz.cpp (fuzz/regressions/rotated_iou/sliver_iou_1_vs_0): a sliver
+// 3.4e125 px long and 8.1e-320 px wide lost every digit of its clipped points, and the overlap
+// came out as a's whole area one way round and 0 the other.
+TEST(RotatedIoU, AbsurdSliverIsNearZeroAndSymmetric) {
+  const Grasp a{100, 80, 40, 20, 0.3};
+  const Grasp b{0, 1.4e-312, 3.4e125, 8.1e-320, 0.297};
+  EXPECT_LE(RotatedIoU(a, b), 1e-9);
+  EXPECT_NEAR(RotatedIoU(a, b), RotatedIoU(b, a), 1e-9);
+}
+
 }  // namespace
 }  // namespace graspkit

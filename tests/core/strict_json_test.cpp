@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
 
 namespace graspkit::config {
 namespace {
@@ -144,9 +145,10 @@ TEST(StrictJson, SummaryShortensLongValues) {
 TEST(StrictJson, SummaryOfDeepValuesIsBounded) {
   EXPECT_EQ(Summarize(nlohmann::json::parse("[[[[1]]]]")), "[[[[...]]]]");
   EXPECT_EQ(Summarize(nlohmann::json::parse("{\"a\":{\"b\":{\"c\":{\"d\":1}}}}")), "{\"a\":{\"b\":{\"c\":{...}}}}");
-  // dump() of this would recurse 100k deep; the summary stops at depth 3.
+  // dump() of this would recurse 100k deep; the summary stops at depth 3. (ParseJson refuses
+  // such a value; nlohmann's own parser, which does not recurse, builds it.)
   const std::string text = std::string(100000, '[') + std::string(100000, ']');
-  nlohmann::json deep = ParseJson(text, "deep.json");
+  nlohmann::json deep = nlohmann::json::parse(text);
   EXPECT_EQ(Summarize(deep), "[[[[...]]]]");
   nlohmann::json j = nlohmann::json::object();
   j["fx"] = std::move(deep);  // moved: a copy would recurse too
@@ -158,6 +160,99 @@ TEST(StrictJson, ParseJsonNamesTheSource) {
   EXPECT_EQ(ParseJson("{\"a\": 1}", "x.json").at("a"), 1);
   EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": ", "cam.json"); }).find("cam.json: invalid JSON at byte "), std::string::npos);
   EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": 1e400}", "cam.json"); }).find("cam.json: invalid JSON"), std::string::npos);
+}
+
+TEST(StrictJson, ParseJsonRejectsDeepNestingBeforeRecursing) {
+  const auto nested = [](int depth, const std::string& open, const std::string& close) {
+    std::string s;
+    for (int k = 0; k < depth; ++k) s += open;
+    s += "1";
+    for (int k = 0; k < depth; ++k) s += close;
+    return s;
+  };
+  EXPECT_NO_THROW(ParseJson(nested(kMaxJsonDepth, "[", "]"), "ok.json"));
+  EXPECT_NO_THROW(ParseJson(nested(kMaxJsonDepth, "{\"a\":", "}"), "ok.json"));
+  EXPECT_EQ(ErrorOf([&] { ParseJson(nested(kMaxJsonDepth + 1, "[", "]"), "deep.json"); }),
+            "deep.json: JSON nested deeper than 200 levels");
+  EXPECT_EQ(ErrorOf([&] { ParseJson(nested(kMaxJsonDepth + 1, "{\"a\":", "}"), "deep.json"); }),
+            "deep.json: JSON nested deeper than 200 levels");
+  // 100k deep, closed or not (the crash of issue 14 row 1): the same short message.
+  EXPECT_EQ(ErrorOf([] { ParseJson(std::string(100000, '[') + std::string(100000, ']'), "pred.json"); }),
+            "pred.json: JSON nested deeper than 200 levels");
+  EXPECT_EQ(ErrorOf([] { ParseJson("{\"fx\": " + std::string(100000, '['), "camera.json"); }),
+            "camera.json: JSON nested deeper than 200 levels");
+  // Brackets inside strings do not count.
+  EXPECT_EQ(ParseJson("[\"" + std::string(1000, '[') + "\"]", "s.json")[0].get<std::string>().size(), 1000u);
+}
+
+TEST(StrictJson, ParseJsonRejectsDuplicateKeys) {
+  EXPECT_EQ(ErrorOf([] { ParseJson("{\"fx\": 500, \"fy\": 500, \"fx\": 5}", "camera.json"); }),
+            "camera.json: duplicate key \"fx\"");
+  EXPECT_EQ(ErrorOf([] { ParseJson("{\"pcd0100\": [], \"pcd0101\": [{\"x\": 1, \"x\": 1}]}", "pred.json"); }),
+            "pred.json: duplicate key \"x\"");
+  // The same key in different objects, or an object key equal to a key of its parent, is fine.
+  const nlohmann::json j =
+      ParseJson("{\"a\": {\"x\": 1, \"a\": 2}, \"b\": [{\"x\": 1}, {\"x\": 2}], \"x\": 3}", "ok.json");
+  EXPECT_EQ(j.at("b").at(1).at("x"), 2);
+  EXPECT_EQ(j.at("x"), 3);
+  // A key spelt with an escape is the same key, and its control bytes are escaped in the message.
+  EXPECT_EQ(ErrorOf([] { ParseJson("{\"fx\": 1, \"f\\u0078\": 2}", "c.json"); }),
+            "c.json: duplicate key \"fx\"");
+  const std::string e = ErrorOf([] { ParseJson("{\"\\u001b[31m\": 1, \"\\u001b[31m\": 2}", "c.json"); });
+  EXPECT_EQ(e, "c.json: duplicate key \"\\x1B[31m\"");
+}
+
+TEST(StrictJson, SyntaxErrorsQuoteTheTextEscapedAndShort) {
+  EXPECT_EQ(ErrorOf([] { ParseJson("{\"a\": x}", "cam.json"); }),
+            "cam.json: invalid JSON at byte 7 near \"x}\"");
+  // Escape codes, NUL and binary bytes never reach the terminal; a long tail is cut.
+  const std::string bad = std::string("{\"a\": \x1b[2J\0\xff", 12) + std::string(10000, 'z');
+  const std::string e = ErrorOf([&] { ParseJson(bad, "cam.json"); });
+  EXPECT_EQ(e.rfind("cam.json: invalid JSON at byte 7 near \"\\x1B[2J\\x00\\xFFzzz", 0), 0u) << e;
+  EXPECT_LT(e.size(), 80u) << e;
+  EXPECT_EQ(e.find('\x1b'), std::string::npos);
+  // A number too large for a double: the reason, shortened.
+  const std::string big = ErrorOf([] { ParseJson("[1" + std::string(5000, '0') + "]", "n.json"); });
+  EXPECT_EQ(big.rfind("n.json: invalid JSON (", 0), 0u) << big;
+  EXPECT_LT(big.size(), 200u);
+}
+
+TEST(StrictJson, ErrorsShortenHugeValues) {
+  // Issue 14 row 2: a 10k-element value in an error is summarised, not dumped.
+  std::string text = "{\"fx\": [";
+  for (int k = 0; k < 10000; ++k) text += (k ? "," : "") + std::to_string(k);
+  text += "]}";
+  const nlohmann::json j = ParseJson(text, "camera.json");
+  ObjectReader r(j, "camera.json");
+  const std::string e = ErrorOf([&] { r.Number("fx"); });
+  EXPECT_EQ(e.rfind("camera.json: key \"fx\" must be a number, got [0,1,2,", 0), 0u) << e;
+  EXPECT_LT(e.size(), 140u);
+  // An unknown key of 10k characters is cut too.
+  const nlohmann::json k = ParseJson("{\"" + std::string(10000, 'k') + "\": 1}", "m.json");
+  const std::string u = ErrorOf([&] { ObjectReader(k, "m.json").Finish(); });
+  EXPECT_LT(u.size(), 100u) << u;
+  EXPECT_NE(u.find("kkk...\""), std::string::npos) << u;
+}
+
+TEST(QuoteForMessage, EscapesControlAndBinaryBytesAndCuts) {
+  EXPECT_EQ(QuoteForMessage("1 2"), "\"1 2\"");
+  EXPECT_EQ(QuoteForMessage(std::string("a\0b", 3)), "\"a\\x00b\"");
+  EXPECT_EQ(QuoteForMessage("\x1b[31mred\x7f\t\r\n"), "\"\\x1B[31mred\\x7F\\x09\\x0D\\x0A\"");
+  EXPECT_EQ(QuoteForMessage("say \"hi\" \\"), "\"say \\\"hi\\\" \\\\\"");
+  // Valid UTF-8 stays; stray bytes, C1 controls (U+009B is a CSI) and overlong forms do not.
+  EXPECT_EQ(QuoteForMessage("caf\xc3\xa9"), "\"caf\xc3\xa9\"");
+  EXPECT_EQ(QuoteForMessage("\xff\xc2\x9b\xc0\xaf"), "\"\\xFF\\xC2\\x9B\\xC0\\xAF\"");
+  EXPECT_EQ(QuoteForMessage("\xe2\x82"), "\"\\xE2\\x82\"");  // a sequence cut short
+  // At most max_chars, never cutting an escape or a UTF-8 sequence.
+  const std::string long_text(100000, 'a');
+  EXPECT_EQ(QuoteForMessage(long_text).size(), 80u);
+  EXPECT_EQ(QuoteForMessage(long_text, 10), "\"aaaaa...\"");
+  EXPECT_EQ(QuoteForMessage(std::string(100, '\x01'), 13), "\"\\x01\\x01...\"");
+  EXPECT_EQ(EscapeForMessage("abcdefghij", 10), "abcdefghij");  // exactly fits: no cut
+  EXPECT_EQ(EscapeForMessage("abcdefghijk", 10), "abcdefg...");
+  std::string accents;
+  for (int k = 0; k < 50; ++k) accents += "\xc3\xa9";
+  EXPECT_EQ(EscapeForMessage(accents, 8), "\xc3\xa9\xc3\xa9...");
 }
 
 }  // namespace

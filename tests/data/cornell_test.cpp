@@ -50,6 +50,105 @@ TEST(CornellParse, MalformedLinesNameFileAndLine) {
             std::string::npos);
 }
 
+TEST(CornellParse, OnlyPlainDecimalsAndTheLiteralNaN) {
+  // Accepted: signs, a leading or trailing '.', exponents.
+  const RectangleFile ok = ParseCornellRectangles("+1.5 -0\n.5e1 2.\n1E+1 1e1\n-1.25e-0 10\n", "t.txt");
+  EXPECT_EQ(ok.grasps.size(), 1u);
+  // Issue 14 row 20: strtod took hex, inf / nan spelt any way, and stopped at a NUL.
+  for (const std::string bad : {"0x1A 5", "1 0x10", "inf 1", "1 -infinity", "nan 1", "NAN 1", "nan(1) 2",
+                                "1e5x 2", "1 2e", "1 .", "- 1", "1,5 2", "1 2 3"}) {
+    const std::string e = ErrorOf([&] { ParseCornellRectangles("1 2\n" + bad + "\n", "a.txt"); });
+    EXPECT_EQ(e, "a.txt:2: expected two decimal numbers \"x y\" (or NaN), got \"" + bad + "\"") << bad;
+  }
+  const std::string nul =
+      ErrorOf([] { ParseCornellRectangles(std::string("1 2\n3 4\0junk\n", 13), "a.txt"); });
+  EXPECT_EQ(nul, "a.txt:2: expected two decimal numbers \"x y\" (or NaN), got \"3 4\\x00junk\"");
+  // The literal NaN of the data set still marks a skipped rectangle, also mixed with numbers.
+  const RectangleFile nan =
+      ParseCornellRectangles("NaN NaN\n1 NaN\nNaN 2\nNaN NaN\n0 0\n10 0\n10 5\n0 5\n", "t.txt");
+  EXPECT_EQ(nan.grasps.size(), 1u);
+  EXPECT_EQ(nan.skipped_nan, 1);
+}
+
+TEST(CornellParse, CoordinatesMustBeFiniteAndInRange) {
+  // Issue 14 row 8: corners at 1e308 gave w = inf, written as null downstream.
+  const std::string huge =
+      ErrorOf([] { ParseCornellRectangles("0 0\n1e308 0\n1e308 5\n0 5\n", "pcd0100cpos.txt"); });
+  EXPECT_EQ(huge.rfind("pcd0100cpos.txt:2: coordinate out of range", 0), 0u) << huge;
+  EXPECT_NE(huge.find("\"1e308 0\""), std::string::npos) << huge;
+  EXPECT_NE(
+      ErrorOf([] { ParseCornellRectangles("0 1e400\n", "t.txt"); }).find("t.txt:1: coordinate out of range"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              ParseCornellRectangles("0 -1000001\n", "t.txt");
+            }).find("t.txt:1: coordinate out of range"),
+            std::string::npos);
+  // The bound itself is fine, and the size derived from it finite.
+  const RectangleFile edge = ParseCornellRectangles("-1e6 -1e6\n1e6 -1e6\n1e6 1e6\n-1e6 1e6\n", "t.txt");
+  ASSERT_EQ(edge.grasps.size(), 1u);
+  EXPECT_DOUBLE_EQ(edge.grasps[0].w, 2e6);
+}
+
+TEST(CornellParse, FileTextInErrorsIsEscapedAndShort) {
+  // Issue 14 row 10: escape codes, NUL and binary bytes were echoed raw.
+  const std::string e = ErrorOf([] {
+    ParseCornellRectangles(std::string("\x1b[2J\x1b]0;pwned\x07 \xff\xfe\0 ", 19) + std::string(5000, '9'),
+                           "t.txt");
+  });
+  EXPECT_EQ(e.rfind("t.txt:1: expected two decimal numbers \"x y\" (or NaN), got "
+                    "\"\\x1B[2J\\x1B]0;pwned\\x07 \\xFF\\xFE\\x00",
+                    0),
+            0u)
+      << e;
+  for (const char c : e) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << e;
+  EXPECT_LT(e.size(), 150u);
+}
+
+// A 64x48 PNG with varied pixels (so IDAT is large), as bytes.
+std::string PngBytes() {
+  cv::Mat img(48, 64, CV_8UC3);
+  cv::RNG rng(14);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+  std::vector<unsigned char> buf;
+  cv::imencode(".png", img, buf);
+  return std::string(buf.begin(), buf.end());
+}
+
+void WriteBytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+TEST(CornellRead, CorruptPngsAreRejectedBeforeLibpngSeesThem) {
+  // Issue 14 row 9: libpng printed its own line to stderr before ours.
+  test::TempDir tmp;
+  const fs::path png = tmp.path() / "x.png";
+  const std::string good = PngBytes();
+  WriteBytes(png, good);
+  EXPECT_EQ(ReadRgbImage(png).size(), cv::Size(64, 48));
+  const auto error = [&](const std::string& bytes) {
+    WriteBytes(png, bytes);
+    return ErrorOf([&] { ReadRgbImage(png); });
+  };
+  // Cut inside IDAT (IEND is the last 12 bytes).
+  EXPECT_EQ(error(good.substr(0, good.size() - 40)), png.string() + ": corrupt PNG (chunk IDAT truncated)");
+  EXPECT_EQ(error(good.substr(0, good.size() - 12)),
+            png.string() + ": corrupt PNG (no IEND chunk after IDAT)");
+  EXPECT_EQ(error(good.substr(0, 20)), png.string() + ": corrupt PNG (chunk IHDR truncated)");
+  EXPECT_EQ(error(good.substr(0, 8)), png.string() + ": corrupt PNG (no IEND chunk after signature)");
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x5A);
+  EXPECT_EQ(error(flipped), png.string() + ": corrupt PNG (chunk IDAT has a bad CRC)");
+  // A length field pointing past the end of the file.
+  std::string long_chunk = good;
+  long_chunk[8] = '\x7f';
+  EXPECT_EQ(error(long_chunk), png.string() + ": corrupt PNG (chunk IHDR truncated)");
+  // The depth reader checks too; other formats go to OpenCV as before.
+  WriteBytes(png, good.substr(0, good.size() - 40));
+  EXPECT_EQ(ErrorOf([&] { ReadDepthImage(png); }), png.string() + ": corrupt PNG (chunk IDAT truncated)");
+  WriteBytes(png, "GIF89a not a png");
+  EXPECT_EQ(ErrorOf([&] { ReadRgbImage(png); }), "cannot decode image " + png.string());
+}
+
 TEST(CornellScan, FlatAndFullLayoutsOnFixtures) {
   test::TempDir tmp;
   // Full layout: root/01 with two samples, one without depth or negatives; plus backgrounds/.

@@ -115,6 +115,12 @@ TEST(CompareRuns, RefusesRunsNotPairable) {
   // Not a work folder.
   EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path()); }).find("has no protocol.json"),
             std::string::npos);
+  // A fold file that is a folder is an error, not a fold left out of the comparison.
+  fs::create_directories(dir.path() / "f");
+  std::ofstream(ProtocolPath(dir.path() / "f")) << Protocol("afpn").dump();
+  fs::create_directories(FoldResultPath(dir.path() / "f", 0));
+  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path() / "f"); }).find("fold0.json: not a regular file"),
+            std::string::npos);
 }
 
 // ------------------------------------------------------------------ top-1 rule (core)

@@ -68,6 +68,43 @@ TEST(ModelConfig, ValidateNamesTheField) {
   EXPECT_EQ(ModelPreset("paper").backbone_depth, 101);
 }
 
+// A given override is applied and validated, even a zero; only an absent one keeps the base.
+TEST(ModelOverrides, GivenBadValuesAreRejectedNotIgnored) {
+  const ModelConfig base = CpuModelConfig();
+  EXPECT_EQ(ToJson(ApplyModelOverrides(base, {})), ToJson(base));
+  auto error_of = [&](auto set) {
+    ModelOverrides o;
+    set(o);
+    return ErrorOf([&] { ApplyModelOverrides(base, o); });
+  };
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.backbone_width = 0.0; }).find("backbone_width"), std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.backbone_width = -1.0; }).find("got -1"), std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.backbone_width = std::nan(""); }).find("backbone_width"),
+            std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.pyramid_channels = 0; }).find("pyramid_channels"), std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.head_hidden = 0; }).find("head_hidden"), std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.backbone_depth = 0; }).find("backbone_depth"), std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.pyramid = ""; }).find("pyramid"), std::string::npos);
+  EXPECT_NE(error_of([](ModelOverrides& o) { o.input = ""; }).find("WIDTHxHEIGHT"), std::string::npos);
+  ModelOverrides o;
+  o.backbone_width = 0.25;
+  o.pyramid_channels = 32;
+  EXPECT_EQ(ApplyModelOverrides(base, o).backbone_width, 0.25);
+  EXPECT_EQ(ApplyModelOverrides(base, o).attention_channels, 16);
+}
+
+// Issue 14 row 7: a canvas far beyond any camera reached OpenCV's allocator.
+TEST(ModelOverrides, CanvasSizeIsBounded) {
+  ModelOverrides o;
+  o.input = "160000x128000";
+  const std::string e = ErrorOf([&] { ApplyModelOverrides(CpuModelConfig(), o); });
+  EXPECT_NE(e.find("input_width: expected a multiple of 16 in [64, 4096], got 160000"), std::string::npos) << e;
+  o.input = "4096x4112";
+  EXPECT_NE(ErrorOf([&] { ApplyModelOverrides(CpuModelConfig(), o); }).find("input_height"), std::string::npos);
+  o.input = "4096x4096";
+  EXPECT_EQ(ApplyModelOverrides(CpuModelConfig(), o).input_height, 4096);
+}
+
 TEST(ModelConfig, ArchitectureDifferencesListOnlyWeightShapes) {
   ModelConfig a, b;
   b.rpn_post_nms_test = 7;  // inference parameter: compatible

@@ -92,12 +92,41 @@ TEST(FoldFile, MalformedFoldResultsAreRefused) {
   EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("fold0.json: not a fold result"), std::string::npos);
   WriteText(file, R"({"images": 3, "accuracy": {"0.25": "high"}, "model_ms_per_image": 1, "ms_per_image": 1,
                       "train_wall_s": 1})");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("not a fold result"), std::string::npos);
+  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("key \"accuracy\" must be an object of numbers"),
+            std::string::npos);
   WriteText(file, "{\"images\": [");
   EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("fold0.json"), std::string::npos);
   WriteText(file, R"({"fold": 0, "images": 3})");
   EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find("has no per-image scores"), std::string::npos);
   EXPECT_NE(DataErrorOf([&] { ReadFoldResult(dir.path() / "fold9.json"); }).find("fold9.json"), std::string::npos);
+}
+
+// Strict reading: a key of the wrong type names the file and the key, an unknown key is an error,
+// and a fold file that is there but is not a file is not taken for an unfinished fold.
+TEST(FoldFile, FoldResultsAreReadStrictly) {
+  TempDir dir;
+  const fs::path file = dir.path() / "fold0.json";
+  const std::string per_image = PerImageJson({{"01", "pcd0100", 100, 0.5}}).dump();
+  WriteText(file, R"({"fold": 0, "images": "many", "per_image": )" + per_image + "}");
+  EXPECT_EQ(DataErrorOf([&] { ReadFoldScores(file); }),
+            file.string() + ": key \"images\" must be a non-negative integer, got \"many\"");
+  WriteText(file, R"({"fold": 0.5, "per_image": )" + per_image + "}");
+  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find("key \"fold\" must be a non-negative integer, got 0.5"),
+            std::string::npos);
+  WriteText(file, R"({"images": 1, "per_image": )" + per_image + R"(, "per_imag": []})");
+  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find(": unknown key \"per_imag\" in a fold result"),
+            std::string::npos);
+  WriteText(file, R"({"images": 1, "accuracy": {"0.25": 0.5}, "model_ms_per_image": 1, "ms_per_image": 1,
+                      "train_wall_s": 1, "extra": 1})");
+  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("unknown key \"extra\""), std::string::npos);
+  WriteText(file, "[]");
+  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find("not a fold result"), std::string::npos);
+  // Absent, a file, a folder.
+  EXPECT_FALSE(FoldResultExists(dir.path() / "fold1.json"));
+  EXPECT_TRUE(FoldResultExists(file));
+  fs::create_directories(dir.path() / "fold2.json");
+  EXPECT_NE(DataErrorOf([&] { FoldResultExists(dir.path() / "fold2.json"); }).find("fold2.json: not a regular file"),
+            std::string::npos);
 }
 
 TEST(FoldFile, ProtocolIsWrittenOnceAndAnotherIsRefused) {

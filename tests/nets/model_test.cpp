@@ -1,10 +1,15 @@
 // Backbones, pyramids and the assembled detector: shapes, losses, detections, checkpoints.
+#include <fstream>
+#include <limits>
+#include <random>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
 #include "nets/checkpoint.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "nets/grasp_rcnn.h"
@@ -277,6 +282,110 @@ TEST(Checkpoint, MismatchedConfigurationIsAClearError) {
   EXPECT_THROW(LoadCheckpoint(dir.path() / "junk.pt"), DataError);
   EXPECT_THROW(LoadCheckpoint(dir.path() / "missing.pt"), DataError);
   EXPECT_THROW(CreateGraspDetector(dir.path() / "missing.pt"), DataError);
+}
+
+// The message of the DataError `f` throws; empty when it throws none.
+template <typename F>
+std::string DataErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void WriteBytes(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// Issue 14 row 4: 4 KB of flipped bytes loaded as garbage weights (accuracy 0, no grasps).
+TEST(Checkpoint, FlippedBytesAndTruncationAreCorrupt) {
+  test::TempDir dir;
+  torch::manual_seed(2);
+  GraspRcnn model(TinyConfig());
+  const auto good = dir.path() / "good.pt";
+  SaveCheckpoint(good, model);
+  const std::string bytes = ReadFileToString(good);
+  ASSERT_GT(bytes.size(), 64u * 1024);
+
+  std::string flipped = bytes;
+  for (size_t i = bytes.size() / 2; i < bytes.size() / 2 + 4096; ++i) flipped[i] = static_cast<char>(~flipped[i]);
+  const auto bad = dir.path() / "flipped.pt";
+  WriteBytes(bad, flipped);
+  for (const std::string& e : {DataErrorOf([&] { LoadCheckpoint(bad); }), DataErrorOf([&] { ReadCheckpointConfig(bad); }),
+                               DataErrorOf([&] { CreateGraspDetector(bad); })}) {
+    EXPECT_EQ(e.rfind(bad.string() + ": corrupt checkpoint (entry ", 0), 0u) << e;
+    EXPECT_NE(e.find("fails its CRC check)"), std::string::npos) << e;
+  }
+
+  const auto cut = dir.path() / "truncated.pt";
+  WriteBytes(cut, bytes.substr(0, bytes.size() / 2));
+  const std::string e = DataErrorOf([&] { LoadCheckpoint(cut); });
+  EXPECT_EQ(e.rfind(cut.string() + ": corrupt checkpoint (truncated", 0), 0u) << e;
+  WriteBytes(cut, bytes.substr(0, bytes.size() - 10));  // the end record cut in half
+  EXPECT_NE(DataErrorOf([&] { LoadCheckpoint(cut); }).find("corrupt checkpoint"), std::string::npos);
+  WriteBytes(cut, "");
+  EXPECT_NE(DataErrorOf([&] { LoadCheckpoint(cut); }).find("not a LibTorch archive"), std::string::npos);
+}
+
+// No single flipped byte gives a silent wrong answer: the load fails with a DataError, or the
+// byte was outside what the weights are read from and the model is the same.
+TEST(Checkpoint, ASingleFlippedByteFailsOrChangesNothing) {
+  test::TempDir dir;
+  torch::manual_seed(3);
+  GraspRcnn model(TinyConfig());
+  const auto good = dir.path() / "good.pt";
+  SaveCheckpoint(good, model);
+  const std::string bytes = ReadFileToString(good);
+  std::mt19937 rng(14);
+  const auto bad = dir.path() / "bad.pt";
+  int rejected = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    // Half the flips in the last 4 KB: the zip directory and the small records.
+    const size_t lo = trial % 2 ? 0 : bytes.size() - std::min<size_t>(bytes.size(), 4096);
+    const size_t at = lo + rng() % (bytes.size() - lo);
+    std::string b = bytes;
+    b[at] = static_cast<char>(b[at] ^ (1 + rng() % 255));
+    WriteBytes(bad, b);
+    try {
+      LoadedCheckpoint loaded = LoadCheckpoint(bad);
+      const auto p = model->named_parameters(), q = loaded.model->named_parameters();
+      ASSERT_EQ(p.size(), q.size()) << "byte " << at;
+      for (size_t i = 0; i < p.size(); ++i) ASSERT_TRUE(torch::equal(p[i].value(), q[i].value())) << "byte " << at;
+    } catch (const DataError&) {
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 20);
+}
+
+TEST(Checkpoint, NonFiniteWeightIsCorrupt) {
+  test::TempDir dir;
+  GraspRcnn model(TinyConfig());
+  {
+    torch::NoGradGuard no_grad;
+    model->named_parameters().begin()->value().view(-1)[0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  const auto path = dir.path() / "nan.pt";
+  SaveCheckpoint(path, model);  // a valid archive of a diverged model
+  const std::string e = DataErrorOf([&] { LoadCheckpoint(path); });
+  EXPECT_EQ(e.rfind(path.string() + ": corrupt checkpoint (weight ", 0), 0u) << e;
+  EXPECT_NE(e.find("is not finite"), std::string::npos) << e;
+}
+
+// Issue 14 row 11: a run killed mid-write left NAME.tmp-N beside the checkpoint forever.
+TEST(Checkpoint, SaveRemovesTemporariesOfKilledWriters) {
+  test::TempDir dir;
+  GraspRcnn model(TinyConfig());
+  const auto path = dir.path() / "m.pt";
+  const auto stale = dir.path() / "m.pt.tmp-999999999-1";  // above any pid_max: no such process
+  std::ofstream(stale) << "half a checkpoint";
+  SaveCheckpoint(path, model);
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 1);
 }
 
 TEST(GraspDetector, ReturnsRankedGraspsInOriginalPixels) {

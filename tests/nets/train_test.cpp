@@ -163,5 +163,53 @@ TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   EXPECT_THROW(TrainDetector(m, t, {}, {}, run), std::invalid_argument);
 }
 
+// Asks to stop after `after` iterations, as the CLI's SIGINT flag does.
+class StopAfter : public TrainObserver {
+ public:
+  explicit StopAfter(int after) : after_(after) {}
+  void OnIteration(const IterationReport&) override { ++seen_; }
+  bool ShouldStop() override { return seen_ >= after_; }
+
+ private:
+  int after_, seen_ = 0;
+};
+
+// Issue 14 row 22: a stop request ends the run at an iteration boundary with a checkpoint, and a
+// resume continues from that iteration.
+TEST(Train, StopRequestCheckpointsAtTheIterationAndResumes) {
+  test::TempDir dir;
+  const std::vector<LabeledImage> images = BarImages();
+  ModelConfig m = OverfitModel();
+  m.backbone_width = 0.125;
+  m.pyramid_channels = 16;
+  m.head_hidden = 16;
+  TrainConfig t = OverfitTraining();
+  t.epochs = 2;
+  t.batch_size = 1;  // 4 iterations an epoch
+  const TrainRun run{dir.path() / "run.pt", true};
+  StopAfter stop(1);
+  const TrainResult stopped = TrainDetector(m, t, images, {}, run, &stop);
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_FALSE(stopped.finished);
+  EXPECT_EQ(stopped.steps, 1);
+  const LoadedCheckpoint c = LoadCheckpoint(run.checkpoint);
+  ASSERT_TRUE(c.state.has_value());
+  EXPECT_EQ(c.state->step, 1);
+  EXPECT_EQ(c.state->iteration_in_epoch, 1);
+  EXPECT_FALSE(c.state->finished);
+
+  StopAfter at_epoch_end(3);  // the epoch's last iteration: the epoch ends, then the run stops
+  const TrainResult second = TrainDetector(m, t, images, {}, run, &at_epoch_end);
+  EXPECT_TRUE(second.interrupted);
+  EXPECT_EQ(second.steps, 4);
+  EXPECT_EQ(second.epochs_completed, 1);
+
+  const TrainResult rest = TrainDetector(m, t, images, {}, run);
+  EXPECT_TRUE(rest.finished);
+  EXPECT_FALSE(rest.interrupted);
+  EXPECT_EQ(rest.steps, 8);
+  EXPECT_EQ(rest.history.size(), 2u);
+}
+
 }  // namespace
 }  // namespace graspkit::nets

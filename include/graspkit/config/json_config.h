@@ -5,6 +5,7 @@
 /// yaml_io_options habit); the rules and messages are strict_json.h's. Takes parsed JSON or
 /// text, never a path (STYLE.md habit 3).
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,13 @@ nlohmann::json GraspToJson(const Grasp& g);
 nlohmann::json GripperPoseToJson(const GripperPose& pose);
 /// A JSON array of grasps (ranked, best first).
 std::vector<Grasp> GraspListFromJson(const nlohmann::json& j, const std::string& what);
+
+/// A prediction file (`graspkit score --pred`, `dataset to-pred`): sample name → ranked grasps.
+using Predictions = std::map<std::string, std::vector<Grasp>>;
+/// {"pcd0100": [grasp, ...], ...}. @throws DataError naming `what` and the sample when it is not
+///   an object of grasp arrays.
+Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& what);
+nlohmann::json PredictionsToJson(const Predictions& predictions);
 
 /// ParseJson is the engine's (strict_json.h); named here too for the callers in graspkit.
 using config::ParseJson;

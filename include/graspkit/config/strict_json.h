@@ -22,9 +22,15 @@
 
 namespace graspkit::config {
 
-/// Parses JSON text; `what` names the source in the error ("camera.json").
-/// @throws DataError with the parser's byte position on a syntax error, or the parser's reason
-///   (e.g. a number too large for a double).
+/// The deepest nesting of arrays and objects that ParseJson accepts.
+inline constexpr int kMaxJsonDepth = 200;
+
+/// Parses JSON text strictly; `what` names the source in the error ("camera.json").
+/// @throws DataError `<what>: invalid JSON at byte N near "<text there, escaped>"` on a syntax
+///   error; `<what>: invalid JSON (<reason>)` for e.g. a number too large for a double;
+///   `<what>: JSON nested deeper than 200 levels` (kMaxJsonDepth; checked while parsing, before
+///   anything recurses over the value); `<what>: duplicate key "fx"` when an object holds a key
+///   twice (nlohmann would keep the last).
 nlohmann::json ParseJson(const std::string& text, const std::string& what);
 
 /// A one-line rendering of `v` for error messages, at most about `max_chars` characters: its

@@ -1,12 +1,29 @@
 #pragma once
 /// @file
-/// Building text reports (the libraries' Format*Report functions). std only.
+/// Building text reports (the libraries' Format*Report functions) and quoting file text in error
+/// messages. std only.
 
+#include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace graspkit {
 
 /// printf-style formatting appended to `out`, of any length.
 void Appendf(std::string* out, const char* format, ...) __attribute__((format(printf, 2, 3)));
+
+/// `text` made safe to print inside a one-line message, at most about `max_chars` characters:
+/// control bytes, DEL, C1 controls and bytes that are not valid UTF-8 become `\xNN`; `"` and `\`
+/// are escaped; printable ASCII and valid printable UTF-8 are kept. When the result would be
+/// longer than `max_chars` it is cut (never inside an escape or a UTF-8 sequence) and ends in
+/// "...". The work is bounded by `max_chars`, not by the size of `text`.
+std::string EscapeForMessage(std::string_view text, std::size_t max_chars = 80);
+
+/// EscapeForMessage() in double quotes: `"abc\x1b[31m..."`. For file text (a label line, a JSON
+/// key or token) quoted in an error, so that no escape code or binary byte reaches the terminal.
+std::string QuoteForMessage(std::string_view text, std::size_t max_chars = 80);
+
+/// A duration as h:mm:ss ("--:--" when negative or not finite), for progress lines.
+std::string FormatClock(double seconds);
 
 }  // namespace graspkit

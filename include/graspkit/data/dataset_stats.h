@@ -1,10 +1,13 @@
 #pragma once
 /// @file
-/// What `graspkit dataset stats` reports about a Cornell folder: images, rectangles and the
-/// spread of the positive rectangles' sizes and angles.
+/// What `graspkit dataset stats` reports about a Cornell folder (images, rectangles, the spread of
+/// the positive rectangles' sizes and angles), and `graspkit score`'s scoring against it.
 
+#include <map>
+#include <string>
 #include <vector>
 
+#include "graspkit/core/rectangle_metric.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/data/cornell.h"
 
@@ -27,5 +30,13 @@ struct CornellStats {
 /// Loads the labels of every sample (LoadLabels) and counts them.
 /// @throws DataError when a label file cannot be read or parsed.
 CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples);
+
+/// Top-1 scoring of predictions (sample name → ranked grasps) against the samples' labels with
+/// the rectangle metric (ScoreTop1): every sample is scored, and one without a prediction (or
+/// with an empty list) counts as wrong, so leaving out the hard images cannot raise the score.
+/// @throws DataError naming `what` when a prediction names a sample that is not among `samples`,
+///   or a label file cannot be read.
+RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vector<Grasp>>& predictions,
+                                            const std::vector<CornellSample>& samples, const std::string& what);
 
 }  // namespace graspkit

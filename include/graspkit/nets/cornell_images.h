@@ -17,13 +17,25 @@ namespace graspkit::nets {
 /// Called after each folder is loaded, with the folder as given and its image count.
 using FolderLoaded = std::function<void(const std::string& folder, std::size_t images)>;
 
+/// Whether LoadCornellImages decodes the pixels now (training: every epoch reads them) or leaves
+/// them on disk for PixelsOf to decode one at a time (evaluation: memory bounded by one image,
+/// whatever the data set's size).
+enum class ImagePixels { kDecoded, kStreamed };
+
 /// Every sample of each Cornell folder (full layout or flat crop folders; data/cornell.h), in
-/// folder order then the folder's sample order: its RGB image (8-bit BGR) and positive
-/// rectangles. LabeledImage::group is the folder's last path component ("01"; a trailing '/'
-/// is ignored).
-/// @throws DataError when a folder cannot be scanned, or an image or label file is unreadable.
+/// folder order then the folder's sample order: its RGB image (8-bit BGR; with kStreamed only
+/// its path) and positive rectangles. LabeledImage::group is the folder's last path component
+/// ("01"; a trailing '/' is ignored).
+/// @throws DataError when a folder cannot be scanned, or an image or label file is unreadable
+///   (with kStreamed an unreadable image is found when PixelsOf decodes it).
 std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& folders,
-                                            const FolderLoaded& on_folder = {});
+                                            const FolderLoaded& on_folder = {},
+                                            ImagePixels pixels = ImagePixels::kDecoded);
+
+/// The image's pixels: LabeledImage::bgr when held, else `file` decoded now (8-bit BGR).
+/// @throws DataError when the file cannot be decoded; std::invalid_argument when the image has
+///   neither pixels nor a file.
+cv::Mat PixelsOf(const LabeledImage& image);
 
 /// LabeledImage::id of each image, in order (MakeFolds' `ids`).
 std::vector<int> ImageIds(const std::vector<LabeledImage>& images);

@@ -75,6 +75,15 @@ struct CrossValidationResult {
 /// `graspkit eval`'s output.
 nlohmann::json PerFolderJson(const EvaluationResult& result);
 
+/// `graspkit eval --json` of one model: images, split "none", folds 0, accuracy, model_ms_per_image,
+/// ms_per_image, model (`model`), per_folder, skipped_no_ground_truth.
+nlohmann::json EvaluationSummaryJson(const EvaluationResult& result, const std::filesystem::path& model);
+
+/// `graspkit eval --folds --json`: images, split (`split`), folds, folds_completed, accuracy,
+/// model_ms_per_image, ms_per_image, train_wall_s, work (`work`), per_fold.
+nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& result, const std::string& split,
+                                          const std::filesystem::path& work);
+
 /// The evaluation's per-image scores as a fold file keeps them (ScoredImage::folder = group).
 std::vector<ScoredImage> ToScoredImages(const EvaluationResult& result);
 

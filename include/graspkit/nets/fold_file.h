@@ -44,6 +44,11 @@ std::filesystem::path ProtocolPath(const std::filesystem::path& work);
 std::filesystem::path FoldResultPath(const std::filesystem::path& work, int fold);
 /// `work`/fold<fold>.pt: the fold's checkpoint (the resume point while it trains).
 std::filesystem::path FoldCheckpointPath(const std::filesystem::path& work, int fold);
+/// Whether a fold's result file (FoldResultPath) is there: false when absent, true when it is a
+/// regular file (or a link to one).
+/// @throws DataError naming `file` when it is something else (a folder, a socket) or cannot be
+///   inspected: a fold that cannot be read is not silently left out.
+bool FoldResultExists(const std::filesystem::path& file);
 
 /// The `per_image` list: [{"folder", "name", "id", "iou"}, ...] in the order given.
 nlohmann::json PerImageJson(const std::vector<ScoredImage>& scores);
@@ -59,17 +64,20 @@ std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage
 
 /// A finished fold's result file, checked for what a summary reads from it: an integer `images`,
 /// an `accuracy` object of numbers, and numbers `model_ms_per_image`, `ms_per_image`,
-/// `train_wall_s`. Other keys (`fold`, `per_folder`, `per_image`) are kept as they are.
-/// @throws DataError naming `file` when it is unreadable, not JSON, or lacks those keys.
+/// `train_wall_s`. `fold` (an integer), `per_folder` (an object) and `per_image` (a list) may be
+/// there too and are kept as they are; no other key may.
+/// @throws DataError naming `file` when it is unreadable, not JSON, lacks those keys, has a key
+///   of the wrong type (naming the key) or an unknown key.
 nlohmann::json ReadFoldResult(const std::filesystem::path& file);
 
 /// Writes a fold result (2-space indented JSON and a newline) atomically.
 /// @throws DataError naming `file` when it cannot be written.
 void WriteFoldResult(const std::filesystem::path& file, const nlohmann::json& result);
 
-/// A finished fold's per-image scores, for a comparison; needs only the `per_image` key.
+/// A finished fold's per-image scores, for a comparison; needs only the `per_image` key, but
+/// every key there is checked as ReadFoldResult checks it.
 /// @throws DataError naming `file` when it is unreadable, has no `per_image` (written before
-///   they were kept), or the list is malformed.
+///   they were kept), the list is malformed, or a key is unknown or of the wrong type.
 std::vector<ScoredImage> ReadFoldScores(const std::filesystem::path& file);
 
 /// The protocol of an existing work folder, for reading its folds back.

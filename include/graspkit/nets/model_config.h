@@ -7,6 +7,7 @@
 /// This header does not include LibTorch: the command line and other layers use it freely.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,16 +33,16 @@ struct ModelConfig {
   int backbone_depth = 18;        ///< ResNet depth. @pre one of 18, 34, 50, 101 (the paper: 101).
   double backbone_width = 0.5;    ///< Channel multiplier on ResNet's 64/128/256/512. @pre in (0, 4].
   PyramidKind pyramid = PyramidKind::kAfpn;
-  int pyramid_channels = 64;      ///< Channels of every pyramid level. @pre ≥ 8.
+  int pyramid_channels = 64;      ///< Channels of every pyramid level. @pre in [8, 4096].
   int attention_channels = 32;    ///< Embedding channels of the non-local block (AFPN). @pre ≥ 1.
-  int input_width = 320;          ///< Canvas width, px. @pre a multiple of 16, ≥ 64.
-  int input_height = 240;         ///< Canvas height, px. @pre a multiple of 16, ≥ 64.
+  int input_width = 320;          ///< Canvas width, px. @pre a multiple of 16 in [64, 4096].
+  int input_height = 240;         ///< Canvas height, px. @pre a multiple of 16 in [64, 4096].
   int angle_bins = 18;            ///< Angle classes over 180° (Chu et al. 2018: 18 bins of 10°). @pre ≥ 2.
   /// Anchor size sqrt(w·h) on each level P2..P5 (strides 4, 8, 16, 32), canvas px. @pre 4 values > 0.
   std::vector<double> anchor_sizes{16.0, 32.0, 64.0, 128.0};
   /// Anchor aspect ratios h/w (jaw over opening). @pre non-empty, each > 0.
   std::vector<double> anchor_ratios{0.5, 1.0, 2.0};
-  int head_hidden = 256;          ///< Width of the grasp head's two fully connected layers. @pre ≥ 8.
+  int head_hidden = 256;          ///< Width of the grasp head's two fully connected layers. @pre in [8, 16384].
   int roi_size = 7;               ///< RoIAlign output side, bins. @pre ≥ 1.
   int roi_sampling_ratio = 1;     ///< RoIAlign samples per bin side (our RoIs span few cells). @pre ≥ 1.
   /// A box of this sqrt(area) (canvas px) is pooled from P4; ×2 one level up (FPN eq 1). @pre > 0.
@@ -85,15 +86,16 @@ ModelConfig PaperModelConfig();
 ModelConfig ModelPreset(const std::string& name);
 
 /// The architecture changes a user may ask for on top of a preset or a configuration file (what
-/// `graspkit train --backbone/--width/...` sets). A zero or empty field leaves the base's value.
+/// `graspkit train --backbone/--width/...` sets). An empty field leaves the base's value; a given
+/// one replaces it and is validated (a zero is rejected, not ignored).
 struct ModelOverrides {
-  int backbone_depth = 0;     ///< 18, 34, 50 or 101.
-  double backbone_width = 0;  ///< Channel multiplier (1 = the paper's).
-  std::string pyramid;        ///< "fpn" | "afpn".
+  std::optional<int> backbone_depth;     ///< 18, 34, 50 or 101.
+  std::optional<double> backbone_width;  ///< Channel multiplier (1 = the paper's).
+  std::optional<std::string> pyramid;    ///< "fpn" | "afpn".
   /// Pyramid channels; the attention gets half of them (at least 1).
-  int pyramid_channels = 0;
-  int head_hidden = 0;        ///< Grasp head width.
-  std::string input;          ///< Network canvas "WIDTHxHEIGHT", pixels.
+  std::optional<int> pyramid_channels;
+  std::optional<int> head_hidden;        ///< Grasp head width.
+  std::optional<std::string> input;      ///< Network canvas "WIDTHxHEIGHT", pixels.
 };
 
 /// `base` with `overrides` applied, validated.

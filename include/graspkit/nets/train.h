@@ -52,6 +52,9 @@ class TrainObserver {
   virtual void OnEpoch(const EpochRecord& /*record*/, const std::vector<EpochRecord>& /*history*/) {}
   virtual void OnCheckpoint(const std::filesystem::path& /*path*/, std::int64_t /*step*/) {}
   virtual void OnMonitorProgress(int /*done*/, int /*total*/) {}
+  /// Asked after every iteration: true stops the run at this iteration boundary with a
+  /// checkpoint, as max_minutes does (TrainResult::interrupted). A signal handler's flag, say.
+  virtual bool ShouldStop() { return false; }
 };
 
 /// Where the run keeps its checkpoint.
@@ -61,7 +64,8 @@ struct TrainRun {
 };
 
 struct TrainResult {
-  bool finished = false;      ///< False when stopped by max_minutes (resume to continue).
+  bool finished = false;      ///< False when stopped by max_minutes or ShouldStop (resume to continue).
+  bool interrupted = false;   ///< Stopped early because TrainObserver::ShouldStop said so.
   int epochs_completed = 0;
   std::int64_t steps = 0;
   double wall_s = 0;          ///< All invocations together.

@@ -23,4 +23,12 @@ std::string TrainLogCsv(const std::vector<EpochRecord>& history, const std::stri
 /// empty panels.
 cv::Mat TrainPlot(const std::vector<EpochRecord>& history, const std::string& monitor_set);
 
+/// One progress line of an iteration: epoch, a 24-character bar, running losses, learning rate,
+/// seconds per iteration, elapsed time and ETA (no line ending).
+std::string FormatIterationLine(const IterationReport& report);
+
+/// The line at the end of an epoch: loss, learning rate, wall time and, when measured, the
+/// monitor set's accuracy at J > 0.25 (no line ending).
+std::string FormatEpochLine(const EpochRecord& record, const std::string& monitor_set);
+
 }  // namespace graspkit::nets

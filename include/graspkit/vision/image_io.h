@@ -4,10 +4,16 @@
 /// then written through a temporary file and a rename (graspkit/core/file_io.h).
 
 #include <filesystem>
+#include <string>
 
 #include <opencv2/core.hpp>
 
 namespace graspkit {
+
+/// Checks up front that `path` names an image file WriteImageAtomic can write: the extension
+/// is .png, .tiff, .tif, .jpg or .jpeg (any case).
+/// @throws std::invalid_argument naming `flag` (the option or field the path came from) and `path`.
+void CheckImageOutput(const std::string& flag, const std::filesystem::path& path);
 
 /// Encodes `image` by the extension of `path` (.png, .tiff, .jpg) and writes it atomically.
 /// @throws DataError naming the path when the image cannot be encoded in that format or written.

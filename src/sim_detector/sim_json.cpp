@@ -1,0 +1,88 @@
+#include "graspkit/sim_detector/sim_json.h"
+
+#include <nlohmann/json.hpp>
+
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/angles.h"
+
+namespace graspkit::sim {
+
+namespace {
+nlohmann::json TallyJson(const Tally& t) { return {{"trials", t.trials}, {"success", t.success}}; }
+}  // namespace
+
+nlohmann::json VariantJson(const TrialsResult& r, const std::string& variant) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [name, t] : r.PerObject(variant)) per[name] = TallyJson(t);
+  const VariantSummary s = r.Summarize(variant);
+  nlohmann::json j = {{"success_rate", s.tally.rate()},
+                      {"per_object", per},
+                      {"torque",
+                       {{"trials", s.torque_trials},
+                        {"median_peak_abs_mz_nm", s.median_peak_abs_mz_nm},
+                        {"mean_peak_abs_mz_nm", s.mean_peak_abs_mz_nm},
+                        {"mean_abs_mz_nm", s.mean_abs_mz_nm}}}};
+  if (variant != "oracle" && s.angle_trials > 0) {
+    j["angle_to_oracle"] = {{"trials", s.angle_trials},
+                            {"median_deg", s.median_angle_to_oracle_deg},
+                            {"mean_deg", s.mean_angle_to_oracle_deg}};
+  }
+  return j;
+}
+
+nlohmann::json TrialsJson(const TrialsResult& r) {
+  // The headline is the system's own grasp: the detector's last variant (the fused angle once
+  // stage 2 exists), else the oracle.
+  const std::string primary = r.variants.back();
+  nlohmann::json j = VariantJson(r, primary);
+  j["source"] = r.source;
+  j["realtime_factor"] = r.realtime_factor();
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["physics_steps"] = r.physics_steps;
+  j["step_wall_s"] = r.step_wall_s();
+  j["scenes_built"] = r.scenes_built;
+  j["scene_build_wall_s"] = r.scene_build_wall_s_mean();
+  j["variant"] = primary;
+  if (r.variants.size() > 1) {
+    nlohmann::json v = nlohmann::json::object();
+    for (const std::string& name : r.variants) v[name] = VariantJson(r, name);
+    j["variants"] = v;
+  }
+  nlohmann::json trials = nlohmann::json::array();
+  for (const TrialRecord& t : r.trials) {
+    trials.push_back({{"object", t.object},
+                      {"placement", t.placement},
+                      {"variant", t.variant},
+                      {"x_m", t.x_m},
+                      {"y_m", t.y_m},
+                      {"yaw_deg", RadToDeg(t.yaw_rad)},
+                      {"grasp", t.has_grasp ? GraspToJson(t.grasp) : nlohmann::json(nullptr)},
+                      {"outcome", ToString(t.outcome)},
+                      {"success", t.outcome == TrialOutcome::kSuccess},
+                      {"message", t.message},
+                      {"lift_m", t.lift_m},
+                      {"peak_abs_mz_nm", t.peak_abs_mz_nm},
+                      {"mean_abs_mz_nm", t.mean_abs_mz_nm},
+                      {"sim_time_s", t.sim_time_s},
+                      {"wall_time_s", t.wall_time_s}});
+  }
+  j["trials"] = trials;
+  return j;
+}
+
+nlohmann::json TorqueJson(const TorqueExperimentResult& r) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (const TorqueRun& run : r.runs) {
+    runs.push_back({{"angle_error_deg", run.angle_error_deg},
+                    {"peak_abs_mz_nm", run.peak_abs_mz_nm},
+                    {"mean_abs_mz_nm", run.mean_abs_mz_nm},
+                    {"outcome", ToString(run.outcome)},
+                    {"message", run.message},
+                    {"sim_time_s", run.sim_time_s},
+                    {"wall_time_s", run.wall_time_s}});
+  }
+  return {{"object", r.object}, {"runs", runs}};
+}
+
+}  // namespace graspkit::sim
