@@ -53,18 +53,32 @@ Polygon ClipConvex(const Polygon& subject, const Polygon& clip) {
 
 double RotatedIoU(const Grasp& a, const Grasp& b) {
   const double area_a = a.w * a.h, area_b = b.w * b.h;
-  if (!(area_a > 0.0) || !(area_b > 0.0)) return 0.0;
+  // Slivers and giants (a side outside [1e-6, 1e7] px, a centre beyond 1e7 px: no real grasp)
+  // and non-finite values:
+  // double precision cannot clip them, so they overlap nothing.
+  for (const double side : {a.w, a.h, b.w, b.h}) {
+    if (!(side >= kMinIoUSide_px && side <= kMaxIoUSide_px)) return 0.0;
+  }
+  for (const double c : {a.x, a.y, b.x, b.y}) {
+    if (!(std::abs(c) <= kMaxIoUSide_px)) return 0.0;  // centres beyond 1e7 px: no precision left
+  }
+  if (!std::isfinite(a.theta) || !std::isfinite(b.theta)) return 0.0;
   // Cheap rejection: centres further apart than the sum of the half-diagonals.
   const double reach = 0.5 * (std::hypot(a.w, a.h) + std::hypot(b.w, b.h));
   if (std::hypot(a.x - b.x, a.y - b.y) >= reach) return 0.0;
   const Polygon inter = ClipConvex(FromGrasp(a), FromGrasp(b));
   if (inter.size() < 3) return 0.0;
-  // The overlap cannot exceed the smaller rectangle. Clipping a rectangle 1e125 px long leaves no
-  // precision in the clipped points, and the raw area then said IoU(a, b) = 1, IoU(b, a) = 0 for
-  // a sliver of area 1e-194 (found by fuzz/rotated_iou_fuzz.cpp).
-  const double ai = std::min(std::abs(SignedArea(inter)), std::min(area_a, area_b));
+  // Bounds the clipped area cannot exceed: the smaller rectangle, and either rectangle's short
+  // side times the other's diagonal (a convex set inside a strip of width t is at most t times
+  // its diameter). Clipping a rectangle 1e63 px long leaves no precision in the clipped points,
+  // and the raw area said IoU(a, b) = 1 (or 0.0013) and IoU(b, a) = 0 for such slivers (found by
+  // fuzz/rotated_iou_fuzz.cpp; fuzz/regressions/rotated_iou/).
+  const double strip_bound =
+      std::min(std::min(a.w, a.h) * std::hypot(b.w, b.h), std::min(b.w, b.h) * std::hypot(a.w, a.h));
+  const double ai = std::min({std::abs(SignedArea(inter)), area_a, area_b, strip_bound});
   const double uni = area_a + area_b - ai;
-  return uni > 0.0 ? std::clamp(ai / uni, 0.0, 1.0) : 0.0;
+  const double iou = ai / uni;
+  return uni > 0.0 && std::isfinite(iou) ? std::clamp(iou, 0.0, 1.0) : 0.0;
 }
 
 }  // namespace graspkit

@@ -71,6 +71,17 @@ TEST(RotatedIoU, AbsurdSliverIsNearZeroAndSymmetric) {
   const Grasp b{0, 1.4e-312, 3.4e125, 8.1e-320, 0.297};
   EXPECT_LE(RotatedIoU(a, b), 1e-9);
   EXPECT_NEAR(RotatedIoU(a, b), RotatedIoU(b, a), 1e-9);
+  // huge_sliver_iou_0.0013_vs_0: area 6e5, but 3.2e-58 px wide; it was 0.0013 one way, 0 the other.
+  const Grasp c{100, 0, 1.9e63, 3.2e-58, -3.1e275};
+  EXPECT_LE(RotatedIoU(a, c), 1e-9);
+  EXPECT_NEAR(RotatedIoU(a, c), RotatedIoU(c, a), 1e-9);
+  // far_centres_1_vs_0: two ordinary rectangles 2.3e77 px from the origin, where a double has no
+  // sub-pixel digits left; beyond kMaxIoUSide_px they overlap nothing, either way round.
+  const Grasp d{2.3e77, 0, 80, 40, 0.2}, e{2.3e77, 0, 80, 40, 0.2};
+  EXPECT_EQ(RotatedIoU(d, e), 0.0);
+  EXPECT_EQ(RotatedIoU(e, d), 0.0);
+  const Grasp f{1e7, -1e7, 80, 40, 0.2};
+  EXPECT_NEAR(RotatedIoU(f, f), 1.0, 1e-6);  // the largest centre still computed
 }
 
 }  // namespace

@@ -20,7 +20,14 @@ double SignedArea(const Polygon& p);
 /// Intersection of two convex polygons. Empty when they do not overlap.
 Polygon ClipConvex(const Polygon& subject, const Polygon& clip);
 
-/// Exact IoU of the two grasp rectangles, in [0, 1]. Degenerate (zero-area) rectangles give 0.
+/// The side lengths RotatedIoU computes an overlap for, pixels: outside them a rectangle is a
+/// degenerate sliver or beyond any image, and double precision cannot clip it (found by
+/// fuzz/rotated_iou_fuzz.cpp).
+inline constexpr double kMinIoUSide_px = 1e-6, kMaxIoUSide_px = 1e7;
+
+/// Exact IoU of the two grasp rectangles, in [0, 1], symmetric. Degenerate rectangles (zero area,
+/// a side outside [kMinIoUSide_px, kMaxIoUSide_px], a centre farther than kMaxIoUSide_px from
+/// the origin) and non-finite ones give 0.
 double RotatedIoU(const Grasp& a, const Grasp& b);
 
 }  // namespace graspkit
