@@ -27,11 +27,20 @@ BoxDemoResult RunBoxDemo(const BoxDemoParams& p) {
   r.params.model = p.model;
   r.params.plan.table_z_m = 0.0;  // the scene's table is the base frame's z = 0 plane
   const Grasp& truth = r.scene.grasp;
-  if (p.reference) {
+#ifdef GRASPKIT_PIPELINE_HAS_DETECTOR
+  const bool reference = p.reference;
+#else
+  // Built without the detector: the demo shows the rest of the chain on the reference grasp.
+  GRASPKIT_CHECK_ARG(p.model.empty(), "the demo's detector: this graspkit was built without it, so no model ",
+                     p.model.string());
+  const bool reference = true;
+#endif
+  if (reference) {
     r.source = "reference";
     r.object = PlanImageGrasp(truth, input, r.params);
-  } else {
+  }
 #ifdef GRASPKIT_PIPELINE_HAS_DETECTOR
+  if (!reference) {
     GraspPipeline pipeline(r.params);
     const PipelineResult run = pipeline.Run(input);
     r.object = run.objects.front();
@@ -46,10 +55,8 @@ BoxDemoResult RunBoxDemo(const BoxDemoParams& p) {
     r.iou_with_reference = RotatedIoU(g, truth);
     r.angle_to_reference_deg = RadToDeg(GraspAngleDistance(g.theta, truth.theta));
     r.centre_offset_px = std::hypot(g.x - truth.x, g.y - truth.y);
-#else
-    throw std::invalid_argument("the demo's detector: this graspkit was built without it (-DGRASPKIT_WITH_NETS=OFF)");
-#endif
   }
+#endif
   GRASPKIT_CHECK_DATA(r.object.pose.has_value(), "the demo grasp has no pose: ", r.object.reason);
   GRASPKIT_CHECK_DATA(static_cast<bool>(r.object), "the demo grasp is out of the ", p.robot, "'s reach: ",
                       r.object.reason);

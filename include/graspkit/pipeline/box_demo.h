@@ -18,7 +18,9 @@ namespace graspkit {
 struct BoxDemoParams {
   std::string robot = "ur5";     ///< "ur5" | "ur5e".
   double tool_m = 0.15;          ///< Flange → gripper centre along the flange's z, metres. @pre in [0, 0.5].
-  bool reference = false;        ///< The scene's reference grasp instead of the detector's.
+  /// The scene's reference grasp instead of the detector's (always, in a build without the
+  /// detector).
+  bool reference = false;
   std::filesystem::path model;   ///< The detector (empty: the default model).
 };
 
@@ -38,8 +40,8 @@ struct BoxDemoResult {
   int ik_branches = 0;               ///< Closed-form branches at the grasp pose.
 };
 
-/// Runs the demo. @throws std::invalid_argument for an unknown robot or a bad tool offset, or
-/// asking for the detector in a build without it; DataError when the model is missing, it finds
+/// Runs the demo. @throws std::invalid_argument for an unknown robot or a bad tool offset, or a
+/// model given to a build without the detector; DataError when the model is missing, it finds
 /// no grasp, or the grasp is out of the arm's reach (the reason says which).
 BoxDemoResult RunBoxDemo(const BoxDemoParams& params);
 
