@@ -11,6 +11,7 @@
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
+#include "graspkit/core/text.h"
 
 namespace graspkit::cli {
 namespace fs = std::filesystem;
@@ -33,7 +34,7 @@ std::vector<double> ParseNumbers(const std::string& text, const std::string& opt
     try {
       size_t used = 0;
       x = std::stod(tok, &used);
-      if (used != tok.size()) throw std::invalid_argument(tok);
+      if (used != tok.size() || (std::isfinite(x) && !IsPlainDecimal(tok))) throw std::invalid_argument(tok);
     } catch (const std::exception&) {
       throw UsageError(option + ": \"" + tok + "\" is not a number (expected " + expected + ")");
     }
@@ -60,10 +61,11 @@ CLI::Validator NumberCheck(long double lo, long double hi, bool integer, const s
         const bool blank = text.empty() || std::isspace(static_cast<unsigned char>(text.front()));
         const long double value = blank ? 0 : std::strtold(text.c_str(), &end);
         if (blank || end == text.c_str() || *end != '\0') return "\"" + text + "\" is not a number";
-        const bool decimal_integer =
-            text.find_first_not_of("+-0123456789") == std::string::npos && text.find_first_of("0123456789") != std::string::npos;
+        // strtold also takes hex, inf and nan: only a plain decimal is a finite value here.
+        const bool decimal = IsPlainDecimal(text);
+        const bool decimal_integer = decimal && text.find_first_of(".eE") == std::string::npos;
         if (integer && lo == 0 && decimal_integer && value < 0) return "must be a non-negative integer, got " + text;
-        if (!std::isfinite(value) || (integer && !decimal_integer) || value < lo || value > hi) {
+        if (!decimal || (integer && !decimal_integer) || value < lo || value > hi) {
           return "must be " + expected + ", got " + text;
         }
         return {};

@@ -37,36 +37,12 @@ constexpr double kMaxCoordinatePx = 1e6;
 // The literal the Cornell files use for an unlabelled corner; such rectangles are skipped.
 constexpr std::string_view kCornellNaN = "NaN";
 
-// A plain decimal number: optional sign, digits with an optional '.', an optional exponent.
-// strtod alone would also take "0x1A", "inf", "nan(...)" and "1e5garbage" up to a NUL.
-bool IsDecimal(std::string_view t) {
-  std::size_t i = 0;
-  const auto digits = [&] {
-    const std::size_t from = i;
-    while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i;
-    return i - from;
-  };
-  if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
-  std::size_t mantissa = digits();
-  if (i < t.size() && t[i] == '.') {
-    ++i;
-    mantissa += digits();
-  }
-  if (mantissa == 0) return false;
-  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
-    ++i;
-    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
-    if (digits() == 0) return false;
-  }
-  return i == t.size();
-}
-
 bool ParseNumber(std::string_view token, double* v) {
   if (token == kCornellNaN) {
     *v = std::numeric_limits<double>::quiet_NaN();
     return true;
   }
-  if (!IsDecimal(token)) return false;
+  if (!IsPlainDecimal(token)) return false;  // strtod alone takes "0x1A", "inf", "nan(...)"
   *v = std::strtod(std::string(token).c_str(), nullptr);
   return true;
 }

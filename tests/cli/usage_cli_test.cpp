@@ -59,6 +59,9 @@ TEST_F(UsageCli, NonNumbersAreNamed) {
   ExpectOneLineError(RunGraspkit("pose --grasp '1 2 3 4 5' --depth d --camera c --hand-eye h --window abc"), 2,
                      "--window: \"abc\" is not a number");
   ExpectOneLineError(RunGraspkit("bench ik --n abc"), 2, "--n: \"abc\" is not a number");
+  // The label files' rule (IsPlainDecimal): hex is not taken as a number on the command line either.
+  ExpectOneLineError(RunGraspkit("bench ik --tabu-radius 0x1"), 2, "--tabu-radius: must be a finite number in [0, 10], got 0x1");
+  ExpectOneLineError(RunGraspkit("ik --pose '0x1 0.1 0.3 3.14 0 0'"), 2, "\"0x1\" is not a number");
   ExpectOneLineError(RunGraspkit("bench ik --tabu-radius abc"), 2, "--tabu-radius: \"abc\" is not a number");
   ExpectOneLineError(RunGraspkit("draw " + Rgb() + " " + Labels() + " -o x.png --thickness 3x"), 2,
                      "--thickness: \"3x\" is not a number");

@@ -1,4 +1,5 @@
 #include "graspkit/core/stats.h"
+#include "graspkit/core/text.h"
 
 #include <cmath>
 #include <limits>
@@ -40,6 +41,13 @@ TEST(Stats, SummaryFields) {
   EXPECT_DOUBLE_EQ(s.mean, 3);
   EXPECT_DOUBLE_EQ(s.p95, 4.8);
   EXPECT_EQ(Summarize({}).count, 0);
+}
+
+TEST(Text, PlainDecimalIsTheOneNumberRule) {
+  for (const char* ok : {"0", "-3", "+4.5", ".5", "5.", "1e-3", "2E+10"}) EXPECT_TRUE(IsPlainDecimal(ok)) << ok;
+  for (const char* bad : {"", "-", ".", "0x1A", "inf", "nan", "1e", "1e5x", "1 2", " 1"}) {
+    EXPECT_FALSE(IsPlainDecimal(bad)) << bad;
+  }
 }
 
 }  // namespace

@@ -26,4 +26,9 @@ std::string QuoteForMessage(std::string_view text, std::size_t max_chars = 80);
 /// A duration as h:mm:ss ("--:--" when negative or not finite), for progress lines.
 std::string FormatClock(double seconds);
 
+/// Whether `text` is a plain decimal number, all of it: optional sign, digits with an optional
+/// '.', an optional exponent. Not hex, inf, nan or trailing text (which strtod would take): the
+/// one rule for numbers in label files and on the command line.
+bool IsPlainDecimal(std::string_view text);
+
 }  // namespace graspkit
