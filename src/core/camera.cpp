@@ -16,6 +16,12 @@ void CameraIntrinsics::Validate() const {
   GRASPKIT_CHECK_ARG(std::isfinite(cy), "camera cy must be finite, got ", cy);
   GRASPKIT_CHECK_ARG(width > 0, "camera width must be > 0, got ", width);
   GRASPKIT_CHECK_ARG(height > 0, "camera height must be > 0, got ", height);
+  const size_t n = distortion.size();
+  GRASPKIT_CHECK_ARG(n == 0 || n == 4 || n == 5 || n == 8,
+                     "camera distortion must hold 4, 5 or 8 coefficients (OpenCV's order), got ", n);
+  for (size_t i = 0; i < n; ++i) {
+    GRASPKIT_CHECK_ARG(std::isfinite(distortion[i]), "camera distortion coefficient ", i, " is not finite");
+  }
 }
 
 DepthReading RobustDepthAt(const DepthImageView& depth, double u, double v,

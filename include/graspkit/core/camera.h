@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -18,6 +19,9 @@ struct CameraIntrinsics {
   double cy = 0.0;   ///< Principal point row. @pre finite.
   int width = 0;     ///< Image width, pixels. @pre > 0.
   int height = 0;    ///< Image height, pixels. @pre > 0.
+  /// Lens distortion in OpenCV's order (k1, k2, p1, p2[, k3[, k4, k5, k6]]); empty = none.
+  /// @pre empty or 4, 5 or 8 finite numbers.
+  std::vector<double> distortion;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
