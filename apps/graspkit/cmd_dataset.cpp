@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "graspkit/config/json_config.h"
@@ -136,19 +138,26 @@ void RegisterDraw(CLI::App& app) {
 void RegisterScore(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "Score ranked grasp predictions with the rectangle metric (eq 12)");
   struct Opts {
-    std::string pred, data;
+    std::string pred;
+    std::vector<std::string> data;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--pred", o->pred, "PRED.json: {\"pcd0100\": [{\"x\",\"y\",\"w\",\"h\",\"theta_deg\"}, ...], ...}")
       ->required();
-  cmd->add_option("--data", o->data, "Cornell folder with the ground truth")->required();
+  cmd->add_option("--data", o->data,
+                  "Cornell folders with the ground truth, pooled (a sample name may appear in one of them only)")
+      ->required();
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const Predictions pred = PredictionsFromJson(ReadJsonFile(o->pred), o->pred);
-    const RectangleMetricAccumulator acc = ScorePredictions(pred, ScanCornell(o->data), o->pred);
+    const std::vector<CornellSample> samples =
+        ScanCornellFolders(std::vector<std::filesystem::path>(o->data.begin(), o->data.end()));
+    const RectangleMetricAccumulator acc = ScorePredictions(pred, samples, o->pred);
     const int unpredicted = acc.unpredicted(), no_ground_truth = acc.no_ground_truth();
-    GRASPKIT_CHECK_DATA(acc.images() > 0, o->data, ": no image with ground truth to score");
+    std::string folders;
+    for (const std::string& d : o->data) folders += (folders.empty() ? "" : ", ") + d;
+    GRASPKIT_CHECK_DATA(acc.images() > 0, folders, ": no image with ground truth to score");
     if (o->json) {
       PrintJson({{"images", acc.images()},
                  {"accuracy", acc.AccuracyTable()},

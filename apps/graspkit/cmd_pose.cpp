@@ -48,14 +48,21 @@ void RegisterPose(CLI::App& app) {
   auto* cmd = app.add_subcommand("pose", "Map an image grasp to the gripper pose in the robot base frame (eqs 2-6)");
   struct Opts {
     std::string grasp, depth, camera, hand_eye;
+    double depth_scale = 0.0;  // 0: not given
     int window = 3;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--grasp", o->grasp, "\"x y w h theta_deg\": centre, opening, jaw (pixels), angle (degrees)")
       ->required();
-  cmd->add_option("--depth", o->depth, "Depth image, float32 TIFF in metres")->required();
-  cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height}")->required();
+  cmd->add_option("--depth", o->depth, "Depth image: float32 TIFF in metres, or 16-bit PNG (with --depth-scale)")
+      ->required();
+  cmd->add_option("--depth-scale", o->depth_scale,
+                  "Metres per depth unit: needed for 16-bit PNG depth (0.001 for millimetres); default 1 for float "
+                  "TIFF in metres")
+      ->check(Positive());
+  cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height[, distortion]}")
+      ->required();
   cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: X_BC as a 4x4 (camera in base)")->required();
   cmd->add_option("--window", o->window, "Half-size of the median depth window, pixels")
       ->check(IntRange(0, 50));
@@ -64,7 +71,12 @@ void RegisterPose(CLI::App& app) {
     const Grasp g = ParseGraspArg(o->grasp);
     const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o->camera));
     const Eigen::Isometry3d X_BC = HandEyeFromJson(ReadJsonFile(o->hand_eye));
-    const cv::Mat depth = ReadDepthImage(o->depth, cv::Size(K.width, K.height));
+    DepthReadOptions read;
+    read.scale = o->depth_scale;
+    read.scale_name = "--depth-scale";
+    const cv::Mat depth = ReadDepthImage(o->depth, cv::Size(K.width, K.height), read);
+    const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), o->depth, read);
+    if (!warning.empty()) std::fprintf(stderr, "graspkit: warning: %s\n", warning.c_str());
     if (g.x < 0 || g.x > K.width - 1 || g.y < 0 || g.y > K.height - 1) {
       throw UsageError("--grasp centre (" + std::to_string(g.x) + ", " + std::to_string(g.y) +
                        ") lies outside the " + std::to_string(K.width) + "x" + std::to_string(K.height) + " image");

@@ -23,17 +23,42 @@ CameraIntrinsics IntrinsicsFromJson(const nlohmann::json& j) {
   K.cy = r.Number("cy");
   K.width = r.Integer("width");
   K.height = r.Integer("height");
+  if (r.Read("distortion", K.distortion, ObjectReader::kOptional)) {
+    const size_t n = K.distortion.size();
+    GRASPKIT_CHECK_DATA(n == 4 || n == 5 || n == 8, r.Where("distortion"),
+                        " must hold 4, 5 or 8 numbers (k1, k2, p1, p2[, k3[, k4, k5, k6]], OpenCV's order), got ",
+                        n);
+  }
   r.Finish();
   try {
     K.Validate();
   } catch (const std::invalid_argument& e) {
     throw DataError(e.what());
   }
+  // Distortion that cannot be undone somewhere in the image is a bad file, found when it is
+  // read rather than at the first grasp that lands there: try the border and a grid inside.
+  if (!K.distortion.empty()) {
+    constexpr int kSteps = 8;
+    for (int iy = 0; iy <= kSteps; ++iy) {
+      for (int ix = 0; ix <= kSteps; ++ix) {
+        const double u = (K.width - 1) * ix / double(kSteps), v = (K.height - 1) * iy / double(kSteps);
+        try {
+          UndistortPixel(K, u, v);
+        } catch (const std::invalid_argument&) {
+          throw DataError(internal::Concat("camera intrinsics: the distortion cannot be undone at pixel (", u, ", ",
+                                           v, ") of the ", K.width, "x", K.height,
+                                           " image: check the distortion coefficients"));
+        }
+      }
+    }
+  }
   return K;
 }
 
 nlohmann::json IntrinsicsToJson(const CameraIntrinsics& K) {
-  return {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"width", K.width}, {"height", K.height}};
+  nlohmann::json j = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"width", K.width}, {"height", K.height}};
+  if (!K.distortion.empty()) j["distortion"] = K.distortion;
+  return j;
 }
 
 Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j) {

@@ -24,8 +24,19 @@ GripperPose GraspToBaseAtDepth(const Grasp& grasp, double z_m, const CameraIntri
   // Metric sizes from the deprojected edges, so that fx ≠ fy is right at every θ.
   const Eigen::Vector2d d = grasp.OpeningDirection();
   const Eigen::Vector2d j(-d.y(), d.x());
-  pose.opening_m = z_m * std::hypot(grasp.w * d.x() / K.fx, grasp.w * d.y() / K.fy);
-  pose.jaw_m = z_m * std::hypot(grasp.h * j.x() / K.fx, grasp.h * j.y() / K.fy);
+  if (K.distortion.empty()) {
+    pose.opening_m = z_m * std::hypot(grasp.w * d.x() / K.fx, grasp.w * d.y() / K.fy);
+    pose.jaw_m = z_m * std::hypot(grasp.h * j.x() / K.fx, grasp.h * j.y() / K.fy);
+  } else {
+    // The lens magnifies unevenly: deproject the edge midpoints themselves at the centre's Z.
+    const Eigen::Vector2d c(grasp.x, grasp.y);
+    auto span_m = [&](const Eigen::Vector2d& half) {
+      const Eigen::Vector2d a = c + half, b = c - half;
+      return (Deproject(K, a.x(), a.y(), z_m) - Deproject(K, b.x(), b.y(), z_m)).norm();
+    };
+    pose.opening_m = span_m(0.5 * grasp.w * d);
+    pose.jaw_m = span_m(0.5 * grasp.h * j);
+  }
   return pose;
 }
 
@@ -36,6 +47,8 @@ GripperPose GraspToBase(const Grasp& grasp, const DepthImageView& depth, const C
                      depth.width, "x", depth.height, " but the camera intrinsics say ", K.width, "x",
                      K.height);
   GRASPKIT_CHECK_ARG(grasp.IsFinite(), "grasp is not finite: ", ToString(grasp));
+  // The depth image is registered to the raw (distorted) image, so Z is read at the raw pixel;
+  // Deproject undoes the lens distortion.
   const DepthReading z = RobustDepthAt(depth, grasp.x, grasp.y, window);
   GRASPKIT_CHECK_DATA(z.depth_m.has_value(), "no valid depth within ", window.half_window_px,
                      " px of the grasp centre (", grasp.x, ", ", grasp.y, "): all ", z.window_pixels,

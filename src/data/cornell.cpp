@@ -17,6 +17,7 @@
 #include "graspkit/core/checksum.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
+#include "graspkit/core/stats.h"
 #include "graspkit/core/text.h"
 
 namespace graspkit {
@@ -122,6 +123,20 @@ cv::Mat ReadImage(const fs::path& path, int flags) {
   return cv::imdecode(buffer, flags);
 }
 
+// "16-bit unsigned" for CV_16U and so on, for messages.
+std::string DepthTypeName(int depth) {
+  switch (depth) {
+    case CV_8U: return "8-bit unsigned";
+    case CV_8S: return "8-bit signed";
+    case CV_16U: return "16-bit unsigned";
+    case CV_16S: return "16-bit signed";
+    case CV_32S: return "32-bit signed";
+    case CV_32F: return "32-bit float";
+    case CV_64F: return "64-bit float";
+    default: return "OpenCV depth " + std::to_string(depth);
+  }
+}
+
 }  // namespace
 
 int CornellIdFromName(const std::string& name) {
@@ -217,6 +232,21 @@ std::vector<CornellSample> ScanCornell(const fs::path& root) {
   return out;
 }
 
+std::vector<CornellSample> ScanCornellFolders(const std::vector<fs::path>& roots) {
+  GRASPKIT_CHECK_DATA(!roots.empty(), "no Cornell folder given");
+  std::vector<CornellSample> out;
+  std::map<std::string, fs::path> seen;  // name → its image
+  for (const fs::path& root : roots) {
+    for (CornellSample& s : ScanCornell(root)) {
+      const auto [it, inserted] = seen.emplace(s.name, s.rgb);
+      GRASPKIT_CHECK_DATA(inserted, "image id ", s.name, " appears twice: ", it->second.string(), " and ",
+                          s.rgb.string());
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
 CornellLabels LoadLabels(const CornellSample& sample) {
   CornellLabels labels;
   RectangleFile pos = ReadCornellRectangles(sample.positive);
@@ -238,19 +268,72 @@ cv::Mat ReadRgbImage(const fs::path& path) {
   return img;
 }
 
-cv::Mat ReadDepthImage(const fs::path& path, cv::Size expected_size) {
+cv::Mat ReadDepthImage(const fs::path& path, cv::Size expected_size, const DepthReadOptions& options) {
+  GRASPKIT_CHECK_ARG(options.scale == 0 || (std::isfinite(options.scale) && options.scale > 0),
+                     "depth scale must be finite and > 0 (metres per unit), got ", options.scale);
   std::error_code ec;
   GRASPKIT_CHECK_DATA(fs::is_regular_file(path, ec), "depth image not found: ", path.string());
   cv::Mat depth = ReadImage(path, cv::IMREAD_UNCHANGED);
   GRASPKIT_CHECK_DATA(!depth.empty(), "cannot decode depth image ", path.string());
-  GRASPKIT_CHECK_DATA(depth.type() == CV_32FC1, path.string(),
-                      ": expected single-channel float32 depth in metres, got ", depth.channels(),
-                      " channel(s) of OpenCV depth ", depth.depth());
+  if (depth.type() == CV_16UC1) {
+    GRASPKIT_CHECK_DATA(options.scale > 0, path.string(), ": 16-bit depth needs ", options.scale_name,
+                        " (metres per unit, e.g. 0.001 for millimetres)");
+  } else {
+    GRASPKIT_CHECK_DATA(depth.type() == CV_32FC1, path.string(),
+                        ": expected single-channel float32 depth (metres) or single-channel 16-bit depth, got ",
+                        depth.channels(), " channel(s) of ", DepthTypeName(depth.depth()));
+  }
   if (!expected_size.empty()) {
     GRASPKIT_CHECK_DATA(depth.size() == expected_size, path.string(), " is ", depth.cols, "x", depth.rows,
                         ", expected ", expected_size.width, "x", expected_size.height);
   }
+  if (depth.type() == CV_16UC1 || options.scale > 0) {
+    // 0 (no reading) stays 0 and NaN stays NaN.
+    cv::Mat metres;
+    depth.convertTo(metres, CV_32F, options.scale);
+    return metres;
+  }
   return depth;
+}
+
+DepthImageStats CheckDepthImage(const cv::Mat& depth_m) {
+  GRASPKIT_CHECK_ARG(!depth_m.empty() && depth_m.type() == CV_32FC1,
+                     "depth image must be non-empty CV_32FC1 metres, got ", depth_m.cols, "x", depth_m.rows,
+                     " of OpenCV type ", depth_m.type());
+  DepthImageStats st;
+  st.pixels = static_cast<long>(depth_m.total());
+  std::vector<double> valid;
+  valid.reserve(depth_m.total());
+  for (int r = 0; r < depth_m.rows; ++r) {
+    const float* row = depth_m.ptr<float>(r);
+    for (int c = 0; c < depth_m.cols; ++c) {
+      if (std::isfinite(row[c]) && row[c] > 0) valid.push_back(row[c]);
+    }
+  }
+  st.invalid = st.pixels - static_cast<long>(valid.size());
+  st.invalid_fraction = static_cast<double>(st.invalid) / static_cast<double>(st.pixels);
+  if (!valid.empty()) st.median_valid_m = Median(std::move(valid));
+  return st;
+}
+
+std::string CheckDepthPlausible(const DepthImageStats& stats, const std::string& what,
+                                const DepthReadOptions& options) {
+  GRASPKIT_CHECK_DATA(stats.median_valid_m.has_value(), what, ": no valid depth (all ", stats.pixels,
+                      " pixels are 0, negative or not finite)");
+  const double median = *stats.median_valid_m;
+  if (!(median > kMinPlausibleDepthM && median < kMaxPlausibleDepthM)) {
+    const double scale = options.scale > 0 ? options.scale : 1.0;
+    // The power of ten that brings the median nearest 1 m.
+    const double factor = std::pow(10.0, std::round(-std::log10(median)));
+    throw DataError(internal::Concat(what, ": median depth ", median, " m at depth scale ", scale,
+                                     " (metres per unit): is ", options.scale_name, " right? ", scale * factor,
+                                     " would make it ", median * factor, " m (0.001 converts millimetres)"));
+  }
+  if (stats.invalid_fraction > 0.5) {
+    return internal::Concat(what, ": ", std::lround(100 * stats.invalid_fraction), "% of the ", stats.pixels,
+                            " depth pixels are 0, negative or not finite; grasps there get no depth");
+  }
+  return "";
 }
 
 cv::Mat ReadRgb(const CornellSample& sample) { return ReadRgbImage(sample.rgb); }

@@ -35,7 +35,11 @@ CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples) {
 RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vector<Grasp>>& predictions,
                                             const std::vector<CornellSample>& samples, const std::string& what) {
   std::map<std::string, const CornellSample*> by_name;
-  for (const CornellSample& s : samples) by_name.emplace(s.name, &s);
+  for (const CornellSample& s : samples) {
+    const auto [it, inserted] = by_name.emplace(s.name, &s);
+    GRASPKIT_CHECK_DATA(inserted, "image id ", s.name, " appears twice: ", it->second->rgb.string(), " and ",
+                        s.rgb.string());
+  }
   for (const auto& [name, grasps] : predictions) {
     GRASPKIT_CHECK_DATA(by_name.count(name) != 0, what, ": sample \"", EscapeForMessage(name), "\" is not in the data");
   }

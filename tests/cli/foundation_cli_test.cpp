@@ -106,6 +106,40 @@ TEST(Cli, ScoreErrors) {
   EXPECT_DOUBLE_EQ(r.json()["accuracy"]["0.25"].get<double>(), 0.0);
 }
 
+// Several --data folders are pooled; a sample name in two of them is an error naming both.
+TEST(Cli, ScorePoolsSeveralFolders) {
+  TempDir tmp;
+  const fs::path a = tmp.path() / "a", b = tmp.path() / "b";
+  fs::create_directories(a);
+  fs::create_directories(b);
+  WriteSample(a, 11, true);
+  WriteSample(b, 12, false);
+  WriteSample(b, 13, false);
+  // Right on a's image and one of b's, shifted off on the other.
+  std::ofstream(tmp.path() / "pred.json")
+      << "{\"pcd0011\": [{\"x\": 20, \"y\": 23, \"w\": 20, \"h\": 6, \"theta_deg\": 0}],"
+         " \"pcd0012\": [{\"x\": 20, \"y\": 23, \"w\": 20, \"h\": 6, \"theta_deg\": 0}],"
+         " \"pcd0013\": [{\"x\": 120, \"y\": 23, \"w\": 20, \"h\": 6, \"theta_deg\": 0}]}";
+  const std::string pred = " --pred " + Quote(tmp.path() / "pred.json");
+  const RunResult r = RunGraspkit("score --json" + pred + " --data " + Quote(a) + " " + Quote(b));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["images"], 3);
+  EXPECT_EQ(r.json()["unpredicted"], 0);
+  EXPECT_NEAR(r.json()["accuracy"]["0.25"].get<double>(), 2.0 / 3.0, 1e-12);
+  // --data given twice pools too.
+  const RunResult twice = RunGraspkit("score --json" + pred + " --data " + Quote(a) + " --data " + Quote(b));
+  ASSERT_EQ(twice.code, 0) << twice.err;
+  EXPECT_EQ(twice.json(), r.json());
+  // One folder alone: a prediction for an image of the other is not in the data.
+  ExpectOneLineError(RunGraspkit("score" + pred + " --data " + Quote(a)), 1, "\"pcd0012\" is not in the data");
+  // The same name in two folders.
+  WriteSample(b, 11, false);
+  ExpectOneLineError(RunGraspkit("score" + pred + " --data " + Quote(a) + " " + Quote(b)), 1,
+                     "image id pcd0011 appears twice: " + (a / "pcd0011r.png").string() + " and " +
+                         (b / "pcd0011r.png").string());
+  ExpectOneLineError(RunGraspkit("score" + pred + " --data " + Quote(a) + " " + Quote(a)), 1, "appears twice");
+}
+
 TEST(Cli, DrawWritesAndKeepsOldOutputOnError) {
   TempDir tmp;
   WriteSample(tmp.path(), 21, true);

@@ -1,7 +1,10 @@
 #include "graspkit/core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -9,7 +12,7 @@
 namespace graspkit {
 namespace {
 
-const CameraIntrinsics kK{615.0, 612.0, 319.5, 239.5, 640, 480};
+const CameraIntrinsics kK{615.0, 612.0, 319.5, 239.5, 640, 480, {}};
 
 TEST(Camera, ProjectUnprojectRoundTrip) {
   std::mt19937 rng(11);
@@ -102,6 +105,90 @@ TEST(Camera, RowStrideIsHonoured) {
   const DepthImageView view{d.data(), 2, 2, 3};
   EXPECT_EQ(view.at(1, 1), 4.0f);
   EXPECT_NEAR(*RobustDepthAt(view, 1, 1, {0, 0.05, 10}).depth_m, 4.0, 1e-6);
+}
+
+
+// Realistic calibrations: a webcam-like barrel lens (5 coefficients) and a wide-angle lens in the
+// rational model (8 coefficients, of the size Azure Kinect's factory calibration has).
+CameraIntrinsics WithDistortion(std::vector<double> d) {
+  CameraIntrinsics K = kK;
+  K.distortion = std::move(d);
+  return K;
+}
+const std::vector<double> kFive{-0.28, 0.09, 0.0012, -0.0008, -0.012};
+const std::vector<double> kEight{0.59, -2.9, 0.0007, -0.0002, 1.6, 0.47, -2.7, 1.5};
+
+TEST(CameraDistortion, ProjectDeprojectRoundTripOverTheImage) {
+  for (const auto& coefficients : {std::vector<double>{-0.28, 0.09, 0.0012, -0.0008}, kFive, kEight}) {
+    const CameraIntrinsics K = WithDistortion(coefficients);
+    double worst_px = 0;
+    for (int v = 0; v <= 480; v += 20) {
+      for (int u = 0; u <= 640; u += 20) {
+        const double z = 0.3 + 0.001 * (u + v);
+        const Eigen::Vector3d p_C = Deproject(K, u, v, z);
+        EXPECT_DOUBLE_EQ(p_C.z(), z);
+        const Eigen::Vector2d px = Project(K, p_C);
+        worst_px = std::max(worst_px, (px - Eigen::Vector2d(u, v)).norm());
+        const Eigen::Vector2d back = DistortPixel(K, UndistortPixel(K, u, v).x(), UndistortPixel(K, u, v).y());
+        worst_px = std::max(worst_px, (back - Eigen::Vector2d(u, v)).norm());
+      }
+    }
+    EXPECT_LT(worst_px, 1e-6) << coefficients.size() << " coefficients";
+  }
+}
+
+TEST(CameraDistortion, DeprojectInvertsProject) {
+  const CameraIntrinsics K = WithDistortion(kEight);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> xy(-0.45, 0.45), z(0.2, 3.0);
+  for (int i = 0; i < 200; ++i) {
+    const double zz = z(rng);
+    const Eigen::Vector3d p_C(xy(rng) * zz, xy(rng) * zz, zz);
+    const Eigen::Vector2d px = Project(K, p_C);
+    EXPECT_LT((Deproject(K, px.x(), px.y(), zz) - p_C).norm(), 1e-9);
+  }
+}
+
+TEST(CameraDistortion, TheLensMovesPixels) {
+  // Barrel distortion pulls a corner towards the centre; the centre stays put.
+  const CameraIntrinsics K = WithDistortion(kFive);
+  const Eigen::Vector2d corner = DistortPixel(K, 0, 0);
+  EXPECT_GT(corner.x(), 10.0);
+  EXPECT_GT(corner.y(), 10.0);
+  EXPECT_LT((DistortPixel(K, K.cx, K.cy) - Eigen::Vector2d(K.cx, K.cy)).norm(), 1e-9);
+  EXPECT_LT((UndistortPixel(K, corner.x(), corner.y()) - Eigen::Vector2d(0, 0)).norm(), 1e-6);
+}
+
+TEST(CameraDistortion, NoDistortionIsUnchanged) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-100, 740), v(-100, 580), z(0.2, 3.0);
+  for (int i = 0; i < 100; ++i) {
+    const double uu = u(rng), vv = v(rng), zz = z(rng);
+    EXPECT_EQ(UndistortPixel(kK, uu, vv), Eigen::Vector2d(uu, vv));
+    EXPECT_EQ(DistortPixel(kK, uu, vv), Eigen::Vector2d(uu, vv));
+    const Eigen::Vector3d p = Deproject(kK, uu, vv, zz);
+    EXPECT_EQ(p, Eigen::Vector3d((uu - kK.cx) / kK.fx * zz, (vv - kK.cy) / kK.fy * zz, zz));
+    EXPECT_EQ(Project(kK, p), Eigen::Vector2d(kK.fx * p.x() / p.z() + kK.cx, kK.fy * p.y() / p.z() + kK.cy));
+  }
+  // All-zero coefficients are the identity too (to rounding).
+  const CameraIntrinsics K0 = WithDistortion({0, 0, 0, 0, 0});
+  EXPECT_LT((UndistortPixel(K0, 12.5, 470.25) - Eigen::Vector2d(12.5, 470.25)).norm(), 1e-12);
+}
+
+TEST(CameraDistortion, ErrorsNameTheValue) {
+  // k1 = -0.5 folds over at r² = 2/3: no ideal point distorts to normalised radius 1.
+  const CameraIntrinsics folded = WithDistortion({-0.5, 0, 0, 0});
+  try {
+    UndistortPixel(folded, kK.cx + kK.fx, kK.cy);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot undistort pixel (934.5, 239.5)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Deproject(folded, kK.cx + kK.fx, kK.cy, 1.0), std::invalid_argument);
+  EXPECT_THROW(UndistortPixel(WithDistortion(kFive), NAN, 1), std::invalid_argument);
+  EXPECT_THROW(DistortNormalized(WithDistortion({0.1, 0.2, 0.3}), {0, 0}), std::invalid_argument);
+  EXPECT_THROW(WithDistortion({0.1, 0.2, 0.3}).Validate(), std::invalid_argument);
+  EXPECT_THROW(WithDistortion({0.1, 0.2, NAN, 0}).Validate(), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "graspkit/core/grasp_pose.h"
 
+#include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -10,7 +11,7 @@
 namespace graspkit {
 namespace {
 
-const CameraIntrinsics kK{600.0, 600.0, 320.0, 240.0, 640, 480};
+const CameraIntrinsics kK{600.0, 600.0, 320.0, 240.0, 640, 480, {}};
 
 // Camera 1 m above the base origin looking straight down: x_C = x_B, y_C = −y_B, z_C = −z_B.
 Eigen::Isometry3d OverheadCamera() {
@@ -37,7 +38,7 @@ TEST(GraspPose, HandComputedBaseFramePose) {
 }
 
 TEST(GraspPose, MetricSizesFollowTheAngleWhenFxDiffersFromFy) {
-  const CameraIntrinsics K{500.0, 1000.0, 320.0, 240.0, 640, 480};
+  const CameraIntrinsics K{500.0, 1000.0, 320.0, 240.0, 640, 480, {}};
   // Opening along image x: w·Z/fx; along image y (θ = 90°): w·Z/fy.
   EXPECT_NEAR(GraspToBaseAtDepth({320, 240, 100, 50, 0}, 1.0, K, OverheadCamera()).opening_m, 0.2, 1e-12);
   const GripperPose vertical = GraspToBaseAtDepth({320, 240, 100, 50, DegToRad(90)}, 1.0, K, OverheadCamera());
@@ -53,6 +54,35 @@ TEST(GraspPose, UsesTheRobustDepth) {
   EXPECT_NEAR(pose.depth_m, 0.75, 1e-6);
   EXPECT_EQ(pose.depth_valid_pixels, 48);
   EXPECT_TRUE(pose.X_BG.translation().isApprox(Eigen::Vector3d(0.5, 0, 0.25), 1e-6));
+}
+
+TEST(GraspPose, LensDistortionIsUndoneAtTheRawPixel) {
+  // A real camera with a barrel lens sees a point on a table 0.8 m below it at a raw pixel; the
+  // depth image (registered to the raw image) holds the table's Z there.
+  CameraIntrinsics K = kK;
+  K.distortion = {-0.28, 0.09, 0.0012, -0.0008, -0.012};
+  const Eigen::Isometry3d X_BC = OverheadCamera();
+  const double z_table = 0.8;
+  for (const Eigen::Vector3d& p_BP : {Eigen::Vector3d(0.72, -0.15, 0.2), Eigen::Vector3d(0.3, 0.2, 0.2),
+                                      Eigen::Vector3d(0.5, 0.0, 0.2)}) {
+    const Eigen::Vector3d p_CP = X_BC.inverse() * p_BP;
+    ASSERT_NEAR(p_CP.z(), z_table, 1e-12);
+    const Eigen::Vector2d px = Project(K, p_CP);
+    ASSERT_TRUE(px.x() >= 0 && px.x() <= 639 && px.y() >= 0 && px.y() <= 479) << px.transpose();
+    std::vector<float> d(640 * 480, static_cast<float>(z_table));
+    const DepthImageView view{d.data(), 640, 480, 0};
+    // Jaw edges 3 cm either side along x_B: the grasp the image shows.
+    const Eigen::Vector2d a = Project(K, X_BC.inverse() * (p_BP - Eigen::Vector3d(0.03, 0, 0)));
+    const Eigen::Vector2d b = Project(K, X_BC.inverse() * (p_BP + Eigen::Vector3d(0.03, 0, 0)));
+    const Grasp g{px.x(), px.y(), (b - a).norm(), 20, std::atan2(-(b - a).y(), (b - a).x())};
+    const GripperPose pose = GraspToBase(g, view, K, X_BC);
+    EXPECT_LT((pose.X_BG.translation() - p_BP).norm(), 1e-6) << p_BP.transpose();
+    EXPECT_NEAR(pose.opening_m, 0.06, 5e-4) << p_BP.transpose();
+    // Ignoring the lens would put an off-centre grasp millimetres away.
+    if ((p_BP - Eigen::Vector3d(0.5, 0, 0.2)).norm() > 0.1) {
+      EXPECT_GT((GraspToBase(g, view, kK, X_BC).X_BG.translation() - p_BP).norm(), 3e-3);
+    }
+  }
 }
 
 TEST(GraspPose, NoDepthAndWrongSizeAreDataErrors) {

@@ -19,7 +19,7 @@ std::string ErrorOf(const std::function<void()>& f) {
 }
 
 TEST(JsonConfig, IntrinsicsRoundTrip) {
-  const CameraIntrinsics K{600, 601, 320, 240, 640, 480};
+  const CameraIntrinsics K{600, 601, 320, 240, 640, 480, {}};
   const CameraIntrinsics r = IntrinsicsFromJson(IntrinsicsToJson(K));
   EXPECT_EQ(r.fx, 600);
   EXPECT_EQ(r.fy, 601);
@@ -27,7 +27,7 @@ TEST(JsonConfig, IntrinsicsRoundTrip) {
 }
 
 TEST(JsonConfig, IntrinsicsStrictKeys) {
-  nlohmann::json j = IntrinsicsToJson({600, 600, 320, 240, 640, 480});
+  nlohmann::json j = IntrinsicsToJson({600, 600, 320, 240, 640, 480, {}});
   j["fxx"] = 1;
   EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("unknown key \"fxx\""), std::string::npos);
   j.erase("fxx");
@@ -43,6 +43,39 @@ TEST(JsonConfig, IntrinsicsStrictKeys) {
   j["width"] = 640;
   j["fx"] = 0;
   EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("fx"), std::string::npos);
+}
+
+TEST(JsonConfig, IntrinsicsDistortion) {
+  CameraIntrinsics K{600, 601, 320, 240, 640, 480, {}};
+  EXPECT_FALSE(IntrinsicsToJson(K).contains("distortion"));  // written only when there is some
+  for (const std::vector<double>& d : {std::vector<double>{-0.28, 0.09, 0.0012, -0.0008},
+                                       std::vector<double>{-0.28, 0.09, 0.0012, -0.0008, -0.012},
+                                       std::vector<double>{0.59, -2.9, 0.0007, -0.0002, 1.6, 0.47, -2.7, 1.5}}) {
+    K.distortion = d;
+    EXPECT_EQ(IntrinsicsFromJson(IntrinsicsToJson(K)).distortion, d);
+  }
+  nlohmann::json j = IntrinsicsToJson(K);
+  j["distortion"] = {0.1, 0.2, 0.3};
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); })
+                .find("camera intrinsics: key \"distortion\" must hold 4, 5 or 8 numbers"),
+            std::string::npos)
+      << ErrorOf([&] { IntrinsicsFromJson(j); });
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("got 3"), std::string::npos);
+  j["distortion"] = nlohmann::json::array();
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("got 0"), std::string::npos);
+  j["distortion"] = {0.1, 0.2, "0.3", 0.4};
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("\"distortion\" must be an array of numbers"),
+            std::string::npos);
+  j["distortion"] = 0.1;
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("\"distortion\" must be an array of numbers, got 0.1"),
+            std::string::npos);
+  j["distortion"] = nullptr;
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("\"distortion\" must be an array of numbers"),
+            std::string::npos);  // Coefficients that fold the image over (no inverse near its corners) are refused on reading.
+  j["distortion"] = {-5.0, 0.0, 0.0, 0.0};
+  EXPECT_NE(ErrorOf([&] { IntrinsicsFromJson(j); }).find("the distortion cannot be undone at pixel"),
+            std::string::npos)
+      << ErrorOf([&] { IntrinsicsFromJson(j); });
 }
 
 TEST(JsonConfig, GraspStrictKeys) {
@@ -79,7 +112,7 @@ TEST(JsonConfig, HandEyeErrors) {
 }
 
 TEST(JsonConfig, MessagesQuoteValuesShortened) {
-  nlohmann::json j = IntrinsicsToJson({600, 600, 320, 240, 640, 480});
+  nlohmann::json j = IntrinsicsToJson({600, 600, 320, 240, 640, 480, {}});
   j["fx"] = "abc";
   EXPECT_EQ(ErrorOf([&] { IntrinsicsFromJson(j); }), "camera intrinsics: key \"fx\" must be a number, got \"abc\"");
   j["fx"] = std::string(10000, 'x');

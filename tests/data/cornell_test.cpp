@@ -1,6 +1,9 @@
 #include "graspkit/data/cornell.h"
 
+#include <cstdint>
 #include <fstream>
+#include <limits>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -192,6 +195,120 @@ TEST(CornellRead, CorruptAndWrongSizeImages) {
   EXPECT_NE(ErrorOf([&] { ReadDepth(samples[0], cv::Size(640, 480)); }).find("expected 640x480"), std::string::npos);
   cv::imwrite((tmp.path() / "pcd0009d.tiff").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
   EXPECT_NE(ErrorOf([&] { ReadDepth(samples[0]); }).find("float32"), std::string::npos);
+}
+
+TEST(CornellScan, FoldersArePooledAndANameInTwoIsAnError) {
+  test::TempDir tmp;
+  fs::create_directories(tmp.path() / "a");
+  fs::create_directories(tmp.path() / "b");
+  test::WriteSample(tmp.path() / "a", 1, true);
+  test::WriteSample(tmp.path() / "a", 3, true);
+  test::WriteSample(tmp.path() / "b", 2, false);
+  const auto pooled = ScanCornellFolders({tmp.path() / "a", tmp.path() / "b"});
+  ASSERT_EQ(pooled.size(), 3u);
+  EXPECT_EQ(pooled[0].name, "pcd0001");  // folder order, then each folder's
+  EXPECT_EQ(pooled[1].name, "pcd0003");
+  EXPECT_EQ(pooled[2].name, "pcd0002");
+  test::WriteSample(tmp.path() / "b", 3, false);
+  const std::string e = ErrorOf([&] { ScanCornellFolders({tmp.path() / "a", tmp.path() / "b"}); });
+  EXPECT_NE(e.find("pcd0003 appears twice: " + (tmp.path() / "a" / "pcd0003r.png").string() + " and " +
+                   (tmp.path() / "b" / "pcd0003r.png").string()),
+            std::string::npos)
+      << e;
+  EXPECT_NE(ErrorOf([&] { ScanCornellFolders({}); }).find("no Cornell folder"), std::string::npos);
+}
+
+// A 16-bit depth image in millimetres, as RealSense, Azure Kinect and ROS drivers write it.
+TEST(DepthRead, SixteenBitPngNeedsAScale) {
+  test::TempDir tmp;
+  cv::Mat mm(48, 64, CV_16UC1, cv::Scalar(700));
+  mm.at<uint16_t>(5, 7) = 0;        // no reading
+  mm.at<uint16_t>(6, 8) = 65535;    // the largest value
+  mm.at<uint16_t>(10, 20) = 1234;
+  const fs::path png = tmp.path() / "d.png";
+  ASSERT_TRUE(cv::imwrite(png.string(), mm));
+  DepthReadOptions options;
+  options.scale = 0.001;
+  const cv::Mat m = ReadDepthImage(png, cv::Size(64, 48), options);
+  ASSERT_EQ(m.type(), CV_32FC1);
+  EXPECT_FLOAT_EQ(m.at<float>(0, 0), 0.7f);
+  EXPECT_EQ(m.at<float>(5, 7), 0.0f);
+  EXPECT_FLOAT_EQ(m.at<float>(6, 8), 65.535f);
+  EXPECT_FLOAT_EQ(m.at<float>(10, 20), 1.234f);
+  // Without a scale: the message says what to give.
+  EXPECT_EQ(ErrorOf([&] { ReadDepthImage(png); }),
+            png.string() + ": 16-bit depth needs the depth scale (metres per unit, e.g. 0.001 for millimetres)");
+  options.scale_name = "--depth-scale";
+  options.scale = 0;
+  EXPECT_NE(ErrorOf([&] { ReadDepthImage(png, {}, options); }).find("needs --depth-scale"), std::string::npos);
+  // The size is still checked.
+  options.scale = 0.001;
+  EXPECT_NE(ErrorOf([&] { ReadDepthImage(png, cv::Size(640, 480), options); }).find("expected 640x480"),
+            std::string::npos);
+}
+
+TEST(DepthRead, BadScalesAndTypesAreRefused) {
+  test::TempDir tmp;
+  const fs::path png = tmp.path() / "d.png", rgb16 = tmp.path() / "rgb16.png", tiff = tmp.path() / "d.tiff";
+  ASSERT_TRUE(cv::imwrite(png.string(), cv::Mat(4, 4, CV_16UC1, cv::Scalar(700))));
+  ASSERT_TRUE(cv::imwrite(rgb16.string(), cv::Mat(4, 4, CV_16UC3, cv::Scalar(700, 700, 700))));
+  ASSERT_TRUE(cv::imwrite(tiff.string(), cv::Mat(4, 4, CV_32FC1, cv::Scalar(700))));
+  for (const double bad : {-0.001, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    DepthReadOptions options;
+    options.scale = bad;
+    EXPECT_THROW(ReadDepthImage(png, {}, options), std::invalid_argument) << bad;
+  }
+  DepthReadOptions mm;
+  mm.scale = 0.001;
+  const std::string e = ErrorOf([&] { ReadDepthImage(rgb16, {}, mm); });
+  EXPECT_NE(e.find("got 3 channel(s) of 16-bit unsigned"), std::string::npos) << e;
+  // A float image in millimetres with the scale: metres.
+  EXPECT_FLOAT_EQ(ReadDepthImage(tiff, {}, mm).at<float>(1, 1), 0.7f);
+  EXPECT_FLOAT_EQ(ReadDepthImage(tiff).at<float>(1, 1), 700.0f);  // float without one: metres as stored
+}
+
+TEST(DepthCheck, InvalidFractionAndMedian) {
+  cv::Mat d(10, 10, CV_32FC1, cv::Scalar(0.8));
+  d.rowRange(0, 3).setTo(0.0f);                                                // 30 holes
+  d.at<float>(5, 5) = std::numeric_limits<float>::quiet_NaN();                 // + 1
+  d.at<float>(6, 6) = -1.0f;                                                   // + 1
+  d.at<float>(7, 7) = std::numeric_limits<float>::infinity();                  // + 1
+  d.at<float>(8, 8) = 3.0f;
+  const DepthImageStats st = CheckDepthImage(d);
+  EXPECT_EQ(st.pixels, 100);
+  EXPECT_EQ(st.invalid, 33);
+  EXPECT_DOUBLE_EQ(st.invalid_fraction, 0.33);
+  ASSERT_TRUE(st.median_valid_m);
+  EXPECT_NEAR(*st.median_valid_m, 0.8, 1e-6);
+  EXPECT_EQ(CheckDepthPlausible(st, "d.tiff"), "");
+  EXPECT_THROW(CheckDepthImage(cv::Mat()), std::invalid_argument);
+  EXPECT_THROW(CheckDepthImage(cv::Mat(2, 2, CV_16UC1, cv::Scalar(1))), std::invalid_argument);
+}
+
+TEST(DepthCheck, ImplausibleDepthsNameTheMedianAndTheScale) {
+  DepthReadOptions options;
+  options.scale_name = "--depth-scale";
+  // All invalid.
+  const DepthImageStats none = CheckDepthImage(cv::Mat(4, 5, CV_32FC1, cv::Scalar(0)));
+  EXPECT_FALSE(none.median_valid_m);
+  EXPECT_EQ(ErrorOf([&] { CheckDepthPlausible(none, "z.png", options); }),
+            "z.png: no valid depth (all 20 pixels are 0, negative or not finite)");
+  // Millimetres read as metres.
+  const DepthImageStats mm = CheckDepthImage(cv::Mat(4, 5, CV_32FC1, cv::Scalar(523)));
+  EXPECT_EQ(ErrorOf([&] { CheckDepthPlausible(mm, "d.png", options); }),
+            "d.png: median depth 523 m at depth scale 1 (metres per unit): is --depth-scale right? 0.001 would make "
+            "it 0.523 m (0.001 converts millimetres)");
+  // Scaled twice.
+  options.scale = 0.001;
+  const DepthImageStats tiny = CheckDepthImage(cv::Mat(4, 5, CV_32FC1, cv::Scalar(0.0007)));
+  const std::string e = ErrorOf([&] { CheckDepthPlausible(tiny, "d.png", options); });
+  EXPECT_NE(e.find("median depth 0.0007 m at depth scale 0.001"), std::string::npos) << e;
+  EXPECT_NE(e.find("1 would make it 0.7 m"), std::string::npos) << e;
+  // Mostly holes: a warning, not an error.
+  cv::Mat holes(10, 10, CV_32FC1, cv::Scalar(0));
+  holes.rowRange(0, 4).setTo(0.9f);
+  EXPECT_EQ(CheckDepthPlausible(CheckDepthImage(holes), "h.png", options),
+            "h.png: 60% of the 100 depth pixels are 0, negative or not finite; grasps there get no depth");
 }
 
 TEST(CornellId, FromName) {

@@ -19,9 +19,13 @@
 
 namespace graspkit {
 
-/// {"fx", "fy", "cx", "cy", "width", "height"} → intrinsics, validated.
-/// @throws DataError naming the missing, unknown or bad key.
+/// {"fx", "fy", "cx", "cy", "width", "height"} (pixels) and an optional "distortion": an array
+/// of 4, 5 or 8 numbers in OpenCV's order (k1, k2, p1, p2[, k3[, k4, k5, k6]]) → intrinsics,
+/// validated.
+/// @throws DataError naming the missing, unknown or bad key (a distortion array of another
+///   length says how many numbers it held).
 CameraIntrinsics IntrinsicsFromJson(const nlohmann::json& j);
+/// The form IntrinsicsFromJson reads; "distortion" only when K has some.
 nlohmann::json IntrinsicsToJson(const CameraIntrinsics& K);
 
 /// The hand-eye transform X_BC (camera C in base B) as a 4×4 row-major array, either bare

@@ -60,11 +60,37 @@ struct DepthReading {
 DepthReading RobustDepthAt(const DepthImageView& depth, double u, double v,
                            const DepthWindowParams& params = {});
 
-/// Deprojects pixel (u, v) at depth Z: p_C = ((u − cx)/fx · Z, (v − cy)/fy · Z, Z) (eqs 3-4).
-/// @throws std::invalid_argument when Z is not finite and positive.
+/// Applies the lens distortion to normalised image coordinates (x, y) = (X/Z, Y/Z) of an ideal
+/// pinhole camera: OpenCV's model (k1, k2, p1, p2[, k3[, k4, k5, k6]]),
+///   x'' = x·(1 + k1·r² + k2·r⁴ + k3·r⁶) / (1 + k4·r² + k5·r⁴ + k6·r⁶) + 2·p1·x·y + p2·(r² + 2·x²),
+///   y'' = y·(same ratio) + p1·(r² + 2·y²) + 2·p2·x·y,  r² = x² + y².
+/// The identity when K has no distortion.
+/// @throws std::invalid_argument when `xy_ideal` is not finite, or K.distortion has not 0, 4, 5
+///   or 8 coefficients.
+Eigen::Vector2d DistortNormalized(const CameraIntrinsics& K, const Eigen::Vector2d& xy_ideal);
+
+/// The pixel at which the real (distorted) camera sees what an ideal pinhole camera with the same
+/// fx, fy, cx, cy sees at (u, v): DistortNormalized between the two pixel maps. The identity
+/// when K has no distortion.
+/// @throws std::invalid_argument as DistortNormalized (the message names the pixel).
+Eigen::Vector2d DistortPixel(const CameraIntrinsics& K, double u, double v);
+
+/// The inverse of DistortPixel: the pixel an ideal pinhole camera with the same fx, fy, cx, cy
+/// would have seen for the raw pixel (u, v) of the real camera (what cv::undistortPoints
+/// computes, with P = K). Solved by Newton's method from (u, v) to 1e-9 px; the identity when K
+/// has no distortion.
+/// @throws std::invalid_argument when (u, v) is not finite, or the iteration does not converge
+///   there (the distortion model folds over or diverges at that pixel; the message names it).
+Eigen::Vector2d UndistortPixel(const CameraIntrinsics& K, double u, double v);
+
+/// Deprojects the raw pixel (u, v) at depth Z: with (u', v') = UndistortPixel(K, u, v) (the
+/// identity without distortion), p_C = ((u' − cx)/fx · Z, (v' − cy)/fy · Z, Z) (eqs 3-4).
+/// @throws std::invalid_argument when Z is not finite and positive, or as UndistortPixel.
 Eigen::Vector3d Deproject(const CameraIntrinsics& K, double u, double v, double z_m);
 
-/// Projects a point in the camera frame to a pixel. @pre p_C.z() > 0.
+/// Projects a point in the camera frame to the raw pixel of the real camera: the ideal pixel
+/// (fx·X/Z + cx, fy·Y/Z + cy) with the lens distortion applied (DistortNormalized). The inverse
+/// of Deproject at the point's Z. @pre p_C.z() > 0.
 /// @throws std::invalid_argument when the point is not in front of the camera.
 Eigen::Vector2d Project(const CameraIntrinsics& K, const Eigen::Vector3d& p_C);
 

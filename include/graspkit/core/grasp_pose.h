@@ -16,7 +16,9 @@ namespace graspkit {
 struct GripperPose {
   Eigen::Isometry3d X_BG = Eigen::Isometry3d::Identity();  ///< Gripper frame G in base B.
   Eigen::Isometry3d X_CG = Eigen::Isometry3d::Identity();  ///< Gripper frame G in camera C.
-  double opening_m = 0.0;   ///< Jaw opening, metres: w·Z/f along the opening direction (w·Z/fx when fx = fy).
+  /// Jaw opening, metres: w·Z/f along the opening direction (w·Z/fx when fx = fy); with lens
+  /// distortion, the distance between the deprojected midpoints of the two jaw edges at Z.
+  double opening_m = 0.0;
   double jaw_m = 0.0;       ///< Jaw (plate) extent, metres, likewise from h.
   double depth_m = 0.0;     ///< Z used for the deprojection, metres.
   int depth_valid_pixels = 0;  ///< How many valid pixels the robust depth used.

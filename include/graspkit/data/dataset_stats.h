@@ -34,8 +34,9 @@ CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples);
 /// Top-1 scoring of predictions (sample name → ranked grasps) against the samples' labels with
 /// the rectangle metric (ScoreTop1): every sample is scored, and one without a prediction (or
 /// with an empty list) counts as wrong, so leaving out the hard images cannot raise the score.
+/// `samples` may pool several folders (ScanCornellFolders).
 /// @throws DataError naming `what` when a prediction names a sample that is not among `samples`,
-///   or a label file cannot be read.
+///   when two samples share a name (naming both images), or a label file cannot be read.
 RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vector<Grasp>>& predictions,
                                             const std::vector<CornellSample>& samples, const std::string& what);
 

@@ -15,7 +15,7 @@ namespace graspkit {
 
 /// The table is the base frame's z = 0 plane; the camera looks straight down from above it.
 struct SyntheticSceneParams {
-  CameraIntrinsics camera{615.0, 615.0, 320.0, 240.0, 640, 480};  ///< RealSense-D435-like.
+  CameraIntrinsics camera{615.0, 615.0, 320.0, 240.0, 640, 480, {}};  ///< RealSense-D435-like.
   Eigen::Vector3d p_BC{0.50, 0.0, 0.80};   ///< Camera origin in the base frame, metres.
   Eigen::Vector3d p_BO{0.52, 0.06, 0.0};   ///< Box centre on the table (base frame), metres.
   double box_yaw_rad = 0.5;                ///< Box yaw about +z_B.
