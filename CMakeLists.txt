@@ -27,7 +27,7 @@ option(GRASPKIT_WITH_NETS "Build the LibTorch grasp detector (graspkit::nets) an
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 if(GRASPKIT_WITH_VISION)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 endif()
 set(GRASPKIT_HAS_SIM 0)
 if(GRASPKIT_WITH_SIM)

@@ -63,12 +63,26 @@ if(GRASPKIT_WITH_VISION)
     vision/image_view.cpp
     vision/synthetic_scene.cpp)
   target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc PRIVATE opencv_imgcodecs)
+
+  # calibration: camera intrinsics and hand-eye from chessboard views (OpenCV calib3d), the
+  # board and poses.json readers on the strict-JSON engine.
+  graspkit_library(calibration
+    calibration/board.cpp
+    calibration/board_pose.cpp
+    calibration/chessboard.cpp
+    calibration/hand_eye.cpp
+    calibration/intrinsics_calibration.cpp
+    calibration/robot_poses.cpp)
+  target_link_libraries(graspkit_calibration PUBLIC graspkit::core graspkit::config opencv_core opencv_calib3d
+                        PRIVATE opencv_imgproc nlohmann_json::nlohmann_json)
 endif()
 
 # sim: the MuJoCo 2.2.2 work cell (scene, headless EGL rendering, grasp trials). MuJoCo + EGL,
 # no OpenCV.
 if(GRASPKIT_HAS_SIM)
   graspkit_library(sim
+    sim/calibration_board.cpp
+    sim/calibration_views.cpp
     sim/grasp_source.cpp
     sim/grasp_trial.cpp
     sim/objects.cpp
@@ -131,13 +145,14 @@ endif()
 # sim::FrameDetector (sim trials --detector). Its own small target, so that graspkit::sim links
 # no network, OpenCV nor JSON, and graspkit::nets no simulator.
 if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
-  set(_sim_detector_sources sim_detector/frame_image.cpp sim_detector/sim_json.cpp)
+  set(_sim_detector_sources sim_detector/calibration_folder.cpp sim_detector/calibration_study.cpp
+                            sim_detector/frame_image.cpp sim_detector/sim_json.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _sim_detector_sources sim_detector/nets_frame_detector.cpp)
   endif()
   graspkit_library(sim_detector ${_sim_detector_sources})
   target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core nlohmann_json::nlohmann_json
-                        PRIVATE graspkit::config graspkit::vision)
+                        PRIVATE graspkit::config graspkit::vision graspkit::calibration)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets)
   endif()

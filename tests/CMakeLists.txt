@@ -43,11 +43,24 @@ if(GRASPKIT_WITH_VISION)
       data/cornell_test.cpp
       data/dataset_stats_test.cpp
       data/splits_test.cpp
+      vision/distortion_test.cpp
       vision/draw_test.cpp
-    LIBS graspkit::data graspkit::vision)
+    LIBS graspkit::data graspkit::vision opencv_calib3d)
+
+  graspkit_test_binary(calibration_tests SOURCES
+      calibration/board_pose_test.cpp
+      calibration/board_test.cpp
+      calibration/chessboard_test.cpp
+      calibration/hand_eye_test.cpp
+      calibration/intrinsics_calibration_test.cpp
+      calibration/robot_poses_test.cpp
+    LIBS graspkit::calibration)
 
   graspkit_test_binary(cli_tests SOURCES
+      cli/calibrate_cli_test.cpp
+      cli/calibration_sim_cli_test.cpp
       cli/compare_cli_test.cpp
+      cli/depth_cli_test.cpp
       cli/foundation_cli_test.cpp
       cli/ik_cli_test.cpp
       cli/interrupt_cli_test.cpp
@@ -105,10 +118,17 @@ set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
 # The MuJoCo simulation layer (its assets-dependent tests skip when ../shared is absent).
 if(TARGET graspkit::sim)
   graspkit_test_binary(sim_tests SOURCES
+      sim/calibration_views_test.cpp
       sim/experiments_test.cpp
       sim/grasp_trial_test.cpp
       sim/trials_result_test.cpp
       sim/renderer_test.cpp
       sim/scene_test.cpp
     LIBS graspkit::sim)
+  # Calibrating from the simulator's views against its truth (issue 15).
+  if(TARGET graspkit::sim_detector AND TARGET graspkit::calibration)
+    graspkit_test_binary(calibration_sim_tests SOURCES
+        sim/calibration_end_to_end_test.cpp
+      LIBS graspkit::sim_detector graspkit::calibration)
+  endif()
 endif()

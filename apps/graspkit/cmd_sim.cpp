@@ -208,6 +208,7 @@ void RegisterSim(CLI::App& app) {
   RegisterTorque(*cmd);
   RegisterSimTrials(*cmd);
   RegisterRender(*cmd);
+  RegisterSimCalibration(*cmd);
 }
 
 #else

@@ -36,6 +36,7 @@ void RegisterSim(CLI::App& app);         // sim torque | trials | render
 void RegisterNets(CLI::App& app);        // train | eval | detect | compare
 void RegisterDetect(CLI::App& app);      // detect (cmd_detect.cpp; called by RegisterNets)
 void RegisterCompare(CLI::App& app);     // compare (cmd_compare.cpp; called by RegisterNets)
+void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd_calibrate*.cpp)
 
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);
@@ -96,6 +97,7 @@ struct CellOpts {
 void AddCellOptions(CLI::App* cmd, CellOpts& o);
 sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError when --assets is not a folder
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
+void RegisterSimCalibration(CLI::App& sim_cmd);  // cmd_sim_calibration.cpp
 #endif
 
 }  // namespace graspkit::cli

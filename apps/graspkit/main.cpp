@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   graspkit::cli::RegisterScore(app);
   graspkit::cli::RegisterPose(app);
   graspkit::cli::RegisterKinematics(app);
+  graspkit::cli::RegisterCalibrate(app);
   graspkit::cli::RegisterBench(app);
   graspkit::cli::RegisterNets(app);
   graspkit::cli::RegisterSim(app);

@@ -165,6 +165,7 @@ void WriteArm(std::ostringstream& os, const SceneParams& p, double tcp_z) {
     }
     os << in << "</body>\n";
   }
+  if (p.board) internal::WriteHeldBoard(os, *p.board, in);
   for (int i = 6; i >= 1; --i) {
     indent.resize(indent.size() - 2);
     os << indent << "</body>\n";
@@ -228,6 +229,11 @@ void SceneParams::Validate() const {
                      gripper.pad_length_m);
   GRASPKIT_CHECK_ARG(std::isfinite(timestep_s) && timestep_s > 0 && timestep_s <= 0.01,
                      "timestep must be in (0, 0.01] s, got ", timestep_s);
+  if (board) {
+    board->Validate();
+    GRASPKIT_CHECK_ARG(fidelity == SceneFidelity::kPrimitive,
+                       "the held chessboard is built for the primitive cell only");
+  }
   if (fidelity == SceneFidelity::kHighFidelity) {
     GRASPKIT_CHECK_ARG(!asset_dir.empty(),
                        "high-fidelity scene needs the asset folder (shared/assets/mujoco)");
@@ -257,8 +263,11 @@ void WriteHeader(std::ostringstream& os, const SceneParams& p) {
   os << "  <option timestep=\"" << Num(p.timestep_s)
      << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"10\" iterations=\"50\" tolerance=\"1e-10\"/>\n";
   os << "  <size njmax=\"600\" nconmax=\"200\" nstack=\"1000000\"/>\n";
+  // Calibration views are antialiased (8 samples), as a real lens and sensor blur an edge: with
+  // hard pixel edges the corners come out 0.27 px RMS from the truth and the principal point
+  // 3 px off; antialiased, 0.09 px. The other scenes keep the renders the detector was run on.
   os << "  <visual>\n    <global offwidth=\"" << K.width << "\" offheight=\"" << K.height << "\"/>\n"
-     << "    <quality offsamples=\"0\" shadowsize=\"2048\"/>\n"
+     << "    <quality offsamples=\"" << (p.board ? 8 : 0) << "\" shadowsize=\"2048\"/>\n"
      << "    <map znear=\"0.01\" zfar=\"10\"/>\n"
      << "    <headlight ambient=\"0.3 0.3 0.3\" diffuse=\"0.3 0.3 0.3\" specular=\"0.1 0.1 0.1\"/>\n"
      << "  </visual>\n";
@@ -363,8 +372,9 @@ std::string BuildSceneXml(const SceneParams& p) {
      << "    <material name=\"ur_blue\" rgba=\"0.35 0.55 0.75 1\" specular=\"0.4\"/>\n"
      << "    <material name=\"gripper_dark\" rgba=\"0.12 0.12 0.13 1\"/>\n"
      << "    <material name=\"gripper_grey\" rgba=\"0.5 0.5 0.52 1\"/>\n"
-     << "    <material name=\"pad\" rgba=\"0.05 0.05 0.05 1\"/>\n"
-     << "  </asset>\n";
+     << "    <material name=\"pad\" rgba=\"0.05 0.05 0.05 1\"/>\n";
+  if (p.board) internal::WriteBoardMaterials(os);
+  os << "  </asset>\n";
   os << "  <worldbody>\n";
   internal::WriteCellWorld(os, p);
   os << "    <geom name=\"base\" class=\"arm\" type=\"cylinder\" size=\"0.075\" fromto=\"0 0 0 0 0 0.04\""

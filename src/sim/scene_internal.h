@@ -28,6 +28,9 @@ void WritePrimitiveObject(std::ostringstream& os, const ObjectPlacement& o, cons
 void WritePlatformAndObjects(std::ostringstream& os, const SceneParams& p, const ObjectWriter& write_object,
                              const std::map<std::string, double>& z_offsets);
 void WriteSensors(std::ostringstream& os);
+// The held chessboard's geoms in the flange body, and its materials (calibration_board.cpp).
+void WriteHeldBoard(std::ostringstream& os, const HeldChessboard& board, const std::string& indent);
+void WriteBoardMaterials(std::ostringstream& os);
 
 // Makes MuJoCo report instead of exiting: from then on mju_error throws DataError ("MuJoCo
 // error: ...") and warnings are only counted (mjData::warning), never printed. Installs both

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include <graspkit/calibration/hand_eye.h>
 #include <graspkit/config/json_config.h>
 #include <graspkit/core/camera.h>
 #include <graspkit/core/rotated_iou.h>
@@ -22,11 +23,13 @@ int main() {
     ok = ok && c;
   };
   const graspkit::Grasp g{320, 240, 40, 20, 0.3};
-  const graspkit::CameraIntrinsics K{600, 600, 320, 240, 640, 480};
+  const graspkit::CameraIntrinsics K{600, 600, 320, 240, 640, 480, {}};
   check(std::abs(graspkit::RotatedIoU(g, g) - 1.0) < 1e-9, "core: RotatedIoU");
   check(std::abs(graspkit::Deproject(K, 320, 240, 0.7).z() - 0.7) < 1e-12, "core: Deproject");
   check(graspkit::Median({3, 1, 2}) == 2.0, "core: Median");
   check(graspkit::IntrinsicsToJson(K).at("fx") == 600.0, "config: IntrinsicsToJson");
+  check(graspkit::calibration::ParseHandEyeMethod("park") == graspkit::calibration::HandEyeMethod::kPark,
+        "calibration: ParseHandEyeMethod");
   check(graspkit::MakeFolds({1, 2, 3, 4}, 2, graspkit::SplitKind::kImageWise).size() == 2, "data: MakeFolds");
   const graspkit::SyntheticScene scene = graspkit::MakeSyntheticScene();
   check(scene.rgb.cols == 640, "vision: MakeSyntheticScene");

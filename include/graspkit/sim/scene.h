@@ -57,6 +57,31 @@ struct ObjectPlacement {
   bool fixed = false;
 };
 
+/// A calibration chessboard held by the gripper, for eye-to-hand hand-eye calibration (the
+/// paper's set-up: the camera fixed above the table). A white plate with (cols + 1) × (rows + 1)
+/// squares, square (a, b) black when a + b is even, its face towards +z_F, `standoff_m` beyond
+/// the flange (past the fingertips, on a post between the fingers). Visual only: it collides
+/// with nothing.
+///
+/// Board frame M (graspkit/calibration/board.h): inner corner (i, j) at p_M = (i·s, j·s, 0),
+/// the lower-right corner of square (i, j); z_M points into the board, so z_M = −z_F.
+struct HeldChessboard {
+  int cols = 9;              ///< Inner corners along x_M. @pre in [2, 30].
+  int rows = 6;              ///< Inner corners along y_M. @pre in [2, 30].
+  double square_m = 0.02;    ///< Square side. @pre in [0.005, 0.1].
+  double margin_m = 0.02;    ///< White border around the squares. @pre in [0.005, 0.1].
+  double standoff_m = 0.13;  ///< Face centre beyond the flange along z_F. @pre in [0.12, 0.5].
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+  /// The board frame M in the flange frame F.
+  Eigen::Isometry3d X_FM() const;
+  /// The centre of the board's face in M.
+  Eigen::Vector3d p_MCentre() const;
+  /// Half extents of the white plate along x_M, y_M, metres.
+  Eigen::Vector2d half_size_m() const;
+};
+
 /// Which models make up the scene.
 enum class SceneFidelity {
   kPrimitive,     ///< The project's own: DH capsule arm, two-finger gripper, primitive objects.
@@ -68,13 +93,15 @@ struct SceneParams {
   /// The arm (its DH table shapes the MJCF arm). High fidelity uses RobotModel::Ur5e().
   RobotModel robot = RobotModel::Ur5();
   /// Overhead camera intrinsics. MuJoCo 2.2.2 renders square pixels only. @pre fx == fy.
-  CameraIntrinsics camera{615.0, 615.0, 320.0, 240.0, 640, 480};
+  CameraIntrinsics camera{615.0, 615.0, 320.0, 240.0, 640, 480, {}};
   double camera_height_m = 0.70;  ///< Optical centre above the platform top. @pre > 0.1.
   /// Camera position offset from the point above the platform centre (x_B, y_B), metres.
   Eigen::Vector2d camera_offset_m{0.0, 0.0};
   PlatformParams platform;
   GripperParams gripper;
   std::vector<ObjectPlacement> objects;
+  /// A chessboard held by the gripper (`sim calibration-views`). Primitive fidelity only.
+  std::optional<HeldChessboard> board;
   double timestep_s = 0.002;  ///< @pre in (0, 0.01].
   SceneFidelity fidelity = SceneFidelity::kPrimitive;
   /// The folder holding `menagerie/` and `ycb/` (shared/assets/mujoco). High fidelity only.

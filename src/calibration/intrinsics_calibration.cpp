@@ -1,0 +1,118 @@
+#include "graspkit/calibration/intrinsics_calibration.h"
+
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+
+#include "graspkit/core/error.h"
+
+namespace graspkit::calibration {
+namespace {
+
+int CalibrationFlags(DistortionModel model) {
+  switch (model) {
+    case DistortionModel::kNone:
+      return cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
+    case DistortionModel::kFour:
+      return cv::CALIB_FIX_K3;
+    case DistortionModel::kFive:
+      return 0;
+    case DistortionModel::kRational:
+      return cv::CALIB_RATIONAL_MODEL;
+  }
+  return 0;
+}
+
+int CoefficientCount(DistortionModel model) {
+  switch (model) {
+    case DistortionModel::kNone:
+      return 0;
+    case DistortionModel::kFour:
+      return 4;
+    case DistortionModel::kFive:
+      return 5;
+    case DistortionModel::kRational:
+      return 8;
+  }
+  return 0;
+}
+
+std::string RejectedList(const std::vector<RejectedView>& rejected) {
+  std::string s;
+  for (size_t i = 0; i < rejected.size() && i < 5; ++i) {
+    s += (i ? "; " : "") + rejected[i].name + ": " + rejected[i].reason;
+  }
+  if (rejected.size() > 5) s += "; and " + std::to_string(rejected.size() - 5) + " more";
+  return s;
+}
+
+}  // namespace
+
+IntrinsicsCalibration CalibrateIntrinsics(const std::vector<BoardObservation>& views, cv::Size image_size,
+                                          const ChessboardSpec& board, const IntrinsicsParams& params) {
+  board.Validate();
+  GRASPKIT_CHECK_ARG(params.min_views >= 3, "intrinsics min_views must be >= 3, got ", params.min_views);
+  GRASPKIT_CHECK_ARG(image_size.width > 0 && image_size.height > 0, "image size must be positive, got ",
+                     image_size.width, "x", image_size.height);
+  GRASPKIT_CHECK_DATA(static_cast<int>(views.size()) >= params.min_views,
+                      "intrinsics calibration needs at least ", params.min_views,
+                      " views with the board found, got ", views.size());
+  std::vector<cv::Point3f> object;
+  for (const Eigen::Vector3d& p : BoardCornerPositions(board)) object.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> image_points;
+  for (const BoardObservation& v : views) {
+    GRASPKIT_CHECK_ARG(static_cast<int>(v.corners.size()) == board.corner_count(), "view ", v.name, " holds ",
+                       v.corners.size(), " corners, expected ", board.corner_count());
+    object_points.push_back(object);
+    image_points.push_back(v.corners);
+  }
+  cv::Mat camera_matrix, dist;
+  std::vector<cv::Mat> rvecs, tvecs;
+  const int n = CoefficientCount(params.distortion);
+  IntrinsicsCalibration out;
+  out.rms_px =
+      cv::calibrateCamera(object_points, image_points, image_size, camera_matrix, dist, rvecs, tvecs,
+                          CalibrationFlags(params.distortion),
+                          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+  CameraIntrinsics& K = out.K;
+  K.fx = camera_matrix.at<double>(0, 0);
+  K.fy = camera_matrix.at<double>(1, 1);
+  K.cx = camera_matrix.at<double>(0, 2);
+  K.cy = camera_matrix.at<double>(1, 2);
+  K.width = image_size.width;
+  K.height = image_size.height;
+  dist = dist.reshape(1, 1);
+  for (int i = 0; i < n; ++i) K.distortion.push_back(i < dist.cols ? dist.at<double>(0, i) : 0.0);
+  GRASPKIT_CHECK_DATA(std::isfinite(out.rms_px) && K.fx > 0 && K.fy > 0,
+                      "intrinsics calibration diverged (fx ", K.fx, ", fy ", K.fy, ", RMS ", out.rms_px,
+                      " px)");
+  for (size_t v = 0; v < views.size(); ++v) {
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(object, rvecs[v], tvecs[v], camera_matrix, dist, projected);
+    double sum = 0;
+    for (size_t k = 0; k < projected.size(); ++k) {
+      const cv::Point2f d = projected[k] - views[v].corners[k];
+      sum += d.dot(d);
+    }
+    out.views.push_back({views[v].name, std::sqrt(sum / projected.size())});
+  }
+  return out;
+}
+
+IntrinsicsCalibration CalibrateIntrinsics(const std::vector<NamedImage>& images, const ChessboardSpec& board,
+                                          const IntrinsicsParams& params) {
+  BoardObservations seen = FindChessboards(images, board);
+  if (static_cast<int>(seen.found.size()) < params.min_views) {
+    throw DataError(internal::Concat("intrinsics calibration needs at least ", params.min_views,
+                                     " views with the board found, got ", seen.found.size(), " of ",
+                                     images.size(),
+                                     seen.rejected.empty() ? "" : " (" + RejectedList(seen.rejected) + ")"));
+  }
+  IntrinsicsCalibration out = CalibrateIntrinsics(seen.found, seen.image_size, board, params);
+  out.rejected = std::move(seen.rejected);
+  out.orientation_ambiguous = seen.orientation_ambiguous;
+  return out;
+}
+
+}  // namespace graspkit::calibration

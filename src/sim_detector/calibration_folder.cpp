@@ -1,0 +1,40 @@
+#include "graspkit/sim_detector/calibration_folder.h"
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "graspkit/calibration/board.h"
+#include "graspkit/calibration/robot_poses.h"
+#include "graspkit/config/json_config.h"
+#include "graspkit/core/file_io.h"
+#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/vision/image_io.h"
+
+namespace graspkit::sim {
+
+std::vector<std::filesystem::path> WriteCalibrationViewFolder(const std::filesystem::path& dir,
+                                                              const CalibrationViewSet& set) {
+  std::filesystem::create_directories(dir / "truth");
+  std::vector<std::filesystem::path> written;
+  std::vector<calibration::RobotPoseView> poses;
+  for (size_t i = 0; i < set.views.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "view_%03zu.png", i);
+    WriteImageAtomic(dir / name, BgrImageOf(set.views[i].frame));
+    written.push_back(dir / name);
+    poses.push_back({name, set.views[i].X_BF, set.views[i].q});
+  }
+  const auto write = [&](const std::filesystem::path& path, const nlohmann::json& j) {
+    WriteFileAtomic(path, j.dump(2) + "\n");
+    written.push_back(path);
+  };
+  write(dir / "poses.json", calibration::RobotPosesToJson(poses, set.robot));
+  write(dir / "board.json", calibration::ChessboardToJson({set.board.cols, set.board.rows, set.board.square_m}));
+  write(dir / "truth" / "camera.json", IntrinsicsToJson(set.camera));
+  write(dir / "truth" / "X_BC.json", HandEyeToJson(set.X_BC));
+  write(dir / "truth" / "X_FM.json", {{"X_FM", HandEyeToJson(set.X_FM)["X_BC"]}});
+  return written;
+}
+
+}  // namespace graspkit::sim
