@@ -8,20 +8,12 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include "error_of.h"
 
 namespace graspkit::bench {
 namespace {
 
-template <typename F>
-std::string InvalidArgumentMessage(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected std::invalid_argument";
-  return "";
-}
+using test::ErrorOf;
 
 IkBenchParams Small(std::vector<IkBenchSolver> solvers, int n = 8) {
   IkBenchParams p;
@@ -38,7 +30,7 @@ TEST(IkBenchSolver, NamesRoundTripAndUnknownNamesThrow) {
   EXPECT_EQ(names, (std::vector<std::string>{"analytic", "ga-newton", "ga", "newton", "kdl-nr-jl",
                                              "kdl-nr-jl-restarts"}));
   for (const IkBenchSolver s : AllIkBenchSolvers()) EXPECT_EQ(ParseIkBenchSolver(ToString(s)), s);
-  const std::string msg = InvalidArgumentMessage([] { ParseIkBenchSolver("fast"); });
+  const std::string msg = ErrorOf<std::invalid_argument>([] { ParseIkBenchSolver("fast"); });
   EXPECT_NE(msg.find("\"fast\""), std::string::npos) << msg;
   EXPECT_NE(msg.find("kdl-nr-jl-restarts"), std::string::npos) << msg;
   EXPECT_TRUE(NeedsKdl(IkBenchSolver::kKdlNrJl));
@@ -48,22 +40,22 @@ TEST(IkBenchSolver, NamesRoundTripAndUnknownNamesThrow) {
 TEST(IkBench, InvalidParamsThrowNamingTheField) {
   IkBenchParams p = Small({IkBenchSolver::kAnalytic});
   p.n = 0;
-  EXPECT_NE(InvalidArgumentMessage([&] { RunIkBench(p); }).find("n must be >= 1"), std::string::npos);
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { RunIkBench(p); }).find("n must be >= 1"), std::string::npos);
   p = Small({IkBenchSolver::kAnalytic});
   p.max_rounds = 0;
-  EXPECT_NE(InvalidArgumentMessage([&] { RunIkBench(p); }).find("max_rounds"), std::string::npos);
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { RunIkBench(p); }).find("max_rounds"), std::string::npos);
   p = Small({IkBenchSolver::kAnalytic});
   p.kdl_budget_ms = 0;
-  EXPECT_NE(InvalidArgumentMessage([&] { RunIkBench(p); }).find("kdl_budget_ms"), std::string::npos);
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { RunIkBench(p); }).find("kdl_budget_ms"), std::string::npos);
   p = Small({IkBenchSolver::kAnalytic});
   p.tabu_radius_rad = -1;
-  EXPECT_NE(InvalidArgumentMessage([&] { RunIkBench(p); }).find("tabu_radius_rad"), std::string::npos);
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { RunIkBench(p); }).find("tabu_radius_rad"), std::string::npos);
   p = Small({IkBenchSolver::kAnalytic, IkBenchSolver::kGa});
   p.record_convergence = true;
-  EXPECT_NE(InvalidArgumentMessage([&] { RunIkBench(p); }).find("ga and ga-newton"), std::string::npos);
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { RunIkBench(p); }).find("ga and ga-newton"), std::string::npos);
   if (!HasKdl()) {
     p = Small({IkBenchSolver::kKdlNrJl});
-    EXPECT_NE(InvalidArgumentMessage([&] { RunIkBench(p); }).find("needs KDL"), std::string::npos);
+    EXPECT_NE(ErrorOf<std::invalid_argument>([&] { RunIkBench(p); }).find("needs KDL"), std::string::npos);
   }
 }
 

@@ -4,19 +4,12 @@
 #include <nlohmann/json.hpp>
 
 #include "graspkit/core/error.h"
+#include "error_of.h"
 
 namespace graspkit::calibration {
 namespace {
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::ErrorOf;
 
 TEST(ChessboardSpec, ValidateNamesTheBadField) {
   EXPECT_NO_THROW((ChessboardSpec{9, 6, 0.025}.Validate()));

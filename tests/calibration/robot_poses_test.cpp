@@ -6,21 +6,14 @@
 
 #include "graspkit/calibration/hand_eye.h"
 #include "graspkit/core/error.h"
+#include "error_of.h"
 
 namespace graspkit::calibration {
 namespace {
 
-using nlohmann::json;
+using test::ErrorOf;
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using nlohmann::json;
 
 json Views(json views, const std::string& robot = "") {
   json j = {{"views", std::move(views)}};

@@ -5,19 +5,12 @@
 
 #include "graspkit/core/error.h"
 #include "graspkit/core/text.h"
+#include "error_of.h"
 
 namespace graspkit::config {
 namespace {
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 int ParseColour(const std::string& name) {
   if (name == "red") return 1;
@@ -57,11 +50,11 @@ TEST(StrictJson, UnknownKeyIsNamed) {
   const nlohmann::json j = {{"fx", 1}, {"fxx", 2}};
   ObjectReader r(j, "camera.json");
   r.Number("fx");
-  EXPECT_EQ(ErrorOf([&] { r.Finish(); }), "camera.json: unknown key \"fxx\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Finish(); }), "camera.json: unknown key \"fxx\"");
   // Has() does not count as reading.
   ObjectReader r2(j, "camera.json");
   EXPECT_TRUE(r2.Has("fx"));
-  EXPECT_EQ(ErrorOf([&] { r2.Finish(); }), "camera.json: unknown keys \"fx\", \"fxx\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r2.Finish(); }), "camera.json: unknown keys \"fx\", \"fxx\"");
 }
 
 TEST(StrictJson, MissingKeysAreCollected) {
@@ -71,21 +64,21 @@ TEST(StrictJson, MissingKeysAreCollected) {
   r.Number("fy");
   r.Integer("width");
   EXPECT_EQ(r.Find("cy", ObjectReader::kOptional), nullptr);  // optional: not missing
-  EXPECT_EQ(ErrorOf([&] { r.Finish(); }), "camera.json: missing keys \"fx\", \"width\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Finish(); }), "camera.json: missing keys \"fx\", \"width\"");
 }
 
 TEST(StrictJson, MisspeltKeyIsUnknownAndMissingInOneLine) {
   const nlohmann::json j = {{"theta", 0}};
   ObjectReader r(j, "grasp");
   r.Number("theta_deg");
-  EXPECT_EQ(ErrorOf([&] { r.Finish(); }), "grasp: unknown key \"theta\"; missing key \"theta_deg\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Finish(); }), "grasp: unknown key \"theta\"; missing key \"theta_deg\"");
 }
 
 TEST(StrictJson, ManyUnknownKeysAreCounted) {
   nlohmann::json j = nlohmann::json::object();
   for (int k = 0; k < 1000; ++k) j["k" + std::to_string(1000 + k)] = k;
   ObjectReader r(j, "t");
-  const std::string e = ErrorOf([&] { r.Finish(); });
+  const std::string e = ErrorOf<DataError>([&] { r.Finish(); });
   EXPECT_EQ(e, "t: unknown keys \"k1000\", \"k1001\", \"k1002\", \"k1003\", \"k1004\" and 995 more");
 }
 
@@ -99,18 +92,18 @@ TEST(StrictJson, WrongTypeNamesKeyAndValue) {
   bool b;
   std::string s;
   std::vector<double> v;
-  EXPECT_EQ(ErrorOf([&] { r.Read("fx", d); }), "camera.json: key \"fx\" must be a number, got \"abc\"");
-  EXPECT_EQ(ErrorOf([&] { r.Read("w", i); }), "camera.json: key \"w\" must be an integer, got 640.5");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("fx", d); }), "camera.json: key \"fx\" must be a number, got \"abc\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("w", i); }), "camera.json: key \"w\" must be an integer, got 640.5");
   // 2^32 + 640 must not wrap to 640, nor 2^64 − 1 to −1.
-  EXPECT_EQ(ErrorOf([&] { r.Read("big", i); }), "camera.json: key \"big\" is out of range, got 4294967936");
-  EXPECT_NE(ErrorOf([&] { r.Read("max", i); }).find("is out of range"), std::string::npos);
-  EXPECT_EQ(ErrorOf([&] { r.Read("seed", u); }), "camera.json: key \"seed\" must be a non-negative integer, got -1");
-  EXPECT_EQ(ErrorOf([&] { r.Read("b", b); }), "camera.json: key \"b\" must be true or false, got 1");
-  EXPECT_EQ(ErrorOf([&] { r.Read("s", s); }), "camera.json: key \"s\" must be a string, got 2");
-  EXPECT_EQ(ErrorOf([&] { r.Read("v", v); }), "camera.json: key \"v\" must be an array of numbers, got [1,\"x\"]");
-  EXPECT_EQ(ErrorOf([&] { AsEnum(j.at("c"), r.Where("c"), ParseColour); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("big", i); }), "camera.json: key \"big\" is out of range, got 4294967936");
+  EXPECT_NE(ErrorOf<DataError>([&] { r.Read("max", i); }).find("is out of range"), std::string::npos);
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("seed", u); }), "camera.json: key \"seed\" must be a non-negative integer, got -1");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("b", b); }), "camera.json: key \"b\" must be true or false, got 1");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("s", s); }), "camera.json: key \"s\" must be a string, got 2");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Read("v", v); }), "camera.json: key \"v\" must be an array of numbers, got [1,\"x\"]");
+  EXPECT_EQ(ErrorOf<DataError>([&] { AsEnum(j.at("c"), r.Where("c"), ParseColour); }),
             "camera.json: key \"c\": colour: expected \"red\", got \"blue\"");
-  EXPECT_EQ(ErrorOf([] { ObjectReader(nlohmann::json::array({1, 2}), "m.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ObjectReader(nlohmann::json::array({1, 2}), "m.json"); }),
             "m.json: expected a JSON object, got [1,2]");
 }
 
@@ -153,13 +146,13 @@ TEST(StrictJson, SummaryOfDeepValuesIsBounded) {
   nlohmann::json j = nlohmann::json::object();
   j["fx"] = std::move(deep);  // moved: a copy would recurse too
   ObjectReader r(j, "camera.json");
-  EXPECT_EQ(ErrorOf([&] { r.Number("fx"); }), "camera.json: key \"fx\" must be a number, got [[[[...]]]]");
+  EXPECT_EQ(ErrorOf<DataError>([&] { r.Number("fx"); }), "camera.json: key \"fx\" must be a number, got [[[[...]]]]");
 }
 
 TEST(StrictJson, ParseJsonNamesTheSource) {
   EXPECT_EQ(ParseJson("{\"a\": 1}", "x.json").at("a"), 1);
-  EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": ", "cam.json"); }).find("cam.json: invalid JSON at byte "), std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseJson("{\"a\": 1e400}", "cam.json"); }).find("cam.json: invalid JSON"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([] { ParseJson("{\"a\": ", "cam.json"); }).find("cam.json: invalid JSON at byte "), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([] { ParseJson("{\"a\": 1e400}", "cam.json"); }).find("cam.json: invalid JSON"), std::string::npos);
 }
 
 TEST(StrictJson, ParseJsonRejectsDeepNestingBeforeRecursing) {
@@ -172,23 +165,23 @@ TEST(StrictJson, ParseJsonRejectsDeepNestingBeforeRecursing) {
   };
   EXPECT_NO_THROW(ParseJson(nested(kMaxJsonDepth, "[", "]"), "ok.json"));
   EXPECT_NO_THROW(ParseJson(nested(kMaxJsonDepth, "{\"a\":", "}"), "ok.json"));
-  EXPECT_EQ(ErrorOf([&] { ParseJson(nested(kMaxJsonDepth + 1, "[", "]"), "deep.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { ParseJson(nested(kMaxJsonDepth + 1, "[", "]"), "deep.json"); }),
             "deep.json: JSON nested deeper than 200 levels");
-  EXPECT_EQ(ErrorOf([&] { ParseJson(nested(kMaxJsonDepth + 1, "{\"a\":", "}"), "deep.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { ParseJson(nested(kMaxJsonDepth + 1, "{\"a\":", "}"), "deep.json"); }),
             "deep.json: JSON nested deeper than 200 levels");
   // 100k deep, closed or not (the crash of issue 14 row 1): the same short message.
-  EXPECT_EQ(ErrorOf([] { ParseJson(std::string(100000, '[') + std::string(100000, ']'), "pred.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ParseJson(std::string(100000, '[') + std::string(100000, ']'), "pred.json"); }),
             "pred.json: JSON nested deeper than 200 levels");
-  EXPECT_EQ(ErrorOf([] { ParseJson("{\"fx\": " + std::string(100000, '['), "camera.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ParseJson("{\"fx\": " + std::string(100000, '['), "camera.json"); }),
             "camera.json: JSON nested deeper than 200 levels");
   // Brackets inside strings do not count.
   EXPECT_EQ(ParseJson("[\"" + std::string(1000, '[') + "\"]", "s.json")[0].get<std::string>().size(), 1000u);
 }
 
 TEST(StrictJson, ParseJsonRejectsDuplicateKeys) {
-  EXPECT_EQ(ErrorOf([] { ParseJson("{\"fx\": 500, \"fy\": 500, \"fx\": 5}", "camera.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ParseJson("{\"fx\": 500, \"fy\": 500, \"fx\": 5}", "camera.json"); }),
             "camera.json: duplicate key \"fx\"");
-  EXPECT_EQ(ErrorOf([] { ParseJson("{\"pcd0100\": [], \"pcd0101\": [{\"x\": 1, \"x\": 1}]}", "pred.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ParseJson("{\"pcd0100\": [], \"pcd0101\": [{\"x\": 1, \"x\": 1}]}", "pred.json"); }),
             "pred.json: duplicate key \"x\"");
   // The same key in different objects, or an object key equal to a key of its parent, is fine.
   const nlohmann::json j =
@@ -196,23 +189,23 @@ TEST(StrictJson, ParseJsonRejectsDuplicateKeys) {
   EXPECT_EQ(j.at("b").at(1).at("x"), 2);
   EXPECT_EQ(j.at("x"), 3);
   // A key spelt with an escape is the same key, and its control bytes are escaped in the message.
-  EXPECT_EQ(ErrorOf([] { ParseJson("{\"fx\": 1, \"f\\u0078\": 2}", "c.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ParseJson("{\"fx\": 1, \"f\\u0078\": 2}", "c.json"); }),
             "c.json: duplicate key \"fx\"");
-  const std::string e = ErrorOf([] { ParseJson("{\"\\u001b[31m\": 1, \"\\u001b[31m\": 2}", "c.json"); });
+  const std::string e = ErrorOf<DataError>([] { ParseJson("{\"\\u001b[31m\": 1, \"\\u001b[31m\": 2}", "c.json"); });
   EXPECT_EQ(e, "c.json: duplicate key \"\\x1B[31m\"");
 }
 
 TEST(StrictJson, SyntaxErrorsQuoteTheTextEscapedAndShort) {
-  EXPECT_EQ(ErrorOf([] { ParseJson("{\"a\": x}", "cam.json"); }),
+  EXPECT_EQ(ErrorOf<DataError>([] { ParseJson("{\"a\": x}", "cam.json"); }),
             "cam.json: invalid JSON at byte 7 near \"x}\"");
   // Escape codes, NUL and binary bytes never reach the terminal; a long tail is cut.
   const std::string bad = std::string("{\"a\": \x1b[2J\0\xff", 12) + std::string(10000, 'z');
-  const std::string e = ErrorOf([&] { ParseJson(bad, "cam.json"); });
+  const std::string e = ErrorOf<DataError>([&] { ParseJson(bad, "cam.json"); });
   EXPECT_EQ(e.rfind("cam.json: invalid JSON at byte 7 near \"\\x1B[2J\\x00\\xFFzzz", 0), 0u) << e;
   EXPECT_LT(e.size(), 80u) << e;
   EXPECT_EQ(e.find('\x1b'), std::string::npos);
   // A number too large for a double: the reason, shortened.
-  const std::string big = ErrorOf([] { ParseJson("[1" + std::string(5000, '0') + "]", "n.json"); });
+  const std::string big = ErrorOf<DataError>([] { ParseJson("[1" + std::string(5000, '0') + "]", "n.json"); });
   EXPECT_EQ(big.rfind("n.json: invalid JSON (", 0), 0u) << big;
   EXPECT_LT(big.size(), 200u);
 }
@@ -224,12 +217,12 @@ TEST(StrictJson, ErrorsShortenHugeValues) {
   text += "]}";
   const nlohmann::json j = ParseJson(text, "camera.json");
   ObjectReader r(j, "camera.json");
-  const std::string e = ErrorOf([&] { r.Number("fx"); });
+  const std::string e = ErrorOf<DataError>([&] { r.Number("fx"); });
   EXPECT_EQ(e.rfind("camera.json: key \"fx\" must be a number, got [0,1,2,", 0), 0u) << e;
   EXPECT_LT(e.size(), 140u);
   // An unknown key of 10k characters is cut too.
   const nlohmann::json k = ParseJson("{\"" + std::string(10000, 'k') + "\": 1}", "m.json");
-  const std::string u = ErrorOf([&] { ObjectReader(k, "m.json").Finish(); });
+  const std::string u = ErrorOf<DataError>([&] { ObjectReader(k, "m.json").Finish(); });
   EXPECT_LT(u.size(), 100u) << u;
   EXPECT_NE(u.find("kkk...\""), std::string::npos) << u;
 }

@@ -11,19 +11,13 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "test_util.h"
+#include "error_of.h"
 
 namespace graspkit {
 namespace {
-namespace fs = std::filesystem;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
+namespace fs = std::filesystem;
 
 TEST(CornellParse, CrlfTrailingSpacesAndBlankLines) {
   const std::string text = "253 319.7 \r\n309 324 \r\n307 350 \r\n251 345.7\r\n\r\n";
@@ -47,9 +41,9 @@ TEST(CornellParse, EmptyFileGivesNothing) {
 }
 
 TEST(CornellParse, MalformedLinesNameFileAndLine) {
-  EXPECT_NE(ErrorOf([] { ParseCornellRectangles("1 2\n3 x\n", "a.txt"); }).find("a.txt:2"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseCornellRectangles("1 2 3\n", "a.txt"); }).find("\"1 2 3\""), std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseCornellRectangles("1 2\n3 4\n5 6\n", "a.txt"); }).find("3 corner line(s)"),
+  EXPECT_NE(ErrorOf<DataError>([] { ParseCornellRectangles("1 2\n3 x\n", "a.txt"); }).find("a.txt:2"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([] { ParseCornellRectangles("1 2 3\n", "a.txt"); }).find("\"1 2 3\""), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([] { ParseCornellRectangles("1 2\n3 4\n5 6\n", "a.txt"); }).find("3 corner line(s)"),
             std::string::npos);
 }
 
@@ -60,11 +54,11 @@ TEST(CornellParse, OnlyPlainDecimalsAndTheLiteralNaN) {
   // Issue 14 row 20: strtod took hex, inf / nan spelt any way, and stopped at a NUL.
   for (const std::string bad : {"0x1A 5", "1 0x10", "inf 1", "1 -infinity", "nan 1", "NAN 1", "nan(1) 2",
                                 "1e5x 2", "1 2e", "1 .", "- 1", "1,5 2", "1 2 3"}) {
-    const std::string e = ErrorOf([&] { ParseCornellRectangles("1 2\n" + bad + "\n", "a.txt"); });
+    const std::string e = ErrorOf<DataError>([&] { ParseCornellRectangles("1 2\n" + bad + "\n", "a.txt"); });
     EXPECT_EQ(e, "a.txt:2: expected two decimal numbers \"x y\" (or NaN), got \"" + bad + "\"") << bad;
   }
   const std::string nul =
-      ErrorOf([] { ParseCornellRectangles(std::string("1 2\n3 4\0junk\n", 13), "a.txt"); });
+      ErrorOf<DataError>([] { ParseCornellRectangles(std::string("1 2\n3 4\0junk\n", 13), "a.txt"); });
   EXPECT_EQ(nul, "a.txt:2: expected two decimal numbers \"x y\" (or NaN), got \"3 4\\x00junk\"");
   // The literal NaN of the data set still marks a skipped rectangle, also mixed with numbers.
   const RectangleFile nan =
@@ -76,13 +70,13 @@ TEST(CornellParse, OnlyPlainDecimalsAndTheLiteralNaN) {
 TEST(CornellParse, CoordinatesMustBeFiniteAndInRange) {
   // Issue 14 row 8: corners at 1e308 gave w = inf, written as null downstream.
   const std::string huge =
-      ErrorOf([] { ParseCornellRectangles("0 0\n1e308 0\n1e308 5\n0 5\n", "pcd0100cpos.txt"); });
+      ErrorOf<DataError>([] { ParseCornellRectangles("0 0\n1e308 0\n1e308 5\n0 5\n", "pcd0100cpos.txt"); });
   EXPECT_EQ(huge.rfind("pcd0100cpos.txt:2: coordinate out of range", 0), 0u) << huge;
   EXPECT_NE(huge.find("\"1e308 0\""), std::string::npos) << huge;
   EXPECT_NE(
-      ErrorOf([] { ParseCornellRectangles("0 1e400\n", "t.txt"); }).find("t.txt:1: coordinate out of range"),
+      ErrorOf<DataError>([] { ParseCornellRectangles("0 1e400\n", "t.txt"); }).find("t.txt:1: coordinate out of range"),
       std::string::npos);
-  EXPECT_NE(ErrorOf([] {
+  EXPECT_NE(ErrorOf<DataError>([] {
               ParseCornellRectangles("0 -1000001\n", "t.txt");
             }).find("t.txt:1: coordinate out of range"),
             std::string::npos);
@@ -94,7 +88,7 @@ TEST(CornellParse, CoordinatesMustBeFiniteAndInRange) {
 
 TEST(CornellParse, FileTextInErrorsIsEscapedAndShort) {
   // Issue 14 row 10: escape codes, NUL and binary bytes were echoed raw.
-  const std::string e = ErrorOf([] {
+  const std::string e = ErrorOf<DataError>([] {
     ParseCornellRectangles(std::string("\x1b[2J\x1b]0;pwned\x07 \xff\xfe\0 ", 19) + std::string(5000, '9'),
                            "t.txt");
   });
@@ -130,7 +124,7 @@ TEST(CornellRead, CorruptPngsAreRejectedBeforeLibpngSeesThem) {
   EXPECT_EQ(ReadRgbImage(png).size(), cv::Size(64, 48));
   const auto error = [&](const std::string& bytes) {
     WriteBytes(png, bytes);
-    return ErrorOf([&] { ReadRgbImage(png); });
+    return ErrorOf<DataError>([&] { ReadRgbImage(png); });
   };
   // Cut inside IDAT (IEND is the last 12 bytes).
   EXPECT_EQ(error(good.substr(0, good.size() - 40)), png.string() + ": corrupt PNG (chunk IDAT truncated)");
@@ -147,9 +141,9 @@ TEST(CornellRead, CorruptPngsAreRejectedBeforeLibpngSeesThem) {
   EXPECT_EQ(error(long_chunk), png.string() + ": corrupt PNG (chunk IHDR truncated)");
   // The depth reader checks too; other formats go to OpenCV as before.
   WriteBytes(png, good.substr(0, good.size() - 40));
-  EXPECT_EQ(ErrorOf([&] { ReadDepthImage(png); }), png.string() + ": corrupt PNG (chunk IDAT truncated)");
+  EXPECT_EQ(ErrorOf<DataError>([&] { ReadDepthImage(png); }), png.string() + ": corrupt PNG (chunk IDAT truncated)");
   WriteBytes(png, "GIF89a not a png");
-  EXPECT_EQ(ErrorOf([&] { ReadRgbImage(png); }), "cannot decode image " + png.string());
+  EXPECT_EQ(ErrorOf<DataError>([&] { ReadRgbImage(png); }), "cannot decode image " + png.string());
 }
 
 TEST(CornellScan, FlatAndFullLayoutsOnFixtures) {
@@ -179,11 +173,11 @@ TEST(CornellScan, FlatAndFullLayoutsOnFixtures) {
 
 TEST(CornellScan, ErrorsNameTheProblem) {
   test::TempDir tmp;
-  EXPECT_NE(ErrorOf([&] { ScanCornell(tmp.path() / "nope"); }).find("not a folder"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ScanCornell(tmp.path()); }).find("no Cornell samples"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ScanCornell(tmp.path() / "nope"); }).find("not a folder"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ScanCornell(tmp.path()); }).find("no Cornell samples"), std::string::npos);
   test::WriteSample(tmp.path(), 7, true);
   fs::remove(tmp.path() / "pcd0007cpos.txt");
-  EXPECT_NE(ErrorOf([&] { ScanCornell(tmp.path()); }).find("pcd0007cpos.txt"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ScanCornell(tmp.path()); }).find("pcd0007cpos.txt"), std::string::npos);
 }
 
 TEST(CornellRead, CorruptAndWrongSizeImages) {
@@ -191,10 +185,10 @@ TEST(CornellRead, CorruptAndWrongSizeImages) {
   test::WriteSample(tmp.path(), 9, true);
   std::ofstream(tmp.path() / "pcd0009r.png") << "not a png";
   auto samples = ScanCornell(tmp.path());
-  EXPECT_NE(ErrorOf([&] { ReadRgb(samples[0]); }).find("cannot decode"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ReadDepth(samples[0], cv::Size(640, 480)); }).find("expected 640x480"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadRgb(samples[0]); }).find("cannot decode"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadDepth(samples[0], cv::Size(640, 480)); }).find("expected 640x480"), std::string::npos);
   cv::imwrite((tmp.path() / "pcd0009d.tiff").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
-  EXPECT_NE(ErrorOf([&] { ReadDepth(samples[0]); }).find("float32"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadDepth(samples[0]); }).find("float32"), std::string::npos);
 }
 
 TEST(CornellScan, FoldersArePooledAndANameInTwoIsAnError) {
@@ -210,12 +204,12 @@ TEST(CornellScan, FoldersArePooledAndANameInTwoIsAnError) {
   EXPECT_EQ(pooled[1].name, "pcd0003");
   EXPECT_EQ(pooled[2].name, "pcd0002");
   test::WriteSample(tmp.path() / "b", 3, false);
-  const std::string e = ErrorOf([&] { ScanCornellFolders({tmp.path() / "a", tmp.path() / "b"}); });
+  const std::string e = ErrorOf<DataError>([&] { ScanCornellFolders({tmp.path() / "a", tmp.path() / "b"}); });
   EXPECT_NE(e.find("pcd0003 appears twice: " + (tmp.path() / "a" / "pcd0003r.png").string() + " and " +
                    (tmp.path() / "b" / "pcd0003r.png").string()),
             std::string::npos)
       << e;
-  EXPECT_NE(ErrorOf([&] { ScanCornellFolders({}); }).find("no Cornell folder"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ScanCornellFolders({}); }).find("no Cornell folder"), std::string::npos);
 }
 
 // A 16-bit depth image in millimetres, as RealSense, Azure Kinect and ROS drivers write it.
@@ -236,14 +230,14 @@ TEST(DepthRead, SixteenBitPngNeedsAScale) {
   EXPECT_FLOAT_EQ(m.at<float>(6, 8), 65.535f);
   EXPECT_FLOAT_EQ(m.at<float>(10, 20), 1.234f);
   // Without a scale: the message says what to give.
-  EXPECT_EQ(ErrorOf([&] { ReadDepthImage(png); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { ReadDepthImage(png); }),
             png.string() + ": 16-bit depth needs the depth scale (metres per unit, e.g. 0.001 for millimetres)");
   options.scale_name = "--depth-scale";
   options.scale = 0;
-  EXPECT_NE(ErrorOf([&] { ReadDepthImage(png, {}, options); }).find("needs --depth-scale"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadDepthImage(png, {}, options); }).find("needs --depth-scale"), std::string::npos);
   // The size is still checked.
   options.scale = 0.001;
-  EXPECT_NE(ErrorOf([&] { ReadDepthImage(png, cv::Size(640, 480), options); }).find("expected 640x480"),
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadDepthImage(png, cv::Size(640, 480), options); }).find("expected 640x480"),
             std::string::npos);
 }
 
@@ -260,7 +254,7 @@ TEST(DepthRead, BadScalesAndTypesAreRefused) {
   }
   DepthReadOptions mm;
   mm.scale = 0.001;
-  const std::string e = ErrorOf([&] { ReadDepthImage(rgb16, {}, mm); });
+  const std::string e = ErrorOf<DataError>([&] { ReadDepthImage(rgb16, {}, mm); });
   EXPECT_NE(e.find("got 3 channel(s) of 16-bit unsigned"), std::string::npos) << e;
   // A float image in millimetres with the scale: metres.
   EXPECT_FLOAT_EQ(ReadDepthImage(tiff, {}, mm).at<float>(1, 1), 0.7f);
@@ -291,17 +285,17 @@ TEST(DepthCheck, ImplausibleDepthsNameTheMedianAndTheScale) {
   // All invalid.
   const DepthImageStats none = CheckDepthImage(cv::Mat(4, 5, CV_32FC1, cv::Scalar(0)));
   EXPECT_FALSE(none.median_valid_m);
-  EXPECT_EQ(ErrorOf([&] { CheckDepthPlausible(none, "z.png", options); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { CheckDepthPlausible(none, "z.png", options); }),
             "z.png: no valid depth (all 20 pixels are 0, negative or not finite)");
   // Millimetres read as metres.
   const DepthImageStats mm = CheckDepthImage(cv::Mat(4, 5, CV_32FC1, cv::Scalar(523)));
-  EXPECT_EQ(ErrorOf([&] { CheckDepthPlausible(mm, "d.png", options); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { CheckDepthPlausible(mm, "d.png", options); }),
             "d.png: median depth 523 m at depth scale 1 (metres per unit): is --depth-scale right? 0.001 would make "
             "it 0.523 m (0.001 converts millimetres)");
   // Scaled twice.
   options.scale = 0.001;
   const DepthImageStats tiny = CheckDepthImage(cv::Mat(4, 5, CV_32FC1, cv::Scalar(0.0007)));
-  const std::string e = ErrorOf([&] { CheckDepthPlausible(tiny, "d.png", options); });
+  const std::string e = ErrorOf<DataError>([&] { CheckDepthPlausible(tiny, "d.png", options); });
   EXPECT_NE(e.find("median depth 0.0007 m at depth scale 0.001"), std::string::npos) << e;
   EXPECT_NE(e.find("1 would make it 0.7 m"), std::string::npos) << e;
   // Mostly holes: a warning, not an error.

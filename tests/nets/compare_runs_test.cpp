@@ -10,9 +10,12 @@
 #include "graspkit/nets/compare_runs.h"
 #include "graspkit/nets/train_log.h"
 #include "test_util.h"
+#include "error_of.h"
 
 namespace graspkit::nets {
 namespace {
+
+using test::ErrorOf;
 
 namespace fs = std::filesystem;
 using test::TempDir;
@@ -37,17 +40,6 @@ void WriteRun(const fs::path& work, const nlohmann::json& protocol, const std::v
     }
     std::ofstream(FoldResultPath(work, static_cast<int>(f))) << nlohmann::json{{"per_image", PerImageJson(scores)}}.dump();
   }
-}
-
-template <typename F>
-std::string DataErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a DataError";
-  return {};
 }
 
 TEST(CompareRuns, PairsByImagePerFoldAndPooled) {
@@ -93,16 +85,16 @@ TEST(CompareRuns, RefusesRunsNotPairable) {
   other["test_ids"] = {{1, 2, 4}, {3, 5, 6}};
   WriteRun(dir.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}});
   WriteRun(dir.path() / "b", other, {{0.6, 0.1, 0.2}});
-  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path() / "b"); })
+  EXPECT_NE(ErrorOf<DataError>([&] { CompareRuns(dir.path() / "a", dir.path() / "b"); })
                 .find("the two runs were not tested on the same images: test_ids/0/2 is 3 in"),
             std::string::npos);
   // No fold finished in both.
   WriteRun(dir.path() / "c", Protocol("afpn"), {});
-  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path() / "c"); }).find("no fold is finished in both"),
+  EXPECT_NE(ErrorOf<DataError>([&] { CompareRuns(dir.path() / "a", dir.path() / "c"); }).find("no fold is finished in both"),
             std::string::npos);
   // Another image set in a fold.
   WriteRun(dir.path() / "d", Protocol("afpn"), {{0.6, 0.1}});
-  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path() / "d"); }).find("is scored in"),
+  EXPECT_NE(ErrorOf<DataError>([&] { CompareRuns(dir.path() / "a", dir.path() / "d"); }).find("is scored in"),
             std::string::npos);
   // An image scored twice.
   fs::create_directories(dir.path() / "e");
@@ -110,16 +102,16 @@ TEST(CompareRuns, RefusesRunsNotPairable) {
   std::ofstream(FoldResultPath(dir.path() / "e", 0))
       << nlohmann::json{{"per_image", PerImageJson({{"crops", "pcd0101", 1, 0.5}, {"crops", "pcd0101", 1, 0.5}})}}
              .dump();
-  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path() / "e"); }).find("crops/pcd0101 is scored twice"),
+  EXPECT_NE(ErrorOf<DataError>([&] { CompareRuns(dir.path() / "a", dir.path() / "e"); }).find("crops/pcd0101 is scored twice"),
             std::string::npos);
   // Not a work folder.
-  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path()); }).find("has no protocol.json"),
+  EXPECT_NE(ErrorOf<DataError>([&] { CompareRuns(dir.path() / "a", dir.path()); }).find("has no protocol.json"),
             std::string::npos);
   // A fold file that is a folder is an error, not a fold left out of the comparison.
   fs::create_directories(dir.path() / "f");
   std::ofstream(ProtocolPath(dir.path() / "f")) << Protocol("afpn").dump();
   fs::create_directories(FoldResultPath(dir.path() / "f", 0));
-  EXPECT_NE(DataErrorOf([&] { CompareRuns(dir.path() / "a", dir.path() / "f"); }).find("fold0.json: not a regular file"),
+  EXPECT_NE(ErrorOf<DataError>([&] { CompareRuns(dir.path() / "a", dir.path() / "f"); }).find("fold0.json: not a regular file"),
             std::string::npos);
 }
 

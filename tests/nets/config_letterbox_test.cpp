@@ -10,19 +10,12 @@
 #include "graspkit/core/error.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/model_config.h"
+#include "error_of.h"
 
 namespace graspkit::nets {
 namespace {
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(ModelConfig, JsonRoundTripIsExact) {
   ModelConfig c = PaperModelConfig();

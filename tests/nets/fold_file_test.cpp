@@ -12,24 +12,15 @@
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/model_lookup.h"
 #include "test_util.h"
+#include "error_of.h"
 
 namespace graspkit::nets {
 namespace {
 
+using test::ErrorOf;
+
 namespace fs = std::filesystem;
 using test::TempDir;
-
-// Runs `f` and returns the DataError's message; fails when it throws nothing or something else.
-template <typename F>
-std::string DataErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a DataError";
-  return {};
-}
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
@@ -46,14 +37,14 @@ TEST(FoldFile, PerImageRoundTripKeepsEveryField) {
 }
 
 TEST(FoldFile, MalformedPerImageIsRefusedNamingTheFile) {
-  EXPECT_NE(DataErrorOf([] { ReadPerImage(nlohmann::json::object(), "f.json"); }).find("f.json: per_image is not a list"),
+  EXPECT_NE(ErrorOf<DataError>([] { ReadPerImage(nlohmann::json::object(), "f.json"); }).find("f.json: per_image is not a list"),
             std::string::npos);
   const nlohmann::json no_iou = nlohmann::json::parse(R"([{"folder": "01", "name": "pcd0100", "id": 100}])");
-  EXPECT_NE(DataErrorOf([&] { ReadPerImage(no_iou, "f.json"); }).find("f.json: malformed per_image entry"),
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadPerImage(no_iou, "f.json"); }).find("f.json: malformed per_image entry"),
             std::string::npos);
   const nlohmann::json float_id =
       nlohmann::json::parse(R"([{"folder": "01", "name": "pcd0100", "id": 1.5, "iou": 0.5}])");
-  EXPECT_NE(DataErrorOf([&] { ReadPerImage(float_id, "f.json"); }).find("malformed"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadPerImage(float_id, "f.json"); }).find("malformed"), std::string::npos);
 }
 
 TEST(FoldFile, PerImageCsvQuotesAndMarksEachThreshold) {
@@ -89,16 +80,16 @@ TEST(FoldFile, MalformedFoldResultsAreRefused) {
   TempDir dir;
   const fs::path file = dir.path() / "fold0.json";
   WriteText(file, R"({"images": 3, "accuracy": {"0.25": 0.5}})");  // no times
-  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("fold0.json: not a fold result"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(file); }).find("fold0.json: not a fold result"), std::string::npos);
   WriteText(file, R"({"images": 3, "accuracy": {"0.25": "high"}, "model_ms_per_image": 1, "ms_per_image": 1,
                       "train_wall_s": 1})");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("key \"accuracy\" must be an object of numbers"),
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(file); }).find("key \"accuracy\" must be an object of numbers"),
             std::string::npos);
   WriteText(file, "{\"images\": [");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("fold0.json"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(file); }).find("fold0.json"), std::string::npos);
   WriteText(file, R"({"fold": 0, "images": 3})");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find("has no per-image scores"), std::string::npos);
-  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(dir.path() / "fold9.json"); }).find("fold9.json"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldScores(file); }).find("has no per-image scores"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(dir.path() / "fold9.json"); }).find("fold9.json"), std::string::npos);
 }
 
 // Strict reading: a key of the wrong type names the file and the key, an unknown key is an error,
@@ -108,24 +99,24 @@ TEST(FoldFile, FoldResultsAreReadStrictly) {
   const fs::path file = dir.path() / "fold0.json";
   const std::string per_image = PerImageJson({{"01", "pcd0100", 100, 0.5}}).dump();
   WriteText(file, R"({"fold": 0, "images": "many", "per_image": )" + per_image + "}");
-  EXPECT_EQ(DataErrorOf([&] { ReadFoldScores(file); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { ReadFoldScores(file); }),
             file.string() + ": key \"images\" must be a non-negative integer, got \"many\"");
   WriteText(file, R"({"fold": 0.5, "per_image": )" + per_image + "}");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find("key \"fold\" must be a non-negative integer, got 0.5"),
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldScores(file); }).find("key \"fold\" must be a non-negative integer, got 0.5"),
             std::string::npos);
   WriteText(file, R"({"images": 1, "per_image": )" + per_image + R"(, "per_imag": []})");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find(": unknown key \"per_imag\" in a fold result"),
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldScores(file); }).find(": unknown key \"per_imag\" in a fold result"),
             std::string::npos);
   WriteText(file, R"({"images": 1, "accuracy": {"0.25": 0.5}, "model_ms_per_image": 1, "ms_per_image": 1,
                       "train_wall_s": 1, "extra": 1})");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldResult(file); }).find("unknown key \"extra\""), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(file); }).find("unknown key \"extra\""), std::string::npos);
   WriteText(file, "[]");
-  EXPECT_NE(DataErrorOf([&] { ReadFoldScores(file); }).find("not a fold result"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldScores(file); }).find("not a fold result"), std::string::npos);
   // Absent, a file, a folder.
   EXPECT_FALSE(FoldResultExists(dir.path() / "fold1.json"));
   EXPECT_TRUE(FoldResultExists(file));
   fs::create_directories(dir.path() / "fold2.json");
-  EXPECT_NE(DataErrorOf([&] { FoldResultExists(dir.path() / "fold2.json"); }).find("fold2.json: not a regular file"),
+  EXPECT_NE(ErrorOf<DataError>([&] { FoldResultExists(dir.path() / "fold2.json"); }).find("fold2.json: not a regular file"),
             std::string::npos);
 }
 
@@ -139,7 +130,7 @@ TEST(FoldFile, ProtocolIsWrittenOnceAndAnotherIsRefused) {
   EXPECT_EQ(ReadProtocol(dir.path()), protocol);
   nlohmann::json other = protocol;
   other["model"]["pyramid"] = "fpn";
-  const std::string message = DataErrorOf([&] { CheckFoldProtocol(dir.path(), other); });
+  const std::string message = ErrorOf<DataError>([&] { CheckFoldProtocol(dir.path(), other); });
   EXPECT_NE(message.find("holds folds of another protocol (model/pyramid: \"afpn\" there, \"fpn\" now)"),
             std::string::npos)
       << message;
@@ -147,17 +138,17 @@ TEST(FoldFile, ProtocolIsWrittenOnceAndAnotherIsRefused) {
   // Fold files without a protocol are refused, not adopted.
   fs::remove(ProtocolPath(dir.path()));
   WriteText(FoldResultPath(dir.path(), 0), "{}");
-  EXPECT_NE(DataErrorOf([&] { CheckFoldProtocol(dir.path(), protocol); }).find("holds fold0.json but no protocol.json"),
+  EXPECT_NE(ErrorOf<DataError>([&] { CheckFoldProtocol(dir.path(), protocol); }).find("holds fold0.json but no protocol.json"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(ProtocolPath(dir.path())));
 }
 
 TEST(FoldFile, ReadProtocolNeedsAFoldCount) {
   TempDir dir;
-  EXPECT_NE(DataErrorOf([&] { ReadProtocol(dir.path() / "missing"); }).find("is not a folder"), std::string::npos);
-  EXPECT_NE(DataErrorOf([&] { ReadProtocol(dir.path()); }).find("has no protocol.json"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadProtocol(dir.path() / "missing"); }).find("is not a folder"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadProtocol(dir.path()); }).find("has no protocol.json"), std::string::npos);
   WriteText(ProtocolPath(dir.path()), R"({"folds": 0})");
-  EXPECT_NE(DataErrorOf([&] { ReadProtocol(dir.path()); }).find("no \"folds\" count"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadProtocol(dir.path()); }).find("no \"folds\" count"), std::string::npos);
 }
 
 TEST(FoldFile, JsonDifferencesListsEveryLeafInKeyOrder) {
@@ -193,7 +184,7 @@ TEST(CrossValidate, RefusesAWorkFolderOfAnotherProtocolBeforeTraining) {
   params.work = dir.path() / "work";
   fs::create_directories(params.work);
   WriteText(ProtocolPath(params.work), R"({"folds": 3})");
-  const std::string message = DataErrorOf([&] { CrossValidate(params, FourImages()); });
+  const std::string message = ErrorOf<DataError>([&] { CrossValidate(params, FourImages()); });
   EXPECT_NE(message.find("holds folds of another protocol (data"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(FoldCheckpointPath(params.work, 0)));
   // The protocol it would write is the one FoldProtocol gives.
@@ -211,7 +202,7 @@ TEST(CrossValidate, RescoreNeedsFinishedFolds) {
   params.folds = 2;
   params.rescore = true;
   params.work = dir.path() / "none";
-  EXPECT_NE(DataErrorOf([&] { CrossValidate(params, FourImages()); }).find("--rescore: " + params.work.string() +
+  EXPECT_NE(ErrorOf<DataError>([&] { CrossValidate(params, FourImages()); }).find("--rescore: " + params.work.string() +
                                                                          " has no protocol.json"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(params.work));
@@ -221,7 +212,7 @@ TEST(CrossValidate, RescoreNeedsFinishedFolds) {
   const std::vector<Fold> folds = MakeFolds(ImageIds(FourImages()), 2, params.split, params.train.seed,
                                             ImageGroups(FourImages()));
   CheckFoldProtocol(params.work, FoldProtocol(FourImages(), params.model, params.train, params.split, folds));
-  EXPECT_NE(DataErrorOf([&] { CrossValidate(params, FourImages()); }).find("has no finished fold"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { CrossValidate(params, FourImages()); }).find("has no finished fold"), std::string::npos);
 }
 
 TEST(CrossValidate, ParamsAreChecked) {
@@ -259,10 +250,10 @@ TEST(ModelLookup, ErrorsNameWhatWasTried) {
   TempDir dir;
   ModelSearch search;
   search.env_model = (dir.path() / "gone.pt").string();
-  EXPECT_EQ(DataErrorOf([&] { ResolveModelPath(search); }), "GRASPKIT_MODEL=" + search.env_model.value() + ": no such file");
+  EXPECT_EQ(ErrorOf<DataError>([&] { ResolveModelPath(search); }), "GRASPKIT_MODEL=" + search.env_model.value() + ": no such file");
   search.env_model.reset();
   search.candidates = {dir.path() / "a.pt", dir.path() / "b.pt"};
-  EXPECT_EQ(DataErrorOf([&] { ResolveModelPath(search); }),
+  EXPECT_EQ(ErrorOf<DataError>([&] { ResolveModelPath(search); }),
             "no model given and no default model found (tried $GRASPKIT_MODEL and " + (dir.path() / "a.pt").string() +
                 " " + (dir.path() / "b.pt").string() + "); pass --model or train one with `graspkit train`");
 }

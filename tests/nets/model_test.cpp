@@ -14,9 +14,12 @@
 #include "graspkit/nets/grasp_detector.h"
 #include "nets/grasp_rcnn.h"
 #include "test_util.h"
+#include "error_of.h"
 
 namespace graspkit::nets {
 namespace {
+
+using test::ErrorOf;
 
 ModelConfig TinyConfig() {
   ModelConfig c;
@@ -284,17 +287,6 @@ TEST(Checkpoint, MismatchedConfigurationIsAClearError) {
   EXPECT_THROW(CreateGraspDetector(dir.path() / "missing.pt"), DataError);
 }
 
-// The message of the DataError `f` throws; empty when it throws none.
-template <typename F>
-std::string DataErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 void WriteBytes(const std::filesystem::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
 }
@@ -313,20 +305,20 @@ TEST(Checkpoint, FlippedBytesAndTruncationAreCorrupt) {
   for (size_t i = bytes.size() / 2; i < bytes.size() / 2 + 4096; ++i) flipped[i] = static_cast<char>(~flipped[i]);
   const auto bad = dir.path() / "flipped.pt";
   WriteBytes(bad, flipped);
-  for (const std::string& e : {DataErrorOf([&] { LoadCheckpoint(bad); }), DataErrorOf([&] { ReadCheckpointConfig(bad); }),
-                               DataErrorOf([&] { CreateGraspDetector(bad); })}) {
+  for (const std::string& e : {ErrorOf<DataError>([&] { LoadCheckpoint(bad); }), ErrorOf<DataError>([&] { ReadCheckpointConfig(bad); }),
+                               ErrorOf<DataError>([&] { CreateGraspDetector(bad); })}) {
     EXPECT_EQ(e.rfind(bad.string() + ": corrupt checkpoint (entry ", 0), 0u) << e;
     EXPECT_NE(e.find("fails its CRC check)"), std::string::npos) << e;
   }
 
   const auto cut = dir.path() / "truncated.pt";
   WriteBytes(cut, bytes.substr(0, bytes.size() / 2));
-  const std::string e = DataErrorOf([&] { LoadCheckpoint(cut); });
+  const std::string e = ErrorOf<DataError>([&] { LoadCheckpoint(cut); });
   EXPECT_EQ(e.rfind(cut.string() + ": corrupt checkpoint (truncated", 0), 0u) << e;
   WriteBytes(cut, bytes.substr(0, bytes.size() - 10));  // the end record cut in half
-  EXPECT_NE(DataErrorOf([&] { LoadCheckpoint(cut); }).find("corrupt checkpoint"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { LoadCheckpoint(cut); }).find("corrupt checkpoint"), std::string::npos);
   WriteBytes(cut, "");
-  EXPECT_NE(DataErrorOf([&] { LoadCheckpoint(cut); }).find("not a LibTorch archive"), std::string::npos);
+  EXPECT_NE(ErrorOf<DataError>([&] { LoadCheckpoint(cut); }).find("not a LibTorch archive"), std::string::npos);
 }
 
 // No single flipped byte gives a silent wrong answer: the load fails with a DataError, or the
@@ -369,7 +361,7 @@ TEST(Checkpoint, NonFiniteWeightIsCorrupt) {
   }
   const auto path = dir.path() / "nan.pt";
   SaveCheckpoint(path, model);  // a valid archive of a diverged model
-  const std::string e = DataErrorOf([&] { LoadCheckpoint(path); });
+  const std::string e = ErrorOf<DataError>([&] { LoadCheckpoint(path); });
   EXPECT_EQ(e.rfind(path.string() + ": corrupt checkpoint (weight ", 0), 0u) << e;
   EXPECT_NE(e.find("is not finite"), std::string::npos) << e;
 }

@@ -11,9 +11,12 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/rotation.h"
+#include "error_of.h"
 
 namespace graspkit {
 namespace {
+
+using test::ErrorOf;
 
 using test::RandomJoints;
 using test::WrappedDistance;
@@ -27,18 +30,6 @@ void ExpectReaches(const RobotModel& model, const JointVector& q, const Eigen::I
   EXPECT_LE(RotationDistance(X.linear(), X_BT.linear()), DegToRad(0.1));
 }
 
-// `what` of the std::invalid_argument that `f` throws; fails the test when it throws nothing.
-template <typename F>
-std::string InvalidArgumentMessage(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected std::invalid_argument";
-  return "";
-}
-
 TEST(IkSolver, NamesRoundTrip) {
   for (const IkSolver s : kIkSolvers) EXPECT_EQ(ParseIkSolver(ToString(s)), s);
   EXPECT_STREQ(ToString(IkSolver::kAnalytic), "analytic");
@@ -47,7 +38,7 @@ TEST(IkSolver, NamesRoundTrip) {
 }
 
 TEST(IkSolver, UnknownNameThrowsNamingItAndTheAllowedOnes) {
-  const std::string msg = InvalidArgumentMessage([] { ParseIkSolver("magic"); });
+  const std::string msg = ErrorOf<std::invalid_argument>([] { ParseIkSolver("magic"); });
   for (const char* want : {"\"magic\"", "analytic", "ga-newton", "newton"}) {
     EXPECT_NE(msg.find(want), std::string::npos) << msg;
   }
@@ -164,7 +155,7 @@ TEST(SolveIk, ContractViolationsThrow) {
   const Eigen::Isometry3d X_BT = ForwardKinematics(model, JointVector::Constant(0.3));
   IkRequest request;
   request.q_current[5] = 9.0;  // beyond the UR5's [−π, π]
-  const std::string msg = InvalidArgumentMessage([&] { SolveIk(model, X_BT, request); });
+  const std::string msg = ErrorOf<std::invalid_argument>([&] { SolveIk(model, X_BT, request); });
   EXPECT_NE(msg.find("outside the ur5 joint limits"), std::string::npos) << msg;
   request.q_current[5] = NAN;
   EXPECT_THROW(SolveIk(model, X_BT, request), std::invalid_argument);
@@ -173,7 +164,7 @@ TEST(SolveIk, ContractViolationsThrow) {
   bad.translation().x() = INFINITY;
   EXPECT_THROW(SolveIk(model, bad, request), std::invalid_argument);
   request.tolerances.position_m = -1.0;
-  EXPECT_NE(InvalidArgumentMessage([&] { SolveIk(model, X_BT, request); }).find("position_m"),
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { SolveIk(model, X_BT, request); }).find("position_m"),
             std::string::npos);
   request = {};
   request.ga_newton.max_rounds = 0;
@@ -243,7 +234,7 @@ TEST(CheckIkSolution, NonFiniteJointsFailWithInfiniteErrors) {
   EXPECT_TRUE(std::isinf(c.orientation_rad));
   IkTolerances bad;
   bad.orientation_rad = -0.1;
-  EXPECT_NE(InvalidArgumentMessage([&] {
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] {
               CheckIkSolution(model, X_BT, JointVector::Zero(), bad);
             }).find("orientation_rad"),
             std::string::npos);
