@@ -71,6 +71,7 @@ if(GRASPKIT_WITH_VISION)
     calibration/board_pose.cpp
     calibration/chessboard.cpp
     calibration/hand_eye.cpp
+    calibration/hand_eye_views.cpp
     calibration/intrinsics_calibration.cpp
     calibration/robot_poses.cpp)
   target_link_libraries(graspkit_calibration PUBLIC graspkit::core graspkit::config opencv_core opencv_calib3d

@@ -35,9 +35,6 @@ calibration::BoardObservations FindChessboardsInFiles(const std::filesystem::pat
                                                       const std::vector<std::string>& names,
                                                       const calibration::ChessboardSpec& board,
                                                       cv::Size expected_size = {});
-// @throws DataError "<what> needs at least 3 views with the board found, got N of M (a.png: ...)".
-void RequireViews(const std::string& what, size_t found, size_t total,
-                  const std::vector<calibration::RejectedView>& rejected);
 
 nlohmann::json RejectedJson(const std::vector<calibration::RejectedView>& rejected);
 void PrintRejected(const std::vector<calibration::RejectedView>& rejected);

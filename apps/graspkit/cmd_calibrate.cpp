@@ -200,18 +200,6 @@ BoardObservations FindChessboardsInFiles(const fs::path& dir, const std::vector<
   return seen;
 }
 
-void RequireViews(const std::string& what, size_t found, size_t total,
-                  const std::vector<RejectedView>& rejected) {
-  if (found >= 3) return;
-  std::string list;
-  for (size_t i = 0; i < rejected.size() && i < 4; ++i) {
-    list += (i ? "; " : "") + rejected[i].name + ": " + rejected[i].reason;
-  }
-  if (rejected.size() > 4) list += "; and " + std::to_string(rejected.size() - 4) + " more";
-  throw DataError(what + " needs at least 3 views with the board found, got " + std::to_string(found) +
-                  " of " + std::to_string(total) + (list.empty() ? "" : " (" + list + ")"));
-}
-
 nlohmann::json RejectedJson(const std::vector<RejectedView>& rejected) {
   nlohmann::json j = nlohmann::json::array();
   for (const RejectedView& v : rejected) j.push_back({{"image", v.name}, {"reason", v.reason}});

@@ -1,12 +1,10 @@
 // graspkit calibrate hand-eye: where the camera is relative to the robot (X_BC, or X_FC for a
 // camera on the flange), from chessboard images and the flange pose at each.
 #include <cstdio>
-#include <map>
 
 #include "calibrate_common.h"
 #include "commands.h"
-#include "graspkit/calibration/board_pose.h"
-#include "graspkit/calibration/hand_eye.h"
+#include "graspkit/calibration/hand_eye_views.h"
 #include "graspkit/calibration/robot_poses.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/angles.h"
@@ -43,19 +41,12 @@ auto FromFile(const std::string& path, F read) -> decltype(read(nlohmann::json()
   }
 }
 
-nlohmann::json Rows(const Eigen::Isometry3d& X) { return HandEyeToJson(X).at("X_BC"); }
-
 struct Names {
   std::string camera, board;  // "X_BC", "X_FM" or "X_FC", "X_BM"
 };
 Names NamesFor(HandEyeSetup setup) {
   return setup == HandEyeSetup::kEyeToHand ? Names{"X_BC", "X_FM"} : Names{"X_FC", "X_BM"};
 }
-
-struct ViewRow {
-  std::string image;
-  double pnp_rms_px = 0;
-};
 
 void PrintPose(const std::string& label, const Eigen::Isometry3d& X, const char* what) {
   const Eigen::Vector3d& p = X.translation();
@@ -64,7 +55,7 @@ void PrintPose(const std::string& label, const Eigen::Isometry3d& X, const char*
               RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z()), what);
 }
 
-void PrintText(const HandEyeComparison& cmp, const std::vector<ViewRow>& views,
+void PrintText(const HandEyeComparison& cmp, const std::vector<BoardViewFit>& views,
                const std::vector<RejectedView>& rejected, size_t total, const std::string& out) {
   const HandEyeCalibration& c = cmp.chosen;
   const Names n = NamesFor(c.setup);
@@ -105,7 +96,7 @@ void PrintText(const HandEyeComparison& cmp, const std::vector<ViewRow>& views,
   std::printf("wrote %s\n", out.c_str());
 }
 
-nlohmann::json ReportJson(const HandEyeComparison& cmp, const std::vector<ViewRow>& views,
+nlohmann::json ReportJson(const HandEyeComparison& cmp, const std::vector<BoardViewFit>& views,
                           const std::vector<RejectedView>& rejected, size_t total, const std::string& out) {
   const HandEyeCalibration& c = cmp.chosen;
   const Names n = NamesFor(c.setup);
@@ -127,7 +118,7 @@ nlohmann::json ReportJson(const HandEyeComparison& cmp, const std::vector<ViewRo
     nlohmann::json j = {{"method", HandEyeMethodName(m.method)}, {"ok", m.ok}};
     if (!m.ok) j["error"] = m.error;
     if (m.ok) {
-      j[n.camera] = Rows(m.result.X_camera);
+      j[n.camera] = TransformToJson(m.result.X_camera);
       j["from_chosen"] = {{"translation_mm", m.from_chosen.translation_mm},
                           {"rotation_deg", m.from_chosen.rotation_deg}};
       j["residuals"] = summary(m.result.summary);
@@ -137,8 +128,8 @@ nlohmann::json ReportJson(const HandEyeComparison& cmp, const std::vector<ViewRo
   return {
       {"setup", HandEyeSetupName(c.setup)},
       {"method", HandEyeMethodName(c.method)},
-      {n.camera, Rows(c.X_camera)},
-      {n.board, Rows(c.X_board)},
+      {n.camera, TransformToJson(c.X_camera)},
+      {n.board, TransformToJson(c.X_board)},
       {"residuals", summary(c.summary)},
       {"views", v},
       {"images", total},
@@ -198,39 +189,20 @@ void RegisterCalibrateHandEye(CLI::App& calibrate) {
         FromFile(o->poses, [&](const nlohmann::json& j) { return RobotPosesFromJson(j, robot); });
     CheckImageFolder(o->images);
     std::vector<std::string> names;
-    std::map<std::string, Eigen::Isometry3d> X_BF_of;
-    for (const RobotPoseView& p : poses) {
-      names.push_back(p.image);
-      X_BF_of[p.image] = p.X_BF;
-    }
+    for (const RobotPoseView& p : poses) names.push_back(p.image);
     const BoardObservations seen =
         FindChessboardsInFiles(o->images, names, board, cv::Size(K.width, K.height));
-    std::vector<RejectedView> rejected = seen.rejected;
-    std::vector<Eigen::Isometry3d> X_BF, X_CM;
-    std::vector<ViewRow> views;
-    for (const BoardObservation& v : seen.found) {
-      try {
-        const BoardPose pose = BoardPoseInCamera(v.corners, board, K);
-        X_BF.push_back(X_BF_of.at(v.name));
-        X_CM.push_back(pose.X_CM);
-        views.push_back({v.name, pose.rms_px});
-      } catch (const DataError& e) {
-        rejected.push_back({v.name, e.what()});
-      }
-    }
-    RequireViews("hand-eye calibration", views.size(), names.size(), rejected);
-    const HandEyeComparison cmp = CompareHandEyeMethods(X_BF, X_CM, setup, method);
+    const BoardViewsHandEye r = CalibrateHandEyeFromViews(seen, poses, board, K, setup, method);
+    const HandEyeComparison& cmp = r.comparison;
     const Names n = NamesFor(setup);
-    const nlohmann::json written = setup == HandEyeSetup::kEyeToHand
-                                       ? HandEyeToJson(cmp.chosen.X_camera)
-                                       : nlohmann::json{{n.camera, Rows(cmp.chosen.X_camera)}};
+    const nlohmann::json written = {{n.camera, TransformToJson(cmp.chosen.X_camera)}};
     WriteTextFileAtomic(o->out, written.dump(2) + "\n");
     if (board.symmetric())
       std::fprintf(stderr, "graspkit: warning: %s\n", SymmetricBoardWarning(board, true).c_str());
     if (o->json) {
-      PrintJson(ReportJson(cmp, views, rejected, names.size(), o->out));
+      PrintJson(ReportJson(cmp, r.views, r.rejected, names.size(), o->out));
     } else {
-      PrintText(cmp, views, rejected, names.size(), o->out);
+      PrintText(cmp, r.views, r.rejected, names.size(), o->out);
     }
   });
 }

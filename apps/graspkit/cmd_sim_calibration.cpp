@@ -130,7 +130,7 @@ void RegisterSimCalibration(CLI::App& sim_cmd) {
                  {"robot", set.robot},
                  {"board", {{"cols", set.board.cols}, {"rows", set.board.rows}, {"square_m", set.board.square_m}}},
                  {"camera", IntrinsicsToJson(set.camera)},
-                 {"X_BC", HandEyeToJson(set.X_BC)["X_BC"]},
+                 {"X_BC", TransformToJson(set.X_BC)},
                  {"written", files}});
       return;
     }

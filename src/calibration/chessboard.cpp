@@ -9,6 +9,20 @@
 #include "graspkit/core/error.h"
 
 namespace graspkit::calibration {
+
+void RequireViews(const std::string& what, size_t found, size_t total, const std::vector<RejectedView>& rejected,
+                  int min_views) {
+  if (found >= static_cast<size_t>(min_views)) return;
+  constexpr size_t kNamed = 5;
+  std::string list;
+  for (size_t i = 0; i < rejected.size() && i < kNamed; ++i) {
+    list += (i ? "; " : "") + rejected[i].name + ": " + rejected[i].reason;
+  }
+  if (rejected.size() > kNamed) list += "; and " + std::to_string(rejected.size() - kNamed) + " more";
+  throw DataError(internal::Concat(what, " needs at least ", min_views, " views with the board found, got ", found,
+                                   " of ", total, list.empty() ? "" : " (" + list + ")"));
+}
+
 namespace {
 
 cv::Mat ToGrey(const cv::Mat& image) {

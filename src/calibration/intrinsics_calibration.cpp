@@ -37,15 +37,6 @@ int CoefficientCount(DistortionModel model) {
   return 0;
 }
 
-std::string RejectedList(const std::vector<RejectedView>& rejected) {
-  std::string s;
-  for (size_t i = 0; i < rejected.size() && i < 5; ++i) {
-    s += (i ? "; " : "") + rejected[i].name + ": " + rejected[i].reason;
-  }
-  if (rejected.size() > 5) s += "; and " + std::to_string(rejected.size() - 5) + " more";
-  return s;
-}
-
 }  // namespace
 
 IntrinsicsCalibration CalibrateIntrinsics(const std::vector<BoardObservation>& views, cv::Size image_size,
@@ -103,12 +94,7 @@ IntrinsicsCalibration CalibrateIntrinsics(const std::vector<BoardObservation>& v
 IntrinsicsCalibration CalibrateIntrinsics(const std::vector<NamedImage>& images, const ChessboardSpec& board,
                                           const IntrinsicsParams& params) {
   BoardObservations seen = FindChessboards(images, board);
-  if (static_cast<int>(seen.found.size()) < params.min_views) {
-    throw DataError(internal::Concat("intrinsics calibration needs at least ", params.min_views,
-                                     " views with the board found, got ", seen.found.size(), " of ",
-                                     images.size(),
-                                     seen.rejected.empty() ? "" : " (" + RejectedList(seen.rejected) + ")"));
-  }
+  RequireViews("intrinsics calibration", seen.found.size(), images.size(), seen.rejected, params.min_views);
   IntrinsicsCalibration out = CalibrateIntrinsics(seen.found, seen.image_size, board, params);
   out.rejected = std::move(seen.rejected);
   out.orientation_ambiguous = seen.orientation_ambiguous;

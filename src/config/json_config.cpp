@@ -156,11 +156,13 @@ nlohmann::json PredictionsToJson(const Predictions& predictions) {
   return j;
 }
 
-nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC) {
+nlohmann::json TransformToJson(const Eigen::Isometry3d& X) {
   nlohmann::json rows = nlohmann::json::array();
-  const Eigen::Matrix4d M = X_BC.matrix();
+  const Eigen::Matrix4d M = X.matrix();
   for (int r = 0; r < 4; ++r) rows.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
-  return {{"X_BC", rows}};
+  return rows;
 }
+
+nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC) { return {{"X_BC", TransformToJson(X_BC)}}; }
 
 }  // namespace graspkit

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 #include <string>
@@ -108,6 +109,12 @@ bool BoardUnoccluded(const Scene& scene, const std::set<int>& board_geoms, const
 }
 
 }  // namespace
+
+std::string CalibrationViewImage(int i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "view_%03d.png", i);
+  return name;
+}
 
 void CalibrationViewParams::Validate() const {
   GRASPKIT_CHECK_ARG(views >= 1 && views <= 500, "calibration views must be in [1, 500], got ", views);

@@ -1,15 +1,13 @@
 #include "graspkit/sim_detector/calibration_folder.h"
 
-#include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "graspkit/calibration/board.h"
-#include "graspkit/calibration/robot_poses.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/sim_detector/frame_image.h"
 #include "graspkit/vision/image_io.h"
+#include "robot_poses_of.h"
 
 namespace graspkit::sim {
 
@@ -17,13 +15,10 @@ std::vector<std::filesystem::path> WriteCalibrationViewFolder(const std::filesys
                                                               const CalibrationViewSet& set) {
   std::filesystem::create_directories(dir / "truth");
   std::vector<std::filesystem::path> written;
-  std::vector<calibration::RobotPoseView> poses;
+  const std::vector<calibration::RobotPoseView> poses = internal::RobotPosesOf(set);
   for (size_t i = 0; i < set.views.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "view_%03zu.png", i);
-    WriteImageAtomic(dir / name, BgrImageOf(set.views[i].frame));
-    written.push_back(dir / name);
-    poses.push_back({name, set.views[i].X_BF, set.views[i].q});
+    WriteImageAtomic(dir / poses[i].image, BgrImageOf(set.views[i].frame));
+    written.push_back(dir / poses[i].image);
   }
   const auto write = [&](const std::filesystem::path& path, const nlohmann::json& j) {
     WriteFileAtomic(path, j.dump(2) + "\n");
@@ -33,7 +28,7 @@ std::vector<std::filesystem::path> WriteCalibrationViewFolder(const std::filesys
   write(dir / "board.json", calibration::ChessboardToJson({set.board.cols, set.board.rows, set.board.square_m}));
   write(dir / "truth" / "camera.json", IntrinsicsToJson(set.camera));
   write(dir / "truth" / "X_BC.json", HandEyeToJson(set.X_BC));
-  write(dir / "truth" / "X_FM.json", {{"X_FM", HandEyeToJson(set.X_FM)["X_BC"]}});
+  write(dir / "truth" / "X_FM.json", {{"X_FM", TransformToJson(set.X_FM)}});
   return written;
 }
 

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
-#include "graspkit/calibration/board_pose.h"
-#include "graspkit/calibration/chessboard.h"
-#include "graspkit/calibration/hand_eye.h"
+#include "graspkit/calibration/hand_eye_views.h"
 #include "graspkit/calibration/intrinsics_calibration.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/sim_detector/frame_image.h"
+#include "robot_poses_of.h"
 
 namespace graspkit::sim {
 namespace {
@@ -45,28 +45,29 @@ std::vector<CalibrationStudyRow> RunCalibrationStudy(const SceneParams& cell, co
     vp.seed = params.first_seed + s;
     const CalibrationViewSet set = RenderCalibrationViews(cell, vp);
     const cal::ChessboardSpec board{set.board.cols, set.board.rows, set.board.square_m};
+    const std::vector<cal::RobotPoseView> poses = internal::RobotPosesOf(set);
     std::vector<cal::NamedImage> images;
-    for (size_t i = 0; i < set.views.size(); ++i) {
-      images.push_back({std::to_string(i), BgrImageOf(set.views[i].frame)});  // named by index
-    }
-    const cal::BoardObservations seen = cal::FindChessboards(images, board);
+    for (size_t i = 0; i < set.views.size(); ++i) images.push_back({poses[i].image, BgrImageOf(set.views[i].frame)});
+    const cal::BoardObservations all = cal::FindChessboards(images, board);
     for (int n : params.view_counts) {
       const std::string seed_name = "seed " + std::to_string(vp.seed) + ": ";
-      // The first n views, with the poses of those whose board was found.
-      std::vector<cal::BoardObservation> found;
-      std::vector<Eigen::Isometry3d> X_BF;
-      for (const cal::BoardObservation& o : seen.found) {
-        const int index = std::stoi(o.name);
-        if (index >= n) continue;
-        found.push_back(o);
-        X_BF.push_back(set.views[index].X_BF);
+      // What the first n views gave.
+      std::set<std::string> first;
+      for (int i = 0; i < n; ++i) first.insert(poses[i].image);
+      cal::BoardObservations seen;
+      seen.image_size = all.image_size;
+      for (const cal::BoardObservation& o : all.found) {
+        if (first.count(o.name)) seen.found.push_back(o);
+      }
+      for (const cal::RejectedView& r : all.rejected) {
+        if (first.count(r.name)) seen.rejected.push_back(r);
       }
       try {
-        const cal::IntrinsicsCalibration intr = cal::CalibrateIntrinsics(found, seen.image_size, board);
-        std::vector<Eigen::Isometry3d> X_CM;
-        for (const cal::BoardObservation& o : found) X_CM.push_back(cal::BoardPoseInCamera(o.corners, board, intr.K).X_CM);
+        const cal::IntrinsicsCalibration intr = cal::CalibrateIntrinsics(seen.found, seen.image_size, board);
         const cal::HandEyeComparison cmp =
-            cal::CompareHandEyeMethods(X_BF, X_CM, cal::HandEyeSetup::kEyeToHand, cal::HandEyeMethod::kPark);
+            cal::CalibrateHandEyeFromViews(seen, poses, board, intr.K, cal::HandEyeSetup::kEyeToHand,
+                                           cal::HandEyeMethod::kPark)
+                .comparison;
         for (size_t m = 0; m < methods.size(); ++m) {
           Errors& e = errors[{n, static_cast<int>(m)}];
           if (!cmp.methods[m].ok) {
@@ -82,7 +83,9 @@ std::vector<CalibrationStudyRow> RunCalibrationStudy(const SceneParams& cell, co
           e.rms_px.push_back(intr.rms_px);
         }
       } catch (const std::exception& ex) {
-        for (size_t m = 0; m < methods.size(); ++m) errors[{n, static_cast<int>(m)}].failures.push_back(seed_name + ex.what());
+        for (size_t m = 0; m < methods.size(); ++m) {
+          errors[{n, static_cast<int>(m)}].failures.push_back(seed_name + ex.what());
+        }
       }
     }
     if (progress) progress(s + 1, params.seeds);

@@ -1,6 +1,7 @@
 // CalibrateHandEye on exact and slightly noisy synthetic poses (no images), both set-ups, every
 // method; then the refusals.
 #include "graspkit/calibration/hand_eye.h"
+#include "graspkit/calibration/hand_eye_views.h"
 
 #include <cstdio>
 #include <random>
@@ -170,6 +171,24 @@ TEST(HandEyeNames, RoundTripAndListTheValidNames) {
                  "unknown hand-eye method \"Tsai\" (expected tsai, park, horaud, andreff or daniilidis)");
   }
   EXPECT_THROW(ParseHandEyeSetup("eye-on-hand"), std::invalid_argument);
+}
+
+// A view whose image has no robot pose is left out with the reason, and counts towards "too few".
+TEST(HandEyeFromViews, AViewWithoutAPoseIsRejectedByName) {
+  BoardObservations seen;
+  seen.image_size = cv::Size(640, 480);
+  seen.found.push_back({"a.png", std::vector<cv::Point2f>(54, cv::Point2f(1, 1))});
+  seen.rejected.push_back({"b.png", "board not found"});
+  const CameraIntrinsics K{600, 600, 320, 240, 640, 480, {}};
+  try {
+    CalibrateHandEyeFromViews(seen, {}, ChessboardSpec{9, 6, 0.02}, K, HandEyeSetup::kEyeToHand,
+                              HandEyeMethod::kPark);
+    FAIL() << "expected a DataError";
+  } catch (const DataError& e) {
+    EXPECT_STREQ(e.what(),
+                 "hand-eye calibration needs at least 3 views with the board found, got 0 of 2 (b.png: board not "
+                 "found; a.png: no robot pose for this image)");
+  }
 }
 
 }  // namespace

@@ -6,9 +6,7 @@
 #include <cstdio>
 #include <string>
 
-#include "graspkit/calibration/board_pose.h"
-#include "graspkit/calibration/chessboard.h"
-#include "graspkit/calibration/hand_eye.h"
+#include "graspkit/calibration/hand_eye_views.h"
 #include "graspkit/calibration/intrinsics_calibration.h"
 #include "graspkit/core/error.h"
 #include "graspkit/sim/calibration_views.h"
@@ -32,8 +30,11 @@ TEST(CalibrationInSimulation, TenViewsGiveBackTheCameraAndTheHandEyeTransform) {
   }
   const ChessboardSpec board{set.board.cols, set.board.rows, set.board.square_m};
   std::vector<calibration::NamedImage> images;
+  std::vector<calibration::RobotPoseView> poses;
   for (size_t i = 0; i < set.views.size(); ++i) {
-    images.push_back({"view_" + std::to_string(i), sim::BgrImageOf(set.views[i].frame)});
+    const std::string name = sim::CalibrationViewImage(static_cast<int>(i));
+    images.push_back({name, sim::BgrImageOf(set.views[i].frame)});
+    poses.push_back({name, set.views[i].X_BF, set.views[i].q});
   }
   const calibration::BoardObservations seen = calibration::FindChessboards(images, board);
   ASSERT_EQ(seen.found.size(), set.views.size()) << "every view's board is found";
@@ -46,13 +47,10 @@ TEST(CalibrationInSimulation, TenViewsGiveBackTheCameraAndTheHandEyeTransform) {
   EXPECT_LT(std::abs(K.fy / truth.fy - 1), 0.005);
   EXPECT_LT(intr.rms_px, 0.2);
 
-  std::vector<Eigen::Isometry3d> X_BF, X_CM;
-  for (size_t i = 0; i < set.views.size(); ++i) {
-    X_BF.push_back(set.views[i].X_BF);
-    X_CM.push_back(calibration::BoardPoseInCamera(seen.found[i].corners, board, K).X_CM);
-  }
-  const calibration::HandEyeComparison cmp = calibration::CompareHandEyeMethods(
-      X_BF, X_CM, calibration::HandEyeSetup::kEyeToHand, calibration::HandEyeMethod::kPark);
+  const calibration::HandEyeComparison cmp =
+      calibration::CalibrateHandEyeFromViews(seen, poses, board, K, calibration::HandEyeSetup::kEyeToHand,
+                                             calibration::HandEyeMethod::kPark)
+          .comparison;
   for (const calibration::HandEyeMethodResult& m : cmp.methods) {
     ASSERT_TRUE(m.ok) << calibration::HandEyeMethodName(m.method) << ": " << m.error;
     const calibration::PoseDifference e = calibration::DifferenceBetween(m.result.X_camera, set.X_BC);

@@ -59,6 +59,12 @@ struct RejectedView {
   std::string reason;
 };
 
+/// Refuses a calibration with too few usable views: DataError "<what> needs at least
+/// `min_views` views with the board found, got <found> of <total> (a.png: why; ...)", naming the
+/// first five rejected views. Does nothing when found >= min_views.
+void RequireViews(const std::string& what, size_t found, size_t total, const std::vector<RejectedView>& rejected,
+                  int min_views = 3);
+
 /// The board's corners in one view.
 struct BoardObservation {
   std::string name;

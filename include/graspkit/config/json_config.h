@@ -33,7 +33,10 @@ nlohmann::json IntrinsicsToJson(const CameraIntrinsics& K);
 /// the rotation orthonormal (within 1e-6).
 /// @throws DataError naming what is wrong.
 Eigen::Isometry3d HandEyeFromJson(const nlohmann::json& j);
+/// `{"X_BC": TransformToJson(X_BC)}`, the form HandEyeFromJson reads.
 nlohmann::json HandEyeToJson(const Eigen::Isometry3d& X_BC);
+/// Any rigid transform as the bare 4×4 row-major array (the value of "X_BC", "X_FC", "X_FM").
+nlohmann::json TransformToJson(const Eigen::Isometry3d& X);
 
 /// A grasp as {"x", "y", "w", "h", "theta_deg"} (+ optional "score"): centre and sizes in
 /// pixels, θ in degrees in the convention of grasp.h.

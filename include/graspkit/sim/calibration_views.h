@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -54,6 +55,9 @@ struct CalibrationViewSet {
   std::string robot;  ///< The arm's name ("ur5", "ur5e").
   int draws = 0;      ///< Board poses drawn in all (the rejected ones included).
 };
+
+/// The image name of view i in a calibration folder and in poses.json: "view_000.png", ….
+std::string CalibrationViewImage(int i);
 
 /// Called after each rendered view with (views done, views asked for).
 using CalibrationProgress = std::function<void(int done, int total)>;
