@@ -41,11 +41,7 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   auto* depth = cmd->add_option(
       "--depth", o->depth, "Depth image, the size of RGB: float32 TIFF in metres, or 16-bit PNG (with --depth-scale)");
-  cmd->add_option("--depth-scale", o->depth_scale,
-                  "Metres per depth unit: needed for 16-bit PNG depth (0.001 for millimetres); default 1 for float "
-                  "TIFF in metres")
-      ->check(Positive())
-      ->needs(depth);
+  AddDepthScaleOption(cmd, o->depth_scale)->needs(depth);
   auto* camera =
       cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height[, distortion]}");
   auto* hand_eye = cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: X_BC as a 4x4 (camera in base)");
@@ -70,12 +66,7 @@ void RegisterDetect(CLI::App& app) {
       const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o->camera));
       input.camera = K;
       input.X_BC = HandEyeFromJson(ReadJsonFile(o->hand_eye));
-      DepthReadOptions read;
-      read.scale = o->depth_scale;
-      read.scale_name = "--depth-scale";
-      input.depth = ReadDepthImage(o->depth, cv::Size(K.width, K.height), read);
-      const std::string warning = CheckDepthPlausible(CheckDepthImage(input.depth), o->depth, read);
-      if (!warning.empty()) std::fprintf(stderr, "graspkit: warning: %s\n", warning.c_str());
+      input.depth = ReadCameraDepth(o->depth, K, o->depth_scale);
     }
     if (!o->robot.empty()) {
       Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();

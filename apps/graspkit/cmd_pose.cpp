@@ -12,7 +12,6 @@
 #include "graspkit/core/kinematics/robot_model.h"
 #include "graspkit/core/rotated_iou.h"
 #include "graspkit/core/rotation.h"
-#include "graspkit/data/cornell.h"
 #include "graspkit/vision/draw.h"
 #include "graspkit/vision/image_view.h"
 #include "graspkit/vision/synthetic_scene.h"
@@ -57,10 +56,7 @@ void RegisterPose(CLI::App& app) {
       ->required();
   cmd->add_option("--depth", o->depth, "Depth image: float32 TIFF in metres, or 16-bit PNG (with --depth-scale)")
       ->required();
-  cmd->add_option("--depth-scale", o->depth_scale,
-                  "Metres per depth unit: needed for 16-bit PNG depth (0.001 for millimetres); default 1 for float "
-                  "TIFF in metres")
-      ->check(Positive());
+  AddDepthScaleOption(cmd, o->depth_scale);
   cmd->add_option("--camera", o->camera, "Intrinsics JSON {fx, fy, cx, cy, width, height[, distortion]}")
       ->required();
   cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: X_BC as a 4x4 (camera in base)")->required();
@@ -71,12 +67,7 @@ void RegisterPose(CLI::App& app) {
     const Grasp g = ParseGraspArg(o->grasp);
     const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o->camera));
     const Eigen::Isometry3d X_BC = HandEyeFromJson(ReadJsonFile(o->hand_eye));
-    DepthReadOptions read;
-    read.scale = o->depth_scale;
-    read.scale_name = "--depth-scale";
-    const cv::Mat depth = ReadDepthImage(o->depth, cv::Size(K.width, K.height), read);
-    const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), o->depth, read);
-    if (!warning.empty()) std::fprintf(stderr, "graspkit: warning: %s\n", warning.c_str());
+    const cv::Mat depth = ReadCameraDepth(o->depth, K, o->depth_scale);
     if (g.x < 0 || g.x > K.width - 1 || g.y < 0 || g.y > K.height - 1) {
       throw UsageError("--grasp centre (" + std::to_string(g.x) + ", " + std::to_string(g.y) +
                        ") lies outside the " + std::to_string(K.width) + "x" + std::to_string(K.height) + " image");

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "graspkit/core/camera.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/grasp.h"
@@ -72,6 +73,12 @@ CLI::Validator Seed(unsigned long long max = 18446744073709551615ull);
 
 // Output checks, made up front before any work (CheckImageOutput: graspkit/vision/image_io.h;
 // CheckOutputFile, PrepareOutputFolder: graspkit/core/file_io.h).
+
+// Depth for `pose` and `detect`: the --depth-scale option (0 = not given), and the image read at
+// the camera's size with that scale, its depths checked to be plausible (DataError) and a warning
+// line on stderr when most of it holds no reading.
+CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale);
+cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale);
 
 // Exactly `count` finite numbers separated by white space, for options like --pose "x y z r p y".
 // `expected` describes them in the error ("\"x y z roll pitch yaw\"").

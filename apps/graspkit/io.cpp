@@ -12,6 +12,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/text.h"
+#include "graspkit/data/cornell.h"
 
 namespace graspkit::cli {
 namespace fs = std::filesystem;
@@ -103,6 +104,24 @@ CLI::Validator Seed(unsigned long long max) {
                                 ? "a non-negative integer"
                                 : "an integer in [0, " + std::to_string(max) + "]";
   return NumberCheck(0, static_cast<long double>(max), true, range, "SEED");
+}
+
+CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale) {
+  return cmd
+      ->add_option("--depth-scale", scale,
+                   "Metres per depth unit: needed for 16-bit PNG depth (0.001 for millimetres); default 1 for "
+                   "float TIFF in metres")
+      ->check(Positive());
+}
+
+cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale) {
+  DepthReadOptions read;
+  read.scale = scale;
+  read.scale_name = "--depth-scale";
+  cv::Mat depth = ReadDepthImage(path, cv::Size(K.width, K.height), read);
+  const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), path, read);
+  if (!warning.empty()) std::fprintf(stderr, "graspkit: warning: %s\n", warning.c_str());
+  return depth;
 }
 
 }  // namespace graspkit::cli
