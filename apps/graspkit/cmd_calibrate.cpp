@@ -63,6 +63,11 @@ void PrintIntrinsics(const IntrinsicsCalibration& c, const ChessboardSpec& board
   for (size_t i = 0; i < K.distortion.size(); ++i)
     std::printf("%s%s %.6g", i ? "  " : "", kNames[i], K.distortion[i]);
   std::printf("%s\n", K.distortion.empty() ? "none" : "");
+  if (!c.not_invertible.empty()) {
+    std::printf("distortion note      %s: a grasp there cannot be deprojected (views that reach the image "
+                "corners, or --distortion 4, give a model that holds there)\n",
+                c.not_invertible.c_str());
+  }
   std::printf("per-view RMS (px)\n");
   for (const ViewReprojection& v : c.views) std::printf("  %-30s %.4f\n", v.name.c_str(), v.rms_px);
   std::printf("wrote %s\n", out.c_str());
@@ -100,6 +105,7 @@ void RegisterIntrinsics(CLI::App& calibrate) {
     WriteTextFileAtomic(o->out, IntrinsicsToJson(c.K).dump(2) + "\n");
     if (board.symmetric())
       std::fprintf(stderr, "graspkit: warning: %s\n", SymmetricBoardWarning(board, false).c_str());
+
     if (o->json) {
       nlohmann::json views = nlohmann::json::array();
       for (const ViewReprojection& v : c.views) views.push_back({{"image", v.name}, {"rms_px", v.rms_px}});
@@ -110,6 +116,8 @@ void RegisterIntrinsics(CLI::App& calibrate) {
                  {"images", names.size()},
                  {"views", views},
                  {"rejected", RejectedJson(c.rejected)},
+                 {"distortion_inverts_everywhere", c.not_invertible.empty()},
+                 {"distortion_note", c.not_invertible},
                  {"output", o->out}});
     } else {
       PrintIntrinsics(c, board, names.size(), o->out);

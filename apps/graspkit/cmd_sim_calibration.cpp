@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "graspkit/calibration/board.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/sim/calibration_views.h"
 #include "graspkit/sim_detector/calibration_folder.h"
@@ -128,7 +129,7 @@ void RegisterSimCalibration(CLI::App& sim_cmd) {
       PrintJson({{"views", set.views.size()},
                  {"draws", set.draws},
                  {"robot", set.robot},
-                 {"board", {{"cols", set.board.cols}, {"rows", set.board.rows}, {"square_m", set.board.square_m}}},
+                 {"board", calibration::ChessboardToJson({set.board.cols, set.board.rows, set.board.square_m})},
                  {"camera", IntrinsicsToJson(set.camera)},
                  {"X_BC", TransformToJson(set.X_BC)},
                  {"written", files}});

@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "graspkit/core/error.h"
+#include "cv_helpers.h"
 
 namespace graspkit::calibration {
 
@@ -27,8 +28,7 @@ BoardPose BoardPoseInCamera(const std::vector<cv::Point2f>& corners, const Chess
   for (const cv::Point2f& c : corners) {
     GRASPKIT_CHECK_ARG(std::isfinite(c.x) && std::isfinite(c.y), "board pose: a corner is not finite");
   }
-  std::vector<cv::Point3f> object;
-  for (const Eigen::Vector3d& p : BoardCornerPositions(board)) object.emplace_back(p.x(), p.y(), p.z());
+  const std::vector<cv::Point3f> object = detail::ObjectPoints(board);
   const cv::Mat camera_matrix = CameraMatrixOf(K);
   const cv::Mat dist = DistortionOf(K);
   cv::Mat rvec, tvec;
@@ -40,18 +40,8 @@ BoardPose BoardPoseInCamera(const std::vector<cv::Point2f>& corners, const Chess
   cv::Mat R;
   cv::Rodrigues(rvec, R);
   BoardPose out;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.X_CM.linear()(r, c) = R.at<double>(r, c);
-    out.X_CM.translation()[r] = tvec.at<double>(r, 0);
-  }
-  std::vector<cv::Point2f> projected;
-  cv::projectPoints(object, rvec, tvec, camera_matrix, dist, projected);
-  double sum = 0;
-  for (size_t k = 0; k < projected.size(); ++k) {
-    const cv::Point2f d = projected[k] - corners[k];
-    sum += d.dot(d);
-  }
-  out.rms_px = std::sqrt(sum / projected.size());
+  out.X_CM = detail::IsometryOf(R, tvec);
+  out.rms_px = detail::ReprojectionRms(object, rvec, tvec, camera_matrix, dist, corners);
   return out;
 }
 

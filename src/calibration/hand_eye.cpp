@@ -10,6 +10,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/rotation.h"
 #include "graspkit/core/stats.h"
+#include "cv_helpers.h"
 
 namespace graspkit::calibration {
 namespace {
@@ -73,17 +74,6 @@ void CheckMotions(const Poses& X_BF, HandEyeSetup setup) {
                       " deg); rotate the flange about at least two different axes");
 }
 
-cv::Mat RotationMat(const Eigen::Isometry3d& X) {
-  cv::Mat R(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R.at<double>(r, c) = X.linear()(r, c);
-  return R;
-}
-
-cv::Mat TranslationMat(const Eigen::Isometry3d& X) {
-  return (cv::Mat_<double>(3, 1) << X.translation().x(), X.translation().y(), X.translation().z());
-}
-
 // The mean pose: mean translation, and the rotation nearest (Frobenius) to the mean matrix.
 Eigen::Isometry3d MeanPose(const Poses& X) {
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
@@ -125,9 +115,11 @@ HandEyeMethod ParseHandEyeMethod(const std::string& name) {
 std::string HandEyeMethodName(HandEyeMethod method) { return kMethods[static_cast<int>(method)].name; }
 
 const std::vector<HandEyeMethod>& AllHandEyeMethods() {
-  static const std::vector<HandEyeMethod> all = {HandEyeMethod::kTsai, HandEyeMethod::kPark,
-                                                 HandEyeMethod::kHoraud, HandEyeMethod::kAndreff,
-                                                 HandEyeMethod::kDaniilidis};
+  static const std::vector<HandEyeMethod> all = [] {
+    std::vector<HandEyeMethod> methods;
+    for (const auto& m : kMethods) methods.push_back(m.method);
+    return methods;
+  }();
   return all;
 }
 
@@ -142,12 +134,8 @@ ResidualSummary SummarizeResiduals(const std::vector<PoseDifference>& residuals)
     t.push_back(d.translation_mm);
     r.push_back(d.rotation_deg);
   }
-  ResidualSummary s;
-  s.median_translation_mm = Median(t);
-  s.median_rotation_deg = Median(r);
-  s.max_translation_mm = t.empty() ? 0 : *std::max_element(t.begin(), t.end());
-  s.max_rotation_deg = r.empty() ? 0 : *std::max_element(r.begin(), r.end());
-  return s;
+  const SampleSummary st = Summarize(t), sr = Summarize(r);
+  return {st.median, st.max, sr.median, sr.max};
 }
 
 HandEyeCalibration CalibrateHandEye(const Poses& X_BF, const Poses& X_CM, HandEyeSetup setup,
@@ -163,10 +151,10 @@ HandEyeCalibration CalibrateHandEye(const Poses& X_BF, const Poses& X_CM, HandEy
   std::vector<cv::Mat> R_robot, t_robot, R_board, t_board;
   for (size_t i = 0; i < X_BF.size(); ++i) {
     const Eigen::Isometry3d X_robot = to_hand ? X_BF[i].inverse() : X_BF[i];
-    R_robot.push_back(RotationMat(X_robot));
-    t_robot.push_back(TranslationMat(X_robot));
-    R_board.push_back(RotationMat(X_CM[i]));
-    t_board.push_back(TranslationMat(X_CM[i]));
+    R_robot.push_back(detail::RotationMat(X_robot));
+    t_robot.push_back(detail::TranslationMat(X_robot));
+    R_board.push_back(detail::RotationMat(X_CM[i]));
+    t_board.push_back(detail::TranslationMat(X_CM[i]));
   }
   cv::Mat R, t;
   cv::calibrateHandEye(R_robot, t_robot, R_board, t_board, R, t,
@@ -176,10 +164,7 @@ HandEyeCalibration CalibrateHandEye(const Poses& X_BF, const Poses& X_CM, HandEy
   HandEyeCalibration out;
   out.setup = setup;
   out.method = method;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.X_camera.linear()(r, c) = R.at<double>(r, c);
-    out.X_camera.translation()[r] = t.at<double>(r, 0);
-  }
+  out.X_camera = detail::IsometryOf(R, t);
   GRASPKIT_CHECK_DATA(IsRotation(out.X_camera.linear(), 1e-6), "hand-eye: method ", HandEyeMethodName(method),
                       " gave a rotation that is not orthonormal");
   // X_FM = X_FB·X_BC·X_CM (eye-to-hand) or X_BM = X_BF·X_FC·X_CM (eye-in-hand) at each view.

@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "graspkit/core/error.h"
+#include "cv_helpers.h"
 
 namespace graspkit::calibration {
 namespace {
@@ -48,8 +49,7 @@ IntrinsicsCalibration CalibrateIntrinsics(const std::vector<BoardObservation>& v
   GRASPKIT_CHECK_DATA(static_cast<int>(views.size()) >= params.min_views,
                       "intrinsics calibration needs at least ", params.min_views,
                       " views with the board found, got ", views.size());
-  std::vector<cv::Point3f> object;
-  for (const Eigen::Vector3d& p : BoardCornerPositions(board)) object.emplace_back(p.x(), p.y(), p.z());
+  const std::vector<cv::Point3f> object = detail::ObjectPoints(board);
   std::vector<std::vector<cv::Point3f>> object_points;
   std::vector<std::vector<cv::Point2f>> image_points;
   for (const BoardObservation& v : views) {
@@ -78,15 +78,15 @@ IntrinsicsCalibration CalibrateIntrinsics(const std::vector<BoardObservation>& v
   GRASPKIT_CHECK_DATA(std::isfinite(out.rms_px) && K.fx > 0 && K.fy > 0,
                       "intrinsics calibration diverged (fx ", K.fx, ", fy ", K.fy, ", RMS ", out.rms_px,
                       " px)");
+  // A polynomial fitted to views that miss part of the image may fold over there: say so with the fit.
+  try {
+    CheckDistortionInvertible(K);
+  } catch (const std::invalid_argument& e) {
+    out.not_invertible = e.what();
+  }
   for (size_t v = 0; v < views.size(); ++v) {
-    std::vector<cv::Point2f> projected;
-    cv::projectPoints(object, rvecs[v], tvecs[v], camera_matrix, dist, projected);
-    double sum = 0;
-    for (size_t k = 0; k < projected.size(); ++k) {
-      const cv::Point2f d = projected[k] - views[v].corners[k];
-      sum += d.dot(d);
-    }
-    out.views.push_back({views[v].name, std::sqrt(sum / projected.size())});
+    out.views.push_back(
+        {views[v].name, detail::ReprojectionRms(object, rvecs[v], tvecs[v], camera_matrix, dist, views[v].corners)});
   }
   return out;
 }

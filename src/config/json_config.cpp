@@ -14,6 +14,11 @@ namespace graspkit {
 using config::ObjectReader;
 using config::Summarize;
 
+namespace {
+// The middle half of the image, each way: where IntrinsicsFromJson requires the lens model to invert.
+constexpr double kCentralFraction = 0.5;
+}  // namespace
+
 CameraIntrinsics IntrinsicsFromJson(const nlohmann::json& j) {
   ObjectReader r(j, "camera intrinsics");
   CameraIntrinsics K;
@@ -35,22 +40,13 @@ CameraIntrinsics IntrinsicsFromJson(const nlohmann::json& j) {
   } catch (const std::invalid_argument& e) {
     throw DataError(e.what());
   }
-  // Distortion that cannot be undone somewhere in the image is a bad file, found when it is
-  // read rather than at the first grasp that lands there: try the border and a grid inside.
-  if (!K.distortion.empty()) {
-    constexpr int kSteps = 8;
-    for (int iy = 0; iy <= kSteps; ++iy) {
-      for (int ix = 0; ix <= kSteps; ++ix) {
-        const double u = (K.width - 1) * ix / double(kSteps), v = (K.height - 1) * iy / double(kSteps);
-        try {
-          UndistortPixel(K, u, v);
-        } catch (const std::invalid_argument&) {
-          throw DataError(internal::Concat("camera intrinsics: the distortion cannot be undone at pixel (", u, ", ",
-                                           v, ") of the ", K.width, "x", K.height,
-                                           " image: check the distortion coefficients"));
-        }
-      }
-    }
+  // Distortion that folds over in the middle of the image is no lens: a bad file, found when it is
+  // read. Nearer the corners a fitted polynomial may fold where the calibration views did not
+  // reach; a grasp there is refused when it is deprojected (GraspToBase).
+  try {
+    CheckDistortionInvertible(K, kCentralFraction);
+  } catch (const std::invalid_argument& e) {
+    throw DataError(std::string("camera intrinsics: ") + e.what());
   }
   return K;
 }

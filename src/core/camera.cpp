@@ -154,6 +154,28 @@ Eigen::Vector2d UndistortPixel(const CameraIntrinsics& K, double u, double v) {
   return {K.fx * p.x() + K.cx, K.fy * p.y() + K.cy};
 }
 
+void CheckDistortionInvertible(const CameraIntrinsics& K, double fraction) {
+  GRASPKIT_CHECK_ARG(fraction > 0 && fraction <= 1, "image fraction must be in (0, 1], got ", fraction);
+  if (K.distortion.empty()) return;
+  constexpr int kSteps = 8;
+  const auto along = [&](int size, int i) { return (size - 1) * (0.5 + fraction * (double(i) / kSteps - 0.5)); };
+  for (int iy = 0; iy <= kSteps; ++iy) {
+    for (int ix = 0; ix <= kSteps; ++ix) {
+      const double u = along(K.width, ix), v = along(K.height, iy);
+      try {
+        UndistortPixel(K, u, v);
+      } catch (const std::invalid_argument&) {
+        std::string coefficients;
+        for (double d : K.distortion) coefficients += (coefficients.empty() ? "" : " ") + internal::Concat(d);
+        throw std::invalid_argument(internal::Concat("the distortion cannot be undone at pixel (", u, ", ", v,
+                                                     ") of the ", K.width, "x", K.height,
+                                                     " image: check the distortion coefficients (", coefficients,
+                                                     ")"));
+      }
+    }
+  }
+}
+
 Eigen::Vector3d Deproject(const CameraIntrinsics& K, double u, double v, double z_m) {
   GRASPKIT_CHECK_ARG(std::isfinite(z_m) && z_m > 0, "depth must be finite and > 0, got ", z_m);
   GRASPKIT_CHECK_ARG(std::isfinite(u) && std::isfinite(v), "pixel is not finite: (", u, ", ", v, ")");

@@ -15,28 +15,33 @@ GripperPose GraspToBaseAtDepth(const Grasp& grasp, double z_m, const CameraIntri
   K.Validate();
   GRASPKIT_CHECK_ARG(IsRotation(X_BC.linear(), 1e-6) && X_BC.translation().allFinite(),
                      "hand-eye X_BC is not a rigid transform (rotation not orthonormal or not finite)");
+  GRASPKIT_CHECK_ARG(std::isfinite(z_m) && z_m > 0, "depth must be finite and > 0, got ", z_m);
   GripperPose pose;
   pose.depth_m = z_m;
-  const Eigen::Vector3d p_CG = Deproject(K, grasp.x, grasp.y, z_m);
+  // The arguments are checked: what Deproject can still refuse is a pixel where the camera's
+  // distortion does not invert, a fact about the camera file.
+  const auto deproject = [&](double u, double v) {
+    try {
+      return Deproject(K, u, v, z_m);
+    } catch (const std::invalid_argument& e) {
+      throw DataError(e.what());
+    }
+  };
+  const Eigen::Vector3d p_CG = deproject(grasp.x, grasp.y);
   pose.X_CG.linear() = Eigen::AngleAxisd(-grasp.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   pose.X_CG.translation() = p_CG;
   pose.X_BG = X_BC * pose.X_CG;
-  // Metric sizes from the deprojected edges, so that fx ≠ fy is right at every θ.
+  // Metric sizes: the edge midpoints deprojected at the centre's Z, so that fx ≠ fy is right at
+  // every θ and a lens that magnifies unevenly is undone too.
   const Eigen::Vector2d d = grasp.OpeningDirection();
   const Eigen::Vector2d j(-d.y(), d.x());
-  if (K.distortion.empty()) {
-    pose.opening_m = z_m * std::hypot(grasp.w * d.x() / K.fx, grasp.w * d.y() / K.fy);
-    pose.jaw_m = z_m * std::hypot(grasp.h * j.x() / K.fx, grasp.h * j.y() / K.fy);
-  } else {
-    // The lens magnifies unevenly: deproject the edge midpoints themselves at the centre's Z.
-    const Eigen::Vector2d c(grasp.x, grasp.y);
-    auto span_m = [&](const Eigen::Vector2d& half) {
-      const Eigen::Vector2d a = c + half, b = c - half;
-      return (Deproject(K, a.x(), a.y(), z_m) - Deproject(K, b.x(), b.y(), z_m)).norm();
-    };
-    pose.opening_m = span_m(0.5 * grasp.w * d);
-    pose.jaw_m = span_m(0.5 * grasp.h * j);
-  }
+  const Eigen::Vector2d c(grasp.x, grasp.y);
+  auto span_m = [&](const Eigen::Vector2d& half) {
+    const Eigen::Vector2d a = c + half, b = c - half;
+    return (deproject(a.x(), a.y()) - deproject(b.x(), b.y())).norm();
+  };
+  pose.opening_m = span_m(0.5 * grasp.w * d);
+  pose.jaw_m = span_m(0.5 * grasp.h * j);
   return pose;
 }
 

@@ -139,7 +139,7 @@ ObjectGrasp PlanImageGrasp(const Grasp& grasp, const PipelineInput& in, const Pi
   }
   try {
     out.pose = GraspToBase(grasp, ViewOfDepth(in.depth), *in.camera, *in.X_BC, params.depth_window);
-  } catch (const DataError& e) {  // the sizes are checked above: what is left is no valid depth
+  } catch (const DataError& e) {  // the sizes are checked above: no valid depth, or a lens that does not invert there
     out.status = ObjectStatus::kNoDepth;
     out.reason = e.what();
     return out;

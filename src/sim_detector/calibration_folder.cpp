@@ -7,7 +7,7 @@
 #include "graspkit/core/file_io.h"
 #include "graspkit/sim_detector/frame_image.h"
 #include "graspkit/vision/image_io.h"
-#include "robot_poses_of.h"
+#include "calibration_internal.h"
 
 namespace graspkit::sim {
 
@@ -25,7 +25,7 @@ std::vector<std::filesystem::path> WriteCalibrationViewFolder(const std::filesys
     written.push_back(path);
   };
   write(dir / "poses.json", calibration::RobotPosesToJson(poses, set.robot));
-  write(dir / "board.json", calibration::ChessboardToJson({set.board.cols, set.board.rows, set.board.square_m}));
+  write(dir / "board.json", calibration::ChessboardToJson(internal::BoardSpecOf(set.board)));
   write(dir / "truth" / "camera.json", IntrinsicsToJson(set.camera));
   write(dir / "truth" / "X_BC.json", HandEyeToJson(set.X_BC));
   write(dir / "truth" / "X_FM.json", {{"X_FM", TransformToJson(set.X_FM)}});

@@ -10,7 +10,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/sim_detector/frame_image.h"
-#include "robot_poses_of.h"
+#include "calibration_internal.h"
 
 namespace graspkit::sim {
 namespace {
@@ -21,8 +21,6 @@ struct Errors {
   std::vector<double> t_mm, r_deg, fx_pct, fy_pct, pp_px, rms_px;
   std::vector<std::string> failures;
 };
-
-double Max(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
 }  // namespace
 
@@ -44,7 +42,7 @@ std::vector<CalibrationStudyRow> RunCalibrationStudy(const SceneParams& cell, co
     vp.views = *std::max_element(params.view_counts.begin(), params.view_counts.end());
     vp.seed = params.first_seed + s;
     const CalibrationViewSet set = RenderCalibrationViews(cell, vp);
-    const cal::ChessboardSpec board{set.board.cols, set.board.rows, set.board.square_m};
+    const cal::ChessboardSpec board = internal::BoardSpecOf(set.board);
     const std::vector<cal::RobotPoseView> poses = internal::RobotPosesOf(set);
     std::vector<cal::NamedImage> images;
     for (size_t i = 0; i < set.views.size(); ++i) images.push_back({poses[i].image, BgrImageOf(set.views[i].frame)});
@@ -100,13 +98,14 @@ std::vector<CalibrationStudyRow> RunCalibrationStudy(const SceneParams& cell, co
       row.runs = static_cast<int>(e.t_mm.size());
       row.failures = e.failures;
       if (row.runs > 0) {
-        row.median_translation_mm = Median(e.t_mm);
-        row.max_translation_mm = Max(e.t_mm);
-        row.median_rotation_deg = Median(e.r_deg);
-        row.max_rotation_deg = Max(e.r_deg);
-        row.max_fx_error_pct = Max(e.fx_pct);
-        row.max_fy_error_pct = Max(e.fy_pct);
-        row.max_principal_point_error_px = Max(e.pp_px);
+        const SampleSummary t = Summarize(e.t_mm), r = Summarize(e.r_deg);
+        row.median_translation_mm = t.median;
+        row.max_translation_mm = t.max;
+        row.median_rotation_deg = r.median;
+        row.max_rotation_deg = r.max;
+        row.max_fx_error_pct = Summarize(e.fx_pct).max;
+        row.max_fy_error_pct = Summarize(e.fy_pct).max;
+        row.max_principal_point_error_px = Summarize(e.pp_px).max;
         row.median_rms_px = Median(e.rms_px);
       }
       rows.push_back(row);

@@ -191,5 +191,25 @@ TEST(CameraDistortion, ErrorsNameTheValue) {
   EXPECT_THROW(WithDistortion({0.1, 0.2, NAN, 0}).Validate(), std::invalid_argument);
 }
 
+// Where the distortion does not invert is found over the part of the image asked for, naming
+// the first pixel: k1 = −5 folds over about 100 px from the centre, inside the middle half.
+TEST(CameraDistortion, InvertibilityIsCheckedOverTheRegionAsked) {
+  EXPECT_NO_THROW(CheckDistortionInvertible(kK));
+  EXPECT_NO_THROW(CheckDistortionInvertible(WithDistortion({-0.28, 0.09, 0.0012, -0.0008, -0.012})));
+  const CameraIntrinsics folded = WithDistortion({-5.0, 0.0, 0.0, 0.0});
+  EXPECT_NO_THROW(CheckDistortionInvertible(folded, 0.2));
+  for (double fraction : {0.5, 1.0}) {
+    try {
+      CheckDistortionInvertible(folded, fraction);
+      FAIL() << "expected std::invalid_argument";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("the distortion cannot be undone at pixel ("), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("of the 640x480 image"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(CheckDistortionInvertible(folded, 0.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace graspkit

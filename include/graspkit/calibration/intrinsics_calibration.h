@@ -41,6 +41,10 @@ struct IntrinsicsCalibration {
   std::vector<ViewReprojection> views;  ///< The views used, in input order.
   std::vector<RejectedView> rejected;   ///< The views left out, in input order, with the reason.
   bool orientation_ambiguous = false;   ///< The board is symmetric (harmless for intrinsics).
+  /// Empty, or the first pixel of the image where the fitted distortion cannot be undone
+  /// (CheckDistortionInvertible's message, graspkit/core/camera.h): a grasp there cannot be
+  /// deprojected. Usually a corner the views did not reach, with k3 (or k4..k6) poorly determined.
+  std::string not_invertible;
 };
 
 /// Calibrates from the corners already found in each view (FindChessboards' `found`).

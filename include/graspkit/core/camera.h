@@ -83,6 +83,16 @@ Eigen::Vector2d DistortPixel(const CameraIntrinsics& K, double u, double v);
 ///   there (the distortion model folds over or diverges at that pixel; the message names it).
 Eigen::Vector2d UndistortPixel(const CameraIntrinsics& K, double u, double v);
 
+/// Checks that K's distortion can be undone over the central `fraction` of its image (each side
+/// that fraction of the image's, about the image centre; 1 = all of it, corners included):
+/// UndistortPixel on a 9 × 9 grid spanning it. Nothing to check without distortion. A polynomial
+/// fitted to views that missed the image's corners may fold over there and still be the lens
+/// everywhere else; one that folds over near the centre is no lens.
+/// @pre fraction in (0, 1].
+/// @throws std::invalid_argument "the distortion cannot be undone at pixel (u, v) of the W×H image
+///   ..." naming the first pixel where it cannot and the coefficients.
+void CheckDistortionInvertible(const CameraIntrinsics& K, double fraction = 1.0);
+
 /// Deprojects the raw pixel (u, v) at depth Z: with (u', v') = UndistortPixel(K, u, v) (the
 /// identity without distortion), p_C = ((u' − cx)/fx · Z, (v' − cy)/fy · Z, Z) (eqs 3-4).
 /// @throws std::invalid_argument when Z is not finite and positive, or as UndistortPixel.

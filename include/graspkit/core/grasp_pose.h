@@ -16,8 +16,8 @@ namespace graspkit {
 struct GripperPose {
   Eigen::Isometry3d X_BG = Eigen::Isometry3d::Identity();  ///< Gripper frame G in base B.
   Eigen::Isometry3d X_CG = Eigen::Isometry3d::Identity();  ///< Gripper frame G in camera C.
-  /// Jaw opening, metres: w·Z/f along the opening direction (w·Z/fx when fx = fy); with lens
-  /// distortion, the distance between the deprojected midpoints of the two jaw edges at Z.
+  /// Jaw opening, metres: the distance between the deprojected midpoints of the two jaw edges at
+  /// Z (w·Z/fx when fx = fy and there is no distortion).
   double opening_m = 0.0;
   double jaw_m = 0.0;       ///< Jaw (plate) extent, metres, likewise from h.
   double depth_m = 0.0;     ///< Z used for the deprojection, metres.
@@ -30,8 +30,9 @@ struct GripperPose {
 /// R_CG = Rz(−θ): θ is counter-clockwise as seen on screen, i.e. about −z_C.
 /// @throws std::invalid_argument when the grasp is not finite, w or h is negative, the
 ///   intrinsics are invalid or X_BC is not a rigid transform.
-/// @throws DataError when the depth image size differs from the intrinsics, or no valid depth
-///   lies around the centre (the message says so).
+/// @throws DataError when the depth image size differs from the intrinsics, no valid depth lies
+///   around the centre, or the camera's distortion cannot be undone at the grasp (the message
+///   says which).
 GripperPose GraspToBase(const Grasp& grasp, const DepthImageView& depth, const CameraIntrinsics& K,
                         const Eigen::Isometry3d& X_BC, const DepthWindowParams& window = {});
 

@@ -1,12 +1,16 @@
 #pragma once
-// Internal to graspkit::sim_detector: simulated calibration views as the flange poses of
-// poses.json, named as the folder names their images (CalibrationViewImage).
+// Internal to graspkit::sim_detector: the simulated board as a calibration::ChessboardSpec, and
+// the simulated views as the flange poses of poses.json, named as the folder names their images
+// (CalibrationViewImage).
 #include <vector>
 
+#include "graspkit/calibration/board.h"
 #include "graspkit/calibration/robot_poses.h"
 #include "graspkit/sim/calibration_views.h"
 
 namespace graspkit::sim::internal {
+
+inline calibration::ChessboardSpec BoardSpecOf(const HeldChessboard& b) { return {b.cols, b.rows, b.square_m}; }
 
 inline std::vector<calibration::RobotPoseView> RobotPosesOf(const CalibrationViewSet& set) {
   std::vector<calibration::RobotPoseView> poses;
