@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <system_error>
 
 #include "graspkit/core/error.h"
@@ -94,11 +95,15 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       MakeFolds(ImageIds(images), params.folds, params.split, params.train.seed, ImageGroups(images));
   CheckFoldProtocol(work, FoldProtocol(images, params.model, params.train, params.split, folds));
   const int k = static_cast<int>(folds.size());
-  if (params.collect_per_image && !params.rescore) {
-    // Before any training: a finished fold without per-image scores would stop the list later.
-    for (int f = 0; f < k; ++f) {
-      const fs::path file = FoldResultPath(work, f);
-      if (fs::is_regular_file(file, ec) && !ReadFoldResult(file).contains("per_image")) throw NoPerImageScores(file);
+  // The finished folds, each read once and before any training: a corrupt one, or (for the
+  // per-image list) one without per-image scores, stops the run before it spends an hour.
+  std::vector<std::optional<nlohmann::json>> finished(k);
+  for (int f = 0; f < k; ++f) {
+    const fs::path file = FoldResultPath(work, f);
+    if (!FoldResultExists(file)) continue;
+    finished[f] = ReadFoldResult(file);
+    if (params.collect_per_image && !params.rescore && !finished[f]->contains("per_image")) {
+      throw NoPerImageScores(file);
     }
   }
   CrossValidationResult out;
@@ -113,8 +118,8 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
     const fs::path result_file = FoldResultPath(work, f);
     const fs::path ckpt = FoldCheckpointPath(work, f);
     nlohmann::json result;
-    if (fs::is_regular_file(result_file, ec)) {
-      result = ReadFoldResult(result_file);
+    if (finished[f]) {
+      result = std::move(*finished[f]);
       if (params.rescore) {
         // The fold's final checkpoint is the model its JSON scored.
         if (!fs::is_regular_file(ckpt, ec)) {
@@ -177,7 +182,7 @@ nlohmann::json EvaluationSummaryJson(const EvaluationResult& r, const std::files
           {"ms_per_image", r.ms_per_image},
           {"model", model.string()},
           {"per_folder", PerFolderJson(r)},
-          {"skipped_no_ground_truth", r.skipped_no_ground_truth}};
+          {"skipped_no_ground_truth", r.overall.no_ground_truth()}};
 }
 
 nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const std::string& split,

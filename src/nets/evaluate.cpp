@@ -14,8 +14,7 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
     const LabeledImage& image = images[i];
     if (image.grasps.empty()) {
       // Not scored (no ground truth), counted: no need to run the detector for it.
-      r.overall.AddTop1(nullptr, image.grasps);
-      ++r.skipped_no_ground_truth;
+      r.overall.AddTop1(nullptr, image.grasps);  // counted in overall.no_ground_truth()
     } else {
       DetectionTiming timing;
       // One image's pixels at a time: streamed images are decoded here and freed after it.

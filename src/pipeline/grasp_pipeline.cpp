@@ -1,7 +1,7 @@
 #include "graspkit/pipeline/grasp_pipeline.h"
 
 #include <chrono>
-#include <map>
+#include <set>
 
 #include "graspkit/core/error.h"
 #include "graspkit/nets/model_lookup.h"
@@ -33,14 +33,14 @@ PipelineResult GraspPipeline::Run(const PipelineInput& in) {
   if (in.object_labels.empty()) {
     labels.push_back(0);
   } else {
-    std::map<int, bool> seen;
+    std::set<int> seen;
     for (int row = 0; row < in.object_labels.rows; ++row) {
       for (int col = 0; col < in.object_labels.cols; ++col) {
         const int l = LabelAt(in.object_labels, row, col);
-        if (l != 0) seen[l] = true;
+        if (l != 0) seen.insert(l);
       }
     }
-    for (const auto& [l, unused] : seen) labels.push_back(l);
+    labels.assign(seen.begin(), seen.end());
   }
   for (const int label : labels) {
     const std::optional<Grasp> g = in.object_labels.empty()

@@ -1,9 +1,7 @@
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "pipeline/internal.h"
 
-#include <chrono>
 #include <cmath>
-#include <map>
 
 #include "graspkit/core/error.h"
 #include "graspkit/vision/image_view.h"

@@ -159,5 +159,19 @@ TEST_F(DepthCli, PoseUndistortsWithTheCamerasDistortion) {
   ExpectOneLineError(RunGraspkit(Pose(tmp_.path() / "d.tiff")), 1, "\"distortion\" must hold 4, 5 or 8 numbers");
 }
 
+// A lens model that inverts in the middle of the image but folds over at its corners (a k3 fitted
+// to views that never reached them) is read; a grasp at a corner is refused when it is
+// deprojected, one line naming the pixel, exit 1 (a fact about the camera file).
+TEST_F(DepthCli, AGraspWhereTheLensModelFoldsOverIsADataError) {
+  auto camera = nlohmann::json::parse(std::ifstream(tmp_.path() / "camera.json"));
+  camera["distortion"] = {-0.135, 0.571, 0.0009, -0.0005, -4.19};
+  std::ofstream(tmp_.path() / "camera.json") << camera.dump();
+  ASSERT_EQ(RunGraspkit(Pose(tmp_.path() / "d.tiff")).code, 0);  // the demo's grasp, near the centre
+  const std::string corner = "pose --grasp \"2 2 20 10 0\" --depth " + Quote(tmp_.path() / "d.tiff") +
+                             " --camera " + Quote(tmp_.path() / "camera.json") + " --hand-eye " +
+                             Quote(tmp_.path() / "X_BC.json");
+  ExpectOneLineError(RunGraspkit(corner), 1, "cannot undistort pixel");
+}
+
 }  // namespace
 }  // namespace graspkit::test

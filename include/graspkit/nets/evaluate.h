@@ -28,7 +28,6 @@ struct EvaluationResult {
   std::map<std::string, RectangleMetricAccumulator> per_group;  ///< By LabeledImage::group.
   double model_ms_per_image = 0;  ///< Mean DetectionTiming::model_ms.
   double ms_per_image = 0;        ///< Mean DetectionTiming::total_ms (BGR image → grasps).
-  int skipped_no_ground_truth = 0;
   std::vector<ImageScore> per_image;  ///< The scored images, in input order.
 };
 
