@@ -16,6 +16,7 @@
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/pipeline/object_report.h"
+#include "graspkit/nets/model_lookup.h"
 #endif
 
 namespace graspkit::cli {
@@ -78,7 +79,7 @@ void RegisterDetect(CLI::App& app) {
       }
     }
     PipelineParams params;
-    params.model = ResolveModel(o->model);
+    params.model = nets::ResolveModelPath(o->model);
     params.detector.device = o->device;
     params.detector.threads = o->threads;
     GraspPipeline pipeline(params);

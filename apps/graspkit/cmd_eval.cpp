@@ -17,6 +17,7 @@
 #include "graspkit/nets/cross_validate.h"
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/fold_file.h"
+#include "graspkit/nets/model_lookup.h"
 #include "nets_flags.h"
 
 namespace graspkit::cli {
@@ -101,7 +102,7 @@ void RegisterEval(CLI::App& app) {
     nlohmann::json out;
     std::vector<std::pair<int, std::vector<nets::ScoredImage>>> per_image;  // (fold or -1, its images)
     if (o->folds == 0) {
-      const std::filesystem::path path = ResolveModel(o->model_path);
+      const std::filesystem::path path = nets::ResolveModelPath(o->model_path);
       auto detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
       if (!o->quiet) std::fprintf(stderr, "%s\n", detector->Describe().c_str());
       const nets::EvaluationResult r = nets::Evaluate(*detector, images, [&](int done, int total) {

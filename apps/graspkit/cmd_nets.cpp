@@ -28,9 +28,6 @@ namespace graspkit::cli {
 
 #ifdef GRASPKIT_HAS_NETS
 
-// The CLI's name for nets::ResolveModelPath (cmd_detect, cmd_pose, cmd_sim_trials call it).
-std::filesystem::path ResolveModel(const std::string& flag) { return nets::ResolveModelPath(flag); }
-
 // ------------------------------------------------------------------ shared flags
 
 namespace {
@@ -177,7 +174,7 @@ void RegisterBenchDetect(CLI::App& bench) {
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
-    const std::filesystem::path model = ResolveModel(o->model);
+    const std::filesystem::path model = nets::ResolveModelPath(o->model);
     const nets::DetectorOptions options = Options(o->device, o->threads);
     auto detector = nets::CreateGraspDetector(model, options);
     nets::DetectBenchParams params;

@@ -17,6 +17,9 @@
 #include "graspkit/vision/synthetic_scene.h"
 #include "graspkit/motion/grasp_plan.h"
 #include "graspkit/pipeline/box_demo.h"
+#ifdef GRASPKIT_HAS_NETS
+#include "graspkit/nets/model_lookup.h"
+#endif
 
 namespace graspkit::cli {
 namespace {
@@ -115,7 +118,7 @@ void RegisterDemo(CLI::App& app) {
     params.tool_m = o->tool_m;
     params.reference = o->reference;
 #ifdef GRASPKIT_HAS_NETS
-    if (!o->reference) params.model = ResolveModel(o->model);
+    if (!o->reference) params.model = nets::ResolveModelPath(o->model);
 #endif
     const BoxDemoResult demo = RunBoxDemo(params);
     const SyntheticScene& scene = demo.scene;

@@ -13,6 +13,7 @@
 #include "graspkit/sim_detector/sim_json.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/sim_detector/nets_frame_detector.h"
+#include "graspkit/nets/model_lookup.h"
 #endif
 
 namespace graspkit::cli {
@@ -37,7 +38,7 @@ SimDetector MakeSimDetector(const std::string& model, int threads, const std::st
 #ifdef GRASPKIT_HAS_NETS
   nets::DetectorOptions options;
   options.threads = threads;
-  SimDetector d = sim::MakeNetsFrameDetector(ResolveModel(model == "default" ? std::string() : model), options);
+  SimDetector d = sim::MakeNetsFrameDetector(nets::ResolveModelPath(model == "default" ? std::string() : model), options);
   d.params.pick = grasp_pick;
   d.params.with_oracle = true;
   return d;

@@ -89,12 +89,6 @@ std::vector<double> ParseNumbers(const std::string& text, const std::string& opt
 // GnuplotJob / RunGnuplot (graspkit/vision/gnuplot.h) and OneLine (graspkit/core/error.h) are
 // the libraries'; the commands use them unqualified.
 
-#ifdef GRASPKIT_HAS_NETS
-/// The detector model to load: nets::ResolveModelPath(flag) (graspkit/nets/model_lookup.h).
-/// @throws DataError naming what was tried.
-std::filesystem::path ResolveModel(const std::string& flag);
-
-#endif
 
 #ifdef GRASPKIT_HAS_SIM
 // The sim commands' shared options (cmd_sim.cpp): which arm, and the high-fidelity models.
