@@ -12,8 +12,17 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/core/camera.h"
+#include "graspkit/core/rotation.h"
 
 namespace graspkit::test {
+
+// The pose at (x, y, z) metres turned by R = Rz(rz) · Ry(ry) · Rx(rx) (RotationFromRpy).
+inline Eigen::Isometry3d Pose(double x, double y, double z, double rx, double ry, double rz) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = RotationFromRpy(rx, ry, rz);
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
 
 struct BoardGeometry {
   int cols = 9, rows = 6;  // inner corners

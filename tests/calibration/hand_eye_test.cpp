@@ -14,15 +14,7 @@
 namespace graspkit::calibration {
 namespace {
 
-Eigen::Isometry3d Pose(double x, double y, double z, double rx, double ry, double rz) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() =
-      (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
+using test::Pose;
 
 // X perturbed by Gaussian noise: sigma_m on the translation, sigma_rad on the rotation.
 Eigen::Isometry3d Noisy(const Eigen::Isometry3d& X, std::mt19937& rng, double sigma_m, double sigma_rad) {

@@ -29,16 +29,6 @@ json ReadJson(const fs::path& path) {
   return json::parse(in);
 }
 
-Eigen::Isometry3d Pose(double x, double y, double z, double rx, double ry, double rz) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() =
-      (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ry, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(rx, Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
-
 Eigen::Isometry3d MatrixOf(const json& rows) {
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r)
