@@ -119,7 +119,10 @@ TEST_F(DepthCli, AWrongScaleNamesTheMedian) {
 }
 
 TEST_F(DepthCli, DetectTakesTheScaleToo) {
-  if (RunGraspkit("detect --help").code != 0) GTEST_SKIP() << "built without the detector";
+  // Without the nets layer `detect --help` still succeeds, and says so.
+  if (RunGraspkit("detect --help").out.find("not built") != std::string::npos) {
+    GTEST_SKIP() << "built without the detector";
+  }
   const std::string rgb = Quote(tmp_.path() / "r.png");
   const std::string cam = " --camera " + Quote(tmp_.path() / "camera.json") + " --hand-eye " +
                           Quote(tmp_.path() / "X_BC.json");
