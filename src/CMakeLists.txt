@@ -23,6 +23,7 @@ graspkit_library(core
   core/memory_policy.cpp
   core/paired_test.cpp
   core/rectangle_metric.cpp
+  core/rotated_box.cpp
   core/rotated_iou.cpp
   core/rotation.cpp
   core/stats.cpp
@@ -61,6 +62,7 @@ if(GRASPKIT_WITH_VISION)
     vision/gnuplot.cpp
     vision/image_io.cpp
     vision/image_view.cpp
+    vision/object_masks.cpp
     vision/synthetic_scene.cpp)
   target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc PRIVATE opencv_imgcodecs)
 
@@ -119,7 +121,7 @@ if(GRASPKIT_HAS_NETS)
     nets/train_log.cpp)
   target_include_directories(graspkit_nets PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(graspkit_nets PUBLIC graspkit::core graspkit::config graspkit::data opencv_core
-                        PRIVATE torch opencv_imgproc nlohmann_json::nlohmann_json)
+                        PRIVATE graspkit::vision torch opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
   # The default model's last fallback: <source tree>/models/default.pt (model_lookup.cpp).
   target_compile_definitions(graspkit_nets PRIVATE GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
@@ -128,7 +130,8 @@ endif()
 # place the detector, the camera module and the planner meet; `demo` and `detect` run it.
 # Without the nets layer only PlanImageGrasp (a given grasp → pose → joints) is built.
 if(GRASPKIT_WITH_VISION)
-  set(_pipeline_sources pipeline/box_demo.cpp pipeline/object_report.cpp pipeline/plan_image_grasp.cpp)
+  set(_pipeline_sources pipeline/box_demo.cpp pipeline/object_report.cpp pipeline/object_selection.cpp
+                        pipeline/plan_image_grasp.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _pipeline_sources pipeline/grasp_pipeline.cpp)
   endif()

@@ -23,6 +23,7 @@ graspkit_test_binary(core_tests SOURCES
     core/json_config_test.cpp
     core/paired_test_test.cpp
     core/rectangle_metric_test.cpp
+    core/rotated_box_test.cpp
     core/rotated_iou_test.cpp
     core/stats_test.cpp
     core/strict_json_test.cpp
@@ -45,6 +46,7 @@ if(GRASPKIT_WITH_VISION)
       data/splits_test.cpp
       vision/distortion_test.cpp
       vision/draw_test.cpp
+      vision/object_masks_test.cpp
     LIBS graspkit::data graspkit::vision opencv_calib3d)
 
   graspkit_test_binary(calibration_tests SOURCES
@@ -61,14 +63,16 @@ if(GRASPKIT_WITH_VISION)
       cli/calibration_sim_cli_test.cpp
       cli/compare_cli_test.cpp
       cli/depth_cli_test.cpp
+      cli/detect_stage2_cli_test.cpp
       cli/foundation_cli_test.cpp
       cli/ik_cli_test.cpp
       cli/interrupt_cli_test.cpp
+      cli/masks_cli_test.cpp
       cli/nets_cli_test.cpp
       cli/parsers_cli_test.cpp
       cli/sim_cli_test.cpp
       cli/usage_cli_test.cpp
-    LIBS graspkit::data nlohmann_json::nlohmann_json)
+    LIBS graspkit::data graspkit::vision nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
   add_dependencies(cli_tests graspkit)
 endif()
@@ -102,6 +106,7 @@ if(GRASPKIT_HAS_NETS)
   # The pipeline with a detector of the test's own: no model file, no training.
   graspkit_test_binary(pipeline_tests SOURCES
       pipeline/grasp_pipeline_test.cpp
+      pipeline/object_selection_test.cpp
     LIBS graspkit::pipeline graspkit::vision opencv_imgproc)
 endif()
 

@@ -1,4 +1,5 @@
-// graspkit detect: the pipeline (graspkit/pipeline) on one image — the best grasps, printed and
+// graspkit detect: the pipeline (graspkit/pipeline) on one image — a grasp per object (stage 1,
+// selection on the object's mask, eq 11's fusion with its box), the ranked grasps, printed and
 // optionally drawn; with depth, intrinsics and hand-eye, each object's base-frame pose; with a
 // robot too, the joints that reach it.
 #include <cstdio>
@@ -28,7 +29,8 @@ void RegisterDetect(CLI::App& app) {
       "detect", "Detect grasps in one RGB image: print the best, optionally draw them; with --depth, --camera and "
                 "--hand-eye also the base-frame pose, with --robot the joints");
   struct Opts {
-    std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current;
+    std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current, background;
+    std::string variant = "fused";
     int top = 5, threads = 2;
     double tool_m = 0.15, depth_scale = 0.0;  // depth_scale 0: not given
     bool json = false;
@@ -37,7 +39,8 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("RGB", o->rgb, "Image")->required();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
   cmd->add_option("-o,--out", o->out, "Draw the grasps on the image and write it here (.png)");
-  cmd->add_option("--top", o->top, "How many grasps to print and draw")->check(IntRange(1, 1000));
+  auto* top = cmd->add_option("--top", o->top, "How many of the ranked grasps to print (default 5) and draw (only when given)")
+                  ->check(IntRange(1, 1000));
   cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
   cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
   auto* depth = cmd->add_option(
@@ -55,8 +58,15 @@ void RegisterDetect(CLI::App& app) {
       ->needs(robot);
   cmd->add_option("--current", o->current, "\"q1 ... q6\" (rad): the arm's joints now (default: home)")
       ->needs(robot);
+  cmd->add_option("--background", o->background,
+                  "Image of the empty scene, the size of RGB: what matches it is masked out before detection");
+  cmd->add_option("--variant", o->variant,
+                  "Which grasp each object gets: stage1 (the top-ranked of the image), selected (the best on "
+                  "the object's mask), fused (selected, angle fused with the object box; default), foil (the "
+                  "largest IoU with the object box)")
+      ->check(CLI::IsMember({"stage1", "selected", "fused", "foil"}));
   cmd->add_flag("--json", o->json, "Print JSON");
-  cmd->callback([o] {
+  cmd->callback([o, top] {
     if (!o->out.empty()) {
       CheckImageOutput("-o", o->out);
       CheckOutputFile(o->out);
@@ -78,19 +88,27 @@ void RegisterDetect(CLI::App& app) {
         input.q_current = Eigen::Map<const JointVector>(q.data());
       }
     }
+    if (!o->background.empty()) input.background = ReadRgbImage(o->background);
+    // Every input fits together before the model is loaded.
+    CheckPipelineInput(input);
     PipelineParams params;
     params.model = nets::ResolveModelPath(o->model);
     params.detector.device = o->device;
     params.detector.threads = o->threads;
+    params.variant = ParseGraspVariant(o->variant);
     GraspPipeline pipeline(params);
     const PipelineResult r = pipeline.Run(input);
     std::vector<Grasp> grasps = r.ranked;
     if (static_cast<int>(grasps.size()) > o->top) grasps.resize(o->top);
     if (!o->out.empty()) {
       cv::Mat canvas = input.bgr.clone();
-      // Draw the best last, so it stays on top.
-      std::vector<Grasp> reversed(grasps.rbegin(), grasps.rend());
-      DrawGrasps(canvas, reversed);
+      if (top->count() > 0) {
+        // The ranked list under the objects' grasps, thin, the best last so that it stays on top.
+        DrawStyle thin;
+        thin.thickness_px = 1;
+        DrawGrasps(canvas, std::vector<Grasp>(grasps.rbegin(), grasps.rend()), thin);
+      }
+      DrawPipelineResult(canvas, r);
       WriteImageAtomic(o->out, canvas);
     }
     if (o->json) {
@@ -99,24 +117,27 @@ void RegisterDetect(CLI::App& app) {
       for (const ObjectGrasp& obj : r.objects) objects.push_back(ObjectGraspToJson(obj));
       PrintJson({{"image", o->rgb},
                  {"model", pipeline.model().string()},
+                 {"variant", ToString(params.variant)},
                  {"grasps", list},
                  {"objects", objects},
+                 {"foreground_fraction", r.foreground_fraction ? nlohmann::json(*r.foreground_fraction)
+                                                               : nlohmann::json(nullptr)},
                  {"model_ms", r.detection.model_ms},
-                 {"ms", r.detection.total_ms},
                  {"plan_ms", r.plan_ms},
+                 {"ms", {{"detect", r.detection.total_ms}, {"plan", r.plan_ms}, {"total", r.total_ms}}},
                  {"output", o->out.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->out)}});
       return;
     }
     std::printf("%s\n%zu grasp(s) in %.1f ms (model %.1f ms)\n", pipeline.Describe().c_str(), grasps.size(),
                 r.detection.total_ms, r.detection.model_ms);
+    if (r.foreground_fraction) std::printf("background masked: %.1f%% of the image kept\n", 100 * *r.foreground_fraction);
     std::printf("%-4s %8s %8s %8s %8s %9s %7s\n", "rank", "x", "y", "w", "h", "theta_deg", "score");
     for (size_t i = 0; i < grasps.size(); ++i) {
       const Grasp& g = grasps[i];
       std::printf("%-4zu %8.1f %8.1f %8.1f %8.1f %9.1f %7.3f\n", i + 1, g.x, g.y, g.w, g.h, RadToDeg(g.theta), g.score);
     }
-    if (!o->depth.empty()) {
-      for (const ObjectGrasp& obj : r.objects) std::printf("%s", FormatObjectGrasp(obj).c_str());
-    }
+    std::printf("%zu object(s), variant %s\n", r.objects.size(), ToString(params.variant));
+    for (const ObjectGrasp& obj : r.objects) std::printf("%s", FormatObjectGrasp(obj).c_str());
     if (!o->out.empty()) std::printf("drawn to %s\n", o->out.c_str());
   });
 }

@@ -18,6 +18,7 @@
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/model_lookup.h"
+#include "graspkit/pipeline/grasp_pipeline.h"
 #include "nets_flags.h"
 
 namespace graspkit::cli {
@@ -53,7 +54,7 @@ void RegisterEval(CLI::App& app) {
               "cross-validation (trains each fold)");
   struct Opts {
     std::vector<std::string> data;
-    std::string model_path, split = "image", work, device = "cpu", per_image;
+    std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into;
     int folds = 0, threads = 2;
     bool json = false, quiet = false, rescore = false;
     ModelFlags model;
@@ -76,11 +77,25 @@ void RegisterEval(CLI::App& app) {
   auto* rescore = cmd->add_flag("--rescore", o->rescore,
                                 "With --folds: score the finished folds' checkpoints again and add their per-image "
                                 "results to foldK.json (the accuracy must come out the same); trains no fold");
+  auto* variant = cmd->add_option(
+      "--variant", o->variant,
+      "Which grasp of each image is scored: stage1 (the top-ranked), selected (the best on an object's mask), "
+      "fused (selected, angle fused with the object box; default), foil (the largest IoU with the object box). "
+      "Without stage-2 heads all four are stage 1's top-1. With --folds only when given (folds score the top-1 "
+      "by default)")
+      ->check(CLI::IsMember({"stage1", "selected", "fused", "foil"}));
+  auto* score_into = cmd->add_option(
+      "--score-into", o->score_into,
+      "With --folds and --variant: score the finished folds of --work with the variant and write them as a work "
+      "folder of their own here (pair them with `graspkit compare WORK DIR`); trains nothing");
+  score_into->needs(folds);
+  score_into->needs(variant);
+  score_into->excludes(rescore);
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   o->model.Add(cmd);
   o->train.Add(cmd);
-  cmd->callback([o, rescore] {
+  cmd->callback([o, rescore, variant] {
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
     // ignored, so they are refused.
@@ -95,21 +110,44 @@ void RegisterEval(CLI::App& app) {
     }
     if (!o->per_image.empty()) CheckOutputFile(o->per_image);
     // --rescore only reads a finished work folder: CrossValidate refuses one without protocol.json.
-    if (o->folds != 0 && !o->work.empty() && !o->rescore) PrepareOutputFolder("--work", o->work);
+    if (o->folds != 0 && !o->work.empty() && !o->rescore && o->score_into.empty()) PrepareOutputFolder("--work", o->work);
+    if (!o->score_into.empty()) PrepareOutputFolder("--score-into", o->score_into);
     // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
-    const std::vector<LabeledImage> images = nets::LoadCornellImages(
+    std::vector<LabeledImage> images = nets::LoadCornellImages(
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
+    {
+      // The folds train the stage-2 heads, where the model has them, on the masks found beside the
+      // images or fitted to their depth (as `train --masks auto`); scoring measures the
+      // segmentation branch against the same masks.
+      const nets::ModelConfig m =
+          o->folds != 0 ? o->model.Build() : nets::ReadCheckpointConfig(nets::ResolveModelPath(o->model_path));
+      if (m.segmentation_channels > 0 || m.center_channels > 0) {
+        const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(images, nets::ObjectMaskSource::kAuto);
+        if (!o->quiet) {
+          std::fprintf(stderr, "object masks: %d from files, %d colour, %d from depth, %d images without\n",
+                       masks.from_file, masks.from_colour, masks.from_depth, masks.without);
+        }
+      }
+    }
     nlohmann::json out;
     std::vector<std::pair<int, std::vector<nets::ScoredImage>>> per_image;  // (fold or -1, its images)
     if (o->folds == 0) {
       const std::filesystem::path path = nets::ResolveModelPath(o->model_path);
       auto detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
       if (!o->quiet) std::fprintf(stderr, "%s\n", detector->Describe().c_str());
-      const nets::EvaluationResult r = nets::Evaluate(*detector, images, [&](int done, int total) {
-        if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
-      });
+      PipelineParams selection;
+      selection.variant = ParseGraspVariant(o->variant);
+      selection.mask_threshold = detector->config().segmentation_threshold;
+      const nets::EvaluationResult r = nets::Evaluate(
+          *detector, images,
+          [&](int done, int total) {
+            if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
+          },
+          MakeGraspChooser(selection, detector->config().angle_bins));
       if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
       out = nets::EvaluationSummaryJson(r, path);
+      out["variant"] = o->variant;
+      if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
       nets::CrossValidationParams params;
@@ -122,10 +160,18 @@ void RegisterEval(CLI::App& app) {
       params.eval = Options(o->device, o->threads);
       params.rescore = o->rescore;
       params.collect_per_image = !o->per_image.empty();
+      if (variant->count() > 0) {
+        PipelineParams selection;
+        selection.variant = ParseGraspVariant(o->variant);
+        selection.mask_threshold = params.model.segmentation_threshold;
+        params.choose = MakeGraspChooser(selection, params.model.angle_bins);
+        params.variant = o->variant;
+      }
+      params.score_into = o->score_into;
       FoldProgress progress(o->quiet);
       nets::CrossValidationResult r = nets::CrossValidate(params, images, &progress);
       per_image = std::move(r.per_image);
-      out = nets::CrossValidationSummaryJson(r, o->split, params.work);
+      out = nets::CrossValidationSummaryJson(r, o->split, params.score_into.empty() ? params.work : params.score_into);
       if (r.folds_completed < o->folds && !o->quiet) {
         std::fprintf(stderr, "%d of %d folds done; run the same command again%s to continue\n", r.folds_completed,
                      o->folds, o->rescore ? " without --rescore" : "");
@@ -139,6 +185,15 @@ void RegisterEval(CLI::App& app) {
     std::printf("images %d, split %s, folds %d\n", out.at("images").get<int>(), out.at("split").get<std::string>().c_str(),
                 out.at("folds").get<int>());
     PrintAccuracyTable(out.at("accuracy").get<std::map<std::string, double>>());
+    if (out.contains("mask_iou")) {
+      std::printf("segmentation: mask IoU %.3f mean over %d images with object masks\n",
+                  out.at("mask_iou").at("mean").get<double>(), out.at("mask_iou").at("images").get<int>());
+    }
+    if (out.contains("angle_error_deg")) {
+      const nlohmann::json& a = out.at("angle_error_deg");
+      std::printf("variant %s: angle error of the scored grasp %.2f deg mean, %.2f deg p95 (%d images)\n",
+                  o->variant.c_str(), a.at("mean").get<double>(), a.at("p95").get<double>(), a.at("images").get<int>());
+    }
     std::printf("model %.1f ms/image, end to end %.1f ms/image\n", out.at("model_ms_per_image").get<double>(),
                 out.at("ms_per_image").get<double>());
   });

@@ -56,6 +56,12 @@ void ModelFlags::Add(CLI::App* cmd) {
       cmd->add_option("--channels", overrides.pyramid_channels, "Pyramid channels")->check(PositiveInt()),
       cmd->add_option("--head-hidden", overrides.head_hidden, "Grasp head width")->check(PositiveInt()),
       cmd->add_option("--input", overrides.input, "Network canvas WIDTHxHEIGHT (images are letterboxed into it)"),
+      cmd->add_option("--seg-channels", overrides.segmentation_channels,
+                      "Channels of the ASPP segmentation branch (stage 2; 0: none)")
+          ->check(IntRange(0, 1024)),
+      cmd->add_option("--center-channels", overrides.center_channels,
+                      "Channels of the R-CenterNet object-box head (stage 2; 0: none)")
+          ->check(IntRange(0, 1024)),
   };
 }
 
@@ -89,6 +95,10 @@ void TrainFlags::Add(CLI::App* cmd) {
       cmd->add_option("--max-minutes", t.max_minutes, "Stop with a checkpoint after this many minutes (resume later)")
           ->check(Finite()),
       cmd->add_flag("--no-augment", no_augment, "Train without augmentation"),
+      cmd->add_option("--seg-weight", t.segmentation_weight, "Loss weight of the segmentation branch (stage 2)")
+          ->check(Finite()),
+      cmd->add_option("--center-weight", t.center_weight, "Loss weight of the R-CenterNet head (stage 2)")
+          ->check(Finite()),
   };
 }
 

@@ -58,13 +58,17 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
   struct Opts {
     CellOpts cell;
     std::string objects = "table2", detector, pick = "centroid";
-    int placements = 10, threads = 2;
+    int placements = 10, threads = 2, clutter = 1;
     std::uint32_t seed = 1;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--objects", o->objects, "all, table2 (default), paper, or NAME,NAME,...");
   cmd->add_option("--placements", o->placements, "Random placements an object")->check(IntRange(1, 10000));
+  cmd->add_option("--clutter", o->clutter,
+                  "Objects a scene (1 to 6): the object under test and the ones after it in --objects, side by "
+                  "side, grasped and removed in turn")
+      ->check(IntRange(1, 6));
   cmd->add_option("--seed", o->seed, "Seed of the placements")->check(Seed(std::numeric_limits<std::uint32_t>::max()));
   auto* det = cmd->add_option("--detector", o->detector,
                               "Also grasp from the rendered image through this detector model ('default': the "
@@ -84,6 +88,7 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
     sim::TrialsParams p;
     p.objects = sim::ObjectNamesFromSpec(o->objects);
     p.placements = o->placements;
+    p.clutter = o->clutter;
     p.seed = o->seed;
     p.scene = SceneFrom(o->cell);
     p.Validate();

@@ -61,7 +61,7 @@ void RegisterTrain(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train the Faster R-CNN grasp detector (SGD; resumable checkpoints)");
   struct Opts {
     std::vector<std::string> data;
-    std::string out = "graspkit-model.pt", log, plot, split = "image", export_path;
+    std::string out = "graspkit-model.pt", log, plot, split = "image", export_path, masks = "auto";
     double val_fraction = 0;
     int monitor_images = 64;
     bool resume = false, json = false, quiet = false, print_config = false;
@@ -83,6 +83,10 @@ void RegisterTrain(CLI::App& app) {
       ->check(CLI::IsMember({"image", "object"}));
   cmd->add_option("--monitor-images", o->monitor_images,
                   "Without validation: training images whose accuracy is logged (labelled 'train')");
+  cmd->add_option("--masks", o->masks,
+                  "Object masks for the stage-2 heads: auto (pcdNNNNmask.png beside an image, else colour "
+                  "pseudo-masks), colour, depth (plane fit) or none")
+      ->check(CLI::IsMember({"auto", "colour", "depth", "none"}));
   cmd->add_option("--log", o->log, "CSV log, one row per epoch");
   cmd->add_option("--plot", o->plot, "PNG plot of loss and accuracy");
   cmd->add_flag("--json", o->json, "Print the result as JSON");
@@ -104,7 +108,14 @@ void RegisterTrain(CLI::App& app) {
       CheckImageOutput("--plot", o->plot);
       CheckOutputFile(o->plot);
     }
-    const std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
+    std::vector<LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
+    const bool stage2 = model.segmentation_channels > 0 || model.center_channels > 0;
+    const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(
+        images, stage2 ? nets::ParseObjectMaskSource(o->masks) : nets::ObjectMaskSource::kNone);
+    if (stage2 && !o->quiet) {
+      std::fprintf(stderr, "object masks: %d from files, %d colour, %d from depth, %d images without (no stage-2 loss)\n",
+                   masks.from_file, masks.from_colour, masks.from_depth, masks.without);
+    }
     const nets::TrainMonitorSplit sets =
         nets::SplitForTraining(images, o->val_fraction, o->split, train.seed, o->monitor_images);
     const std::vector<LabeledImage>&train_set = sets.train, &monitor = sets.monitor;
@@ -139,6 +150,8 @@ void RegisterTrain(CLI::App& app) {
                  {"steps", r.steps},
                  {"wall_s", r.wall_s},
                  {"train_images", train_set.size()},
+                 {"object_masks", {{"from_file", masks.from_file}, {"from_colour", masks.from_colour}, {"from_depth", masks.from_depth},
+                                   {"without", masks.without}}},
                  {"monitor_set", monitor_name},
                  {"last_epoch", last}});
     } else {

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <torch/optim/optimizer.h>
 
+#include "graspkit/nets/grasp_detector.h"
 #include "nets/grasp_rcnn.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/train.h"
@@ -59,6 +60,10 @@ torch::Device ParseDevice(const std::string& name);
 /// Runs the model on one BGR image: letterbox onto the canvas, tensor, Detect, map back.
 /// Ranked grasps in the image's pixels. The model must be in eval mode (no gradients are kept).
 std::vector<Grasp> DetectWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::Device device,
+                                   double* model_ms = nullptr);
+/// As DetectWithModel, with the stage-2 outputs (object probability map and boxes) in the image's
+/// pixels where the model has those heads.
+DetectionOutput DetectAllWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::Device device,
                                    double* model_ms = nullptr);
 
 }  // namespace graspkit::nets

@@ -6,6 +6,9 @@
 #include "graspkit/core/error.h"
 #include "graspkit/data/cornell.h"
 #include "graspkit/data/splits.h"
+#include "graspkit/vision/object_masks.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace graspkit::nets {
 
@@ -22,6 +25,7 @@ std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& fold
       im.id = s.id;
       im.group = group;
       im.file = s.rgb;
+      im.depth = s.depth;
       if (pixels == ImagePixels::kDecoded) im.bgr = ReadRgb(s);
       im.grasps = LoadLabels(s).positive;
       out.push_back(std::move(im));
@@ -29,6 +33,66 @@ std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& fold
     if (on_folder) on_folder(dir, samples.size());
   }
   return out;
+}
+
+ObjectMaskSource ParseObjectMaskSource(const std::string& name) {
+  if (name == "none") return ObjectMaskSource::kNone;
+  if (name == "auto") return ObjectMaskSource::kAuto;
+  if (name == "colour") return ObjectMaskSource::kColour;
+  if (name == "depth") return ObjectMaskSource::kDepth;
+  throw std::invalid_argument("object masks: expected \"none\", \"auto\", \"colour\" or \"depth\", got \"" + name +
+                              "\"");
+}
+
+std::filesystem::path ObjectMaskFileFor(const std::filesystem::path& rgb) {
+  std::string stem = rgb.stem().string();  // pcd0100r
+  if (!stem.empty() && stem.back() == 'r') stem.pop_back();
+  return rgb.parent_path() / (stem + "mask.png");
+}
+
+ObjectMaskCounts AttachObjectMasks(std::vector<LabeledImage>& images, ObjectMaskSource source) {
+  ObjectMaskCounts counts;
+  for (LabeledImage& im : images) {
+    im.object_labels.release();
+    if (source == ObjectMaskSource::kNone) {
+      ++counts.without;
+      continue;
+    }
+    if (source == ObjectMaskSource::kAuto && !im.file.empty()) {
+      const std::filesystem::path file = ObjectMaskFileFor(im.file);
+      std::error_code ec;
+      if (std::filesystem::exists(file, ec)) {
+        const cv::Mat raw = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+        GRASPKIT_CHECK_DATA(!raw.empty() && raw.channels() == 1 && (raw.depth() == CV_8U || raw.depth() == CV_16U),
+                            file.string(), ": not a readable 8- or 16-bit single-channel label image");
+        const cv::Size size = PixelsOf(im).size();
+        GRASPKIT_CHECK_DATA(raw.size() == size, file.string(), " is ", raw.cols, "x", raw.rows, ", its image ",
+                            size.width, "x", size.height);
+        raw.convertTo(im.object_labels, CV_32S);
+        ++counts.from_file;
+        continue;
+      }
+    }
+    if (source == ObjectMaskSource::kDepth) {
+      if (im.depth.empty()) {
+        ++counts.without;
+        continue;
+      }
+      const cv::Mat depth = cv::imread(im.depth.string(), cv::IMREAD_UNCHANGED);
+      GRASPKIT_CHECK_DATA(!depth.empty() && depth.type() == CV_32FC1, im.depth.string(),
+                          ": not a readable float32 depth image");
+      try {
+        im.object_labels = vision::ObjectMasksFromDepth(depth, vision::CornellTablePlaneParams()).labels;
+        ++counts.from_depth;
+      } catch (const DataError&) {
+        ++counts.without;  // no table plane in this depth image
+      }
+      continue;
+    }
+    im.object_labels = vision::ObjectMasksFromColour(PixelsOf(im)).labels;
+    ++counts.from_colour;
+  }
+  return counts;
 }
 
 cv::Mat PixelsOf(const LabeledImage& image) {

@@ -48,10 +48,38 @@ void Rescore(const CrossValidationParams& params, const std::vector<LabeledImage
 
 }  // namespace
 
+nlohmann::json AngleErrorJson(const EvaluationResult& r) {
+  return {{"mean", r.angle_error.mean_deg}, {"p95", r.angle_error.p95_deg}, {"images", r.angle_error.images}};
+}
+
+nlohmann::json MaskIouJson(const EvaluationResult& r) { return {{"mean", r.mask_iou.mean}, {"images", r.mask_iou.images}}; }
+
+namespace {
+
+// A fold's result from its evaluation (training time given by the caller).
+nlohmann::json FoldResultJson(int f, const EvaluationResult& r, double train_wall_s, const std::string& variant) {
+  nlohmann::json result = {{"fold", f},
+                           {"images", r.overall.images()},
+                           {"accuracy", r.overall.AccuracyTable()},
+                           {"model_ms_per_image", r.model_ms_per_image},
+                           {"ms_per_image", r.ms_per_image},
+                           {"train_wall_s", train_wall_s},
+                           {"per_folder", PerFolderJson(r)},
+                           {"per_image", PerImageJson(ToScoredImages(r))},
+                           {"angle_error_deg", AngleErrorJson(r)}};
+  if (r.mask_iou.images > 0) result["mask_iou"] = MaskIouJson(r);
+  if (!variant.empty()) result["variant"] = variant;
+  return result;
+}
+
+}  // namespace
+
 void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(folds >= 2 && folds <= 20, "folds must be in [2, 20], got ", folds);
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
+  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose), "score_into needs a grasp chooser (a variant)");
+  GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
   model.Validate();
   train.Validate();
 }
@@ -82,11 +110,75 @@ nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const Model
           {"split", ToString(split)}, {"folds", folds.size()},  {"test_ids", test_ids}};
 }
 
+namespace {
+
+// Pools finished fold results into `out` (as CrossValidate does for its own folds).
+void Pool(CrossValidationResult& out, std::map<std::string, double>& correct, double& model_ms, double& ms,
+          nlohmann::json result, bool collect_per_image, int f, const fs::path& result_file) {
+  if (collect_per_image) out.per_image.emplace_back(f, ReadPerImage(result.at("per_image"), result_file.string()));
+  result.erase("per_image");
+  const int n = result.at("images").get<int>();
+  out.images += n;
+  for (const auto& [j, a] : result.at("accuracy").items()) correct[j] += a.get<double>() * n;
+  model_ms += result.at("model_ms_per_image").get<double>() * n;
+  ms += result.at("ms_per_image").get<double>() * n;
+  out.train_wall_s += result.at("train_wall_s").get<double>();
+  out.per_fold.push_back(std::move(result));
+  ++out.folds_completed;
+}
+
+CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
+                                CrossValidationObserver* observer) {
+  const fs::path& work = params.work;
+  const fs::path& into = params.score_into;
+  std::error_code ec;
+  if (!fs::is_regular_file(ProtocolPath(work), ec)) {
+    throw DataError("--score-into: " + work.string() + " has no protocol.json: not a work folder of finished folds");
+  }
+  GRASPKIT_CHECK_DATA(fs::weakly_canonical(work, ec) != fs::weakly_canonical(into, ec), "--score-into: ",
+                      into.string(), " is the work folder itself; give another folder");
+  const std::vector<Fold> folds =
+      MakeFolds(ImageIds(images), params.folds, params.split, params.train.seed, ImageGroups(images));
+  const nlohmann::json protocol = FoldProtocol(images, params.model, params.train, params.split, folds);
+  CheckFoldProtocol(work, protocol);  // the folds of `work` are these images' folds
+  nlohmann::json scored_protocol = protocol;
+  scored_protocol["variant"] = params.variant;
+  fs::create_directories(into);
+  CheckFoldProtocol(into, scored_protocol);
+  CrossValidationResult out;
+  out.folds = params.folds;
+  std::map<std::string, double> correct;
+  double model_ms = 0, ms = 0;
+  const int k = static_cast<int>(folds.size());
+  for (int f = 0; f < k; ++f) {
+    const fs::path source = FoldResultPath(work, f), ckpt = FoldCheckpointPath(work, f);
+    if (!FoldResultExists(source)) continue;
+    const nlohmann::json trained = ReadFoldResult(source);
+    if (!fs::is_regular_file(ckpt, ec)) {
+      throw DataError("--score-into: " + ckpt.string() + " is missing (fold " + std::to_string(f) + "'s checkpoint)");
+    }
+    if (observer) observer->OnFoldRescoring(f, k, ckpt);
+    auto detector = CreateGraspDetector(ckpt, params.eval);
+    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, params.choose);
+    const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.variant);
+    WriteFoldResult(FoldResultPath(into, f), result);
+    Pool(out, correct, model_ms, ms, result, params.collect_per_image, f, FoldResultPath(into, f));
+  }
+  GRASPKIT_CHECK_DATA(out.folds_completed > 0, "--score-into: ", work.string(), " has no finished fold to score");
+  for (const auto& [j, c] : correct) out.accuracy[j] = out.images ? c / out.images : 0.0;
+  out.model_ms_per_image = out.images ? model_ms / out.images : 0.0;
+  out.ms_per_image = out.images ? ms / out.images : 0.0;
+  return out;
+}
+
+}  // namespace
+
 CrossValidationResult CrossValidate(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
                                     CrossValidationObserver* observer) {
   params.Validate();
   const fs::path& work = params.work;
   std::error_code ec;
+  if (!params.score_into.empty()) return ScoreInto(params, images, observer);
   if (params.rescore && !fs::is_regular_file(ProtocolPath(work), ec)) {
     throw DataError("--rescore: " + work.string() + " has no protocol.json: not a work folder of finished folds");
   }
@@ -139,15 +231,8 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
       auto detector = CreateGraspDetector(ckpt, params.eval);
-      const EvaluationResult r = Evaluate(*detector, test);
-      result = {{"fold", f},
-                {"images", r.overall.images()},
-                {"accuracy", r.overall.AccuracyTable()},
-                {"model_ms_per_image", r.model_ms_per_image},
-                {"ms_per_image", r.ms_per_image},
-                {"train_wall_s", tr.wall_s},
-                {"per_folder", PerFolderJson(r)},
-                {"per_image", PerImageJson(ToScoredImages(r))}};
+      const EvaluationResult r = Evaluate(*detector, test, {}, params.choose);
+      result = FoldResultJson(f, r, tr.wall_s, params.variant);
       WriteFoldResult(result_file, result);
     }
     if (params.collect_per_image) {
@@ -182,7 +267,9 @@ nlohmann::json EvaluationSummaryJson(const EvaluationResult& r, const std::files
           {"ms_per_image", r.ms_per_image},
           {"model", model.string()},
           {"per_folder", PerFolderJson(r)},
-          {"skipped_no_ground_truth", r.overall.no_ground_truth()}};
+          {"skipped_no_ground_truth", r.overall.no_ground_truth()},
+          {"angle_error_deg",
+           {{"mean", r.angle_error.mean_deg}, {"p95", r.angle_error.p95_deg}, {"images", r.angle_error.images}}}};
 }
 
 nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const std::string& split,

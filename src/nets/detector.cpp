@@ -45,7 +45,9 @@ nlohmann::json LossToJson(const LossValues& l) {
           {"rpn_objectness", l.rpn_objectness},
           {"rpn_box", l.rpn_box},
           {"head_class", l.head_class},
-          {"head_box", l.head_box}};
+          {"head_box", l.head_box},
+          {"segmentation", l.segmentation},
+          {"center", l.center}};
 }
 
 LossValues LossFromJson(const nlohmann::json& j) {
@@ -55,6 +57,9 @@ LossValues LossFromJson(const nlohmann::json& j) {
   l.rpn_box = j.at("rpn_box").get<double>();
   l.head_class = j.at("head_class").get<double>();
   l.head_box = j.at("head_box").get<double>();
+  // Absent in checkpoints written before stage 2.
+  l.segmentation = j.value("segmentation", 0.0);
+  l.center = j.value("center", 0.0);
   return l;
 }
 
@@ -276,22 +281,31 @@ class TorchGraspDetector final : public GraspDetector {
   }
 
   std::vector<Grasp> DetectTimed(const cv::Mat& bgr, DetectionTiming* timing) override {
+    return DetectAll(bgr, timing).grasps;
+  }
+
+  DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
     const auto t0 = Clock::now();
     double model_ms = 0;
-    std::vector<Grasp> grasps = DetectWithModel(model_, bgr, device_, &model_ms);
+    DetectionOutput out = DetectAllWithModel(model_, bgr, device_, &model_ms);
     if (timing) {
       timing->model_ms = model_ms;
       timing->total_ms = MsSince(t0);
     }
-    return grasps;
+    return out;
   }
+
+  bool HasSegmentation() const override { return model_->has_segmentation(); }
+  bool HasObjectBoxes() const override { return model_->has_center(); }
 
   std::string Describe() const override {
     const ModelConfig& c = model_->config();
     std::ostringstream os;
     os << "Faster R-CNN grasp detector: ResNet-" << c.backbone_depth << " ×" << c.backbone_width << " + "
        << ToString(c.pyramid) << " (" << c.pyramid_channels << " ch), " << c.angle_bins << " angle bins, input "
-       << c.input_width << "x" << c.input_height << ", " << ParameterCount(c) << " parameters, on "
+       << c.input_width << "x" << c.input_height
+       << (c.segmentation_channels > 0 ? ", ASPP segmentation" : "") << (c.center_channels > 0 ? ", R-CenterNet" : "")
+       << ", " << ParameterCount(c) << " parameters, on "
        << device_.str() << " (" << source_ << ")";
     return os.str();
   }
@@ -390,7 +404,7 @@ void LoadOptimizerState(torch::optim::Optimizer& optimizer, const std::filesyste
   }
 }
 
-std::vector<Grasp> DetectWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::Device device, double* model_ms) {
+DetectionOutput DetectAllWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::Device device, double* model_ms) {
   GRASPKIT_CHECK_ARG(!bgr.empty(), "Detect: expected a non-empty image");
   GRASPKIT_CHECK_ARG(bgr.type() == CV_8UC3, "Detect: expected an 8-bit 3-channel BGR image (CV_8UC3), got type ",
                      bgr.type());
@@ -407,10 +421,24 @@ std::vector<Grasp> DetectWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::
   const torch::Tensor x = BgrImageToTensor(input, norm).unsqueeze(0).to(device);
   const auto t0 = Clock::now();
   const std::vector<RawDetections> d = model->Detect(x);
-  std::vector<Grasp> grasps = DetectionsToGrasps(d.front(), c.angle_bins);  // copies to the CPU
+  DetectionOutput out;
+  out.grasps = DetectionsToGrasps(d.front(), c.angle_bins);  // copies to the CPU
+  torch::Tensor probability;
+  if (d.front().object_logits.defined()) {
+    probability = torch::sigmoid(d.front().object_logits).to(torch::kCPU, torch::kFloat32).contiguous();
+  }
   if (model_ms) *model_ms = MsSince(t0);
-  for (Grasp& g : grasps) g = CanvasToImage(g, box);
-  return grasps;
+  for (Grasp& g : out.grasps) g = CanvasToImage(g, box);
+  if (probability.defined()) {
+    const cv::Mat on_canvas(canvas, CV_32FC1, probability.data_ptr<float>());
+    out.object_probability = CanvasMapToImage(on_canvas, box, bgr.size());
+  }
+  for (const RotatedBox& b : d.front().object_boxes) out.object_boxes.push_back(CanvasToImage(b, box));
+  return out;
+}
+
+std::vector<Grasp> DetectWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::Device device, double* model_ms) {
+  return DetectAllWithModel(model, bgr, device, model_ms).grasps;
 }
 
 std::unique_ptr<GraspDetector> CreateGraspDetector(const std::filesystem::path& checkpoint,

@@ -1,14 +1,37 @@
 #include "graspkit/nets/evaluate.h"
 
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/stats.h"
 #include "graspkit/nets/cornell_images.h"
 
 namespace graspkit::nets {
 
+double AngleErrorToNearestDeg(const Grasp& prediction, const std::vector<Grasp>& ground_truth) {
+  if (!prediction.IsFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const Grasp* nearest = nullptr;
+  double best = 0;
+  for (const Grasp& g : ground_truth) {
+    if (!g.IsFinite()) continue;
+    const double d = std::hypot(g.x - prediction.x, g.y - prediction.y);
+    if (!nearest || d < best) {
+      nearest = &g;
+      best = d;
+    }
+  }
+  if (!nearest) return std::numeric_limits<double>::quiet_NaN();
+  return RadToDeg(GraspAngleDistance(prediction.theta, nearest->theta));
+}
+
 EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImage>& images,
-                          const std::function<void(int, int)>& progress) {
+                          const std::function<void(int, int)>& progress, const GraspChooser& choose) {
   EvaluationResult r;
   double model_ms = 0, total_ms = 0;
   int timed = 0;
+  std::vector<double> angle_errors, mask_ious;
   const int total = static_cast<int>(images.size());
   for (int i = 0; i < total; ++i) {
     const LabeledImage& image = images[i];
@@ -18,10 +41,32 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
     } else {
       DetectionTiming timing;
       // One image's pixels at a time: streamed images are decoded here and freed after it.
-      const std::vector<Grasp> ranked = detector.DetectTimed(PixelsOf(image), &timing);
-      const Top1Score score = r.overall.AddTop1(&ranked, image.grasps);
+      const cv::Mat bgr = PixelsOf(image);
+      std::vector<Grasp> scored;  // the scored grasp first (ScoreTop1's rule); empty: none
+      DetectionOutput detection = detector.DetectAll(bgr, &timing);
+      if (choose) {
+        const std::optional<Grasp> chosen = choose(detection, bgr);
+        if (chosen) scored.push_back(*chosen);
+      } else {
+        scored = std::move(detection.grasps);
+      }
+      const Top1Score score = r.overall.AddTop1(&scored, image.grasps);
       r.per_group[image.group].Add(score);
-      r.per_image.push_back({image.group, image.name, image.id, score.iou});
+      ImageScore s{image.group, image.name, image.id, score.iou};
+      if (!scored.empty()) s.angle_error_deg = AngleErrorToNearestDeg(scored.front(), image.grasps);
+      if (std::isfinite(s.angle_error_deg)) angle_errors.push_back(s.angle_error_deg);
+      if (!detection.object_probability.empty() && !image.object_labels.empty() &&
+          detection.object_probability.size() == image.object_labels.size()) {
+        cv::Mat predicted, truth, both, either;
+        cv::compare(detection.object_probability, detector.config().segmentation_threshold, predicted, cv::CMP_GT);
+        cv::compare(image.object_labels, 0, truth, cv::CMP_GT);
+        cv::bitwise_and(predicted, truth, both);
+        cv::bitwise_or(predicted, truth, either);
+        const int u = cv::countNonZero(either);
+        s.mask_iou = u == 0 ? 1.0 : static_cast<double>(cv::countNonZero(both)) / u;
+        mask_ious.push_back(s.mask_iou);
+      }
+      r.per_image.push_back(s);
       model_ms += timing.model_ms;
       total_ms += timing.total_ms;
       ++timed;
@@ -32,6 +77,11 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
     r.model_ms_per_image = model_ms / timed;
     r.ms_per_image = total_ms / timed;
   }
+  r.angle_error.images = static_cast<int>(angle_errors.size());
+  r.angle_error.mean_deg = Mean(angle_errors);
+  r.angle_error.p95_deg = Percentile(angle_errors, 0.95);
+  r.mask_iou.images = static_cast<int>(mask_ious.size());
+  r.mask_iou.mean = Mean(mask_ious);
   return r;
 }
 

@@ -65,10 +65,16 @@ void CheckFoldResultFields(const nlohmann::json& r, const fs::path& file) {
     } else if (key == "per_image") {
       expected = "a list";
       ok = v.is_array();
+    } else if (key == "variant") {
+      expected = "a string";
+      ok = v.is_string();
+    } else if (key == "angle_error_deg" || key == "mask_iou") {
+      expected = "an object";
+      ok = v.is_object();
     } else {
       throw DataError(file.string() + ": unknown key \"" + KeyText(key) +
                       "\" in a fold result (expected fold, images, accuracy, model_ms_per_image, ms_per_image, "
-                      "train_wall_s, per_folder, per_image)");
+                      "train_wall_s, per_folder, per_image, variant, angle_error_deg, mask_iou)");
     }
     GRASPKIT_CHECK_DATA(ok, file.string(), ": key \"", key, "\" must be ", expected, ", got ",
                         v.is_primitive() && v.dump().size() <= 40 ? v.dump() : std::string(v.type_name()));

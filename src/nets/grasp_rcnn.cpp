@@ -264,6 +264,12 @@ GraspRcnnImpl::GraspRcnnImpl(const ModelConfig& config) : config_(config) {
   rpn_ = register_module("rpn", RegionProposalNetwork(config, config.pyramid_channels));
   head_ = register_module("head", GraspHead(config.pyramid_channels, config.roi_size, config.head_hidden,
                                             config.angle_bins));
+  if (config.segmentation_channels > 0) {
+    segmentation_ = register_module("segmentation", SegmentationHead(config.pyramid_channels, config.segmentation_channels));
+  }
+  if (config.center_channels > 0) {
+    center_ = register_module("center", CenterHead(config.pyramid_channels, config.center_channels));
+  }
 }
 
 PyramidFeatures GraspRcnnImpl::Features(const torch::Tensor& images) {
@@ -290,9 +296,12 @@ torch::Tensor GraspRcnnImpl::Pool(const PyramidFeatures& f, const std::vector<to
                             config_.roi_canonical_size);
 }
 
-GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector<GraspTargets>& targets) {
+GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector<GraspTargets>& targets,
+                                  const std::vector<ObjectTargets>* objects) {
   GRASPKIT_CHECK_ARG(static_cast<int64_t>(targets.size()) == images.size(0), "GraspRcnn::Losses: expected ",
                      images.size(0), " targets, got ", targets.size());
+  GRASPKIT_CHECK_ARG(objects == nullptr || static_cast<int64_t>(objects->size()) == images.size(0),
+                     "GraspRcnn::Losses: expected ", images.size(0), " object targets, got ", objects ? objects->size() : 0);
   const PyramidFeatures f = Features(images);
   RpnOutput rpn = rpn_(f.maps, images.size(2), images.size(3), &targets);
 
@@ -329,6 +338,47 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   const double count = std::max<int64_t>(1, label.numel());
   losses.head_box = pos.numel() == 0 ? deltas.sum() * 0.0
                                      : SmoothL1Sum(deltas.index_select(0, pos), target.index_select(0, pos)) / count;
+  losses.segmentation = torch::zeros({}, images.options());
+  losses.center = torch::zeros({}, images.options());
+  std::vector<int64_t> with_mask;
+  if (objects) {
+    for (size_t b = 0; b < objects->size(); ++b) {
+      if ((*objects)[b].has_mask) with_mask.push_back(static_cast<int64_t>(b));
+    }
+  }
+  if (with_mask.empty()) {
+    // Keep the heads in the graph (zero gradient) so every parameter has a gradient every step.
+    if (has_segmentation()) losses.segmentation = segmentation_(f.maps[1]).sum() * 0.0;
+    if (has_center()) {
+      const CenterMaps m = center_(f.maps[0]);
+      losses.center = (m.heatmap.sum() + m.size.sum() + m.offset.sum() + m.angle.sum()) * 0.0;
+    }
+    return losses;
+  }
+  const torch::Tensor sel = torch::tensor(with_mask, torch::kInt64).to(images.device());
+  if (has_segmentation()) {
+    const torch::Tensor logits = F::interpolate(segmentation_(f.maps[1].index_select(0, sel)),
+                                                F::InterpolateFuncOptions()
+                                                    .size(std::vector<int64_t>{images.size(2), images.size(3)})
+                                                    .mode(torch::kBilinear)
+                                                    .align_corners(false));
+    std::vector<torch::Tensor> masks;
+    for (int64_t b : with_mask) masks.push_back((*objects)[b].mask);
+    const torch::Tensor target = torch::stack(masks).to(images.device());
+    const torch::Tensor lg = logits.squeeze(1);
+    // BCE plus the soft Dice loss of each image: objects are a few percent of the pixels, and BCE
+    // alone lets the branch sit at "all background" for a long time.
+    const torch::Tensor p = torch::sigmoid(lg);
+    const torch::Tensor inter = (p * target).sum({1, 2}), sums = p.sum({1, 2}) + target.sum({1, 2});
+    const torch::Tensor dice = 1.0 - (2.0 * inter + 1.0) / (sums + 1.0);
+    losses.segmentation = F::binary_cross_entropy_with_logits(lg, target) + dice.mean();
+  }
+  if (has_center()) {
+    const CenterMaps m = center_(f.maps[0]);
+    torch::Tensor sum = torch::zeros({}, images.options());
+    for (int64_t b : with_mask) sum = sum + CenterLoss(m, b, (*objects)[b].boxes, f.strides[0]);
+    losses.center = sum / static_cast<double>(with_mask.size());
+  }
   return losses;
 }
 
@@ -372,6 +422,187 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
     d.scores = cscores.index_select(0, sel);
     d.bins = cls.index_select(0, sel);
     out.push_back(d);
+  }
+  if (has_segmentation()) {
+    const torch::Tensor logits = F::interpolate(segmentation_(f.maps[1]),
+                                                F::InterpolateFuncOptions()
+                                                    .size(std::vector<int64_t>{images.size(2), images.size(3)})
+                                                    .mode(torch::kBilinear)
+                                                    .align_corners(false));
+    for (size_t b = 0; b < out.size(); ++b) out[b].object_logits = logits[static_cast<int64_t>(b)][0];
+  }
+  if (has_center()) {
+    const CenterMaps m = center_(f.maps[0]);
+    for (size_t b = 0; b < out.size(); ++b) {
+      out[b].object_boxes = DecodeCenterMaps(m, static_cast<int64_t>(b), f.strides[0], config_.center_score_threshold,
+                                             config_.center_max_objects);
+    }
+  }
+  return out;
+}
+
+}  // namespace graspkit::nets
+
+// ---------------------------------------------------------------- stage 2 heads (stage2_heads.h)
+
+namespace graspkit::nets {
+
+namespace {
+
+torch::nn::Sequential ConvBnRelu(int64_t in, int64_t out, int64_t kernel, int64_t dilation) {
+  return torch::nn::Sequential(
+      torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).padding(dilation * (kernel / 2)).dilation(dilation).bias(false)),
+      torch::nn::BatchNorm2d(out), torch::nn::ReLU());
+}
+
+}  // namespace
+
+SegmentationHeadImpl::SegmentationHeadImpl(int64_t in_channels, int64_t channels, std::vector<int64_t> rates) {
+  branches_ = register_module("branches", torch::nn::ModuleList());
+  branches_->push_back(ConvBnRelu(in_channels, channels, 1, 1));
+  for (int64_t r : rates) branches_->push_back(ConvBnRelu(in_channels, channels, 3, r));
+  // The image-pooling branch has no BN: a 1×1 map has one value per channel and image, and a
+  // batch of one would have no variance to normalise.
+  pool_conv_ = register_module("pool_conv", FastConv2d(in_channels, channels, 1));
+  const int64_t concat = channels * static_cast<int64_t>(rates.size() + 2);
+  project_ = register_module("project", FastConv2d(concat, channels, 1, 1, 0, false));
+  project_bn_ = register_module("project_bn", torch::nn::BatchNorm2d(channels));
+  refine_ = register_module("refine", FastConv2d(channels, channels, 3, 1, 1, false));
+  refine_bn_ = register_module("refine_bn", torch::nn::BatchNorm2d(channels));
+  logit_ = register_module("logit", FastConv2d(channels, 1, 1));
+  torch::NoGradGuard no_grad;
+  nn::init::normal_(logit_->weight, 0.0, 0.01);
+  nn::init::constant_(logit_->bias, -1.0);  // most pixels are background
+}
+
+torch::Tensor SegmentationHeadImpl::forward(const torch::Tensor& x) {
+  std::vector<torch::Tensor> parts;
+  for (const auto& branch : *branches_) parts.push_back(branch->as<torch::nn::SequentialImpl>()->forward(x));
+  const torch::Tensor pooled = torch::relu(pool_conv_(F::adaptive_avg_pool2d(x, F::AdaptiveAvgPool2dFuncOptions(1))));
+  parts.push_back(pooled.expand({x.size(0), pooled.size(1), x.size(2), x.size(3)}));
+  torch::Tensor y = torch::relu(project_bn_(project_(torch::cat(parts, 1))));
+  y = torch::relu(refine_bn_(refine_(y)));
+  return logit_(y);
+}
+
+CenterHeadImpl::CenterHeadImpl(int64_t in_channels, int64_t channels) {
+  conv_ = register_module("conv", FastConv2d(in_channels, channels, 3, 1, 1, false));
+  bn_ = register_module("bn", torch::nn::BatchNorm2d(channels));
+  heat_ = register_module("heat", FastConv2d(channels, 1, 1));
+  size_ = register_module("size", FastConv2d(channels, 2, 1));
+  offset_ = register_module("offset", FastConv2d(channels, 2, 1));
+  angle_ = register_module("angle", FastConv2d(channels, 2, 1));
+  torch::NoGradGuard no_grad;
+  for (auto* conv : {&heat_, &size_, &offset_, &angle_}) {
+    nn::init::normal_((*conv)->weight, 0.0, 0.001);
+    nn::init::zeros_((*conv)->bias);
+  }
+  nn::init::constant_(heat_->bias, -2.19);  // CenterNet: sigmoid = 0.1 at the start
+  size_->bias.fill_(3.0);                   // e^3 ≈ 20 canvas px
+  offset_->bias.fill_(0.5);
+}
+
+CenterMaps CenterHeadImpl::forward(const torch::Tensor& x) {
+  const torch::Tensor t = torch::relu(bn_(conv_(x)));
+  return {heat_(t), size_(t), offset_(t), angle_(t)};
+}
+
+torch::Tensor CenterFocalLoss(const torch::Tensor& logits, const torch::Tensor& target, int64_t centres) {
+  const torch::Tensor p = torch::sigmoid(logits).clamp(1e-4, 1.0 - 1e-4);
+  const torch::Tensor pos = (target >= 1.0 - 1e-6).to(p.dtype());
+  const torch::Tensor pos_loss = torch::log(p) * torch::pow(1 - p, 2) * pos;
+  const torch::Tensor neg_loss = torch::log(1 - p) * torch::pow(p, 2) * torch::pow(1 - target, 4) * (1 - pos);
+  return -(pos_loss.sum() + neg_loss.sum()) / static_cast<double>(std::max<int64_t>(1, centres));
+}
+
+namespace {
+
+// Where a canvas box falls on the grid: its cell, the offset within it, and the Gaussian's σ.
+struct CentreCell {
+  int64_t ix, iy;
+  double dx, dy, sigma;
+};
+
+CentreCell CellOf(const RotatedBox& b, int stride, int64_t h, int64_t w) {
+  const double cx = b.x / stride, cy = b.y / stride;
+  CentreCell c;
+  c.ix = std::clamp<int64_t>(static_cast<int64_t>(std::floor(cx)), 0, w - 1);
+  c.iy = std::clamp<int64_t>(static_cast<int64_t>(std::floor(cy)), 0, h - 1);
+  c.dx = cx - static_cast<double>(c.ix);
+  c.dy = cy - static_cast<double>(c.iy);
+  c.sigma = std::max(0.8, std::sqrt(std::max(1.0, b.w * b.h)) / stride / 6.0);
+  return c;
+}
+
+}  // namespace
+
+torch::Tensor CenterLoss(const CenterMaps& maps, int64_t b, const std::vector<RotatedBox>& boxes, int stride) {
+  const int64_t h = maps.heatmap.size(2), w = maps.heatmap.size(3);
+  const auto opts = maps.heatmap.options().requires_grad(false);
+  torch::Tensor target = torch::zeros({h, w}, opts.device(torch::kCPU));
+  std::vector<float> size_t_, offset_t, angle_t;
+  std::vector<int64_t> index;
+  {
+    const torch::Tensor xs = torch::arange(w, target.options()).view({1, w});
+    const torch::Tensor ys = torch::arange(h, target.options()).view({h, 1});
+    for (const RotatedBox& box : boxes) {
+      if (!box.IsFinite() || box.w < 1 || box.h < 1) continue;
+      const CentreCell c = CellOf(box, stride, h, w);
+      const torch::Tensor g = torch::exp(-((xs - static_cast<double>(c.ix)).pow(2) + (ys - static_cast<double>(c.iy)).pow(2)) /
+                                         (2.0 * c.sigma * c.sigma));
+      target = torch::max(target, g);
+      // The long side and its direction (the box may come with either side as w).
+      const bool w_long = box.w >= box.h;
+      const double long_side = w_long ? box.w : box.h, short_side = w_long ? box.h : box.w;
+      const double phi = w_long ? box.theta : box.theta + 3.14159265358979323846 / 2.0;
+      size_t_.insert(size_t_.end(), {static_cast<float>(std::log(long_side)), static_cast<float>(std::log(short_side))});
+      offset_t.insert(offset_t.end(), {static_cast<float>(c.dx), static_cast<float>(c.dy)});
+      angle_t.insert(angle_t.end(), {static_cast<float>(std::cos(2 * phi)), static_cast<float>(std::sin(2 * phi))});
+      index.push_back(c.iy * w + c.ix);
+    }
+  }
+  const torch::Device device = maps.heatmap.device();
+  const int64_t n = static_cast<int64_t>(index.size());
+  torch::Tensor loss = CenterFocalLoss(maps.heatmap[b][0], target.to(device), n);
+  if (n > 0) {
+    const torch::Tensor idx = torch::tensor(index, torch::kInt64).to(device);
+    auto gather = [&](const torch::Tensor& map) { return map[b].reshape({map.size(1), -1}).index_select(1, idx).t(); };
+    auto l1 = [&](const torch::Tensor& pred, const std::vector<float>& t) {
+      return F::l1_loss(pred, torch::tensor(t).view({n, 2}).to(device), F::L1LossFuncOptions().reduction(torch::kSum)) /
+             static_cast<double>(n);
+    };
+    loss = loss + l1(gather(maps.size), size_t_) + l1(gather(maps.offset), offset_t) + l1(gather(maps.angle), angle_t);
+  }
+  return loss;
+}
+
+std::vector<RotatedBox> DecodeCenterMaps(const CenterMaps& maps, int64_t b, int stride, double threshold,
+                                         int max_boxes) {
+  const torch::Tensor heat = torch::sigmoid(maps.heatmap[b][0]).to(torch::kCPU, torch::kFloat32);  // h×w
+  const int64_t w = heat.size(1);
+  const torch::Tensor peak =
+      std::get<0>(F::max_pool2d_with_indices(heat.unsqueeze(0).unsqueeze(0), F::MaxPool2dFuncOptions(3).stride(1).padding(1)))[0][0];
+  const torch::Tensor flat = (heat * (heat == peak).to(heat.dtype())).reshape({-1});
+  const int64_t k = std::min<int64_t>(max_boxes, flat.numel());
+  const auto [scores, idx] = flat.topk(k);
+  const torch::Tensor size = maps.size[b].to(torch::kCPU, torch::kFloat32).reshape({2, -1});
+  const torch::Tensor offset = maps.offset[b].to(torch::kCPU, torch::kFloat32).reshape({2, -1});
+  const torch::Tensor angle = maps.angle[b].to(torch::kCPU, torch::kFloat32).reshape({2, -1});
+  std::vector<RotatedBox> out;
+  for (int64_t i = 0; i < k; ++i) {
+    const double s = scores[i].item<double>();
+    if (s < threshold) break;
+    const int64_t j = idx[i].item<int64_t>();
+    RotatedBox box;
+    box.x = (static_cast<double>(j % w) + offset[0][j].item<double>()) * stride;
+    box.y = (static_cast<double>(j / w) + offset[1][j].item<double>()) * stride;
+    box.w = std::exp(std::clamp(size[0][j].item<double>(), -2.0, 9.0));
+    box.h = std::exp(std::clamp(size[1][j].item<double>(), -2.0, 9.0));
+    double phi = 0.5 * std::atan2(angle[1][j].item<double>(), angle[0][j].item<double>());  // (−π/2, π/2]
+    if (phi >= 3.14159265358979323846 / 2.0) phi -= 3.14159265358979323846;
+    box.theta = phi;
+    box.score = s;
+    out.push_back(box);
   }
   return out;
 }

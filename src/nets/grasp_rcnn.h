@@ -19,6 +19,7 @@
 #include "nets/pyramid.h"
 #include "nets/resnet.h"
 #include "nets/rpn.h"
+#include "nets/stage2_heads.h"
 
 namespace graspkit::nets {
 
@@ -28,10 +29,16 @@ struct PyramidFeatures {
   std::vector<int> strides;
 };
 
-/// The four training losses (SPEC §3: RPN BCE + smooth L1, head CE + smooth L1).
+/// The training losses: stage 1's four (SPEC §3: RPN BCE + smooth L1, head CE + smooth L1) and
+/// the stage-2 heads' two (zero without heads or masks).
 struct GraspLosses {
   torch::Tensor rpn_objectness, rpn_box, head_class, head_box;
-  torch::Tensor Total() const { return rpn_objectness + rpn_box + head_class + head_box; }
+  torch::Tensor segmentation, center;
+  /// The weighted sum that training minimises.
+  torch::Tensor Total(double segmentation_weight = 1.0, double center_weight = 1.0) const {
+    return rpn_objectness + rpn_box + head_class + head_box + segmentation_weight * segmentation +
+           center_weight * center;
+  }
 };
 
 /// Detections of one image on the canvas, ranked by score.
@@ -39,6 +46,10 @@ struct RawDetections {
   torch::Tensor boxes;   ///< D×4 (x1, y1, x2, y2), canvas px; the unrotated grasp rectangle.
   torch::Tensor scores;  ///< D, probability of the angle class.
   torch::Tensor bins;    ///< D int64, angle bin in [0, angle_bins).
+  /// The segmentation branch's logits on the canvas, H×W (undefined without the branch).
+  torch::Tensor object_logits;
+  /// The R-CenterNet boxes on the canvas, ranked (empty without the head).
+  std::vector<RotatedBox> object_boxes;
 };
 
 /// Grasps (canvas px) → targets: box (x ± w/2, y ± h/2), label AngleToBin(θ) + 1.
@@ -55,14 +66,18 @@ class GraspRcnnImpl : public torch::nn::Module {
   /// Backbone + pyramid on normalised images N×3×H×W.
   PyramidFeatures Features(const torch::Tensor& images);
 
-  /// Training losses for a batch (the module should be in train mode).
+  /// Training losses for a batch (the module should be in train mode). `objects` (one per image,
+  /// or null) feeds the stage-2 heads; images without a mask add nothing to their losses.
   /// @throws std::invalid_argument when there is not one target per image.
-  GraspLosses Losses(const torch::Tensor& images, const std::vector<GraspTargets>& targets);
+  GraspLosses Losses(const torch::Tensor& images, const std::vector<GraspTargets>& targets,
+                     const std::vector<ObjectTargets>* objects = nullptr);
 
   /// Ranked detections per image. Call in eval mode under torch::NoGradGuard.
   std::vector<RawDetections> Detect(const torch::Tensor& images);
 
   const ModelConfig& config() const { return config_; }
+  bool has_segmentation() const { return !segmentation_.is_empty(); }
+  bool has_center() const { return !center_.is_empty(); }
   ResNet& backbone() { return backbone_; }
   FeaturePyramid& pyramid() { return pyramid_; }
 
@@ -75,6 +90,8 @@ class GraspRcnnImpl : public torch::nn::Module {
   FeaturePyramid pyramid_{nullptr};
   RegionProposalNetwork rpn_{nullptr};
   GraspHead head_{nullptr};
+  SegmentationHead segmentation_{nullptr};  // null when config.segmentation_channels == 0
+  CenterHead center_{nullptr};              // null when config.center_channels == 0
 };
 TORCH_MODULE(GraspRcnn);
 

@@ -75,6 +75,40 @@ Grasp CanvasToImage(const Grasp& g, const Letterbox& box) {
   return out;
 }
 
+RotatedBox CanvasToImage(const RotatedBox& b, const Letterbox& box) {
+  RotatedBox out = b;
+  out.x = (b.x - box.offset_x) / box.scale;
+  out.y = (b.y - box.offset_y) / box.scale;
+  out.w = b.w / box.scale;
+  out.h = b.h / box.scale;
+  return out;
+}
+
+cv::Mat CanvasMapToImage(const cv::Mat& canvas_map, const Letterbox& box, cv::Size image) {
+  GRASPKIT_CHECK_ARG(!canvas_map.empty() && image.width > 0 && image.height > 0,
+                     "CanvasMapToImage: expected a map and an image size");
+  // image = (canvas − offset) / scale: the inverse letterbox as an affine warp.
+  const cv::Matx23d canvas_to_image(1.0 / box.scale, 0, -box.offset_x / box.scale, 0, 1.0 / box.scale,
+                                    -box.offset_y / box.scale);
+  const bool floating = canvas_map.depth() == CV_32F || canvas_map.depth() == CV_64F;
+  cv::Mat out;
+  cv::warpAffine(canvas_map, out, canvas_to_image, image, floating ? cv::INTER_LINEAR : cv::INTER_NEAREST,
+                 cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  return out;
+}
+
+cv::Mat WarpLabelsToCanvas(const cv::Mat& labels, const cv::Matx23d& image_to_canvas, cv::Size canvas) {
+  GRASPKIT_CHECK_ARG(labels.type() == CV_32SC1, "object labels: expected CV_32SC1, got type ", labels.type());
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(labels, &lo, &hi);
+  GRASPKIT_CHECK_ARG(lo >= 0 && hi <= 65535, "object labels: expected values in 0..65535, got ", lo, "..", hi);
+  cv::Mat narrow, warped, out;
+  labels.convertTo(narrow, CV_16U);  // warpAffine takes no 32-bit integers
+  cv::warpAffine(narrow, warped, image_to_canvas, canvas, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  warped.convertTo(out, CV_32S);
+  return out;
+}
+
 Grasp TransformGrasp(const Grasp& g, const cv::Matx23d& M) {
   Corners c = g.ToCorners();
   for (Eigen::Vector2d& p : c) {

@@ -32,6 +32,31 @@ void VisitArchitecture(ModelConfig& c, V&& v) {
   v("roi_size", c.roi_size);
 }
 
+// The stage-2 architecture fields: compared like the others, but optional in JSON (a checkpoint
+// written before stage 2 has none of them, and loads as stage 1 alone).
+template <typename V>
+void VisitStage2Architecture(ModelConfig& c, V&& v) {
+  v("segmentation_channels", c.segmentation_channels);
+  v("center_channels", c.center_channels);
+}
+
+// Optional keys: absent means the value given here (not the struct's default).
+template <typename V>
+void VisitOptionalFields(ModelConfig& c, V&& v) {
+  v("segmentation_channels", c.segmentation_channels, 0);
+  v("center_channels", c.center_channels, 0);
+  v("segmentation_threshold", c.segmentation_threshold, 0.5);
+  v("center_max_objects", c.center_max_objects, 16);
+  v("center_score_threshold", c.center_score_threshold, 0.3);
+}
+template <typename V>
+void VisitOptionalFields(TrainConfig& c, V&& v) {
+  v("segmentation_weight", c.segmentation_weight, 1.0);
+  v("center_weight", c.center_weight, 1.0);
+}
+template <typename V>
+void VisitOptionalFields(AugmentConfig&, V&&) {}
+
 template <typename V>
 void VisitFields(ModelConfig& c, V&& v) {
   VisitArchitecture(c, v);
@@ -127,6 +152,7 @@ nlohmann::json StructToJson(const T& c) {
   nlohmann::json j = nlohmann::json::object();
   T copy = c;
   VisitFields(copy, [&](const char* key, auto& value) { j[key] = ValueToJson(value); });
+  VisitOptionalFields(copy, [&](const char* key, auto& value, auto) { j[key] = ValueToJson(value); });
   return j;
 }
 
@@ -135,6 +161,10 @@ T StructFromJson(const nlohmann::json& j, const std::string& what) {
   config::ObjectReader r(j, what);
   T c;
   VisitFields(c, [&](const char* key, auto& value) { ReadField(r, key, value); });
+  VisitOptionalFields(c, [&](const char* key, auto& value, auto absent) {
+    value = absent;
+    r.Read(key, value, config::ObjectReader::kOptional);
+  });
   r.Finish();
   try {
     c.Validate();
@@ -237,6 +267,15 @@ void ModelConfig::Validate() const {
   CheckFraction(head_nms_iou, "head_nms_iou");
   CheckFraction(head_score_threshold, "head_score_threshold");
   GRASPKIT_CHECK_ARG(detections_per_image >= 1, "detections_per_image: expected ≥ 1, got ", detections_per_image);
+  GRASPKIT_CHECK_ARG(segmentation_channels == 0 || (segmentation_channels >= 4 && segmentation_channels <= 1024),
+                     "segmentation_channels: expected 0 or 4..1024, got ", segmentation_channels);
+  GRASPKIT_CHECK_ARG(center_channels == 0 || (center_channels >= 4 && center_channels <= 1024),
+                     "center_channels: expected 0 or 4..1024, got ", center_channels);
+  GRASPKIT_CHECK_ARG(segmentation_threshold > 0 && segmentation_threshold < 1,
+                     "segmentation_threshold: expected (0, 1), got ", segmentation_threshold);
+  GRASPKIT_CHECK_ARG(center_max_objects >= 1, "center_max_objects: expected ≥ 1, got ", center_max_objects);
+  GRASPKIT_CHECK_ARG(center_score_threshold > 0 && center_score_threshold < 1,
+                     "center_score_threshold: expected (0, 1), got ", center_score_threshold);
 }
 
 ModelConfig CpuModelConfig() { return ModelConfig{}; }
@@ -260,6 +299,8 @@ ModelConfig PaperModelConfig() {
   c.head_batch_per_image = 512;
   c.head_positive_fraction = 0.25;  // torchvision's / Detectron's
   c.roi_context = 0.0;              // Chu et al. pool the box itself
+  c.segmentation_channels = 128;
+  c.center_channels = 128;
   return c;
 }
 
@@ -302,6 +343,10 @@ void TrainConfig::Validate() const {
                      checkpoint_every_iters);
   GRASPKIT_CHECK_ARG(monitor_every_epochs >= 1, "monitor_every_epochs: expected ≥ 1, got ", monitor_every_epochs);
   GRASPKIT_CHECK_ARG(max_minutes >= 0, "max_minutes: expected ≥ 0, got ", max_minutes);
+  GRASPKIT_CHECK_ARG(std::isfinite(segmentation_weight) && segmentation_weight >= 0,
+                     "segmentation_weight: expected ≥ 0, got ", segmentation_weight);
+  GRASPKIT_CHECK_ARG(std::isfinite(center_weight) && center_weight >= 0, "center_weight: expected ≥ 0, got ",
+                     center_weight);
   augment.Validate();
 }
 
@@ -323,6 +368,8 @@ std::vector<std::string> ArchitectureDifferences(const ModelConfig& a, const Mod
   ModelConfig ca = a, cb = b;
   VisitArchitecture(ca, [&](const char* key, auto& value) { ja[key] = ValueToJson(value); });
   VisitArchitecture(cb, [&](const char* key, auto& value) { jb[key] = ValueToJson(value); });
+  VisitStage2Architecture(ca, [&](const char* key, auto& value) { ja[key] = ValueToJson(value); });
+  VisitStage2Architecture(cb, [&](const char* key, auto& value) { jb[key] = ValueToJson(value); });
   std::vector<std::string> diffs;
   for (const auto& item : ja.items()) {
     if (item.value() != jb.at(item.key())) {
@@ -350,6 +397,8 @@ ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
     c.attention_channels = std::max(1, *o.pyramid_channels / 2);
   }
   if (o.head_hidden) c.head_hidden = *o.head_hidden;
+  if (o.segmentation_channels) c.segmentation_channels = *o.segmentation_channels;
+  if (o.center_channels) c.center_channels = *o.center_channels;
   if (o.input) {
     int w = 0, h = 0;
     char x = 0, extra = 0;

@@ -13,6 +13,7 @@
 #include "nets/image_tensor.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/train.h"
+#include "graspkit/vision/object_masks.h"
 
 namespace graspkit::nets {
 namespace {
@@ -67,14 +68,35 @@ void SetLearningRate(torch::optim::SGD& optimizer, double lr) {
   for (auto& group : optimizer.param_groups()) static_cast<torch::optim::SGDOptions&>(group.options()).lr(lr);
 }
 
-LossValues Values(const GraspLosses& l) {
+LossValues Values(const GraspLosses& l, const TrainConfig& c) {
   LossValues v;
   v.rpn_objectness = l.rpn_objectness.item<double>();
   v.rpn_box = l.rpn_box.item<double>();
   v.head_class = l.head_class.item<double>();
   v.head_box = l.head_box.item<double>();
-  v.total = v.rpn_objectness + v.rpn_box + v.head_class + v.head_box;
+  v.segmentation = l.segmentation.item<double>();
+  v.center = l.center.item<double>();
+  v.total = l.Total(c.segmentation_weight, c.center_weight).item<double>();
   return v;
+}
+
+// The stage-2 targets of one augmented image: its instance masks moved onto the canvas with the
+// pixels' own map, the object-vs-background mask, and each instance's minimum-area rotated box.
+ObjectTargets ObjectTargetsOf(const LabeledImage& im, const CanvasSample& s, cv::Size canvas) {
+  ObjectTargets t;
+  if (im.object_labels.empty()) return t;
+  vision::ObjectMasks masks;
+  masks.labels = WarpLabelsToCanvas(im.object_labels, s.image_to_canvas, canvas);
+  double hi = 0;
+  cv::minMaxLoc(masks.labels, nullptr, &hi);
+  masks.count = static_cast<int>(hi);
+  cv::Mat binary;
+  cv::compare(masks.labels, 0, binary, cv::CMP_GT);
+  binary.convertTo(binary, CV_32F, 1.0 / 255.0);
+  t.has_mask = true;
+  t.mask = torch::from_blob(binary.data, {canvas.height, canvas.width}, torch::kFloat32).clone();
+  t.boxes = vision::ObjectBoxes(masks);
+  return t;
 }
 
 void Accumulate(LossValues& sum, const LossValues& v) {
@@ -83,6 +105,8 @@ void Accumulate(LossValues& sum, const LossValues& v) {
   sum.rpn_box += v.rpn_box;
   sum.head_class += v.head_class;
   sum.head_box += v.head_box;
+  sum.segmentation += v.segmentation;
+  sum.center += v.center;
 }
 
 LossValues Scaled(LossValues v, double s) {
@@ -91,6 +115,8 @@ LossValues Scaled(LossValues v, double s) {
   v.rpn_box *= s;
   v.head_class *= s;
   v.head_box *= s;
+  v.segmentation *= s;
+  v.center *= s;
   return v;
 }
 
@@ -175,6 +201,7 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
   const std::int64_t total_steps = static_cast<std::int64_t>(iterations) * config.epochs;
   const cv::Size canvas(model_config.input_width, model_config.input_height);
   const cv::Scalar fill = FillColour(model_config);
+  const bool stage2 = model_config.segmentation_channels > 0 || model_config.center_channels > 0;
   PixelNormalization norm;
   for (int k = 0; k < 3; ++k) {
     norm.mean[k] = model_config.pixel_mean[k];
@@ -209,18 +236,22 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
       torch::manual_seed(Mix(config.seed, 2 * static_cast<std::uint64_t>(step) + 8));
       std::vector<torch::Tensor> images;
       std::vector<GraspTargets> targets;
+      std::vector<ObjectTargets> objects;
+      bool any_mask = false;
       for (int b = 0; b < batch; ++b) {
         const LabeledImage& im = train[order[(static_cast<size_t>(it) * batch + b) % n]];
         const CanvasSample s = AugmentToCanvas(im.bgr, im.grasps, canvas, config.augment, fill, rng);
         images.push_back(BgrImageToTensor(s.bgr, norm));
         targets.push_back(GraspsToTargets(s.grasps, model_config.angle_bins, device));
+        objects.push_back(stage2 ? ObjectTargetsOf(im, s, canvas) : ObjectTargets{});
+        any_mask = any_mask || objects.back().has_mask;
       }
       const double lr = LearningRate(config, step, total_steps);
       SetLearningRate(optimizer, lr);
       optimizer.zero_grad();
-      const GraspLosses losses = model->Losses(torch::stack(images).to(device), targets);
-      const torch::Tensor total = losses.Total();
-      const LossValues v = Values(losses);
+      const GraspLosses losses = model->Losses(torch::stack(images).to(device), targets, any_mask ? &objects : nullptr);
+      const torch::Tensor total = losses.Total(config.segmentation_weight, config.center_weight);
+      const LossValues v = Values(losses, config);
       if (!std::isfinite(v.total)) {
         if (++bad_steps > 5) {
           throw std::runtime_error("training diverged: the loss was not finite for 6 iterations in a row (step " +

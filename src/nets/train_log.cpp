@@ -31,11 +31,12 @@ std::string AccuracyColumns(const EpochRecord& r) {
 std::string TrainLogCsv(const std::vector<EpochRecord>& history, const std::string& monitor) {
   std::ostringstream os;
   os << "epoch,step,lr,loss,rpn_objectness,rpn_box,head_class,head_box,wall_s,monitor_set,monitor_images,"
-        "acc_0.25,acc_0.30,acc_0.35,acc_0.40\n";
+        "acc_0.25,acc_0.30,acc_0.35,acc_0.40,segmentation,center\n";
   for (const EpochRecord& r : history) {
     os << r.epoch << "," << r.step << "," << r.lr << "," << r.loss.total << "," << r.loss.rpn_objectness << ","
        << r.loss.rpn_box << "," << r.loss.head_class << "," << r.loss.head_box << "," << r.wall_s << ","
-       << monitor << "," << r.monitor_images << AccuracyColumns(r) << "\n";
+       << monitor << "," << r.monitor_images << AccuracyColumns(r) << "," << r.loss.segmentation << ","
+       << r.loss.center << "\n";
   }
   return os.str();
 }
@@ -107,6 +108,9 @@ std::string FormatIterationLine(const IterationReport& r) {
           r.epoch, r.epochs, bar.c_str(), r.iteration, r.iterations_per_epoch, r.running.total,
           r.running.rpn_objectness, r.running.rpn_box, r.running.head_class, r.running.head_box, r.lr,
           r.seconds_per_iteration, FormatClock(r.elapsed_s).c_str(), FormatClock(r.eta_s).c_str());
+  if (r.running.segmentation > 0 || r.running.center > 0) {
+    Appendf(&out, "  stage 2 seg %.3f centre %.3f", r.running.segmentation, r.running.center);
+  }
   return out;
 }
 

@@ -1,63 +1,65 @@
 #include "graspkit/pipeline/grasp_pipeline.h"
 
 #include <chrono>
-#include <set>
 
 #include "graspkit/core/error.h"
+#include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/model_lookup.h"
-#include "pipeline/internal.h"
 
 namespace graspkit {
 
-using internal::CheckPipelineInput;
-using internal::LabelAt;
-
 GraspPipeline::GraspPipeline(const PipelineParams& params)
     : params_(params), model_(nets::ResolveModelPath(params.model.string())) {
-  params_.plan.Validate();
+  params_.Validate();
   detector_ = nets::CreateGraspDetector(model_, params_.detector);
 }
 
 GraspPipeline::GraspPipeline(std::unique_ptr<nets::GraspDetector> detector, const PipelineParams& params)
     : params_(params), detector_(std::move(detector)) {
   GRASPKIT_CHECK_ARG(detector_ != nullptr, "the pipeline needs a detector");
-  params_.plan.Validate();
+  params_.Validate();
 }
 
 PipelineResult GraspPipeline::Run(const PipelineInput& in) {
+  const auto start = std::chrono::steady_clock::now();
   CheckPipelineInput(in);
   PipelineResult r;
-  r.ranked = detector_->DetectTimed(in.bgr, &r.detection);
+  cv::Mat image = in.bgr;
+  if (!in.background.empty()) {
+    // Background suppression (SPEC §3): what matches the empty scene becomes the letterbox's fill,
+    // the colour the network saw around every training image.
+    r.foreground_mask = vision::BackgroundDifferenceMask(in.bgr, in.background, params_.background);
+    r.foreground_fraction = static_cast<double>(cv::countNonZero(r.foreground_mask)) / in.bgr.total();
+    image = vision::ApplyForegroundMask(in.bgr, r.foreground_mask, nets::FillColour(detector_->config()));
+  }
+  nets::DetectionOutput detection = detector_->DetectAll(image, &r.detection);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> labels;
-  if (in.object_labels.empty()) {
-    labels.push_back(0);
-  } else {
-    std::set<int> seen;
-    for (int row = 0; row < in.object_labels.rows; ++row) {
-      for (int col = 0; col < in.object_labels.cols; ++col) {
-        const int l = LabelAt(in.object_labels, row, col);
-        if (l != 0) seen.insert(l);
-      }
+  if (params_.variant != GraspVariant::kStage1) {
+    if (!in.object_labels.empty()) {
+      r.object_labels = in.object_labels;
+    } else if (detector_->HasSegmentation() && !detection.object_probability.empty()) {
+      PipelineParams p = params_;
+      if (!p.mask_threshold) p.mask_threshold = detector_->config().segmentation_threshold;
+      r.object_labels = ObjectLabelsFromProbability(detection.object_probability, p);
+      // No instance passes: the whole image is one object, as without the branch.
+      if (cv::countNonZero(r.object_labels) == 0) r.object_labels = cv::Mat();
     }
-    labels.assign(seen.begin(), seen.end());
   }
-  for (const int label : labels) {
-    const std::optional<Grasp> g = in.object_labels.empty()
-                                       ? (r.ranked.empty() ? std::nullopt : std::optional<Grasp>(r.ranked.front()))
-                                       : BestGraspOnLabel(r.ranked, in.object_labels, label);
-    if (!g) {
-      ObjectGrasp none;
-      none.label = label;
-      none.status = ObjectStatus::kNoGrasp;
-      none.reason = in.object_labels.empty() ? "the detector found no grasp in the image"
-                                             : "the detector found no grasp centred on object " + std::to_string(label);
-      r.objects.push_back(std::move(none));
-      continue;
-    }
-    r.objects.push_back(PlanImageGrasp(*g, in, params_, label));
+  const double tolerance_deg = 180.0 / detector_->config().angle_bins;
+  r.objects = SelectObjectGrasps(detection, r.object_labels, params_, tolerance_deg);
+  for (ObjectGrasp& o : r.objects) {
+    if (!o.grasp) continue;
+    ObjectGrasp planned = PlanImageGrasp(*o.grasp, in, params_, o.label);
+    o.status = planned.status;
+    o.reason = std::move(planned.reason);
+    o.pose = std::move(planned.pose);
+    o.plan = std::move(planned.plan);
   }
-  r.plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.ranked = std::move(detection.grasps);
+  r.object_boxes = std::move(detection.object_boxes);
+  const auto end = std::chrono::steady_clock::now();
+  r.plan_ms = std::chrono::duration<double, std::milli>(end - t0).count();
+  r.total_ms = std::chrono::duration<double, std::milli>(end - start).count();
   return r;
 }
 

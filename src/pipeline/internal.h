@@ -1,5 +1,5 @@
 #pragma once
-// Shared by the pipeline's two sources (plan_image_grasp.cpp, grasp_pipeline.cpp).
+// Shared by the pipeline's sources.
 #include <opencv2/core.hpp>
 
 #include "graspkit/pipeline/grasp_pipeline.h"
@@ -8,8 +8,5 @@ namespace graspkit::internal {
 
 // The label at (row, col) of a CV_8UC1, CV_16UC1 or CV_32SC1 image.
 int LabelAt(const cv::Mat& labels, int row, int col);
-
-// Run's and PlanImageGrasp's checks of an input (@throws as GraspPipeline::Run).
-void CheckPipelineInput(const PipelineInput& input);
 
 }  // namespace graspkit::internal

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/vision/image_view.h"
 
@@ -46,6 +47,8 @@ int LabelAt(const cv::Mat& labels, int row, int col) {
   }
 }
 
+}  // namespace internal
+
 void CheckPipelineInput(const PipelineInput& in) {
   GRASPKIT_CHECK_ARG(!in.bgr.empty(), "the colour image is empty");
   GRASPKIT_CHECK_ARG(in.bgr.type() == CV_8UC3, "the colour image must be 8-bit BGR (CV_8UC3), got type ",
@@ -70,12 +73,15 @@ void CheckPipelineInput(const PipelineInput& in) {
     GRASPKIT_CHECK_DATA(in.object_labels.size() == in.bgr.size(), "the object labels are ",
                         SizeText(in.object_labels.cols, in.object_labels.rows), ", the colour image ", image);
   }
+  if (!in.background.empty()) {
+    GRASPKIT_CHECK_ARG(in.background.type() == CV_8UC3, "the background image must be 8-bit BGR (CV_8UC3), got type ",
+                       in.background.type());
+    GRASPKIT_CHECK_DATA(in.background.size() == in.bgr.size(), "the background image is ",
+                        SizeText(in.background.cols, in.background.rows), ", the colour image ", image);
+  }
   GRASPKIT_CHECK_ARG(in.q_current.allFinite(), "the current joints are not finite");
 }
 
-}  // namespace internal
-
-using internal::CheckPipelineInput;
 using internal::LabelAt;
 
 const char* ToString(ObjectStatus status) {
@@ -122,6 +128,8 @@ ObjectGrasp PlanImageGrasp(const Grasp& grasp, const PipelineInput& in, const Pi
   ObjectGrasp out;
   out.label = label;
   out.grasp = grasp;
+  out.stage1_grasp = grasp;
+  out.theta1_deg = out.theta_deg = RadToDeg(grasp.theta);
   if (in.depth.empty() || !in.camera || !in.X_BC) {
     out.status = ObjectStatus::kImageOnly;
     out.reason = "no depth image, camera intrinsics and hand-eye transform: the image grasp only";

@@ -8,9 +8,9 @@
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/text.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/core/stats.h"
+#include "graspkit/core/text.h"
 #include "graspkit/sim/renderer.h"
 
 namespace graspkit::sim {
@@ -37,6 +37,7 @@ void TrialsParams::Validate() const {
           placement_half_range_m < std::min(scene.platform.half_size_m.x(), scene.platform.half_size_m.y()),
       "placement half range must be >= 0 and inside the platform, got ", placement_half_range_m);
   GRASPKIT_CHECK_ARG(std::isfinite(settle_s) && settle_s >= 0, "settle time must be >= 0, got ", settle_s);
+  GRASPKIT_CHECK_ARG(clutter >= 1 && clutter <= 6, "clutter must be 1..6 objects a scene, got ", clutter);
   trial.Validate();
 }
 
@@ -107,97 +108,117 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
   result.variants = source.variants();
   GraspTrialParams tp = params.trial;
   tp.lift = true;
-  for (const std::string& name : params.objects) {
+  const int n_objects = static_cast<int>(params.objects.size());
+  for (int i = 0; i < n_objects; ++i) {
+    const std::string& name = params.objects[i];
     for (int k = 0; k < params.placements; ++k) {
-      const Placement pl = RandomPlacement(params.seed, name, k, params.placement_half_range_m);
-      SceneParams sp = params.scene;
-      ObjectPlacement op;
-      op.model = BuiltinObject(name);
-      op.x_m = pl.x_m;
-      op.y_m = pl.y_m;
-      op.yaw_rad = pl.yaw_rad;
-      op.fixed = false;
-      sp.objects = {op};
-      // Settling is physics too: it counts in the realtime factor.
-      auto fresh_scene = [&] {
-        using Clock = std::chrono::steady_clock;
-        const auto build0 = Clock::now();
-        auto s = std::make_unique<Scene>(sp);
-        const auto wall0 = Clock::now();
-        result.scene_build_wall_s += std::chrono::duration<double>(wall0 - build0).count();
-        ++result.scenes_built;
-        s->Settle(params.settle_s);
-        result.wall_time_s += std::chrono::duration<double>(Clock::now() - wall0).count();
-        result.sim_time_s += s->time();
-        result.physics_steps += std::lround(s->time() / s->timestep());
-        return s;
-      };
-      std::unique_ptr<Scene> scene = fresh_scene();
-      RenderedFrame frame;
-      GraspQuery query;
-      query.scene = scene.get();
-      query.object = 0;
-      if (source.needs_image()) {
-        Renderer renderer(*scene);
-        frame = renderer.Render(*scene);
-        query.frame = &frame;
-      }
-      std::vector<GraspCandidate> candidates;
-      std::string failure;
-      try {
-        candidates = source.Propose(query);
-      } catch (const DataError& e) {
-        failure = e.what();
-      }
-      for (size_t v = 0; v < result.variants.size(); ++v) {
-        TrialRecord rec;
-        rec.object = name;
-        rec.placement = k;
-        rec.variant = result.variants[v];
-        rec.x_m = pl.x_m;
-        rec.y_m = pl.y_m;
-        rec.yaw_rad = pl.yaw_rad;
-        if (v >= candidates.size() || !candidates[v].failure.empty()) {
-          rec.outcome = TrialOutcome::kMissed;
-          rec.message = v < candidates.size() ? candidates[v].failure
-                        : failure.empty()     ? "the source gave no grasp"
-                                              : failure;
-          result.trials.push_back(rec);
-          continue;
+      // The scene's objects: the one under test, then (with clutter) the ones after it.
+      std::vector<ObjectPlacement> all;
+      std::vector<Placement> placed;
+      for (int j = 0; j < params.clutter; ++j) {
+        const std::string& other = params.objects[(i + j) % n_objects];
+        Placement pl;
+        if (params.clutter == 1) {
+          pl = RandomPlacement(params.seed, name, k, params.placement_half_range_m);
+        } else {
+          pl = RandomPlacement(params.seed, name + "/" + std::to_string(j) + "/" + other, k, 0.02);
+          pl.x_m += 0.15 * (j % 3 - 1);
+          pl.y_m += 0.12 * (1 - j / 3);
         }
-        const GraspCandidate& c = candidates[v];
-        rec.grasp = c.grasp;
-        rec.has_grasp = true;
-        if (v > 0) scene = fresh_scene();  // every variant starts from the same state
-        GripperPose pose;
+        ObjectPlacement op;
+        op.model = BuiltinObject(other);
+        op.x_m = pl.x_m;
+        op.y_m = pl.y_m;
+        op.yaw_rad = pl.yaw_rad;
+        op.fixed = false;
+        all.push_back(op);
+        placed.push_back(pl);
+      }
+      for (int step = 0; step < params.clutter; ++step) {
+        const std::string& target = params.objects[(i + step) % n_objects];
+        const Placement& pl = placed[step];
+        SceneParams sp = params.scene;
+        sp.objects.assign(all.begin() + step, all.end());  // the ones grasped before are removed
+        // Settling is physics too: it counts in the realtime factor.
+        auto fresh_scene = [&] {
+          using Clock = std::chrono::steady_clock;
+          const auto build0 = Clock::now();
+          auto s = std::make_unique<Scene>(sp);
+          const auto wall0 = Clock::now();
+          result.scene_build_wall_s += std::chrono::duration<double>(wall0 - build0).count();
+          ++result.scenes_built;
+          s->Settle(params.settle_s);
+          result.wall_time_s += std::chrono::duration<double>(Clock::now() - wall0).count();
+          result.sim_time_s += s->time();
+          result.physics_steps += std::lround(s->time() / s->timestep());
+          return s;
+        };
+        std::unique_ptr<Scene> scene = fresh_scene();
+        RenderedFrame frame;
+        GraspQuery query;
+        query.scene = scene.get();
+        query.object = 0;
+        if (source.needs_image()) {
+          Renderer renderer(*scene);
+          frame = renderer.Render(*scene);
+          query.frame = &frame;
+        }
+        std::vector<GraspCandidate> candidates;
+        std::string failure;
         try {
-          pose = c.depth_m ? GraspToBaseAtDepth(c.grasp, *c.depth_m, scene->camera(), scene->X_BC())
-                           : GraspToBase(c.grasp, frame.depth_view(), scene->camera(), scene->X_BC());
+          candidates = source.Propose(query);
         } catch (const DataError& e) {
-          rec.outcome = TrialOutcome::kMissed;
-          rec.message = e.what();
-          result.trials.push_back(rec);
-          continue;
+          failure = e.what();
         }
-        const GraspTrialResult r = RunGraspTrial(*scene, 0, pose, tp);
-        rec.outcome = r.outcome;
-        rec.message = r.message;
-        rec.lift_m = r.lift_m;
-        const TorqueStats s = ZTorqueStats(r.log, r.close_start_s);
-        rec.peak_abs_mz_nm = s.peak_abs_mz_nm;
-        rec.mean_abs_mz_nm = s.mean_abs_mz_nm;
-        rec.sim_time_s = r.end_s;
-        rec.wall_time_s = r.wall_time_s;
-        result.sim_time_s += r.end_s;
-        result.wall_time_s += r.wall_time_s;
-        result.physics_steps += r.physics_steps;
-        result.trials.push_back(rec);
+        for (size_t v = 0; v < result.variants.size(); ++v) {
+          TrialRecord rec;
+          rec.object = target;
+          rec.placement = k;
+          rec.variant = result.variants[v];
+          rec.x_m = pl.x_m;
+          rec.y_m = pl.y_m;
+          rec.yaw_rad = pl.yaw_rad;
+          if (v >= candidates.size() || !candidates[v].failure.empty()) {
+            rec.outcome = TrialOutcome::kMissed;
+            rec.message = v < candidates.size() ? candidates[v].failure
+                          : failure.empty()     ? "the source gave no grasp"
+                                                : failure;
+            result.trials.push_back(rec);
+            continue;
+          }
+          const GraspCandidate& c = candidates[v];
+          rec.grasp = c.grasp;
+          rec.has_grasp = true;
+          if (v > 0) scene = fresh_scene();  // every variant starts from the same state
+          GripperPose pose;
+          try {
+            pose = c.depth_m ? GraspToBaseAtDepth(c.grasp, *c.depth_m, scene->camera(), scene->X_BC())
+                             : GraspToBase(c.grasp, frame.depth_view(), scene->camera(), scene->X_BC());
+          } catch (const DataError& e) {
+            rec.outcome = TrialOutcome::kMissed;
+            rec.message = e.what();
+            result.trials.push_back(rec);
+            continue;
+          }
+          const GraspTrialResult r = RunGraspTrial(*scene, 0, pose, tp);
+          rec.outcome = r.outcome;
+          rec.message = r.message;
+          rec.lift_m = r.lift_m;
+          const TorqueStats s = ZTorqueStats(r.log, r.close_start_s);
+          rec.peak_abs_mz_nm = s.peak_abs_mz_nm;
+          rec.mean_abs_mz_nm = s.mean_abs_mz_nm;
+          rec.sim_time_s = r.end_s;
+          rec.wall_time_s = r.wall_time_s;
+          result.sim_time_s += r.end_s;
+          result.wall_time_s += r.wall_time_s;
+          result.physics_steps += r.physics_steps;
+          result.trials.push_back(rec);
+        }
       }
     }
   }
   return result;
 }
-
 
 std::string FormatTrialsReport(const TrialsParams& p, const TrialsResult& r) {
   std::string out;

@@ -27,6 +27,11 @@ nlohmann::json VariantJson(const TrialsResult& r, const std::string& variant) {
                             {"median_deg", s.median_angle_to_oracle_deg},
                             {"mean_deg", s.mean_angle_to_oracle_deg}};
   }
+  // The flat summary the stage-2 comparison reads (the same numbers as above).
+  j["trials"] = s.tally.trials;
+  j["median_peak_abs_mz_nm"] = s.median_peak_abs_mz_nm;
+  j["median_angle_to_oracle_deg"] =
+      variant == "oracle" ? nlohmann::json(0.0) : (s.angle_trials > 0 ? nlohmann::json(s.median_angle_to_oracle_deg) : nlohmann::json(nullptr));
   return j;
 }
 

@@ -161,6 +161,21 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
                                  kTiny + " --rescore -q --work " + Quote((dir_.path() / "nowhere").string())),
                      1, "has no protocol.json");
   EXPECT_FALSE(std::filesystem::exists(dir_.path() / "nowhere"));
+  // A variant scored into a folder of its own (the same test images), which compare pairs with
+  // the top-1 run; --score-into needs --variant.
+  const std::string fused = Quote((dir_.path() / "folds-fused").string());
+  ExpectOneLineError(RunGraspkit(cmd + " --score-into " + fused), 2, "--variant");
+  r = RunGraspkit(cmd + " --variant fused --score-into " + fused);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["folds_completed"], 2);
+  const nlohmann::json scored_protocol =
+      nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-fused" / "protocol.json"));
+  EXPECT_EQ(scored_protocol["variant"], "fused");
+  const nlohmann::json scored0 = nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-fused" / "fold0.json"));
+  EXPECT_EQ(scored0["variant"], "fused");
+  EXPECT_TRUE(scored0.contains("angle_error_deg"));
+  r = RunGraspkit("compare " + work + " " + fused + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
   // Without its checkpoint a fold cannot be scored again.
   std::filesystem::remove(dir_.path() / "folds" / "fold1.pt");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore"), 1, "fold1.pt is missing");

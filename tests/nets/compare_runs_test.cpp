@@ -159,9 +159,9 @@ TEST(TrainLog, CsvHasOneRowPerEpochAndEmptyUnmeasuredAccuracy) {
   const std::string csv = TrainLogCsv({e1, e2}, "val");
   EXPECT_EQ(csv,
             "epoch,step,lr,loss,rpn_objectness,rpn_box,head_class,head_box,wall_s,monitor_set,monitor_images,"
-            "acc_0.25,acc_0.30,acc_0.35,acc_0.40\n"
-            "1,10,0.01,1.5,0.5,0.25,0.5,0.25,2,val,0,,,,\n"
-            "2,20,0.01,1.5,0.5,0.25,0.5,0.25,2,val,8,0.500000,0.250000,0.125000,0.000000\n");
+            "acc_0.25,acc_0.30,acc_0.35,acc_0.40,segmentation,center\n"
+            "1,10,0.01,1.5,0.5,0.25,0.5,0.25,2,val,0,,,,,0,0\n"
+            "2,20,0.01,1.5,0.5,0.25,0.5,0.25,2,val,8,0.500000,0.250000,0.125000,0.000000,0,0\n");
   const cv::Mat plot = TrainPlot({e1, e2}, "val");
   EXPECT_EQ(plot.cols, 900);
   EXPECT_EQ(plot.rows, 380);

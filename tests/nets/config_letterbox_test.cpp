@@ -213,6 +213,79 @@ TEST(Augment, LabelsMoveWithThePixels) {
   }
 }
 
+// The stage-2 keys are optional: a configuration written before stage 2 (all of today's other
+// keys, none of these) reads as stage 1 alone; one written now round-trips them.
+TEST(ModelConfig, CheckpointsBeforeStageTwoLoadWithoutHeads) {
+  nlohmann::json j = ToJson(ModelConfig{});
+  EXPECT_EQ(j.at("segmentation_channels"), 32);
+  for (const char* key : {"segmentation_channels", "center_channels", "segmentation_threshold", "center_max_objects",
+                          "center_score_threshold"}) {
+    j.erase(key);
+  }
+  const ModelConfig old = ModelConfigFromJson(j);
+  EXPECT_EQ(old.segmentation_channels, 0);
+  EXPECT_EQ(old.center_channels, 0);
+  EXPECT_DOUBLE_EQ(old.segmentation_threshold, 0.5);
+  const std::vector<std::string> d = ArchitectureDifferences(old, ModelConfig{});
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0], "center_channels: 0 vs 32");  // in key order
+  EXPECT_EQ(d[1], "segmentation_channels: 0 vs 32");
+  nlohmann::json t = ToJson(TrainConfig{});
+  t.erase("segmentation_weight");
+  t.erase("center_weight");
+  EXPECT_DOUBLE_EQ(TrainConfigFromJson(t).segmentation_weight, 1.0);
+  nlohmann::json bad = ToJson(ModelConfig{});
+  bad["center_channels"] = 2;
+  EXPECT_NE(ErrorOf<DataError>([&] { ModelConfigFromJson(bad); }).find("center_channels"), std::string::npos);
+}
+
+// Masks move with the pixels (the same map as the image), and canvas maps come back to the image.
+TEST(Augment, ObjectLabelsMoveWithThePixels) {
+  const cv::Size canvas(160, 128);
+  AugmentConfig aug;
+  aug.brightness = aug.contrast = aug.colour = 0;
+  cv::Mat image(180, 240, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::Mat labels = cv::Mat::zeros(image.size(), CV_32SC1);
+  cv::rectangle(image, cv::Rect(100, 60, 50, 30), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(labels, cv::Rect(100, 60, 50, 30), cv::Scalar(3), cv::FILLED);
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    std::mt19937_64 rng(seed);
+    const CanvasSample s = AugmentToCanvas(image, {}, canvas, aug, cv::Scalar(0, 0, 0), rng);
+    const cv::Mat moved = WarpLabelsToCanvas(labels, s.image_to_canvas, canvas);
+    ASSERT_EQ(moved.type(), CV_32SC1);
+    int agree = 0, total = 0;
+    for (int y = 0; y < canvas.height; ++y) {
+      for (int x = 0; x < canvas.width; ++x) {
+        const bool bright = s.bgr.at<cv::Vec3b>(y, x)[0] > 127, object = moved.at<int>(y, x) == 3;
+        agree += bright == object;
+        ++total;
+        EXPECT_TRUE(moved.at<int>(y, x) == 0 || moved.at<int>(y, x) == 3);
+      }
+    }
+    EXPECT_GT(static_cast<double>(agree) / total, 0.99) << "seed " << seed;
+  }
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { WarpLabelsToCanvas(cv::Mat(4, 4, CV_8UC1), cv::Matx23d::eye(), canvas); })
+                .find("CV_32SC1"),
+            std::string::npos);
+
+  const Letterbox box = FitLetterbox(image.size(), canvas);
+  cv::Mat on_canvas = cv::Mat::zeros(canvas, CV_32FC1);
+  const RotatedBox object{125 * box.scale + box.offset_x, 75 * box.scale + box.offset_y, 50 * box.scale,
+                          30 * box.scale, 0.0, 0.9};
+  cv::rectangle(on_canvas, cv::Rect(cv::Point(static_cast<int>(100 * box.scale + box.offset_x), static_cast<int>(60 * box.scale + box.offset_y)),
+                                    cv::Size(static_cast<int>(50 * box.scale), static_cast<int>(30 * box.scale))),
+                cv::Scalar(1.0), cv::FILLED);
+  const cv::Mat back = CanvasMapToImage(on_canvas, box, image.size());
+  ASSERT_EQ(back.size(), image.size());
+  EXPECT_GT(back.at<float>(75, 125), 0.9f);
+  EXPECT_LT(back.at<float>(20, 20), 0.1f);
+  const RotatedBox in_image = CanvasToImage(object, box);
+  EXPECT_NEAR(in_image.x, 125, 1e-9);
+  EXPECT_NEAR(in_image.y, 75, 1e-9);
+  EXPECT_NEAR(in_image.w, 50, 1e-9);
+  EXPECT_NEAR(in_image.h, 30, 1e-9);
+}
+
 TEST(Augment, DisabledIsThePlainLetterbox) {
   AugmentConfig aug;
   aug.enabled = false;

@@ -7,6 +7,7 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
+#include "graspkit/core/rotated_box.h"
 #include "nets/checkpoint.h"
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/grasp_detector.h"
@@ -117,6 +118,57 @@ TEST(Train, TinyDetectorOverfitsAFewImages) {
     EXPECT_EQ(e.per_image[i].name, images[i].name);
     EXPECT_EQ(e.per_image[i].id, images[i].id);
     EXPECT_GT(e.per_image[i].iou, 0.25);
+  }
+}
+
+// Stage 2: the same bars with their masks. The segmentation branch learns the bar's pixels and the
+// R-CenterNet head its rotated box; θ2 (the box's short side) is the grasp's angle.
+TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) {
+  test::TempDir dir;
+  std::vector<LabeledImage> images = BarImages();
+  for (LabeledImage& im : images) {
+    im.object_labels = cv::Mat::zeros(im.bgr.size(), CV_32SC1);
+    cv::Mat dark;
+    cv::inRange(im.bgr, cv::Scalar(40, 60, 150), cv::Scalar(40, 60, 150), dark);
+    im.object_labels.setTo(1, dark);
+  }
+  ModelConfig m = OverfitModel();
+  m.segmentation_channels = 16;
+  m.center_channels = 16;
+  m.center_score_threshold = 0.2;
+  TrainConfig t = OverfitTraining();
+  t.epochs = 120;
+  Recorder recorder;
+  const TrainResult r = TrainDetector(m, t, images, images, TrainRun{dir.path() / "stage2.pt", false}, &recorder);
+  ASSERT_TRUE(r.finished);
+  EXPECT_GT(r.history.front().loss.segmentation, 0.0);
+  EXPECT_GT(r.history.front().loss.center, 0.0);
+  EXPECT_LT(r.history.back().loss.segmentation, 0.5 * r.history.front().loss.segmentation);
+  EXPECT_LT(r.history.back().loss.center, 0.5 * r.history.front().loss.center);
+
+  DetectorOptions options;
+  options.threads = 2;
+  const std::unique_ptr<GraspDetector> detector = CreateGraspDetector(dir.path() / "stage2.pt", options);
+  ASSERT_TRUE(detector->HasSegmentation());
+  ASSERT_TRUE(detector->HasObjectBoxes());
+  for (size_t i = 0; i < images.size(); ++i) {
+    SCOPED_TRACE(images[i].name);
+    const DetectionOutput out = detector->DetectAll(images[i].bgr, nullptr);
+    ASSERT_EQ(out.object_probability.size(), images[i].bgr.size());
+    ASSERT_EQ(out.object_probability.type(), CV_32FC1);
+    cv::Mat predicted, truth;
+    cv::compare(out.object_probability, 0.5, predicted, cv::CMP_GT);
+    cv::compare(images[i].object_labels, 0, truth, cv::CMP_GT);
+    cv::Mat both, either;
+    cv::bitwise_and(predicted, truth, both);
+    cv::bitwise_or(predicted, truth, either);
+    EXPECT_GT(static_cast<double>(cv::countNonZero(both)) / cv::countNonZero(either), 0.6);
+    ASSERT_FALSE(out.object_boxes.empty());
+    const RotatedBox& box = out.object_boxes.front();
+    EXPECT_NEAR(box.x, images[i].grasps[0].x, 4.0);
+    EXPECT_NEAR(box.y, images[i].grasps[0].y, 4.0);
+    EXPECT_NEAR(std::max(box.w, box.h), 70.0, 14.0);
+    EXPECT_LT(AngleDifferenceMod180Deg(FineAngleDeg(box), RadToDeg(images[i].grasps[0].theta)), 10.0);
   }
 }
 

@@ -74,6 +74,25 @@ TEST(Trials, PlacementsAreSeededAndIndependentOfTheObjectList) {
   }
 }
 
+// --clutter: two objects a scene, grasped in turn, the first removed before the second.
+TEST(Trials, ClutterGraspsEachObjectOfTheSceneInTurn) {
+  TrialsParams p;
+  p.objects = {"mouse", "glue_stick"};
+  p.placements = 1;
+  p.clutter = 2;
+  auto source = MakeOracleGraspSource();
+  const TrialsResult r = RunGraspTrials(p, *source);
+  ASSERT_EQ(r.trials.size(), 4u);  // 2 objects under test × 1 placement × 2 objects a scene
+  EXPECT_EQ(r.trials[0].object, "mouse");
+  EXPECT_EQ(r.trials[1].object, "glue_stick");
+  EXPECT_EQ(r.trials[2].object, "glue_stick");
+  EXPECT_EQ(r.trials[3].object, "mouse");
+  EXPECT_EQ(r.Total("oracle").success, 4);
+  EXPECT_EQ(r.scenes_built, 4);
+  p.clutter = 7;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
 TEST(Trials, OracleGraspsLiftTheObjectsAndRepeatExactly) {
   TrialsParams p;
   p.objects = {"mouse", "glue_stick"};

@@ -32,6 +32,38 @@ std::vector<LabeledImage> LoadCornellImages(const std::vector<std::string>& fold
                                             const FolderLoaded& on_folder = {},
                                             ImagePixels pixels = ImagePixels::kDecoded);
 
+/// Where the stage-2 heads' object masks come from (AttachObjectMasks).
+enum class ObjectMaskSource {
+  kNone,    ///< No masks: stage-1 training only.
+  /// A mask file beside the image (`pcdNNNNmask.png`: 8- or 16-bit instance labels, 0
+  /// background: what `graspkit synth` and `graspkit dataset masks` write), else the colour
+  /// pseudo-masks. On Cornell the colour masks put 92.6 % of the positive grasp centres on an
+  /// object against the depth masks' 61.9 % (docs/stage2.md), so they are the default there.
+  kAuto,
+  kColour,  ///< vision::ObjectMasksFromColour of every image (a light, plain table).
+  /// vision::ObjectMasksFromDepth of every image with depth (CornellTablePlaneParams: the files
+  /// hold ranges, not Z); none for the others.
+  kDepth,
+};
+/// "none" | "auto" | "colour" | "depth". @throws std::invalid_argument naming the value.
+ObjectMaskSource ParseObjectMaskSource(const std::string& name);
+
+/// How many images got a mask, and from where.
+struct ObjectMaskCounts {
+  int from_file = 0, from_colour = 0, from_depth = 0, without = 0;
+};
+
+/// Fills LabeledImage::object_labels (CV_32SC1, the image's size) of every image that has a
+/// mask source (decoding streamed images where the source needs the pixels). An image where the
+/// source finds no object keeps an all-background mask (it still teaches "no object here"); one
+/// where the depth fit finds no table gets none.
+/// @throws DataError when a mask file is unreadable or of another size than its image, or a
+///   depth image is unreadable.
+ObjectMaskCounts AttachObjectMasks(std::vector<LabeledImage>& images, ObjectMaskSource source);
+
+/// The mask file AttachObjectMasks looks for beside `rgb` (`pcd0100r.png` → `pcd0100mask.png`).
+std::filesystem::path ObjectMaskFileFor(const std::filesystem::path& rgb);
+
 /// The image's pixels: LabeledImage::bgr when held, else `file` decoded now (8-bit BGR).
 /// @throws DataError when the file cannot be decoded; std::invalid_argument when the image has
 ///   neither pixels nor a file.

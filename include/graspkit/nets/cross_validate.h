@@ -40,6 +40,15 @@ struct CrossValidationParams {
   /// Return each fold's per-image scores (CrossValidationResult::per_image). Without `rescore`,
   /// a finished fold lacking them is refused before any training.
   bool collect_per_image = false;
+  /// Which grasp of each detection is scored (Evaluate's `choose`): empty = the top-1. Used when
+  /// scoring trained folds and by `score_into`.
+  GraspChooser choose;
+  /// The chooser's name ("fused", ...), recorded in the fold results and score_into's protocol.
+  std::string variant;
+  /// Non-empty: score the finished folds' checkpoints of `work` with `choose` and write the
+  /// results as a work folder of their own here (protocol.json = work's plus "variant"), so that
+  /// `graspkit compare WORK SCORE_INTO` pairs the variants image by image. Trains nothing.
+  std::filesystem::path score_into;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
@@ -76,7 +85,8 @@ struct CrossValidationResult {
 nlohmann::json PerFolderJson(const EvaluationResult& result);
 
 /// `graspkit eval --json` of one model: images, split "none", folds 0, accuracy, model_ms_per_image,
-/// ms_per_image, model (`model`), per_folder, skipped_no_ground_truth.
+/// ms_per_image, model (`model`), per_folder, skipped_no_ground_truth, angle_error_deg {mean, p95,
+/// images} (EvaluationResult::angle_error).
 nlohmann::json EvaluationSummaryJson(const EvaluationResult& result, const std::filesystem::path& model);
 
 /// `graspkit eval --folds --json`: images, split (`split`), folds, folds_completed, accuracy,
@@ -104,5 +114,10 @@ nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const Model
 ///   checkpoint, scores that do not reproduce the stored ones, or no finished fold.
 CrossValidationResult CrossValidate(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
                                     CrossValidationObserver* observer = nullptr);
+
+/// The stage-2 parts of a fold result: "angle_error_deg": {"mean", "p95", "images"} and
+/// "mask_iou": {"mean", "images"}.
+nlohmann::json AngleErrorJson(const EvaluationResult& result);
+nlohmann::json MaskIouJson(const EvaluationResult& result);
 
 }  // namespace graspkit::nets

@@ -1,12 +1,18 @@
 #pragma once
 /// @file
 /// Top-1 evaluation of a grasp detector with the rectangle metric (paper eq 12, SPEC §5) at the
-/// Jaccard thresholds 0.25/0.30/0.35/0.40, and its timing. No LibTorch in this header.
+/// Jaccard thresholds 0.25/0.30/0.35/0.40, the angle error of the scored grasp, and its timing.
+/// Which grasp of a detection is scored is the caller's choice (GraspChooser: stage 1's top-1 by
+/// default, the pipeline's variants from graspkit/pipeline). No LibTorch in this header.
 
 #include <functional>
+#include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "graspkit/core/rectangle_metric.h"
 #include "graspkit/nets/grasp_detector.h"
@@ -21,6 +27,24 @@ struct ImageScore {
   std::string name;   ///< LabeledImage::name.
   int id = -1;        ///< LabeledImage::id.
   double iou = 0;
+  /// AngleErrorToNearestDeg of the scored grasp; NaN when there was none.
+  double angle_error_deg = std::numeric_limits<double>::quiet_NaN();
+  /// IoU of the segmentation branch's object mask with the image's object labels (both as
+  /// object vs background); NaN without a branch or labels.
+  double mask_iou = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The segmentation branch against the object labels, over the images that have both.
+struct MaskIouSummary {
+  int images = 0;
+  double mean = 0;  ///< Mean per-image IoU; 0 without images.
+};
+
+/// The absolute angle error of the scored grasps, degrees.
+struct AngleErrorSummary {
+  int images = 0;        ///< Images with a scored grasp (those without one are not in the sample).
+  double mean_deg = 0;   ///< 0 without images.
+  double p95_deg = 0;    ///< Percentile 0.95 (core/stats.h); 0 without images.
 };
 
 struct EvaluationResult {
@@ -29,11 +53,23 @@ struct EvaluationResult {
   double model_ms_per_image = 0;  ///< Mean DetectionTiming::model_ms.
   double ms_per_image = 0;        ///< Mean DetectionTiming::total_ms (BGR image → grasps).
   std::vector<ImageScore> per_image;  ///< The scored images, in input order.
+  AngleErrorSummary angle_error;      ///< Over the images whose scored grasp exists.
+  MaskIouSummary mask_iou;            ///< Over the images with labels, for a detector with the branch.
 };
 
-/// Runs the detector on every image that has ground truth and scores its top-1 grasp.
-/// `progress(done, total)` is called after each image when set.
+/// Picks the grasp to score from one image's detection (`bgr` is the image it ran on); nothing:
+/// the image counts as predicted wrong (RectangleMetricAccumulator::unpredicted).
+using GraspChooser = std::function<std::optional<Grasp>(const DetectionOutput& detection, const cv::Mat& bgr)>;
+
+/// |θ − θ_gt| modulo 180°, degrees in [0°, 90°], against the finite ground-truth rectangle whose
+/// centre is nearest `prediction`'s (the first of equals); NaN when there is none or the
+/// prediction is not finite.
+double AngleErrorToNearestDeg(const Grasp& prediction, const std::vector<Grasp>& ground_truth);
+
+/// Runs the detector on every image that has ground truth and scores one grasp of it: the top-1
+/// of the ranked grasps, or with `choose` the grasp it picks from the detector's DetectAll
+/// output. `progress(done, total)` is called after each image when set.
 EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImage>& images,
-                          const std::function<void(int, int)>& progress = {});
+                          const std::function<void(int, int)>& progress = {}, const GraspChooser& choose = {});
 
 }  // namespace graspkit::nets

@@ -64,8 +64,10 @@ std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage
 
 /// A finished fold's result file, checked for what a summary reads from it: an integer `images`,
 /// an `accuracy` object of numbers, and numbers `model_ms_per_image`, `ms_per_image`,
-/// `train_wall_s`. `fold` (an integer), `per_folder` (an object) and `per_image` (a list) may be
-/// there too and are kept as they are; no other key may.
+/// `train_wall_s`. `fold` (an integer), `per_folder` (an object), `per_image` (a list), and the
+/// stage-2 keys `variant` (a string: which grasp was scored, absent = the top-1),
+/// `angle_error_deg` and `mask_iou` (objects) may be there too and are kept as they are; no other
+/// key may.
 /// @throws DataError naming `file` when it is unreadable, not JSON, lacks those keys, has a key
 ///   of the wrong type (naming the key) or an unknown key.
 nlohmann::json ReadFoldResult(const std::filesystem::path& file);

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/core/grasp.h"
+#include "graspkit/core/rotated_box.h"
 #include "graspkit/nets/model_config.h"
 
 namespace graspkit::nets {
@@ -22,6 +23,18 @@ namespace graspkit::nets {
 struct DetectionTiming {
   double model_ms = 0.0;  ///< The network (backbone → head, with proposal and final NMS).
   double total_ms = 0.0;  ///< Everything from the BGR image to grasps in its pixels.
+};
+
+/// Everything one forward pass gives: stage 1's ranked grasps and, where the model has them, the
+/// stage-2 outputs (SPEC §3-§4), all in the pixels of the input image.
+struct DetectionOutput {
+  std::vector<Grasp> grasps;  ///< Ranked, best first (what Detect returns).
+  /// The segmentation branch (ASPP, §2.3): per-pixel probability that the pixel belongs to an
+  /// object, CV_32FC1 in [0, 1], the size of the input image. Empty when the model has no branch.
+  cv::Mat object_probability;
+  /// The R-CenterNet head (§2.4): rotated object boxes ranked by score (the centre heatmap's
+  /// peak). Empty when the model has no head.
+  std::vector<RotatedBox> object_boxes;
 };
 
 class GraspDetector {
@@ -33,6 +46,17 @@ class GraspDetector {
   std::vector<Grasp> Detect(const cv::Mat& bgr) { return DetectTimed(bgr, nullptr); }
   /// As Detect, and fills `timing` when it is not null.
   virtual std::vector<Grasp> DetectTimed(const cv::Mat& bgr, DetectionTiming* timing) = 0;
+  /// Stage 1 and the stage-2 heads in one pass. The default (a detector without stage-2 heads,
+  /// a test double) gives DetectTimed's grasps only.
+  /// @throws as Detect.
+  virtual DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) {
+    DetectionOutput out;
+    out.grasps = DetectTimed(bgr, timing);
+    return out;
+  }
+  /// Whether DetectAll fills `object_probability` / `object_boxes`.
+  virtual bool HasSegmentation() const { return false; }
+  virtual bool HasObjectBoxes() const { return false; }
   /// One line: backend, architecture, input size, device.
   virtual std::string Describe() const = 0;
   /// The model's configuration.

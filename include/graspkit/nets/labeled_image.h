@@ -19,7 +19,11 @@ struct LabeledImage {
   std::string group;          ///< Where it came from (the folder), for per-source accuracy.
   cv::Mat bgr;                ///< 8-bit BGR, original pixels; empty when streamed from `file`.
   std::filesystem::path file; ///< The colour image on disk (set by LoadCornellImages).
+  std::filesystem::path depth; ///< Its depth image (metres, float TIFF), when the sample has one.
   std::vector<Grasp> grasps;  ///< Positive rectangles, original pixels.
+  /// Object instances for the stage-2 heads (CV_32SC1, original pixels: 0 background, k > 0 object
+  /// k). Empty: no mask for this image, which then adds no segmentation or R-CenterNet loss.
+  cv::Mat object_labels;
 };
 
 }  // namespace graspkit::nets

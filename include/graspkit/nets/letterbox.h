@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/core/grasp.h"
+#include "graspkit/core/rotated_box.h"
 #include "graspkit/nets/model_config.h"
 
 namespace graspkit::nets {
@@ -37,6 +38,19 @@ cv::Mat ApplyLetterbox(const cv::Mat& bgr, const Letterbox& box, cv::Size canvas
 /// A grasp moved from image pixels to canvas pixels (θ unchanged, sizes × scale), and back.
 Grasp ImageToCanvas(const Grasp& g, const Letterbox& box);
 Grasp CanvasToImage(const Grasp& g, const Letterbox& box);
+
+/// A rotated box moved from canvas pixels to image pixels (θ unchanged, sizes ÷ scale).
+RotatedBox CanvasToImage(const RotatedBox& b, const Letterbox& box);
+
+/// A per-pixel map on the canvas (any type) brought back to the image: the letterboxed region
+/// resized to `image` (bilinear for floating-point maps, nearest otherwise).
+cv::Mat CanvasMapToImage(const cv::Mat& canvas_map, const Letterbox& box, cv::Size image);
+
+/// Instance labels (CV_32SC1, 0 background) moved by the 2×3 map `image_to_canvas` onto a
+/// `canvas`-sized CV_32SC1 image (nearest neighbour; outside is 0). What training does to an
+/// image's object masks with the same map as its pixels (CanvasSample::image_to_canvas).
+/// @throws std::invalid_argument for labels that are not CV_32SC1 or hold values above 65535.
+cv::Mat WarpLabelsToCanvas(const cv::Mat& labels, const cv::Matx23d& image_to_canvas, cv::Size canvas);
 
 /// A grasp moved by the 2×3 affine map `M` (pixels → pixels) through its corners, so rotation,
 /// mirroring and scaling move θ, w and h correctly.

@@ -51,6 +51,14 @@ struct ModelConfig {
   /// itself, as Chu et al.). A grasp box is the unrotated rectangle, so for a steep grasp the box
   /// alone cuts away the very structure that tells the angle. @pre 0 or ≥ 1.
   double roi_context = 1.25;
+  // --- stage 2 (SPEC §3-§4; architecture). Checkpoints written before stage 2 lack these keys and
+  // load with both at 0: stage 1 alone.
+  /// Channels of the segmentation branch (ASPP on P3, paper §2.3): per-pixel object vs
+  /// background. 0: no branch. @pre 0 or in [4, 1024].
+  int segmentation_channels = 32;
+  /// Channels of the R-CenterNet head on P2 (paper §2.4): object-centre heatmap, size, offset and
+  /// angle of a rotated box per object. 0: no head. @pre 0 or in [4, 1024].
+  int center_channels = 32;
   std::vector<double> pixel_mean{0.485, 0.456, 0.406};  ///< RGB mean of [0,1] pixels. @pre 3 values.
   std::vector<double> pixel_std{0.229, 0.224, 0.225};   ///< RGB std. @pre 3 values > 0.
 
@@ -74,6 +82,11 @@ struct ModelConfig {
   double head_score_threshold = 0.01;
   int detections_per_image = 50;
 
+  // --- stage-2 inference (no effect on the weights; absent in older checkpoints: these defaults)
+  double segmentation_threshold = 0.5;  ///< A pixel is object above this probability. @pre in (0, 1).
+  int center_max_objects = 16;          ///< Boxes kept per image (heatmap peaks). @pre ≥ 1.
+  double center_score_threshold = 0.3;  ///< Heatmap peaks below this are no object. @pre in (0, 1).
+
   /// Checks every field. @throws std::invalid_argument naming the first bad field and value.
   void Validate() const;
 };
@@ -96,6 +109,8 @@ struct ModelOverrides {
   std::optional<int> pyramid_channels;
   std::optional<int> head_hidden;        ///< Grasp head width.
   std::optional<std::string> input;      ///< Network canvas "WIDTHxHEIGHT", pixels.
+  std::optional<int> segmentation_channels;  ///< 0 removes the segmentation branch.
+  std::optional<int> center_channels;        ///< 0 removes the R-CenterNet head.
 };
 
 /// `base` with `overrides` applied, validated.
@@ -145,6 +160,10 @@ struct TrainConfig {
   int monitor_every_epochs = 1;     ///< Accuracy on the monitor images every N epochs. @pre ≥ 1.
   double max_minutes = 0.0;         ///< Stop (with a checkpoint) after this wall time; 0 = no limit.
   AugmentConfig augment;
+  /// Stage-2 loss weights (absent in older checkpoints: these defaults). Images without object
+  /// masks (LabeledImage::object_labels empty) add no stage-2 loss whatever the weight.
+  double segmentation_weight = 1.0;  ///< Per-pixel BCE of the segmentation branch. @pre ≥ 0.
+  double center_weight = 1.0;        ///< R-CenterNet heatmap focal loss + box terms. @pre ≥ 0.
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -16,9 +16,10 @@
 
 namespace graspkit::nets {
 
-/// The four loss terms and their sum.
+/// The loss terms and their weighted sum (TrainConfig's stage-2 weights).
 struct LossValues {
   double total = 0, rpn_objectness = 0, rpn_box = 0, head_class = 0, head_box = 0;
+  double segmentation = 0, center = 0;  ///< Stage 2 (0 without heads or masks), unweighted.
 };
 
 /// One line of the training history (one epoch).

@@ -12,16 +12,20 @@
 ///     const graspkit::PipelineResult r = pipeline.Run(in);
 ///     for (const graspkit::ObjectGrasp& o : r.objects) if (o) use(o.q_grasp);
 ///
-/// Stage 1 (the Faster R-CNN grasp detector, graspkit/nets) gives ranked grasps. Objects are the
-/// labels of `PipelineInput::object_labels` when given (a segmentation: the simulator's, or the
-/// stage-2 branch once it exists), each taking the highest-scoring grasp centred on it (SPEC §3);
-/// without labels the image is one object with the best grasp. Each object's grasp goes through
-/// the camera module (eqs 2-6) and the planner (graspkit/motion/grasp_plan.h).
+/// Stage 1 (the Faster R-CNN grasp detector, graspkit/nets) gives ranked grasps; stage 2 (SPEC
+/// §3-§4), where the model has it, an object mask and rotated object boxes. Objects are the labels
+/// of `PipelineInput::object_labels` when given (the simulator's segmentation), else the connected
+/// instances of the predicted mask, else the whole image as one object. Each object takes the
+/// highest-scoring grasp centred on its mask (angle θ1), whose angle eq 11 replaces by the object
+/// box's θ2 when they agree (GraspVariant::kFused; the other variants are the baselines it is
+/// measured against). Each object's grasp goes through the camera module (eqs 2-6) and the planner
+/// (graspkit/motion/grasp_plan.h). An optional empty-scene image masks the background first.
 ///
 /// Expected failures are per object and carry a status and a reason: no depth input, no valid
 /// depth at the grasp centre, out of reach, outside the joint limits, ... Misuse throws.
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,10 +38,30 @@
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/core/rotated_box.h"
 #include "graspkit/motion/grasp_plan.h"
 #include "graspkit/nets/grasp_detector.h"
+#include "graspkit/vision/object_masks.h"
 
 namespace graspkit {
+
+/// Which grasp each object gets: the paper's pipeline and the baselines it is measured against
+/// (issue 12 item 7). For a model without stage-2 heads and without given labels, kSelected,
+/// kFused and kFoil all give kStage1's grasp.
+enum class GraspVariant {
+  kStage1,    ///< Stage 1 alone: the top-ranked grasp of the whole image, one object; masks and boxes ignored.
+  kSelected,  ///< Per object, the highest-scoring grasp centred on its mask (SPEC §3); its bin angle θ1.
+  kFused,     ///< kSelected, then eq 11: θ2 of the object's box replaces θ1 when they agree (the paper's).
+  /// Per object, the grasp with the largest rotated IoU against the object's box (its R-CenterNet
+  /// box, else the minimum-area rectangle of its mask), angle unchanged: the selection the paper
+  /// argues against. Without either box, kSelected's grasp.
+  kFoil,
+};
+
+/// "stage1", "selected", "fused", "foil".
+const char* ToString(GraspVariant variant);
+/// The inverse of ToString. @throws std::invalid_argument naming the value and the choices.
+GraspVariant ParseGraspVariant(const std::string& name);
 
 /// How the pipeline runs.
 struct PipelineParams {
@@ -47,6 +71,20 @@ struct PipelineParams {
   nets::DetectorOptions detector;   ///< Device and threads.
   DepthWindowParams depth_window;   ///< The robust depth at the grasp centre (SPEC §2).
   motion::GraspPlanParams plan;     ///< Pre-grasp offset, grasp depth, clearance, flip.
+  GraspVariant variant = GraspVariant::kFused;  ///< Which grasp each object gets.
+  /// A pixel is an object pixel when the segmentation branch's probability is above this; none:
+  /// the model's own (nets::ModelConfig::segmentation_threshold). @pre none or in [0, 1).
+  std::optional<double> mask_threshold;
+  /// Side of the morphological opening applied to the thresholded mask before its connected
+  /// components are taken (vision::LabelComponents), px; 0: none. @pre in [0, 255].
+  int mask_opening_px = 3;
+  /// Components of the predicted mask smaller than this are dropped, px. @pre ≥ 1.
+  int min_object_area_px = 100;
+  /// Background suppression (SPEC §3), with PipelineInput::background: differencing threshold
+  /// and opening.
+  vision::BackgroundParams background;
+  /// Checks every field (plan included). @throws std::invalid_argument naming the bad field and value.
+  void Validate() const;
 };
 
 /// One image, and what is known about the camera and the arm. Only `bgr` is required: without
@@ -60,8 +98,13 @@ struct PipelineInput {
   std::optional<RobotModel> robot;           ///< The arm; its tool frame T is the gripper centre.
   JointVector q_current = motion::HomeJoints();  ///< Where the arm is now (the IK branch nearest it).
   /// Optional instance labels (CV_8UC1, CV_16UC1 or CV_32SC1, the size of `bgr`): 0 background,
-  /// each other value one object. Empty: the whole image is one object.
+  /// each other value one object. Empty: the instances of the detector's segmentation when it has
+  /// the branch, else the whole image is one object.
   cv::Mat object_labels;
+  /// Optional image of the empty scene (CV_8UC3, the size of `bgr`): pixels that differ from it
+  /// (vision::BackgroundDifferenceMask) are kept, the others painted in the model's fill colour
+  /// before detection (background suppression, SPEC §3).
+  cv::Mat background;
 };
 
 /// What became of one object.
@@ -83,10 +126,25 @@ const char* ToString(ObjectStatus status);
 
 /// One object's grasp.
 struct ObjectGrasp {
-  int label = 0;  ///< Its value in PipelineInput::object_labels (0 without labels).
+  /// Its value in PipelineInput::object_labels, or its instance (1 = the largest) of the predicted
+  /// mask; 0 for the whole image as one object.
+  int label = 0;
   ObjectStatus status = ObjectStatus::kNoGrasp;
   std::string reason;              ///< Empty when ok; else one line why.
-  std::optional<Grasp> grasp;      ///< In the image's pixels; `score` is the detector's.
+  /// The grasp planned, in the image's pixels; `score` is the detector's. Its angle is theta_deg.
+  std::optional<Grasp> grasp;
+  /// The variant's pick before fusion (stage 1's grasp, angle θ1).
+  std::optional<Grasp> stage1_grasp;
+  double theta1_deg = 0.0;  ///< θ1: stage1_grasp's angle (a bin centre), degrees; 0 without a grasp.
+  /// θ2: FineAngleDeg of the object's box (the closing direction it asks for), degrees; none
+  /// without a box.
+  std::optional<double> theta2_deg;
+  double theta_deg = 0.0;   ///< The angle used, degrees in [−90°, 90°): θ2 when fused, else θ1.
+  bool fused = false;       ///< Whether eq 11 replaced θ1 by θ2.
+  int mask_area_px = 0;     ///< Pixels of the object's mask; 0 for the whole image without a mask.
+  /// The object's R-CenterNet box (SPEC §4): the detector's box centred on the object's mask, else
+  /// the one overlapping its mask's minimum-area rectangle most. None without the head.
+  std::optional<RotatedBox> box;
   std::optional<GripperPose> pose; ///< X_BG, opening_m, depth used (with depth, intrinsics, hand-eye).
   std::optional<motion::GraspPlan> plan;  ///< Pre-grasp/grasp tool poses and joints (with a robot).
   /// Whether the object has a grasp, a pose and joints that reach it.
@@ -97,8 +155,17 @@ struct ObjectGrasp {
 struct PipelineResult {
   std::vector<ObjectGrasp> objects;  ///< In label order (one entry without labels).
   std::vector<Grasp> ranked;         ///< Every grasp the detector gave, best first.
+  /// The instance labels the objects came from: PipelineInput::object_labels, or the predicted
+  /// mask's (CV_32SC1); empty when the image was one object (or for GraspVariant::kStage1).
+  cv::Mat object_labels;
+  std::vector<RotatedBox> object_boxes;  ///< Every R-CenterNet box the detector gave, best first.
+  /// With PipelineInput::background: the foreground mask (CV_8UC1, 255 = kept) and the fraction
+  /// of the image it keeps; else empty and none.
+  cv::Mat foreground_mask;
+  std::optional<double> foreground_fraction;
   nets::DetectionTiming detection;   ///< The detector's time.
-  double plan_ms = 0.0;              ///< Depth, pose and IK for every object.
+  double plan_ms = 0.0;              ///< Selection, depth, pose and IK for every object.
+  double total_ms = 0.0;             ///< The whole Run, background suppression included.
 };
 
 /// The pipeline: a detector and the settings; reusable across images (not thread-safe: one
@@ -113,9 +180,7 @@ class GraspPipeline {
   GraspPipeline(std::unique_ptr<nets::GraspDetector> detector, const PipelineParams& params);
 
   /// Runs the chain on one image.
-  /// @throws std::invalid_argument when `bgr` is empty or not CV_8UC3, or `object_labels` has
-  ///   another type; DataError when the depth, the intrinsics or the labels do not fit the image
-  ///   (the message gives both sizes), or depth is given without intrinsics and hand-eye.
+  /// @throws as CheckPipelineInput.
   PipelineResult Run(const PipelineInput& input);
 
   /// The model file in use (empty for a detector given by the caller).
@@ -130,15 +195,52 @@ class GraspPipeline {
   std::unique_ptr<nets::GraspDetector> detector_;
 };
 
+/// The checks GraspPipeline::Run makes of its input before any work (a caller may make them before
+/// loading a model).
+/// @throws std::invalid_argument when `bgr` is empty or not CV_8UC3, the depth is not CV_32FC1,
+///   `object_labels` has another type than CV_8UC1/CV_16UC1/CV_32SC1, `background` is not
+///   CV_8UC3, or the current joints are not finite; DataError when the depth, the intrinsics, the
+///   labels or the background do not fit the image (the message gives both sizes), or depth is
+///   given without intrinsics and hand-eye.
+void CheckPipelineInput(const PipelineInput& input);
+
 /// The part after detection for one image grasp: depth → pose → plan, as GraspPipeline::Run does
-/// it for each object (`label` is copied into the result). Needs no detector: a grasp from
-/// elsewhere (a label, a reference) takes the same path.
-/// @throws as GraspPipeline::Run for an input that does not fit together.
+/// it for each object (`label` is copied into the result; stage1_grasp is `grasp`, θ1 = θ its
+/// angle, nothing fused). Needs no detector: a grasp from elsewhere (a label, a reference) takes
+/// the same path.
+/// @throws as CheckPipelineInput.
 ObjectGrasp PlanImageGrasp(const Grasp& grasp, const PipelineInput& input, const PipelineParams& params,
                            int label = 0);
 
 /// The highest-scoring grasp of `ranked` whose rounded centre lies on `label` in `labels`
 /// (CV_8UC1, CV_16UC1 or CV_32SC1), or nothing.
 std::optional<Grasp> BestGraspOnLabel(const std::vector<Grasp>& ranked, const cv::Mat& labels, int label);
+
+/// The instances of the segmentation branch's mask: the connected components of
+/// `object_probability` > params.mask_threshold after an opening of params.mask_opening_px, those
+/// of at least params.min_object_area_px (vision::LabelComponents). CV_32SC1, 0 = background,
+/// 1..n by decreasing area; all 0 when nothing passes.
+/// @throws std::invalid_argument when the probability image is empty or not CV_32FC1.
+cv::Mat ObjectLabelsFromProbability(const cv::Mat& object_probability, const PipelineParams& params);
+
+/// Stage 2 on one detection (SPEC §3-§4, eq 11), before depth and planning: the objects and the
+/// grasp params.variant gives each. `object_labels` (CV_8UC1, CV_16UC1 or CV_32SC1, the image's
+/// size) holds the objects; empty: the whole image is one object (label 0, the top-ranked grasp,
+/// the box that contains its centre, else the best box). kStage1 ignores labels and boxes.
+/// An object gets status kNoGrasp when no grasp lies on it (for kFoil: none overlaps its box),
+/// else kImageOnly (not planned yet). In label order.
+/// @param tolerance_deg eq 11's T, degrees: the width of stage 1's angle bins (180° / bins).
+/// @throws std::invalid_argument for labels of another type or a bad tolerance.
+std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detection, const cv::Mat& object_labels,
+                                            const PipelineParams& params, double tolerance_deg);
+
+/// The grasp an evaluation of one image scores under params.variant (nets::Evaluate's chooser):
+/// the objects as GraspPipeline::Run finds them (the predicted mask's instances, or the whole
+/// image), and of their grasps the highest-scoring one; nothing when no object has a grasp. A
+/// model without stage-2 heads gives the top-ranked grasp for every variant.
+/// @param angle_bins stage 1's angle classes (the model's ModelConfig::angle_bins). @pre ≥ 2.
+/// @throws std::invalid_argument for bad params or bins.
+std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
+    const PipelineParams& params, int angle_bins);
 
 }  // namespace graspkit

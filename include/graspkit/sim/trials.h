@@ -23,7 +23,13 @@ struct TrialsParams {
   std::uint32_t seed = 1;                ///< Placement k of object "name" depends on (seed, name, k) only.
   double placement_half_range_m = 0.08;  ///< x, y uniform in ±this on the platform. @pre ≥ 0.
   double settle_s = 0.3;                 ///< The object settles this long before the grasp. @pre ≥ 0.
-  SceneParams scene;                     ///< The cell; its `objects` are replaced by the one free object.
+  /// Objects per scene. 1: the object alone. K > 1: the object under test and the K − 1 objects
+  /// that follow it in `objects` (cyclically) on a 3-wide grid 15 cm × 12 cm apart, each jittered
+  /// by ±2 cm with a random yaw; they are grasped in that order, and each grasped object is
+  /// removed before the next (the scene is rebuilt with the remaining objects at their
+  /// placements), so a placement gives K trials. @pre 1 ≤ K ≤ 6.
+  int clutter = 1;
+  SceneParams scene;                     ///< The cell; its `objects` are replaced by the free objects.
   GraspTrialParams trial;                ///< `lift` is forced on.
 
   /// @throws std::invalid_argument naming the first bad field or unknown object.

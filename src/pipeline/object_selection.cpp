@@ -1,0 +1,248 @@
+// Stage 2 after the network (SPEC §3-§4): objects from labels or the predicted mask, the grasp on
+// each object's mask, its R-CenterNet box and eq 11's fusion; the variants measured against it.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/rotated_iou.h"
+#include "graspkit/pipeline/grasp_pipeline.h"
+#include "pipeline/internal.h"
+
+namespace graspkit {
+namespace {
+
+using internal::LabelAt;
+
+// The instances of a label image in one form: `index` (CV_32SC1) holds 1..n for the label values
+// values[0..n-1] (ascending), 0 for background; `areas[i]` counts label values[i].
+struct Instances {
+  cv::Mat index;
+  std::vector<int> values;
+  std::vector<int> areas;
+  std::vector<RotatedBox> min_area_boxes;  // ObjectBoxes of `index`
+};
+
+Instances IndexInstances(const cv::Mat& labels) {
+  std::map<int, int> area_of;
+  for (int row = 0; row < labels.rows; ++row) {
+    for (int col = 0; col < labels.cols; ++col) {
+      const int l = LabelAt(labels, row, col);
+      if (l != 0) ++area_of[l];
+    }
+  }
+  Instances out;
+  std::map<int, int> index_of;
+  for (const auto& [value, area] : area_of) {
+    out.values.push_back(value);
+    out.areas.push_back(area);
+    index_of[value] = static_cast<int>(out.values.size());
+  }
+  out.index = cv::Mat(labels.size(), CV_32SC1, cv::Scalar(0));
+  for (int row = 0; row < labels.rows; ++row) {
+    for (int col = 0; col < labels.cols; ++col) {
+      const int l = LabelAt(labels, row, col);
+      if (l != 0) out.index.at<std::int32_t>(row, col) = index_of[l];
+    }
+  }
+  vision::ObjectMasks masks;
+  masks.labels = out.index;
+  masks.count = static_cast<int>(out.values.size());
+  masks.areas_px = out.areas;
+  out.min_area_boxes = vision::ObjectBoxes(masks);
+  return out;
+}
+
+Grasp AsGrasp(const RotatedBox& b) { return Grasp{b.x, b.y, b.w, b.h, b.theta, b.score}; }
+
+// Whether the rounded pixel (u, v) lies on instance `index` of `labels` (CV_32SC1).
+bool OnInstance(const cv::Mat& labels, double u, double v, int index) {
+  if (!std::isfinite(u) || !std::isfinite(v)) return false;
+  const long col = std::lround(u), row = std::lround(v);
+  if (col < 0 || row < 0 || col >= labels.cols || row >= labels.rows) return false;
+  return labels.at<std::int32_t>(static_cast<int>(row), static_cast<int>(col)) == index;
+}
+
+// The object's R-CenterNet box: the best box centred on the instance, else the one that overlaps
+// the instance's minimum-area rectangle most (IoU > 0), else none.
+std::optional<RotatedBox> BoxOnInstance(const std::vector<RotatedBox>& boxes, const cv::Mat& index, int i,
+                                        const RotatedBox& instance_box) {
+  for (const RotatedBox& b : boxes) {
+    if (b.IsFinite() && OnInstance(index, b.x, b.y, i)) return b;
+  }
+  std::optional<RotatedBox> best;
+  double best_iou = 0.0;
+  for (const RotatedBox& b : boxes) {
+    const double iou = b.IsFinite() ? RotatedIoU(AsGrasp(b), AsGrasp(instance_box)) : 0.0;
+    if (iou > best_iou) {
+      best_iou = iou;
+      best = b;
+    }
+  }
+  return best;
+}
+
+// The whole image as one object: the best box that contains the grasp centre, else the best box.
+std::optional<RotatedBox> BoxForImage(const std::vector<RotatedBox>& boxes, const std::optional<Grasp>& g) {
+  for (const RotatedBox& b : boxes) {
+    if (g && b.IsFinite() && b.Contains(g->x, g->y)) return b;
+  }
+  for (const RotatedBox& b : boxes) {
+    if (b.IsFinite()) return b;
+  }
+  return std::nullopt;
+}
+
+// The grasp of `ranked` with the largest rotated IoU against `box` (the first of equals: the best
+// ranked), or none when none overlaps it.
+std::optional<Grasp> FoilGrasp(const std::vector<Grasp>& ranked, const RotatedBox& box) {
+  std::optional<Grasp> best;
+  double best_iou = 0.0;
+  for (const Grasp& g : ranked) {
+    const double iou = RotatedIoU(g, AsGrasp(box));
+    if (iou > best_iou) {
+      best_iou = iou;
+      best = g;
+    }
+  }
+  return best;
+}
+
+// Fills the grasp part of `o` from the variant's pick `g` (θ1) and the object's box.
+void Decide(const std::optional<Grasp>& g, GraspVariant variant, double tolerance_deg, ObjectGrasp& o) {
+  if (o.box) o.theta2_deg = FineAngleDeg(*o.box);
+  if (!g) {
+    o.status = ObjectStatus::kNoGrasp;
+    return;
+  }
+  o.stage1_grasp = *g;
+  o.theta1_deg = RadToDeg(g->theta);
+  o.theta_deg = o.theta1_deg;
+  o.grasp = *g;
+  if (variant == GraspVariant::kFused) {
+    const AngleFusion f = FuseAngles(o.theta1_deg, g->x, g->y, o.box, tolerance_deg);
+    o.fused = f.fused;
+    o.theta_deg = f.theta_deg;
+    if (f.fused) o.grasp = WithAngleDeg(*g, f.theta_deg);
+  }
+  o.status = ObjectStatus::kImageOnly;
+  o.reason = "selected in the image, not planned";
+}
+
+}  // namespace
+
+const char* ToString(GraspVariant variant) {
+  switch (variant) {
+    case GraspVariant::kStage1:
+      return "stage1";
+    case GraspVariant::kSelected:
+      return "selected";
+    case GraspVariant::kFused:
+      return "fused";
+    case GraspVariant::kFoil:
+      return "foil";
+  }
+  return "unknown";
+}
+
+GraspVariant ParseGraspVariant(const std::string& name) {
+  for (const GraspVariant v :
+       {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil}) {
+    if (name == ToString(v)) return v;
+  }
+  throw std::invalid_argument("unknown grasp variant \"" + name + "\" (stage1, selected, fused or foil)");
+}
+
+void PipelineParams::Validate() const {
+  GRASPKIT_CHECK_ARG(!mask_threshold || (std::isfinite(*mask_threshold) && *mask_threshold >= 0.0 && *mask_threshold < 1.0),
+                     "mask_threshold must be in [0, 1), got ", mask_threshold.value_or(0.0));
+  GRASPKIT_CHECK_ARG(mask_opening_px >= 0 && mask_opening_px <= 255,
+                     "mask_opening_px must be in [0, 255], got ", mask_opening_px);
+  GRASPKIT_CHECK_ARG(min_object_area_px >= 1, "min_object_area_px must be >= 1, got ", min_object_area_px);
+  GRASPKIT_CHECK_ARG(std::isfinite(background.threshold) && background.threshold >= 0.0,
+                     "background.threshold must be finite and >= 0, got ", background.threshold);
+  GRASPKIT_CHECK_ARG(background.opening_px >= 0, "background.opening_px must be >= 0, got ",
+                     background.opening_px);
+  plan.Validate();
+}
+
+cv::Mat ObjectLabelsFromProbability(const cv::Mat& probability, const PipelineParams& params) {
+  GRASPKIT_CHECK_ARG(!probability.empty() && probability.type() == CV_32FC1,
+                     "the object probability must be a non-empty CV_32FC1 image, got type ",
+                     probability.type(), " of ", probability.cols, "x", probability.rows);
+  params.Validate();
+  const double threshold = params.mask_threshold.value_or(nets::ModelConfig{}.segmentation_threshold);
+  const cv::Mat binary = probability > threshold;  // CV_8UC1, 255 where above (NaN is not)
+  return vision::LabelComponents(binary, params.mask_opening_px, params.min_object_area_px).labels;
+}
+
+std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detection, const cv::Mat& labels,
+                                            const PipelineParams& params, double tolerance_deg) {
+  GRASPKIT_CHECK_ARG(std::isfinite(tolerance_deg) && tolerance_deg >= 0.0,
+                     "the fusion tolerance T must be finite and >= 0 degrees, got ", tolerance_deg);
+  const std::vector<Grasp>& ranked = detection.grasps;
+  const std::optional<Grasp> top = ranked.empty() ? std::nullopt : std::optional<Grasp>(ranked.front());
+  std::vector<ObjectGrasp> out;
+  if (params.variant == GraspVariant::kStage1 || labels.empty()) {
+    ObjectGrasp o;
+    if (params.variant != GraspVariant::kStage1) o.box = BoxForImage(detection.object_boxes, top);
+    std::optional<Grasp> g = top;
+    if (params.variant == GraspVariant::kFoil && o.box) g = FoilGrasp(ranked, *o.box);
+    Decide(g, params.variant, tolerance_deg, o);
+    if (!g) {
+      o.reason =
+          ranked.empty() ? "the detector found no grasp in the image" : "no grasp overlaps the object box";
+    }
+    out.push_back(std::move(o));
+    return out;
+  }
+  GRASPKIT_CHECK_ARG(labels.type() == CV_8UC1 || labels.type() == CV_16UC1 || labels.type() == CV_32SC1,
+                     "object labels must be CV_8UC1, CV_16UC1 or CV_32SC1, got type ", labels.type());
+  const Instances inst = IndexInstances(labels);
+  for (size_t k = 0; k < inst.values.size(); ++k) {
+    const int i = static_cast<int>(k) + 1;
+    ObjectGrasp o;
+    o.label = inst.values[k];
+    o.mask_area_px = inst.areas[k];
+    o.box = BoxOnInstance(detection.object_boxes, inst.index, i, inst.min_area_boxes[k]);
+    std::optional<Grasp> g;
+    if (params.variant == GraspVariant::kFoil) {
+      // The foil needs an object box: the head's, else the mask's own rectangle.
+      g = FoilGrasp(ranked, o.box ? *o.box : inst.min_area_boxes[k]);
+    } else {
+      g = BestGraspOnLabel(ranked, inst.index, i);
+    }
+    Decide(g, params.variant, tolerance_deg, o);
+    if (!g) {
+      o.reason = params.variant == GraspVariant::kFoil
+                     ? "no grasp overlaps the box of object " + std::to_string(o.label)
+                     : "the detector found no grasp centred on object " + std::to_string(o.label);
+    }
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
+    const PipelineParams& params, int angle_bins) {
+  params.Validate();
+  GRASPKIT_CHECK_ARG(angle_bins >= 2, "angle bins must be >= 2, got ", angle_bins);
+  const double tolerance_deg = 180.0 / angle_bins;
+  return [params, tolerance_deg](const nets::DetectionOutput& d,
+                                 const cv::Mat& /*bgr*/) -> std::optional<Grasp> {
+    cv::Mat labels;
+    if (params.variant != GraspVariant::kStage1 && !d.object_probability.empty()) {
+      labels = ObjectLabelsFromProbability(d.object_probability, params);
+      if (cv::countNonZero(labels) == 0) labels = cv::Mat();  // no instance: the whole image, as Run
+    }
+    std::optional<Grasp> best;
+    for (const ObjectGrasp& o : SelectObjectGrasps(d, labels, params, tolerance_deg)) {
+      if (o.grasp && (!best || o.grasp->score > best->score)) best = o.grasp;
+    }
+    return best;
+  };
+}
+
+}  // namespace graspkit

@@ -1,0 +1,328 @@
+// Stage 2 in the pipeline (SPEC §3-§4, issue 12): objects from the predicted mask, the grasp on
+// each object's mask, eq 11's fusion with the object box, the variants measured against it, and
+// background suppression — with a detector double that returns stage-2 outputs of the test's own.
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "error_of.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/nets/letterbox.h"
+#include "graspkit/pipeline/grasp_pipeline.h"
+#include "graspkit/pipeline/object_report.h"
+#include "graspkit/vision/synthetic_scene.h"
+
+namespace graspkit {
+namespace {
+
+// DetectAll gives what the test says; the last image it saw is kept (background suppression).
+class Stage2Detector : public nets::GraspDetector {
+ public:
+  explicit Stage2Detector(nets::DetectionOutput out, cv::Mat* seen = nullptr) : out_(std::move(out)), seen_(seen) {}
+  std::vector<Grasp> DetectTimed(const cv::Mat& bgr, nets::DetectionTiming* timing) override {
+    return DetectAll(bgr, timing).grasps;
+  }
+  nets::DetectionOutput DetectAll(const cv::Mat& bgr, nets::DetectionTiming* timing) override {
+    if (timing) *timing = {1.0, 2.0};
+    if (seen_) *seen_ = bgr.clone();
+    return out_;
+  }
+  bool HasSegmentation() const override { return !out_.object_probability.empty(); }
+  bool HasObjectBoxes() const override { return !out_.object_boxes.empty(); }
+  std::string Describe() const override { return "stage-2 double"; }
+  const nets::ModelConfig& config() const override { return config_; }  // 18 bins: T = 10°
+
+ private:
+  nets::DetectionOutput out_;
+  cv::Mat* seen_;
+  nets::ModelConfig config_;
+};
+
+constexpr int kW = 640, kH = 480;
+
+// Object probability: 0.9 on each rectangle, 0.1 elsewhere.
+cv::Mat Probability(const std::vector<cv::Rect>& objects) {
+  cv::Mat p(kH, kW, CV_32FC1, cv::Scalar(0.1));
+  for (const cv::Rect& r : objects) p(r).setTo(0.9);
+  return p;
+}
+
+Grasp At(double x, double y, double theta_deg, double score, double w = 40, double h = 15) {
+  return Grasp{x, y, w, h, DegToRad(theta_deg), score};
+}
+
+// A box of long side `len` (w) and short side `wid` (h) whose closing direction (FineAngleDeg, the
+// short side) is `closing_deg`.
+RotatedBox BoxClosingAt(double x, double y, double len, double wid, double closing_deg, double score = 0.8) {
+  return RotatedBox{x, y, len, wid, WrapHalfPi(DegToRad(closing_deg - 90.0)), score};
+}
+
+class Stage2 : public ::testing::Test {
+ protected:
+  void SetUp() override { input_.bgr = cv::Mat(kH, kW, CV_8UC3, cv::Scalar(200, 200, 200)); }
+  PipelineResult Run(nets::DetectionOutput out) {
+    GraspPipeline pipeline(std::make_unique<Stage2Detector>(std::move(out), &seen_), params_);
+    return pipeline.Run(input_);
+  }
+  PipelineInput input_;
+  PipelineParams params_;
+  cv::Mat seen_;
+};
+
+TEST_F(Stage2, EachPredictedInstanceTakesTheBestGraspOnItsMaskNeverOneOffEveryMask) {
+  nets::DetectionOutput out;
+  // A: 120×60 at (100, 100); B: 60×100 at (400, 300); a 6×6 speck below the minimum area.
+  out.object_probability = Probability({{100, 100, 120, 60}, {400, 300, 60, 100}, {20, 400, 6, 6}});
+  const Grasp off = At(300, 50, 0, 0.99), off_near = At(98, 98, 0, 0.95), speck = At(23, 403, 0, 0.9);
+  const Grasp a_best = At(130, 120, 30, 0.7), a_other = At(180, 140, 0, 0.5), b = At(430, 350, -20, 0.4);
+  out.grasps = {off, off_near, speck, a_best, a_other, b};
+  const PipelineResult r = Run(out);
+  ASSERT_EQ(r.objects.size(), 2u);
+  EXPECT_EQ(r.objects[0].label, 1);  // the larger instance first
+  EXPECT_DOUBLE_EQ(r.objects[0].grasp->score, 0.7);
+  EXPECT_NEAR(r.objects[0].mask_area_px, 120 * 60, 8);
+  EXPECT_EQ(r.objects[1].label, 2);
+  EXPECT_DOUBLE_EQ(r.objects[1].grasp->score, 0.4);
+  EXPECT_NEAR(r.objects[1].mask_area_px, 60 * 100, 8);
+  for (const ObjectGrasp& o : r.objects) {
+    EXPECT_EQ(o.status, ObjectStatus::kImageOnly) << o.reason;
+    EXPECT_FALSE(o.theta2_deg.has_value());  // no R-CenterNet head
+    EXPECT_FALSE(o.fused);
+    EXPECT_DOUBLE_EQ(o.theta_deg, o.theta1_deg);
+  }
+  EXPECT_EQ(r.object_labels.type(), CV_32SC1);
+  EXPECT_EQ(r.ranked.size(), 6u);
+  // Stage 1 alone ignores the masks: the best grasp of the image, one object.
+  params_.variant = GraspVariant::kStage1;
+  const PipelineResult s1 = Run(out);
+  ASSERT_EQ(s1.objects.size(), 1u);
+  EXPECT_EQ(s1.objects[0].label, 0);
+  EXPECT_DOUBLE_EQ(s1.objects[0].grasp->score, 0.99);
+  EXPECT_TRUE(s1.object_labels.empty());
+}
+
+TEST_F(Stage2, AnInstanceWithoutAGraspOnItIsNoGraspAndTheOthersGoOn) {
+  nets::DetectionOutput out;
+  out.object_probability = Probability({{100, 100, 120, 60}, {400, 300, 60, 100}});
+  out.grasps = {At(300, 50, 0, 0.99), At(430, 350, 0, 0.4)};
+  const PipelineResult r = Run(out);
+  ASSERT_EQ(r.objects.size(), 2u);
+  EXPECT_EQ(r.objects[0].status, ObjectStatus::kNoGrasp);
+  EXPECT_EQ(r.objects[0].reason, "the detector found no grasp centred on object 1");
+  EXPECT_FALSE(r.objects[0].grasp.has_value());
+  EXPECT_EQ(r.objects[1].status, ObjectStatus::kImageOnly);
+  // A mask with no instance above the minimum area: the whole image is one object, as without it.
+  out.object_probability = Probability({{20, 400, 6, 6}});
+  const PipelineResult none = Run(out);
+  ASSERT_EQ(none.objects.size(), 1u);
+  EXPECT_DOUBLE_EQ(none.objects[0].grasp->score, 0.99);
+}
+
+TEST_F(Stage2, FusionTakesTheBoxAngleWhenItAgreesWithinOneBin) {
+  nets::DetectionOutput out;
+  out.object_probability = Probability({{100, 100, 160, 60}});  // centre (180, 130)
+  out.grasps = {At(175, 128, 10, 0.8)};                          // θ1 = 10° (a bin centre)
+  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 13.0)};    // θ2 = 13°: |Δ| = 3° ≤ T = 10°
+  const PipelineResult r = Run(out);
+  ASSERT_EQ(r.objects.size(), 1u);
+  const ObjectGrasp& o = r.objects[0];
+  ASSERT_TRUE(o.box.has_value());
+  EXPECT_DOUBLE_EQ(o.box->score, 0.8);
+  EXPECT_NEAR(o.theta1_deg, 10.0, 1e-9);
+  ASSERT_TRUE(o.theta2_deg.has_value());
+  EXPECT_NEAR(*o.theta2_deg, 13.0, 1e-9);
+  EXPECT_TRUE(o.fused);
+  EXPECT_NEAR(o.theta_deg, 13.0, 1e-9);
+  EXPECT_NEAR(RadToDeg(o.grasp->theta), 13.0, 1e-9);  // the grasp planned has the fused angle
+  EXPECT_NEAR(RadToDeg(o.stage1_grasp->theta), 10.0, 1e-9);
+  EXPECT_DOUBLE_EQ(o.grasp->x, 175);  // centre and sizes are stage 1's
+  EXPECT_DOUBLE_EQ(o.grasp->w, 40);
+  // Across the ±90° wrap: θ1 = −85°, θ2 = 88° differ by 7° modulo 180°.
+  out.grasps = {At(175, 128, -85, 0.8)};
+  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 88.0)};
+  const ObjectGrasp wrap = Run(out).objects[0];
+  EXPECT_TRUE(wrap.fused);
+  EXPECT_NEAR(wrap.theta_deg, 88.0, 1e-9);
+  // kSelected keeps θ1 and still reports θ2.
+  params_.variant = GraspVariant::kSelected;
+  const ObjectGrasp sel = Run(out).objects[0];
+  EXPECT_FALSE(sel.fused);
+  EXPECT_NEAR(sel.theta_deg, -85.0, 1e-9);
+  EXPECT_TRUE(sel.theta2_deg.has_value());
+}
+
+TEST_F(Stage2, NoFusionWhenTheAnglesDisagreeOrTheCentreIsOutsideTheBox) {
+  nets::DetectionOutput out;
+  out.object_probability = Probability({{100, 100, 160, 60}});
+  out.grasps = {At(175, 128, 10, 0.8)};
+  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 50.0)};  // 40° apart
+  ObjectGrasp o = Run(out).objects[0];
+  EXPECT_FALSE(o.fused);
+  EXPECT_NEAR(o.theta_deg, 10.0, 1e-9);
+  EXPECT_NEAR(*o.theta2_deg, 50.0, 1e-9);
+  EXPECT_NEAR(RadToDeg(o.grasp->theta), 10.0, 1e-9);
+  // The angles agree but the box (centred on the mask) does not hold the grasp centre.
+  out.grasps = {At(110, 110, 10, 0.8)};
+  out.object_boxes = {BoxClosingAt(200, 130, 40, 20, 12.0)};
+  o = Run(out).objects[0];
+  ASSERT_TRUE(o.box.has_value());
+  EXPECT_FALSE(o.fused);
+  EXPECT_NEAR(o.theta_deg, 10.0, 1e-9);
+}
+
+TEST_F(Stage2, EachInstanceGetsTheBoxCentredOnItElseTheOneOverlappingItMost) {
+  nets::DetectionOutput out;
+  out.object_probability = Probability({{100, 100, 160, 60}, {400, 300, 60, 100}});
+  out.grasps = {At(175, 128, 10, 0.8), At(430, 350, 80, 0.6)};
+  // Ranked boxes: one centred on B, one whose centre is off A but which overlaps A, one far away.
+  out.object_boxes = {BoxClosingAt(430, 350, 100, 60, 85.0, 0.9), BoxClosingAt(180, 95, 160, 60, 12.0, 0.7),
+                      BoxClosingAt(600, 40, 20, 10, 0.0, 0.95)};
+  const PipelineResult r = Run(out);
+  ASSERT_EQ(r.objects.size(), 2u);
+  ASSERT_TRUE(r.objects[0].box.has_value());
+  EXPECT_DOUBLE_EQ(r.objects[0].box->score, 0.7);
+  ASSERT_TRUE(r.objects[1].box.has_value());
+  EXPECT_DOUBLE_EQ(r.objects[1].box->score, 0.9);
+  EXPECT_TRUE(r.objects[1].fused);  // 80° vs 85°
+  EXPECT_EQ(r.object_boxes.size(), 3u);
+}
+
+TEST_F(Stage2, TheFoilTakesTheLargestIoUWithTheObjectBoxNotTheBestScore) {
+  nets::DetectionOutput out;
+  out.object_probability = Probability({{100, 100, 160, 60}});
+  const Grasp best = At(175, 128, 10, 0.9), covering = At(180, 130, 90, 0.3, 140, 50);
+  out.grasps = {best, covering};
+  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 90.0)};
+  params_.variant = GraspVariant::kFoil;
+  ObjectGrasp o = Run(out).objects[0];
+  EXPECT_DOUBLE_EQ(o.grasp->score, 0.3);
+  EXPECT_FALSE(o.fused);
+  // Without the head the mask's own rectangle is the object box.
+  out.object_boxes.clear();
+  o = Run(out).objects[0];
+  EXPECT_DOUBLE_EQ(o.grasp->score, 0.3);
+  EXPECT_FALSE(o.box.has_value());
+  // Neither mask nor box: the selected grasp, as every variant gives for a stage-1 model.
+  out.object_probability = cv::Mat();
+  EXPECT_DOUBLE_EQ(Run(out).objects[0].grasp->score, 0.9);
+}
+
+TEST_F(Stage2, NanDepthAtTheSelectedGraspIsTheObjectsStatus) {
+  const SyntheticScene scene = MakeSyntheticScene();
+  input_.bgr = scene.rgb;
+  input_.depth = scene.depth.clone();
+  input_.camera = scene.camera;
+  input_.X_BC = scene.X_BC;
+  const Grasp& g = scene.grasp;
+  input_.depth(cv::Rect(static_cast<int>(g.x) - 15, static_cast<int>(g.y) - 15, 31, 31)).setTo(std::nanf(""));
+  nets::DetectionOutput out;
+  out.object_probability = Probability({cv::Rect(static_cast<int>(g.x) - 30, static_cast<int>(g.y) - 30, 60, 60)});
+  out.grasps = {At(20, 20, 0, 0.99), g};
+  const PipelineResult r = Run(out);
+  ASSERT_EQ(r.objects.size(), 1u);
+  EXPECT_EQ(r.objects[0].status, ObjectStatus::kNoDepth);
+  EXPECT_NE(r.objects[0].reason.find("no valid depth"), std::string::npos) << r.objects[0].reason;
+  EXPECT_DOUBLE_EQ(r.objects[0].grasp->x, g.x);
+  EXPECT_FALSE(r.objects[0].pose.has_value());
+}
+
+TEST_F(Stage2, TheBackgroundIsPaintedInTheModelsFillColourBeforeDetection) {
+  input_.background = input_.bgr.clone();
+  input_.bgr(cv::Rect(100, 100, 160, 120)).setTo(cv::Scalar(20, 40, 60));
+  nets::DetectionOutput out;
+  out.grasps = {At(180, 160, 0, 0.9)};
+  const PipelineResult r = Run(out);
+  ASSERT_TRUE(r.foreground_fraction.has_value());
+  EXPECT_NEAR(*r.foreground_fraction, 160.0 * 120.0 / (kW * kH), 2e-3);
+  const cv::Scalar fill = nets::FillColour(nets::ModelConfig{});
+  const cv::Vec3b bg = seen_.at<cv::Vec3b>(10, 10), fg = seen_.at<cv::Vec3b>(160, 180);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(bg[c], cv::saturate_cast<uchar>(fill[c])) << c;
+  EXPECT_EQ(fg, cv::Vec3b(20, 40, 60));
+  // Without a background nothing is masked.
+  input_.background = cv::Mat();
+  EXPECT_FALSE(Run(out).foreground_fraction.has_value());
+  EXPECT_EQ(seen_.at<cv::Vec3b>(10, 10), cv::Vec3b(200, 200, 200));
+}
+
+TEST_F(Stage2, ABackgroundThatDoesNotFitIsAOneLineErrorNamingBothSizes) {
+  input_.background = cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+  const std::string what = test::ErrorOf<DataError>([&] { Run({}); });
+  EXPECT_NE(what.find("320x240"), std::string::npos) << what;
+  EXPECT_NE(what.find("640x480"), std::string::npos) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  EXPECT_THROW(CheckPipelineInput(input_), DataError);  // before any model is loaded
+  input_.background = cv::Mat(kH, kW, CV_8UC1, cv::Scalar(0));
+  EXPECT_THROW(Run({}), std::invalid_argument);
+}
+
+TEST_F(Stage2, TheEvaluationChooserIsTheTopGraspForAStage1ModelWhateverTheVariant) {
+  nets::DetectionOutput out;
+  out.grasps = {At(300, 50, 0, 0.99), At(130, 120, 30, 0.7)};
+  for (const GraspVariant v :
+       {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil}) {
+    params_.variant = v;
+    const auto choose = MakeGraspChooser(params_, 18);
+    const std::optional<Grasp> g = choose(out, input_.bgr);
+    ASSERT_TRUE(g.has_value()) << ToString(v);
+    EXPECT_DOUBLE_EQ(g->score, 0.99) << ToString(v);
+  }
+  EXPECT_FALSE(MakeGraspChooser(params_, 18)(nets::DetectionOutput{}, input_.bgr).has_value());
+  // With a mask the selection scores the grasp on the object.
+  out.object_probability = Probability({{100, 100, 120, 60}});
+  params_.variant = GraspVariant::kSelected;
+  EXPECT_DOUBLE_EQ(MakeGraspChooser(params_, 18)(out, input_.bgr)->score, 0.7);
+  params_.variant = GraspVariant::kStage1;
+  EXPECT_DOUBLE_EQ(MakeGraspChooser(params_, 18)(out, input_.bgr)->score, 0.99);
+  EXPECT_THROW(MakeGraspChooser(params_, 1), std::invalid_argument);
+}
+
+TEST_F(Stage2, VariantNamesRoundTripAndABadOneIsNamed) {
+  for (const GraspVariant v :
+       {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil}) {
+    EXPECT_EQ(ParseGraspVariant(ToString(v)), v);
+  }
+  const std::string what = test::ErrorOf<std::invalid_argument>([] { ParseGraspVariant("fusion"); });
+  EXPECT_NE(what.find("\"fusion\""), std::string::npos) << what;
+  params_.mask_threshold = 1.0;
+  const std::string bad = test::ErrorOf<std::invalid_argument>([&] { Run({}); });
+  EXPECT_NE(bad.find("mask_threshold"), std::string::npos) << bad;
+}
+
+TEST_F(Stage2, TheReportCarriesThetaOneThetaTwoAndTheBox) {
+  nets::DetectionOutput out;
+  out.object_probability = Probability({{100, 100, 160, 60}});
+  out.grasps = {At(175, 128, 10, 0.8)};
+  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 13.0)};
+  const PipelineResult r = Run(out);
+  const nlohmann::json j = ObjectGraspToJson(r.objects[0]);
+  EXPECT_NEAR(j["theta1_deg"].get<double>(), 10.0, 1e-9);
+  EXPECT_NEAR(j["theta2_deg"].get<double>(), 13.0, 1e-9);
+  EXPECT_NEAR(j["theta_deg"].get<double>(), 13.0, 1e-9);
+  EXPECT_NEAR(j["grasp"]["theta_deg"].get<double>(), 13.0, 1e-9);
+  EXPECT_TRUE(j["fused"].get<bool>());
+  EXPECT_GT(j["mask_area_px"].get<int>(), 9000);
+  EXPECT_DOUBLE_EQ(j["box"]["x"].get<double>(), 180.0);
+  EXPECT_TRUE(j["position_base_m"].is_null());
+  EXPECT_EQ(j["status"], "image_only");
+  // The drawing tints the mask, draws the box in green and the grasp.
+  cv::Mat canvas = input_.bgr.clone();
+  DrawPipelineResult(canvas, r);
+  EXPECT_NE(canvas.at<cv::Vec3b>(105, 105), input_.bgr.at<cv::Vec3b>(105, 105));  // tinted
+  EXPECT_EQ(canvas.at<cv::Vec3b>(300, 500), input_.bgr.at<cv::Vec3b>(300, 500));  // background untouched
+  int green = 0;
+  for (int row = 0; row < kH; ++row) {
+    for (int col = 0; col < kW; ++col) {
+      const cv::Vec3b p = canvas.at<cv::Vec3b>(row, col);
+      if (p[1] > 150 && p[0] < 80 && p[2] < 80) ++green;
+    }
+  }
+  EXPECT_GT(green, 200);
+}
+
+}  // namespace
+}  // namespace graspkit
