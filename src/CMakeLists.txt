@@ -145,12 +145,13 @@ if(GRASPKIT_WITH_VISION)
 endif()
 
 # sim_detector: the simulator's bridge to the rest of graspkit: frames as OpenCV images and as a
-# Cornell-layout folder, results as JSON and, with the nets layer, graspkit::nets' detector behind
+# Cornell-layout folder, synthetic sets with simulation-verified labels (synth.h), results as JSON
+# and, with the nets layer, graspkit::nets' detector behind
 # sim::FrameDetector (sim trials --detector). Its own small target, so that graspkit::sim links
 # no network, OpenCV nor JSON, and graspkit::nets no simulator.
 if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   set(_sim_detector_sources sim_detector/calibration_folder.cpp sim_detector/calibration_study.cpp
-                            sim_detector/frame_image.cpp sim_detector/sim_json.cpp)
+                            sim_detector/frame_image.cpp sim_detector/sim_json.cpp sim_detector/synth.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _sim_detector_sources sim_detector/nets_frame_detector.cpp)
   endif()

@@ -71,6 +71,7 @@ if(GRASPKIT_WITH_VISION)
       cli/nets_cli_test.cpp
       cli/parsers_cli_test.cpp
       cli/sim_cli_test.cpp
+      cli/synth_cli_test.cpp
       cli/usage_cli_test.cpp
     LIBS graspkit::data graspkit::vision nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
@@ -135,5 +136,11 @@ if(TARGET graspkit::sim)
     graspkit_test_binary(calibration_sim_tests SOURCES
         sim/calibration_end_to_end_test.cpp
       LIBS graspkit::sim_detector graspkit::calibration)
+  endif()
+  # Synthetic scenes with simulation-verified labels, read back as a Cornell folder (issue 13).
+  if(TARGET graspkit::sim_detector AND TARGET graspkit::data)
+    graspkit_test_binary(synth_tests SOURCES
+        sim/synth_test.cpp
+      LIBS graspkit::sim_detector graspkit::data graspkit::config opencv_imgcodecs)
   endif()
 endif()

@@ -34,6 +34,7 @@ void RegisterPose(CLI::App& app);
 void RegisterKinematics(CLI::App& app);  // ik
 void RegisterBench(CLI::App& app);       // bench ...
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
+void RegisterSynth(CLI::App& app);       // synth (cmd_synth.cpp)
 void RegisterNets(CLI::App& app);        // train | eval | detect | compare
 void RegisterDetect(CLI::App& app);      // detect (cmd_detect.cpp; called by RegisterNets)
 void RegisterCompare(CLI::App& app);     // compare (cmd_compare.cpp; called by RegisterNets)

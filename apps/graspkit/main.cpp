@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   graspkit::cli::RegisterBench(app);
   graspkit::cli::RegisterNets(app);
   graspkit::cli::RegisterSim(app);
+  graspkit::cli::RegisterSynth(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -14,6 +14,7 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
+#include "graspkit/core/rotation.h"
 #include "mjcf_writer.h"
 #include "scene_internal.h"
 
@@ -203,6 +204,18 @@ void SceneParams::Validate() const {
   GRASPKIT_CHECK_ARG(std::isfinite(camera_height_m) && camera_height_m > 0.1,
                      "camera height above the platform must be > 0.1 m, got ", camera_height_m);
   GRASPKIT_CHECK_ARG(camera_offset_m.allFinite(), "camera offset must be finite");
+  GRASPKIT_CHECK_ARG(camera_rpy_rad.allFinite() && camera_rpy_rad.cwiseAbs().maxCoeff() <= 0.5,
+                     "camera roll, pitch and yaw must be finite and within +-0.5 rad, got (",
+                     camera_rpy_rad.x(), ", ", camera_rpy_rad.y(), ", ", camera_rpy_rad.z(), ")");
+  auto unit = [](double v) { return std::isfinite(v) && v >= 0 && v <= 1; };
+  GRASPKIT_CHECK_ARG(lighting.p_PL.allFinite() && lighting.p_PL.z() > 0.1,
+                     "the top light must lie more than 0.1 m above the platform, got z=", lighting.p_PL.z());
+  GRASPKIT_CHECK_ARG(
+      unit(lighting.diffuse) && unit(lighting.headlight_ambient) && unit(lighting.headlight_diffuse),
+      "light intensities must be in [0, 1], got diffuse ", lighting.diffuse, ", headlight ambient ",
+      lighting.headlight_ambient, ", headlight diffuse ", lighting.headlight_diffuse);
+  GRASPKIT_CHECK_ARG(std::all_of(platform.rgba.begin(), platform.rgba.end(), unit),
+                     "platform colour components must be in [0, 1]");
   GRASPKIT_CHECK_ARG(platform.p_BP.allFinite(), "platform position must be finite");
   GRASPKIT_CHECK_ARG(platform.half_size_m.allFinite() && platform.half_size_m.minCoeff() > 0,
                      "platform half sizes must be > 0, got (", platform.half_size_m.x(), ", ",
@@ -255,6 +268,13 @@ void SceneParams::Validate() const {
 
 namespace internal {
 
+Matrix3d CameraRotation(const SceneParams& p) {
+  // Looking straight down: image x = x_B, image y = −y_B, optical axis −z_B.
+  const Matrix3d down = Vector3d(1, -1, -1).asDiagonal();
+  const Vector3d& rpy = p.camera_rpy_rad;
+  return rpy.isZero(0.0) ? down : Matrix3d(down * RotationFromRpy(rpy.x(), rpy.y(), rpy.z()));
+}
+
 void WriteHeader(std::ostringstream& os, const SceneParams& p) {
   const Vector3d P = p.platform.p_BP;
   const CameraIntrinsics& K = p.camera;
@@ -269,17 +289,19 @@ void WriteHeader(std::ostringstream& os, const SceneParams& p) {
   os << "  <visual>\n    <global offwidth=\"" << K.width << "\" offheight=\"" << K.height << "\"/>\n"
      << "    <quality offsamples=\"" << (p.board ? 8 : 0) << "\" shadowsize=\"2048\"/>\n"
      << "    <map znear=\"0.01\" zfar=\"10\"/>\n"
-     << "    <headlight ambient=\"0.3 0.3 0.3\" diffuse=\"0.3 0.3 0.3\" specular=\"0.1 0.1 0.1\"/>\n"
+     << "    <headlight ambient=\"" << Vec(Vector3d::Constant(p.lighting.headlight_ambient))
+     << "\" diffuse=\"" << Vec(Vector3d::Constant(p.lighting.headlight_diffuse))
+     << "\" specular=\"0.1 0.1 0.1\"/>\n"
      << "  </visual>\n";
   os << "  <statistic extent=\"1\" center=\"" << Vec({P.x() / 2, P.y() / 2, 0.3}) << "\"/>\n";
 }
 
-void WriteCellAssets(std::ostringstream& os) {
+void WriteCellAssets(std::ostringstream& os, const SceneParams& p) {
   os << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\"0.32 0.34 0.36\" rgb2=\"0.28 0.3 "
         "0.32\""
         " width=\"256\" height=\"256\"/>\n"
      << "    <material name=\"floor\" texture=\"grid\" texrepeat=\"8 8\"/>\n"
-     << "    <material name=\"platform\" rgba=\"0.8 0.8 0.78 1\"/>\n";
+     << "    <material name=\"platform\" rgba=\"" << internal::Rgba(p.platform.rgba) << "\"/>\n";
 }
 
 void WriteCellWorld(std::ostringstream& os, const SceneParams& p) {
@@ -288,12 +310,14 @@ void WriteCellWorld(std::ostringstream& os, const SceneParams& p) {
   const Vector3d cam = P + Vector3d(p.camera_offset_m.x(), p.camera_offset_m.y(), p.camera_height_m);
   const double fovy_deg = RadToDeg(2.0 * std::atan(K.height / (2.0 * K.fy)));
   os << "    <geom name=\"floor\" type=\"plane\" size=\"2 2 0.1\" material=\"floor\"/>\n";
-  os << "    <light name=\"top\" pos=\"" << Vec({P.x(), P.y(), P.z() + 1.5})
-     << "\" dir=\"0 0 -1\" diffuse=\"0.35 0.35 0.35\" castshadow=\"false\"/>\n";
-  // Looking straight down: MuJoCo's camera looks along its −z with y up, so the identity
-  // orientation puts image x along x_B and image up along y_B.
-  os << "    <camera name=\"overhead\" pos=\"" << Vec(cam) << "\" quat=\"1 0 0 0\" fovy=\"" << Num(fovy_deg)
-     << "\"/>\n";
+  const Vector3d light_dir = -p.lighting.p_PL.normalized();  // at the platform's centre
+  os << "    <light name=\"top\" pos=\"" << Vec(P + p.lighting.p_PL) << "\" dir=\"" << Vec(light_dir)
+     << "\" diffuse=\"" << Vec(Vector3d::Constant(p.lighting.diffuse)) << "\" castshadow=\"false\"/>\n";
+  // MuJoCo's camera looks along its −z with y up: its frame is C's turned by π about x, so
+  // looking straight down (identity) puts image x along x_B and image up along y_B.
+  const Matrix3d R_BC = internal::CameraRotation(p);
+  os << "    <camera name=\"overhead\" pos=\"" << Vec(cam) << "\" quat=\""
+     << Quat(R_BC * Vector3d(1, -1, -1).asDiagonal()) << "\" fovy=\"" << Num(fovy_deg) << "\"/>\n";
   const double bottom = P.z() - p.platform.thickness_m;
   os << "    <geom name=\"pedestal\" contype=\"0\" conaffinity=\"0\" type=\"cylinder\" size=\"0.03\" "
         "fromto=\""
@@ -367,7 +391,7 @@ std::string BuildSceneXml(const SceneParams& p) {
      << " 0.01 0.0001\" solref=\"0.01 1\" solimp=\"0.95 0.99 0.001\" group=\"3\"/></default>\n"
      << "  </default>\n";
   os << "  <asset>\n";
-  internal::WriteCellAssets(os);
+  internal::WriteCellAssets(os, p);
   os << "    <material name=\"ur_grey\" rgba=\"0.78 0.78 0.8 1\" specular=\"0.4\"/>\n"
      << "    <material name=\"ur_blue\" rgba=\"0.35 0.55 0.75 1\" specular=\"0.4\"/>\n"
      << "    <material name=\"gripper_dark\" rgba=\"0.12 0.12 0.13 1\"/>\n"
@@ -514,7 +538,7 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
   const Vector3d cam = params_.platform.p_BP + Vector3d(params_.camera_offset_m.x(),
                                                         params_.camera_offset_m.y(), params_.camera_height_m);
   X_BC_.setIdentity();
-  X_BC_.linear() = Vector3d(1, -1, -1).asDiagonal();  // looking down, image x = x_B, image y = −y_B
+  X_BC_.linear() = internal::CameraRotation(params_);
   X_BC_.translation() = cam;
 
   // Start: the tool 0.3 m above and beside the platform, pointing down, elbow up.

@@ -150,7 +150,7 @@ std::string BuildHighFidelityXml(const SceneParams& p, const std::map<std::strin
   for (const auto& [name, m] : ycb) os << Children(m.root.Child("default"), 4);
   os << "  </default>\n";
   os << "  <asset>\n";
-  WriteCellAssets(os);
+  WriteCellAssets(os, p);
   os << Children(arm.root.Child("asset"), 4) << Children(hand.root.Child("asset"), 4);
   for (const auto& [name, m] : ycb) os << Children(m.root.Child("asset"), 4);
   os << "  </asset>\n";

@@ -16,9 +16,12 @@ namespace graspkit::sim::internal {
 // Flange → TCP distance of the built-in gripper (middle of the pads), metres.
 double TcpOffset(const GripperParams& g);
 
+// R_BC of the overhead camera: straight down, turned by SceneParams::camera_rpy_rad.
+Eigen::Matrix3d CameraRotation(const SceneParams& p);
+
 // Pieces of the MJCF shared by the primitive and the high-fidelity scenes.
 void WriteHeader(std::ostringstream& os, const SceneParams& p);     // <mujoco>, compiler .. statistic
-void WriteCellAssets(std::ostringstream& os);                       // floor and platform materials
+void WriteCellAssets(std::ostringstream& os, const SceneParams& p);  // floor and platform materials
 void WriteCellWorld(std::ostringstream& os, const SceneParams& p);  // floor, light, camera, pedestal
 using ObjectWriter =
     std::function<void(std::ostringstream& os, const ObjectPlacement& o, const std::string& indent)>;

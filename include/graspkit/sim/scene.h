@@ -13,6 +13,7 @@
 /// O an object's frame (objects.h).
 
 #include <Eigen/Geometry>
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -34,6 +35,18 @@ struct PlatformParams {
   Eigen::Vector2d half_size_m{0.25, 0.20};  ///< Half extents along x_B, y_B. @pre > 0.
   double thickness_m = 0.02;                ///< @pre > 0.
   double friction = 0.5;                    ///< @pre > 0.
+  /// Colour of its top, RGBA. @pre each in [0, 1].
+  std::array<double, 4> rgba{0.8, 0.8, 0.78, 1.0};
+};
+
+/// The lights of the rendered images: one directional light above the platform, aimed at its
+/// centre, and MuJoCo's headlight (a light at the camera). Grey intensities in [0, 1].
+struct LightingParams {
+  /// The top light's position in the platform frame P, metres. @pre finite, z > 0.1.
+  Eigen::Vector3d p_PL{0.0, 0.0, 1.5};
+  double diffuse = 0.35;           ///< Top light. @pre in [0, 1].
+  double headlight_ambient = 0.3;  ///< @pre in [0, 1].
+  double headlight_diffuse = 0.3;  ///< @pre in [0, 1].
 };
 
 /// The built-in parallel-jaw gripper: two fingers on prismatic joints, each driven by its own
@@ -97,6 +110,11 @@ struct SceneParams {
   double camera_height_m = 0.70;  ///< Optical centre above the platform top. @pre > 0.1.
   /// Camera position offset from the point above the platform centre (x_B, y_B), metres.
   Eigen::Vector2d camera_offset_m{0.0, 0.0};
+  /// The camera's turn away from looking straight down, as roll, pitch, yaw of C relative to the
+  /// straight-down frame (graspkit/core/rotation.h's fixed-axis convention):
+  /// R_BC = diag(1, −1, −1) · RotationFromRpy(roll, pitch, yaw). Radians. @pre finite, each |·| ≤ 0.5.
+  Eigen::Vector3d camera_rpy_rad{0.0, 0.0, 0.0};
+  LightingParams lighting;
   PlatformParams platform;
   GripperParams gripper;
   std::vector<ObjectPlacement> objects;
