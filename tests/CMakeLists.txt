@@ -76,6 +76,20 @@ if(GRASPKIT_WITH_VISION)
     LIBS graspkit::data graspkit::vision nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
   add_dependencies(cli_tests graspkit)
+
+  # scripts/train-gpu.sh's train step on CPU with a tiny network (issue 16 item 5): what the GPU
+  # machine runs, in seconds. It skips (77) when graspkit has no nets layer; without bash it is
+  # not registered.
+  find_program(GRASPKIT_BASH bash)
+  if(GRASPKIT_BASH)
+    add_test(NAME train_gpu_script_cpu
+      COMMAND ${GRASPKIT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_gpu_cpu_test.sh
+              ${PROJECT_SOURCE_DIR}/scripts/train-gpu.sh $<TARGET_FILE:graspkit>)
+    set_tests_properties(train_gpu_script_cpu PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+  else()
+    message(STATUS "graspkit: bash not found, the train_gpu_script_cpu test is not registered")
+  endif()
 endif()
 
 # The IK bench harness behind `graspkit bench ik` (graspkit_bench, defined with the CLI).
