@@ -112,11 +112,19 @@ nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const Model
 
 namespace {
 
-// Pools finished fold results into `out` (as CrossValidate does for its own folds).
+// The pooled accuracies and times: image-weighted means of the folds' (after Pool).
+void Finish(CrossValidationResult& out, const std::map<std::string, double>& correct, double model_ms, double ms) {
+  for (const auto& [j, c] : correct) out.accuracy[j] = out.images ? c / out.images : 0.0;
+  out.model_ms_per_image = out.images ? model_ms / out.images : 0.0;
+  out.ms_per_image = out.images ? ms / out.images : 0.0;
+}
+
+// Adds one finished fold's result to `out` (its per-image list too, with collect_per_image):
+// foldK.json keeps the per-image scores, the summary does not.
 void Pool(CrossValidationResult& out, std::map<std::string, double>& correct, double& model_ms, double& ms,
           nlohmann::json result, bool collect_per_image, int f, const fs::path& result_file) {
   if (collect_per_image) out.per_image.emplace_back(f, ReadPerImage(result.at("per_image"), result_file.string()));
-  result.erase("per_image");
+  result.erase("per_image");  // in foldK.json and the per-image list, not in the summary
   const int n = result.at("images").get<int>();
   out.images += n;
   for (const auto& [j, a] : result.at("accuracy").items()) correct[j] += a.get<double>() * n;
@@ -165,9 +173,7 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
     Pool(out, correct, model_ms, ms, result, params.collect_per_image, f, FoldResultPath(into, f));
   }
   GRASPKIT_CHECK_DATA(out.folds_completed > 0, "--score-into: ", work.string(), " has no finished fold to score");
-  for (const auto& [j, c] : correct) out.accuracy[j] = out.images ? c / out.images : 0.0;
-  out.model_ms_per_image = out.images ? model_ms / out.images : 0.0;
-  out.ms_per_image = out.images ? ms / out.images : 0.0;
+  Finish(out, correct, model_ms, ms);
   return out;
 }
 
@@ -235,23 +241,10 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       result = FoldResultJson(f, r, tr.wall_s, params.variant);
       WriteFoldResult(result_file, result);
     }
-    if (params.collect_per_image) {
-      if (!result.contains("per_image")) throw NoPerImageScores(result_file);
-      out.per_image.emplace_back(f, ReadPerImage(result.at("per_image"), result_file.string()));
-    }
-    result.erase("per_image");  // in foldK.json and the per-image list, not in the summary
-    const int n = result.at("images").get<int>();
-    out.images += n;
-    for (const auto& [j, a] : result.at("accuracy").items()) correct[j] += a.get<double>() * n;
-    model_ms += result.at("model_ms_per_image").get<double>() * n;
-    ms += result.at("ms_per_image").get<double>() * n;
-    out.train_wall_s += result.at("train_wall_s").get<double>();
-    out.per_fold.push_back(std::move(result));
-    ++out.folds_completed;
+    if (params.collect_per_image && !result.contains("per_image")) throw NoPerImageScores(result_file);
+    Pool(out, correct, model_ms, ms, std::move(result), params.collect_per_image, f, result_file);
   }
-  for (const auto& [j, c] : correct) out.accuracy[j] = out.images ? c / out.images : 0.0;
-  out.model_ms_per_image = out.images ? model_ms / out.images : 0.0;
-  out.ms_per_image = out.images ? ms / out.images : 0.0;
+  Finish(out, correct, model_ms, ms);
   if (params.rescore && out.folds_completed == 0) {
     throw DataError("--rescore: " + work.string() + " has no finished fold (foldK.json) to score again");
   }

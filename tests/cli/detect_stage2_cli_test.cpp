@@ -1,7 +1,8 @@
 // graspkit detect as the whole chain (issue 12 item 6) and eval --variant (item 7), with the
 // shipped model models/default.pt on the demo's scene: the per-object JSON schema, the variants,
-// background suppression and the bad inputs. The shipped model has no stage-2 heads: one object,
-// θ2 null, nothing fused. Skips in a build without the detector or without the model file.
+// background suppression and the bad inputs. What holds for a model without stage-2 heads (one
+// object, θ2 null, nothing fused, every variant stage 1's grasp) is checked on a tiny stage-1
+// model the suite trains for itself. Skips in a build without the detector or the model file.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -39,8 +40,35 @@ class DetectStage2Cli : public ::testing::Test {
   std::string Rig(const std::string& depth = "d.tiff") const {
     return " --depth " + In(depth) + " --camera " + In("camera.json") + " --hand-eye " + In("X_BC.json");
   }
+  // A tiny model without stage-2 heads, trained once for the suite (a few seconds).
+  static std::string StageOneModel() {
+    static TempDir dir;
+    static std::string model;
+    if (model.empty()) {
+      for (int id = 100; id < 104; ++id) WriteSample(dir.path(), id, true);
+      const std::string out = (dir.path() / "stage1.pt").string();
+      const RunResult r = RunGraspkit("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
+                                      " --epochs 1 --seg-channels 0 --center-channels 0 --width 0.125 --channels 16"
+                                      " --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 -q");
+      EXPECT_EQ(r.code, 0) << r.err;
+      model = out;
+    }
+    return model;
+  }
+  RunResult DetectStageOne(const std::string& extra) const {
+    return RunGraspkit("detect " + In("r.png") + " --model " + Quote(StageOneModel()) + " --threads 1" + extra);
+  }
   TempDir tmp_;
 };
+
+// The first object that has a grasp.
+nlohmann::json FirstWithGrasp(const nlohmann::json& objects) {
+  for (const nlohmann::json& o : objects) {
+    if (o["grasp"].is_object()) return o;
+  }
+  ADD_FAILURE() << "no object with a grasp in " << objects.dump();
+  return objects.empty() ? nlohmann::json::object() : objects[0];
+}
 
 // Every per-object key, null where this object has no such part.
 void ExpectObjectSchema(const nlohmann::json& o) {
@@ -58,15 +86,15 @@ TEST_F(DetectStage2Cli, ImageOnlyGivesTheImagePartAndSaysWhy) {
   const RunResult r = Detect(" --json -o " + Quote(png));
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = r.json();
-  ASSERT_EQ(j["objects"].size(), 1u) << j.dump();
-  const nlohmann::json& o = j["objects"][0];
+  ASSERT_GE(j["objects"].size(), 1u) << j.dump();
+  const nlohmann::json o = FirstWithGrasp(j["objects"]);
   ExpectObjectSchema(o);
-  EXPECT_TRUE(o["theta2_deg"].is_null());  // no R-CenterNet head in the shipped model
-  EXPECT_TRUE(o["box"].is_null());
-  EXPECT_FALSE(o["fused"].get<bool>());
-  EXPECT_DOUBLE_EQ(o["theta_deg"].get<double>(), o["theta1_deg"].get<double>());
-  EXPECT_DOUBLE_EQ(o["grasp"]["theta_deg"].get<double>(), o["theta_deg"].get<double>());
-  EXPECT_EQ(o["mask_area_px"], 0);
+  // θ2 and the box come together; fused means the angle is θ2, else θ1.
+  EXPECT_EQ(o["theta2_deg"].is_null(), o["box"].is_null());
+  const double theta = o["theta_deg"].get<double>();
+  EXPECT_DOUBLE_EQ(theta, o["fused"].get<bool>() ? o["theta2_deg"].get<double>() : o["theta1_deg"].get<double>());
+  EXPECT_DOUBLE_EQ(o["grasp"]["theta_deg"].get<double>(), theta);
+  EXPECT_GE(o["mask_area_px"].get<int>(), 0);
   for (const char* key : {"position_base_m", "rpy_base_deg", "opening_m", "joints_rad"}) {
     EXPECT_TRUE(o[key].is_null()) << key;
   }
@@ -77,7 +105,6 @@ TEST_F(DetectStage2Cli, ImageOnlyGivesTheImagePartAndSaysWhy) {
   EXPECT_TRUE(j["foreground_fraction"].is_null());
   EXPECT_LE(j["grasps"].size(), 5u);
   ASSERT_GE(j["grasps"].size(), 1u);
-  EXPECT_DOUBLE_EQ(j["grasps"][0]["x"].get<double>(), o["grasp"]["x"].get<double>());  // the top-ranked
   for (const char* key : {"detect", "plan", "total"}) EXPECT_TRUE(j["ms"][key].is_number()) << key;
   EXPECT_GE(j["ms"]["total"].get<double>(), j["ms"]["detect"].get<double>());
   EXPECT_TRUE(j["model_ms"].is_number());
@@ -88,10 +115,28 @@ TEST_F(DetectStage2Cli, ImageOnlyGivesTheImagePartAndSaysWhy) {
   EXPECT_GT(cv::norm(drawn, image, cv::NORM_L1), 0.0);  // the grasp is drawn
 }
 
+// Without stage-2 heads: one object, the top-ranked grasp, θ2 null, nothing fused.
+TEST_F(DetectStage2Cli, AStageOneModelGivesOneObjectWithTheTopGrasp) {
+  const RunResult r = DetectStageOne(" --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  ASSERT_EQ(j["objects"].size(), 1u) << j.dump();
+  const nlohmann::json& o = j["objects"][0];
+  EXPECT_TRUE(o["theta2_deg"].is_null());
+  EXPECT_TRUE(o["box"].is_null());
+  EXPECT_FALSE(o["fused"].get<bool>());
+  EXPECT_EQ(o["mask_area_px"], 0);
+  if (o["grasp"].is_object()) {
+    ExpectObjectSchema(o);
+    EXPECT_DOUBLE_EQ(o["theta_deg"].get<double>(), o["theta1_deg"].get<double>());
+    EXPECT_DOUBLE_EQ(j["grasps"][0]["x"].get<double>(), o["grasp"]["x"].get<double>());  // the top-ranked
+  }
+}
+
 TEST_F(DetectStage2Cli, WithDepthCameraHandEyeAndRobotEveryPartIsThere) {
   const RunResult r = Detect(Rig() + " --robot ur5 --json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const nlohmann::json o = r.json()["objects"][0];
+  const nlohmann::json o = FirstWithGrasp(r.json()["objects"]);
   ExpectObjectSchema(o);
   EXPECT_EQ(o["status"], "ok") << o.dump();
   EXPECT_EQ(o["reason"], "");
@@ -100,22 +145,22 @@ TEST_F(DetectStage2Cli, WithDepthCameraHandEyeAndRobotEveryPartIsThere) {
   EXPECT_GT(o["opening_m"].get<double>(), 0.0);
   EXPECT_EQ(o["joints_rad"].size(), 6u);
   // Without a robot: the pose, no joints, and the status says so.
-  const nlohmann::json pose_only = Detect(Rig() + " --json").json()["objects"][0];
+  const nlohmann::json pose_only = FirstWithGrasp(Detect(Rig() + " --json").json()["objects"]);
   EXPECT_EQ(pose_only["status"], "pose_only");
   EXPECT_EQ(pose_only["position_base_m"].size(), 3u);
   EXPECT_TRUE(pose_only["joints_rad"].is_null());
   // The text form names the object, its grasp and its status.
   const RunResult text = Detect(Rig() + " --robot ur5");
   ASSERT_EQ(text.code, 0) << text.err;
-  EXPECT_THAT(text.out, HasSubstr("1 object(s), variant fused"));
-  EXPECT_THAT(text.out, HasSubstr("object 0: ok"));
+  EXPECT_THAT(text.out, HasSubstr("object(s), variant fused"));
+  EXPECT_THAT(text.out, ::testing::ContainsRegex("object [0-9]+: ok"));
   EXPECT_THAT(text.out, HasSubstr("joints (deg)"));
 }
 
 TEST_F(DetectStage2Cli, EveryVariantGivesStageOnesGraspWithoutStageTwoHeads) {
-  const nlohmann::json fused = Detect(" --json").json()["objects"][0]["grasp"];
+  const nlohmann::json fused = DetectStageOne(" --json").json()["objects"][0]["grasp"];
   for (const char* v : {"stage1", "selected", "foil"}) {
-    const RunResult r = Detect(std::string(" --json --variant ") + v);
+    const RunResult r = DetectStageOne(std::string(" --json --variant ") + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     EXPECT_EQ(r.json()["variant"], v);
     EXPECT_EQ(r.json()["objects"][0]["grasp"], fused) << v;
@@ -157,7 +202,8 @@ TEST_F(DetectStage2Cli, BadInputsAreOneLineErrors) {
 TEST_F(DetectStage2Cli, NanDepthAtTheGraspIsTheObjectsStatusNotACrash) {
   const RunResult first = Detect(" --json");
   ASSERT_EQ(first.code, 0) << first.err;
-  const nlohmann::json g = first.json()["objects"][0]["grasp"];
+  const nlohmann::json target = FirstWithGrasp(first.json()["objects"]);
+  const nlohmann::json g = target["grasp"];
   const int u = static_cast<int>(std::lround(g["x"].get<double>())), v = static_cast<int>(std::lround(g["y"].get<double>()));
   cv::Mat depth = cv::imread((tmp_.path() / "d.tiff").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(depth.type(), CV_32FC1);
@@ -166,7 +212,11 @@ TEST_F(DetectStage2Cli, NanDepthAtTheGraspIsTheObjectsStatusNotACrash) {
   ASSERT_TRUE(cv::imwrite((tmp_.path() / "d_nan.tiff").string(), depth));
   const RunResult r = Detect(Rig("d_nan.tiff") + " --robot ur5 --json");
   ASSERT_EQ(r.code, 0) << r.err;
-  const nlohmann::json o = r.json()["objects"][0];
+  nlohmann::json o;
+  const nlohmann::json all = r.json();
+  for (const nlohmann::json& c : all["objects"]) {
+    if (c["label"] == target["label"]) o = c;
+  }
   EXPECT_EQ(o["status"], "no_depth") << o.dump();
   EXPECT_THAT(o["reason"].get<std::string>(), HasSubstr("no valid depth"));
   EXPECT_TRUE(o["position_base_m"].is_null());
@@ -181,7 +231,7 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   fs::create_directories(data);
   for (int id = 100; id < 104; ++id) WriteSample(data, id, true);
   const std::string cmd =
-      "eval --data " + Quote(data.string()) + " --model " + Quote(kShippedModel.string()) + " --eval-threads 1 --json -q";
+      "eval --data " + Quote(data.string()) + " --model " + Quote(StageOneModel()) + " --eval-threads 1 --json -q";
   const RunResult plain = RunGraspkit(cmd);
   ASSERT_EQ(plain.code, 0) << plain.err;
   const nlohmann::json base = plain.json();
