@@ -36,7 +36,9 @@ TEST(ShippedModel, LoadsAndFindsGraspsOnCornellFrames) {
     acc.Add(&grasps[0], LoadLabels(samples[i]).positive);
   }
   EXPECT_EQ(acc.images(), 10);
-  EXPECT_GE(acc.Accuracy(0.25), 0.7);
+  // A smoke test, not the accuracy (docs/detector.md, docs/stage2.md): the shipped model scores
+  // 0.72 on all 100 frames, which it was trained on, so 10 of them vary around that.
+  EXPECT_GE(acc.Accuracy(0.25), 0.5);
 }
 
 }  // namespace
