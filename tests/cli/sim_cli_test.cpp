@@ -127,22 +127,28 @@ TEST_F(SimCli, Errors) {
 }
 
 // The shipped detector beside the oracle over the same placements (issue 5, step 5).
-TEST_F(SimCli, TrialsWithTheDetectorReportBothVariants) {
+TEST_F(SimCli, TrialsWithTheDetectorReportEveryVariant) {
   const RunResult r = RunGraspkit("sim trials --objects glasses_case --placements 1 --detector default --threads 1 --json");
   if (r.code == 2 && r.err.find("built without the detector") != std::string::npos) GTEST_SKIP() << r.err;
   if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = r.json();
   EXPECT_EQ(j["source"], "detector");
-  EXPECT_EQ(j["variant"], "stage1");
   ASSERT_TRUE(j["variants"].contains("oracle"));
   ASSERT_TRUE(j["variants"].contains("stage1"));
+  // The shipped model has the R-CenterNet head: the fused variant too, and it is the headline.
+  const bool fused = j["variants"].contains("fused");
+  EXPECT_EQ(j["variant"], fused ? "fused" : "stage1");
   EXPECT_EQ(j["variants"]["oracle"]["success_rate"], 1.0);
-  EXPECT_EQ(j["success_rate"], j["variants"]["stage1"]["success_rate"]);
+  EXPECT_EQ(j["success_rate"], j["variants"][j["variant"].get<std::string>()]["success_rate"]);
   EXPECT_TRUE(j["variants"]["oracle"]["torque"].contains("median_peak_abs_mz_nm"));
+  for (const char* key : {"success_rate", "median_peak_abs_mz_nm", "median_angle_to_oracle_deg", "trials"}) {
+    EXPECT_TRUE(j["variants"]["stage1"].contains(key)) << key;
+  }
+  EXPECT_EQ(j["variants"]["stage1"]["trials"], 1);
   EXPECT_EQ(j["detector"]["detections"], 1);
   EXPECT_GT(j["detector"]["mean_ms"].get<double>(), 0.0);
-  ASSERT_EQ(j["trials"].size(), 2u);
+  ASSERT_EQ(j["trials"].size(), fused ? 3u : 2u);
   EXPECT_EQ(j["trials"][0]["x_m"], j["trials"][1]["x_m"]);
 }
 
