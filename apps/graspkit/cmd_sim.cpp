@@ -117,7 +117,7 @@ void RegisterRender(CLI::App& sim_cmd) {
       sim_cmd.add_subcommand("render", "Render the overhead RGB-D camera over one object, to look at");
   struct Opts {
     CellOpts cell;
-    std::string object, out, frames, trial_frames;
+    std::string object, out, frames, trial_frames, background;
     double x = 0.0, y = 0.0, yaw_deg = 30.0, fps = 10.0;
     bool json = false;
   };
@@ -128,6 +128,9 @@ void RegisterRender(CLI::App& sim_cmd) {
                   "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
                   "k object k, 255 robot), camera.json, X_BC.json, grasp.json (the oracle's) and grasp.png");
   cmd->add_option("--trial-frames", o->trial_frames, "Run the oracle grasp and write its frames here (PNG)");
+  cmd->add_option("--background", o->background,
+                  "Also render the same cell without the objects here (PNG): the empty-scene image that "
+                  "`detect --background` subtracts (SPEC §3)");
   cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames")->check(FiniteRange(0.5, 100.0));
   cmd->add_option("--x", o->x, "Object position on the platform, x (m)")->check(Finite());
   cmd->add_option("--y", o->y, "Object position on the platform, y (m)")->check(Finite());
@@ -139,6 +142,10 @@ void RegisterRender(CLI::App& sim_cmd) {
     // once the scene's options are known to be good).
     CheckImageOutput("-o", o->out);
     CheckOutputFile(o->out);
+    if (!o->background.empty()) {
+      CheckImageOutput("--background", o->background);
+      CheckOutputFile(o->background);
+    }
     sim::SceneParams p = SceneFrom(o->cell);
     const std::vector<std::string> names = sim::ObjectNamesFromSpec(o->object);
     for (size_t i = 0; i < names.size(); ++i) {
@@ -164,6 +171,15 @@ void RegisterRender(CLI::App& sim_cmd) {
     WriteImageAtomic(o->out, bgr);
     const sim::GraspCandidate grasp = sim::OracleGrasp(scene, 0);
     std::vector<std::string> written{o->out};
+    if (!o->background.empty()) {
+      sim::SceneParams empty_params = p;
+      empty_params.objects.clear();
+      sim::Scene empty(empty_params);
+      empty.Settle(0.3);
+      sim::Renderer empty_renderer(empty);
+      WriteImageAtomic(o->background, sim::BgrImageOf(empty_renderer.Render(empty)));
+      written.push_back(o->background);
+    }
     if (!o->frames.empty()) {
       for (const fs::path& w : sim::WriteFrameFolder(o->frames, f, scene.camera(), scene.X_BC(), grasp.grasp)) {
         written.push_back(w.string());

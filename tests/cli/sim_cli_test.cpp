@@ -1,6 +1,8 @@
 // graspkit sim: the commands run, print what they promise, and fail with one clear line.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "cli/cli_util.h"
 #include "test_util.h"
@@ -74,6 +76,28 @@ TEST_F(SimCli, RenderWritesAnImage) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(tmp.path() / "b.png"));
   EXPECT_TRUE(fs::exists(tmp.path() / "frames" / "d.tiff"));
+}
+
+// --background: the same cell without its objects, for detect --background.
+TEST_F(SimCli, RenderWritesTheEmptySceneAsBackground) {
+  TempDir tmp;
+  const RunResult r = RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "b.png") + " --background " +
+                                  Quote(tmp.path() / "empty.png"));
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const cv::Mat scene = cv::imread((tmp.path() / "b.png").string()), empty = cv::imread((tmp.path() / "empty.png").string());
+  ASSERT_EQ(scene.size(), empty.size());
+  cv::Mat diff, moved;
+  cv::absdiff(scene, empty, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  cv::threshold(diff, moved, 30, 255, cv::THRESH_BINARY);
+  const double changed = static_cast<double>(cv::countNonZero(moved)) / moved.total();
+  EXPECT_GT(changed, 0.001);  // the banana is gone
+  EXPECT_LT(changed, 0.2);    // and nothing else moved
+  ExpectOneLineError(RunGraspkit("sim render --object banana -o " + Quote(tmp.path() / "c.png") + " --background " +
+                                 Quote(tmp.path() / "empty.txt")),
+                     2, "--background");
+  EXPECT_FALSE(fs::exists(tmp.path() / "c.png"));
 }
 
 // Every output is checked before any is written: a bad --frames used to fail after -o was written.
