@@ -115,12 +115,19 @@ void RegisterEval(CLI::App& app) {
     // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
     std::vector<LabeledImage> images = nets::LoadCornellImages(
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
+    // One model is loaded once, here; folds train the configuration of the flags.
+    std::filesystem::path path;
+    std::unique_ptr<nets::GraspDetector> detector;
+    if (o->folds == 0) {
+      path = nets::ResolveModelPath(o->model_path);
+      detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
+    }
+    const nets::ModelConfig model_config = detector ? detector->config() : o->model.Build();
     {
       // The folds train the stage-2 heads, where the model has them, on the masks found beside the
       // images or fitted to their depth (as `train --masks auto`); scoring measures the
       // segmentation branch against the same masks.
-      const nets::ModelConfig m =
-          o->folds != 0 ? o->model.Build() : nets::ReadCheckpointConfig(nets::ResolveModelPath(o->model_path));
+      const nets::ModelConfig& m = model_config;
       if (m.segmentation_channels > 0 || m.center_channels > 0) {
         const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(images, nets::ObjectMaskSource::kAuto);
         if (!o->quiet) {
@@ -132,8 +139,6 @@ void RegisterEval(CLI::App& app) {
     nlohmann::json out;
     std::vector<std::pair<int, std::vector<nets::ScoredImage>>> per_image;  // (fold or -1, its images)
     if (o->folds == 0) {
-      const std::filesystem::path path = nets::ResolveModelPath(o->model_path);
-      auto detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
       if (!o->quiet) std::fprintf(stderr, "%s\n", detector->Describe().c_str());
       PipelineParams selection;
       selection.variant = ParseGraspVariant(o->variant);
@@ -151,7 +156,7 @@ void RegisterEval(CLI::App& app) {
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
       nets::CrossValidationParams params;
-      params.model = o->model.Build();
+      params.model = model_config;
       params.train = o->train.Build();
       params.folds = o->folds;
       params.split = ParseSplitKind(o->split);

@@ -66,23 +66,21 @@ Grasp ImageToCanvas(const Grasp& g, const Letterbox& box) {
   return out;
 }
 
-Grasp CanvasToImage(const Grasp& g, const Letterbox& box) {
-  Grasp out = g;
-  out.x = (g.x - box.offset_x) / box.scale;
-  out.y = (g.y - box.offset_y) / box.scale;
-  out.w = g.w / box.scale;
-  out.h = g.h / box.scale;
-  return out;
+namespace {
+// Grasps and object boxes share the rectangle's fields; the inverse letterbox moves them alike.
+template <typename Rect>
+Rect RectCanvasToImage(Rect r, const Letterbox& box) {
+  r.x = (r.x - box.offset_x) / box.scale;
+  r.y = (r.y - box.offset_y) / box.scale;
+  r.w /= box.scale;
+  r.h /= box.scale;
+  return r;
 }
+}  // namespace
 
-RotatedBox CanvasToImage(const RotatedBox& b, const Letterbox& box) {
-  RotatedBox out = b;
-  out.x = (b.x - box.offset_x) / box.scale;
-  out.y = (b.y - box.offset_y) / box.scale;
-  out.w = b.w / box.scale;
-  out.h = b.h / box.scale;
-  return out;
-}
+Grasp CanvasToImage(const Grasp& g, const Letterbox& box) { return RectCanvasToImage(g, box); }
+
+RotatedBox CanvasToImage(const RotatedBox& b, const Letterbox& box) { return RectCanvasToImage(b, box); }
 
 cv::Mat CanvasMapToImage(const cv::Mat& canvas_map, const Letterbox& box, cv::Size image) {
   GRASPKIT_CHECK_ARG(!canvas_map.empty() && image.width > 0 && image.height > 0,
