@@ -97,6 +97,8 @@ void TrainFlags::Add(CLI::App* cmd) {
       cmd->add_flag("--no-augment", no_augment, "Train without augmentation"),
       cmd->add_option("--seg-weight", t.segmentation_weight, "Loss weight of the segmentation branch (stage 2)")
           ->check(Finite()),
+      cmd->add_option("--init", t.init_weights,
+                      "Start from this checkpoint's weights (same architecture; fresh optimiser and schedule)"),
       cmd->add_option("--center-weight", t.center_weight, "Loss weight of the R-CenterNet head (stage 2)")
           ->check(Finite()),
   };

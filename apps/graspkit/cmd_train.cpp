@@ -101,6 +101,7 @@ void RegisterTrain(CLI::App& app) {
       return;
     }
     if (o->data.empty()) throw UsageError("train: --data is required");
+    nets::CheckInitWeights(model, train);
     CheckWritableOutput(o->out);
     if (!o->export_path.empty()) CheckWritableOutput(o->export_path);
     if (!o->log.empty()) CheckOutputFile(o->log);

@@ -53,6 +53,7 @@ template <typename V>
 void VisitOptionalFields(TrainConfig& c, V&& v) {
   v("segmentation_weight", c.segmentation_weight, 1.0);
   v("center_weight", c.center_weight, 1.0);
+  v("init_weights", c.init_weights, std::string());
 }
 template <typename V>
 void VisitOptionalFields(AugmentConfig&, V&&) {}

@@ -11,6 +11,7 @@
 #include "graspkit/core/rectangle_metric.h"
 #include "nets/checkpoint.h"
 #include "nets/image_tensor.h"
+#include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/train.h"
 #include "graspkit/vision/object_masks.h"
@@ -153,6 +154,18 @@ TrainResult ResultOf(const TrainState& state, bool finished, bool interrupted = 
 
 }  // namespace
 
+void CheckInitWeights(const ModelConfig& model, const TrainConfig& train_config) {
+  if (train_config.init_weights.empty()) return;
+  const ModelConfig stored = ReadCheckpointConfig(train_config.init_weights);
+  const std::vector<std::string> diffs = ArchitectureDifferences(stored, model);
+  if (!diffs.empty()) {
+    std::string list;
+    for (const std::string& d : diffs) list += (list.empty() ? "" : ", ") + d;
+    throw DataError("init weights " + train_config.init_weights + ": another architecture (checkpoint vs model): " +
+                    list);
+  }
+}
+
 TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& config,
                           const std::vector<LabeledImage>& train, const std::vector<LabeledImage>& monitor,
                           const TrainRun& run, TrainObserver* observer) {
@@ -165,6 +178,7 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
                        " is empty or not 8-bit BGR");
   }
   const torch::Device device = ParseDevice(config.device);
+  if (!run.resume) CheckInitWeights(model_config, config);
   at::set_num_threads(config.threads);
   const auto t_start = Clock::now();
 
@@ -187,6 +201,8 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     }
     state.config = config;
     state.finished = false;  // extended, or interrupted
+  } else if (!config.init_weights.empty()) {
+    LoadWeightsInto(model, config.init_weights);
   }
   model->to(device);
   model->train();

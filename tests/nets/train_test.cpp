@@ -215,6 +215,52 @@ TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   EXPECT_THROW(TrainDetector(m, t, {}, {}, run), std::invalid_argument);
 }
 
+// Fine-tuning (TrainConfig::init_weights): the run starts from another run's weights with a fresh
+// schedule; a missing file or another architecture is refused before any step.
+TEST(Train, InitWeightsStartFromAnotherRunAndRejectAnotherArchitecture) {
+  test::TempDir dir;
+  const std::vector<LabeledImage> images = BarImages();
+  ModelConfig m = OverfitModel();
+  m.backbone_width = 0.125;
+  m.pyramid_channels = 16;
+  m.head_hidden = 16;
+  TrainConfig t = OverfitTraining();
+  t.epochs = 1;
+  t.batch_size = 2;
+  const TrainRun pre{dir.path() / "pre.pt", false};
+  ASSERT_TRUE(TrainDetector(m, t, images, {}, pre).finished);
+
+  TrainConfig fine = t;
+  fine.init_weights = pre.checkpoint.string();
+  fine.lr = 1e-12;  // practically no update: the weights must be the pre-trained ones
+  fine.warmup_iters = 0;
+  fine.weight_decay = 0;
+  const TrainRun tuned{dir.path() / "tuned.pt", false};
+  const TrainResult r = TrainDetector(m, fine, images, {}, tuned);
+  EXPECT_TRUE(r.finished);
+  EXPECT_EQ(r.steps, 2);  // a fresh count, not the pre-training's
+  LoadedCheckpoint a = LoadCheckpoint(pre.checkpoint), b = LoadCheckpoint(tuned.checkpoint);
+  const auto pa = a.model->named_parameters(), pb = b.model->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& item : pa) {
+    EXPECT_TRUE(torch::allclose(item.value(), pb[item.key()], 1e-5, 1e-6)) << item.key();
+  }
+  EXPECT_EQ(b.state->config.init_weights, pre.checkpoint.string());
+
+  TrainConfig missing = t;
+  missing.init_weights = (dir.path() / "absent.pt").string();
+  EXPECT_THROW(CheckInitWeights(m, missing), DataError);
+  ModelConfig other = m;
+  other.backbone_depth = 34;
+  try {
+    CheckInitWeights(other, fine);
+    ADD_FAILURE() << "another architecture was accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("backbone_depth"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(CheckInitWeights(m, t));  // empty: nothing to check
+}
+
 // Asks to stop after `after` iterations, as the CLI's SIGINT flag does.
 class StopAfter : public TrainObserver {
  public:

@@ -164,6 +164,11 @@ struct TrainConfig {
   /// masks (LabeledImage::object_labels empty) add no stage-2 loss whatever the weight.
   double segmentation_weight = 1.0;  ///< Per-pixel BCE of the segmentation branch. @pre ≥ 0.
   double center_weight = 1.0;        ///< R-CenterNet heatmap focal loss + box terms. @pre ≥ 0.
+  /// A graspkit checkpoint whose weights start the run instead of random ones (fine-tuning, e.g.
+  /// after pre-training on synthetic scenes); its architecture must be the model's. The optimiser,
+  /// schedule and epoch count start afresh. Empty: random initial weights. A resumed run ignores
+  /// it (its own checkpoint holds the weights).
+  std::string init_weights;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;

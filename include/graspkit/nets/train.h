@@ -86,4 +86,9 @@ TrainResult TrainDetector(const ModelConfig& model, const TrainConfig& train_con
                           const std::vector<LabeledImage>& train, const std::vector<LabeledImage>& monitor,
                           const TrainRun& run, TrainObserver* observer = nullptr);
 
+/// Checks TrainConfig::init_weights before any work: nothing to check when it is empty.
+/// @throws DataError naming the file when it is missing or not a graspkit checkpoint, or each
+///   architecture field where it differs from `model` ("init weights F: backbone_width: 0.5 vs 1").
+void CheckInitWeights(const ModelConfig& model, const TrainConfig& train_config);
+
 }  // namespace graspkit::nets
