@@ -40,9 +40,8 @@ PipelineResult GraspPipeline::Run(const PipelineInput& in) {
     } else if (detector_->HasSegmentation() && !detection.object_probability.empty()) {
       PipelineParams p = params_;
       if (!p.mask_threshold) p.mask_threshold = detector_->config().segmentation_threshold;
-      r.object_labels = ObjectLabelsFromProbability(detection.object_probability, p);
-      // No instance passes: the whole image is one object, as without the branch.
-      if (cv::countNonZero(r.object_labels) == 0) r.object_labels = cv::Mat();
+      // No instance passes: empty, the whole image is one object, as without the branch.
+      r.object_labels = ObjectLabelsFromDetection(detection, p);
     }
   }
   const double tolerance_deg = 180.0 / detector_->config().angle_bins;

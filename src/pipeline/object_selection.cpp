@@ -2,6 +2,7 @@
 // each object's mask, its R-CenterNet box and eq 11's fusion; the variants measured against it.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -178,6 +179,77 @@ cv::Mat ObjectLabelsFromProbability(const cv::Mat& probability, const PipelinePa
   return vision::LabelComponents(binary, params.mask_opening_px, params.min_object_area_px).labels;
 }
 
+cv::Mat SplitInstancesByBoxes(const cv::Mat& labels, const std::vector<RotatedBox>& boxes) {
+  GRASPKIT_CHECK_ARG(labels.type() == CV_32SC1, "instance labels must be CV_32SC1, got type ", labels.type());
+  double max_label = 0.0;
+  if (!labels.empty()) cv::minMaxLoc(labels, nullptr, &max_label);
+  const int n = static_cast<int>(max_label);
+  // The boxes whose centre lies on each instance.
+  std::vector<std::vector<RotatedBox>> centred(n + 1);
+  for (const RotatedBox& b : boxes) {
+    if (!b.IsFinite() || b.w <= 0.0 || b.h <= 0.0) continue;
+    const long col = std::lround(b.x), row = std::lround(b.y);
+    if (col < 0 || row < 0 || col >= labels.cols || row >= labels.rows) continue;
+    const int l = labels.at<std::int32_t>(static_cast<int>(row), static_cast<int>(col));
+    if (l > 0) centred[l].push_back(b);
+  }
+  // New ids: an instance keeps one, or takes one per box it holds.
+  std::vector<int> first_id(n + 1, 0);
+  int next = 1;
+  for (int l = 1; l <= n; ++l) {
+    first_id[l] = next;
+    next += std::max<int>(1, static_cast<int>(centred[l].size()));
+  }
+  cv::Mat split(labels.size(), CV_32SC1, cv::Scalar(0));
+  std::vector<int> area(next, 0);
+  for (int row = 0; row < labels.rows; ++row) {
+    for (int col = 0; col < labels.cols; ++col) {
+      const int l = labels.at<std::int32_t>(row, col);
+      if (l <= 0) continue;
+      int id = first_id[l];
+      if (centred[l].size() > 1) {
+        double best = std::numeric_limits<double>::infinity();
+        for (size_t k = 0; k < centred[l].size(); ++k) {
+          const RotatedBox& b = centred[l][k];
+          const double dx = col - b.x, dy = row - b.y;
+          const double along = (dx * std::cos(b.theta) + dy * std::sin(b.theta)) / (0.5 * b.w);
+          const double across = (-dx * std::sin(b.theta) + dy * std::cos(b.theta)) / (0.5 * b.h);
+          const double d = along * along + across * across;
+          if (d < best) {
+            best = d;
+            id = first_id[l] + static_cast<int>(k);
+          }
+        }
+      }
+      split.at<std::int32_t>(row, col) = id;
+      ++area[id];
+    }
+  }
+  // 1..m by decreasing area, as LabelComponents numbers them; empty ids vanish.
+  std::vector<int> ids;
+  for (int id = 1; id < next; ++id) {
+    if (area[id] > 0) ids.push_back(id);
+  }
+  std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
+  std::vector<int> renumber(next, 0);
+  for (size_t k = 0; k < ids.size(); ++k) renumber[ids[k]] = static_cast<int>(k) + 1;
+  for (int row = 0; row < split.rows; ++row) {
+    auto* p = split.ptr<std::int32_t>(row);
+    for (int col = 0; col < split.cols; ++col) p[col] = renumber[p[col]];
+  }
+  return split;
+}
+
+cv::Mat ObjectLabelsFromDetection(const nets::DetectionOutput& detection, const PipelineParams& params) {
+  if (detection.object_probability.empty()) return cv::Mat();
+  cv::Mat labels = ObjectLabelsFromProbability(detection.object_probability, params);
+  if (cv::countNonZero(labels) == 0) return cv::Mat();  // no instance: the whole image is one object
+  if (params.split_by_boxes && !detection.object_boxes.empty()) {
+    labels = SplitInstancesByBoxes(labels, detection.object_boxes);
+  }
+  return labels;
+}
+
 std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detection, const cv::Mat& labels,
                                             const PipelineParams& params, double tolerance_deg) {
   GRASPKIT_CHECK_ARG(std::isfinite(tolerance_deg) && tolerance_deg >= 0.0,
@@ -232,11 +304,8 @@ std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)
   const double tolerance_deg = 180.0 / angle_bins;
   return [params, tolerance_deg](const nets::DetectionOutput& d,
                                  const cv::Mat& /*bgr*/) -> std::optional<Grasp> {
-    cv::Mat labels;
-    if (params.variant != GraspVariant::kStage1 && !d.object_probability.empty()) {
-      labels = ObjectLabelsFromProbability(d.object_probability, params);
-      if (cv::countNonZero(labels) == 0) labels = cv::Mat();  // no instance: the whole image, as Run
-    }
+    const cv::Mat labels =
+        params.variant != GraspVariant::kStage1 ? ObjectLabelsFromDetection(d, params) : cv::Mat();
     std::optional<Grasp> best;
     for (const ObjectGrasp& o : SelectObjectGrasps(d, labels, params, tolerance_deg)) {
       if (o.grasp && (!best || o.grasp->score > best->score)) best = o.grasp;

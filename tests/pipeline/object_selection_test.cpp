@@ -1,6 +1,7 @@
 // Stage 2 in the pipeline (SPEC §3-§4, issue 12): objects from the predicted mask, the grasp on
 // each object's mask, eq 11's fusion with the object box, the variants measured against it, and
 // background suppression — with a detector double that returns stage-2 outputs of the test's own.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -104,6 +105,41 @@ TEST_F(Stage2, EachPredictedInstanceTakesTheBestGraspOnItsMaskNeverOneOffEveryMa
   EXPECT_EQ(s1.objects[0].label, 0);
   EXPECT_DOUBLE_EQ(s1.objects[0].grasp->score, 0.99);
   EXPECT_TRUE(s1.object_labels.empty());
+}
+
+// Two objects side by side whose masks touch (one connected component), each with its
+// R-CenterNet box: the component is split between the boxes, so each gets a grasp.
+TEST_F(Stage2, TouchingObjectsAreSplitByTheirBoxCentres) {
+  nets::DetectionOutput d;
+  // Two bars, 200x40 px, one above the other, joined by a 20 px bridge of object pixels.
+  d.object_probability = Probability({cv::Rect(100, 100, 200, 40), cv::Rect(100, 160, 200, 40),
+                                      cv::Rect(190, 140, 20, 20)});
+  d.object_boxes = {RotatedBox{200, 120, 200, 40, 0.0, 0.9}, RotatedBox{200, 180, 200, 40, 0.0, 0.8}};
+  d.grasps = {At(150, 120, 90, 0.9), At(250, 118, 90, 0.8), At(150, 181, 90, 0.7)};
+  PipelineResult r = Run(d);
+  ASSERT_EQ(r.objects.size(), 2u);
+  std::vector<double> rows;
+  for (const ObjectGrasp& o : r.objects) {
+    ASSERT_TRUE(o.grasp.has_value());
+    rows.push_back(o.grasp->y);
+    EXPECT_NEAR(o.mask_area_px, 200 * 40 + 200, 400);
+  }
+  std::sort(rows.begin(), rows.end());
+  EXPECT_DOUBLE_EQ(rows[0], 120);  // the best grasp on the upper bar
+  EXPECT_DOUBLE_EQ(rows[1], 181);
+
+  // Without the split: one object, one grasp.
+  params_.split_by_boxes = false;
+  EXPECT_EQ(Run(d).objects.size(), 1u);
+
+  // One box, or a box off every instance: nothing is split.
+  const cv::Mat labels = ObjectLabelsFromProbability(d.object_probability, params_);
+  double n = 0;
+  cv::minMaxLoc(SplitInstancesByBoxes(labels, {d.object_boxes[0]}), nullptr, &n);
+  EXPECT_EQ(n, 1);
+  cv::minMaxLoc(SplitInstancesByBoxes(labels, {d.object_boxes[0], RotatedBox{600, 400, 30, 10, 0, 0.9}}), nullptr, &n);
+  EXPECT_EQ(n, 1);
+  EXPECT_THROW(SplitInstancesByBoxes(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), {}), std::invalid_argument);
 }
 
 TEST_F(Stage2, AnInstanceWithoutAGraspOnItIsNoGraspAndTheOthersGoOn) {

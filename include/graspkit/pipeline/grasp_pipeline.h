@@ -80,6 +80,9 @@ struct PipelineParams {
   int mask_opening_px = 3;
   /// Components of the predicted mask smaller than this are dropped, px. @pre ≥ 1.
   int min_object_area_px = 100;
+  /// Split mask instances that hold several R-CenterNet centres between those boxes
+  /// (SplitInstancesByBoxes): touching objects become one object each.
+  bool split_by_boxes = true;
   /// Background suppression (SPEC §3), with PipelineInput::background: differencing threshold
   /// and opening.
   vision::BackgroundParams background;
@@ -222,6 +225,21 @@ std::optional<Grasp> BestGraspOnLabel(const std::vector<Grasp>& ranked, const cv
 /// 1..n by decreasing area; all 0 when nothing passes.
 /// @throws std::invalid_argument when the probability image is empty or not CV_32FC1.
 cv::Mat ObjectLabelsFromProbability(const cv::Mat& object_probability, const PipelineParams& params);
+
+/// Splits instances that hold the centres of several R-CenterNet boxes (objects side by side
+/// whose masks touch, which the segmentation branch's coarse map joins): each pixel of such an
+/// instance goes to the box whose centre is nearest in the box's own axes,
+/// ((d·u)/(w/2))² + ((d·v)/(h/2))², u along θ. Boxes whose centre lies off every instance, and
+/// instances holding at most one centre, are left as they are. Labels 1..n by decreasing area,
+/// CV_32SC1. `labels`: CV_32SC1 (ObjectLabelsFromProbability's output).
+/// @throws std::invalid_argument for labels of another type.
+cv::Mat SplitInstancesByBoxes(const cv::Mat& labels, const std::vector<RotatedBox>& boxes);
+
+/// The objects GraspPipeline::Run takes from a detection without given labels: the instances of
+/// the predicted mask (ObjectLabelsFromProbability), split by the boxes' centres when
+/// params.split_by_boxes (SplitInstancesByBoxes). Empty when the model has no segmentation or no
+/// instance passes (the whole image is then one object).
+cv::Mat ObjectLabelsFromDetection(const nets::DetectionOutput& detection, const PipelineParams& params);
 
 /// Stage 2 on one detection (SPEC §3-§4, eq 11), before depth and planning: the objects and the
 /// grasp params.variant gives each. `object_labels` (CV_8UC1, CV_16UC1 or CV_32SC1, the image's
