@@ -159,6 +159,6 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core nlohmann_json::nlohmann_json
                         PRIVATE graspkit::config graspkit::vision graspkit::calibration)
   if(GRASPKIT_HAS_NETS)
-    target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets)
+    target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets graspkit::pipeline)
   endif()
 endif()

@@ -297,6 +297,44 @@ std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detecti
   return out;
 }
 
+std::vector<Grasp> FuseRankedGrasps(const nets::DetectionOutput& detection, const cv::Mat& labels,
+                                    double tolerance_deg) {
+  GRASPKIT_CHECK_ARG(std::isfinite(tolerance_deg) && tolerance_deg >= 0.0,
+                     "the fusion tolerance T must be finite and >= 0 degrees, got ", tolerance_deg);
+  GRASPKIT_CHECK_ARG(labels.empty() || labels.type() == CV_8UC1 || labels.type() == CV_16UC1 ||
+                         labels.type() == CV_32SC1,
+                     "object labels must be CV_8UC1, CV_16UC1 or CV_32SC1, got type ", labels.type());
+  std::optional<Instances> inst;
+  if (!labels.empty()) inst = IndexInstances(labels);
+  // Each instance's box, found once.
+  std::map<int, std::optional<RotatedBox>> box_of;
+  std::vector<Grasp> fused;
+  fused.reserve(detection.grasps.size());
+  for (const Grasp& g : detection.grasps) {
+    int i = 0;
+    if (inst && std::isfinite(g.x) && std::isfinite(g.y)) {
+      const long col = std::lround(g.x), row = std::lround(g.y);
+      if (col >= 0 && row >= 0 && col < labels.cols && row < labels.rows) {
+        i = inst->index.at<std::int32_t>(static_cast<int>(row), static_cast<int>(col));
+      }
+    }
+    std::optional<RotatedBox> box;
+    if (i > 0) {
+      auto found = box_of.find(i);
+      if (found == box_of.end()) {
+        found = box_of.emplace(i, BoxOnInstance(detection.object_boxes, inst->index, i, inst->min_area_boxes[i - 1]))
+                    .first;
+      }
+      box = found->second;
+    } else {
+      box = BoxForImage(detection.object_boxes, g);
+    }
+    const AngleFusion f = FuseAngles(RadToDeg(g.theta), g.x, g.y, box, tolerance_deg);
+    fused.push_back(f.fused ? WithAngleDeg(g, f.theta_deg) : g);
+  }
+  return fused;
+}
+
 std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
     const PipelineParams& params, int angle_bins) {
   params.Validate();

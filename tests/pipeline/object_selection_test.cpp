@@ -142,6 +142,38 @@ TEST_F(Stage2, TouchingObjectsAreSplitByTheirBoxCentres) {
   EXPECT_THROW(SplitInstancesByBoxes(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), {}), std::invalid_argument);
 }
 
+// The simulation's fused list (FuseRankedGrasps) and the selection's fused grasp take the same
+// box for the same object, even where another object's box also contains the grasp centre.
+TEST_F(Stage2, RankedFusionUsesTheSelectionsBoxForEachObject) {
+  nets::DetectionOutput d;
+  d.object_probability = Probability({cv::Rect(100, 100, 200, 40), cv::Rect(400, 300, 40, 120)});
+  // A large box from the second object that also covers the first's grasp, ranked first, and the
+  // first object's own box: a closing angle of 95° (5° from stage 1's 90°, within T = 10°).
+  d.object_boxes = {BoxClosingAt(300, 200, 400, 300, 45.0, 0.95), BoxClosingAt(200, 120, 200, 40, 95.0, 0.9)};
+  d.object_boxes[0].x = 420;
+  d.object_boxes[0].y = 360;
+  d.grasps = {At(200, 118, 90, 0.9), At(420, 350, 0, 0.8), At(600, 20, 30, 0.1)};
+  const cv::Mat labels = ObjectLabelsFromProbability(d.object_probability, params_);
+  const std::vector<Grasp> fused = FuseRankedGrasps(d, labels, 10.0);
+  ASSERT_EQ(fused.size(), 3u);
+  EXPECT_NEAR(AngleDifferenceMod180Deg(RadToDeg(fused[0].theta), 95.0), 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(fused[0].x, 200);
+  EXPECT_DOUBLE_EQ(fused[0].score, 0.9);
+  params_.split_by_boxes = false;
+  params_.variant = GraspVariant::kFused;
+  const std::vector<ObjectGrasp> objects = SelectObjectGrasps(d, labels, params_, 10.0);
+  bool matched = false;
+  for (const ObjectGrasp& o : objects) {
+    if (o.grasp && o.grasp->x == 200) {
+      EXPECT_DOUBLE_EQ(o.grasp->theta, fused[0].theta);
+      matched = true;
+    }
+  }
+  EXPECT_TRUE(matched);
+  EXPECT_DOUBLE_EQ(fused[2].theta, d.grasps[2].theta);  // off every object and box: θ1 kept
+  EXPECT_THROW(FuseRankedGrasps(d, labels, -1.0), std::invalid_argument);
+}
+
 TEST_F(Stage2, AnInstanceWithoutAGraspOnItIsNoGraspAndTheOthersGoOn) {
   nets::DetectionOutput out;
   out.object_probability = Probability({{100, 100, 120, 60}, {400, 300, 60, 100}});

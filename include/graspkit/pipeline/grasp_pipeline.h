@@ -252,6 +252,17 @@ cv::Mat ObjectLabelsFromDetection(const nets::DetectionOutput& detection, const 
 std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detection, const cv::Mat& object_labels,
                                             const PipelineParams& params, double tolerance_deg);
 
+/// Eq 11 applied to every ranked grasp with the box SelectObjectGrasps gives the grasp's object:
+/// the object is the instance of `object_labels` under the grasp's rounded centre, its box the
+/// best box centred on that instance, else the one overlapping the instance's minimum-area
+/// rectangle most; a grasp off every instance (or with empty labels) takes the best box that
+/// contains its centre. Order, positions and scores are kept (only θ changes), so a pick on the
+/// result picks the same grasp as on detection.grasps, and the fused variant of the selection
+/// and of the simulation agree. @param tolerance_deg eq 11's T, degrees.
+/// @throws std::invalid_argument for labels of another type or a bad tolerance.
+std::vector<Grasp> FuseRankedGrasps(const nets::DetectionOutput& detection, const cv::Mat& object_labels,
+                                    double tolerance_deg);
+
 /// The grasp an evaluation of one image scores under params.variant (nets::Evaluate's chooser):
 /// the objects as GraspPipeline::Run finds them (the predicted mask's instances, or the whole
 /// image), and of their grasps the highest-scoring one; nothing when no object has a grasp. A

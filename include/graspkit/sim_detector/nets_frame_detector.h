@@ -29,14 +29,9 @@ struct NetsFrameDetector {
   double mean_ms_after_first() const;
 };
 
-/// Eq 11 applied to every ranked grasp: each takes θ2 of the best-ranked object box containing
-/// its centre when |θ2 − θ1| ≤ `tolerance_deg` (modulo 180°), else keeps θ1. Order and scores
-/// are kept, so a pick on the fused list picks the same grasp as on `ranked`.
-std::vector<Grasp> FuseWithObjectBoxes(const std::vector<Grasp>& ranked, const std::vector<RotatedBox>& boxes,
-                                       double tolerance_deg);
-
 /// Loads `model` (a checkpoint path) and wraps it. With an R-CenterNet head the detector also
-/// fills DetectorOutput::fused (FuseWithObjectBoxes, T = the angle-bin width).
+/// fills DetectorOutput::fused: each grasp fused with its object's box (graspkit::FuseRankedGrasps, the
+/// pipeline's rule, on the frame's segmentation; T = the angle-bin width).
 /// @throws DataError when the model is missing or corrupt; std::invalid_argument for bad options.
 NetsFrameDetector MakeNetsFrameDetector(const std::filesystem::path& model, const nets::DetectorOptions& options);
 
