@@ -117,6 +117,8 @@ if(GRASPKIT_HAS_NETS)
     nets/model_config.cpp
     nets/model_lookup.cpp
     nets/ops.cpp
+    nets/torch_state_dict.cpp
+    nets/torchvision_resnet.cpp
     nets/train.cpp
     nets/train_log.cpp)
   target_include_directories(graspkit_nets PRIVATE ${PROJECT_SOURCE_DIR}/src)

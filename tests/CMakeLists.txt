@@ -113,6 +113,7 @@ if(GRASPKIT_HAS_NETS)
       nets/model_test.cpp
       nets/ops_test.cpp
       nets/shipped_model_test.cpp
+      nets/torchvision_weights_test.cpp
       nets/train_test.cpp
     LIBS graspkit::nets graspkit::data torch
     ENV "GLIBC_TUNABLES=glibc.malloc.trim_threshold=18446744073709551615:glibc.malloc.mmap_max=0:glibc.malloc.top_pad=268435456")

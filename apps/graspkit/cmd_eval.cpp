@@ -159,6 +159,7 @@ void RegisterEval(CLI::App& app) {
       params.model = model_config;
       params.train = o->train.Build();
       nets::CheckInitWeights(params.model, params.train);
+      nets::CheckBackboneWeights(params.model, params.train);
       params.folds = o->folds;
       params.split = ParseSplitKind(o->split);
       params.work = o->work.empty() ? std::filesystem::path("folds-" + o->split + "-" + std::to_string(o->folds))

@@ -99,6 +99,9 @@ void TrainFlags::Add(CLI::App* cmd) {
           ->check(Finite()),
       cmd->add_option("--init", t.init_weights,
                       "Start from this checkpoint's weights (same architecture; fresh optimiser and schedule)"),
+      cmd->add_option("--backbone-weights", t.backbone_weights,
+                      "Start the ResNet backbone from torchvision weights: a torch.save(model.state_dict()) file, "
+                      "e.g. ImageNet's (needs --width 1; not with --init)"),
       cmd->add_option("--center-weight", t.center_weight, "Loss weight of the R-CenterNet head (stage 2)")
           ->check(Finite()),
   };

@@ -102,6 +102,13 @@ void RegisterTrain(CLI::App& app) {
     }
     if (o->data.empty()) throw UsageError("train: --data is required");
     nets::CheckInitWeights(model, train);
+    if (!o->resume || !std::filesystem::exists(o->out)) {
+      const nets::BackboneWeightsReport bw = nets::CheckBackboneWeights(model, train);
+      if (bw.tensors_loaded > 0 && !o->quiet) {
+        std::fprintf(stderr, "loaded %d backbone tensors from %s%s\n", bw.tensors_loaded,
+                     train.backbone_weights.c_str(), bw.unused.empty() ? "" : " (fc.* unused)");
+      }
+    }
     CheckWritableOutput(o->out);
     if (!o->export_path.empty()) CheckWritableOutput(o->export_path);
     if (!o->log.empty()) CheckOutputFile(o->log);

@@ -54,6 +54,7 @@ void VisitOptionalFields(TrainConfig& c, V&& v) {
   v("segmentation_weight", c.segmentation_weight, 1.0);
   v("center_weight", c.center_weight, 1.0);
   v("init_weights", c.init_weights, std::string());
+  v("backbone_weights", c.backbone_weights, std::string());
 }
 template <typename V>
 void VisitOptionalFields(AugmentConfig&, V&&) {}
@@ -348,6 +349,9 @@ void TrainConfig::Validate() const {
                      "segmentation_weight: expected ≥ 0, got ", segmentation_weight);
   GRASPKIT_CHECK_ARG(std::isfinite(center_weight) && center_weight >= 0, "center_weight: expected ≥ 0, got ",
                      center_weight);
+  GRASPKIT_CHECK_ARG(init_weights.empty() || backbone_weights.empty(),
+                     "init_weights and backbone_weights: give one (an init checkpoint already holds the backbone), "
+                     "got \"", init_weights, "\" and \"", backbone_weights, "\"");
   augment.Validate();
 }
 

@@ -11,6 +11,7 @@
 #include "graspkit/core/rectangle_metric.h"
 #include "nets/checkpoint.h"
 #include "nets/image_tensor.h"
+#include "nets/torchvision_resnet.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/train.h"
@@ -203,6 +204,8 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     state.finished = false;  // extended, or interrupted
   } else if (!config.init_weights.empty()) {
     LoadWeightsInto(model, config.init_weights);
+  } else if (!config.backbone_weights.empty()) {
+    LoadTorchvisionResNet(model_config, *model->backbone(), config.backbone_weights);
   }
   model->to(device);
   model->train();

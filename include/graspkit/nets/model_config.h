@@ -169,6 +169,12 @@ struct TrainConfig {
   /// schedule and epoch count start afresh. Empty: random initial weights. A resumed run ignores
   /// it (its own checkpoint holds the weights).
   std::string init_weights;
+  /// torchvision ResNet weights (a Python `torch.save(model.state_dict(), F)` file, e.g.
+  /// ImageNet's) that replace the backbone's random initial weights; the pyramid and heads stay
+  /// random. @pre backbone_width 1 and ImageNet's pixel_mean/pixel_std (docs/detector.md); not
+  /// together with init_weights (which already holds a whole model). Empty: none. A resumed run
+  /// ignores it.
+  std::string backbone_weights;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;

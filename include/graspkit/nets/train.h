@@ -91,4 +91,18 @@ TrainResult TrainDetector(const ModelConfig& model, const TrainConfig& train_con
 ///   architecture field where it differs from `model` ("init weights F: backbone_width: 0.5 vs 1").
 void CheckInitWeights(const ModelConfig& model, const TrainConfig& train_config);
 
+/// What TrainConfig::backbone_weights put into the backbone.
+struct BackboneWeightsReport {
+  int tensors_loaded = 0;           ///< Parameters and buffers copied (ResNet-18: 120).
+  std::vector<std::string> unused;  ///< The file's tensors not loaded: the classifier (fc.*).
+};
+
+/// Checks TrainConfig::backbone_weights before any work by loading it into a backbone of
+/// `model`'s architecture: nothing to check (an empty report) when it is empty.
+/// @throws DataError naming the file and the problem: the model's backbone_width is not 1 or its
+///   pixel_mean/pixel_std are not ImageNet's, the file is missing or not a torch.save state_dict,
+///   a tensor is missing ("backbone weights F: no tensor layer2.0.conv1.weight") or of another
+///   shape, or the file has tensors other than the backbone's and fc.*.
+BackboneWeightsReport CheckBackboneWeights(const ModelConfig& model, const TrainConfig& train_config);
+
 }  // namespace graspkit::nets
