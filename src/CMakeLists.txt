@@ -21,6 +21,7 @@ graspkit_library(core
   core/grasp_pose.cpp
   core/interrupt.cpp
   core/memory_policy.cpp
+  core/miss_class.cpp
   core/paired_test.cpp
   core/rectangle_metric.cpp
   core/rotated_box.cpp
@@ -28,6 +29,7 @@ graspkit_library(core
   core/rotation.cpp
   core/stats.cpp
   core/text.cpp
+  core/top_k.cpp
   core/kinematics/analytic_ik.cpp
   core/kinematics/ga_newton_ik.cpp
   core/kinematics/ik_solve.cpp
@@ -58,6 +60,7 @@ if(GRASPKIT_WITH_VISION)
 
   # vision: drawing, image <-> core views, the synthetic scene.
   graspkit_library(vision
+    vision/contact_sheet.cpp
     vision/draw.cpp
     vision/gnuplot.cpp
     vision/image_io.cpp
@@ -114,6 +117,7 @@ if(GRASPKIT_HAS_NETS)
     nets/grasp_rcnn.cpp
     nets/layers.cpp
     nets/letterbox.cpp
+    nets/miss_table.cpp
     nets/model_config.cpp
     nets/model_lookup.cpp
     nets/ops.cpp

@@ -21,12 +21,14 @@ graspkit_test_binary(core_tests SOURCES
     core/grasp_pose_test.cpp
     core/grasp_test.cpp
     core/json_config_test.cpp
+    core/miss_class_test.cpp
     core/paired_test_test.cpp
     core/rectangle_metric_test.cpp
     core/rotated_box_test.cpp
     core/rotated_iou_test.cpp
     core/stats_test.cpp
     core/strict_json_test.cpp
+    core/top_k_test.cpp
     core/kinematics/analytic_ik_test.cpp
     core/kinematics/fast_math_test.cpp
     core/kinematics/ga_newton_ik_test.cpp
@@ -44,6 +46,7 @@ if(GRASPKIT_WITH_VISION)
       data/cornell_test.cpp
       data/dataset_stats_test.cpp
       data/splits_test.cpp
+      vision/contact_sheet_test.cpp
       vision/distortion_test.cpp
       vision/draw_test.cpp
       vision/object_masks_test.cpp
@@ -110,6 +113,7 @@ if(GRASPKIT_HAS_NETS)
       nets/config_letterbox_test.cpp
       nets/cornell_images_test.cpp
       nets/fold_file_test.cpp
+      nets/miss_detail_test.cpp
       nets/model_test.cpp
       nets/ops_test.cpp
       nets/shipped_model_test.cpp

@@ -1,16 +1,19 @@
 // graspkit compare A B: a paired comparison of two k-fold runs (graspkit eval --folds) tested on
 // the same images — an ablation's verdict with its uncertainty. The comparison is
-// nets::CompareRuns (no LibTorch); this file prints it.
+// nets::CompareRuns (no LibTorch); this file prints it. Beside it graspkit misses WORK...: the
+// fold files' miss classes pooled (nets::PoolMissClasses).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include "commands.h"
+#include "graspkit/core/miss_class.h"
 #include "graspkit/core/paired_test.h"
 #include "graspkit/core/rectangle_metric.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/compare_runs.h"
+#include "graspkit/nets/miss_table.h"
 #endif
 
 namespace graspkit::cli {
@@ -30,9 +33,61 @@ void PrintRow(const std::string& label, const PairedComparison& c) {
               c.accuracy_b, 100 * c.difference, 100 * c.standard_error, c.only_a, c.only_b, c.p_value);
 }
 
+nlohmann::json CountsJson(const nets::MissCounts& counts) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [c, n] : counts) j[ToString(c)] = n;
+  return j;
+}
+
+void RegisterMisses(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "misses", "Miss classes of the top-1 grasps at J > 0.25 (no_grasp, wrong_place, angle_bin, size, other), "
+                "pooled image by image over the finished folds of graspkit eval --folds work folders, per data folder");
+  struct Opts {
+    std::vector<std::string> works;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("WORK", o->works, "Work folders (an image scored in two of them counts twice)")->required();
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    const nets::MissTable t = nets::PoolMissClasses({o->works.begin(), o->works.end()});
+    if (o->json) {
+      nlohmann::json per_folder = nlohmann::json::object();
+      for (const auto& [folder, counts] : t.per_folder) {
+        per_folder[folder] = {{"images", t.folder_images.at(folder)}, {"classes", CountsJson(counts)}};
+      }
+      nlohmann::json files = nlohmann::json::array();
+      for (const auto& f : t.fold_files) files.push_back(f.string());
+      PrintJson({{"images", t.images}, {"classes", CountsJson(t.all)}, {"per_folder", per_folder}, {"fold_files", files}});
+      return;
+    }
+    std::printf("%zu fold files, %d images; count (share of the column's images)\n\n", t.fold_files.size(), t.images);
+    std::printf("%-12s %14s", "class", "all");
+    for (const auto& [folder, counts] : t.per_folder) std::printf(" %18s", folder.c_str());
+    std::printf("\n");
+    const auto cell = [](int n, int total) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%d (%.1f%%)", n, total > 0 ? 100.0 * n / total : 0.0);
+      return std::string(buf);
+    };
+    for (MissClass c : kMissClasses) {
+      std::printf("%-12s %14s", ToString(c).c_str(), cell(t.all.at(c), t.images).c_str());
+      for (const auto& [folder, counts] : t.per_folder) {
+        std::printf(" %18s", cell(counts.at(c), t.folder_images.at(folder)).c_str());
+      }
+      std::printf("\n");
+    }
+    std::printf("%-12s %14d", "images", t.images);
+    for (const auto& [folder, counts] : t.per_folder) std::printf(" %18d", t.folder_images.at(folder));
+    std::printf("\n");
+  });
+}
+
 }  // namespace
 
 void RegisterCompare(CLI::App& app) {
+  RegisterMisses(app);
   auto* cmd = app.add_subcommand(
       "compare",
       "Paired comparison of two k-fold runs on the same test images (graspkit eval --folds work folders): "

@@ -1,8 +1,11 @@
 // graspkit eval: top-1 accuracy of a model (nets::Evaluate) or, with --folds, k-fold
-// cross-validation (nets::CrossValidate). Here: flags → parameters, progress on stderr, printing.
+// cross-validation (nets::CrossValidate). Here: flags → parameters, progress on stderr, printing;
+// with --misses the misses' CSV and contact sheet.
 #ifdef GRASPKIT_HAS_NETS
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -12,13 +15,18 @@
 #include <vector>
 
 #include "commands.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/miss_class.h"
+#include "graspkit/core/rectangle_metric.h"
 #include "graspkit/data/splits.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/cross_validate.h"
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/fold_file.h"
+#include "graspkit/nets/miss_table.h"
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
+#include "graspkit/vision/contact_sheet.h"
 #include "nets_flags.h"
 
 namespace graspkit::cli {
@@ -46,6 +54,66 @@ class FoldProgress : public nets::CrossValidationObserver {
   Progress train_;
 };
 
+using FoldImages = std::vector<std::pair<int, std::vector<nets::ScoredImage>>>;  // (fold or -1, its images)
+
+// --misses DIR: misses.csv (every image's class) and misses.png, a contact sheet of the worst
+// `count` misses at J > 0.25: those not found among the top 5 first, then the lowest IoU.
+void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& folds,
+                 const std::vector<LabeledImage>& images) {
+  struct Miss {
+    int fold;
+    const nets::ScoredImage* s;
+  };
+  std::vector<Miss> misses;
+  for (const auto& [fold, scores] : folds) {
+    for (const nets::ScoredImage& s : scores) {
+      if (!s.miss) {
+        throw DataError("--misses: image " + s.name + " of fold " + std::to_string(fold) +
+                        " has no miss class (its fold file was scored before they were kept): add --rescore");
+      }
+      if (*s.miss != MissClass::kHit) misses.push_back({fold, &s});
+    }
+  }
+  WriteTextFileAtomic(dir / "misses.csv", nets::MissCsv(folds));
+  const auto top5 = [](const Miss& m) { return m.s->top_k_iou ? m.s->top_k_iou->back() : 0.0; };
+  std::stable_sort(misses.begin(), misses.end(), [&](const Miss& a, const Miss& b) {
+    const bool fa = IsCorrectAt(top5(a), 0.25), fb = IsCorrectAt(top5(b), 0.25);
+    if (fa != fb) return !fa;
+    return a.s->iou < b.s->iou;
+  });
+  std::map<std::pair<std::string, std::string>, const LabeledImage*> by_name;
+  for (const LabeledImage& im : images) by_name[{im.group, im.name}] = &im;
+  std::vector<ContactTile> tiles;
+  for (const Miss& m : misses) {
+    if (static_cast<int>(tiles.size()) >= count) break;
+    const auto it = by_name.find({m.s->folder, m.s->name});
+    if (it == by_name.end() || !m.s->ground_truth) continue;
+    char line[3][96];
+    std::snprintf(line[0], sizeof line[0], "%s %s%s", m.s->name.c_str(), m.s->folder.c_str(),
+                  m.fold >= 0 ? (" f" + std::to_string(m.fold)).c_str() : "");
+    std::snprintf(line[1], sizeof line[1], "%s  IoU %.2f", ToString(*m.s->miss).c_str(), m.s->iou);
+    if (m.s->top1) {
+      const double dtheta = RadToDeg(GraspAngleDistance(m.s->top1->theta, m.s->ground_truth->theta));
+      std::snprintf(line[2], sizeof line[2], "top-5 IoU %.2f  dth %.0f deg", top5(m), dtheta);
+    } else {
+      std::snprintf(line[2], sizeof line[2], "no grasp");
+    }
+    tiles.push_back({nets::PixelsOf(*it->second), *m.s->ground_truth, m.s->top1, {line[0], line[1], line[2]}});
+  }
+  if (!tiles.empty()) WriteImageAtomic(dir / "misses.png", DrawContactSheet(tiles));
+}
+
+void PrintTopK(const nlohmann::json& top_k) {
+  std::printf("%-10s", "top-k");
+  for (double t : kReportedJaccardThresholds) std::printf(" %7s", ("J>" + JaccardThresholdLabel(t)).c_str());
+  std::printf("   (near-duplicates counted once)\n");
+  for (const auto& [k, table] : top_k.items()) {
+    std::printf("%-10s", ("top-" + k).c_str());
+    for (double t : kReportedJaccardThresholds) std::printf(" %7.4f", table.at(JaccardThresholdLabel(t)).get<double>());
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 void RegisterEval(CLI::App& app) {
@@ -54,8 +122,8 @@ void RegisterEval(CLI::App& app) {
               "cross-validation (trains each fold)");
   struct Opts {
     std::vector<std::string> data;
-    std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into;
-    int folds = 0, threads = 2;
+    std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses;
+    int folds = 0, threads = 2, misses_count = 24;
     bool json = false, quiet = false, rescore = false;
     ModelFlags model;
     TrainFlags train;
@@ -91,6 +159,11 @@ void RegisterEval(CLI::App& app) {
   score_into->needs(folds);
   score_into->needs(variant);
   score_into->excludes(rescore);
+  cmd->add_option("--misses", o->misses,
+                  "Write misses.csv (each image's miss class at J > 0.25, top-1 and ground truth, top-k IoU) and "
+                  "misses.png (a contact sheet of the worst misses) into this folder; with --folds from the fold "
+                  "files (add --rescore for folds scored before miss classes were kept)");
+  cmd->add_option("--misses-count", o->misses_count, "Misses on the contact sheet (1 to 1000)")->check(IntRange(1, 1000));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   o->model.Add(cmd);
@@ -109,6 +182,7 @@ void RegisterEval(CLI::App& app) {
       }
     }
     if (!o->per_image.empty()) CheckOutputFile(o->per_image);
+    if (!o->misses.empty()) PrepareOutputFolder("--misses", o->misses);
     // --rescore only reads a finished work folder: CrossValidate refuses one without protocol.json.
     if (o->folds != 0 && !o->work.empty() && !o->rescore && o->score_into.empty()) PrepareOutputFolder("--work", o->work);
     if (!o->score_into.empty()) PrepareOutputFolder("--score-into", o->score_into);
@@ -166,7 +240,7 @@ void RegisterEval(CLI::App& app) {
                                     : std::filesystem::path(o->work);
       params.eval = Options(o->device, o->threads);
       params.rescore = o->rescore;
-      params.collect_per_image = !o->per_image.empty();
+      params.collect_per_image = !o->per_image.empty() || !o->misses.empty();
       if (variant->count() > 0) {
         PipelineParams selection;
         selection.variant = ParseGraspVariant(o->variant);
@@ -185,6 +259,16 @@ void RegisterEval(CLI::App& app) {
       }
     }
     if (!o->per_image.empty()) WriteTextFileAtomic(o->per_image, nets::PerImageCsv(per_image));
+    if (!o->misses.empty()) {
+      WriteMisses(o->misses, o->misses_count, per_image, images);
+      if (!out.contains("misses")) {
+        std::vector<nets::ScoredImage> all;
+        for (const auto& [fold, scores] : per_image) all.insert(all.end(), scores.begin(), scores.end());
+        const nets::MissTable table = nets::TabulateMisses(all, "--misses");
+        out["misses"] = nlohmann::json::object();
+        for (const auto& [c, n] : table.all) out["misses"][ToString(c)] = n;
+      }
+    }
     if (o->json) {
       PrintJson(out);
       return;
@@ -192,6 +276,15 @@ void RegisterEval(CLI::App& app) {
     std::printf("images %d, split %s, folds %d\n", out.at("images").get<int>(), out.at("split").get<std::string>().c_str(),
                 out.at("folds").get<int>());
     PrintAccuracyTable(out.at("accuracy").get<std::map<std::string, double>>());
+    if (out.contains("top_k")) PrintTopK(out.at("top_k"));
+    if (out.contains("misses")) {
+      std::printf("at J > 0.25:");
+      for (MissClass c : kMissClasses) {
+        const int n = out.at("misses").value(ToString(c), 0);
+        if (n > 0) std::printf(" %s %d", ToString(c).c_str(), n);
+      }
+      std::printf("\n");
+    }
     if (out.contains("mask_iou")) {
       std::printf("segmentation: mask IoU %.3f mean over %d images with object masks\n",
                   out.at("mask_iou").at("mean").get<double>(), out.at("mask_iou").at("images").get<int>());

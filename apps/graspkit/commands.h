@@ -37,7 +37,7 @@ void RegisterSim(CLI::App& app);         // sim torque | trials | render
 void RegisterSynth(CLI::App& app);       // synth (cmd_synth.cpp)
 void RegisterNets(CLI::App& app);        // train | eval | detect | compare
 void RegisterDetect(CLI::App& app);      // detect (cmd_detect.cpp; called by RegisterNets)
-void RegisterCompare(CLI::App& app);     // compare (cmd_compare.cpp; called by RegisterNets)
+void RegisterCompare(CLI::App& app);     // compare, misses (cmd_compare.cpp; called by RegisterNets)
 void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd_calibrate*.cpp)
 
 // Helpers shared by the commands (io.cpp).

@@ -1,5 +1,6 @@
 #include "graspkit/nets/cross_validate.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -43,6 +44,7 @@ void Rescore(const CrossValidationParams& params, const std::vector<LabeledImage
     }
   }
   result["per_image"] = PerImageJson(ToScoredImages(r));
+  result["top_k"] = TopKJson(r);
   WriteFoldResult(result_file, result);
 }
 
@@ -53,6 +55,19 @@ nlohmann::json AngleErrorJson(const EvaluationResult& r) {
 }
 
 nlohmann::json MaskIouJson(const EvaluationResult& r) { return {{"mean", r.mask_iou.mean}, {"images", r.mask_iou.images}}; }
+
+nlohmann::json TopKJson(const EvaluationResult& r) {
+  nlohmann::json out = nlohmann::json::object();
+  for (size_t k = 0; k < kReportedTopK.size(); ++k) out[std::to_string(kReportedTopK[k])] = r.top_k[k].AccuracyTable();
+  return out;
+}
+
+nlohmann::json MissCountsJson(const EvaluationResult& r) {
+  nlohmann::json out = nlohmann::json::object();
+  for (MissClass c : kMissClasses) out[ToString(c)] = 0;
+  for (const ImageScore& s : r.per_image) out[ToString(s.miss)] = out[ToString(s.miss)].get<int>() + 1;
+  return out;
+}
 
 namespace {
 
@@ -66,7 +81,8 @@ nlohmann::json FoldResultJson(int f, const EvaluationResult& r, double train_wal
                            {"train_wall_s", train_wall_s},
                            {"per_folder", PerFolderJson(r)},
                            {"per_image", PerImageJson(ToScoredImages(r))},
-                           {"angle_error_deg", AngleErrorJson(r)}};
+                           {"angle_error_deg", AngleErrorJson(r)},
+                           {"top_k", TopKJson(r)}};
   if (r.mask_iou.images > 0) result["mask_iou"] = MaskIouJson(r);
   if (!variant.empty()) result["variant"] = variant;
   return result;
@@ -92,7 +108,14 @@ nlohmann::json PerFolderJson(const EvaluationResult& r) {
 
 std::vector<ScoredImage> ToScoredImages(const EvaluationResult& r) {
   std::vector<ScoredImage> out;
-  for (const ImageScore& s : r.per_image) out.push_back({s.group, s.name, s.id, s.iou});
+  for (const ImageScore& s : r.per_image) {
+    ScoredImage o{s.group, s.name, s.id, s.iou};
+    o.miss = s.miss;
+    o.top1 = s.top1;
+    o.ground_truth = s.reference;
+    o.top_k_iou = s.top_k_iou;
+    out.push_back(std::move(o));
+  }
   return out;
 }
 
@@ -117,6 +140,19 @@ void Finish(CrossValidationResult& out, const std::map<std::string, double>& cor
   for (const auto& [j, c] : correct) out.accuracy[j] = out.images ? c / out.images : 0.0;
   out.model_ms_per_image = out.images ? model_ms / out.images : 0.0;
   out.ms_per_image = out.images ? ms / out.images : 0.0;
+  // Top-k, pooled like the accuracy, when every finished fold has it (older fold files do not).
+  const bool all_top_k = !out.per_fold.empty() && std::all_of(out.per_fold.begin(), out.per_fold.end(),
+                                                               [](const nlohmann::json& f) { return f.contains("top_k"); });
+  if (all_top_k && out.images > 0) {
+    std::map<std::string, std::map<std::string, double>> top_k;
+    for (const nlohmann::json& f : out.per_fold) {
+      const int n = f.at("images").get<int>();
+      for (const auto& [k, table] : f.at("top_k").items()) {
+        for (const auto& [j, a] : table.items()) top_k[k][j] += a.get<double>() * n / out.images;
+      }
+    }
+    out.top_k = top_k;
+  }
 }
 
 // Adds one finished fold's result to `out` (its per-image list too, with collect_per_image):
@@ -262,12 +298,14 @@ nlohmann::json EvaluationSummaryJson(const EvaluationResult& r, const std::files
           {"per_folder", PerFolderJson(r)},
           {"skipped_no_ground_truth", r.overall.no_ground_truth()},
           {"angle_error_deg",
-           {{"mean", r.angle_error.mean_deg}, {"p95", r.angle_error.p95_deg}, {"images", r.angle_error.images}}}};
+           {{"mean", r.angle_error.mean_deg}, {"p95", r.angle_error.p95_deg}, {"images", r.angle_error.images}}},
+          {"top_k", TopKJson(r)},
+          {"misses", MissCountsJson(r)}};
 }
 
 nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const std::string& split,
                                           const std::filesystem::path& work) {
-  return {{"images", r.images},
+  nlohmann::json out = {{"images", r.images},
           {"split", split},
           {"folds", r.folds},
           {"folds_completed", r.folds_completed},
@@ -277,6 +315,8 @@ nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const 
           {"train_wall_s", r.train_wall_s},
           {"work", work.string()},
           {"per_fold", r.per_fold}};
+  if (!r.top_k.empty()) out["top_k"] = r.top_k;
+  return out;
 }
 
 }  // namespace graspkit::nets

@@ -38,22 +38,39 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
     if (image.grasps.empty()) {
       // Not scored (no ground truth), counted: no need to run the detector for it.
       r.overall.AddTop1(nullptr, image.grasps);  // counted in overall.no_ground_truth()
+      for (RectangleMetricAccumulator& at_k : r.top_k) at_k.AddTop1(nullptr, image.grasps);
     } else {
       DetectionTiming timing;
       // One image's pixels at a time: streamed images are decoded here and freed after it.
       const cv::Mat bgr = PixelsOf(image);
       std::vector<Grasp> scored;  // the scored grasp first (ScoreTop1's rule); empty: none
       DetectionOutput detection = detector.DetectAll(bgr, &timing);
+      // Top-k's candidates: the scored grasp, then the ranked ones (its copy among them counted once).
+      std::vector<Grasp> candidates;
       if (choose) {
         const std::optional<Grasp> chosen = choose(detection, bgr);
         if (chosen) scored.push_back(*chosen);
+        candidates = scored;
+        candidates.insert(candidates.end(), detection.grasps.begin(), detection.grasps.end());
       } else {
         scored = std::move(detection.grasps);
       }
+      const std::vector<Grasp>& ranked = choose ? candidates : scored;
       const Top1Score score = r.overall.AddTop1(&scored, image.grasps);
       r.per_group[image.group].Add(score);
       ImageScore s{image.group, image.name, image.id, score.iou};
       if (!scored.empty()) s.angle_error_deg = AngleErrorToNearestDeg(scored.front(), image.grasps);
+      if (!scored.empty()) s.top1 = scored.front();
+      const MissAnalysis miss = ClassifyMiss(scored.empty() ? nullptr : &scored.front(), image.grasps);
+      s.miss = miss.miss;
+      if (miss.reference >= 0) s.reference = image.grasps[miss.reference];
+      // With a chooser and no chosen grasp the image is unpredicted: top-k ranks nothing either.
+      if (!scored.empty()) s.top_k_iou = TopKIoU(ranked, image.grasps);
+      for (size_t k = 0; k < s.top_k_iou.size(); ++k) {
+        Top1Score at_k = score;
+        at_k.iou = s.top_k_iou[k];
+        r.top_k[k].Add(at_k);
+      }
       if (std::isfinite(s.angle_error_deg)) angle_errors.push_back(s.angle_error_deg);
       if (!detection.object_probability.empty() && !image.object_labels.empty() &&
           detection.object_probability.size() == image.object_labels.size()) {

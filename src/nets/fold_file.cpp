@@ -71,10 +71,17 @@ void CheckFoldResultFields(const nlohmann::json& r, const fs::path& file) {
     } else if (key == "angle_error_deg" || key == "mask_iou") {
       expected = "an object";
       ok = v.is_object();
+    } else if (key == "top_k") {
+      expected = "an object of accuracy objects";
+      ok = v.is_object();
+      for (const auto& [k, table] : v.items()) {
+        ok = ok && table.is_object();
+        for (const auto& [j, a] : table.items()) ok = ok && a.is_number() && std::isfinite(a.get<double>());
+      }
     } else {
       throw DataError(file.string() + ": unknown key \"" + KeyText(key) +
                       "\" in a fold result (expected fold, images, accuracy, model_ms_per_image, ms_per_image, "
-                      "train_wall_s, per_folder, per_image, variant, angle_error_deg, mask_iou)");
+                      "train_wall_s, per_folder, per_image, variant, angle_error_deg, mask_iou, top_k)");
     }
     GRASPKIT_CHECK_DATA(ok, file.string(), ": key \"", key, "\" must be ", expected, ", got ",
                         v.is_primitive() && v.dump().size() <= 40 ? v.dump() : std::string(v.type_name()));
@@ -114,10 +121,44 @@ bool FoldResultExists(const fs::path& file) {
   return true;
 }
 
+namespace {
+
+nlohmann::json GraspJson(const Grasp& g) {
+  return {{"x", g.x}, {"y", g.y}, {"w", g.w}, {"h", g.h}, {"theta_deg", RadToDeg(g.theta)}};
+}
+
+// A "top1" / "gt" object; nullopt (with `ok` false) when malformed.
+std::optional<Grasp> ReadGrasp(const nlohmann::json& j, bool& ok) {
+  Grasp g;
+  double* fields[] = {&g.x, &g.y, &g.w, &g.h, &g.theta};
+  const char* keys[] = {"x", "y", "w", "h", "theta_deg"};
+  ok = j.is_object() && j.size() == 5;
+  for (int i = 0; ok && i < 5; ++i) {
+    ok = j.contains(keys[i]) && j.at(keys[i]).is_number() && std::isfinite(j.at(keys[i]).get<double>());
+    if (ok) *fields[i] = j.at(keys[i]).get<double>();
+  }
+  if (!ok) return std::nullopt;
+  g.theta = DegToRad(g.theta);
+  return g;
+}
+
+std::string TopKLabel(int k) { return std::to_string(k); }
+
+}  // namespace
+
 nlohmann::json PerImageJson(const std::vector<ScoredImage>& scores) {
   nlohmann::json list = nlohmann::json::array();
   for (const ScoredImage& s : scores) {
-    list.push_back({{"folder", s.folder}, {"name", s.name}, {"id", s.id}, {"iou", s.iou}});
+    nlohmann::json e = {{"folder", s.folder}, {"name", s.name}, {"id", s.id}, {"iou", s.iou}};
+    if (s.miss) e["miss"] = ToString(*s.miss);
+    if (s.top1) e["top1"] = GraspJson(*s.top1);
+    if (s.ground_truth) e["gt"] = GraspJson(*s.ground_truth);
+    if (s.top_k_iou) {
+      nlohmann::json t = nlohmann::json::object();
+      for (size_t k = 0; k < kReportedTopK.size(); ++k) t[TopKLabel(kReportedTopK[k])] = (*s.top_k_iou)[k];
+      e["top_k_iou"] = t;
+    }
+    list.push_back(e);
   }
   return list;
 }
@@ -131,8 +172,41 @@ std::vector<ScoredImage> ReadPerImage(const nlohmann::json& list, const std::str
                     s.contains("iou") && s.at("iou").is_number() && std::isfinite(s.at("iou").get<double>());
     GRASPKIT_CHECK_DATA(ok, where, ": malformed per_image entry ", config::Summarize(s),
                         " (expected folder, name, id and a finite iou)");
-    out.push_back({s.at("folder").get<std::string>(), s.at("name").get<std::string>(), s.at("id").get<int>(),
-                   s.at("iou").get<double>()});
+    ScoredImage r{s.at("folder").get<std::string>(), s.at("name").get<std::string>(), s.at("id").get<int>(),
+                  s.at("iou").get<double>()};
+    if (s.contains("miss")) {
+      const nlohmann::json& m = s.at("miss");
+      GRASPKIT_CHECK_DATA(m.is_string(), where, ": per_image entry ", r.name, ": \"miss\" must be a string, got ",
+                          config::Summarize(m));
+      try {
+        r.miss = ParseMissClass(m.get<std::string>());
+      } catch (const std::invalid_argument& e) {
+        throw DataError(where + ": per_image entry " + r.name + ": " + e.what());
+      }
+    }
+    for (const char* key : {"top1", "gt"}) {
+      if (!s.contains(key)) continue;
+      bool grasp_ok = false;
+      const std::optional<Grasp> g = ReadGrasp(s.at(key), grasp_ok);
+      GRASPKIT_CHECK_DATA(grasp_ok, where, ": per_image entry ", r.name, ": \"", key, "\" must be {x, y, w, h, "
+                          "theta_deg} of finite numbers, got ", config::Summarize(s.at(key)));
+      (std::string(key) == "top1" ? r.top1 : r.ground_truth) = g;
+    }
+    if (s.contains("top_k_iou")) {
+      const nlohmann::json& t = s.at("top_k_iou");
+      std::array<double, kReportedTopK.size()> iou{};
+      bool top_ok = t.is_object() && t.size() == kReportedTopK.size();
+      for (size_t k = 0; top_ok && k < kReportedTopK.size(); ++k) {
+        const std::string label = TopKLabel(kReportedTopK[k]);
+        top_ok = t.contains(label) && t.at(label).is_number() && std::isfinite(t.at(label).get<double>());
+        if (top_ok) iou[k] = t.at(label).get<double>();
+      }
+      GRASPKIT_CHECK_DATA(top_ok, where, ": per_image entry ", r.name,
+                          ": \"top_k_iou\" must be {\"1\", \"3\", \"5\"} of finite numbers, got ",
+                          config::Summarize(t));
+      r.top_k_iou = iou;
+    }
+    out.push_back(std::move(r));
   }
   return out;
 }
@@ -148,6 +222,38 @@ std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage
       csv += std::to_string(fold) + "," + CsvField(s.folder) + "," + CsvField(s.name) + "," + std::to_string(s.id) +
              "," + iou;
       for (double t : kReportedJaccardThresholds) csv += IsCorrectAt(s.iou, t) ? ",1" : ",0";
+      csv += "\n";
+    }
+  }
+  return csv;
+}
+
+std::string MissCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds) {
+  std::string csv = "fold,folder,name,id,iou,miss";
+  for (const char* g : {"top1", "gt"}) {
+    for (const char* f : {"x", "y", "w", "h", "theta_deg"}) csv += std::string(",") + g + "_" + f;
+  }
+  for (int k : kReportedTopK) csv += ",top" + std::to_string(k) + "_iou";
+  csv += "\n";
+  const auto number = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  for (const auto& [fold, scores] : folds) {
+    for (const ScoredImage& s : scores) {
+      char iou[32];
+      std::snprintf(iou, sizeof iou, "%.17g", s.iou);
+      csv += std::to_string(fold) + "," + CsvField(s.folder) + "," + CsvField(s.name) + "," + std::to_string(s.id) +
+             "," + iou + "," + (s.miss ? ToString(*s.miss) : std::string());
+      for (const std::optional<Grasp>* g : {&s.top1, &s.ground_truth}) {
+        if (*g) {
+          for (double v : {(*g)->x, (*g)->y, (*g)->w, (*g)->h, RadToDeg((*g)->theta)}) csv += "," + number(v);
+        } else {
+          csv += ",,,,,";
+        }
+      }
+      for (size_t k = 0; k < kReportedTopK.size(); ++k) csv += "," + (s.top_k_iou ? number((*s.top_k_iou)[k]) : "");
       csv += "\n";
     }
   }

@@ -69,11 +69,22 @@ TEST_F(NetsCli, TrainEvalDetectBench) {
   EXPECT_NE(r.err.find("backbone_depth: 18 vs 34"), std::string::npos) << r.err;
 
   const std::filesystem::path csv = dir_.path() / "scores.csv";
+  const std::filesystem::path misses = dir_.path() / "misses";
   r = RunGraspkit("eval --data " + data + " --model " + ckpt + " --eval-threads 1 --json -q --per-image " +
-                  Quote(csv.string()));
+                  Quote(csv.string()) + " --misses " + Quote(misses.string()));
   ASSERT_EQ(r.code, 0) << r.err;
   j = r.json();
   EXPECT_EQ(j["images"], 4);
+  // Top-k beside the top-1 (top-1 is the accuracy itself), the miss classes, and their CSV.
+  EXPECT_EQ(j["top_k"]["1"], j["accuracy"]);
+  EXPECT_TRUE(j["top_k"]["5"].contains("0.40"));
+  int classified = 0;
+  for (const auto& [name, n] : j["misses"].items()) classified += n.get<int>();
+  EXPECT_EQ(classified, 4);
+  const std::string miss_rows = ReadFileToString(misses / "misses.csv");
+  EXPECT_EQ(miss_rows.rfind("fold,folder,name,id,iou,miss,", 0), 0u) << miss_rows;
+  EXPECT_EQ(std::count(miss_rows.begin(), miss_rows.end(), '\n'), 5) << miss_rows;
+  EXPECT_EQ(std::filesystem::exists(misses / "misses.png"), j["misses"]["hit"].get<int>() < 4);
   const std::string rows = ReadFileToString(csv);
   EXPECT_EQ(rows.rfind("fold,folder,name,id,iou,correct_0.25,correct_0.30,correct_0.35,correct_0.40\n", 0), 0u) << rows;
   EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 5) << rows;
@@ -176,6 +187,15 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   EXPECT_TRUE(scored0.contains("angle_error_deg"));
   r = RunGraspkit("compare " + work + " " + fused + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
+  // The folds keep top-k and each image's miss class: pooled by graspkit misses, image by image.
+  EXPECT_TRUE(scored0.contains("top_k"));
+  r = RunGraspkit("misses " + work + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["images"], 4);
+  EXPECT_EQ(r.json()["fold_files"].size(), 2u);
+  r = RunGraspkit("misses " + work);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrong_place"), std::string::npos) << r.out;
   // Without its checkpoint a fold cannot be scored again.
   std::filesystem::remove(dir_.path() / "folds" / "fold1.pt");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore"), 1, "fold1.pt is missing");

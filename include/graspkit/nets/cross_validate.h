@@ -76,6 +76,9 @@ struct CrossValidationResult {
   double train_wall_s = 0;                 ///< Summed training wall time of the finished folds (s).
   /// Each finished fold's foldK.json, less `per_image`, in fold order.
   std::vector<nlohmann::json> per_fold;
+  /// Pooled top-k accuracy, k ("1", "3", "5") → threshold label → accuracy, when every finished
+  /// fold's result has `top_k` (empty otherwise).
+  std::map<std::string, std::map<std::string, double>> top_k;
   /// (fold, its per-image scores) for each finished fold, with collect_per_image only.
   std::vector<std::pair<int, std::vector<ScoredImage>>> per_image;
 };
@@ -86,11 +89,12 @@ nlohmann::json PerFolderJson(const EvaluationResult& result);
 
 /// `graspkit eval --json` of one model: images, split "none", folds 0, accuracy, model_ms_per_image,
 /// ms_per_image, model (`model`), per_folder, skipped_no_ground_truth, angle_error_deg {mean, p95,
-/// images} (EvaluationResult::angle_error).
+/// images} (EvaluationResult::angle_error), top_k (TopKJson) and misses (MissCountsJson).
 nlohmann::json EvaluationSummaryJson(const EvaluationResult& result, const std::filesystem::path& model);
 
 /// `graspkit eval --folds --json`: images, split (`split`), folds, folds_completed, accuracy,
-/// model_ms_per_image, ms_per_image, train_wall_s, work (`work`), per_fold.
+/// model_ms_per_image, ms_per_image, train_wall_s, work (`work`), per_fold, and top_k when the
+/// folds have it (CrossValidationResult::top_k).
 nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& result, const std::string& split,
                                           const std::filesystem::path& work);
 
@@ -119,5 +123,12 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
 /// "mask_iou": {"mean", "images"}.
 nlohmann::json AngleErrorJson(const EvaluationResult& result);
 nlohmann::json MaskIouJson(const EvaluationResult& result);
+
+/// Top-k accuracy: {"1": {"0.25": accuracy, "0.30": ...}, "3": {...}, "5": {...}}
+/// (EvaluationResult::top_k); a fold result's and `graspkit eval --json`'s "top_k".
+nlohmann::json TopKJson(const EvaluationResult& result);
+
+/// Images per miss class, every class present: {"hit": n, "no_grasp": n, ...} (ImageScore::miss).
+nlohmann::json MissCountsJson(const EvaluationResult& result);
 
 }  // namespace graspkit::nets

@@ -1,10 +1,12 @@
 #pragma once
 /// @file
 /// Top-1 evaluation of a grasp detector with the rectangle metric (paper eq 12, SPEC §5) at the
-/// Jaccard thresholds 0.25/0.30/0.35/0.40, the angle error of the scored grasp, and its timing.
+/// Jaccard thresholds 0.25/0.30/0.35/0.40, the angle error of the scored grasp, and its timing;
+/// top-k accuracy (core/top_k.h) and each image's miss class (core/miss_class.h) beside it.
 /// Which grasp of a detection is scored is the caller's choice (GraspChooser: stage 1's top-1 by
 /// default, the pipeline's variants from graspkit/pipeline). No LibTorch in this header.
 
+#include <array>
 #include <functional>
 #include <limits>
 #include <map>
@@ -14,7 +16,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "graspkit/core/miss_class.h"
 #include "graspkit/core/rectangle_metric.h"
+#include "graspkit/core/top_k.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/labeled_image.h"
 
@@ -32,6 +36,16 @@ struct ImageScore {
   /// IoU of the segmentation branch's object mask with the image's object labels (both as
   /// object vs background); NaN without a branch or labels.
   double mask_iou = std::numeric_limits<double>::quiet_NaN();
+  /// The scored grasp; none when there was none (MissClass::kNoGrasp).
+  std::optional<Grasp> top1;
+  /// The ground-truth rectangle `miss` refers to (MissAnalysis::reference: for a hit the
+  /// best-matching one); none when the image has no finite rectangle.
+  std::optional<Grasp> reference;
+  /// ClassifyMiss of the scored grasp at J > 0.25 (kHit when it is correct there).
+  MissClass miss = MissClass::kNoGrasp;
+  /// TopKIoU of the candidates (the scored grasp, then the detector's ranked grasps) for each k of
+  /// kReportedTopK; the first is `iou`.
+  std::array<double, kReportedTopK.size()> top_k_iou{};
 };
 
 /// The segmentation branch against the object labels, over the images that have both.
@@ -55,6 +69,8 @@ struct EvaluationResult {
   std::vector<ImageScore> per_image;  ///< The scored images, in input order.
   AngleErrorSummary angle_error;      ///< Over the images whose scored grasp exists.
   MaskIouSummary mask_iou;            ///< Over the images with labels, for a detector with the branch.
+  /// Top-k accuracy for each k of kReportedTopK (ImageScore::top_k_iou); top_k[0] equals `overall`.
+  std::array<RectangleMetricAccumulator, kReportedTopK.size()> top_k;
 };
 
 /// Picks the grasp to score from one image's detection (`bgr` is the image it ran on); nothing:
@@ -68,7 +84,9 @@ double AngleErrorToNearestDeg(const Grasp& prediction, const std::vector<Grasp>&
 
 /// Runs the detector on every image that has ground truth and scores one grasp of it: the top-1
 /// of the ranked grasps, or with `choose` the grasp it picks from the detector's DetectAll
-/// output. `progress(done, total)` is called after each image when set.
+/// output. Top-k ranks the scored grasp first, then the detector's ranked grasps, near-duplicates
+/// counted once (core/top_k.h); the miss class is the scored grasp's. `progress(done, total)` is
+/// called after each image when set.
 EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImage>& images,
                           const std::function<void(int, int)>& progress = {}, const GraspChooser& choose = {});
 

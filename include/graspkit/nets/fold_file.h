@@ -5,22 +5,34 @@
 /// scores, `per_image` among them) and `foldK.pt` (its checkpoint); and the per-image CSV.
 /// This header is the one owner of their format. No LibTorch here.
 
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "graspkit/core/grasp.h"
+#include "graspkit/core/miss_class.h"
+#include "graspkit/core/top_k.h"
+
 namespace graspkit::nets {
 
 /// One test image's score in a fold's `per_image` list: the best IoU of its top-1 grasp with a
 /// ground-truth rectangle within 30° (0 without a prediction), so it is correct at J when iou > J.
+/// The miss detail (nets::ImageScore's) is optional: fold files written before it was kept lack it.
 struct ScoredImage {
   std::string folder;  ///< LabeledImage::group.
   std::string name;    ///< LabeledImage::name ("pcd0100").
   int id = -1;         ///< LabeledImage::id.
   double iou = 0;      ///< In [0, 1].
+  std::optional<MissClass> miss;  ///< "miss": ClassifyMiss at J > 0.25 ("hit" when correct).
+  std::optional<Grasp> top1;      ///< "top1": the scored grasp; absent without one (or without detail).
+  std::optional<Grasp> ground_truth;  ///< "gt": the rectangle `miss` refers to.
+  /// "top_k_iou": {"1", "3", "5"}: the best IoU among the top k distinct candidates.
+  std::optional<std::array<double, kReportedTopK.size()>> top_k_iou;
 };
 
 /// Where two JSON documents differ: a leaf key (a JSON pointer without its leading '/') whose
@@ -50,24 +62,31 @@ std::filesystem::path FoldCheckpointPath(const std::filesystem::path& work, int 
 ///   inspected: a fold that cannot be read is not silently left out.
 bool FoldResultExists(const std::filesystem::path& file);
 
-/// The `per_image` list: [{"folder", "name", "id", "iou"}, ...] in the order given.
+/// The `per_image` list: [{"folder", "name", "id", "iou"}, ...] in the order given, each with the
+/// keys of its optional fields that are set: "miss" (a class name), "top1" and "gt" ({"x", "y",
+/// "w", "h", "theta_deg"}: pixels, degrees) and "top_k_iou" ({"1", "3", "5"}).
 nlohmann::json PerImageJson(const std::vector<ScoredImage>& scores);
 
-/// Reads a `per_image` list.
+/// Reads a `per_image` list; the optional keys may be absent (older files).
 /// @throws DataError naming `where` when `list` is not a list, or an entry lacks folder, name,
-///   an integer id or a finite iou.
+///   an integer id or a finite iou, has an unknown miss class, or a malformed optional key.
 std::vector<ScoredImage> ReadPerImage(const nlohmann::json& list, const std::string& where);
 
 /// CSV, one row per image: fold (-1 for none), folder, name, id, iou (exact, %.17g) and 0/1
 /// correct at each reported Jaccard threshold; fields quoted when they hold , " or line breaks.
 std::string PerImageCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds);
 
+/// CSV of the miss detail, one row per image: fold (-1 for none), folder, name, id, iou, miss,
+/// top1_x, top1_y, top1_w, top1_h, top1_theta_deg, gt_x, ..., gt_theta_deg, top1_iou, top3_iou,
+/// top5_iou; a field is empty where the image lacks it.
+std::string MissCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds);
+
 /// A finished fold's result file, checked for what a summary reads from it: an integer `images`,
 /// an `accuracy` object of numbers, and numbers `model_ms_per_image`, `ms_per_image`,
-/// `train_wall_s`. `fold` (an integer), `per_folder` (an object), `per_image` (a list), and the
+/// `train_wall_s`. `fold` (an integer), `per_folder` (an object), `per_image` (a list), the
 /// stage-2 keys `variant` (a string: which grasp was scored, absent = the top-1),
-/// `angle_error_deg` and `mask_iou` (objects) may be there too and are kept as they are; no other
-/// key may.
+/// `angle_error_deg` and `mask_iou` (objects), and `top_k` ({"1": {"0.25": accuracy, ...}, "3": ...,
+/// "5": ...}) may be there too and are kept as they are; no other key may.
 /// @throws DataError naming `file` when it is unreadable, not JSON, lacks those keys, has a key
 ///   of the wrong type (naming the key) or an unknown key.
 nlohmann::json ReadFoldResult(const std::filesystem::path& file);

@@ -1,0 +1,37 @@
+#pragma once
+/// @file
+/// Miss classes (core/miss_class.h) pooled image by image over the finished folds of k-fold work
+/// folders (fold_file.h), overall and per data folder: `graspkit misses`. No LibTorch here.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "graspkit/core/miss_class.h"
+#include "graspkit/nets/fold_file.h"
+
+namespace graspkit::nets {
+
+/// Images per miss class; every class of kMissClasses is a key (0 when none).
+using MissCounts = std::map<MissClass, int>;
+
+struct MissTable {
+  int images = 0;                                 ///< Images pooled.
+  MissCounts all;                                 ///< Over every image.
+  std::map<std::string, MissCounts> per_folder;   ///< By ScoredImage::folder ("cornell", "cornell-crops").
+  std::map<std::string, int> folder_images;       ///< Images per folder.
+  std::vector<std::filesystem::path> fold_files;  ///< The fold results read, in order.
+};
+
+/// Tabulates `images`, each counted once.
+/// @throws DataError naming `where` and the image when one has no miss class.
+MissTable TabulateMisses(const std::vector<ScoredImage>& images, const std::string& where);
+
+/// Pools the per-image miss classes of every finished fold (foldK.json) of each work folder; an
+/// image scored in two of the folders (two variants of one run) counts twice.
+/// @throws DataError when a folder is not a work folder (ReadProtocol), has no finished fold, or a
+///   fold's per-image list lacks the miss classes (written before they were kept: rescore it).
+MissTable PoolMissClasses(const std::vector<std::filesystem::path>& works);
+
+}  // namespace graspkit::nets

@@ -1,0 +1,174 @@
+// Evaluate's miss detail and top-k (graspkit/nets/evaluate.h) with a stub detector, their keys in
+// fold files and eval's JSON (fold_file.h, cross_validate.h), and the pooled table (miss_table.h).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "error_of.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
+#include "graspkit/nets/cross_validate.h"
+#include "graspkit/nets/evaluate.h"
+#include "graspkit/nets/fold_file.h"
+#include "graspkit/nets/miss_table.h"
+#include "test_util.h"
+
+namespace graspkit::nets {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ErrorOf;
+using test::TempDir;
+
+// Returns a fixed ranked list per image, keyed by its width (each test image has its own).
+class StubDetector : public GraspDetector {
+ public:
+  explicit StubDetector(std::map<int, std::vector<Grasp>> by_width) : by_width_(std::move(by_width)) {}
+  std::vector<Grasp> DetectTimed(const cv::Mat& bgr, DetectionTiming* timing) override {
+    if (timing) *timing = {1.0, 1.0};
+    return by_width_.at(bgr.cols);
+  }
+  std::string Describe() const override { return "stub"; }
+  const ModelConfig& config() const override { return config_; }
+
+ private:
+  std::map<int, std::vector<Grasp>> by_width_;
+  ModelConfig config_;
+};
+
+const Grasp kGt{100, 100, 40, 20, 0.0};
+
+LabeledImage Image(int width, const std::string& group) {
+  LabeledImage im;
+  im.name = "pcd0" + std::to_string(width);
+  im.id = width;
+  im.group = group;
+  im.bgr = cv::Mat(200, width, CV_8UC3, cv::Scalar(200, 200, 200));
+  im.grasps = {kGt};
+  return im;
+}
+
+// Four images: a hit; the right grasp second behind a miss and a duplicate of it (found at top-3);
+// a wrong place; no grasp at all.
+struct Fixture {
+  std::vector<LabeledImage> images{Image(300, "frames"), Image(301, "crops"), Image(302, "crops"),
+                                   Image(303, "crops")};
+  StubDetector detector{{{300, {kGt}},
+                         {301, {{100, 100, 40, 20, DegToRad(60)}, {101, 100, 40, 20, DegToRad(61)}, kGt}},
+                         {302, {{200, 200, 40, 20, 0.0}}},
+                         {303, {}}}};
+};
+
+TEST(MissDetail, EvaluateRecordsTopOneGroundTruthClassAndTopK) {
+  Fixture f;
+  const EvaluationResult r = Evaluate(f.detector, f.images);
+  ASSERT_EQ(r.per_image.size(), 4u);
+  EXPECT_EQ(r.per_image[0].miss, MissClass::kHit);
+  EXPECT_EQ(r.per_image[1].miss, MissClass::kAngleBin);
+  EXPECT_EQ(r.per_image[2].miss, MissClass::kWrongPlace);
+  EXPECT_EQ(r.per_image[3].miss, MissClass::kNoGrasp);
+  ASSERT_TRUE(r.per_image[1].top1.has_value());
+  EXPECT_NEAR(RadToDeg(r.per_image[1].top1->theta), 60, 1e-9);
+  ASSERT_TRUE(r.per_image[1].reference.has_value());
+  EXPECT_EQ(r.per_image[1].reference->x, kGt.x);
+  EXPECT_FALSE(r.per_image[3].top1.has_value());
+  EXPECT_TRUE(r.per_image[3].reference.has_value());
+  // The duplicate of the first candidate is skipped: the ground truth is 2nd among distinct ones.
+  EXPECT_DOUBLE_EQ(r.per_image[1].top_k_iou[0], 0.0);
+  EXPECT_DOUBLE_EQ(r.per_image[1].top_k_iou[1], 1.0);
+  EXPECT_DOUBLE_EQ(r.overall.Accuracy(0.25), 0.25);
+  EXPECT_DOUBLE_EQ(r.top_k[0].Accuracy(0.25), 0.25);  // top-1 is the metric's
+  EXPECT_DOUBLE_EQ(r.top_k[1].Accuracy(0.25), 0.5);
+  EXPECT_DOUBLE_EQ(r.top_k[2].Accuracy(0.40), 0.5);
+  EXPECT_EQ(r.top_k[1].unpredicted(), 1);
+}
+
+TEST(MissDetail, EvalJsonHasTopKAndMissCounts) {
+  Fixture f;
+  const EvaluationResult r = Evaluate(f.detector, f.images);
+  const nlohmann::json j = EvaluationSummaryJson(r, "stub.pt");
+  for (const char* k : {"1", "3", "5"}) {
+    ASSERT_TRUE(j["top_k"].contains(k)) << k;
+    for (const char* t : {"0.25", "0.30", "0.35", "0.40"})
+      EXPECT_TRUE(j["top_k"][k].contains(t)) << k << " " << t;
+  }
+  EXPECT_EQ(j["top_k"]["1"], j["accuracy"]);
+  EXPECT_DOUBLE_EQ(j["top_k"]["3"]["0.25"].get<double>(), 0.5);
+  EXPECT_EQ(j["misses"]["hit"], 1);
+  EXPECT_EQ(j["misses"]["angle_bin"], 1);
+  EXPECT_EQ(j["misses"]["wrong_place"], 1);
+  EXPECT_EQ(j["misses"]["no_grasp"], 1);
+  EXPECT_EQ(j["misses"]["too_big_w"], 0);
+  // A fold file's per_image entries carry the detail and read back; old entries still load.
+  const nlohmann::json list = PerImageJson(ToScoredImages(r));
+  EXPECT_EQ(list[1]["miss"], "angle_bin");
+  EXPECT_NEAR(list[1]["top1"]["theta_deg"].get<double>(), 60, 1e-9);
+  EXPECT_EQ(list[1]["gt"]["w"], 40.0);
+  EXPECT_EQ(list[1]["top_k_iou"]["3"], 1.0);
+  EXPECT_FALSE(list[3].contains("top1"));
+  const std::vector<ScoredImage> back = ReadPerImage(list, "test");
+  ASSERT_EQ(back.size(), 4u);
+  EXPECT_EQ(back[2].miss, MissClass::kWrongPlace);
+  EXPECT_NEAR(back[1].top1->theta, DegToRad(60), 1e-12);
+  EXPECT_EQ(PerImageJson(back), list);
+  const std::vector<ScoredImage> old =
+      ReadPerImage(nlohmann::json::parse(R"([{"folder": "a", "name": "p", "id": 1,
+                                                    "iou": 0.5}])"),
+                   "old.json");
+  EXPECT_FALSE(old[0].miss.has_value());
+  EXPECT_FALSE(old[0].top_k_iou.has_value());
+  nlohmann::json bad = list;
+  bad[1]["miss"] = "sideways";
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadPerImage(bad, "f.json"); }).find("\"sideways\""), std::string::npos);
+  bad = list;
+  bad[1]["top1"].erase("w");
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadPerImage(bad, "f.json"); }).find("\"top1\""), std::string::npos);
+  // The CSV: a header, one row per image, empty fields for what an image lacks.
+  const std::string csv = MissCsv({{0, back}});
+  EXPECT_EQ(csv.rfind("fold,folder,name,id,iou,miss,top1_x,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("0,crops,pcd0303,303,0,no_grasp,,,,,,100,"), std::string::npos) << csv;
+}
+
+TEST(MissDetail, FoldFilesKeepTopKAndTheTableSplitsByFolder) {
+  Fixture f;
+  const EvaluationResult r = Evaluate(f.detector, f.images);
+  TempDir dir;
+  WriteFileAtomic(ProtocolPath(dir.path()), R"({"folds": 3})");
+  nlohmann::json result = {{"fold", 0},
+                           {"images", 4},
+                           {"accuracy", r.overall.AccuracyTable()},
+                           {"model_ms_per_image", 1.0},
+                           {"ms_per_image", 1.0},
+                           {"train_wall_s", 0.0},
+                           {"per_image", PerImageJson(ToScoredImages(r))},
+                           {"top_k", TopKJson(r)}};
+  WriteFoldResult(FoldResultPath(dir.path(), 0), result);
+  EXPECT_EQ(ReadFoldResult(FoldResultPath(dir.path(), 0)).at("top_k"), TopKJson(r));
+  WriteFoldResult(FoldResultPath(dir.path(), 2), result);  // fold 1 unfinished
+  const MissTable t = PoolMissClasses({dir.path()});
+  EXPECT_EQ(t.images, 8);
+  EXPECT_EQ(t.fold_files.size(), 2u);
+  EXPECT_EQ(t.all.at(MissClass::kHit), 2);
+  EXPECT_EQ(t.all.at(MissClass::kOther), 0);
+  EXPECT_EQ(t.folder_images.at("frames"), 2);
+  EXPECT_EQ(t.folder_images.at("crops"), 6);
+  EXPECT_EQ(t.per_folder.at("frames").at(MissClass::kHit), 2);
+  EXPECT_EQ(t.per_folder.at("crops").at(MissClass::kNoGrasp), 2);
+  EXPECT_EQ(t.per_folder.at("crops").at(MissClass::kHit), 0);
+  // A fold scored before miss classes were kept is refused, saying how to mend it.
+  result["per_image"] = nlohmann::json::parse(R"([{"folder": "a", "name": "pcd0100", "id": 1, "iou": 0.5}])");
+  WriteFoldResult(FoldResultPath(dir.path(), 2), result);
+  const std::string e = ErrorOf<DataError>([&] { PoolMissClasses({dir.path()}); });
+  EXPECT_NE(e.find("fold2.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("--rescore"), std::string::npos) << e;
+  // A malformed top_k is named.
+  result["top_k"] = {{"1", 0.5}};
+  WriteFoldResult(FoldResultPath(dir.path(), 2), result);
+  EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(FoldResultPath(dir.path(), 2)); }).find("\"top_k\""),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace graspkit::nets
