@@ -157,9 +157,10 @@ endif()
 # no network, OpenCV nor JSON, and graspkit::nets no simulator.
 if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   set(_sim_detector_sources sim_detector/calibration_folder.cpp sim_detector/calibration_study.cpp
-                            sim_detector/frame_image.cpp sim_detector/sim_json.cpp sim_detector/synth.cpp)
+                            sim_detector/clutter.cpp sim_detector/frame_image.cpp sim_detector/sim_json.cpp
+                            sim_detector/synth.cpp)
   if(GRASPKIT_HAS_NETS)
-    list(APPEND _sim_detector_sources sim_detector/nets_frame_detector.cpp)
+    list(APPEND _sim_detector_sources sim_detector/clutter_pipeline.cpp sim_detector/nets_frame_detector.cpp)
   endif()
   graspkit_library(sim_detector ${_sim_detector_sources})
   target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core nlohmann_json::nlohmann_json

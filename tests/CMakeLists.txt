@@ -64,7 +64,9 @@ if(GRASPKIT_WITH_VISION)
   graspkit_test_binary(cli_tests SOURCES
       cli/calibrate_cli_test.cpp
       cli/calibration_sim_cli_test.cpp
+      cli/clutter_cli_test.cpp
       cli/compare_cli_test.cpp
+      cli/demo_cli_test.cpp
       cli/depth_cli_test.cpp
       cli/detect_stage2_cli_test.cpp
       cli/foundation_cli_test.cpp
@@ -161,5 +163,11 @@ if(TARGET graspkit::sim)
     graspkit_test_binary(synth_tests SOURCES
         sim/synth_test.cpp
       LIBS graspkit::sim_detector graspkit::data graspkit::config opencv_imgcodecs)
+  endif()
+  # Clutter removal (VGN/GIGA) and the step `graspkit demo` runs: stop conditions with scripted planners.
+  if(TARGET graspkit::sim_detector)
+    graspkit_test_binary(clutter_tests SOURCES
+        sim/clutter_test.cpp
+      LIBS graspkit::sim_detector)
   endif()
 endif()

@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 # Flag parsing, one library call, printing (docs/architecture.md).
 add_executable(graspkit main.cpp io.cpp cmd_bench.cpp cmd_calibrate.cpp cmd_calibrate_hand_eye.cpp cmd_compare.cpp
-               cmd_dataset.cpp cmd_detect.cpp cmd_eval.cpp cmd_ik.cpp cmd_nets.cpp cmd_pose.cpp cmd_sim.cpp cmd_synth.cpp
+               cmd_dataset.cpp cmd_demo.cpp cmd_detect.cpp cmd_eval.cpp cmd_ik.cpp cmd_nets.cpp cmd_pose.cpp cmd_sim.cpp cmd_synth.cpp
                cmd_train.cpp)
 target_compile_definitions(graspkit PRIVATE GRASPKIT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(graspkit PRIVATE graspkit::core graspkit::config graspkit::data graspkit::vision
@@ -9,7 +9,7 @@ target_link_libraries(graspkit PRIVATE graspkit::core graspkit::config graspkit:
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The `sim` commands (cmd_sim.cpp) when the MuJoCo layer is built.
 if(TARGET graspkit::sim)
-  target_sources(graspkit PRIVATE cmd_sim_trials.cpp cmd_sim_calibration.cpp)
+  target_sources(graspkit PRIVATE cmd_sim_trials.cpp cmd_sim_clutter.cpp cmd_sim_calibration.cpp)
   target_link_libraries(graspkit PRIVATE graspkit::sim graspkit::sim_detector)
   target_compile_definitions(graspkit PRIVATE GRASPKIT_HAS_SIM=1)
 endif()

@@ -88,97 +88,79 @@ void RegisterPose(CLI::App& app) {
   });
 }
 
-void RegisterDemo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo",
-                                 "Built-in example: the detector's grasp on a synthetic RGB-D image, mapped to the "
-                                 "base frame, and the arm's joint angles");
-  struct Opts {
-    std::string out_dir, robot = "ur5", model;
-    double tool_m = 0.15;
-    bool json = false, reference = false;
-  };
-  auto o = std::make_shared<Opts>();
-  cmd->add_option("-o,--out", o->out_dir, "Also write r.png, d.tiff, camera.json, X_BC.json and grasp.png here");
-  auto* model = cmd->add_option("--model", o->model,
-                                 "Detector model (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
-  cmd->add_flag("--reference", o->reference,
-                "Use the scene's reference grasp (across the box at its centre) instead of the detector's")
-      ->excludes(model);
-  cmd->add_option("--robot", o->robot, "Arm whose joint angles reach the grasp: ur5 or ur5e");
-  cmd->add_option("--tool-m", o->tool_m, "Flange to gripper centre point along the flange's z axis, metres")
-      ->check(FiniteRange(0.0, 0.5));
-  cmd->add_flag("--json", o->json, "Print JSON");
-  cmd->callback([o] {
-    if (!o->out_dir.empty()) PrepareOutputFolder("-o", o->out_dir);
+// `graspkit demo --box` (registered in cmd_demo.cpp): a box on a table seen by an overhead RGB-D
+// camera, the detector's (or the reference) grasp mapped to the base frame, and the joints.
+void RunBoxDemoCommand(const BoxDemoOpts& opts) {
+  const BoxDemoOpts* o = &opts;
+  if (!o->out_dir.empty()) PrepareOutputFolder("-o", o->out_dir);
 #ifndef GRASPKIT_HAS_NETS
-    if (!o->model.empty()) throw UsageError("--model: this graspkit was built without the detector");
+  if (!o->model.empty()) throw UsageError("--model: this graspkit was built without the detector");
 #endif
-    BoxDemoParams params;
-    params.robot = o->robot;
-    params.tool_m = o->tool_m;
-    params.reference = o->reference;
+  BoxDemoParams params;
+  params.robot = o->robot;
+  params.tool_m = o->tool_m;
+  params.reference = o->reference;
 #ifdef GRASPKIT_HAS_NETS
-    if (!o->reference) params.model = nets::ResolveModelPath(o->model);
+  if (!o->reference) params.model = nets::ResolveModelPath(o->model);
 #endif
-    const BoxDemoResult demo = RunBoxDemo(params);
-    const SyntheticScene& scene = demo.scene;
-    const Grasp& grasp = *demo.object.grasp;
-    const GripperPose& pose = *demo.object.pose;
-    const motion::GraspPlan& plan = *demo.object.plan;
-    const JointVector& q = plan.q_grasp;
-    if (!o->out_dir.empty()) {
-      const std::filesystem::path dir(o->out_dir);
-      cv::Mat drawn = scene.rgb.clone();
-      DrawGrasps(drawn, {grasp});
-      WriteImageAtomic(dir / "r.png", scene.rgb);
-      WriteImageAtomic(dir / "d.tiff", scene.depth);
-      WriteImageAtomic(dir / "grasp.png", drawn);
-      WriteTextFileAtomic(dir / "camera.json", IntrinsicsToJson(scene.camera).dump(2) + "\n");
-      WriteTextFileAtomic(dir / "X_BC.json", HandEyeToJson(scene.X_BC).dump(2) + "\n");
-    }
-    if (o->json) {
-      nlohmann::json j = GripperPoseToJson(pose);
-      j["grasp"] = GraspToJson(grasp);
-      j["grasp_source"] = demo.source;
-      j["reference_grasp"] = GraspToJson(scene.grasp);
-      if (demo.source == "detector") {
-        j["detector"] = {{"model", demo.model.string()},
-                         {"describe", demo.describe},
-                         {"grasps", demo.grasps},
-                         {"ms", demo.detect_ms},
-                         {"iou_with_reference", demo.iou_with_reference},
-                         {"angle_to_reference_deg", demo.angle_to_reference_deg},
-                         {"centre_offset_px", demo.centre_offset_px}};
-      }
-      j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
-      j["position_error_m"] = demo.position_error_m;
-      j["robot"] = o->robot;
-      j["q_rad"] = JointsJson(q);
-      j["q_pre_rad"] = JointsJson(plan.q_pre);
-      j["ik_branches"] = demo.ik_branches;
-      PrintJson(j);
-      return;
-    }
-    std::printf("graspkit demo: a box on a table seen by an overhead RGB-D camera (640x480, built in)\n");
+  const BoxDemoResult demo = RunBoxDemo(params);
+  const SyntheticScene& scene = demo.scene;
+  const Grasp& grasp = *demo.object.grasp;
+  const GripperPose& pose = *demo.object.pose;
+  const motion::GraspPlan& plan = *demo.object.plan;
+  const JointVector& q = plan.q_grasp;
+  if (!o->out_dir.empty()) {
+    const std::filesystem::path dir(o->out_dir);
+    cv::Mat drawn = scene.rgb.clone();
+    DrawGrasps(drawn, {grasp});
+    WriteImageAtomic(dir / "r.png", scene.rgb);
+    WriteImageAtomic(dir / "d.tiff", scene.depth);
+    WriteImageAtomic(dir / "grasp.png", drawn);
+    WriteTextFileAtomic(dir / "camera.json", IntrinsicsToJson(scene.camera).dump(2) + "\n");
+    WriteTextFileAtomic(dir / "X_BC.json", HandEyeToJson(scene.X_BC).dump(2) + "\n");
+  }
+  if (o->json) {
+    nlohmann::json j = GripperPoseToJson(pose);
+    j["grasp"] = GraspToJson(grasp);
+    j["grasp_source"] = demo.source;
+    j["reference_grasp"] = GraspToJson(scene.grasp);
     if (demo.source == "detector") {
-      std::printf("detector             %s, %.0f ms (the first detection of a process)\n", demo.describe.c_str(),
-                  demo.detect_ms);
-      std::printf("reference grasp      x %.1f  y %.1f  w %.1f  h %.1f  theta %.1f  (detected: centre %.1f px, "
-                  "angle %.1f deg away, IoU %.2f)\n",
-                  scene.grasp.x, scene.grasp.y, scene.grasp.w, scene.grasp.h, RadToDeg(scene.grasp.theta),
-                  demo.centre_offset_px, demo.angle_to_reference_deg, demo.iou_with_reference);
+      j["detector"] = {{"model", demo.model.string()},
+                       {"describe", demo.describe},
+                       {"grasps", demo.grasps},
+                       {"ms", demo.detect_ms},
+                       {"iou_with_reference", demo.iou_with_reference},
+                       {"angle_to_reference_deg", demo.angle_to_reference_deg},
+                       {"centre_offset_px", demo.centre_offset_px}};
     }
-    PrintPoseText(grasp, pose);
-    if (demo.source == "reference") std::printf("                     (the scene's reference grasp)\n");
-    const Eigen::Vector3d& t = scene.X_BO.translation();
-    std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), demo.position_error_m);
-    std::printf("%s joints (deg)     ", o->robot.c_str());
-    for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg(q[i]));
-    std::printf("  (at the grasp, %.3f m past the seen surface; pre-grasp %.2f m above; nearest of %d closed-form "
-                "branches to the home pose)\n",
-                demo.params.plan.grasp_depth_m, demo.params.plan.approach_height_m, demo.ik_branches);
-    if (!o->out_dir.empty()) std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o->out_dir.c_str());
-  });
+    j["true_p_BG_m"] = {scene.X_BO.translation().x(), scene.X_BO.translation().y(), scene.X_BO.translation().z()};
+    j["position_error_m"] = demo.position_error_m;
+    j["robot"] = o->robot;
+    j["q_rad"] = JointsJson(q);
+    j["q_pre_rad"] = JointsJson(plan.q_pre);
+    j["ik_branches"] = demo.ik_branches;
+    PrintJson(j);
+    return;
+  }
+  std::printf("graspkit demo: a box on a table seen by an overhead RGB-D camera (640x480, built in)\n");
+  if (demo.source == "detector") {
+    std::printf("detector             %s, %.0f ms (the first detection of a process)\n", demo.describe.c_str(),
+                demo.detect_ms);
+    std::printf("reference grasp      x %.1f  y %.1f  w %.1f  h %.1f  theta %.1f  (detected: centre %.1f px, "
+                "angle %.1f deg away, IoU %.2f)\n",
+                scene.grasp.x, scene.grasp.y, scene.grasp.w, scene.grasp.h, RadToDeg(scene.grasp.theta),
+                demo.centre_offset_px, demo.angle_to_reference_deg, demo.iou_with_reference);
+  }
+  PrintPoseText(grasp, pose);
+  if (demo.source == "reference") std::printf("                     (the scene's reference grasp)\n");
+  const Eigen::Vector3d& t = scene.X_BO.translation();
+  std::printf("true box top centre  %.4f %.4f %.4f  (error %.2e m)\n", t.x(), t.y(), t.z(), demo.position_error_m);
+  std::printf("%s joints (deg)     ", o->robot.c_str());
+  for (int i = 0; i < 6; ++i) std::printf(" %.2f", RadToDeg(q[i]));
+  std::printf("  (at the grasp, %.3f m past the seen surface; pre-grasp %.2f m above; nearest of %d closed-form "
+              "branches to the home pose)\n",
+              demo.params.plan.grasp_depth_m, demo.params.plan.approach_height_m, demo.ik_branches);
+  if (!o->out_dir.empty()) std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o->out_dir.c_str());
 }
 
 }  // namespace graspkit::cli

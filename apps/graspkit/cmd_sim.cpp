@@ -223,6 +223,7 @@ void RegisterSim(CLI::App& app) {
   cmd->require_subcommand(1);
   RegisterTorque(*cmd);
   RegisterSimTrials(*cmd);
+  RegisterSimClutter(*cmd);
   RegisterRender(*cmd);
   RegisterSimCalibration(*cmd);
 }

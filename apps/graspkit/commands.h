@@ -26,7 +26,14 @@ struct UsageError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-void RegisterDemo(CLI::App& app);
+void RegisterDemo(CLI::App& app);  // cmd_demo.cpp
+// `graspkit demo --box` (cmd_pose.cpp): today's box-on-a-table demo.
+struct BoxDemoOpts {
+  std::string out_dir, robot = "ur5", model;
+  double tool_m = 0.15;
+  bool json = false, reference = false;
+};
+void RunBoxDemoCommand(const BoxDemoOpts& o);
 void RegisterDataset(CLI::App& app);
 void RegisterDraw(CLI::App& app);
 void RegisterScore(CLI::App& app);
@@ -99,6 +106,7 @@ struct CellOpts {
 void AddCellOptions(CLI::App* cmd, CellOpts& o);
 sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError when --assets is not a folder
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
+void RegisterSimClutter(CLI::App& sim_cmd);     // cmd_sim_clutter.cpp
 void RegisterSimCalibration(CLI::App& sim_cmd);  // cmd_sim_calibration.cpp
 #endif
 

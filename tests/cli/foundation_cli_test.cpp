@@ -201,9 +201,9 @@ TEST_F(PoseCli, MatchesTheDemo) {
   ExpectOneLineError(RunGraspkit("demo --robot ur6"), 2, "ur6");
 }
 
-// The default demo runs the whole pipeline: the shipped detector's best grasp → base frame → joints.
+// The box demo runs the whole pipeline: the shipped detector's best grasp → base frame → joints.
 TEST_F(PoseCli, DemoGraspsWithTheDetector) {
-  const RunResult r = RunGraspkit("demo --json");
+  const RunResult r = RunGraspkit("demo --box --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.json();
   EXPECT_EQ(demo_["grasp_source"], "reference");

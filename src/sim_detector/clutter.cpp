@@ -1,0 +1,598 @@
+#include "graspkit/sim_detector/clutter.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
+#include "graspkit/sim/grasp_source.h"
+
+namespace graspkit::sim {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Matrix2d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+// As trials.cpp: doubles from mt19937's output, which the standard fixes bit for bit.
+double Uniform01(std::mt19937& g) { return (static_cast<double>(g()) + 0.5) / 4294967296.0; }
+
+std::mt19937 RoundGenerator(std::uint32_t seed, int round, std::uint32_t stream) {
+  std::seed_seq seq{seed, static_cast<std::uint32_t>(round), stream};
+  return std::mt19937(seq);
+}
+
+// The object's footprint in O: the axis-aligned rectangle around its geoms seen from above.
+struct Footprint {
+  Vector2d centre_O = Vector2d::Zero();
+  Vector2d half_m = Vector2d::Zero();
+};
+
+Footprint FootprintOf(const ObjectModel& m) {
+  Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  auto add = [&](const Vector2d& p, double r) {
+    lo = lo.cwiseMin(p - Vector2d(r, r));
+    hi = hi.cwiseMax(p + Vector2d(r, r));
+  };
+  for (const PrimitiveGeom& g : m.geoms) {
+    switch (g.type) {
+      case PrimitiveType::kBox:
+      case PrimitiveType::kEllipsoid: {
+        const Matrix2d R = Eigen::Rotation2Dd(g.yaw).toRotationMatrix();
+        const Vector2d h = (R.cwiseAbs() * g.size.head<2>());
+        lo = lo.cwiseMin(g.p_O.head<2>() - h);
+        hi = hi.cwiseMax(g.p_O.head<2>() + h);
+        break;
+      }
+      case PrimitiveType::kSphere:
+        add(g.p_O.head<2>(), g.size.x());
+        break;
+      case PrimitiveType::kCapsule:
+      case PrimitiveType::kCylinder:
+        add(g.from_O.head<2>(), g.size.x());
+        add(g.to_O.head<2>(), g.size.x());
+        break;
+    }
+  }
+  return {(lo + hi) / 2, (hi - lo) / 2};
+}
+
+// Radius of a sphere about O's origin that holds every geom.
+double BoundingRadius(const ObjectModel& m) {
+  double r = 0;
+  for (const PrimitiveGeom& g : m.geoms) {
+    switch (g.type) {
+      case PrimitiveType::kBox:
+      case PrimitiveType::kEllipsoid:
+        r = std::max(r, g.p_O.norm() + g.size.norm());
+        break;
+      case PrimitiveType::kSphere:
+        r = std::max(r, g.p_O.norm() + g.size.x());
+        break;
+      case PrimitiveType::kCapsule:
+      case PrimitiveType::kCylinder:
+        r = std::max(r, std::max(g.from_O.norm(), g.to_O.norm()) + g.size.x());
+        break;
+    }
+  }
+  return r;
+}
+
+// A footprint placed in the platform frame: centre, half extents and the rotation.
+struct PlacedBox {
+  Vector2d c;
+  Vector2d h;
+  Matrix2d R;
+};
+
+PlacedBox Place(const Footprint& f, double x, double y, double yaw) {
+  const Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+  return {Vector2d(x, y) + R * f.centre_O, f.half_m, R};
+}
+
+// Separating-axis test of two rotated rectangles grown by gap / 2 each.
+bool Overlap(const PlacedBox& a, const PlacedBox& b, double gap) {
+  const Vector2d d = b.c - a.c;
+  for (const PlacedBox* box : {&a, &b}) {
+    for (int k = 0; k < 2; ++k) {
+      const Vector2d axis = box->R.col(k);
+      const double ra = (a.R.transpose() * axis).cwiseAbs().dot(a.h) + gap / 2;
+      const double rb = (b.R.transpose() * axis).cwiseAbs().dot(b.h) + gap / 2;
+      if (std::abs(d.dot(axis)) > ra + rb) return false;
+    }
+  }
+  return true;
+}
+
+bool InsidePlatform(const PlacedBox& b, const Vector2d& platform_half) {
+  const Vector2d ext = b.R.cwiseAbs() * b.h;
+  return (b.c.cwiseAbs() + ext - platform_half).maxCoeff() < -0.005;
+}
+
+// The round's objects: K distinct names of the pool, shuffled by (seed, round).
+std::vector<std::string> DrawObjects(const ClutterParams& p, int round) {
+  std::mt19937 g = RoundGenerator(p.seed, round, 1);
+  std::vector<std::string> pool = p.objects;
+  for (size_t i = pool.size(); i > 1; --i) {
+    const size_t j = static_cast<size_t>(Uniform01(g) * i);
+    std::swap(pool[i - 1], pool[std::min(j, i - 1)]);
+  }
+  pool.resize(p.objects_per_scene);
+  return pool;
+}
+
+// Packed placements of `names`, or nothing after `attempts` tries.
+std::optional<std::vector<ObjectPlacement>> PackedLayout(const ClutterParams& p, const std::vector<std::string>& names,
+                                                         std::mt19937& g, int attempts) {
+  const Vector2d platform_half = p.scene.platform.half_size_m;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    std::vector<ObjectPlacement> out;
+    std::vector<PlacedBox> boxes;
+    bool ok = true;
+    for (const std::string& name : names) {
+      ObjectPlacement op;
+      op.model = BuiltinObject(name);
+      const Footprint f = FootprintOf(op.model);
+      bool placed = false;
+      for (int k = 0; k < 100 && !placed; ++k) {
+        op.x_m = (2 * Uniform01(g) - 1) * p.packed_half_range_m.x();
+        op.y_m = (2 * Uniform01(g) - 1) * p.packed_half_range_m.y();
+        op.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
+        const PlacedBox b = Place(f, op.x_m, op.y_m, op.yaw_rad);
+        if (!InsidePlatform(b, platform_half)) continue;
+        placed = std::none_of(boxes.begin(), boxes.end(), [&](const PlacedBox& o) { return Overlap(b, o, p.packed_gap_m); });
+        if (placed) boxes.push_back(b);
+      }
+      if (!placed) {
+        ok = false;
+        break;
+      }
+      out.push_back(op);
+    }
+    if (ok) return out;
+  }
+  return std::nullopt;
+}
+
+// A free object's joint: qpos and dof addresses.
+std::pair<int, int> FreeJointOf(const Scene& scene, int i) {
+  const mjModel* m = scene.model();
+  const int body = scene.object_body(i);
+  assert(m->body_jntnum[body] == 1 && m->jnt_type[m->body_jntadr[body]] == mjJNT_FREE);
+  const int j = m->body_jntadr[body];
+  return {m->jnt_qposadr[j], m->jnt_dofadr[j]};
+}
+
+void SetObjectPose(Scene& scene, int i, const Isometry3d& X_BO) {
+  const auto [q, v] = FreeJointOf(scene, i);
+  mjData* d = scene.data();
+  const Eigen::Quaterniond quat(X_BO.linear());
+  for (int k = 0; k < 3; ++k) d->qpos[q + k] = X_BO.translation()[k];
+  d->qpos[q + 3] = quat.w();
+  d->qpos[q + 4] = quat.x();
+  d->qpos[q + 5] = quat.y();
+  d->qpos[q + 6] = quat.z();
+  for (int k = 0; k < 6; ++k) d->qvel[v + k] = 0;
+}
+
+// A uniformly distributed rotation (Shoemake's method).
+Eigen::Matrix3d RandomRotation(std::mt19937& g) {
+  const double u1 = Uniform01(g), u2 = 2 * kPi * Uniform01(g), u3 = 2 * kPi * Uniform01(g);
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  return Eigen::Quaterniond(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3))
+      .normalized()
+      .toRotationMatrix();
+}
+
+bool BelowPlatform(const Scene& scene, int i) { return scene.ObjectCom(i).z() < scene.platform_top_z() - 0.005; }
+
+}  // namespace
+
+const char* ToString(ClutterSceneType type) { return type == ClutterSceneType::kPacked ? "packed" : "pile"; }
+
+ClutterSceneType ParseClutterSceneType(const std::string& name) {
+  if (name == "packed") return ClutterSceneType::kPacked;
+  if (name == "pile") return ClutterSceneType::kPile;
+  throw std::invalid_argument("unknown scene type '" + name + "' (expected packed or pile)");
+}
+
+const char* ToString(ClutterStop stop) {
+  switch (stop) {
+    case ClutterStop::kCleared:
+      return "cleared";
+    case ClutterStop::kFailures:
+      return "failures";
+    case ClutterStop::kStepLimit:
+      return "step_limit";
+    case ClutterStop::kNoGrasp:
+      return "no_grasp";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> ClutterObjectNames(double max_opening_m) {
+  std::vector<std::string> out;
+  for (const std::string& name : BuiltinObjectNames()) {
+    const Footprint f = FootprintOf(BuiltinObject(name));
+    if (2 * f.half_m.minCoeff() < max_opening_m - 0.01) out.push_back(name);
+  }
+  return out;
+}
+
+void ClutterParams::Validate() const {
+  GRASPKIT_CHECK_ARG(!objects.empty(), "clutter needs at least one object");
+  std::set<std::string> seen;
+  for (const std::string& o : objects) {
+    BuiltinObject(o);
+    GRASPKIT_CHECK_ARG(seen.insert(o).second, "object '", o, "' is listed twice (each object is in a scene once)");
+  }
+  GRASPKIT_CHECK_ARG(objects_per_scene >= 1, "objects per scene must be >= 1, got ", objects_per_scene);
+  GRASPKIT_CHECK_ARG(objects_per_scene <= static_cast<int>(objects.size()), "objects per scene ", objects_per_scene,
+                     " is more than the ", objects.size(), " objects to draw from");
+  GRASPKIT_CHECK_ARG(rounds >= 1, "rounds must be >= 1, got ", rounds);
+  GRASPKIT_CHECK_ARG(max_steps >= 0, "max steps must be >= 0 (0: twice the objects), got ", max_steps);
+  GRASPKIT_CHECK_ARG(max_consecutive_failures >= 1, "max consecutive failures must be >= 1, got ",
+                     max_consecutive_failures);
+  const Vector2d platform_half = scene.platform.half_size_m;
+  GRASPKIT_CHECK_ARG(packed_half_range_m.allFinite() && packed_half_range_m.minCoeff() > 0 &&
+                         (packed_half_range_m - platform_half).maxCoeff() < 0,
+                     "packed half range must be > 0 and inside the platform, got (", packed_half_range_m.x(), ", ",
+                     packed_half_range_m.y(), ")");
+  GRASPKIT_CHECK_ARG(std::isfinite(packed_gap_m) && packed_gap_m >= 0, "packed gap must be >= 0, got ", packed_gap_m);
+  GRASPKIT_CHECK_ARG(std::isfinite(pile_half_range_m) && pile_half_range_m >= 0 &&
+                         pile_half_range_m < platform_half.minCoeff() / 2,
+                     "pile half range must be >= 0 and well inside the platform, got ", pile_half_range_m);
+  GRASPKIT_CHECK_ARG(std::isfinite(pile_drop_gap_m) && pile_drop_gap_m >= 0, "pile drop gap must be >= 0, got ",
+                     pile_drop_gap_m);
+  GRASPKIT_CHECK_ARG(std::isfinite(pile_settle_s) && pile_settle_s > 0, "pile settle time must be > 0, got ",
+                     pile_settle_s);
+  GRASPKIT_CHECK_ARG(std::isfinite(settle_s) && settle_s >= 0, "settle time must be >= 0, got ", settle_s);
+  trial.Validate();
+  if (scene_type == ClutterSceneType::kPacked) {
+    // Whether K objects fit at all: the largest K of the pool, many tries.
+    std::vector<std::string> largest = objects;
+    std::sort(largest.begin(), largest.end(), [](const std::string& a, const std::string& b) {
+      const Vector2d ha = FootprintOf(BuiltinObject(a)).half_m, hb = FootprintOf(BuiltinObject(b)).half_m;
+      return ha.prod() > hb.prod();
+    });
+    largest.resize(objects_per_scene);
+    std::mt19937 g = RoundGenerator(seed, -1, 7);
+    GRASPKIT_CHECK_ARG(PackedLayout(*this, largest, g, 200).has_value(), "objects per scene ", objects_per_scene,
+                       " do not fit side by side in the packed area (+-", packed_half_range_m.x(), " m x +-",
+                       packed_half_range_m.y(), " m, gap ", packed_gap_m, " m)");
+  }
+}
+
+std::vector<ObjectPlacement> ClutterLayout(const ClutterParams& p, int round) {
+  p.Validate();
+  const std::vector<std::string> names = DrawObjects(p, round);
+  std::mt19937 g = RoundGenerator(p.seed, round, 2);
+  if (p.scene_type == ClutterSceneType::kPacked) {
+    auto layout = PackedLayout(p, names, g, 200);
+    GRASPKIT_CHECK_DATA(layout.has_value(), "no packed layout of ", names.size(), " objects found for round ", round);
+    return *layout;
+  }
+  std::vector<ObjectPlacement> out;
+  for (const std::string& name : names) {
+    ObjectPlacement op;
+    op.model = BuiltinObject(name);
+    op.x_m = (2 * Uniform01(g) - 1) * p.pile_half_range_m;
+    op.y_m = (2 * Uniform01(g) - 1) * p.pile_half_range_m;
+    op.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
+    out.push_back(op);
+  }
+  return out;
+}
+
+std::vector<ClutterObject> SceneObjects(const Scene& scene) {
+  std::vector<ClutterObject> out;
+  for (int i = 0; i < scene.num_objects(); ++i) out.push_back({scene.object_name(i), scene.ObjectPose(i)});
+  return out;
+}
+
+std::unique_ptr<Scene> BuildSceneWithObjects(const SceneParams& cell, const std::vector<ClutterObject>& objects,
+                                             double settle_s) {
+  SceneParams sp = cell;
+  sp.objects.clear();
+  const Vector2d half = cell.platform.half_size_m * 0.9;
+  for (const ClutterObject& o : objects) {
+    // The MJCF placement only has to be valid; the free joint takes the real pose below.
+    ObjectPlacement op;
+    op.model = BuiltinObject(o.name);
+    const Vector3d p_PO = o.X_BO.translation() - cell.platform.p_BP;
+    op.x_m = std::clamp(p_PO.x(), -half.x(), half.x());
+    op.y_m = std::clamp(p_PO.y(), -half.y(), half.y());
+    sp.objects.push_back(op);
+  }
+  auto scene = std::make_unique<Scene>(sp);
+  for (int i = 0; i < scene->num_objects(); ++i) SetObjectPose(*scene, i, objects[i].X_BO);
+  scene->Forward();
+  if (settle_s > 0) scene->Settle(settle_s);
+  return scene;
+}
+
+std::unique_ptr<Scene> BuildClutterScene(const ClutterParams& p, int round) {
+  const std::vector<ObjectPlacement> layout = ClutterLayout(p, round);
+  SceneParams sp = p.scene;
+  if (p.scene_type == ClutterSceneType::kPacked) {
+    sp.objects = layout;
+    auto scene = std::make_unique<Scene>(sp);
+    scene->Settle(p.settle_s);
+    std::vector<ClutterObject> kept;
+    for (int i = 0; i < scene->num_objects(); ++i) {
+      if (!BelowPlatform(*scene, i)) kept.push_back({scene->object_name(i), scene->ObjectPose(i)});
+    }
+    if (static_cast<int>(kept.size()) == scene->num_objects()) return scene;
+    return BuildSceneWithObjects(p.scene, kept, 0.0);
+  }
+  // The pile: drop one object after the other on top of those already there.
+  std::mt19937 g = RoundGenerator(p.seed, round, 3);
+  std::vector<ClutterObject> settled;
+  for (const ObjectPlacement& op : layout) {
+    double top = p.scene.platform.p_BP.z();
+    for (const ClutterObject& o : settled) top = std::max(top, o.X_BO.translation().z() + BoundingRadius(BuiltinObject(o.name)));
+    ClutterObject drop;
+    drop.name = op.model.name;
+    drop.X_BO.linear() = RandomRotation(g);
+    drop.X_BO.translation() = p.scene.platform.p_BP + Vector3d(op.x_m, op.y_m, 0);
+    drop.X_BO.translation().z() = top + BoundingRadius(op.model) + p.pile_drop_gap_m;
+    std::vector<ClutterObject> now = settled;
+    now.push_back(drop);
+    auto scene = BuildSceneWithObjects(p.scene, now, p.pile_settle_s);
+    settled.clear();
+    for (int i = 0; i < scene->num_objects(); ++i) {
+      if (!BelowPlatform(*scene, i)) settled.push_back({scene->object_name(i), scene->ObjectPose(i)});
+    }
+  }
+  return BuildSceneWithObjects(p.scene, settled, p.settle_s);
+}
+
+ClutterPlanner MakeOracleClutterPlanner() {
+  return [](const Scene& scene, const RenderedFrame& frame) {
+    (void)frame;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::pair<double, ClutterCandidate>> scored;
+    std::string failure;
+    for (int i = 0; i < scene.num_objects(); ++i) {
+      try {
+        const GraspCandidate c = OracleGrasp(scene, i);
+        ClutterCandidate cc;
+        cc.object = i;
+        cc.grasp = c.grasp;
+        cc.grasp.score = scene.ObjectCom(i).z();
+        cc.pose = GraspToBaseAtDepth(c.grasp, *c.depth_m, scene.camera(), scene.X_BC());
+        scored.emplace_back(cc.grasp.score, cc);
+      } catch (const DataError& e) {
+        failure = e.what();
+      }
+    }
+    std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    ClutterProposal p;
+    for (auto& s : scored) p.ranked.push_back(s.second);
+    if (p.ranked.empty()) p.failure = failure.empty() ? "no object in view" : failure;
+    p.planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return p;
+  };
+}
+
+ClutterStepResult ClutterStep(Scene& scene, const ClutterPlanner& planner, const GraspTrialParams& trial,
+                              const TrialObserver& observer) {
+  GRASPKIT_CHECK_ARG(scene.num_objects() >= 1, "a clutter step needs a scene with objects");
+  GRASPKIT_CHECK_ARG(static_cast<bool>(planner), "a clutter step needs a planner");
+  GraspTrialParams tp = trial;
+  tp.lift = true;
+  tp.Validate();
+  ClutterStepResult r;
+  {
+    Renderer renderer(scene);
+    r.frame = renderer.Render(scene);
+  }
+  try {
+    r.proposal = planner(scene, r.frame);
+  } catch (const DataError& e) {
+    r.proposal = {};
+    r.proposal.failure = e.what();
+  }
+  if (r.proposal.ranked.empty()) {
+    if (r.proposal.failure.empty()) r.proposal.failure = "the planner found no grasp";
+    return r;
+  }
+  const ClutterCandidate& best = r.proposal.ranked.front();
+  r.target = best.object >= 0 && best.object < scene.num_objects() ? best.object : -1;
+  std::vector<double> z0(scene.num_objects());
+  for (int i = 0; i < scene.num_objects(); ++i) z0[i] = scene.ObjectCom(i).z();
+  r.executed = true;
+  r.trial = RunGraspTrial(scene, r.target >= 0 ? r.target : 0, best.pose, tp, observer);
+  for (int i = 0; i < scene.num_objects(); ++i) {
+    if (scene.ObjectCom(i).z() - z0[i] >= tp.success_lift_m) {
+      r.lifted.push_back(i);
+    } else if (BelowPlatform(scene, i)) {
+      r.fell_off.push_back(i);
+    }
+  }
+  return r;
+}
+
+ClutterSummary ClutterResult::Summarize(const std::string& variant) const {
+  ClutterSummary s;
+  for (const ClutterRound& r : rounds) {
+    if (r.variant != variant) continue;
+    ++s.rounds;
+    s.grasps += r.grasps;
+    s.successes += r.successes;
+    s.objects += static_cast<int>(r.objects.size());
+    s.removed += r.removed;
+    for (const ClutterStepRecord& st : r.steps) {
+      s.planning_ms_total += st.planning_ms;
+      ++s.planning_calls;
+    }
+  }
+  return s;
+}
+
+ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::string>& variants,
+                         const std::map<std::string, ClutterPlanner>& planners) {
+  params.Validate();
+  GRASPKIT_CHECK_ARG(!variants.empty(), "clutter needs at least one planner");
+  for (const std::string& v : variants) {
+    const auto it = planners.find(v);
+    GRASPKIT_CHECK_ARG(it != planners.end() && it->second, "no planner for variant '", v, "'");
+  }
+  const auto wall0 = std::chrono::steady_clock::now();
+  ClutterResult result;
+  result.variants = variants;
+  for (const std::string& v : variants) {
+    const ClutterPlanner& planner = planners.at(v);
+    for (int round = 0; round < params.rounds; ++round) {
+      ClutterRound rr;
+      rr.round = round;
+      rr.variant = v;
+      std::unique_ptr<Scene> scene = BuildClutterScene(params, round);
+      for (int i = 0; i < scene->num_objects(); ++i) rr.objects.push_back(scene->object_name(i));
+      int failures_in_a_row = 0;
+      rr.stop = ClutterStop::kStepLimit;
+      for (int step = 0;; ++step) {
+        if (scene->num_objects() == 0) {
+          rr.stop = ClutterStop::kCleared;
+          break;
+        }
+        if (failures_in_a_row >= params.max_consecutive_failures) {
+          rr.stop = ClutterStop::kFailures;
+          break;
+        }
+        if (step >= params.step_limit()) {
+          rr.stop = ClutterStop::kStepLimit;
+          break;
+        }
+        const ClutterStepResult s = ClutterStep(*scene, planner, params.trial);
+        ClutterStepRecord rec;
+        rec.step = step;
+        rec.executed = s.executed;
+        rec.planning_ms = s.proposal.planning_ms;
+        if (!s.executed) {
+          rec.message = s.proposal.failure;
+          rr.steps.push_back(rec);
+          rr.stop = ClutterStop::kNoGrasp;
+          break;
+        }
+        if (s.target >= 0) rec.target = scene->object_name(s.target);
+        for (int i : s.lifted) rec.lifted.push_back(scene->object_name(i));
+        for (int i : s.fell_off) rec.fell_off.push_back(scene->object_name(i));
+        // RunGraspTrial judged the target (object 0 for a grasp centred on the background); what
+        // counts is whether anything came up.
+        rec.outcome = s.trial.outcome;
+        rec.message = s.trial.message;
+        if (s.success()) {
+          rec.outcome = TrialOutcome::kSuccess;
+          rec.message = s.target >= 0 && s.lifted.front() == s.target ? "" : "lifted " + rec.lifted.front();
+        } else if (s.target < 0 && s.trial.outcome != TrialOutcome::kUnreachable) {
+          rec.outcome = TrialOutcome::kMissed;
+          rec.message = "the grasp centre lay on no object and nothing came up";
+        }
+        rec.peak_abs_mz_nm = ZTorqueStats(s.trial.log, s.trial.close_start_s).peak_abs_mz_nm;
+        rr.steps.push_back(rec);
+        ++rr.grasps;
+        if (s.success()) {
+          ++rr.successes;
+          rr.removed += static_cast<int>(s.lifted.size());
+          failures_in_a_row = 0;
+        } else {
+          ++failures_in_a_row;
+        }
+        // The next scene: what stayed on the platform, where it is now.
+        std::vector<ClutterObject> rest;
+        const std::vector<ClutterObject> all = SceneObjects(*scene);
+        for (int i = 0; i < scene->num_objects(); ++i) {
+          const bool gone = std::count(s.lifted.begin(), s.lifted.end(), i) > 0 ||
+                            std::count(s.fell_off.begin(), s.fell_off.end(), i) > 0;
+          if (!gone) rest.push_back(all[i]);
+        }
+        scene = BuildSceneWithObjects(params.scene, rest, params.settle_s);
+      }
+      result.rounds.push_back(std::move(rr));
+    }
+  }
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return result;
+}
+
+std::string FormatClutterReport(const ClutterParams& p, const ClutterResult& r) {
+  std::string out;
+  Appendf(&out, "graspkit sim clutter: %s scenes, %d objects each, %d round(s) (seed %u), step limit %d, %s\n",
+          ToString(p.scene_type), p.objects_per_scene, p.rounds, p.seed, p.step_limit(), DescribeCell(p.scene).c_str());
+  Appendf(&out, "%-8s %7s %9s %9s %10s %12s   %s\n", "variant", "grasps", "success", "cleared", "ms/grasp", "objects",
+          "rounds ended");
+  for (const std::string& v : r.variants) {
+    const ClutterSummary s = r.Summarize(v);
+    std::map<std::string, int> ends;
+    for (const ClutterRound& rr : r.rounds) {
+      if (rr.variant == v) ++ends[ToString(rr.stop)];
+    }
+    std::string ended;
+    for (const auto& [why, n] : ends) Appendf(&ended, "%s%s %d", ended.empty() ? "" : ", ", why.c_str(), n);
+    Appendf(&out, "%-8s %7d %8.1f%% %8.1f%% %10.1f %5d/%-6d   %s\n", v.c_str(), s.grasps, 100 * s.success_rate(),
+            s.percent_cleared(), s.ms_per_grasp(), s.removed, s.objects, ended.c_str());
+  }
+  Appendf(&out, "(success: grasps that lifted an object; cleared: objects removed of those placed; wall %.1f s)\n",
+          r.wall_time_s);
+  return out;
+}
+
+nlohmann::json ClutterJson(const ClutterParams& p, const ClutterResult& r) {
+  nlohmann::json variants = nlohmann::json::object(), rounds = nlohmann::json::array();
+  for (const std::string& v : r.variants) {
+    const ClutterSummary s = r.Summarize(v);
+    variants[v] = {{"grasps", s.grasps},
+                   {"successes", s.successes},
+                   {"success_rate", s.success_rate()},
+                   {"percent_cleared", s.percent_cleared()},
+                   {"ms_per_grasp", s.ms_per_grasp()},
+                   {"objects", s.objects},
+                   {"removed", s.removed}};
+  }
+  for (const ClutterRound& rr : r.rounds) {
+    nlohmann::json steps = nlohmann::json::array();
+    for (const ClutterStepRecord& st : rr.steps) {
+      steps.push_back({{"step", st.step},
+                       {"executed", st.executed},
+                       {"target", st.target.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.target)},
+                       {"lifted", st.lifted},
+                       {"fell_off", st.fell_off},
+                       {"outcome", st.executed ? nlohmann::json(ToString(st.outcome)) : nlohmann::json(nullptr)},
+                       {"message", st.message},
+                       {"planning_ms", st.planning_ms},
+                       {"peak_abs_mz_nm", st.peak_abs_mz_nm}});
+    }
+    rounds.push_back({{"variant", rr.variant},
+                      {"round", rr.round},
+                      {"objects", rr.objects},
+                      {"grasps", rr.grasps},
+                      {"successes", rr.successes},
+                      {"removed", rr.removed},
+                      {"stop", ToString(rr.stop)},
+                      {"steps", steps}});
+  }
+  return {{"scenes", ToString(p.scene_type)},
+          {"rounds", p.rounds},
+          {"objects_per_scene", p.objects_per_scene},
+          {"seed", p.seed},
+          {"max_steps", p.step_limit()},
+          {"variants", variants},
+          {"per_round", rounds},
+          {"wall_time_s", r.wall_time_s}};
+}
+
+}  // namespace graspkit::sim

@@ -1,0 +1,71 @@
+#include "graspkit/sim_detector/clutter_pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "graspkit/sim_detector/frame_image.h"
+
+namespace graspkit::sim {
+
+PipelineParams PipelineParamsForScene(const Scene& scene, const GraspTrialParams& trial, PipelineParams base) {
+  base.plan.approach_height_m = trial.approach_height_m;
+  base.plan.grasp_depth_m = trial.grasp_depth_m;
+  base.plan.table_z_m = scene.platform_top_z();
+  base.plan.fingertip_clearance_m = trial.fingertip_clearance_m;
+  base.plan.tcp_to_fingertip_m = scene.tcp_to_fingertip_m();
+  base.plan.motion = trial.motion;
+  return base;
+}
+
+PipelineInput PipelineInputOf(const Scene& scene, const RenderedFrame& frame, bool rendered_labels) {
+  PipelineInput in;
+  in.bgr = BgrImageOf(frame);
+  in.depth = DepthImageOf(frame);
+  in.camera = scene.camera();
+  in.X_BC = scene.X_BC();
+  in.robot = scene.robot();
+  in.q_current = scene.ArmPositions();
+  if (rendered_labels) {
+    cv::Mat labels = LabelImageOf(frame);
+    labels.setTo(0, labels == 255);  // the robot is no object
+    in.object_labels = labels;
+  }
+  return in;
+}
+
+ClutterProposal ProposalFromPipeline(const PipelineResult& result, const RenderedFrame& frame) {
+  ClutterProposal p;
+  p.planning_ms = result.total_ms;
+  std::string failure;
+  for (const ObjectGrasp& o : result.objects) {
+    if (!o) {
+      if (failure.empty()) failure = std::string(ToString(o.status)) + (o.reason.empty() ? "" : ": " + o.reason);
+      continue;
+    }
+    ClutterCandidate c;
+    c.grasp = *o.grasp;
+    c.pose = *o.pose;
+    const int u = static_cast<int>(std::lround(c.grasp.x)), v = static_cast<int>(std::lround(c.grasp.y));
+    if (u >= 0 && v >= 0 && u < frame.width && v < frame.height) {
+      const int label = frame.segmentation[static_cast<size_t>(v) * frame.width + u];
+      if (label >= 1 && label != 255) c.object = label - 1;
+    }
+    p.ranked.push_back(c);
+  }
+  std::stable_sort(p.ranked.begin(), p.ranked.end(),
+                   [](const ClutterCandidate& a, const ClutterCandidate& b) { return a.grasp.score > b.grasp.score; });
+  if (p.ranked.empty()) p.failure = result.objects.empty() ? "the pipeline found no object" : failure;
+  return p;
+}
+
+ClutterPlanner MakePipelineClutterPlanner(GraspPipeline& pipeline, bool rendered_labels,
+                                          std::shared_ptr<PipelineResult> last) {
+  return [&pipeline, rendered_labels, last](const Scene& scene, const RenderedFrame& frame) {
+    PipelineResult r = pipeline.Run(PipelineInputOf(scene, frame, rendered_labels));
+    ClutterProposal p = ProposalFromPipeline(r, frame);
+    if (last) *last = std::move(r);
+    return p;
+  };
+}
+
+}  // namespace graspkit::sim

@@ -1,0 +1,101 @@
+// graspkit demo: the whole loop on the built-in scene (simulated objects → pipeline → the best
+// grasp executed), on the user's own image, and the box demo behind --box. Runs with a tiny model
+// the suite trains for itself in a few seconds; skips without the detector or the sim layer.
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/cli_util.h"
+#include "test_util.h"
+
+namespace graspkit::test {
+namespace {
+namespace fs = std::filesystem;
+
+class DemoCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (RunGraspkit("train --print-config").out.find("\"model\"") == std::string::npos) {
+      GTEST_SKIP() << "built without the detector";
+    }
+    if (RunGraspkit("sim --help").out.find("clutter") == std::string::npos) GTEST_SKIP() << "built without the sim layer";
+  }
+  // A tiny stage-1 model trained for a few steps, once for the suite.
+  static std::string TinyModel() {
+    static TempDir dir;
+    static std::string model;
+    if (model.empty()) {
+      for (int id = 100; id < 104; ++id) WriteSample(dir.path(), id, true);
+      const std::string out = (dir.path() / "tiny.pt").string();
+      const RunResult r = RunGraspkit("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
+                                      " --epochs 1 --seg-channels 0 --center-channels 0 --width 0.125 --channels 16"
+                                      " --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 -q");
+      EXPECT_EQ(r.code, 0) << r.err;
+      model = out;
+    }
+    return model;
+  }
+  TempDir tmp_;
+};
+
+TEST_F(DemoCli, TheWholeLoopWritesItsReportAndFiles) {
+  const fs::path out = tmp_.path() / "out";
+  const RunResult r = RunGraspkit("demo --model " + Quote(TinyModel()) + " --objects 2 --threads 1 -o " +
+                                  Quote(out.string()) + " --json");
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  ASSERT_TRUE(j.contains("objects"));
+  ASSERT_TRUE(j.contains("executed"));
+  ASSERT_TRUE(j.contains("files"));
+  ASSERT_TRUE(j["objects"].is_array());
+  for (const nlohmann::json& o : j["objects"]) {
+    for (const char* key : {"status", "grasp", "theta1_deg", "theta2_deg", "fused", "joints_rad", "scene_object"})
+      EXPECT_TRUE(o.contains(key)) << key << " in " << o.dump();
+  }
+  if (!j["executed"].is_null()) {
+    for (const char* key : {"object", "lifted", "peak_abs_mz_nm"}) EXPECT_TRUE(j["executed"].contains(key)) << key;
+    EXPECT_TRUE(j["executed"]["lifted"].is_boolean());
+  }
+  EXPECT_EQ(j["scene_objects"].size(), 2u);
+  ASSERT_GE(j["files"].size(), 2u);
+  for (const nlohmann::json& f : j["files"]) EXPECT_GT(fs::file_size(f.get<std::string>()), 1000u) << f;
+  EXPECT_TRUE(fs::exists(out / "grasps.png"));
+  EXPECT_TRUE(fs::exists(out / "scene.png"));
+}
+
+TEST_F(DemoCli, OwnImageStopsAtTheJoints) {
+  // The box demo's frame as the user's image.
+  const RunResult box = RunGraspkit("demo --reference -o " + Quote(tmp_.path().string()));
+  ASSERT_EQ(box.code, 0) << box.err;
+  const auto in = [&](const char* name) { return Quote((tmp_.path() / name).string()); };
+  const fs::path out = tmp_.path() / "own";
+  const RunResult r = RunGraspkit("demo --model " + Quote(TinyModel()) + " --rgb " + in("r.png") + " --depth " +
+                                  in("d.tiff") + " --camera " + in("camera.json") + " --hand-eye " + in("X_BC.json") +
+                                  " --threads 1 -o " + Quote(out.string()) + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_TRUE(j["executed"].is_null());
+  EXPECT_EQ(j["objects"].size(), 1u);  // a stage-1 model: the whole image is one object
+  EXPECT_TRUE(fs::exists(out / "grasps.png"));
+}
+
+TEST_F(DemoCli, BoxDemoStaysReachable) {
+  const RunResult r = RunGraspkit("demo --box --reference --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["grasp_source"], "reference");
+}
+
+TEST_F(DemoCli, MissingModelNamesThePath) {
+  const fs::path missing = tmp_.path() / "no" / "model.pt";
+  const fs::path out = tmp_.path() / "never";
+  ExpectOneLineError(RunGraspkit("demo --model " + Quote(missing.string()) + " -o " + Quote(out.string())), 1,
+                     missing.string());
+  EXPECT_FALSE(fs::exists(out));  // checked before anything is written
+  ExpectOneLineError(RunGraspkit("demo --rgb x.png"), 2, "--depth");
+  ExpectOneLineError(RunGraspkit("demo --box --objects 3"), 2, "--objects");
+}
+
+}  // namespace
+}  // namespace graspkit::test

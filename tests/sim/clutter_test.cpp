@@ -1,0 +1,182 @@
+#include "graspkit/sim_detector/clutter.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "error_of.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/grasp_pose.h"
+#include "graspkit/sim/renderer.h"
+
+namespace graspkit::sim {
+namespace {
+
+using test::ErrorOf;
+
+bool HaveEgl() {
+  try {
+    Scene scene(SceneParams{});
+    Renderer renderer(scene);
+    return true;
+  } catch (const DataError& e) {
+    if (std::string(e.what()).find("EGL") != std::string::npos) return false;
+    throw;
+  }
+}
+
+class Clutter : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static const bool egl = HaveEgl();
+    if (!egl) GTEST_SKIP() << "no headless EGL/OpenGL here";
+  }
+};
+
+ClutterParams Small(int k) {
+  ClutterParams p;
+  p.objects = {"glasses_case", "mouse", "shampoo"};
+  p.objects_per_scene = k;
+  p.rounds = 1;
+  p.seed = 4;
+  return p;
+}
+
+// A grasp at the platform corner farthest from the objects: closes on nothing.
+ClutterPlanner EmptyCornerPlanner() {
+  return [](const Scene& scene, const RenderedFrame&) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int i = 0; i < scene.num_objects(); ++i) mean += scene.ObjectCom(i) / scene.num_objects();
+    const Eigen::Vector3d p_BP = scene.params().platform.p_BP;
+    const Eigen::Vector3d corner =
+        p_BP + Eigen::Vector3d(mean.x() > p_BP.x() ? -0.18 : 0.18, mean.y() > p_BP.y() ? -0.14 : 0.14, 0);
+    const Eigen::Vector3d p_C = scene.X_BC().inverse() * corner;
+    const CameraIntrinsics& K = scene.camera();
+    ClutterCandidate c;
+    c.grasp.x = K.fx * p_C.x() / p_C.z() + K.cx;
+    c.grasp.y = K.fy * p_C.y() / p_C.z() + K.cy;
+    c.grasp.w = 40;
+    c.grasp.h = 20;
+    c.grasp.score = 1;
+    c.pose = GraspToBaseAtDepth(c.grasp, p_C.z(), K, scene.X_BC());
+    ClutterProposal out;
+    out.ranked.push_back(c);
+    return out;
+  };
+}
+
+TEST(ClutterParams, NamesTheBadValue) {
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([] { ParseClutterSceneType("heap"); }),
+            "unknown scene type 'heap' (expected packed or pile)");
+  ClutterParams p = Small(2);
+  p.objects_per_scene = 0;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { p.Validate(); }).find("got 0"), std::string::npos);
+  p.objects_per_scene = 4;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { p.Validate(); }).find("more than the 3 objects"), std::string::npos);
+  p = Small(2);
+  p.objects = {"mouse", "hamer"};
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { p.Validate(); }).find("'hamer'"), std::string::npos);
+  p.objects = {"mouse", "mouse"};
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { p.Validate(); }).find("twice"), std::string::npos);
+  p = Small(3);
+  p.packed_half_range_m = {0.03, 0.03};
+  p.packed_gap_m = 0.1;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { p.Validate(); }).find("do not fit"), std::string::npos);
+}
+
+TEST(ClutterParams, DefaultPoolIsEveryBuiltinThatFitsTheGripper) {
+  const std::vector<std::string> fit = ClutterObjectNames();
+  EXPECT_FALSE(fit.empty());
+  for (const std::string& n : fit) EXPECT_NO_THROW(BuiltinObject(n));
+  // A gripper opening 3 cm cannot close across a glasses case (6 cm wide).
+  const std::vector<std::string> narrow = ClutterObjectNames(0.03);
+  EXPECT_EQ(std::count(narrow.begin(), narrow.end(), "glasses_case"), 0);
+}
+
+TEST(ClutterLayout, PackedIsSeededAndSeparated) {
+  ClutterParams p = Small(3);
+  const auto a = ClutterLayout(p, 2), b = ClutterLayout(p, 2), c = ClutterLayout(p, 3);
+  ASSERT_EQ(a.size(), 3u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].model.name, b[i].model.name);
+    EXPECT_EQ(a[i].x_m, b[i].x_m);
+    EXPECT_EQ(a[i].yaw_rad, b[i].yaw_rad);
+  }
+  EXPECT_NE(a[0].x_m, c[0].x_m);
+}
+
+TEST_F(Clutter, ThePileSettlesOnThePlatform) {
+  ClutterParams p = Small(3);
+  p.scene_type = ClutterSceneType::kPile;
+  const auto scene = BuildClutterScene(p, 0);
+  EXPECT_GE(scene->num_objects(), 2);
+  for (int i = 0; i < scene->num_objects(); ++i) {
+    EXPECT_GT(scene->ObjectCom(i).z(), scene->platform_top_z()) << scene->object_name(i);
+    EXPECT_LT(scene->ObjectCom(i).z(), scene->platform_top_z() + 0.2) << scene->object_name(i);
+  }
+}
+
+TEST_F(Clutter, OracleClearsTheTable) {
+  const ClutterParams p = Small(2);
+  const ClutterResult r = RunClutter(p, {"oracle"}, {{"oracle", MakeOracleClutterPlanner()}});
+  ASSERT_EQ(r.rounds.size(), 1u);
+  EXPECT_EQ(r.rounds[0].stop, ClutterStop::kCleared);
+  EXPECT_EQ(r.rounds[0].removed, 2);
+  const ClutterSummary s = r.Summarize("oracle");
+  EXPECT_EQ(s.percent_cleared(), 100.0);
+  EXPECT_EQ(s.grasps, 2);
+  const nlohmann::json j = ClutterJson(p, r);
+  for (const char* key : {"grasps", "success_rate", "percent_cleared", "ms_per_grasp"})
+    EXPECT_TRUE(j["variants"]["oracle"].contains(key)) << key;
+  EXPECT_EQ(j["scenes"], "packed");
+  EXPECT_EQ(j["objects_per_scene"], 2);
+}
+
+TEST_F(Clutter, TwoFailuresInARowEndTheRound) {
+  ClutterParams p = Small(1);
+  p.max_steps = 5;
+  const ClutterResult r = RunClutter(p, {"corner"}, {{"corner", EmptyCornerPlanner()}});
+  ASSERT_EQ(r.rounds.size(), 1u);
+  EXPECT_EQ(r.rounds[0].stop, ClutterStop::kFailures);
+  EXPECT_EQ(r.rounds[0].grasps, 2);
+  EXPECT_EQ(r.rounds[0].successes, 0);
+  EXPECT_TRUE(r.rounds[0].steps[0].lifted.empty());
+}
+
+TEST_F(Clutter, TheStepLimitEndsTheRound) {
+  ClutterParams p = Small(1);
+  p.max_steps = 1;
+  const ClutterResult r = RunClutter(p, {"corner"}, {{"corner", EmptyCornerPlanner()}});
+  EXPECT_EQ(r.rounds[0].stop, ClutterStop::kStepLimit);
+  EXPECT_EQ(r.rounds[0].steps.size(), 1u);
+}
+
+TEST_F(Clutter, NoGraspEndsTheRound) {
+  const ClutterParams p = Small(1);
+  const ClutterPlanner none = [](const Scene&, const RenderedFrame&) -> ClutterProposal {
+    throw DataError("nothing seen");
+  };
+  const ClutterResult r = RunClutter(p, {"blind"}, {{"blind", none}});
+  EXPECT_EQ(r.rounds[0].stop, ClutterStop::kNoGrasp);
+  EXPECT_EQ(r.rounds[0].grasps, 0);
+  EXPECT_EQ(r.rounds[0].steps.at(0).message, "nothing seen");
+}
+
+TEST_F(Clutter, AStepReportsWhatCameUp) {
+  const ClutterParams p = Small(2);
+  auto scene = BuildClutterScene(p, 0);
+  const ClutterStepResult s = ClutterStep(*scene, MakeOracleClutterPlanner(), p.trial);
+  ASSERT_TRUE(s.executed);
+  EXPECT_EQ(s.frame.width, scene->camera().width);
+  ASSERT_EQ(s.lifted.size(), 1u);
+  EXPECT_EQ(s.lifted[0], s.target);
+  EXPECT_FALSE(s.trial.log.empty());
+}
+
+}  // namespace
+}  // namespace graspkit::sim
