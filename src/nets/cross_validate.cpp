@@ -127,9 +127,14 @@ nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const Model
   for (const char* key : {"max_minutes", "threads", "device", "checkpoint_every_iters", "monitor_every_epochs"}) {
     t.erase(key);
   }
+  // Keys added since a work folder was written match it while they keep the value their absence
+  // means (CheckFoldProtocol drops them on both sides).
+  EraseAbsentDefaultsOfTrain(t);
+  nlohmann::json m = ToJson(model);
+  EraseAbsentDefaultsOfModel(m);
   nlohmann::json test_ids = nlohmann::json::array();
   for (const Fold& f : folds) test_ids.push_back(f.test);
-  return {{"data", per_group},       {"model", ToJson(model)}, {"train", t},
+  return {{"data", per_group},       {"model", m}, {"train", t},
           {"split", ToString(split)}, {"folds", folds.size()},  {"test_ids", test_ids}};
 }
 

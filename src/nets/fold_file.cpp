@@ -6,9 +6,11 @@
 #include <system_error>
 
 #include "graspkit/config/strict_json.h"
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/rectangle_metric.h"
+#include "graspkit/nets/model_config.h"
 
 namespace graspkit::nets {
 
@@ -323,7 +325,9 @@ void CheckFoldProtocol(const fs::path& work, const nlohmann::json& protocol) {
     WriteFileAtomic(file, protocol.dump(2) + "\n");
     return;
   }
-  const nlohmann::json stored = ReadJson(file);
+  nlohmann::json stored = ReadJson(file);
+  if (stored.is_object() && stored.contains("model")) EraseAbsentDefaultsOfModel(stored["model"]);
+  if (stored.is_object() && stored.contains("train")) EraseAbsentDefaultsOfTrain(stored["train"]);
   if (stored == protocol) return;
   const JsonDifference d = JsonDifferences(stored, protocol).front();
   throw DataError("work folder " + work.string() + " holds folds of another protocol (" + d.key + ": " + d.AText() +

@@ -368,6 +368,20 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what
   return StructFromJson<TrainConfig>(j, what);
 }
 
+namespace {
+template <typename T>
+void EraseAbsentDefaults(nlohmann::json& j) {
+  if (!j.is_object()) return;
+  T c;
+  VisitOptionalFields(c, [&](const char* key, auto&, auto absent) {
+    if (j.contains(key) && j.at(key) == ValueToJson(absent)) j.erase(key);
+  });
+}
+}  // namespace
+
+void EraseAbsentDefaultsOfModel(nlohmann::json& model_json) { EraseAbsentDefaults<ModelConfig>(model_json); }
+void EraseAbsentDefaultsOfTrain(nlohmann::json& train_json) { EraseAbsentDefaults<TrainConfig>(train_json); }
+
 std::vector<std::string> ArchitectureDifferences(const ModelConfig& a, const ModelConfig& b) {
   nlohmann::json ja = nlohmann::json::object(), jb = nlohmann::json::object();
   ModelConfig ca = a, cb = b;

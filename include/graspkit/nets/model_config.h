@@ -189,6 +189,12 @@ AugmentConfig AugmentConfigFromJson(const nlohmann::json& j, const std::string& 
 nlohmann::json ToJson(const TrainConfig& c);
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what = "train config");
 
+/// Removes the optional keys (those older files may lack) whose value is what their absence means,
+/// from a model / train configuration's JSON: two records of the same configuration written before
+/// and after a key was added then compare equal (the fold protocol, nets/cross_validate.h).
+void EraseAbsentDefaultsOfModel(nlohmann::json& model_json);
+void EraseAbsentDefaultsOfTrain(nlohmann::json& train_json);
+
 /// The keys whose values differ between two model configurations that change the weights'
 /// shapes (architecture fields only), "key: a vs b" each; empty when they are compatible.
 std::vector<std::string> ArchitectureDifferences(const ModelConfig& a, const ModelConfig& b);
