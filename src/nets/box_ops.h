@@ -18,6 +18,8 @@ using BoxCoderWeights = std::array<double, 4>;
 
 /// IoU of every box in `a` (N×4) with every box in `b` (M×4) → N×M. Empty boxes give 0.
 torch::Tensor BoxIou(const torch::Tensor& a, const torch::Tensor& b);
+/// IoU of row i of `a` with row i of `b` (both N×4, x1 y1 x2 y2): N.
+torch::Tensor PairedBoxIou(const torch::Tensor& a, const torch::Tensor& b);
 
 /// Deltas (dx, dy, dw, dh) that move `reference` boxes onto `target` boxes (both K×4):
 /// dx = wx·(x_t − x_r)/w_r, dw = ww·log(w_t/w_r), and likewise for y, h (Ren et al. eq 2).

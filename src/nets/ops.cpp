@@ -39,6 +39,19 @@ torch::Tensor BgrImageToTensor(const cv::Mat& bgr, const PixelNormalization& nor
 
 // ---------------------------------------------------------------- boxes
 
+torch::Tensor PairedBoxIou(const torch::Tensor& a, const torch::Tensor& b) {
+  GRASPKIT_CHECK_ARG(a.dim() == 2 && a.size(1) == 4 && a.sizes() == b.sizes(),
+                     "PairedBoxIou: expected two N×4 boxes of one size, got ", a.sizes(), " and ", b.sizes());
+  const torch::Tensor lt = torch::max(a.narrow(1, 0, 2), b.narrow(1, 0, 2));
+  const torch::Tensor rb = torch::min(a.narrow(1, 2, 2), b.narrow(1, 2, 2));
+  const torch::Tensor wh = (rb - lt).clamp_min(0);
+  const torch::Tensor inter = wh.select(1, 0) * wh.select(1, 1);
+  const auto area = [](const torch::Tensor& x) {
+    return (x.select(1, 2) - x.select(1, 0)).clamp_min(0) * (x.select(1, 3) - x.select(1, 1)).clamp_min(0);
+  };
+  return inter / (area(a) + area(b) - inter).clamp_min(1e-6);
+}
+
 torch::Tensor BoxIou(const torch::Tensor& a, const torch::Tensor& b) {
   GRASPKIT_CHECK_ARG(a.dim() == 2 && a.size(1) == 4 && b.dim() == 2 && b.size(1) == 4,
                      "BoxIou: expected N×4 and M×4 boxes, got ", a.sizes(), " and ", b.sizes());
