@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Writes the fuzzers' seed corpora, one folder per target, from the built graspkit itself: the
-# camera and hand-eye files of `graspkit demo -o`, labels and a prediction file of a synthetic
+# camera and hand-eye files of `graspkit demo --box -o`, labels and a prediction file of a synthetic
 # Cornell folder, the configurations of `train --print-config`, the fold files and a tiny
 # checkpoint of a two-fold run of a tiny detector. Nothing is copied from a data set.
 #
@@ -22,7 +22,7 @@ for t in cornell_labels rotated_iou json_intrinsics json_hand_eye json_grasps mo
 done
 
 # camera.json, X_BC.json and r.png of the built-in scene (the reference grasp: no detector needed).
-"$G" demo --reference -o "$TMP/demo" > /dev/null
+"$G" demo --box --reference -o "$TMP/demo" > /dev/null
 cp "$TMP/demo/camera.json" "$OUT/json_intrinsics/camera.json"
 cp "$TMP/demo/X_BC.json" "$OUT/json_hand_eye/X_BC.json"
 python3 - "$TMP/demo" "$OUT" <<'PY'
