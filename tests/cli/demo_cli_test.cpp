@@ -21,15 +21,22 @@ class DemoCli : public ::testing::Test {
     }
     if (RunGraspkit("sim --help").out.find("clutter") == std::string::npos) GTEST_SKIP() << "built without the sim layer";
   }
-  // A tiny stage-1 model trained for a few steps, once for the suite.
+  // A tiny model with both stage-2 heads, trained a few steps on synthetic scenes (`graspkit
+  // synth`: rendered frames, their masks and verified labels), once for the suite; without EGL
+  // (no renderer) on Cornell-layout bar images instead.
   static std::string TinyModel() {
     static TempDir dir;
     static std::string model;
     if (model.empty()) {
-      for (int id = 100; id < 104; ++id) WriteSample(dir.path(), id, true);
+      const fs::path data = dir.path() / "synth";
+      const RunResult s = RunGraspkit("synth --n 2 --seed 1 --max-objects 2 --out " + Quote(data.string()) + " -q");
+      if (s.code != 0) {
+        fs::create_directories(data);
+        for (int id = 100; id < 104; ++id) WriteSample(data, id, true);
+      }
       const std::string out = (dir.path() / "tiny.pt").string();
-      const RunResult r = RunGraspkit("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
-                                      " --epochs 1 --seg-channels 0 --center-channels 0 --width 0.125 --channels 16"
+      const RunResult r = RunGraspkit("train --data " + Quote(data.string()) + " -o " + Quote(out) +
+                                      " --epochs 2 --seg-channels 8 --center-channels 8 --width 0.125 --channels 16"
                                       " --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 -q");
       EXPECT_EQ(r.code, 0) << r.err;
       model = out;
