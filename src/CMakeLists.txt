@@ -102,12 +102,13 @@ if(GRASPKIT_HAS_SIM)
 endif()
 
 # nets: the LibTorch grasp detector (Faster R-CNN + FPN/AFPN), its training and evaluation.
-# Only ops, layers, grasp_rcnn, detector and train include LibTorch (slow to compile). The
+# Only ops, layers, grasp_rcnn, detector, train and bench_train include LibTorch (slow to compile). The
 # public headers (include/graspkit/nets) include none; the LibTorch layer's headers are private
 # (src/nets/*.h), and so is LibTorch itself: consumers link it only at link time.
 if(GRASPKIT_HAS_NETS)
   graspkit_library(nets
     nets/bench_detect.cpp
+    nets/bench_train.cpp
     nets/compare_runs.cpp
     nets/cornell_images.cpp
     nets/cross_validate.cpp

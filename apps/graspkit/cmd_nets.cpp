@@ -17,6 +17,7 @@
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/core/stats.h"
 #include "graspkit/nets/bench_detect.h"
+#include "graspkit/nets/bench_train.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/model_lookup.h"
@@ -206,6 +207,44 @@ void RegisterBenchDetect(CLI::App& bench) {
   });
 }
 
+// ------------------------------------------------------------------ bench train
+
+void RegisterBenchTrain(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand(
+      "train", "Time a training step (forward, backward, SGD) per variant on a synthetic batch of 640x480 images");
+  struct Opts {
+    ModelFlags model;
+    std::string variants = "baseline,channels-last,bf16";
+    int iterations = 10, batch = 4, threads = 2;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  o->model.Add(cmd);
+  cmd->add_option("--iterations", o->iterations, "Timed steps of each variant (round-robin, after one warm-up each)")
+      ->check(IntRange(1, 10000));
+  cmd->add_option("--batch", o->batch, "Images per step")->check(PositiveInt());
+  cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
+  cmd->add_option("--variants", o->variants, "Comma-separated: baseline, channels-last, bf16 (CPU autocast)");
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    nets::TrainBenchParams params;
+    try {
+      params.variants = nets::ParseTrainBenchVariants(o->variants);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--variants: ") + e.what());
+    }
+    params.iterations = o->iterations;
+    params.batch = o->batch;
+    params.threads = o->threads;
+    const nets::TrainBenchResult r = nets::BenchTrain(o->model.Build(), params);
+    if (o->json) {
+      PrintJson(nets::BenchTrainJson(r));
+    } else {
+      std::printf("%s", nets::FormatBenchTrainReport(r).c_str());
+    }
+  });
+}
+
 #else  // built without GRASPKIT_WITH_NETS: the commands are there and say how to get them
 
 namespace {
@@ -221,6 +260,7 @@ void RegisterNets(CLI::App& app) {
 }
 
 void RegisterBenchDetect(CLI::App& bench) { RegisterUnbuilt(bench, "detect", "graspkit bench detect"); }
+void RegisterBenchTrain(CLI::App& bench) { RegisterUnbuilt(bench, "train", "graspkit bench train"); }
 
 #endif
 
