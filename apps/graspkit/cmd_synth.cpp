@@ -2,6 +2,7 @@
 // (graspkit::sim_detector, synth.h).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -72,8 +73,8 @@ nlohmann::json SummaryJson(const sim::SynthParams& p, const std::string& out, co
 
 void RegisterSynth(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth",
-                                 "Synthetic RGB-D scenes of the built-in objects with grasp labels verified "
-                                 "by a simulated lift, in Cornell's "
+                                 "Synthetic RGB-D scenes of the built-in objects (or of their YCB models, "
+                                 "--assets) with grasp labels verified by a simulated lift, in Cornell's "
                                  "layout");
   struct Opts {
     std::string out, objects = "all", assets;
@@ -92,7 +93,8 @@ void RegisterSynth(CLI::App& app) {
       ->required();
   cmd->add_option("--seed", o->seed, "Seed (default 1): the same seed and options give the same bytes")
       ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
-  cmd->add_option("--objects", o->objects, "all (default), table2, paper, or NAME,NAME,...");
+  cmd->add_option("--objects", o->objects,
+                  "all (default; with --assets the four with YCB models), table2, paper, or NAME,NAME,...");
   cmd->add_option("--max-objects", o->max_objects, "K: each scene holds 1..K objects (default 3)")
       ->check(IntRange(1, 254));
   cmd->add_option("--grasps-per-object", o->grasps,
@@ -101,34 +103,58 @@ void RegisterSynth(CLI::App& app) {
   cmd->add_option("--jobs", o->jobs,
                   "Scenes generated in parallel (threads, default 1; the output does not depend on it)")
       ->check(Threads());
-  cmd->add_option("--assets", o->assets, "YCB models (not supported yet)");
+  cmd->add_option("--assets", o->assets,
+                  "Scenes of the YCB models (banana, wrench, screwdriver, hammer) in the high-fidelity cell "
+                  "(Menagerie UR5e + Robotiq 2F-85) from this folder (shared/assets/mujoco)");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
-  cmd->callback([o] {
-    if (!o->assets.empty()) {
-      throw UsageError(
-          "--assets: synthetic scenes of the YCB models are not supported yet (built-in objects only)");
-    }
+  cmd->callback([o, cmd] {
     sim::SynthParams p;
     try {
       p.objects = sim::ObjectNamesFromSpec(o->objects);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--objects: ") + e.what());
     }
+    const bool ycb = !o->assets.empty();
+    int max_objects = o->max_objects;
+    if (ycb) {
+      std::string with_model;
+      for (const std::string& name : sim::BuiltinObjectNames())
+        if (sim::HasHighFidelityModel(name)) with_model += (with_model.empty() ? "" : ", ") + name;
+      if (o->objects == "all") {
+        p.objects.erase(
+            std::remove_if(p.objects.begin(), p.objects.end(),
+                           [](const std::string& name) { return !sim::HasHighFidelityModel(name); }),
+            p.objects.end());
+      }
+      for (const std::string& name : p.objects) {
+        if (!sim::HasHighFidelityModel(name)) {
+          throw UsageError("--objects: " + name + " has no YCB model (with --assets: " + with_model + ")");
+        }
+      }
+      std::error_code ec;
+      if (!fs::is_directory(o->assets, ec)) throw DataError("--assets: no such folder: " + o->assets);
+      p.scene.fidelity = sim::SceneFidelity::kHighFidelity;
+      p.scene.asset_dir = o->assets;
+      // Each YCB model is placed at most once a scene: the default K shrinks to the list.
+      if (cmd->count("--max-objects") == 0)
+        max_objects = std::min(max_objects, static_cast<int>(p.objects.size()));
+    }
     p.scenes = o->n;
     p.seed = o->seed;
     p.max_candidates = o->grasps;
     p.jobs = o->jobs;
     const int fit = sim::SynthMaxObjectsThatFit(p);
-    if (o->max_objects > fit) {
+    if (max_objects > fit) {
       char clearance[32];
       std::snprintf(clearance, sizeof clearance, "%g", 100 * p.clearance_m);
-      throw UsageError("--max-objects " + std::to_string(o->max_objects) + ": at most " +
-                       std::to_string(fit) + (fit == 1 ? " object" : " objects") + " of '" + o->objects +
-                       "'" + (fit == 1 ? " fits" : " fit") + " on the platform with " + clearance +
-                       " cm between them (in 9 of 10 random scenes)");
+      throw UsageError("--max-objects " + std::to_string(max_objects) + ": at most " + std::to_string(fit) +
+                       (fit == 1 ? " object" : " objects") + " of '" + o->objects + "'" +
+                       (fit == 1 ? " fits" : " fit") + " on the platform with " + clearance +
+                       " cm between them (in 9 of 10 random scenes" +
+                       (ycb ? "; each YCB model at most once a scene)" : ")"));
     }
-    p.max_objects = o->max_objects;
+    p.max_objects = max_objects;
     p.Validate();
     // Nothing already there is overwritten.
     std::error_code ec;

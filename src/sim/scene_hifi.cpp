@@ -183,3 +183,9 @@ std::string BuildHighFidelityXml(const SceneParams& p, const std::map<std::strin
 bool HasHighFidelityModel(const std::string& object) { return YcbFiles().count(object) > 0; }
 
 }  // namespace graspkit::sim::internal
+
+namespace graspkit::sim {
+
+bool HasHighFidelityModel(const std::string& name) { return internal::HasHighFidelityModel(name); }
+
+}  // namespace graspkit::sim

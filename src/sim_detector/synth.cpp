@@ -1,5 +1,7 @@
 #include "graspkit/sim_detector/synth.h"
 
+#include <mujoco/mujoco.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
@@ -55,10 +57,12 @@ enum Stream : std::uint32_t { kObjects = 1, kPlacement = 2, kLooks = 3, kFitChec
 
 // ------------------------------------------------------------------ footprints
 
-// The rectangle around an object's geoms seen from above, in its frame O.
+// The rectangle around an object's geoms seen from above, in its frame O: its axes turned by
+// yaw_O from O's (zero for the built-in objects).
 struct Footprint {
   Vector2d centre_O = Vector2d::Zero();
   Vector2d half = Vector2d::Zero();
+  double yaw_O = 0;
   double area() const { return 4 * half.x() * half.y(); }
 };
 
@@ -89,6 +93,55 @@ Footprint FootprintOf(const ObjectModel& m) {
   return {(lo + hi) / 2, (hi - lo) / 2};
 }
 
+// The footprint of object `name`'s YCB model: the extent of its mesh geoms in its frame O, from
+// the compiled high-fidelity scene (the scans keep their own origins, so the built-in twin's
+// footprint does not fit). Built once per model and folder in the process.
+Footprint YcbFootprint(const fs::path& asset_dir, const std::string& name) {
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, std::string>, Footprint> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto key = std::make_pair(asset_dir.string(), name);
+  if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  SceneParams cell;
+  cell.fidelity = SceneFidelity::kHighFidelity;
+  cell.asset_dir = asset_dir;
+  ObjectPlacement o;
+  o.model = BuiltinObject(name);
+  cell.objects = {o};
+  const Scene scene(cell);
+  const mjModel* m = scene.model();
+  const mjData* d = scene.data();
+  const Eigen::Isometry3d X_OB = scene.ObjectPose(0).inverse();
+  std::vector<cv::Point2f> points;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_type[g] != mjGEOM_MESH || scene.ObjectOfGeom(g) != 0) continue;
+    const int mesh = m->geom_dataid[g];
+    const Vector3d p_BG(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_BG(d->geom_xmat + 9 * g);
+    for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
+      const float* q = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
+      const Vector3d p_O = X_OB * (p_BG + R_BG * Vector3d(q[0], q[1], q[2]));
+      points.emplace_back(static_cast<float>(p_O.x()), static_cast<float>(p_O.y()));
+    }
+  }
+  GRASPKIT_CHECK_DATA(points.size() >= 3, "the YCB model of ", name, " in ", asset_dir.string(),
+                      " has no mesh");
+  // The scans lie at an angle in their frames: the least rectangle, not the axis-aligned one.
+  const cv::RotatedRect r = cv::minAreaRect(points);
+  Footprint f;
+  f.centre_O = Vector2d(r.center.x, r.center.y);
+  f.half = Vector2d(r.size.width, r.size.height) / 2;
+  f.yaw_O = DegToRad(r.angle);
+  return cache.emplace(key, f).first->second;
+}
+
+bool HighFidelity(const SynthParams& p) { return p.scene.fidelity == SceneFidelity::kHighFidelity; }
+
+// The footprint synth places object `name` by: its YCB model's in the high-fidelity cell.
+Footprint FootprintFor(const SynthParams& p, const std::string& name) {
+  return HighFidelity(p) ? YcbFootprint(p.scene.asset_dir, name) : FootprintOf(BuiltinObject(name));
+}
+
 // A footprint placed on the platform: centre and axes in P.
 struct PlacedBox {
   Vector2d centre;
@@ -100,6 +153,10 @@ PlacedBox Place(const Footprint& f, double x, double y, double yaw) {
   PlacedBox b;
   b.R << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
   b.centre = Vector2d(x, y) + b.R * f.centre_O;
+  if (f.yaw_O != 0) {
+    const double a = yaw + f.yaw_O;
+    b.R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  }
   b.half = f.half;
   return b;
 }
@@ -294,8 +351,8 @@ struct ObjectLabels {
 
 // The box, and up to M antipodal grasps across the object's mask: centres on runs across its
 // principal axis at evenly spread positions, each turned to the narrowest local section.
-ObjectLabels LabelObject(const SynthParams& p, const SceneParams& cell, const LabelImage& L, int k,
-                         const std::string& name) {
+ObjectLabels LabelObject(const SynthParams& p, const SceneParams& cell, double max_opening_m,
+                         const LabelImage& L, int k, const std::string& name) {
   ObjectLabels out;
   out.object.label = k + 1;
   out.object.name = name;
@@ -341,7 +398,7 @@ ObjectLabels LabelObject(const SynthParams& p, const SceneParams& cell, const La
   }
 
   const CameraIntrinsics& K = cell.camera;
-  const double max_px = 2.0 * cell.gripper.max_opening_m * K.fx / 0.3;  // generous: nearer than 0.3 m
+  const double max_px = 2.0 * max_opening_m * K.fx / 0.3;  // generous: nearer than 0.3 m
   std::vector<MaskGrasp> found;
   const int positions = std::max(8, 3 * p.max_candidates);
   for (int j = 0; j < positions; ++j) {
@@ -370,7 +427,7 @@ ObjectLabels LabelObject(const SynthParams& p, const SceneParams& cell, const La
     if (!std::isfinite(z) || z <= 0.05 || z >= 5.0) continue;
     const double px_per_m = K.fx / z;
     const double width_m = m.width_px / px_per_m;
-    if (width_m < p.min_width_m || width_m + p.opening_margin_m > cell.gripper.max_opening_m) continue;
+    if (width_m < p.min_width_m || width_m + p.opening_margin_m > max_opening_m) continue;
     Grasp g;
     g.x = m.centre.x();
     g.y = m.centre.y();
@@ -431,12 +488,26 @@ void SynthParams::Validate() const {
                      "opening margin must be in [0, 0.05] m, got ", opening_margin_m);
   GRASPKIT_CHECK_ARG(std::isfinite(min_width_m) && min_width_m >= 0 && min_width_m <= 0.05,
                      "least width must be in [0, 0.05] m, got ", min_width_m);
-  GRASPKIT_CHECK_ARG(
-      scene.fidelity == SceneFidelity::kPrimitive,
-      "synthetic scenes use the built-in objects only (high fidelity / YCB is not supported yet)");
+  if (HighFidelity(*this)) {
+    std::string with_model;
+    for (const std::string& o : BuiltinObjectNames())
+      if (HasHighFidelityModel(o)) with_model += (with_model.empty() ? "" : ", ") + o;
+    std::set<std::string> seen;
+    for (const std::string& o : objects) {
+      GRASPKIT_CHECK_ARG(HasHighFidelityModel(o), "object '", o,
+                         "' has no YCB model for the high-fidelity scene (those with one: ", with_model, ")");
+      GRASPKIT_CHECK_ARG(seen.insert(o).second, "object '", o,
+                         "' is listed twice (a YCB model is placed at most once a scene)");
+    }
+  }
   scene.Validate();
   trial.Validate();
   GRASPKIT_CHECK_ARG(max_objects >= 1, "objects a scene must be >= 1, got ", max_objects);
+  if (HighFidelity(*this)) {
+    GRASPKIT_CHECK_ARG(max_objects <= static_cast<int>(objects.size()), "objects a scene must be at most ",
+                       objects.size(), " with the YCB models (each placed at most once a scene), got ",
+                       max_objects);
+  }
   const int fit = SynthMaxObjectsThatFit(*this);
   GRASPKIT_CHECK_ARG(max_objects <= fit, "objects a scene must be at most ", fit, ", got ", max_objects,
                      ": no more of ", objects.size() == 1 ? objects[0] : std::string("these objects"),
@@ -447,13 +518,18 @@ void SynthParams::Validate() const {
 int SynthMaxObjectsThatFit(const SynthParams& p) {
   GRASPKIT_CHECK_ARG(!p.objects.empty(), "synth needs at least one object");
   std::map<std::string, Footprint> footprint;
-  for (const std::string& name : p.objects) footprint.emplace(name, FootprintOf(BuiltinObject(name)));
+  for (const std::string& name : p.objects) {
+    BuiltinObject(name);  // names an unknown one before any model is built
+    if (!footprint.count(name)) footprint.emplace(name, FootprintFor(p, name));
+  }
+  // A YCB model appears once a scene (its MJCF names are its own).
+  const int most = HighFidelity(p) ? static_cast<int>(p.objects.size()) : 254;
   // k fits when the sampler finds room for every object of at least 9 in 10 random scenes of k
   // objects drawn as synth draws them (largest placed first); a scene that finds none for one
   // leaves it out.
   constexpr int kDraws = 50, kMaxLabels = 254;
   int fits = 0;
-  for (int k = 1; k <= kMaxLabels; ++k) {
+  for (int k = 1; k <= std::min(kMaxLabels, most); ++k) {
     int ok = 0;
     for (int a = 0; a < kDraws; ++a) {
       Rng rng(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(k), kFitCheck);
@@ -533,7 +609,7 @@ DrawnScene DrawScene(const SynthParams& p, int index) {
   for (const std::string& n : names) {
     models.push_back(BuiltinObject(n));
     if (p.vary_colours) VaryColours(models.back(), looks);
-    fps.push_back(FootprintOf(models.back()));
+    fps.push_back(HighFidelity(p) ? FootprintFor(p, n) : FootprintOf(models.back()));
   }
   const std::vector<int> order = LargestFirst(fps, names);
   std::vector<Footprint> ordered;
@@ -581,8 +657,10 @@ SynthScene Generate(const SynthParams& p, int index) {
     s->Settle(p.settle_s);
     return s;
   };
+  double max_opening_m = 0;  // the cell's gripper: the 2F-85 opens 85 mm
   {
     std::unique_ptr<Scene> scene = settled();
+    max_opening_m = scene->max_opening_m();
     Renderer renderer(*scene);
     out.frame = renderer.Render(*scene);
     out.camera = scene->camera();
@@ -592,7 +670,7 @@ SynthScene Generate(const SynthParams& p, int index) {
   GraspTrialParams trial = p.trial;
   trial.lift = true;
   for (int k = 0; k < static_cast<int>(cell.objects.size()); ++k) {
-    ObjectLabels labels = LabelObject(p, cell, L, k, drawn.names[k]);
+    ObjectLabels labels = LabelObject(p, cell, max_opening_m, L, k, drawn.names[k]);
     out.objects.push_back(labels.object);
     for (const auto& [g, width_m] : labels.grasps) {
       SynthCandidate c;

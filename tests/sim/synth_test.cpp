@@ -263,6 +263,61 @@ TEST(SynthScenes, BadParametersNameTheValue) {
             std::string::npos);
 }
 
+// The high-fidelity cell takes only the objects with a YCB model, each once; checked before
+// any asset is read.
+TEST(SynthScenes, YcbScenesNameAnObjectWithoutAModel) {
+  SynthParams p = SmallSet();
+  p.scene.fidelity = SceneFidelity::kHighFidelity;
+  p.scene.asset_dir = "/nonexistent/assets/mujoco";
+  p.objects = {"banana", "mouse"};
+  const std::string msg = ErrorOf<std::invalid_argument>([&] { p.Validate(); });
+  EXPECT_NE(msg.find("object 'mouse' has no YCB model"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("screwdriver, banana, hammer, wrench"), std::string::npos) << msg;  // those with one
+  p.objects = {"banana", "banana"};
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { p.Validate(); }).find("listed twice"), std::string::npos);
+}
+
+// Scenes of the YCB models in the Menagerie UR5e + 2F-85 cell, from ../shared (skipped when
+// absent): masks, boxes and lift-verified labels, as for the built-in objects.
+TEST(SynthScenes, YcbScenesHaveMasksBoxesAndLiftedLabels) {
+  const fs::path assets = GRASPKIT_SHARED_DIR "/assets/mujoco";
+  if (!fs::exists(assets / "menagerie") || !fs::exists(assets / "ycb"))
+    GTEST_SKIP() << "no MuJoCo assets at " << assets;
+  if (!HaveEgl()) GTEST_SKIP() << "no headless EGL/OpenGL here";
+  SynthParams p = SmallSet();
+  p.seed = 1;
+  p.objects = {"banana", "hammer", "screwdriver", "wrench"};
+  p.scene.fidelity = SceneFidelity::kHighFidelity;
+  p.scene.asset_dir = assets;
+  test::TempDir dir;
+  const SynthSummary s = RunSynth(p, dir.path() / "set");
+  EXPECT_EQ(s.scenes, 2);
+  EXPECT_GT(s.positive, 0);
+  int positives = 0, negatives = 0;
+  const std::vector<CornellSample> samples = ScanCornell(dir.path() / "set");
+  ASSERT_EQ(samples.size(), 2u);
+  for (const CornellSample& sample : samples) {
+    const std::string stem = (dir.path() / "set" / sample.name).string();
+    const cv::Mat mask = cv::imread(stem + "mask.png", cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(mask.empty()) << stem;
+    const nlohmann::json objects = ReadJson(stem + "boxes.json")["objects"];
+    ASSERT_FALSE(objects.empty());
+    for (const auto& o : objects) {
+      const std::string name = o["name"];
+      EXPECT_TRUE(HasHighFidelityModel(name)) << name;
+      const int label = o["label"];
+      EXPECT_EQ(cv::countNonZero(mask == label), o["area_px"].get<int>()) << name;
+      EXPECT_GT(o["area_px"].get<int>(), 500) << name;  // seen whole, not a sliver
+      EXPECT_GT(o["box"]["w"].get<double>(), 0) << name;
+    }
+    const CornellLabels labels = LoadLabels(sample);
+    positives += static_cast<int>(labels.positive.size());
+    negatives += static_cast<int>(labels.negative.size());
+  }
+  EXPECT_EQ(positives, s.positive);
+  EXPECT_EQ(negatives, s.negative);
+}
+
 TEST(SynthScenes, NeverWritesIntoAFolderThatHoldsSomething) {
   test::TempDir dir;
   const fs::path keep = dir.path() / "notes.txt";

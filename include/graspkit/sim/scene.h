@@ -140,6 +140,10 @@ struct Wrench {
 /// @throws std::invalid_argument as SceneParams::Validate.
 std::string BuildSceneXml(const SceneParams& params);
 
+/// Whether the high-fidelity scene has a YCB model of built-in object `name` (banana, wrench,
+/// screwdriver, hammer: the paper's four); it builds any other from its primitives.
+bool HasHighFidelityModel(const std::string& name);
+
 /// One line naming the cell: "UR5 (DH capsules) + two-finger gripper", or the high-fidelity
 /// models' names.
 std::string DescribeCell(const SceneParams& params);

@@ -7,6 +7,10 @@
 /// Successes are the positive labels, failures the negatives, written in Cornell's flat layout
 /// (graspkit/data/cornell.h) so that every graspkit command reads the folder.
 ///
+/// With the high-fidelity cell (`scene.fidelity` = SceneFidelity::kHighFidelity) the scenes hold
+/// the objects' YCB models and the Menagerie UR5e + Robotiq 2F-85 execute the grasps; the
+/// candidates come from the rendered masks all the same.
+///
 /// Determinism: scene i depends on (seed, i) and the parameters only, never on the number of
 /// jobs or on the other scenes: the same parameters give the same bytes.
 
@@ -36,9 +40,11 @@ struct SynthParams {
   int scenes = 10;  ///< N. @pre in [1, kSynthLastId − first_id + 1].
   std::uint32_t seed = 1;
   /// The objects to draw from (built-in names). A scene holds each at most once while the list
-  /// lasts; beyond that, repeats (named NAME_n2, NAME_n3, ...). @pre not empty, every name built in.
+  /// lasts; beyond that, repeats (named NAME_n2, NAME_n3, ...). @pre not empty, every name built in;
+  /// with the high-fidelity cell, each one with a YCB model (HasHighFidelityModel) and listed once.
   std::vector<std::string> objects = BuiltinObjectNames();
-  /// K: a scene holds 1..K objects, uniformly. @pre in [1, SynthMaxObjectsThatFit(*this)].
+  /// K: a scene holds 1..K objects, uniformly. @pre in [1, SynthMaxObjectsThatFit(*this)], which
+  /// with the high-fidelity cell is at most objects.size() (a YCB model is placed once a scene).
   int max_objects = 3;
   /// M: at most this many grasp candidates an object are executed and labelled. @pre in [1, 50].
   int max_candidates = 6;
@@ -64,20 +70,26 @@ struct SynthParams {
   /// Narrower parts are not grasped (a screwdriver's tip, a wire). @pre in [0, 0.05].
   double min_width_m = 0.004;
 
-  /// The cell. Its objects, camera pose, colours and lighting are drawn per scene.
+  /// The cell. Its objects, camera pose, colours and lighting are drawn per scene. Primitive, or
+  /// high fidelity with `asset_dir` (shared/assets/mujoco): then objects are placed by their YCB
+  /// meshes' footprints and the colours drawn for the primitives go unused.
   SceneParams scene;
   /// How each candidate is executed (`lift` is forced on).
   GraspTrialParams trial;
 
   /// @throws std::invalid_argument naming the first bad field or unknown object (the message
-  ///   lists the built-in objects), or a K that does not fit.
+  ///   lists the built-in objects), an object without a YCB model in the high-fidelity cell (the
+  ///   message lists those with one), or a K that does not fit.
+  /// @throws DataError when the high-fidelity cell's assets cannot be loaded (names the path).
   void Validate() const;
 };
 
 /// The largest K for which the K largest footprints of `params.objects` (repeats included)
 /// can be placed in `area_half_m` with `clearance_m` between them by the placement sampler;
-/// at most 254 (the mask's labels). Ignores `params.max_objects`.
-/// @throws std::invalid_argument for an unknown object or an empty list.
+/// at most 254 (the mask's labels), and with the high-fidelity cell at most objects.size(), the
+/// footprints being the YCB meshes'. Ignores `params.max_objects`.
+/// @throws std::invalid_argument for an unknown object or an empty list; DataError when a YCB
+///   model cannot be loaded.
 int SynthMaxObjectsThatFit(const SynthParams& params);
 
 /// The rotated rectangle around an object's mask (OpenCV's minAreaRect), image pixels.
@@ -92,7 +104,7 @@ struct MaskBox {
 /// One object of a synthetic scene.
 struct SynthObject {
   int label = 0;     ///< Its value in the mask: object k of the scene is k + 1.
-  std::string name;  ///< The built-in object ("banana"), repeats included.
+  std::string name;  ///< The built-in object ("banana", its YCB model in high fidelity), repeats included.
   MaskBox box;       ///< Around its mask; all zero when it is not seen.
   long area_px = 0;  ///< Pixels of its mask.
 };
