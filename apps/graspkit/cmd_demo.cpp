@@ -145,11 +145,9 @@ void PlotExecutionTorque(const fs::path& png, const sim::GraspTrialResult& trial
 
 // The scene object under a grasp centre, or none.
 std::optional<std::string> ObjectUnder(const sim::Scene& scene, const sim::RenderedFrame& frame, const Grasp& g) {
-  const int u = static_cast<int>(std::lround(g.x)), v = static_cast<int>(std::lround(g.y));
-  if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) return std::nullopt;
-  const int label = frame.segmentation[static_cast<size_t>(v) * frame.width + u];
-  if (label < 1 || label == 255 || label > scene.num_objects()) return std::nullopt;
-  return scene.object_name(label - 1);
+  const int k = frame.ObjectAt(g.x, g.y);
+  if (k < 0 || k >= scene.num_objects()) return std::nullopt;
+  return scene.object_name(k);
 }
 
 // The built-in scene: several objects, the whole pipeline, the best grasp executed.

@@ -183,10 +183,7 @@ class DetectorSource final : public GraspSource {
 
 // Whether a grasp's rounded centre lies on label `object + 1` of the frame's segmentation.
 bool CentredOnObject(const Grasp& g, const RenderedFrame& frame, int object) {
-  if (!g.IsFinite()) return false;
-  const long u = std::lround(g.x), v = std::lround(g.y);
-  if (u < 0 || v < 0 || u >= frame.width || v >= frame.height) return false;
-  return frame.segmentation[static_cast<size_t>(v) * frame.width + u] == object + 1;
+  return g.IsFinite() && frame.ObjectAt(g.x, g.y) == object;
 }
 
 }  // namespace

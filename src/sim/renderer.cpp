@@ -4,6 +4,7 @@
 #include <EGL/eglext.h>
 #include <mujoco/mujoco.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -11,6 +12,16 @@
 #include "scene_internal.h"
 
 namespace graspkit::sim {
+
+int RenderedFrame::ObjectAt(double u, double v) const {
+  if (!std::isfinite(u) || !std::isfinite(v)) return -1;
+  const long col = std::lround(u), row = std::lround(v);
+  if (col < 0 || row < 0 || col >= width || row >= height) return -1;
+  const size_t i = static_cast<size_t>(row) * width + col;
+  if (i >= segmentation.size()) return -1;
+  const int label = segmentation[i];
+  return label >= 1 && label != 255 ? label - 1 : -1;
+}
 namespace {
 
 const char* EglErrorName(EGLint e) {

@@ -45,11 +45,7 @@ ClutterProposal ProposalFromPipeline(const PipelineResult& result, const Rendere
     ClutterCandidate c;
     c.grasp = *o.grasp;
     c.pose = *o.pose;
-    const int u = static_cast<int>(std::lround(c.grasp.x)), v = static_cast<int>(std::lround(c.grasp.y));
-    if (u >= 0 && v >= 0 && u < frame.width && v < frame.height) {
-      const int label = frame.segmentation[static_cast<size_t>(v) * frame.width + u];
-      if (label >= 1 && label != 255) c.object = label - 1;
-    }
+    c.object = frame.ObjectAt(c.grasp.x, c.grasp.y);
     p.ranked.push_back(c);
   }
   std::stable_sort(p.ranked.begin(), p.ranked.end(),

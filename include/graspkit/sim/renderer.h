@@ -27,6 +27,9 @@ struct RenderedFrame {
 
   /// A view of the depth for the camera module (graspkit/core/camera.h).
   DepthImageView depth_view() const { return {depth_m.data(), width, height, 0}; }
+  /// The scene object k whose label lies at the rounded pixel (u, v), or −1: background, the
+  /// robot, outside the frame or a non-finite coordinate.
+  int ObjectAt(double u, double v) const;
 };
 
 /// Renders a scene's overhead camera with the scene's intrinsics (SceneParams::camera).
