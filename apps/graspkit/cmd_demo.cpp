@@ -46,8 +46,6 @@ struct DemoOpts {
 
 #ifdef GRASPKIT_HAS_NETS
 
-nlohmann::json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
-
 std::string JointsText(const JointVector& q) {
   std::string s;
   for (int i = 0; i < 6; ++i) Appendf(&s, "%s%.1f", i ? " " : "", RadToDeg(q[i]));

@@ -31,8 +31,6 @@ Grasp ParseGraspArg(const std::string& text) {
   return g;
 }
 
-nlohmann::json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
-
 void PrintPoseText(const Grasp& g, const GripperPose& pose) {
   const Eigen::Vector3d& p = pose.X_BG.translation();
   const Eigen::Vector3d rpy = RpyFromRotation(pose.X_BG.linear());

@@ -15,6 +15,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/grasp.h"
+#include "graspkit/core/kinematics/robot_model.h"
 #include "graspkit/sim/scene.h"  // types only: no MuJoCo header
 #include "graspkit/vision/gnuplot.h"
 #include "graspkit/vision/image_io.h"
@@ -55,6 +56,8 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
+// Six joint angles as a JSON array (radians).
+nlohmann::json JointsJson(const JointVector& q);
 
 // CLI11 checks. CLI11 prefixes each message with the option's name, so a failure reads
 // "--window: \"abc\" is not a number" or "--threads: must be an integer in [1, 256], got 100000".

@@ -23,6 +23,8 @@ nlohmann::json ReadJsonFile(const fs::path& path) { return ParseJson(ReadTextFil
 
 void WriteTextFileAtomic(const fs::path& path, const std::string& text) { WriteFileAtomic(path, text); }
 
+nlohmann::json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
+
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
 std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
