@@ -33,12 +33,6 @@ void PrintRow(const std::string& label, const PairedComparison& c) {
               c.accuracy_b, 100 * c.difference, 100 * c.standard_error, c.only_a, c.only_b, c.p_value);
 }
 
-nlohmann::json CountsJson(const nets::MissCounts& counts) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& [c, n] : counts) j[ToString(c)] = n;
-  return j;
-}
-
 void RegisterMisses(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "misses", "Miss classes of the top-1 grasps at J > 0.25 (no_grasp, wrong_place, angle_bin, size, other), "
@@ -55,11 +49,11 @@ void RegisterMisses(CLI::App& app) {
     if (o->json) {
       nlohmann::json per_folder = nlohmann::json::object();
       for (const auto& [folder, counts] : t.per_folder) {
-        per_folder[folder] = {{"images", t.folder_images.at(folder)}, {"classes", CountsJson(counts)}};
+        per_folder[folder] = {{"images", t.folder_images.at(folder)}, {"classes", nets::MissCountsToJson(counts)}};
       }
       nlohmann::json files = nlohmann::json::array();
       for (const auto& f : t.fold_files) files.push_back(f.string());
-      PrintJson({{"images", t.images}, {"classes", CountsJson(t.all)}, {"per_folder", per_folder}, {"fold_files", files}});
+      PrintJson({{"images", t.images}, {"classes", nets::MissCountsToJson(t.all)}, {"per_folder", per_folder}, {"fold_files", files}});
       return;
     }
     std::printf("%zu fold files, %d images; count (share of the column's images)\n\n", t.fold_files.size(), t.images);

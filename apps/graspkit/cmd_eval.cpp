@@ -264,9 +264,7 @@ void RegisterEval(CLI::App& app) {
       if (!out.contains("misses")) {
         std::vector<nets::ScoredImage> all;
         for (const auto& [fold, scores] : per_image) all.insert(all.end(), scores.begin(), scores.end());
-        const nets::MissTable table = nets::TabulateMisses(all, "--misses");
-        out["misses"] = nlohmann::json::object();
-        for (const auto& [c, n] : table.all) out["misses"][ToString(c)] = n;
+        out["misses"] = nets::MissCountsToJson(nets::TabulateMisses(all, "--misses").all);
       }
     }
     if (o->json) {

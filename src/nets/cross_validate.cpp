@@ -8,6 +8,7 @@
 
 #include "graspkit/core/error.h"
 #include "graspkit/nets/cornell_images.h"
+#include "graspkit/nets/miss_table.h"
 
 namespace graspkit::nets {
 
@@ -63,10 +64,9 @@ nlohmann::json TopKJson(const EvaluationResult& r) {
 }
 
 nlohmann::json MissCountsJson(const EvaluationResult& r) {
-  nlohmann::json out = nlohmann::json::object();
-  for (MissClass c : kMissClasses) out[ToString(c)] = 0;
-  for (const ImageScore& s : r.per_image) out[ToString(s.miss)] = out[ToString(s.miss)].get<int>() + 1;
-  return out;
+  MissCounts counts;
+  for (const ImageScore& s : r.per_image) ++counts[s.miss];
+  return MissCountsToJson(counts);
 }
 
 namespace {

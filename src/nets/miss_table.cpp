@@ -32,6 +32,15 @@ void Add(MissTable& t, const std::vector<ScoredImage>& images, const std::string
 
 }  // namespace
 
+nlohmann::json MissCountsToJson(const MissCounts& counts) {
+  nlohmann::json j = nlohmann::json::object();
+  for (MissClass c : kMissClasses) {
+    const auto it = counts.find(c);
+    j[ToString(c)] = it == counts.end() ? 0 : it->second;
+  }
+  return j;
+}
+
 MissTable TabulateMisses(const std::vector<ScoredImage>& images, const std::string& where) {
   MissTable t;
   t.all = Zeros();

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "graspkit/core/miss_class.h"
 #include "graspkit/nets/fold_file.h"
 
@@ -15,6 +17,9 @@ namespace graspkit::nets {
 
 /// Images per miss class; every class of kMissClasses is a key (0 when none).
 using MissCounts = std::map<MissClass, int>;
+
+/// {"no_grasp": n, "hit": n, ...}: every class of kMissClasses, ToString's names.
+nlohmann::json MissCountsToJson(const MissCounts& counts);
 
 struct MissTable {
   int images = 0;                                 ///< Images pooled.
