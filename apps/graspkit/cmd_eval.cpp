@@ -222,7 +222,7 @@ void RegisterEval(CLI::App& app) {
           [&](int done, int total) {
             if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
           },
-          MakeGraspChooser(selection, detector->config().angle_bins));
+          MakeGraspChooser(selection, detector->config()));
       if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
       out = nets::EvaluationSummaryJson(r, path);
       out["variant"] = o->variant;
@@ -245,7 +245,7 @@ void RegisterEval(CLI::App& app) {
         PipelineParams selection;
         selection.variant = ParseGraspVariant(o->variant);
         selection.mask_threshold = params.model.segmentation_threshold;
-        params.choose = MakeGraspChooser(selection, params.model.angle_bins);
+        params.choose = MakeGraspChooser(selection, params.model);
         params.variant = o->variant;
       }
       params.score_into = o->score_into;

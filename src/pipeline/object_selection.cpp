@@ -336,6 +336,12 @@ std::vector<Grasp> FuseRankedGrasps(const nets::DetectionOutput& detection, cons
 }
 
 std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
+    PipelineParams params, const nets::ModelConfig& model) {
+  if (!params.mask_threshold) params.mask_threshold = model.segmentation_threshold;
+  return MakeGraspChooser(params, model.angle_bins);
+}
+
+std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
     const PipelineParams& params, int angle_bins) {
   params.Validate();
   GRASPKIT_CHECK_ARG(angle_bins >= 2, "angle bins must be >= 2, got ", angle_bins);

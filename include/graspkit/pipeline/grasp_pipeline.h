@@ -271,5 +271,10 @@ std::vector<Grasp> FuseRankedGrasps(const nets::DetectionOutput& detection, cons
 /// @throws std::invalid_argument for bad params or bins.
 std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
     const PipelineParams& params, int angle_bins);
+/// As above for the model `model` scores: its angle bins, and its segmentation_threshold when
+/// params.mask_threshold is unset (as GraspPipeline::Run takes it), so that eval's objects are
+/// detect's.
+std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)> MakeGraspChooser(
+    PipelineParams params, const nets::ModelConfig& model);
 
 }  // namespace graspkit
