@@ -64,6 +64,15 @@ ModelConfig OverfitModel() {
   return c;
 }
 
+// The smallest of these models, for the tests of the run's bookkeeping (resume, init, stop).
+ModelConfig SmallModel() {
+  ModelConfig m = OverfitModel();
+  m.backbone_width = 0.125;
+  m.pyramid_channels = 16;
+  m.head_hidden = 16;
+  return m;
+}
+
 TrainConfig OverfitTraining() {
   TrainConfig t;
   t.epochs = 100;
@@ -175,10 +184,7 @@ TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) {
 TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   test::TempDir dir;
   const std::vector<LabeledImage> images = BarImages();
-  ModelConfig m = OverfitModel();
-  m.backbone_width = 0.125;
-  m.pyramid_channels = 16;
-  m.head_hidden = 16;
+  const ModelConfig m = SmallModel();
   TrainConfig t = OverfitTraining();
   t.epochs = 1;
   t.batch_size = 2;
@@ -255,10 +261,7 @@ TEST(Train, QualityHeadTrainsAndScoresStayProbabilities) {
 TEST(Train, InitWeightsStartFromAnotherRunAndRejectAnotherArchitecture) {
   test::TempDir dir;
   const std::vector<LabeledImage> images = BarImages();
-  ModelConfig m = OverfitModel();
-  m.backbone_width = 0.125;
-  m.pyramid_channels = 16;
-  m.head_hidden = 16;
+  const ModelConfig m = SmallModel();
   TrainConfig t = OverfitTraining();
   t.epochs = 1;
   t.batch_size = 2;
@@ -312,10 +315,7 @@ class StopAfter : public TrainObserver {
 TEST(Train, StopRequestCheckpointsAtTheIterationAndResumes) {
   test::TempDir dir;
   const std::vector<LabeledImage> images = BarImages();
-  ModelConfig m = OverfitModel();
-  m.backbone_width = 0.125;
-  m.pyramid_channels = 16;
-  m.head_hidden = 16;
+  const ModelConfig m = SmallModel();
   TrainConfig t = OverfitTraining();
   t.epochs = 2;
   t.batch_size = 1;  // 4 iterations an epoch

@@ -13,22 +13,12 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/sim/renderer.h"
+#include "sim/egl.h"
 
 namespace graspkit::sim {
 namespace {
 
 using test::ErrorOf;
-
-bool HaveEgl() {
-  try {
-    Scene scene(SceneParams{});
-    Renderer renderer(scene);
-    return true;
-  } catch (const DataError& e) {
-    if (std::string(e.what()).find("EGL") != std::string::npos) return false;
-    throw;
-  }
-}
 
 class Clutter : public ::testing::Test {
  protected:

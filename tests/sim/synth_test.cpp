@@ -23,6 +23,7 @@
 #include "graspkit/data/cornell.h"
 #include "graspkit/sim/renderer.h"
 #include "test_util.h"
+#include "sim/egl.h"
 
 namespace graspkit::sim {
 namespace {
@@ -41,17 +42,6 @@ SynthParams SmallSet() {
   p.max_objects = 3;
   p.max_candidates = 2;
   return p;
-}
-
-bool HaveEgl() {
-  try {
-    Scene scene(SceneParams{});
-    Renderer renderer(scene);
-    return true;
-  } catch (const DataError& e) {
-    if (std::string(e.what()).find("EGL") != std::string::npos) return false;
-    throw;
-  }
 }
 
 std::string Bytes(const fs::path& p) { return ReadFileToString(p); }
