@@ -18,6 +18,7 @@
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/pipeline/object_report.h"
 #include "graspkit/nets/model_lookup.h"
+#include "graspkit/nets/test_time_augmentation.h"
 #endif
 
 namespace graspkit::cli {
@@ -30,7 +31,7 @@ void RegisterDetect(CLI::App& app) {
                 "--hand-eye also the base-frame pose, with --robot the joints");
   struct Opts {
     std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current, background;
-    std::string variant = "fused";
+    std::string variant = "fused", tta = "none";
     int top = 5, threads = 2;
     double tool_m = 0.15, depth_scale = 0.0;  // depth_scale 0: not given
     bool json = false;
@@ -65,6 +66,10 @@ void RegisterDetect(CLI::App& app) {
                   "the object's mask), fused (selected, angle fused with the object box; default), foil (the "
                   "largest IoU with the object box)")
       ->check(CLI::IsMember({"stage1", "selected", "fused", "foil"}));
+  cmd->add_option("--tta", o->tta,
+                  "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
+                  "views' grasps are pooled by agreement, their object masks averaged (2 or 4 times the detection time)")
+      ->check(CLI::IsMember({"none", "flip", "flips"}));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o, top] {
     if (!o->out.empty()) {
@@ -96,7 +101,9 @@ void RegisterDetect(CLI::App& app) {
     params.detector.device = o->device;
     params.detector.threads = o->threads;
     params.variant = ParseGraspVariant(o->variant);
-    GraspPipeline pipeline(params);
+    GraspPipeline pipeline(nets::WithTestTimeAugmentation(nets::CreateGraspDetector(params.model, params.detector),
+                                                          nets::ParseTtaMode(o->tta)),
+                           params);
     const PipelineResult r = pipeline.Run(input);
     std::vector<Grasp> grasps = r.ranked;
     if (static_cast<int>(grasps.size()) > o->top) grasps.resize(o->top);
@@ -116,8 +123,9 @@ void RegisterDetect(CLI::App& app) {
       for (const Grasp& g : grasps) list.push_back(GraspToJson(g));
       for (const ObjectGrasp& obj : r.objects) objects.push_back(ObjectGraspToJson(obj));
       PrintJson({{"image", o->rgb},
-                 {"model", pipeline.model().string()},
+                 {"model", params.model.string()},
                  {"variant", ToString(params.variant)},
+                 {"tta", o->tta},
                  {"grasps", list},
                  {"objects", objects},
                  {"foreground_fraction", r.foreground_fraction ? nlohmann::json(*r.foreground_fraction)

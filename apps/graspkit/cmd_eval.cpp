@@ -25,6 +25,7 @@
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/miss_table.h"
 #include "graspkit/nets/model_lookup.h"
+#include "graspkit/nets/rerank.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/vision/contact_sheet.h"
 #include "nets_flags.h"
@@ -122,9 +123,11 @@ void RegisterEval(CLI::App& app) {
               "cross-validation (trains each fold)");
   struct Opts {
     std::vector<std::string> data;
-    std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses;
-    int folds = 0, threads = 2, misses_count = 24;
-    bool json = false, quiet = false, rescore = false;
+    std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses,
+        reranker, tta = "none";
+    int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
+    double rerank_l2 = 1e-2;
+    bool json = false, quiet = false, rescore = false, fit_rerank = false;
     ModelFlags model;
     TrainFlags train;
   };
@@ -157,8 +160,28 @@ void RegisterEval(CLI::App& app) {
       "With --folds and --variant: score the finished folds of --work with the variant and write them as a work "
       "folder of their own here (pair them with `graspkit compare WORK DIR`); trains nothing");
   score_into->needs(folds);
-  score_into->needs(variant);
   score_into->excludes(rescore);
+  auto* fit_rerank = cmd->add_flag(
+      "--fit-rerank", o->fit_rerank,
+      "With --folds: fit a reranker of each fold's top candidates on that fold's training images (its model's "
+      "detections there), keep it as foldK.rerank.json and score the re-ranked grasps (then --variant's choice)");
+  fit_rerank->needs(folds);
+  fit_rerank->excludes(rescore);
+  cmd->add_option("--rerank-candidates", o->rerank_candidates, "With --fit-rerank: candidates re-ranked per image (2 to 100)")
+      ->check(IntRange(2, 100))
+      ->needs(fit_rerank);
+  cmd->add_option("--rerank-l2", o->rerank_l2, "With --fit-rerank: weight decay of the reranker (>= 0)")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(fit_rerank);
+  cmd->add_option("--tta", o->tta,
+                  "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
+                  "views' grasps are pooled by agreement")
+      ->check(CLI::IsMember({"none", "flip", "flips"}))
+      ->excludes(rescore);
+  cmd->add_option("--reranker", o->reranker,
+                  "Re-rank the model's top candidates with this reranker (`graspkit rerank` or --fit-rerank wrote it) "
+                  "before --variant's choice")
+      ->excludes(folds);
   cmd->add_option("--misses", o->misses,
                   "Write misses.csv (each image's miss class at J > 0.25, top-1 and ground truth, top-k IoU) and "
                   "misses.png (a contact sheet of the worst misses) into this folder; with --folds from the fold "
@@ -168,8 +191,11 @@ void RegisterEval(CLI::App& app) {
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   o->model.Add(cmd);
   o->train.Add(cmd);
-  cmd->callback([o, rescore, variant] {
+  cmd->callback([o, rescore, variant, score_into] {
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
+    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none") {
+      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank or --tta");
+    }
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
     // ignored, so they are refused.
     if (o->folds == 0) {
@@ -194,7 +220,8 @@ void RegisterEval(CLI::App& app) {
     std::unique_ptr<nets::GraspDetector> detector;
     if (o->folds == 0) {
       path = nets::ResolveModelPath(o->model_path);
-      detector = nets::CreateGraspDetector(path, Options(o->device, o->threads));
+      detector = nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, Options(o->device, o->threads)),
+                                                nets::ParseTtaMode(o->tta));
     }
     const nets::ModelConfig model_config = detector ? detector->config() : o->model.Build();
     {
@@ -222,10 +249,14 @@ void RegisterEval(CLI::App& app) {
           [&](int done, int total) {
             if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
           },
-          MakeGraspChooser(selection, detector->config()));
+          o->reranker.empty() ? MakeGraspChooser(selection, detector->config())
+                              : nets::WithReranker(nets::ReadReranker(o->reranker),
+                                                   MakeGraspChooser(selection, detector->config())));
       if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
       out = nets::EvaluationSummaryJson(r, path);
       out["variant"] = o->variant;
+      if (!o->reranker.empty()) out["reranker"] = o->reranker;
+      if (o->tta != "none") out["tta"] = o->tta;
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
@@ -247,6 +278,34 @@ void RegisterEval(CLI::App& app) {
         selection.mask_threshold = params.model.segmentation_threshold;
         params.choose = MakeGraspChooser(selection, params.model);
         params.variant = o->variant;
+      }
+      if (o->fit_rerank) {
+        nets::RerankFitParams fit;
+        fit.candidates = o->rerank_candidates;
+        fit.l2 = o->rerank_l2;
+        const bool quiet = o->quiet;
+        params.fit_choose = [fit, base = params.choose, quiet](nets::GraspDetector& detector,
+                                                             const std::vector<LabeledImage>& train, int fold,
+                                                             const std::filesystem::path& dir) {
+          const std::vector<nets::RerankExample> examples = nets::CollectRerankExamples(
+              detector, train, fit, [quiet](int done, int total) {
+                if (!quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  reranker: %d/%d", done, total);
+              });
+          nets::Reranker reranker = nets::FitReranker(examples, fit);
+          nets::WriteReranker(dir / ("fold" + std::to_string(fold) + ".rerank.json"), reranker);
+          if (!quiet) {
+            std::fprintf(stderr, "\rfold %d: reranker fitted on %d training images: top-1 among its %d candidates %.3f -> %.3f\n",
+                         fold, reranker.fit.at("images").get<int>(), fit.candidates,
+                         reranker.fit.at("top1_before").get<double>(), reranker.fit.at("top1_after").get<double>());
+          }
+          return nets::WithReranker(std::move(reranker), base);
+        };
+        params.variant = (params.variant.empty() ? std::string("stage1") : params.variant) + "+rerank" +
+                         std::to_string(fit.candidates);
+      }
+      params.tta = nets::ParseTtaMode(o->tta);
+      if (params.tta != nets::TtaMode::kNone) {
+        params.variant = (params.variant.empty() ? std::string("stage1") : params.variant) + "+tta-" + o->tta;
       }
       params.score_into = o->score_into;
       FoldProgress progress(o->quiet);

@@ -26,7 +26,7 @@ DataError NoPerImageScores(const fs::path& fold_file) {
 // back): the same accuracy must come out, or the two do not belong together and nothing is written.
 void Rescore(const CrossValidationParams& params, const std::vector<LabeledImage>& test, int f,
              const fs::path& result_file, const fs::path& ckpt, nlohmann::json& result) {
-  auto detector = CreateGraspDetector(ckpt, params.eval);
+  auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
   const EvaluationResult r = Evaluate(*detector, test);
   const nlohmann::json again = r.overall.AccuracyTable();
   const int stored_images = result.at("images").get<int>();
@@ -94,8 +94,13 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(folds >= 2 && folds <= 20, "folds must be in [2, 20], got ", folds);
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
-  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose), "score_into needs a grasp chooser (a variant)");
+  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) || static_cast<bool>(fit_choose) ||
+                         tta != TtaMode::kNone,
+                     "score_into needs something to score differently: a grasp chooser (a variant or a fitted one) "
+                     "or test-time augmentation");
   GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
+  GRASPKIT_CHECK_ARG(!rescore || tta == TtaMode::kNone,
+                     "rescore reproduces the stored scores: it takes no test-time augmentation (use score_into)");
   model.Validate();
   train.Validate();
 }
@@ -207,8 +212,10 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
       throw DataError("--score-into: " + ckpt.string() + " is missing (fold " + std::to_string(f) + "'s checkpoint)");
     }
     if (observer) observer->OnFoldRescoring(f, k, ckpt);
-    auto detector = CreateGraspDetector(ckpt, params.eval);
-    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, params.choose);
+    auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
+    const GraspChooser choose =
+        params.fit_choose ? params.fit_choose(*detector, SubsetImages(images, folds[f].train), f, into) : params.choose;
+    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, choose);
     const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.variant);
     WriteFoldResult(FoldResultPath(into, f), result);
     Pool(out, correct, model_ms, ms, result, params.collect_per_image, f, FoldResultPath(into, f));
@@ -277,8 +284,10 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       const TrainResult tr = TrainDetector(params.model, fold_train, SubsetImages(images, folds[f].train), {},
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
-      auto detector = CreateGraspDetector(ckpt, params.eval);
-      const EvaluationResult r = Evaluate(*detector, test, {}, params.choose);
+      auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
+      const GraspChooser choose =
+          params.fit_choose ? params.fit_choose(*detector, SubsetImages(images, folds[f].train), f, work) : params.choose;
+      const EvaluationResult r = Evaluate(*detector, test, {}, choose);
       result = FoldResultJson(f, r, tr.wall_s, params.variant);
       WriteFoldResult(result_file, result);
     }

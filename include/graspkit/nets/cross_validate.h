@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -20,6 +21,7 @@
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/labeled_image.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/test_time_augmentation.h"
 #include "graspkit/nets/train.h"
 
 namespace graspkit::nets {
@@ -34,6 +36,9 @@ struct CrossValidationParams {
   SplitKind split = SplitKind::kImageWise;   ///< Folds by seeded image ids, or object blocks.
   std::filesystem::path work;                ///< The work folder (created). @pre not empty.
   DetectorOptions eval;                      ///< Device and threads for scoring the folds.
+  /// Test-time augmentation when scoring the folds (and fitting `fit_choose`); with anything but
+  /// kNone `rescore` cannot reproduce the stored scores, so use score_into.
+  TtaMode tta = TtaMode::kNone;
   /// Score the finished folds' checkpoints again and add their per-image scores to foldK.json
   /// (the accuracy must come out the same); trains nothing. The work folder must exist.
   bool rescore = false;
@@ -43,6 +48,12 @@ struct CrossValidationParams {
   /// Which grasp of each detection is scored (Evaluate's `choose`): empty = the top-1. Used when
   /// scoring trained folds and by `score_into`.
   GraspChooser choose;
+  /// Fits a chooser for one fold on that fold's training images with that fold's model (a reranker,
+  /// rerank.h), used in place of `choose` when set; `dir` is the folder the fold's results go to,
+  /// for what the fit should keep beside them. Both when scoring trained folds and by `score_into`.
+  std::function<GraspChooser(GraspDetector& detector, const std::vector<LabeledImage>& train, int fold,
+                             const std::filesystem::path& dir)>
+      fit_choose;
   /// The chooser's name ("fused", ...), recorded in the fold results and score_into's protocol.
   std::string variant;
   /// Non-empty: score the finished folds' checkpoints of `work` with `choose` and write the
