@@ -19,6 +19,7 @@ graspkit_library(core
   core/file_io.cpp
   core/grasp.cpp
   core/grasp_pose.cpp
+  core/grasp_refinement.cpp
   core/interrupt.cpp
   core/memory_policy.cpp
   core/miss_class.cpp

@@ -19,6 +19,7 @@ graspkit_test_binary(core_tests SOURCES
     core/camera_test.cpp
     core/file_io_test.cpp
     core/grasp_pose_test.cpp
+    core/grasp_refinement_test.cpp
     core/grasp_test.cpp
     core/json_config_test.cpp
     core/miss_class_test.cpp

@@ -64,8 +64,9 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--variant", o->variant,
                   "Which grasp each object gets: stage1 (the top-ranked of the image), selected (the best on "
                   "the object's mask), fused (selected, angle fused with the object box; default), foil (the "
-                  "largest IoU with the object box)")
-      ->check(CLI::IsMember({"stage1", "selected", "fused", "foil"}));
+                  "largest IoU with the object box), refined (fused, then the object mask's axis and the centre "
+                  "of its chord)")
+      ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
   cmd->add_option("--tta", o->tta,
                   "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
                   "views' grasps are pooled by agreement, their object masks averaged (2 or 4 times the detection time)")

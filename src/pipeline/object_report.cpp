@@ -51,6 +51,8 @@ nlohmann::json ObjectGraspToJson(const ObjectGrasp& o) {
                       {"theta2_deg", OrNull(o.theta2_deg)},
                       {"theta_deg", has ? nlohmann::json(o.theta_deg) : nlohmann::json(nullptr)},
                       {"fused", o.fused},
+                      {"theta3_deg", OrNull(o.theta3_deg)},
+                      {"refined", o.refined},
                       {"mask_area_px", o.mask_area_px},
                       {"box", o.box ? RotatedBoxToJson(*o.box) : nlohmann::json(nullptr)},
                       {"position_base_m", nullptr},

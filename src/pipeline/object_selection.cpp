@@ -8,6 +8,7 @@
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/grasp_refinement.h"
 #include "graspkit/core/rotated_iou.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "pipeline/internal.h"
@@ -122,7 +123,7 @@ void Decide(const std::optional<Grasp>& g, GraspVariant variant, double toleranc
   o.theta1_deg = RadToDeg(g->theta);
   o.theta_deg = o.theta1_deg;
   o.grasp = *g;
-  if (variant == GraspVariant::kFused) {
+  if (variant == GraspVariant::kFused || variant == GraspVariant::kRefined) {
     const AngleFusion f = FuseAngles(o.theta1_deg, g->x, g->y, o.box, tolerance_deg);
     o.fused = f.fused;
     o.theta_deg = f.theta_deg;
@@ -130,6 +131,27 @@ void Decide(const std::optional<Grasp>& g, GraspVariant variant, double toleranc
   }
   o.status = ObjectStatus::kImageOnly;
   o.reason = "selected in the image, not planned";
+}
+
+// GraspVariant::kRefined on instance i of `index` (CV_32SC1): RefineOnMask, the one rule.
+void Refine(const cv::Mat& index, int i, double tolerance_deg, ObjectGrasp& o) {
+  PixelMoments moments;
+  for (int row = 0; row < index.rows; ++row) {
+    const auto* p = index.ptr<std::int32_t>(row);
+    for (int col = 0; col < index.cols; ++col) {
+      if (p[col] == i) moments.Add(col, row);
+    }
+  }
+  const auto on_object = [&index, i](double u, double v) {
+    const long col = std::lround(u), row = std::lround(v);
+    return col >= 0 && row >= 0 && col < index.cols && row < index.rows &&
+           index.at<std::int32_t>(static_cast<int>(row), static_cast<int>(col)) == i;
+  };
+  const MaskRefinement r = RefineOnMask(*o.grasp, moments, on_object, tolerance_deg);
+  o.theta3_deg = r.theta3_deg;
+  o.refined = r.angle_replaced;
+  o.grasp = r.grasp;
+  o.theta_deg = RadToDeg(r.grasp.theta);
 }
 
 }  // namespace
@@ -144,16 +166,18 @@ const char* ToString(GraspVariant variant) {
       return "fused";
     case GraspVariant::kFoil:
       return "foil";
+    case GraspVariant::kRefined:
+      return "refined";
   }
   return "unknown";
 }
 
 GraspVariant ParseGraspVariant(const std::string& name) {
-  for (const GraspVariant v :
-       {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil}) {
+  for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil,
+                               GraspVariant::kRefined}) {
     if (name == ToString(v)) return v;
   }
-  throw std::invalid_argument("unknown grasp variant \"" + name + "\" (stage1, selected, fused or foil)");
+  throw std::invalid_argument("unknown grasp variant \"" + name + "\" (stage1, selected, fused, foil or refined)");
 }
 
 void PipelineParams::Validate() const {
@@ -287,6 +311,7 @@ std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detecti
       g = BestGraspOnLabel(ranked, inst.index, i);
     }
     Decide(g, params.variant, tolerance_deg, o);
+    if (g && params.variant == GraspVariant::kRefined) Refine(inst.index, i, tolerance_deg, o);
     if (!g) {
       o.reason = params.variant == GraspVariant::kFoil
                      ? "no grasp overlaps the box of object " + std::to_string(o.label)

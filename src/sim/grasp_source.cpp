@@ -9,6 +9,7 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/camera.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/grasp_refinement.h"
 
 namespace graspkit::sim {
 namespace {
@@ -133,6 +134,7 @@ class DetectorSource final : public GraspSource {
     if (params_.with_oracle) v.push_back("oracle");
     v.push_back("stage1");
     if (params_.has_stage2) v.push_back("fused");
+    if (params_.has_stage2) v.push_back("refined");
     return v;
   }
   bool needs_image() const override { return true; }
@@ -173,7 +175,27 @@ class DetectorSource final : public GraspSource {
       }
     };
     add("stage1", out.stage1);
-    if (params_.has_stage2) add("fused", *out.fused);
+    if (params_.has_stage2) {
+      add("fused", *out.fused);
+      // The fused grasp refined on the object's mask (core/grasp_refinement.h): the mask's
+      // closing direction where it agrees with the fused angle, centred on the object's chord.
+      GraspCandidate c = candidates.back();
+      c.variant = "refined";
+      if (c.failure.empty()) {
+        const RenderedFrame& frame = *query.frame;
+        const int object = query.object;
+        PixelMoments moments;
+        for (int v = 0; v < frame.height; ++v) {
+          for (int u = 0; u < frame.width; ++u) {
+            if (frame.ObjectAt(u, v) == object) moments.Add(u, v);
+          }
+        }
+        c.grasp = RefineOnMask(c.grasp, moments, [&](double u, double v) { return frame.ObjectAt(u, v) == object; },
+                               params_.refine_tolerance_deg)
+                      .grasp;
+      }
+      candidates.push_back(std::move(c));
+    }
     return candidates;
   }
 

@@ -1,5 +1,7 @@
 #include "graspkit/sim_detector/sim_json.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "graspkit/config/json_config.h"
@@ -36,9 +38,10 @@ nlohmann::json VariantJson(const TrialsResult& r, const std::string& variant) {
 }
 
 nlohmann::json TrialsJson(const TrialsResult& r) {
-  // The headline is the system's own grasp: the detector's last variant (the fused angle once
-  // stage 2 exists), else the oracle.
-  const std::string primary = r.variants.back();
+  // The headline is the system's own grasp: the fused angle once stage 2 exists (the pipeline's
+  // default; "refined" is measured beside it), else the detector's last variant, else the oracle.
+  const bool has_fused = std::find(r.variants.begin(), r.variants.end(), "fused") != r.variants.end();
+  const std::string primary = has_fused ? std::string("fused") : r.variants.back();
   nlohmann::json j = VariantJson(r, primary);
   j["source"] = r.source;
   j["realtime_factor"] = r.realtime_factor();

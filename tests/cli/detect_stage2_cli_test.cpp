@@ -72,8 +72,8 @@ nlohmann::json FirstWithGrasp(const nlohmann::json& objects) {
 
 // Every per-object key, null where this object has no such part.
 void ExpectObjectSchema(const nlohmann::json& o) {
-  for (const char* key : {"grasp", "score", "theta1_deg", "theta2_deg", "theta_deg", "fused", "mask_area_px", "box",
-                          "position_base_m", "rpy_base_deg", "opening_m", "joints_rad", "status", "reason"}) {
+  for (const char* key : {"grasp", "score", "theta1_deg", "theta2_deg", "theta_deg", "fused", "theta3_deg", "refined",
+                          "mask_area_px", "box", "position_base_m", "rpy_base_deg", "opening_m", "joints_rad", "status", "reason"}) {
     EXPECT_TRUE(o.contains(key)) << key << " in " << o.dump();
   }
   ASSERT_TRUE(o["grasp"].is_object()) << o.dump();
@@ -159,13 +159,35 @@ TEST_F(DetectStage2Cli, WithDepthCameraHandEyeAndRobotEveryPartIsThere) {
 
 TEST_F(DetectStage2Cli, EveryVariantGivesStageOnesGraspWithoutStageTwoHeads) {
   const nlohmann::json fused = DetectStageOne(" --json").json()["objects"][0]["grasp"];
-  for (const char* v : {"stage1", "selected", "foil"}) {
+  for (const char* v : {"stage1", "selected", "foil", "refined"}) {
     const RunResult r = DetectStageOne(std::string(" --json --variant ") + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     EXPECT_EQ(r.json()["variant"], v);
     EXPECT_EQ(r.json()["objects"][0]["grasp"], fused) << v;
   }
   ExpectOneLineError(Detect(" --variant fusion"), 2, "--variant");
+}
+
+// The refined variant: the fused grasp, its angle the mask's θ3 where the two agree, centred on
+// the object's chord; and test-time augmentation, reported in the JSON.
+TEST_F(DetectStage2Cli, RefinedVariantAndTestTimeAugmentation) {
+  const RunResult r = Detect(" --json --variant refined");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j["variant"], "refined");
+  EXPECT_EQ(j["tta"], "none");
+  const nlohmann::json o = FirstWithGrasp(j["objects"]);
+  ExpectObjectSchema(o);
+  if (o["refined"].get<bool>()) {
+    EXPECT_NEAR(o["theta_deg"].get<double>(), o["theta3_deg"].get<double>(), 1e-9);
+  } else if (!o["fused"].get<bool>()) {
+    EXPECT_DOUBLE_EQ(o["theta_deg"].get<double>(), o["theta1_deg"].get<double>());
+  }
+  const RunResult flip = Detect(" --json --tta flip");
+  ASSERT_EQ(flip.code, 0) << flip.err;
+  EXPECT_EQ(flip.json()["tta"], "flip");
+  ASSERT_GE(flip.json()["grasps"].size(), 1u);
+  ExpectOneLineError(Detect(" --tta mirror"), 2, "--tta");
 }
 
 TEST_F(DetectStage2Cli, ABackgroundMasksTheImageAndIsReported) {
@@ -242,7 +264,7 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   EXPECT_LE(mean, 90.0);
   EXPECT_GE(p95, 0.0);
   EXPECT_LE(p95, 90.0);
-  for (const char* v : {"stage1", "selected", "fused", "foil"}) {
+  for (const char* v : {"stage1", "selected", "fused", "foil", "refined"}) {
     const RunResult r = RunGraspkit(cmd + " --variant " + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     const nlohmann::json j = r.json();

@@ -172,7 +172,9 @@ TEST_F(SimCli, TrialsWithTheDetectorReportEveryVariant) {
   EXPECT_EQ(j["variants"]["stage1"]["trials"], 1);
   EXPECT_EQ(j["detector"]["detections"], 1);
   EXPECT_GT(j["detector"]["mean_ms"].get<double>(), 0.0);
-  ASSERT_EQ(j["trials"].size(), fused ? 3u : 2u);
+  // With stage 2 also "refined" (the fused grasp on the object's mask).
+  EXPECT_EQ(j["variants"].contains("refined"), fused);
+  ASSERT_EQ(j["trials"].size(), fused ? 4u : 2u);
   EXPECT_EQ(j["trials"][0]["x_m"], j["trials"][1]["x_m"]);
 }
 

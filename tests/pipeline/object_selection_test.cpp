@@ -3,6 +3,7 @@
 // background suppression — with a detector double that returns stage-2 outputs of the test's own.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 
@@ -62,6 +63,35 @@ Grasp At(double x, double y, double theta_deg, double score, double w = 40, doub
 RotatedBox BoxClosingAt(double x, double y, double len, double wid, double closing_deg, double score = 0.8) {
   return RotatedBox{x, y, len, wid, WrapHalfPi(DegToRad(closing_deg - 90.0)), score};
 }
+
+// A bar of `len` × `wid` px centred on (cx, cy), its long axis at `axis_deg` counter-clockwise on
+// screen (direction (cos, −sin) in image pixels): closing at axis_deg + 90°.
+struct TiltedBar {
+  double cx, cy, len, wid, axis_deg;
+  Eigen::Vector2d Along() const { return {std::cos(DegToRad(axis_deg)), -std::sin(DegToRad(axis_deg))}; }
+  Eigen::Vector2d Across() const { return {-Along().y(), Along().x()}; }
+  double AlongOf(double u, double v) const { return (u - cx) * Along().x() + (v - cy) * Along().y(); }
+  double AcrossOf(double u, double v) const { return (u - cx) * Across().x() + (v - cy) * Across().y(); }
+  bool Contains(double u, double v) const {
+    return std::abs(AlongOf(u, v)) <= 0.5 * len && std::abs(AcrossOf(u, v)) <= 0.5 * wid;
+  }
+  double ClosingDeg() const { return RadToDeg(WrapHalfPi(DegToRad(axis_deg + 90.0))); }
+  // The point `along` px along the axis and `across` px off it.
+  Eigen::Vector2d At(double along, double across) const {
+    return Eigen::Vector2d(cx, cy) + along * Along() + across * Across();
+  }
+  // `value` on the pixels whose centres lie on the bar, `background` elsewhere.
+  template <typename T>
+  cv::Mat Paint(int type, T value, T background) const {
+    cv::Mat m(kH, kW, type, cv::Scalar(background));
+    for (int row = 0; row < kH; ++row) {
+      for (int col = 0; col < kW; ++col) {
+        if (Contains(col, row)) m.at<T>(row, col) = value;
+      }
+    }
+    return m;
+  }
+};
 
 class Stage2 : public ::testing::Test {
  protected:
@@ -260,6 +290,128 @@ TEST_F(Stage2, EachInstanceGetsTheBoxCentredOnItElseTheOneOverlappingItMost) {
   EXPECT_EQ(r.object_boxes.size(), 3u);
 }
 
+// kRefined (past the paper): θ3 from the mask's second moments replaces the angle within T and
+// the grasp moves to the middle of the object's chord; kFused on the same input leaves both alone.
+TEST_F(Stage2, TheRefinedVariantTakesTheMasksAxisAndCentresTheGraspOnItsChord) {
+  // Up-right at +25° on screen: closing at −65°. The best grasp on it is 8 px off the axis, 30 px
+  // along it, at the bin angle −60° (5° off, within T = 10°).
+  const TiltedBar bar{320, 240, 240, 36, 25.0};
+  ASSERT_NEAR(bar.ClosingDeg(), -65.0, 1e-9);
+  const cv::Mat labels = bar.Paint<std::int32_t>(CV_32SC1, 7, 0);
+  const Eigen::Vector2d p = bar.At(30, 8), q = bar.At(-50, -4);
+  nets::DetectionOutput d;
+  d.grasps = {At(40, 40, 0, 0.99), At(p.x(), p.y(), -60, 0.9, 70), At(q.x(), q.y(), -70, 0.5, 70)};
+  const Grasp& g = d.grasps[1];
+
+  params_.variant = GraspVariant::kFused;
+  const std::vector<ObjectGrasp> fused = SelectObjectGrasps(d, labels, params_, 10.0);
+  ASSERT_EQ(fused.size(), 1u);
+  const ObjectGrasp& f = fused[0];
+  EXPECT_EQ(f.label, 7);
+  ASSERT_TRUE(f.grasp.has_value());
+  EXPECT_FALSE(f.fused);  // no R-CenterNet head: θ1 stays
+  EXPECT_NEAR(f.theta1_deg, -60.0, 1e-9);
+  EXPECT_NEAR(f.theta_deg, -60.0, 1e-9);
+  EXPECT_FALSE(f.theta3_deg.has_value());
+  EXPECT_FALSE(f.refined);
+  EXPECT_DOUBLE_EQ(f.grasp->x, g.x);
+  EXPECT_DOUBLE_EQ(f.grasp->y, g.y);
+  EXPECT_DOUBLE_EQ(f.grasp->theta, g.theta);
+
+  params_.variant = GraspVariant::kRefined;
+  const std::vector<ObjectGrasp> refined = SelectObjectGrasps(d, labels, params_, 10.0);
+  ASSERT_EQ(refined.size(), 1u);
+  const ObjectGrasp& r = refined[0];
+  EXPECT_EQ(r.label, 7);
+  EXPECT_EQ(r.status, ObjectStatus::kImageOnly) << r.reason;
+  ASSERT_TRUE(r.grasp.has_value());
+  ASSERT_TRUE(r.theta3_deg.has_value());
+  EXPECT_NEAR(*r.theta3_deg, -65.0, 0.5);
+  EXPECT_TRUE(r.refined);
+  EXPECT_FALSE(r.fused);
+  EXPECT_FALSE(r.theta2_deg.has_value());
+  EXPECT_NEAR(r.theta1_deg, -60.0, 1e-9);  // θ1 and the stage-1 grasp are still reported
+  ASSERT_TRUE(r.stage1_grasp.has_value());
+  EXPECT_DOUBLE_EQ(r.stage1_grasp->x, g.x);
+  EXPECT_DOUBLE_EQ(r.stage1_grasp->theta, g.theta);
+  EXPECT_NEAR(r.theta_deg, *r.theta3_deg, 1e-9);
+  EXPECT_NEAR(RadToDeg(r.grasp->theta), *r.theta3_deg, 1e-9);
+  // Centred on the chord: on the bar's axis, in the same place along it.
+  EXPECT_NEAR(bar.AcrossOf(r.grasp->x, r.grasp->y), 0.0, 0.5);
+  EXPECT_NEAR(bar.AlongOf(r.grasp->x, r.grasp->y), 30.0, 0.2);
+  EXPECT_DOUBLE_EQ(r.grasp->w, g.w);
+  EXPECT_DOUBLE_EQ(r.grasp->h, g.h);
+  EXPECT_DOUBLE_EQ(r.grasp->score, 0.9);
+  // The report carries θ3 and whether it was taken.
+  const nlohmann::json j = ObjectGraspToJson(r);
+  EXPECT_NEAR(j["theta3_deg"].get<double>(), *r.theta3_deg, 1e-9);
+  EXPECT_TRUE(j["refined"].get<bool>());
+  EXPECT_NEAR(j["theta_deg"].get<double>(), *r.theta3_deg, 1e-9);
+  const nlohmann::json jf = ObjectGraspToJson(f);
+  EXPECT_TRUE(jf["theta3_deg"].is_null());
+  EXPECT_FALSE(jf["refined"].get<bool>());
+
+  // 25° off the axis: the angle is kept, θ3 still reported, the grasp still centred.
+  d.grasps[1] = At(p.x(), p.y(), -40, 0.9, 70);
+  const ObjectGrasp kept = SelectObjectGrasps(d, labels, params_, 10.0)[0];
+  ASSERT_TRUE(kept.theta3_deg.has_value());
+  EXPECT_NEAR(*kept.theta3_deg, -65.0, 0.5);
+  EXPECT_FALSE(kept.refined);
+  EXPECT_NEAR(kept.theta_deg, -40.0, 1e-9);
+  EXPECT_NEAR(RadToDeg(kept.grasp->theta), -40.0, 1e-9);
+  EXPECT_NEAR(bar.AcrossOf(kept.grasp->x, kept.grasp->y), 0.0, 0.5);
+}
+
+// Through the pipeline: the predicted mask's instance is the object kRefined works on.
+TEST_F(Stage2, ThePipelineRefinesOnThePredictedMask) {
+  const TiltedBar bar{320, 240, 240, 36, 25.0};
+  nets::DetectionOutput out;
+  out.object_probability = bar.Paint<float>(CV_32FC1, 0.9f, 0.1f);
+  const Eigen::Vector2d p = bar.At(30, 8);
+  out.grasps = {At(40, 40, 0, 0.99), At(p.x(), p.y(), -60, 0.9, 70)};
+  params_.variant = GraspVariant::kRefined;
+  const PipelineResult r = Run(out);
+  ASSERT_EQ(r.objects.size(), 1u);
+  const ObjectGrasp& o = r.objects[0];
+  ASSERT_TRUE(o.grasp.has_value());
+  ASSERT_TRUE(o.theta3_deg.has_value());
+  EXPECT_NEAR(*o.theta3_deg, -65.0, 0.5);
+  EXPECT_TRUE(o.refined);
+  EXPECT_NEAR(RadToDeg(o.grasp->theta), *o.theta3_deg, 1e-9);
+  EXPECT_NEAR(bar.AcrossOf(o.grasp->x, o.grasp->y), 0.0, 1.0);  // the opened mask's edge
+  // The evaluation chooser picks the same refined grasp.
+  const std::optional<Grasp> chosen = MakeGraspChooser(params_, 18)(out, input_.bgr);
+  ASSERT_TRUE(chosen.has_value());
+  EXPECT_DOUBLE_EQ(chosen->x, o.grasp->x);
+  EXPECT_DOUBLE_EQ(chosen->theta, o.grasp->theta);
+  // kFused leaves the grasp where the detector put it.
+  params_.variant = GraspVariant::kFused;
+  const ObjectGrasp f = Run(out).objects[0];
+  EXPECT_FALSE(f.refined);
+  EXPECT_FALSE(f.theta3_deg.has_value());
+  EXPECT_DOUBLE_EQ(f.grasp->x, p.x());
+  EXPECT_NEAR(f.theta_deg, -60.0, 1e-9);
+}
+
+// Without an object mask kRefined is kFused: eq 11 with the box, no θ3, nothing moved.
+TEST_F(Stage2, WithoutAMaskTheRefinedVariantIsTheFusedOne) {
+  nets::DetectionOutput out;
+  out.grasps = {At(175, 128, 10, 0.8)};
+  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 13.0)};
+  params_.variant = GraspVariant::kFused;
+  const ObjectGrasp f = Run(out).objects[0];
+  params_.variant = GraspVariant::kRefined;
+  const ObjectGrasp r = Run(out).objects[0];
+  EXPECT_TRUE(f.fused);
+  EXPECT_TRUE(r.fused);
+  EXPECT_NEAR(r.theta_deg, 13.0, 1e-9);
+  EXPECT_FALSE(r.theta3_deg.has_value());
+  EXPECT_FALSE(r.refined);
+  EXPECT_DOUBLE_EQ(r.grasp->x, f.grasp->x);
+  EXPECT_DOUBLE_EQ(r.grasp->y, f.grasp->y);
+  EXPECT_DOUBLE_EQ(r.grasp->theta, f.grasp->theta);
+}
+
 TEST_F(Stage2, TheFoilTakesTheLargestIoUWithTheObjectBoxNotTheBestScore) {
   nets::DetectionOutput out;
   out.object_probability = Probability({{100, 100, 160, 60}});
@@ -331,8 +483,8 @@ TEST_F(Stage2, ABackgroundThatDoesNotFitIsAOneLineErrorNamingBothSizes) {
 TEST_F(Stage2, TheEvaluationChooserIsTheTopGraspForAStage1ModelWhateverTheVariant) {
   nets::DetectionOutput out;
   out.grasps = {At(300, 50, 0, 0.99), At(130, 120, 30, 0.7)};
-  for (const GraspVariant v :
-       {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil}) {
+  for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused,
+                               GraspVariant::kFoil, GraspVariant::kRefined}) {
     params_.variant = v;
     const auto choose = MakeGraspChooser(params_, 18);
     const std::optional<Grasp> g = choose(out, input_.bgr);
@@ -350,12 +502,17 @@ TEST_F(Stage2, TheEvaluationChooserIsTheTopGraspForAStage1ModelWhateverTheVarian
 }
 
 TEST_F(Stage2, VariantNamesRoundTripAndABadOneIsNamed) {
-  for (const GraspVariant v :
-       {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil}) {
+  for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused,
+                               GraspVariant::kFoil, GraspVariant::kRefined}) {
     EXPECT_EQ(ParseGraspVariant(ToString(v)), v);
   }
+  EXPECT_STREQ(ToString(GraspVariant::kRefined), "refined");
+  EXPECT_EQ(ParseGraspVariant("refined"), GraspVariant::kRefined);
   const std::string what = test::ErrorOf<std::invalid_argument>([] { ParseGraspVariant("fusion"); });
   EXPECT_NE(what.find("\"fusion\""), std::string::npos) << what;
+  for (const char* choice : {"stage1", "selected", "fused", "foil", "refined"}) {
+    EXPECT_NE(what.find(choice), std::string::npos) << choice << ": " << what;
+  }
   params_.mask_threshold = 1.0;
   const std::string bad = test::ErrorOf<std::invalid_argument>([&] { Run({}); });
   EXPECT_NE(bad.find("mask_threshold"), std::string::npos) << bad;
@@ -373,6 +530,8 @@ TEST_F(Stage2, TheReportCarriesThetaOneThetaTwoAndTheBox) {
   EXPECT_NEAR(j["theta_deg"].get<double>(), 13.0, 1e-9);
   EXPECT_NEAR(j["grasp"]["theta_deg"].get<double>(), 13.0, 1e-9);
   EXPECT_TRUE(j["fused"].get<bool>());
+  EXPECT_TRUE(j["theta3_deg"].is_null());  // only kRefined measures the mask's axis
+  EXPECT_FALSE(j["refined"].get<bool>());
   EXPECT_GT(j["mask_area_px"].get<int>(), 9000);
   EXPECT_DOUBLE_EQ(j["box"]["x"].get<double>(), 180.0);
   EXPECT_TRUE(j["position_base_m"].is_null());

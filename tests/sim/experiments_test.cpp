@@ -137,7 +137,7 @@ TEST(Trials, DetectorSourcePicksTheBestGraspOnTheObjectMask) {
     return out;
   };
   auto source = MakeDetectorGraspSource(dp);
-  EXPECT_EQ(source->variants(), (std::vector<std::string>{"stage1", "fused"}));
+  EXPECT_EQ(source->variants(), (std::vector<std::string>{"stage1", "fused", "refined"}));
   SceneParams sp;
   ObjectPlacement o;
   o.model = BuiltinObject("shampoo");
@@ -155,11 +155,18 @@ TEST(Trials, DetectorSourcePicksTheBestGraspOnTheObjectMask) {
   q.scene = &scene;
   q.frame = &frame;
   const std::vector<GraspCandidate> c = source->Propose(q);
-  ASSERT_EQ(c.size(), 2u);
+  ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0].variant, "stage1");
   EXPECT_DOUBLE_EQ(c[0].grasp.score, 0.6);
   EXPECT_FALSE(c[0].depth_m.has_value());  // the trial reads it from the rendered depth
   EXPECT_EQ(c[1].variant, "fused");
+  // The fused grasp refined on the rendered mask: the same pick, its centre moved onto the
+  // shampoo's chord (the oracle's centre is the chord's middle already), its angle the mask's.
+  EXPECT_EQ(c[2].variant, "refined");
+  EXPECT_TRUE(c[2].failure.empty()) << c[2].failure;
+  EXPECT_NEAR(c[2].grasp.x, c[1].grasp.x, 3.0);
+  EXPECT_NEAR(c[2].grasp.y, c[1].grasp.y, 3.0);
+  EXPECT_DOUBLE_EQ(c[2].grasp.score, c[1].grasp.score);
   EXPECT_FALSE(BestGraspOnObject({Grasp{40, 40, 30, 15, 0.3, 0.9}}, frame, 0).has_value());
 }
 

@@ -56,9 +56,14 @@ enum class GraspVariant {
   /// box, else the minimum-area rectangle of its mask), angle unchanged: the selection the paper
   /// argues against. Without either box, kSelected's grasp.
   kFoil,
+  /// kFused, then refined on the object's mask (core/grasp_refinement.h RefineOnMask, past the
+  /// paper): θ3, the mask's closing direction from its second moments, replaces the angle when the
+  /// two agree within eq 11's T, and the centre moves to the middle of the object's chord along the
+  /// opening. Without an object mask, kFused's grasp.
+  kRefined,
 };
 
-/// "stage1", "selected", "fused", "foil".
+/// "stage1", "selected", "fused", "foil", "refined".
 const char* ToString(GraspVariant variant);
 /// The inverse of ToString. @throws std::invalid_argument naming the value and the choices.
 GraspVariant ParseGraspVariant(const std::string& name);
@@ -142,8 +147,12 @@ struct ObjectGrasp {
   /// θ2: FineAngleDeg of the object's box (the closing direction it asks for), degrees; none
   /// without a box.
   std::optional<double> theta2_deg;
-  double theta_deg = 0.0;   ///< The angle used, degrees in [−90°, 90°): θ2 when fused, else θ1.
+  double theta_deg = 0.0;   ///< The angle used, degrees in [−90°, 90°): θ2 when fused, else θ1 (θ3 when refined).
   bool fused = false;       ///< Whether eq 11 replaced θ1 by θ2.
+  /// GraspVariant::kRefined: θ3, the object mask's closing direction, degrees (none: no mask or a
+  /// round one), and whether it replaced the angle.
+  std::optional<double> theta3_deg;
+  bool refined = false;
   int mask_area_px = 0;     ///< Pixels of the object's mask; 0 for the whole image without a mask.
   /// The object's R-CenterNet box (SPEC §4): the detector's box centred on the object's mask, else
   /// the one overlapping its mask's minimum-area rectangle most. None without the head.

@@ -35,7 +35,7 @@ struct GraspQuery {
 
 /// One grasp proposal in the image.
 struct GraspCandidate {
-  /// Which output of the source it is ("oracle"; the detector: "stage1", "fused").
+  /// Which output of the source it is ("oracle"; the detector: "stage1", "fused", "refined").
   std::string variant;
   Grasp grasp;
   /// The depth Z at the grasp centre when the source knows it; otherwise the trial takes the
@@ -107,10 +107,13 @@ struct DetectorSourceParams {
   bool with_oracle = false;
   GraspPick pick = GraspPick::kNearCentroid;  ///< Measured better than the paper's rule (docs/simulation.md).
   double keep_fraction = 0.5;  ///< For kNearCentroid. @pre in (0, 1].
+  /// "refined" (with stage 2): the fused grasp refined on the object's mask (RefineOnMask) with
+  /// this tolerance, degrees (the detector's bin width). @pre ≥ 0.
+  double refine_tolerance_deg = 10.0;
 };
 
 /// The detector source: the rendered frame through the detector, reported as "stage1" and, with
-/// stage 2, "fused" (after "oracle" when `with_oracle`). For the queried object it picks one of
+/// stage 2, "fused" and "refined" (after "oracle" when `with_oracle`). For the queried object it picks one of
 /// the grasps whose centre lies on that object's mask (`pick`; SPEC §3; the mask is the
 /// renderer's segmentation, standing in for the paper's segmentation branch); the depth comes
 /// from the rendered depth image (SPEC §2). A variant without a grasp on the object, or whose
