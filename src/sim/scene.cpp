@@ -490,6 +490,10 @@ Isometry3d Pose(const mjtNum* pos, const mjtNum* mat) {
   return X;
 }
 
+void CheckObjectIndex(int i, int n) {
+  GRASPKIT_CHECK_ARG(i >= 0 && i < n, "object index ", i, " out of range (the scene has ", n, " objects)");
+}
+
 }  // namespace
 
 void Scene::ModelDeleter::operator()(mjModel_* m) const { mj_deleteModel(m); }
@@ -671,6 +675,43 @@ Vector3d Scene::ObjectLongAxis(int i) const {
 int Scene::ObjectOfGeom(int geom_id) const {
   if (geom_id < 0 || geom_id >= model_->ngeom) return -1;
   return object_of_body_[model_->geom_bodyid[geom_id]];
+}
+
+void Scene::SetObjectPose(int i, const Isometry3d& X_BO) {
+  CheckObjectIndex(i, num_objects());
+  GRASPKIT_CHECK_ARG(X_BO.matrix().allFinite(), "the pose of object '", object_name(i), "' must be finite");
+  const mjModel* m = model_.get();
+  const int body = object_body(i);
+  const int j = m->body_jntadr[body];
+  GRASPKIT_CHECK_ARG(m->body_jntnum[body] == 1 && m->jnt_type[j] == mjJNT_FREE, "object '", object_name(i),
+                     "' is fixed to the platform; only a free object can be moved");
+  const int q = m->jnt_qposadr[j], v = m->jnt_dofadr[j];
+  const Eigen::Quaterniond quat(X_BO.linear());
+  for (int k = 0; k < 3; ++k) data_->qpos[q + k] = X_BO.translation()[k];
+  data_->qpos[q + 3] = quat.w();
+  data_->qpos[q + 4] = quat.x();
+  data_->qpos[q + 5] = quat.y();
+  data_->qpos[q + 6] = quat.z();
+  for (int k = 0; k < 6; ++k) data_->qvel[v + k] = 0;
+}
+
+std::vector<Vector3d> Scene::ObjectMeshVertices(int i) const {
+  CheckObjectIndex(i, num_objects());
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  const Isometry3d X_OB = ObjectPose(i).inverse();
+  std::vector<Vector3d> p_OV;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_type[g] != mjGEOM_MESH || ObjectOfGeom(g) != i) continue;
+    const int mesh = m->geom_dataid[g];
+    const Vector3d p_BG(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R_BG(d->geom_xmat + 9 * g);
+    for (int k = 0; k < m->mesh_vertnum[mesh]; ++k) {
+      const float* p_GV = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + k);
+      p_OV.push_back(X_OB * (p_BG + R_BG * Vector3d(p_GV[0], p_GV[1], p_GV[2])));
+    }
+  }
+  return p_OV;
 }
 
 JointVector Scene::ArmPositions() const {

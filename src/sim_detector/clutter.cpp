@@ -1,10 +1,7 @@
 #include "graspkit/sim_detector/clutter.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -22,7 +19,6 @@
 namespace graspkit::sim {
 namespace {
 
-using Eigen::Isometry3d;
 using Eigen::Matrix2d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
@@ -167,27 +163,6 @@ std::optional<std::vector<ObjectPlacement>> PackedLayout(const ClutterParams& p,
   return std::nullopt;
 }
 
-// A free object's joint: qpos and dof addresses.
-std::pair<int, int> FreeJointOf(const Scene& scene, int i) {
-  const mjModel* m = scene.model();
-  const int body = scene.object_body(i);
-  assert(m->body_jntnum[body] == 1 && m->jnt_type[m->body_jntadr[body]] == mjJNT_FREE);
-  const int j = m->body_jntadr[body];
-  return {m->jnt_qposadr[j], m->jnt_dofadr[j]};
-}
-
-void SetObjectPose(Scene& scene, int i, const Isometry3d& X_BO) {
-  const auto [q, v] = FreeJointOf(scene, i);
-  mjData* d = scene.data();
-  const Eigen::Quaterniond quat(X_BO.linear());
-  for (int k = 0; k < 3; ++k) d->qpos[q + k] = X_BO.translation()[k];
-  d->qpos[q + 3] = quat.w();
-  d->qpos[q + 4] = quat.x();
-  d->qpos[q + 5] = quat.y();
-  d->qpos[q + 6] = quat.z();
-  for (int k = 0; k < 6; ++k) d->qvel[v + k] = 0;
-}
-
 // A uniformly distributed rotation (Shoemake's method).
 Eigen::Matrix3d RandomRotation(std::mt19937& g) {
   const double u1 = Uniform01(g), u2 = 2 * kPi * Uniform01(g), u3 = 2 * kPi * Uniform01(g);
@@ -318,7 +293,7 @@ std::unique_ptr<Scene> BuildSceneWithObjects(const SceneParams& cell, const std:
     sp.objects.push_back(op);
   }
   auto scene = std::make_unique<Scene>(sp);
-  for (int i = 0; i < scene->num_objects(); ++i) SetObjectPose(*scene, i, objects[i].X_BO);
+  for (int i = 0; i < scene->num_objects(); ++i) scene->SetObjectPose(i, objects[i].X_BO);
   scene->Forward();
   if (settle_s > 0) scene->Settle(settle_s);
   return scene;

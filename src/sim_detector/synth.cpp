@@ -1,7 +1,5 @@
 #include "graspkit/sim_detector/synth.h"
 
-#include <mujoco/mujoco.h>
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
@@ -109,20 +107,9 @@ Footprint YcbFootprint(const fs::path& asset_dir, const std::string& name) {
   o.model = BuiltinObject(name);
   cell.objects = {o};
   const Scene scene(cell);
-  const mjModel* m = scene.model();
-  const mjData* d = scene.data();
-  const Eigen::Isometry3d X_OB = scene.ObjectPose(0).inverse();
   std::vector<cv::Point2f> points;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_type[g] != mjGEOM_MESH || scene.ObjectOfGeom(g) != 0) continue;
-    const int mesh = m->geom_dataid[g];
-    const Vector3d p_BG(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_BG(d->geom_xmat + 9 * g);
-    for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
-      const float* q = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
-      const Vector3d p_O = X_OB * (p_BG + R_BG * Vector3d(q[0], q[1], q[2]));
-      points.emplace_back(static_cast<float>(p_O.x()), static_cast<float>(p_O.y()));
-    }
+  for (const Vector3d& p_O : scene.ObjectMeshVertices(0)) {
+    points.emplace_back(static_cast<float>(p_O.x()), static_cast<float>(p_O.y()));
   }
   GRASPKIT_CHECK_DATA(points.size() >= 3, "the YCB model of ", name, " in ", asset_dir.string(),
                       " has no mesh");

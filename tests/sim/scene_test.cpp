@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
 
@@ -151,6 +153,64 @@ TEST(Scene, UnreachableStartPoseIsADataError) {
   }
 }
 
+// A free object goes where it is put, at rest: it falls from there as from a standstill.
+TEST(Scene, SetObjectPosePutsAFreeObjectAtRest) {
+  SceneParams p;
+  ObjectPlacement box;
+  box.model = BoxObject("box", {0.02, 0.02, 0.02}, 0.2);
+  ObjectPlacement post;
+  post.model = BoxObject("post", {0.02, 0.02, 0.05}, 0.5);
+  post.x_m = 0.15;
+  post.fixed = true;
+  p.objects = {box, post};
+  Scene scene(p);
+  Eigen::Isometry3d X_BO = Eigen::Isometry3d::Identity();
+  X_BO.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  X_BO.translation() = p.platform.p_BP + Eigen::Vector3d(0.05, -0.04, 0.2);
+  // Twice: the second time the box is falling, and SetObjectPose stops it.
+  for (int k = 0; k < 2; ++k) {
+    scene.SetObjectPose(0, X_BO);
+    scene.Forward();
+    const Eigen::Isometry3d X_sim = scene.ObjectPose(0);
+    EXPECT_LT((X_sim.translation() - X_BO.translation()).norm(), 1e-12) << "k=" << k;
+    EXPECT_LT((X_sim.linear() - X_BO.linear()).norm(), 1e-12) << "k=" << k;
+    scene.Settle(0.1);
+    // Free fall from rest, semi-implicit Euler: g·dt²·n(n+1)/2 after n steps; after 50 steps
+    // the poses are those of step n = 49 (MuJoCo computes them before it integrates).
+    EXPECT_NEAR(X_BO.translation().z() - scene.ObjectPose(0).translation().z(), 9.81 * 0.002 * 0.002 * 1225,
+                1e-9)
+        << "k=" << k;
+  }
+  EXPECT_EQ(scene.ObjectMeshVertices(0).size(), 0u);  // primitives have no mesh
+}
+
+TEST(Scene, SetObjectPoseAndMeshVerticesNameTheBadArgument) {
+  SceneParams p;
+  ObjectPlacement post;
+  post.model = BoxObject("post", {0.02, 0.02, 0.05}, 0.5);
+  post.fixed = true;
+  p.objects = {post};
+  Scene scene(p);
+  const Eigen::Isometry3d X_BO = scene.ObjectPose(0);
+  auto message = [&](auto&& call) {
+    try {
+      call();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no std::invalid_argument");
+  };
+  EXPECT_EQ(message([&] { scene.SetObjectPose(0, X_BO); }),
+            "object 'post' is fixed to the platform; only a free object can be moved");
+  EXPECT_EQ(message([&] { scene.SetObjectPose(1, X_BO); }),
+            "object index 1 out of range (the scene has 1 objects)");
+  EXPECT_EQ(message([&] { scene.ObjectMeshVertices(-1); }),
+            "object index -1 out of range (the scene has 1 objects)");
+  Eigen::Isometry3d bad = X_BO;
+  bad.translation().x() = std::nan("");
+  EXPECT_EQ(message([&] { scene.SetObjectPose(0, bad); }), "the pose of object 'post' must be finite");
+}
+
 // The Menagerie UR5e + 2F-85 + YCB scene, from ../shared (skipped when absent).
 class HighFidelityScene : public ::testing::Test {
  protected:
@@ -189,6 +249,43 @@ TEST_F(HighFidelityScene, CompilesAndFollowsTheUr5eDhTable) {
   // The YCB banana rests on the platform: its lowest point at the platform top.
   scene.ResetArm(scene.start_configuration());
   EXPECT_GT(scene.ObjectPose(0).translation().z(), scene.platform_top_z() - 0.05);
+}
+
+// The scan's vertices are the object's, in O: they do not change when the object moves, and in B
+// the lowest one rests on the platform as the scene placed it.
+TEST_F(HighFidelityScene, MeshVerticesStayInTheObjectFrame) {
+  SceneParams p;
+  p.fidelity = SceneFidelity::kHighFidelity;
+  p.asset_dir = dir_;
+  ObjectPlacement banana;
+  banana.model = BuiltinObject("banana");
+  banana.yaw_rad = 0.4;
+  p.objects = {banana};
+  Scene scene(p);
+  const std::vector<Eigen::Vector3d> p_OV = scene.ObjectMeshVertices(0);
+  ASSERT_GT(p_OV.size(), 100u);
+  double z_min = 1e9;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const Eigen::Vector3d& v : p_OV) {
+    z_min = std::min(z_min, (scene.ObjectPose(0) * v).z());
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  EXPECT_NEAR(z_min, scene.platform_top_z() + 0.0005, 1e-3);
+  // A YCB banana is about 0.19 m long.
+  EXPECT_GT((hi - lo).maxCoeff(), 0.15);
+  EXPECT_LT((hi - lo).maxCoeff(), 0.25);
+
+  Eigen::Isometry3d X_BO = Eigen::Isometry3d::Identity();
+  X_BO.linear() = Eigen::AngleAxisd(2.0, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix();
+  X_BO.translation() = p.platform.p_BP + Eigen::Vector3d(-0.05, 0.03, 0.15);
+  scene.SetObjectPose(0, X_BO);
+  scene.Forward();
+  const std::vector<Eigen::Vector3d> moved = scene.ObjectMeshVertices(0);
+  ASSERT_EQ(moved.size(), p_OV.size());
+  double worst = 0;
+  for (size_t k = 0; k < p_OV.size(); ++k) worst = std::max(worst, (moved[k] - p_OV[k]).norm());
+  EXPECT_LT(worst, 1e-12);
 }
 
 }  // namespace

@@ -203,6 +203,20 @@ class Scene {
   Eigen::Vector3d ObjectLongAxis(int i) const;
   /// The object a MuJoCo geom belongs to, or −1.
   int ObjectOfGeom(int geom_id) const;
+  /// Puts free object i at X_BO (O in B, metres) at rest: writes its free joint's position and
+  /// orientation and zeroes its velocity. Nothing else is recomputed: call Forward() (or Step)
+  /// before reading poses, contacts or sensors. @pre X_BO's rotation is orthonormal (its
+  /// quaternion is written as it comes, not renormalised).
+  /// @throws std::invalid_argument when i is out of range ("object index I out of range (the
+  ///   scene has N objects)"), X_BO is not finite, or object i is fixed ("object 'NAME' is
+  ///   fixed to the platform; only a free object can be moved").
+  void SetObjectPose(int i, const Eigen::Isometry3d& X_BO);
+  /// The vertices of object i's mesh geoms (the YCB scans of the high-fidelity cell) in its
+  /// frame O, metres: p_OV for every vertex V of every mesh geom of the object, geom by geom in
+  /// MuJoCo's order. Empty when the object has no mesh (every primitive object). From the state
+  /// after the last step or Forward(), as ObjectPose.
+  /// @throws std::invalid_argument when i is out of range (as SetObjectPose).
+  std::vector<Eigen::Vector3d> ObjectMeshVertices(int i) const;
 
   /// Arm joint angles now.
   JointVector ArmPositions() const;
