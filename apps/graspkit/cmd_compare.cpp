@@ -1,11 +1,15 @@
 // graspkit compare A B: a paired comparison of two k-fold runs (graspkit eval --folds) tested on
 // the same images — an ablation's verdict with its uncertainty. The comparison is
 // nets::CompareRuns (no LibTorch); this file prints it. Beside it graspkit misses WORK...: the
-// fold files' miss classes pooled (nets::PoolMissClasses).
+// fold files' miss classes pooled (nets::PoolMissClasses); and graspkit folds-export WORK -o OUT:
+// a copy of the fold files without the data set's ground truth (nets::WithoutGroundTruth).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
 
 #include "commands.h"
 #include "graspkit/core/miss_class.h"
@@ -13,6 +17,7 @@
 #include "graspkit/core/rectangle_metric.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/compare_runs.h"
+#include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/miss_table.h"
 #endif
 
@@ -78,10 +83,54 @@ void RegisterMisses(CLI::App& app) {
   });
 }
 
+void RegisterFoldsExport(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "folds-export",
+      "Copy a graspkit eval --folds work folder's protocol.json and finished fold files (foldK.json) into "
+      "a new folder without the ground-truth rectangles (\"gt\" of each per_image entry: the data set's "
+      "labels), to publish them; checkpoints are not copied. compare and misses read the copy; eval "
+      "--misses draws no sheet from it");
+  struct Opts {
+    std::string work, out;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("WORK", o->work, "Work folder of graspkit eval --folds")->required();
+  cmd->add_option("-o,--out", o->out, "Folder to write (new or empty; not WORK)")->required();
+  cmd->callback([o] {
+    namespace fs = std::filesystem;
+    const fs::path work = o->work, out = o->out;
+    const int folds = nets::ReadProtocol(work).at("folds").get<int>();
+    std::error_code ec;
+    if (fs::exists(out, ec) && fs::equivalent(out, work, ec)) {
+      throw DataError("-o: " + out.string() + " is the work folder itself: export into another folder");
+    }
+    if (fs::is_directory(out, ec) && !fs::is_empty(out, ec)) {
+      throw DataError("-o: " + out.string() + " is not empty: export into a new or empty folder");
+    }
+    // Everything is read and checked before anything is written.
+    const std::string protocol = ReadFileToString(nets::ProtocolPath(work));
+    std::vector<std::pair<int, nlohmann::json>> results;
+    for (int f = 0; f < folds; ++f) {
+      const fs::path file = nets::FoldResultPath(work, f);
+      if (!nets::FoldResultExists(file)) continue;
+      nlohmann::json result = nets::ReadFoldResult(file);
+      if (result.contains("per_image")) nets::ReadPerImage(result.at("per_image"), file.string());
+      results.emplace_back(f, nets::WithoutGroundTruth(std::move(result)));
+    }
+    if (results.empty()) throw DataError(work.string() + " has no finished fold (foldK.json) to export");
+    PrepareOutputFolder("-o", out);
+    WriteFileAtomic(nets::ProtocolPath(out), protocol);
+    for (const auto& [f, result] : results) nets::WriteFoldResult(nets::FoldResultPath(out, f), result);
+    std::printf("%s: protocol.json and %zu of %d fold files, without ground truth\n", out.string().c_str(),
+                results.size(), folds);
+  });
+}
+
 }  // namespace
 
 void RegisterCompare(CLI::App& app) {
   RegisterMisses(app);
+  RegisterFoldsExport(app);
   auto* cmd = app.add_subcommand(
       "compare",
       "Paired comparison of two k-fold runs on the same test images (graspkit eval --folds work folders): "

@@ -4,7 +4,6 @@
 #ifdef GRASPKIT_HAS_NETS
 #include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -58,48 +57,30 @@ class FoldProgress : public nets::CrossValidationObserver {
 using FoldImages = std::vector<std::pair<int, std::vector<nets::ScoredImage>>>;  // (fold or -1, its images)
 
 // --misses DIR: misses.csv (every image's class) and misses.png, a contact sheet of the worst
-// `count` misses at J > 0.25: those not found among the top 5 first, then the lowest IoU.
+// `count` misses (nets::WorstMisses).
 void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& folds,
                  const std::vector<LabeledImage>& images) {
-  struct Miss {
-    int fold;
-    const nets::ScoredImage* s;
-  };
-  std::vector<Miss> misses;
-  for (const auto& [fold, scores] : folds) {
-    for (const nets::ScoredImage& s : scores) {
-      if (!s.miss) {
-        throw DataError("--misses: image " + s.name + " of fold " + std::to_string(fold) +
-                        " has no miss class (its fold file was scored before they were kept): add --rescore");
-      }
-      if (*s.miss != MissClass::kHit) misses.push_back({fold, &s});
-    }
-  }
+  const std::vector<nets::RankedMiss> worst = nets::WorstMisses(folds, count, "--misses");
   WriteTextFileAtomic(dir / "misses.csv", nets::MissCsv(folds));
-  const auto top5 = [](const Miss& m) { return m.s->top_k_iou ? m.s->top_k_iou->back() : 0.0; };
-  std::stable_sort(misses.begin(), misses.end(), [&](const Miss& a, const Miss& b) {
-    const bool fa = IsCorrectAt(top5(a), 0.25), fb = IsCorrectAt(top5(b), 0.25);
-    if (fa != fb) return !fa;
-    return a.s->iou < b.s->iou;
-  });
   std::map<std::pair<std::string, std::string>, const LabeledImage*> by_name;
   for (const LabeledImage& im : images) by_name[{im.group, im.name}] = &im;
   std::vector<ContactTile> tiles;
-  for (const Miss& m : misses) {
-    if (static_cast<int>(tiles.size()) >= count) break;
-    const auto it = by_name.find({m.s->folder, m.s->name});
-    if (it == by_name.end() || !m.s->ground_truth) continue;
+  for (const nets::RankedMiss& m : worst) {
+    const nets::ScoredImage& s = *m.image;
+    const auto it = by_name.find({s.folder, s.name});
+    if (it == by_name.end()) continue;
     char line[3][96];
-    std::snprintf(line[0], sizeof line[0], "%s %s%s", m.s->name.c_str(), m.s->folder.c_str(),
+    std::snprintf(line[0], sizeof line[0], "%s %s%s", s.name.c_str(), s.folder.c_str(),
                   m.fold >= 0 ? (" f" + std::to_string(m.fold)).c_str() : "");
-    std::snprintf(line[1], sizeof line[1], "%s  IoU %.2f", ToString(*m.s->miss).c_str(), m.s->iou);
-    if (m.s->top1) {
-      const double dtheta = RadToDeg(GraspAngleDistance(m.s->top1->theta, m.s->ground_truth->theta));
-      std::snprintf(line[2], sizeof line[2], "top-5 IoU %.2f  dth %.0f deg", top5(m), dtheta);
+    std::snprintf(line[1], sizeof line[1], "%s  IoU %.2f", ToString(*s.miss).c_str(), s.iou);
+    if (s.top1) {
+      const double dtheta = RadToDeg(GraspAngleDistance(s.top1->theta, s.ground_truth->theta));
+      std::snprintf(line[2], sizeof line[2], "top-5 IoU %.2f  dth %.0f deg",
+                    s.top_k_iou ? s.top_k_iou->back() : 0.0, dtheta);
     } else {
       std::snprintf(line[2], sizeof line[2], "no grasp");
     }
-    tiles.push_back({nets::PixelsOf(*it->second), *m.s->ground_truth, m.s->top1, {line[0], line[1], line[2]}});
+    tiles.push_back({nets::PixelsOf(*it->second), *s.ground_truth, s.top1, {line[0], line[1], line[2]}});
   }
   if (!tiles.empty()) WriteImageAtomic(dir / "misses.png", DrawContactSheet(tiles));
 }

@@ -256,7 +256,9 @@ void RegisterUnbuilt(CLI::App& parent, const std::string& name, const std::strin
 }  // namespace
 
 void RegisterNets(CLI::App& app) {
-  for (const char* name : {"train", "eval", "detect", "compare"}) RegisterUnbuilt(app, name, std::string("graspkit ") + name);
+  for (const char* name : {"train", "eval", "detect", "compare", "misses", "folds-export"}) {
+    RegisterUnbuilt(app, name, std::string("graspkit ") + name);
+  }
 }
 
 void RegisterBenchDetect(CLI::App& bench) { RegisterUnbuilt(bench, "detect", "graspkit bench detect"); }

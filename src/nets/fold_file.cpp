@@ -279,6 +279,16 @@ nlohmann::json ReadFoldResult(const fs::path& file) {
   return r;
 }
 
+nlohmann::json WithoutGroundTruth(nlohmann::json fold_result) {
+  if (fold_result.is_object() && fold_result.contains("per_image") &&
+      fold_result.at("per_image").is_array()) {
+    for (nlohmann::json& entry : fold_result.at("per_image")) {
+      if (entry.is_object()) entry.erase("gt");
+    }
+  }
+  return fold_result;
+}
+
 void WriteFoldResult(const fs::path& file, const nlohmann::json& result) {
   WriteFileAtomic(file, result.dump(2) + "\n");
 }

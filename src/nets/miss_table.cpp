@@ -1,6 +1,9 @@
 #include "graspkit/nets/miss_table.h"
 
+#include <algorithm>
+
 #include "graspkit/core/error.h"
+#include "graspkit/core/rectangle_metric.h"
 
 namespace graspkit::nets {
 
@@ -46,6 +49,31 @@ MissTable TabulateMisses(const std::vector<ScoredImage>& images, const std::stri
   t.all = Zeros();
   Add(t, images, where);
   return t;
+}
+
+std::vector<RankedMiss> WorstMisses(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
+                                    int count, const std::string& where) {
+  GRASPKIT_CHECK_ARG(count >= 0, "WorstMisses: count must be >= 0, got ", count);
+  std::vector<RankedMiss> misses;
+  for (const auto& [fold, scores] : folds) {
+    for (const ScoredImage& s : scores) {
+      if (!s.miss) {
+        throw DataError(where + ": image " + s.name + " of fold " + std::to_string(fold) +
+                        " has no miss class (its fold file was scored before they were kept): add --rescore");
+      }
+      if (*s.miss != MissClass::kHit && s.ground_truth) misses.push_back({fold, &s});
+    }
+  }
+  const auto found_in_top5 = [](const RankedMiss& m) {
+    return IsCorrectAt(m.image->top_k_iou ? m.image->top_k_iou->back() : 0.0, 0.25);
+  };
+  std::stable_sort(misses.begin(), misses.end(), [&](const RankedMiss& a, const RankedMiss& b) {
+    const bool fa = found_in_top5(a), fb = found_in_top5(b);
+    if (fa != fb) return !fa;
+    return a.image->iou < b.image->iou;
+  });
+  if (static_cast<int>(misses.size()) > count) misses.resize(count);
+  return misses;
 }
 
 MissTable PoolMissClasses(const std::vector<fs::path>& works) {

@@ -1,5 +1,10 @@
-// graspkit compare: paired comparison of two eval --folds work folders, on hand-written folds.
+// graspkit compare: paired comparison of two eval --folds work folders, on hand-written folds; and
+// graspkit folds-export, which copies a work folder's fold files without the ground truth.
+#include <algorithm>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -152,6 +157,123 @@ TEST_F(CompareCli, StrictAboutFoldFiles) {
   std::ofstream(fold1) << result.dump();
   ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1,
                      fold1.string() + ": unknown key \"per_images\" in a fold result");
+}
+
+// Fold results as graspkit eval --folds writes them: every summary key, and per_image entries
+// with the miss detail (the ground truth "gt" among it).
+void WriteDetailedRun(const std::filesystem::path& work) {
+  std::filesystem::create_directories(work);
+  std::ofstream(work / "protocol.json") << Protocol("afpn").dump(2) << "\n";
+  const nlohmann::json grasp = {{"x", 100.0}, {"y", 80.0}, {"w", 40.0}, {"h", 20.0}, {"theta_deg", 10.0}};
+  for (int f = 0; f < 2; ++f) {
+    nlohmann::json list = nlohmann::json::array();
+    for (int i = 0; i < 3; ++i) {
+      const int id = 3 * f + i + 1;
+      nlohmann::json e = {{"folder", "crops"},
+                          {"name", "pcd010" + std::to_string(id)},
+                          {"id", id},
+                          {"iou", i == 0 ? 0.8 : 0.1},
+                          {"miss", i == 0 ? "hit" : "wrong_place"},
+                          {"top1", grasp},
+                          {"gt", grasp},
+                          {"top_k_iou", {{"1", 0.1}, {"3", 0.2}, {"5", 0.3}}}};
+      list.push_back(e);
+    }
+    const nlohmann::json result = {{"fold", f},
+                                   {"images", 3},
+                                   {"accuracy", {{"0.25", 1.0 / 3}}},
+                                   {"model_ms_per_image", 1.5},
+                                   {"ms_per_image", 2.0},
+                                   {"train_wall_s", 60.0},
+                                   {"per_folder", {{"crops", {{"images", 3}}}}},
+                                   {"per_image", list}};
+    std::ofstream(work / ("fold" + std::to_string(f) + ".json")) << result.dump(2) << "\n";
+    std::ofstream(work / ("fold" + std::to_string(f) + ".pt")) << "checkpoint";
+  }
+}
+
+nlohmann::json ReadJson(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
+std::string ReadText(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Whether `j` holds a key "gt" at any depth.
+bool HasGt(const nlohmann::json& j) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      if (k == "gt" || HasGt(v)) return true;
+    }
+  }
+  if (j.is_array()) {
+    for (const nlohmann::json& v : j) {
+      if (HasGt(v)) return true;
+    }
+  }
+  return false;
+}
+
+TEST_F(CompareCli, FoldsExportDropsTheGroundTruthAndCompareReadsTheCopy) {
+  const std::filesystem::path work = dir_.path() / "a", out = dir_.path() / "export";
+  WriteDetailedRun(work);
+  const RunResult r = RunGraspkit("folds-export " + A() + " -o " + Quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 of 2 fold files"), std::string::npos) << r.out;
+  // protocol.json and the fold results, no checkpoint.
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"fold0.json", "fold1.json", "protocol.json"}));
+  EXPECT_EQ(ReadText(out / "protocol.json"), ReadText(work / "protocol.json"));
+  for (const char* fold : {"fold0.json", "fold1.json"}) {
+    const nlohmann::json copy = ReadJson(out / fold);
+    EXPECT_FALSE(HasGt(copy)) << fold;
+    EXPECT_EQ(ReadText(out / fold).find("\"gt\""), std::string::npos) << fold;
+    nlohmann::json expected = ReadJson(work / fold);  // nothing else changed
+    for (nlohmann::json& e : expected["per_image"]) e.erase("gt");
+    EXPECT_EQ(copy, expected) << fold;
+  }
+  // The copy still compares (with the original: the same run) and its miss classes still pool.
+  const RunResult c = RunGraspkit("compare " + A() + " " + Quote(out.string()) + " --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(c.json()["folds_compared"], nlohmann::json({0, 1}));
+  EXPECT_EQ(c.json()["images"], 6);
+  EXPECT_TRUE(c.json()["protocol_differences"].empty());
+  EXPECT_EQ(c.json()["thresholds"]["0.25"]["difference"], 0.0);
+  const RunResult m = RunGraspkit("misses " + Quote(out.string()) + " --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(m.json()["classes"]["wrong_place"], 4);
+}
+
+TEST_F(CompareCli, FoldsExportRefusesWhatItCannotWrite) {
+  const std::filesystem::path work = dir_.path() / "a", out = dir_.path() / "export";
+  WriteDetailedRun(work);
+  // Into the work folder itself, or a folder that holds anything.
+  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + A()), 1, "is the work folder itself");
+  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + Quote((work / ".").string())), 1,
+                     "is the work folder itself");
+  std::filesystem::create_directories(out);
+  std::ofstream(out / "notes.txt") << "x";
+  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + Quote(out.string())), 1, "is not empty");
+  std::filesystem::remove(out / "notes.txt");
+  // An empty folder is fine.
+  ASSERT_EQ(RunGraspkit("folds-export " + A() + " -o " + Quote(out.string())).code, 0);
+  // Not a work folder, no finished fold, a malformed fold file: nothing is written.
+  const std::filesystem::path none = dir_.path() / "none";
+  ExpectOneLineError(RunGraspkit("folds-export " + B() + " -o " + Quote(none.string())), 1,
+                     "is not a folder");
+  WriteRun(dir_.path() / "b", Protocol("fpn"), {});
+  ExpectOneLineError(RunGraspkit("folds-export " + B() + " -o " + Quote(none.string())), 1,
+                     "has no finished fold");
+  std::ofstream(work / "fold1.json") << R"({"images": 3})";
+  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + Quote(none.string())), 1, "fold1.json");
+  EXPECT_FALSE(std::filesystem::exists(none));
+  ExpectOneLineError(RunGraspkit("folds-export " + A()), 2, "--out is required");
 }
 
 }  // namespace

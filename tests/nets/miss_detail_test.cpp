@@ -1,9 +1,14 @@
 // Evaluate's miss detail and top-k (graspkit/nets/evaluate.h) with a stub detector, their keys in
-// fold files and eval's JSON (fold_file.h, cross_validate.h), and the pooled table (miss_table.h).
+// fold files and eval's JSON (fold_file.h, cross_validate.h), the pooled table and the worst misses
+// (miss_table.h), and fold results without the ground truth (fold_file.h).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "error_of.h"
 #include "graspkit/core/angles.h"
@@ -168,6 +173,91 @@ TEST(MissDetail, FoldFilesKeepTopKAndTheTableSplitsByFolder) {
   WriteFoldResult(FoldResultPath(dir.path(), 2), result);
   EXPECT_NE(ErrorOf<DataError>([&] { ReadFoldResult(FoldResultPath(dir.path(), 2)); }).find("\"top_k\""),
             std::string::npos);
+}
+
+// A scored image for WorstMisses: its miss class, IoU and top-5 IoU (nullopt: no top_k_iou).
+ScoredImage Scored(const std::string& name, MissClass miss, double iou, std::optional<double> top5,
+                   bool ground_truth = true) {
+  ScoredImage s;
+  s.folder = "crops";
+  s.name = name;
+  s.iou = iou;
+  s.miss = miss;
+  if (top5) s.top_k_iou = std::array<double, kReportedTopK.size()>{iou, *top5, *top5};
+  if (ground_truth) s.ground_truth = kGt;
+  return s;
+}
+
+std::vector<std::string> Names(const std::vector<RankedMiss>& misses) {
+  std::vector<std::string> names;
+  for (const RankedMiss& m : misses) names.push_back(m.image->name + "/" + std::to_string(m.fold));
+  return names;
+}
+
+TEST(WorstMisses, NotFoundInTopFiveFirstThenAscendingIoUStable) {
+  const std::vector<std::pair<int, std::vector<ScoredImage>>> folds = {
+      {0,
+       {Scored("found_low", MissClass::kAngleBin, 0.05, 0.6), Scored("hit", MissClass::kHit, 0.9, 0.9),
+        Scored("lost_mid", MissClass::kWrongPlace, 0.2, 0.1),
+        Scored("no_gt", MissClass::kNoGrasp, 0, 0, false),
+        Scored("lost_zero_a", MissClass::kNoGrasp, 0.0, 0.0)}},
+      {1,
+       {Scored("found_high", MissClass::kTooBigW, 0.2, 0.3),
+        Scored("lost_zero_b", MissClass::kOther, 0.0, std::nullopt),
+        // Top-5 IoU 0.25 exactly is not correct at J > 0.25: not found.
+        Scored("lost_edge", MissClass::kWrongPlace, 0.1, 0.25),
+        Scored("found_tie", MissClass::kAngleBin, 0.05, 0.9)}}};
+  EXPECT_EQ(Names(WorstMisses(folds, 100, "--misses")),
+            (std::vector<std::string>{"lost_zero_a/0", "lost_zero_b/1", "lost_edge/1", "lost_mid/0",
+                                      "found_low/0", "found_tie/1", "found_high/1"}));
+  EXPECT_EQ(Names(WorstMisses(folds, 3, "--misses")),
+            (std::vector<std::string>{"lost_zero_a/0", "lost_zero_b/1", "lost_edge/1"}));
+  EXPECT_TRUE(WorstMisses(folds, 0, "--misses").empty());
+  EXPECT_EQ(WorstMisses(folds, 1, "--misses").front().image, &folds[0].second[4]);  // points into `folds`
+  EXPECT_TRUE(WorstMisses({{-1, {Scored("hit", MissClass::kHit, 0.9, 0.9)}}}, 5, "--misses").empty());
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { WorstMisses(folds, -1, "--misses"); }).find("got -1"),
+            std::string::npos);
+}
+
+TEST(WorstMisses, AnImageWithoutAMissClassIsADataError) {
+  ScoredImage unclassified = Scored("pcd0102", MissClass::kHit, 0.5, 0.5);
+  unclassified.miss.reset();  // scored before miss classes were kept
+  const std::vector<std::pair<int, std::vector<ScoredImage>>> folds = {
+      {2, {Scored("pcd0101", MissClass::kHit, 0.9, 0.9), unclassified}}};
+  EXPECT_EQ(
+      ErrorOf<DataError>([&] { WorstMisses(folds, 5, "--misses"); }),
+      "--misses: image pcd0102 of fold 2 has no miss class (its fold file was scored before they were kept): "
+      "add --rescore");
+}
+
+TEST(FoldFile, WithoutGroundTruthDropsOnlyGt) {
+  Fixture f;
+  const EvaluationResult r = Evaluate(f.detector, f.images);
+  const nlohmann::json result = {{"fold", 0},
+                                 {"images", 4},
+                                 {"accuracy", r.overall.AccuracyTable()},
+                                 {"model_ms_per_image", 1.0},
+                                 {"ms_per_image", 1.0},
+                                 {"train_wall_s", 0.0},
+                                 {"per_image", PerImageJson(ToScoredImages(r))},
+                                 {"top_k", TopKJson(r)}};
+  ASSERT_TRUE(result["per_image"][1].contains("gt"));
+  const nlohmann::json stripped = WithoutGroundTruth(result);
+  // The same document but for each entry's "gt".
+  nlohmann::json expected = result;
+  for (nlohmann::json& e : expected["per_image"]) e.erase("gt");
+  EXPECT_EQ(stripped, expected);
+  EXPECT_EQ(stripped.dump().find("\"gt\""), std::string::npos);
+  const std::vector<ScoredImage> back = ReadPerImage(stripped.at("per_image"), "stripped");
+  for (const ScoredImage& s : back) EXPECT_FALSE(s.ground_truth.has_value()) << s.name;
+  EXPECT_EQ(back[1].miss, MissClass::kAngleBin);
+  EXPECT_TRUE(back[1].top1.has_value());
+  // Without per_image, or with what ReadPerImage would refuse, it changes nothing.
+  nlohmann::json old = result;
+  old.erase("per_image");
+  EXPECT_EQ(WithoutGroundTruth(old), old);
+  const nlohmann::json odd = {{"per_image", {1, "x"}}};
+  EXPECT_EQ(WithoutGroundTruth(odd), odd);
 }
 
 }  // namespace

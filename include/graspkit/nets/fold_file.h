@@ -91,6 +91,13 @@ std::string MissCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>&
 ///   of the wrong type (naming the key) or an unknown key.
 nlohmann::json ReadFoldResult(const std::filesystem::path& file);
 
+/// `fold_result` (a fold result, as ReadFoldResult reads it) without the ground truth: the "gt"
+/// key (ScoredImage::ground_truth) removed from each entry of its `per_image` list, nothing else
+/// changed; a result without the list comes back as it is, and so does an entry that is not an
+/// object (ReadPerImage refuses it). The rectangles are the data set's labels (Cornell's must not
+/// be redistributed); the rest (scores, miss classes, top-1 grasps) is the run's own.
+nlohmann::json WithoutGroundTruth(nlohmann::json fold_result);
+
 /// Writes a fold result (2-space indented JSON and a newline) atomically.
 /// @throws DataError naming `file` when it cannot be written.
 void WriteFoldResult(const std::filesystem::path& file, const nlohmann::json& result);

@@ -1,11 +1,13 @@
 #pragma once
 /// @file
 /// Miss classes (core/miss_class.h) pooled image by image over the finished folds of k-fold work
-/// folders (fold_file.h), overall and per data folder: `graspkit misses`. No LibTorch here.
+/// folders (fold_file.h), overall and per data folder: `graspkit misses`; and the worst misses,
+/// for `graspkit eval --misses`'s contact sheet. No LibTorch here.
 
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -32,6 +34,25 @@ struct MissTable {
 /// Tabulates `images`, each counted once.
 /// @throws DataError naming `where` and the image when one has no miss class.
 MissTable TabulateMisses(const std::vector<ScoredImage>& images, const std::string& where);
+
+/// A miss that WorstMisses picked: its image (pointing into WorstMisses' argument) and the fold
+/// it was scored in.
+struct RankedMiss {
+  int fold = -1;                       ///< The fold, or -1 for none (eval without --folds).
+  const ScoredImage* image = nullptr;  ///< Never null; its miss class is set and not kHit.
+};
+
+/// The `count` worst misses at J > 0.25 among `folds` (each image with the fold it was scored in,
+/// -1 for none: CrossValidationResult::per_image): the images whose miss class is not kHit and
+/// that have a ground-truth rectangle (ScoredImage::ground_truth, what a contact sheet draws a
+/// miss against), those not found among the top 5 (ScoredImage::top_k_iou's last, 0 without it,
+/// not correct at J > 0.25) first, then by ascending IoU; ties keep the order of `folds`. Fewer
+/// when there are fewer such misses. The result points into `folds`: keep it alive.
+/// @pre count >= 0 (std::invalid_argument otherwise).
+/// @throws DataError naming `where` (the option), the image and its fold when any image of
+///   `folds` has no miss class (its fold file was scored before they were kept).
+std::vector<RankedMiss> WorstMisses(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
+                                    int count, const std::string& where);
 
 /// Pools the per-image miss classes of every finished fold (foldK.json) of each work folder; an
 /// image scored in two of the folders (two variants of one run) counts twice.
