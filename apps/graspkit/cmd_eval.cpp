@@ -108,6 +108,7 @@ void RegisterEval(CLI::App& app) {
         reranker, tta = "none";
     int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
     double rerank_l2 = 1e-2;
+    std::string rerank_fit_on = "train";
     bool json = false, quiet = false, rescore = false, fit_rerank = false;
     ModelFlags model;
     TrainFlags train;
@@ -154,6 +155,12 @@ void RegisterEval(CLI::App& app) {
       ->needs(fit_rerank);
   cmd->add_option("--rerank-l2", o->rerank_l2, "With --fit-rerank: weight decay of the reranker (>= 0)")
       ->check(CLI::NonNegativeNumber)
+      ->needs(fit_rerank);
+  cmd->add_option("--rerank-fit-on", o->rerank_fit_on,
+                  "With --fit-rerank: the candidates it is fitted on: train (the fold's model on its own training "
+                  "images) or other-folds (each other finished fold's model on its held-out images: out-of-fold "
+                  "candidates, as a new image gets)")
+      ->check(CLI::IsMember({"train", "other-folds"}))
       ->needs(fit_rerank);
   cmd->add_option("--tta", o->tta,
                   "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
@@ -266,24 +273,42 @@ void RegisterEval(CLI::App& app) {
         fit.candidates = o->rerank_candidates;
         fit.l2 = o->rerank_l2;
         const bool quiet = o->quiet;
-        params.fit_choose = [fit, base = params.choose, quiet](nets::GraspDetector& detector,
-                                                             const std::vector<LabeledImage>& train, int fold,
-                                                             const std::filesystem::path& dir) {
-          const std::vector<nets::RerankExample> examples = nets::CollectRerankExamples(
-              detector, train, fit, [quiet](int done, int total) {
-                if (!quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  reranker: %d/%d", done, total);
-              });
+        const bool other_folds = o->rerank_fit_on == "other-folds";
+        params.fit_choose = [fit, base = params.choose, quiet, other_folds, eval = params.eval,
+                             tta = nets::ParseTtaMode(o->tta)](const nets::FoldFit& f) {
+          const auto progress = [quiet](int done, int total) {
+            if (!quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  reranker: %d/%d", done, total);
+          };
+          std::vector<nets::RerankExample> examples;
+          int images = 0;
+          if (other_folds) {
+            // Out-of-fold candidates: each other fold's model on the images it was tested on.
+            if (f.other_folds.empty()) {
+              throw DataError("--rerank-fit-on other-folds: fold " + std::to_string(f.fold) +
+                              " has no other finished fold to fit on");
+            }
+            for (const auto& [ckpt, test] : f.other_folds) {
+              auto other = nets::WithTestTimeAugmentation(nets::CreateGraspDetector(ckpt, eval), tta);
+              std::vector<nets::RerankExample> more = nets::CollectRerankExamples(*other, test, fit, progress);
+              examples.insert(examples.end(), more.begin(), more.end());
+              images += static_cast<int>(test.size());
+            }
+          } else {
+            examples = nets::CollectRerankExamples(*f.detector, f.train, fit, progress);
+            images = static_cast<int>(f.train.size());
+          }
           nets::Reranker reranker = nets::FitReranker(examples, fit);
-          nets::WriteReranker(dir / ("fold" + std::to_string(fold) + ".rerank.json"), reranker);
+          reranker.fit["fit_on"] = other_folds ? "other-folds" : "train";
+          nets::WriteReranker(f.dir / ("fold" + std::to_string(f.fold) + ".rerank.json"), reranker);
           if (!quiet) {
-            std::fprintf(stderr, "\rfold %d: reranker fitted on %d training images: top-1 among its %d candidates %.3f -> %.3f\n",
-                         fold, reranker.fit.at("images").get<int>(), fit.candidates,
+            std::fprintf(stderr, "\rfold %d: reranker fitted on %d %s images: top-1 among its %d candidates %.3f -> %.3f\n",
+                         f.fold, images, other_folds ? "other folds' held-out" : "training", fit.candidates,
                          reranker.fit.at("top1_before").get<double>(), reranker.fit.at("top1_after").get<double>());
           }
           return nets::WithReranker(std::move(reranker), base);
         };
         params.variant = (params.variant.empty() ? std::string("stage1") : params.variant) + "+rerank" +
-                         std::to_string(fit.candidates);
+                         std::to_string(fit.candidates) + (other_folds ? "-oof" : "");
       }
       params.tta = nets::ParseTtaMode(o->tta);
       if (params.tta != nets::TtaMode::kNone) {

@@ -181,6 +181,23 @@ void Pool(CrossValidationResult& out, std::map<std::string, double>& correct, do
   ++out.folds_completed;
 }
 
+// The FoldFit of fold f: its model, training images, and the other finished folds of `work`.
+FoldFit MakeFoldFit(GraspDetector& detector, const std::vector<LabeledImage>& images, const std::vector<Fold>& folds,
+                    int f, const fs::path& work, const fs::path& dir) {
+  FoldFit fit;
+  fit.detector = &detector;
+  fit.train = SubsetImages(images, folds[f].train);
+  fit.fold = f;
+  fit.dir = dir;
+  std::error_code ec;
+  for (int g = 0; g < static_cast<int>(folds.size()); ++g) {
+    const fs::path ckpt = FoldCheckpointPath(work, g);
+    if (g == f || !FoldResultExists(FoldResultPath(work, g)) || !fs::is_regular_file(ckpt, ec)) continue;
+    fit.other_folds.emplace_back(ckpt, SubsetImages(images, folds[g].test));
+  }
+  return fit;
+}
+
 CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
                                 CrossValidationObserver* observer) {
   const fs::path& work = params.work;
@@ -208,13 +225,20 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
     const fs::path source = FoldResultPath(work, f), ckpt = FoldCheckpointPath(work, f);
     if (!FoldResultExists(source)) continue;
     const nlohmann::json trained = ReadFoldResult(source);
+    // A fold scored by an earlier call (the same protocol and variant, checked above) is kept: a
+    // rerun scores only the folds finished since, as a training rerun trains only the missing ones.
+    if (FoldResultExists(FoldResultPath(into, f))) {
+      nlohmann::json done = ReadFoldResult(FoldResultPath(into, f));
+      Pool(out, correct, model_ms, ms, std::move(done), params.collect_per_image, f, FoldResultPath(into, f));
+      continue;
+    }
     if (!fs::is_regular_file(ckpt, ec)) {
       throw DataError("--score-into: " + ckpt.string() + " is missing (fold " + std::to_string(f) + "'s checkpoint)");
     }
     if (observer) observer->OnFoldRescoring(f, k, ckpt);
     auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
     const GraspChooser choose =
-        params.fit_choose ? params.fit_choose(*detector, SubsetImages(images, folds[f].train), f, into) : params.choose;
+        params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, into)) : params.choose;
     const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, choose);
     const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.variant);
     WriteFoldResult(FoldResultPath(into, f), result);
@@ -286,7 +310,7 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       if (!tr.finished) break;  // time limit: call again to continue
       auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
       const GraspChooser choose =
-          params.fit_choose ? params.fit_choose(*detector, SubsetImages(images, folds[f].train), f, work) : params.choose;
+          params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, work)) : params.choose;
       const EvaluationResult r = Evaluate(*detector, test, {}, choose);
       result = FoldResultJson(f, r, tr.wall_s, params.variant);
       WriteFoldResult(result_file, result);

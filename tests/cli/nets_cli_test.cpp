@@ -211,6 +211,16 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   const nlohmann::json scored0 = nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-fused" / "fold0.json"));
   EXPECT_EQ(scored0["variant"], "fused");
   EXPECT_TRUE(scored0.contains("angle_error_deg"));
+  // A rerun keeps the folds scored already and scores only a missing one, the same way.
+  const std::string scored1 = ReadFileToString(dir_.path() / "folds-fused" / "fold1.json");
+  std::filesystem::remove(dir_.path() / "folds-fused" / "fold0.json");
+  r = RunGraspkit(cmd + " --variant fused --score-into " + fused);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["folds_completed"], 2);
+  EXPECT_EQ(ReadFileToString(dir_.path() / "folds-fused" / "fold1.json"), scored1);
+  const nlohmann::json again0 = nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-fused" / "fold0.json"));
+  EXPECT_EQ(again0["accuracy"], scored0["accuracy"]);
+  EXPECT_EQ(again0["per_image"], scored0["per_image"]);
   r = RunGraspkit("compare " + work + " " + fused + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   // Test-time augmentation scored into a folder of its own; --rescore cannot take it.
@@ -237,7 +247,20 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   } else {
     ExpectOneLineError(r, 1, "nothing to learn the order from");
   }
+  // ... or on the other folds' held-out candidates (each fold of two fits on the other).
+  const std::string oof = Quote((dir_.path() / "folds-rerank-oof").string());
+  r = RunGraspkit(cmd + " --fit-rerank --rerank-fit-on other-folds --score-into " + oof);
+  if (r.code == 0) {
+    EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-rerank-oof" / "protocol.json"))["variant"],
+              "stage1+rerank10-oof");
+    const nlohmann::json fitted =
+        nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-rerank-oof" / "fold1.rerank.json"));
+    EXPECT_EQ(fitted["fit"]["fit_on"], "other-folds");
+  } else {
+    ExpectOneLineError(r, 1, "nothing to learn the order from");
+  }
   ExpectOneLineError(RunGraspkit(cmd + " --rerank-candidates 5"), 2, "--fit-rerank");
+  ExpectOneLineError(RunGraspkit(cmd + " --rerank-fit-on other-folds"), 2, "--fit-rerank");
   ExpectOneLineError(RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --reranker " +
                                  Quote((dir_.path() / "none.json").string()) + " --eval-threads 1 -q"),
                      1, "none.json");

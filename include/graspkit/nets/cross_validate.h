@@ -26,6 +26,18 @@
 
 namespace graspkit::nets {
 
+/// What CrossValidationParams::fit_choose gets for one fold.
+struct FoldFit {
+  GraspDetector* detector = nullptr;  ///< The fold's model (as the fold is scored).
+  std::vector<LabeledImage> train;    ///< The fold's training images.
+  int fold = 0;
+  std::filesystem::path dir;  ///< The folder the fold's results go to, for what the fit keeps beside them.
+  /// The other finished folds of the work folder: each one's checkpoint and held-out images. Their
+  /// candidates are out of fold (no model has seen the images it is run on), which a fit of how
+  /// candidates rank on new images needs; the fold's own held-out images are never among them.
+  std::vector<std::pair<std::filesystem::path, std::vector<LabeledImage>>> other_folds;
+};
+
 /// What a cross-validation run does.
 struct CrossValidationParams {
   ModelConfig model;  ///< The architecture every fold trains. @pre Validate() passes.
@@ -48,17 +60,15 @@ struct CrossValidationParams {
   /// Which grasp of each detection is scored (Evaluate's `choose`): empty = the top-1. Used when
   /// scoring trained folds and by `score_into`.
   GraspChooser choose;
-  /// Fits a chooser for one fold on that fold's training images with that fold's model (a reranker,
-  /// rerank.h), used in place of `choose` when set; `dir` is the folder the fold's results go to,
-  /// for what the fit should keep beside them. Both when scoring trained folds and by `score_into`.
-  std::function<GraspChooser(GraspDetector& detector, const std::vector<LabeledImage>& train, int fold,
-                             const std::filesystem::path& dir)>
-      fit_choose;
+  /// Fits a chooser for one fold (a reranker, rerank.h), used in place of `choose` when set. Both
+  /// when scoring trained folds and by `score_into`.
+  std::function<GraspChooser(const FoldFit& fit)> fit_choose;
   /// The chooser's name ("fused", ...), recorded in the fold results and score_into's protocol.
   std::string variant;
   /// Non-empty: score the finished folds' checkpoints of `work` with `choose` and write the
   /// results as a work folder of their own here (protocol.json = work's plus "variant"), so that
-  /// `graspkit compare WORK SCORE_INTO` pairs the variants image by image. Trains nothing.
+  /// `graspkit compare WORK SCORE_INTO` pairs the variants image by image. Trains nothing. Folds
+  /// already scored there are kept, so a rerun scores only the folds finished since.
   std::filesystem::path score_into;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
