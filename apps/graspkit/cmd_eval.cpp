@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -84,6 +85,9 @@ void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& 
   }
   if (!tiles.empty()) WriteImageAtomic(dir / "misses.png", DrawContactSheet(tiles));
 }
+
+// The name a fold run's scored grasp goes by, before a lever is appended: the variant, or the top-1.
+std::string VariantOrTop1(const std::string& variant) { return variant.empty() ? "stage1" : variant; }
 
 void PrintTopK(const nlohmann::json& top_k) {
   std::printf("%-10s", "top-k");
@@ -168,7 +172,7 @@ void RegisterEval(CLI::App& app) {
       ->check(CLI::IsMember({"none", "flip", "flips"}))
       ->excludes(rescore);
   cmd->add_option("--reranker", o->reranker,
-                  "Re-rank the model's top candidates with this reranker (`graspkit rerank` or --fit-rerank wrote it) "
+                  "Re-rank the model's top candidates with this reranker (a foldK.rerank.json that --fit-rerank wrote) "
                   "before --variant's choice")
       ->excludes(folds);
   cmd->add_option("--misses", o->misses,
@@ -201,6 +205,9 @@ void RegisterEval(CLI::App& app) {
     // --rescore only reads a finished work folder: CrossValidate refuses one without protocol.json.
     if (o->folds != 0 && !o->work.empty() && !o->rescore && o->score_into.empty()) PrepareOutputFolder("--work", o->work);
     if (!o->score_into.empty()) PrepareOutputFolder("--score-into", o->score_into);
+    // A reranker file is read before the images load: a bad one costs nothing.
+    std::optional<nets::Reranker> reranker;
+    if (!o->reranker.empty()) reranker = nets::ReadReranker(o->reranker);
     // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
     std::vector<LabeledImage> images = nets::LoadCornellImages(
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
@@ -232,15 +239,13 @@ void RegisterEval(CLI::App& app) {
       if (!o->quiet) std::fprintf(stderr, "%s\n", detector->Describe().c_str());
       PipelineParams selection;
       selection.variant = ParseGraspVariant(o->variant);
-      selection.mask_threshold = detector->config().segmentation_threshold;
       const nets::EvaluationResult r = nets::Evaluate(
           *detector, images,
           [&](int done, int total) {
             if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
           },
-          o->reranker.empty() ? MakeGraspChooser(selection, detector->config())
-                              : nets::WithReranker(nets::ReadReranker(o->reranker),
-                                                   MakeGraspChooser(selection, detector->config())));
+          reranker ? nets::WithReranker(*reranker, MakeGraspChooser(selection, detector->config()))
+                   : MakeGraspChooser(selection, detector->config()));
       if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
       out = nets::EvaluationSummaryJson(r, path);
       out["variant"] = o->variant;
@@ -264,7 +269,6 @@ void RegisterEval(CLI::App& app) {
       if (variant->count() > 0) {
         PipelineParams selection;
         selection.variant = ParseGraspVariant(o->variant);
-        selection.mask_threshold = params.model.segmentation_threshold;
         params.choose = MakeGraspChooser(selection, params.model);
         params.variant = o->variant;
       }
@@ -273,47 +277,27 @@ void RegisterEval(CLI::App& app) {
         fit.candidates = o->rerank_candidates;
         fit.l2 = o->rerank_l2;
         const bool quiet = o->quiet;
-        const bool other_folds = o->rerank_fit_on == "other-folds";
-        params.fit_choose = [fit, base = params.choose, quiet, other_folds, eval = params.eval,
+        const nets::RerankFitSource source =
+            o->rerank_fit_on == "other-folds" ? nets::RerankFitSource::kOtherFolds : nets::RerankFitSource::kTrain;
+        params.fit_choose = [fit, source, base = params.choose, quiet, eval = params.eval,
                              tta = nets::ParseTtaMode(o->tta)](const nets::FoldFit& f) {
-          const auto progress = [quiet](int done, int total) {
+          nets::Reranker reranker = nets::FitFoldReranker(f, fit, source, eval, tta, [quiet](int done, int total) {
             if (!quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  reranker: %d/%d", done, total);
-          };
-          std::vector<nets::RerankExample> examples;
-          int images = 0;
-          if (other_folds) {
-            // Out-of-fold candidates: each other fold's model on the images it was tested on.
-            if (f.other_folds.empty()) {
-              throw DataError("--rerank-fit-on other-folds: fold " + std::to_string(f.fold) +
-                              " has no other finished fold to fit on");
-            }
-            for (const auto& [ckpt, test] : f.other_folds) {
-              auto other = nets::WithTestTimeAugmentation(nets::CreateGraspDetector(ckpt, eval), tta);
-              std::vector<nets::RerankExample> more = nets::CollectRerankExamples(*other, test, fit, progress);
-              examples.insert(examples.end(), more.begin(), more.end());
-              images += static_cast<int>(test.size());
-            }
-          } else {
-            examples = nets::CollectRerankExamples(*f.detector, f.train, fit, progress);
-            images = static_cast<int>(f.train.size());
-          }
-          nets::Reranker reranker = nets::FitReranker(examples, fit);
-          reranker.fit["fit_on"] = other_folds ? "other-folds" : "train";
-          nets::WriteReranker(f.dir / ("fold" + std::to_string(f.fold) + ".rerank.json"), reranker);
+          });
           if (!quiet) {
             std::fprintf(stderr, "\rfold %d: reranker fitted on %d %s images: top-1 among its %d candidates %.3f -> %.3f\n",
-                         f.fold, images, other_folds ? "other folds' held-out" : "training", fit.candidates,
-                         reranker.fit.at("top1_before").get<double>(), reranker.fit.at("top1_after").get<double>());
+                         f.fold, reranker.fit.at("fit_images").get<int>(),
+                         source == nets::RerankFitSource::kOtherFolds ? "other folds' held-out" : "training",
+                         fit.candidates, reranker.fit.at("top1_before").get<double>(),
+                         reranker.fit.at("top1_after").get<double>());
           }
           return nets::WithReranker(std::move(reranker), base);
         };
-        params.variant = (params.variant.empty() ? std::string("stage1") : params.variant) + "+rerank" +
-                         std::to_string(fit.candidates) + (other_folds ? "-oof" : "");
+        params.variant = VariantOrTop1(params.variant) + "+rerank" + std::to_string(fit.candidates) +
+                         (source == nets::RerankFitSource::kOtherFolds ? "-oof" : "");
       }
       params.tta = nets::ParseTtaMode(o->tta);
-      if (params.tta != nets::TtaMode::kNone) {
-        params.variant = (params.variant.empty() ? std::string("stage1") : params.variant) + "+tta-" + o->tta;
-      }
+      if (params.tta != nets::TtaMode::kNone) params.variant = VariantOrTop1(params.variant) + "+tta-" + o->tta;
       params.score_into = o->score_into;
       FoldProgress progress(o->quiet);
       nets::CrossValidationResult r = nets::CrossValidate(params, images, &progress);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numeric>
 #include <optional>
 #include <utility>
@@ -404,6 +405,31 @@ void WriteReranker(const std::filesystem::path& file, const Reranker& reranker) 
 
 Reranker ReadReranker(const std::filesystem::path& file) {
   return Reranker::FromJson(config::ParseJson(ReadFileToString(file), file.string()), file.string());
+}
+
+Reranker FitFoldReranker(const FoldFit& fit, const RerankFitParams& params, RerankFitSource source,
+                         const DetectorOptions& options, TtaMode tta, const std::function<void(int, int)>& progress) {
+  std::vector<RerankExample> examples;
+  size_t images = 0;
+  if (source == RerankFitSource::kOtherFolds) {
+    GRASPKIT_CHECK_DATA(!fit.other_folds.empty(), "rerank fit on other folds: fold ", fit.fold,
+                        " has no other finished fold to fit on");
+    for (const auto& [checkpoint, test] : fit.other_folds) {
+      const auto other = WithTestTimeAugmentation(CreateGraspDetector(checkpoint, options), tta);
+      std::vector<RerankExample> more = CollectRerankExamples(*other, test, params, progress);
+      examples.insert(examples.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
+      images += test.size();
+    }
+  } else {
+    GRASPKIT_CHECK_ARG(fit.detector != nullptr, "the fold's reranker needs the fold's detector");
+    examples = CollectRerankExamples(*fit.detector, fit.train, params, progress);
+    images = fit.train.size();
+  }
+  Reranker reranker = FitReranker(examples, params);
+  reranker.fit["fit_on"] = source == RerankFitSource::kOtherFolds ? "other-folds" : "train";
+  reranker.fit["fit_images"] = images;
+  WriteReranker(fit.dir / ("fold" + std::to_string(fit.fold) + ".rerank.json"), reranker);
+  return reranker;
 }
 
 GraspChooser WithReranker(Reranker reranker, GraspChooser choose) {

@@ -22,9 +22,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "graspkit/nets/cross_validate.h"
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/labeled_image.h"
+#include "graspkit/nets/test_time_augmentation.h"
 
 namespace graspkit::nets {
 
@@ -91,6 +93,24 @@ Reranker FitReranker(const std::vector<RerankExample>& examples, const RerankFit
 /// @throws DataError naming the file when it cannot be written, or is missing or malformed.
 void WriteReranker(const std::filesystem::path& file, const Reranker& reranker);
 Reranker ReadReranker(const std::filesystem::path& file);
+
+/// Where a cross-validation fold's reranker learns from.
+enum class RerankFitSource {
+  kTrain,       ///< The fold's model on the fold's training images.
+  /// Each other finished fold's model on that fold's held-out images: out-of-fold candidates, as
+  /// a new image gets them (those models did train on this fold's test images).
+  kOtherFolds,
+};
+
+/// The reranker of one fold (what CrossValidationParams::fit_choose fits): candidates from
+/// `source` (other folds' models loaded with `options` and `tta`), FitReranker, and the result kept
+/// as `fit.dir`/foldK.rerank.json. Its `fit` also records "fit_on" ("train" | "other-folds") and
+/// "fit_images".
+/// @throws DataError for kOtherFolds when no other fold is finished, or as FitReranker and
+///   WriteReranker.
+Reranker FitFoldReranker(const FoldFit& fit, const RerankFitParams& params, RerankFitSource source,
+                         const DetectorOptions& options, TtaMode tta,
+                         const std::function<void(int, int)>& progress = {});
 
 /// `choose` (empty: the top-1) applied to the re-ranked detection.
 GraspChooser WithReranker(Reranker reranker, GraspChooser choose);
