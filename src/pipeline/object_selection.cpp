@@ -25,6 +25,7 @@ struct Instances {
   std::vector<int> values;
   std::vector<int> areas;
   std::vector<RotatedBox> min_area_boxes;  // ObjectBoxes of `index`
+  std::vector<PixelMoments> moments;       // each instance's pixels (GraspVariant::kRefined)
 };
 
 Instances IndexInstances(const cv::Mat& labels) {
@@ -43,10 +44,14 @@ Instances IndexInstances(const cv::Mat& labels) {
     index_of[value] = static_cast<int>(out.values.size());
   }
   out.index = cv::Mat(labels.size(), CV_32SC1, cv::Scalar(0));
+  out.moments.resize(out.values.size());
   for (int row = 0; row < labels.rows; ++row) {
     for (int col = 0; col < labels.cols; ++col) {
       const int l = LabelAt(labels, row, col);
-      if (l != 0) out.index.at<std::int32_t>(row, col) = index_of[l];
+      if (l == 0) continue;
+      const int i = index_of[l];
+      out.index.at<std::int32_t>(row, col) = i;
+      out.moments[i - 1].Add(col, row);
     }
   }
   vision::ObjectMasks masks;
@@ -133,21 +138,10 @@ void Decide(const std::optional<Grasp>& g, GraspVariant variant, double toleranc
   o.reason = "selected in the image, not planned";
 }
 
-// GraspVariant::kRefined on instance i of `index` (CV_32SC1): RefineOnMask, the one rule.
-void Refine(const cv::Mat& index, int i, double tolerance_deg, ObjectGrasp& o) {
-  PixelMoments moments;
-  for (int row = 0; row < index.rows; ++row) {
-    const auto* p = index.ptr<std::int32_t>(row);
-    for (int col = 0; col < index.cols; ++col) {
-      if (p[col] == i) moments.Add(col, row);
-    }
-  }
-  const auto on_object = [&index, i](double u, double v) {
-    const long col = std::lround(u), row = std::lround(v);
-    return col >= 0 && row >= 0 && col < index.cols && row < index.rows &&
-           index.at<std::int32_t>(static_cast<int>(row), static_cast<int>(col)) == i;
-  };
-  const MaskRefinement r = RefineOnMask(*o.grasp, moments, on_object, tolerance_deg);
+// GraspVariant::kRefined on instance i (1-based) of `inst`: RefineOnMask, the one rule.
+void Refine(const Instances& inst, int i, double tolerance_deg, ObjectGrasp& o) {
+  const auto on_object = [&inst, i](double u, double v) { return OnInstance(inst.index, u, v, i); };
+  const MaskRefinement r = RefineOnMask(*o.grasp, inst.moments[i - 1], on_object, tolerance_deg);
   o.theta3_deg = r.theta3_deg;
   o.refined = r.angle_replaced;
   o.grasp = r.grasp;
@@ -311,7 +305,7 @@ std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detecti
       g = BestGraspOnLabel(ranked, inst.index, i);
     }
     Decide(g, params.variant, tolerance_deg, o);
-    if (g && params.variant == GraspVariant::kRefined) Refine(inst.index, i, tolerance_deg, o);
+    if (g && params.variant == GraspVariant::kRefined) Refine(inst, i, tolerance_deg, o);
     if (!g) {
       o.reason = params.variant == GraspVariant::kFoil
                      ? "no grasp overlaps the box of object " + std::to_string(o.label)
