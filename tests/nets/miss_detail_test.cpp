@@ -18,6 +18,7 @@
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/miss_table.h"
+#include "stub_detector.h"
 #include "test_util.h"
 
 namespace graspkit::nets {
@@ -27,21 +28,7 @@ namespace fs = std::filesystem;
 using test::ErrorOf;
 using test::TempDir;
 
-// Returns a fixed ranked list per image, keyed by its width (each test image has its own).
-class StubDetector : public GraspDetector {
- public:
-  explicit StubDetector(std::map<int, std::vector<Grasp>> by_width) : by_width_(std::move(by_width)) {}
-  std::vector<Grasp> DetectTimed(const cv::Mat& bgr, DetectionTiming* timing) override {
-    if (timing) *timing = {1.0, 1.0};
-    return by_width_.at(bgr.cols);
-  }
-  std::string Describe() const override { return "stub"; }
-  const ModelConfig& config() const override { return config_; }
-
- private:
-  std::map<int, std::vector<Grasp>> by_width_;
-  ModelConfig config_;
-};
+using test::StubDetector;
 
 const Grasp kGt{100, 100, 40, 20, 0.0};
 

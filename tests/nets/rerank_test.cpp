@@ -19,6 +19,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/rectangle_metric.h"
+#include "stub_detector.h"
 #include "test_util.h"
 
 namespace graspkit::nets {
@@ -28,23 +29,7 @@ namespace fs = std::filesystem;
 using test::ErrorOf;
 using test::TempDir;
 
-// Returns a fixed ranked list per image, keyed by its width (each test image has its own).
-class StubDetector : public GraspDetector {
- public:
-  explicit StubDetector(std::map<int, std::vector<Grasp>> by_width) : by_width_(std::move(by_width)) {}
-  std::vector<Grasp> DetectTimed(const cv::Mat& bgr, DetectionTiming* timing) override {
-    if (timing) *timing = {1.0, 1.0};
-    ++calls;
-    return by_width_.at(bgr.cols);
-  }
-  std::string Describe() const override { return "stub"; }
-  const ModelConfig& config() const override { return config_; }
-  int calls = 0;
-
- private:
-  std::map<int, std::vector<Grasp>> by_width_;
-  ModelConfig config_;
-};
+using test::StubDetector;
 
 size_t FeatureIndex(const std::string& name) {
   const std::vector<std::string>& names = RerankFeatureNames();
