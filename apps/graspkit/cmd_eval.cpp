@@ -107,11 +107,11 @@ void RegisterEval(CLI::App& app) {
       "eval", "Top-1 rectangle-metric accuracy (J > 0.25/0.30/0.35/0.40) and time per image; with --folds, k-fold "
               "cross-validation (trains each fold)");
   struct Opts {
-    std::vector<std::string> data;
+    std::vector<std::string> data, train_extra;
     std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses,
         reranker, tta = "none";
     int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
-    double rerank_l2 = 1e-2;
+    double rerank_l2 = 1e-2, box_voting = -1.0;
     std::string rerank_fit_on = "train";
     bool json = false, quiet = false, rescore = false, fit_rerank = false;
     ModelFlags model;
@@ -124,6 +124,10 @@ void RegisterEval(CLI::App& app) {
   auto* folds = cmd->add_option("--folds", o->folds, "k-fold cross-validation: train on k-1 folds, test on the held-out one")
       ->check(IntRange(2, 20));
   model_path->excludes(folds);
+  cmd->add_option("--train-extra", o->train_extra,
+                  "With --folds: folders added to every fold's training set and never tested (synthetic scenes of "
+                  "`graspkit synth`, say); the folds are cut from --data alone")
+      ->needs(folds);
   cmd->add_option("--split", o->split, "Folds by image (seeded ids) or object (contiguous id blocks within each data folder)")
       ->check(CLI::IsMember({"image", "object"}));
   cmd->add_option("--work", o->work, "Folder for fold checkpoints and results (default folds-SPLIT-K); rerun to resume");
@@ -171,6 +175,11 @@ void RegisterEval(CLI::App& app) {
                   "views' grasps are pooled by agreement")
       ->check(CLI::IsMember({"none", "flip", "flips"}))
       ->excludes(rescore);
+  cmd->add_option("--box-voting", o->box_voting,
+                  "Box voting: each grasp's box becomes the score-weighted mean of the candidates of its angle class "
+                  "overlapping it at IoU >= this (0 to 1; 0: off; default: the model's, off in models/default.pt)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->excludes(rescore);
   cmd->add_option("--reranker", o->reranker,
                   "Re-rank the model's top candidates with this reranker (a foldK.rerank.json that --fit-rerank wrote) "
                   "before --variant's choice")
@@ -186,8 +195,8 @@ void RegisterEval(CLI::App& app) {
   o->train.Add(cmd);
   cmd->callback([o, rescore, variant, score_into] {
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
-    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none") {
-      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank or --tta");
+    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" && o->box_voting < 0) {
+      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta or --box-voting");
     }
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
     // ignored, so they are refused.
@@ -209,14 +218,28 @@ void RegisterEval(CLI::App& app) {
     std::optional<nets::Reranker> reranker;
     if (!o->reranker.empty()) reranker = nets::ReadReranker(o->reranker);
     // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
+    for (const std::string& extra : o->train_extra) {
+      for (const std::string& d : o->data) {
+        std::error_code ec;
+        if (std::filesystem::weakly_canonical(extra, ec) == std::filesystem::weakly_canonical(d, ec)) {
+          throw UsageError("--train-extra " + extra + " is also a --data folder: its images would be tested");
+        }
+      }
+    }
     std::vector<LabeledImage> images = nets::LoadCornellImages(
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
+    std::vector<LabeledImage> train_extra;
+    if (!o->train_extra.empty()) {
+      train_extra = nets::LoadCornellImages(o->train_extra, LoadedPrinter(o->quiet), nets::ImagePixels::kDecoded);
+    }
     // One model is loaded once, here; folds train the configuration of the flags.
     std::filesystem::path path;
     std::unique_ptr<nets::GraspDetector> detector;
     if (o->folds == 0) {
       path = nets::ResolveModelPath(o->model_path);
-      detector = nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, Options(o->device, o->threads)),
+      nets::DetectorOptions options = Options(o->device, o->threads);
+      options.box_voting_iou = o->box_voting;
+      detector = nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, options),
                                                 nets::ParseTtaMode(o->tta));
     }
     const nets::ModelConfig model_config = detector ? detector->config() : o->model.Build();
@@ -226,10 +249,14 @@ void RegisterEval(CLI::App& app) {
       // segmentation branch against the same masks.
       const nets::ModelConfig& m = model_config;
       if (m.segmentation_channels > 0 || m.center_channels > 0) {
-        const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(images, nets::ObjectMaskSource::kAuto);
-        if (!o->quiet) {
-          std::fprintf(stderr, "object masks: %d from files, %d colour, %d from depth, %d images without\n",
-                       masks.from_file, masks.from_colour, masks.from_depth, masks.without);
+        for (std::vector<LabeledImage>* set : {&images, &train_extra}) {
+          if (set->empty()) continue;
+          const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(*set, nets::ObjectMaskSource::kAuto);
+          if (!o->quiet) {
+            std::fprintf(stderr, "object masks%s: %d from files, %d colour, %d from depth, %d images without\n",
+                         set == &images ? "" : " (--train-extra)", masks.from_file, masks.from_colour,
+                         masks.from_depth, masks.without);
+          }
         }
       }
     }
@@ -251,6 +278,7 @@ void RegisterEval(CLI::App& app) {
       out["variant"] = o->variant;
       if (!o->reranker.empty()) out["reranker"] = o->reranker;
       if (o->tta != "none") out["tta"] = o->tta;
+      if (o->box_voting >= 0) out["box_voting_iou"] = o->box_voting;
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
@@ -264,7 +292,9 @@ void RegisterEval(CLI::App& app) {
       params.work = o->work.empty() ? std::filesystem::path("folds-" + o->split + "-" + std::to_string(o->folds))
                                     : std::filesystem::path(o->work);
       params.eval = Options(o->device, o->threads);
+      params.eval.box_voting_iou = o->box_voting;
       params.rescore = o->rescore;
+      params.train_extra = std::move(train_extra);
       params.collect_per_image = !o->per_image.empty() || !o->misses.empty();
       if (variant->count() > 0) {
         PipelineParams selection;
@@ -298,6 +328,11 @@ void RegisterEval(CLI::App& app) {
       }
       params.tta = nets::ParseTtaMode(o->tta);
       if (params.tta != nets::TtaMode::kNone) params.variant = VariantOrTop1(params.variant) + "+tta-" + o->tta;
+      if (o->box_voting >= 0) {
+        char vote[32];
+        std::snprintf(vote, sizeof vote, "+vote%.2f", o->box_voting);
+        params.variant = VariantOrTop1(params.variant) + vote;
+      }
       params.score_into = o->score_into;
       FoldProgress progress(o->quiet);
       nets::CrossValidationResult r = nets::CrossValidate(params, images, &progress);

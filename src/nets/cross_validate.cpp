@@ -95,12 +95,14 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
   GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) || static_cast<bool>(fit_choose) ||
-                         tta != TtaMode::kNone,
-                     "score_into needs something to score differently: a grasp chooser (a variant or a fitted one) "
-                     "or test-time augmentation");
+                         tta != TtaMode::kNone || eval.box_voting_iou >= 0,
+                     "score_into needs something to score differently: a grasp chooser (a variant or a fitted one), "
+                     "test-time augmentation or box voting");
   GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
   GRASPKIT_CHECK_ARG(!rescore || tta == TtaMode::kNone,
                      "rescore reproduces the stored scores: it takes no test-time augmentation (use score_into)");
+  GRASPKIT_CHECK_ARG(!rescore || eval.box_voting_iou < 0,
+                     "rescore reproduces the stored scores: it takes no box-voting override (use score_into)");
   model.Validate();
   train.Validate();
 }
@@ -125,9 +127,11 @@ std::vector<ScoredImage> ToScoredImages(const EvaluationResult& r) {
 }
 
 nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const ModelConfig& model,
-                            const TrainConfig& train, SplitKind split, const std::vector<Fold>& folds) {
-  std::map<std::string, int> per_group;
+                            const TrainConfig& train, SplitKind split, const std::vector<Fold>& folds,
+                            const std::vector<LabeledImage>& train_extra) {
+  std::map<std::string, int> per_group, extra_per_group;
   for (const LabeledImage& im : images) ++per_group[im.group];
+  for (const LabeledImage& im : train_extra) ++extra_per_group[im.group];
   nlohmann::json t = ToJson(train);
   for (const char* key : {"max_minutes", "threads", "device", "checkpoint_every_iters", "monitor_every_epochs"}) {
     t.erase(key);
@@ -139,8 +143,11 @@ nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const Model
   EraseAbsentDefaultsOfModel(m);
   nlohmann::json test_ids = nlohmann::json::array();
   for (const Fold& f : folds) test_ids.push_back(f.test);
-  return {{"data", per_group},       {"model", m}, {"train", t},
-          {"split", ToString(split)}, {"folds", folds.size()},  {"test_ids", test_ids}};
+  nlohmann::json protocol = {{"data", per_group},       {"model", m}, {"train", t},
+                             {"split", ToString(split)}, {"folds", folds.size()},  {"test_ids", test_ids}};
+  // Absent when empty, so that work folders written before the key existed still match.
+  if (!extra_per_group.empty()) protocol["train_extra"] = extra_per_group;
+  return protocol;
 }
 
 namespace {
@@ -210,7 +217,8 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
                       into.string(), " is the work folder itself; give another folder");
   const std::vector<Fold> folds =
       MakeFolds(ImageIds(images), params.folds, params.split, params.train.seed, ImageGroups(images));
-  const nlohmann::json protocol = FoldProtocol(images, params.model, params.train, params.split, folds);
+  const nlohmann::json protocol =
+      FoldProtocol(images, params.model, params.train, params.split, folds, params.train_extra);
   CheckFoldProtocol(work, protocol);  // the folds of `work` are these images' folds
   nlohmann::json scored_protocol = protocol;
   scored_protocol["variant"] = params.variant;
@@ -263,7 +271,7 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
   fs::create_directories(work);
   const std::vector<Fold> folds =
       MakeFolds(ImageIds(images), params.folds, params.split, params.train.seed, ImageGroups(images));
-  CheckFoldProtocol(work, FoldProtocol(images, params.model, params.train, params.split, folds));
+  CheckFoldProtocol(work, FoldProtocol(images, params.model, params.train, params.split, folds, params.train_extra));
   const int k = static_cast<int>(folds.size());
   // The finished folds, each read once and before any training: a corrupt one, or (for the
   // per-image list) one without per-image scores, stops the run before it spends an hour.
@@ -301,11 +309,13 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
     } else {
       if (params.rescore) continue;  // scores what is finished; trains nothing
       if (params.train.max_minutes > 0 && minutes_used() >= params.train.max_minutes) break;
-      if (observer) observer->OnFoldTraining(f, k, folds[f].train.size(), folds[f].test.size());
       const std::vector<LabeledImage> test = SubsetImages(images, folds[f].test);
+      std::vector<LabeledImage> train = SubsetImages(images, folds[f].train);
+      train.insert(train.end(), params.train_extra.begin(), params.train_extra.end());
+      if (observer) observer->OnFoldTraining(f, k, train.size(), test.size());
       TrainConfig fold_train = params.train;  // max_minutes bounds the whole call
       if (params.train.max_minutes > 0) fold_train.max_minutes = params.train.max_minutes - minutes_used();
-      const TrainResult tr = TrainDetector(params.model, fold_train, SubsetImages(images, folds[f].train), {},
+      const TrainResult tr = TrainDetector(params.model, fold_train, train, {},
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
       auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);

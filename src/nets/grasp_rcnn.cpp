@@ -447,6 +447,16 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
                                           cls.index_select(0, ok), config_.head_nms_iou, config_.detections_per_image);
     const torch::Tensor sel = ok.index_select(0, keep);
     d.boxes = cboxes.index_select(0, sel);
+    if (config_.head_box_voting_iou > 0 && sel.numel() > 0) {
+      // Box voting: the kept box itself is among its voters (IoU 1, same class), so every weight
+      // sum is positive.
+      const torch::Tensor vb = cboxes.index_select(0, ok), vs = cscores.index_select(0, ok),
+                          vc = cls.index_select(0, ok), kc = cls.index_select(0, sel);
+      const torch::Tensor voters =
+          (BoxIou(d.boxes, vb) >= config_.head_box_voting_iou) & (kc.unsqueeze(1) == vc.unsqueeze(0));
+      const torch::Tensor w = voters.to(vs.scalar_type()) * vs.unsqueeze(0);
+      d.boxes = w.matmul(vb) / w.sum(1, true).clamp_min(1e-12);
+    }
     d.scores = cscores.index_select(0, sel);
     d.bins = cls.index_select(0, sel);
     out.push_back(d);

@@ -51,6 +51,7 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
+  v("head_box_voting_iou", c.head_box_voting_iou, 0.0);
 }
 template <typename V>
 void VisitOptionalFields(TrainConfig& c, V&& v) {
@@ -271,6 +272,7 @@ void ModelConfig::Validate() const {
   CheckFraction(head_positive_fraction, "head_positive_fraction");
   CheckFraction(head_nms_iou, "head_nms_iou");
   CheckFraction(head_score_threshold, "head_score_threshold");
+  CheckFraction(head_box_voting_iou, "head_box_voting_iou");
   GRASPKIT_CHECK_ARG(detections_per_image >= 1, "detections_per_image: expected ≥ 1, got ", detections_per_image);
   GRASPKIT_CHECK_ARG(std::isfinite(quality_power) && quality_power >= 0.0 && quality_power <= 8.0,
                      "quality_power: expected 0..8, got ", quality_power);

@@ -196,6 +196,29 @@ TEST(CrossValidate, RefusesAWorkFolderOfAnotherProtocolBeforeTraining) {
   EXPECT_FALSE(protocol.at("train").contains("threads"));
 }
 
+// Training-only images (--train-extra) are part of the protocol, by folder, and never cut into folds;
+// without them the protocol has no such key (work folders written before it still match).
+TEST(CrossValidate, TrainExtraIsPartOfTheProtocolOnly) {
+  TempDir dir;
+  CrossValidationParams params;
+  params.folds = 2;
+  const std::vector<Fold> folds = MakeFolds(ImageIds(FourImages()), 2, params.split, params.train.seed,
+                                            ImageGroups(FourImages()));
+  std::vector<LabeledImage> extra = FourImages();
+  for (LabeledImage& im : extra) im.group = "synth";
+  extra.pop_back();
+  const nlohmann::json plain = FoldProtocol(FourImages(), params.model, params.train, params.split, folds);
+  const nlohmann::json with = FoldProtocol(FourImages(), params.model, params.train, params.split, folds, extra);
+  EXPECT_FALSE(plain.contains("train_extra"));
+  EXPECT_EQ(with.at("train_extra"), (nlohmann::json{{"synth", 3}}));
+  EXPECT_EQ(with.at("test_ids"), plain.at("test_ids"));  // the folds are the same
+  EXPECT_EQ(with.at("data"), plain.at("data"));
+  // A work folder of the plain protocol refuses a run with extra training images, and back.
+  CheckFoldProtocol(dir.path(), plain);
+  const std::string message = ErrorOf<DataError>([&] { CheckFoldProtocol(dir.path(), with); });
+  EXPECT_NE(message.find("another protocol"), std::string::npos) << message;
+}
+
 TEST(CrossValidate, RescoreNeedsFinishedFolds) {
   TempDir dir;
   CrossValidationParams params;

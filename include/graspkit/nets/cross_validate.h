@@ -70,6 +70,10 @@ struct CrossValidationParams {
   /// `graspkit compare WORK SCORE_INTO` pairs the variants image by image. Trains nothing. Folds
   /// already scored there are kept, so a rerun scores only the folds finished since.
   std::filesystem::path score_into;
+  /// Images added to every fold's training set and never tested (synthetic scenes, say): the
+  /// folds, and so the held-out images, are cut from `images` alone. Their count per folder is part
+  /// of the protocol (protocol.json's "train_extra", absent when there are none).
+  std::vector<LabeledImage> train_extra;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
@@ -125,9 +129,11 @@ std::vector<ScoredImage> ToScoredImages(const EvaluationResult& result);
 /// What the results of a fold run depend on: the images per folder name (paths differ between
 /// machines), the architecture, the training less what only changes speed or bookkeeping
 /// (max_minutes, threads, device, checkpoint_every_iters, monitor_every_epochs), the split and
-/// each fold's test ids. Stored as the work folder's protocol.json.
+/// each fold's test ids, and the images per folder of `train_extra` when there are any (key
+/// "train_extra"; CrossValidationParams::train_extra). Stored as the work folder's protocol.json.
 nlohmann::json FoldProtocol(const std::vector<LabeledImage>& images, const ModelConfig& model,
-                            const TrainConfig& train, SplitKind split, const std::vector<Fold>& folds);
+                            const TrainConfig& train, SplitKind split, const std::vector<Fold>& folds,
+                            const std::vector<LabeledImage>& train_extra = {});
 
 /// Runs (or resumes, or rescores) the cross-validation of `images` in params.work.
 /// Finished folds (foldK.json) are read back, not retrained; the others are trained from their
