@@ -124,6 +124,7 @@ if(GRASPKIT_HAS_NETS)
       nets/test_time_augmentation_test.cpp
       nets/torchvision_weights_test.cpp
       nets/train_test.cpp
+      nets/zoom_test.cpp
     LIBS graspkit::nets graspkit::data torch
     ENV "GLIBC_TUNABLES=glibc.malloc.trim_threshold=18446744073709551615:glibc.malloc.mmap_max=0:glibc.malloc.top_pad=268435456")
   target_include_directories(nets_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

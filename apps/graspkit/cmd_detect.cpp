@@ -19,6 +19,7 @@
 #include "graspkit/pipeline/object_report.h"
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/nets/test_time_augmentation.h"
+#include "graspkit/nets/zoom.h"
 #endif
 
 namespace graspkit::cli {
@@ -31,8 +32,8 @@ void RegisterDetect(CLI::App& app) {
                 "--hand-eye also the base-frame pose, with --robot the joints");
   struct Opts {
     std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current, background;
-    std::string variant = "fused", tta = "none";
-    int top = 5, threads = 2;
+    std::string variant = "fused", tta = "none", zoom = "none";
+    int top = 5, threads = 2, zoom_window = 224;
     double tool_m = 0.15, depth_scale = 0.0;  // depth_scale 0: not given
     bool json = false;
   };
@@ -71,6 +72,14 @@ void RegisterDetect(CLI::App& app) {
                   "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
                   "views' grasps are pooled by agreement, their object masks averaged (2 or 4 times the detection time)")
       ->check(CLI::IsMember({"none", "flip", "flips"}));
+  auto* zoom = cmd->add_option("--zoom", o->zoom,
+                  "Coarse to fine: none, or re-detect in a window of the image's own pixels around the first pass's "
+                  "best grasp (when it magnifies >= 1.5x, as for a 640x480 frame) and put its grasps first "
+                  "(replace) or pool the two passes by agreement (pool); twice the detection time")
+      ->check(CLI::IsMember({"none", "replace", "pool"}));
+  cmd->add_option("--zoom-window", o->zoom_window, "With --zoom: the window's side in input pixels (32 to 4096)")
+      ->check(IntRange(32, 4096))
+      ->needs(zoom);
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o, top] {
     if (!o->out.empty()) {
@@ -102,9 +111,14 @@ void RegisterDetect(CLI::App& app) {
     params.detector.device = o->device;
     params.detector.threads = o->threads;
     params.variant = ParseGraspVariant(o->variant);
-    GraspPipeline pipeline(nets::WithTestTimeAugmentation(nets::CreateGraspDetector(params.model, params.detector),
-                                                          nets::ParseTtaMode(o->tta)),
-                           params);
+    nets::ZoomParams zoom;
+    zoom.mode = nets::ParseZoomMode(o->zoom);
+    zoom.window = o->zoom_window;
+    GraspPipeline pipeline(
+        nets::WithZoom(nets::WithTestTimeAugmentation(nets::CreateGraspDetector(params.model, params.detector),
+                                                      nets::ParseTtaMode(o->tta)),
+                       zoom),
+        params);
     const PipelineResult r = pipeline.Run(input);
     std::vector<Grasp> grasps = r.ranked;
     if (static_cast<int>(grasps.size()) > o->top) grasps.resize(o->top);
@@ -127,6 +141,7 @@ void RegisterDetect(CLI::App& app) {
                  {"model", params.model.string()},
                  {"variant", ToString(params.variant)},
                  {"tta", o->tta},
+                 {"zoom", o->zoom},
                  {"grasps", list},
                  {"objects", objects},
                  {"foreground_fraction", r.foreground_fraction ? nlohmann::json(*r.foreground_fraction)

@@ -26,6 +26,7 @@
 #include "graspkit/nets/miss_table.h"
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/nets/rerank.h"
+#include "graspkit/nets/zoom.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/vision/contact_sheet.h"
 #include "nets_flags.h"
@@ -89,6 +90,13 @@ void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& 
 // The name a fold run's scored grasp goes by, before a lever is appended: the variant, or the top-1.
 std::string VariantOrTop1(const std::string& variant) { return variant.empty() ? "stage1" : variant; }
 
+nets::ZoomParams ZoomFlags(const std::string& mode, int window) {
+  nets::ZoomParams z;
+  z.mode = nets::ParseZoomMode(mode);
+  z.window = window;
+  return z;
+}
+
 void PrintTopK(const nlohmann::json& top_k) {
   std::printf("%-10s", "top-k");
   for (double t : kReportedJaccardThresholds) std::printf(" %7s", ("J>" + JaccardThresholdLabel(t)).c_str());
@@ -109,8 +117,8 @@ void RegisterEval(CLI::App& app) {
   struct Opts {
     std::vector<std::string> data, train_extra;
     std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses,
-        reranker, tta = "none";
-    int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
+        reranker, tta = "none", zoom = "none";
+    int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10, zoom_window = 224;
     double rerank_l2 = 1e-2, box_voting = -1.0;
     std::string rerank_fit_on = "train";
     bool json = false, quiet = false, rescore = false, fit_rerank = false;
@@ -175,6 +183,16 @@ void RegisterEval(CLI::App& app) {
                   "views' grasps are pooled by agreement")
       ->check(CLI::IsMember({"none", "flip", "flips"}))
       ->excludes(rescore);
+  auto* zoom = cmd->add_option("--zoom", o->zoom,
+                  "Coarse to fine: none, or re-detect in a window of the image's own pixels around the first pass's "
+                  "best grasp (images the window magnifies >= 1.5x: the full frames) and put its grasps first "
+                  "(replace) or pool the two passes by agreement (pool)")
+      ->check(CLI::IsMember({"none", "replace", "pool"}))
+      ->excludes(rescore)
+      ->excludes(fit_rerank);
+  cmd->add_option("--zoom-window", o->zoom_window, "With --zoom: the window's side in input pixels (32 to 4096)")
+      ->check(IntRange(32, 4096))
+      ->needs(zoom);
   cmd->add_option("--box-voting", o->box_voting,
                   "Box voting: each grasp's box becomes the score-weighted mean of the candidates of its angle class "
                   "overlapping it at IoU >= this (0 to 1; 0: off; default: the model's, off in models/default.pt)")
@@ -195,8 +213,9 @@ void RegisterEval(CLI::App& app) {
   o->train.Add(cmd);
   cmd->callback([o, rescore, variant, score_into] {
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
-    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" && o->box_voting < 0) {
-      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta or --box-voting");
+    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" && o->box_voting < 0 &&
+        o->zoom == "none") {
+      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta, --zoom or --box-voting");
     }
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
     // ignored, so they are refused.
@@ -239,8 +258,9 @@ void RegisterEval(CLI::App& app) {
       path = nets::ResolveModelPath(o->model_path);
       nets::DetectorOptions options = Options(o->device, o->threads);
       options.box_voting_iou = o->box_voting;
-      detector = nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, options),
-                                                nets::ParseTtaMode(o->tta));
+      detector = nets::WithZoom(
+          nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, options), nets::ParseTtaMode(o->tta)),
+          ZoomFlags(o->zoom, o->zoom_window));
     }
     const nets::ModelConfig model_config = detector ? detector->config() : o->model.Build();
     {
@@ -279,6 +299,7 @@ void RegisterEval(CLI::App& app) {
       if (!o->reranker.empty()) out["reranker"] = o->reranker;
       if (o->tta != "none") out["tta"] = o->tta;
       if (o->box_voting >= 0) out["box_voting_iou"] = o->box_voting;
+      if (o->zoom != "none") out["zoom"] = {{"mode", o->zoom}, {"window", o->zoom_window}};
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
@@ -328,6 +349,10 @@ void RegisterEval(CLI::App& app) {
       }
       params.tta = nets::ParseTtaMode(o->tta);
       if (params.tta != nets::TtaMode::kNone) params.variant = VariantOrTop1(params.variant) + "+tta-" + o->tta;
+      params.zoom = ZoomFlags(o->zoom, o->zoom_window);
+      if (params.zoom.mode != nets::ZoomMode::kNone) {
+        params.variant = VariantOrTop1(params.variant) + "+zoom-" + o->zoom + std::to_string(o->zoom_window);
+      }
       if (o->box_voting >= 0) {
         char vote[32];
         std::snprintf(vote, sizeof vote, "+vote%.2f", o->box_voting);

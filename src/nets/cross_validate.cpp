@@ -95,12 +95,17 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
   GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) || static_cast<bool>(fit_choose) ||
-                         tta != TtaMode::kNone || eval.box_voting_iou >= 0,
+                         tta != TtaMode::kNone || eval.box_voting_iou >= 0 || zoom.mode != ZoomMode::kNone,
                      "score_into needs something to score differently: a grasp chooser (a variant or a fitted one), "
-                     "test-time augmentation or box voting");
+                     "test-time augmentation, box voting or zoom");
   GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
   GRASPKIT_CHECK_ARG(!rescore || tta == TtaMode::kNone,
                      "rescore reproduces the stored scores: it takes no test-time augmentation (use score_into)");
+  GRASPKIT_CHECK_ARG(!rescore || zoom.mode == ZoomMode::kNone,
+                     "rescore reproduces the stored scores: it takes no zoom (use score_into)");
+  GRASPKIT_CHECK_ARG(!fit_choose || zoom.mode == ZoomMode::kNone,
+                     "a fitted chooser (reranker) is fitted without zoom: they do not combine");
+  zoom.Validate();
   GRASPKIT_CHECK_ARG(!rescore || eval.box_voting_iou < 0,
                      "rescore reproduces the stored scores: it takes no box-voting override (use score_into)");
   model.Validate();
@@ -244,7 +249,7 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
       throw DataError("--score-into: " + ckpt.string() + " is missing (fold " + std::to_string(f) + "'s checkpoint)");
     }
     if (observer) observer->OnFoldRescoring(f, k, ckpt);
-    auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
+    auto detector = WithZoom(WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta), params.zoom);
     const GraspChooser choose =
         params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, into)) : params.choose;
     const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, choose);
@@ -318,7 +323,8 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       const TrainResult tr = TrainDetector(params.model, fold_train, train, {},
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
-      auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
+      auto detector =
+          WithZoom(WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta), params.zoom);
       const GraspChooser choose =
           params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, work)) : params.choose;
       const EvaluationResult r = Evaluate(*detector, test, {}, choose);

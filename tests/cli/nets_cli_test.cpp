@@ -236,6 +236,13 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
                      2, "--train-extra");
   ExpectOneLineError(RunGraspkit(cmd + " --train-extra " + Quote(dir_.path().string())), 2,
                      "is also a --data folder");
+  // The zoomed pass the same way (the tiny images are not magnified: the same scores).
+  const std::string zoomed = Quote((dir_.path() / "folds-zoom").string());
+  r = RunGraspkit(cmd + " --zoom pool --score-into " + zoomed);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-zoom" / "protocol.json"))["variant"],
+            "stage1+zoom-pool224");
+  ExpectOneLineError(RunGraspkit(cmd + " --rescore --zoom pool"), 2, "--zoom");
   // Box voting the same way; an IoU outside [0, 1] is refused by name.
   const std::string vote = Quote((dir_.path() / "folds-vote").string());
   r = RunGraspkit(cmd + " --box-voting 0.3 --score-into " + vote);

@@ -23,6 +23,7 @@
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/test_time_augmentation.h"
 #include "graspkit/nets/train.h"
+#include "graspkit/nets/zoom.h"
 
 namespace graspkit::nets {
 
@@ -51,6 +52,9 @@ struct CrossValidationParams {
   /// Test-time augmentation when scoring the folds (and fitting `fit_choose`); with anything but
   /// kNone `rescore` cannot reproduce the stored scores, so use score_into.
   TtaMode tta = TtaMode::kNone;
+  /// The zoomed second pass when scoring the folds (zoom.h); as `tta`, only for scoring, not for
+  /// rescore or fit_choose.
+  ZoomParams zoom;
   /// Score the finished folds' checkpoints again and add their per-image scores to foldK.json
   /// (the accuracy must come out the same); trains nothing. The work folder must exist.
   bool rescore = false;
