@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "nets_flags.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/data/cornell.h"
@@ -32,8 +33,9 @@ void RegisterDetect(CLI::App& app) {
                 "--hand-eye also the base-frame pose, with --robot the joints");
   struct Opts {
     std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current, background;
-    std::string variant = "fused", tta = "none", zoom = "none";
-    int top = 5, threads = 2, zoom_window = 224;
+    std::string variant = "fused", tta = "none";
+    int top = 5, threads = 2;
+    ZoomFlags zoom;
     double tool_m = 0.15, depth_scale = 0.0;  // depth_scale 0: not given
     bool json = false;
   };
@@ -72,14 +74,7 @@ void RegisterDetect(CLI::App& app) {
                   "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
                   "views' grasps are pooled by agreement, their object masks averaged (2 or 4 times the detection time)")
       ->check(CLI::IsMember({"none", "flip", "flips"}));
-  auto* zoom = cmd->add_option("--zoom", o->zoom,
-                  "Coarse to fine: none, or re-detect in a window of the image's own pixels around the first pass's "
-                  "best grasp (when it magnifies >= 1.5x, as for a 640x480 frame) and put its grasps first "
-                  "(replace) or pool the two passes by agreement (pool); twice the detection time")
-      ->check(CLI::IsMember({"none", "replace", "pool"}));
-  cmd->add_option("--zoom-window", o->zoom_window, "With --zoom: the window's side in input pixels (32 to 4096)")
-      ->check(IntRange(32, 4096))
-      ->needs(zoom);
+  o->zoom.Add(cmd);
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o, top] {
     if (!o->out.empty()) {
@@ -111,9 +106,7 @@ void RegisterDetect(CLI::App& app) {
     params.detector.device = o->device;
     params.detector.threads = o->threads;
     params.variant = ParseGraspVariant(o->variant);
-    nets::ZoomParams zoom;
-    zoom.mode = nets::ParseZoomMode(o->zoom);
-    zoom.window = o->zoom_window;
+    const nets::ZoomParams zoom = o->zoom.Build();
     GraspPipeline pipeline(
         nets::WithZoom(nets::WithTestTimeAugmentation(nets::CreateGraspDetector(params.model, params.detector),
                                                       nets::ParseTtaMode(o->tta)),
@@ -141,7 +134,7 @@ void RegisterDetect(CLI::App& app) {
                  {"model", params.model.string()},
                  {"variant", ToString(params.variant)},
                  {"tta", o->tta},
-                 {"zoom", o->zoom},
+                 {"zoom", {{"mode", o->zoom.mode}, {"window", o->zoom.window}}},
                  {"grasps", list},
                  {"objects", objects},
                  {"foreground_fraction", r.foreground_fraction ? nlohmann::json(*r.foreground_fraction)

@@ -90,12 +90,6 @@ void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& 
 // The name a fold run's scored grasp goes by, before a lever is appended: the variant, or the top-1.
 std::string VariantOrTop1(const std::string& variant) { return variant.empty() ? "stage1" : variant; }
 
-nets::ZoomParams ZoomFlags(const std::string& mode, int window) {
-  nets::ZoomParams z;
-  z.mode = nets::ParseZoomMode(mode);
-  z.window = window;
-  return z;
-}
 
 void PrintTopK(const nlohmann::json& top_k) {
   std::printf("%-10s", "top-k");
@@ -117,13 +111,14 @@ void RegisterEval(CLI::App& app) {
   struct Opts {
     std::vector<std::string> data, train_extra;
     std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses,
-        reranker, tta = "none", zoom = "none";
-    int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10, zoom_window = 224;
+        reranker, tta = "none";
+    int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
     double rerank_l2 = 1e-2, box_voting = -1.0;
     std::string rerank_fit_on = "train";
     bool json = false, quiet = false, rescore = false, fit_rerank = false;
     ModelFlags model;
     TrainFlags train;
+    ZoomFlags zoom;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--data", o->data, "Cornell folders (full frames and flat crop folders)")->required();
@@ -156,8 +151,8 @@ void RegisterEval(CLI::App& app) {
       ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
   auto* score_into = cmd->add_option(
       "--score-into", o->score_into,
-      "With --folds and --variant: score the finished folds of --work with the variant and write them as a work "
-      "folder of their own here (pair them with `graspkit compare WORK DIR`); trains nothing");
+      "With --folds and a lever (--variant, --tta, --zoom, --box-voting, --fit-rerank): score the finished folds of "
+      "--work with it and write them as a work folder of their own here (pair them with `graspkit compare WORK DIR`); trains nothing");
   score_into->needs(folds);
   score_into->excludes(rescore);
   auto* fit_rerank = cmd->add_flag(
@@ -183,25 +178,18 @@ void RegisterEval(CLI::App& app) {
                   "views' grasps are pooled by agreement")
       ->check(CLI::IsMember({"none", "flip", "flips"}))
       ->excludes(rescore);
-  auto* zoom = cmd->add_option("--zoom", o->zoom,
-                  "Coarse to fine: none, or re-detect in a window of the image's own pixels around the first pass's "
-                  "best grasp (images the window magnifies >= 1.5x: the full frames) and put its grasps first "
-                  "(replace) or pool the two passes by agreement (pool)")
-      ->check(CLI::IsMember({"none", "replace", "pool"}))
-      ->excludes(rescore)
-      ->excludes(fit_rerank);
-  cmd->add_option("--zoom-window", o->zoom_window, "With --zoom: the window's side in input pixels (32 to 4096)")
-      ->check(IntRange(32, 4096))
-      ->needs(zoom);
+  o->zoom.Add(cmd);
+  o->zoom.zoom->excludes(rescore)->excludes(fit_rerank);
   cmd->add_option("--box-voting", o->box_voting,
                   "Box voting: each grasp's box becomes the score-weighted mean of the candidates of its angle class "
                   "overlapping it at IoU >= this (0 to 1; 0: off; default: the model's, off in models/default.pt)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(FiniteRange(0.0, 1.0))
       ->excludes(rescore);
   cmd->add_option("--reranker", o->reranker,
                   "Re-rank the model's top candidates with this reranker (a foldK.rerank.json that --fit-rerank wrote) "
                   "before --variant's choice")
-      ->excludes(folds);
+      ->excludes(folds)
+      ->excludes(o->zoom.zoom);  // fitted on one-pass candidates
   cmd->add_option("--misses", o->misses,
                   "Write misses.csv (each image's miss class at J > 0.25, top-1 and ground truth, top-k IoU) and "
                   "misses.png (a contact sheet of the worst misses) into this folder; with --folds from the fold "
@@ -212,9 +200,10 @@ void RegisterEval(CLI::App& app) {
   o->model.Add(cmd);
   o->train.Add(cmd);
   cmd->callback([o, rescore, variant, score_into] {
+    const nets::ZoomParams zoom = o->zoom.Build();  // first: its one-line error before any other
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
     if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" && o->box_voting < 0 &&
-        o->zoom == "none") {
+        o->zoom.mode == "none") {
       throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta, --zoom or --box-voting");
     }
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
@@ -237,14 +226,6 @@ void RegisterEval(CLI::App& app) {
     std::optional<nets::Reranker> reranker;
     if (!o->reranker.empty()) reranker = nets::ReadReranker(o->reranker);
     // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
-    for (const std::string& extra : o->train_extra) {
-      for (const std::string& d : o->data) {
-        std::error_code ec;
-        if (std::filesystem::weakly_canonical(extra, ec) == std::filesystem::weakly_canonical(d, ec)) {
-          throw UsageError("--train-extra " + extra + " is also a --data folder: its images would be tested");
-        }
-      }
-    }
     std::vector<LabeledImage> images = nets::LoadCornellImages(
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
     std::vector<LabeledImage> train_extra;
@@ -260,7 +241,7 @@ void RegisterEval(CLI::App& app) {
       options.box_voting_iou = o->box_voting;
       detector = nets::WithZoom(
           nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, options), nets::ParseTtaMode(o->tta)),
-          ZoomFlags(o->zoom, o->zoom_window));
+          zoom);
     }
     const nets::ModelConfig model_config = detector ? detector->config() : o->model.Build();
     {
@@ -299,7 +280,7 @@ void RegisterEval(CLI::App& app) {
       if (!o->reranker.empty()) out["reranker"] = o->reranker;
       if (o->tta != "none") out["tta"] = o->tta;
       if (o->box_voting >= 0) out["box_voting_iou"] = o->box_voting;
-      if (o->zoom != "none") out["zoom"] = {{"mode", o->zoom}, {"window", o->zoom_window}};
+      if (o->zoom.mode != "none") out["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
@@ -349,13 +330,13 @@ void RegisterEval(CLI::App& app) {
       }
       params.tta = nets::ParseTtaMode(o->tta);
       if (params.tta != nets::TtaMode::kNone) params.variant = VariantOrTop1(params.variant) + "+tta-" + o->tta;
-      params.zoom = ZoomFlags(o->zoom, o->zoom_window);
+      params.zoom = zoom;
       if (params.zoom.mode != nets::ZoomMode::kNone) {
-        params.variant = VariantOrTop1(params.variant) + "+zoom-" + o->zoom + std::to_string(o->zoom_window);
+        params.variant = VariantOrTop1(params.variant) + "+zoom-" + o->zoom.mode + std::to_string(o->zoom.window);
       }
       if (o->box_voting >= 0) {
-        char vote[32];
-        std::snprintf(vote, sizeof vote, "+vote%.2f", o->box_voting);
+        char vote[40];  // six digits: folders scored at 0.301 and 0.304 are not taken for each other
+        std::snprintf(vote, sizeof vote, "+vote%g", o->box_voting);
         params.variant = VariantOrTop1(params.variant) + vote;
       }
       params.score_into = o->score_into;

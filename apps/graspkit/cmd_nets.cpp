@@ -159,6 +159,27 @@ void PrintAccuracyTable(const std::map<std::string, double>& acc) {
   for (const auto& [j, a] : acc) std::printf("%-10s %.4f\n", j.c_str(), a);
 }
 
+void ZoomFlags::Add(CLI::App* cmd) {
+  zoom = cmd->add_option("--zoom", mode,
+                         "Coarse to fine: none, or re-detect in a window of the image's own pixels around the first "
+                         "pass's best grasp (when it magnifies >= 1.5x: a 640x480 frame, not a 224x224 crop) and put "
+                         "its grasps first (replace) or pool the two passes by agreement (pool); one more forward "
+                         "pass")
+             ->check(CLI::IsMember({"none", "replace", "pool"}));
+  window_ = cmd->add_option("--zoom-window", window, "With --zoom: the window's side in input pixels (32 to 4096)")
+                ->check(IntRange(32, 4096));
+}
+
+nets::ZoomParams ZoomFlags::Build() const {
+  nets::ZoomParams z;
+  z.mode = nets::ParseZoomMode(mode);
+  z.window = window;
+  if (window_ && window_->count() > 0 && z.mode == nets::ZoomMode::kNone) {
+    throw UsageError("--zoom-window " + std::to_string(window) + " needs --zoom replace or pool");
+  }
+  return z;
+}
+
 nets::DetectorOptions Options(const std::string& device, int threads) {
   nets::DetectorOptions o;
   o.device = device;

@@ -13,6 +13,7 @@
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/train.h"
+#include "graspkit/nets/zoom.h"
 
 namespace graspkit::cli {
 
@@ -46,6 +47,19 @@ struct TrainFlags {
 
  private:
   std::vector<CLI::Option*> options_;
+};
+
+// --zoom and --zoom-window (detect, eval).
+struct ZoomFlags {
+  std::string mode = "none";
+  int window = 224;
+  void Add(CLI::App* cmd);
+  // @throws UsageError for a --zoom-window without --zoom replace|pool.
+  nets::ZoomParams Build() const;
+  CLI::Option* zoom = nullptr;  // --zoom, for excludes/needs
+
+ private:
+  CLI::Option* window_ = nullptr;
 };
 
 // Prints "loaded N images from DIR" on stderr after each folder (nothing when quiet).

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <set>
 #include <system_error>
 
 #include "graspkit/core/error.h"
@@ -106,6 +107,8 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(!fit_choose || zoom.mode == ZoomMode::kNone,
                      "a fitted chooser (reranker) is fitted without zoom: they do not combine");
   zoom.Validate();
+  GRASPKIT_CHECK_ARG(!(eval.box_voting_iou > 1) && !std::isnan(eval.box_voting_iou),
+                     "box_voting_iou must be <= 1 (< 0: the model's), got ", eval.box_voting_iou);
   GRASPKIT_CHECK_ARG(!rescore || eval.box_voting_iou < 0,
                      "rescore reproduces the stored scores: it takes no box-voting override (use score_into)");
   model.Validate();
@@ -272,6 +275,14 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
   if (!params.score_into.empty()) return ScoreInto(params, images, observer);
   if (params.rescore && !fs::is_regular_file(ProtocolPath(work), ec)) {
     throw DataError("--rescore: " + work.string() + " has no protocol.json: not a work folder of finished folds");
+  }
+  // A training-only image sharing an id with a scored one would train on a held-out scene (the
+  // crops of a frame share its id): refused before anything is written.
+  std::set<int> ids;
+  for (const LabeledImage& im : images) ids.insert(im.id);
+  for (const LabeledImage& im : params.train_extra) {
+    GRASPKIT_CHECK_DATA(!ids.count(im.id), "--train-extra image ", im.group, "/", im.name, " shares id ", im.id,
+                        " with a --data image: its scene would be trained on and tested");
   }
   fs::create_directories(work);
   const std::vector<Fold> folds =

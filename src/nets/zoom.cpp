@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "graspkit/core/error.h"
@@ -49,13 +50,22 @@ std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const st
                                        int max_count) {
   GRASPKIT_CHECK_ARG(mode != ZoomMode::kNone, "CombineZoomedGrasps needs replace or pool");
   if (mode == ZoomMode::kPool) return PoolAugmentedGrasps({whole, window}, max_count);
+  // The whole image's scores are scaled (order kept) to lie below the window's lowest, so that a
+  // chooser that picks by score, as the stage-2 variants do, sees the window's grasps first too.
+  double window_min = std::numeric_limits<double>::infinity(), whole_max = 0;
+  for (const Grasp& g : window) window_min = std::min(window_min, g.score);
+  for (const Grasp& g : whole) whole_max = std::max(whole_max, g.score);
+  const double factor = !window.empty() && whole_max >= window_min ? std::max(window_min, 0.0) / whole_max * 0.5 : 1.0;
   std::vector<Grasp> out;
   auto add = [&](const Grasp& g) {
     if (max_count > 0 && static_cast<int>(out.size()) >= max_count) return;
     if (std::none_of(out.begin(), out.end(), [&g](const Grasp& k) { return IsNearDuplicate(g, k); })) out.push_back(g);
   };
   for (const Grasp& g : window) add(g);
-  for (const Grasp& g : whole) add(g);
+  for (Grasp g : whole) {
+    g.score *= factor;
+    add(g);
+  }
   return out;
 }
 
@@ -70,7 +80,8 @@ class ZoomDetector final : public GraspDetector {
   }
 
   DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
-    GRASPKIT_CHECK_ARG(!bgr.empty() && bgr.type() == CV_8UC3, "detect: expected a non-empty 8-bit BGR image");
+    GRASPKIT_CHECK_ARG(!bgr.empty() && bgr.type() == CV_8UC3, "detect: expected a non-empty 8-bit BGR image, got ",
+                       bgr.rows, "x", bgr.cols, " of OpenCV type ", bgr.type());
     DetectionTiming first;
     DetectionOutput out = inner_->DetectAll(bgr, &first);
     if (timing) *timing = first;

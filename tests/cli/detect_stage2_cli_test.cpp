@@ -191,7 +191,8 @@ TEST_F(DetectStage2Cli, RefinedVariantAndTestTimeAugmentation) {
   // The zoomed second pass, with and without the mirrors; a bad window is refused by name.
   const RunResult zoom = Detect(" --json --tta flip --zoom pool");
   ASSERT_EQ(zoom.code, 0) << zoom.err;
-  EXPECT_EQ(zoom.json()["zoom"], "pool");
+  EXPECT_EQ(zoom.json()["zoom"]["mode"], "pool");
+  EXPECT_EQ(zoom.json()["zoom"]["window"], 224);
   ASSERT_GE(zoom.json()["grasps"].size(), 1u);
   ExpectOneLineError(Detect(" --zoom pool --zoom-window 8"), 2, "--zoom-window");
   ExpectOneLineError(Detect(" --zoom-window 224"), 2, "--zoom");

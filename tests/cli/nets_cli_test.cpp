@@ -230,12 +230,12 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-flip" / "protocol.json"))["variant"],
             "stage1+tta-flip");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore --tta flip"), 2, "--tta");
-  // --train-extra: only with --folds, and never a --data folder (its images would be tested).
+  // --train-extra: only with --folds, and never an image of a --data id (its scene would be tested).
   ExpectOneLineError(RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --train-extra " +
                                  Quote(dir_.path().string()) + " -q"),
                      2, "--train-extra");
-  ExpectOneLineError(RunGraspkit(cmd + " --train-extra " + Quote(dir_.path().string())), 2,
-                     "is also a --data folder");
+  ExpectOneLineError(RunGraspkit(cmd + " --train-extra " + Quote(dir_.path().string())), 1,
+                     "shares id");
   // The zoomed pass the same way (the tiny images are not magnified: the same scores).
   const std::string zoomed = Quote((dir_.path() / "folds-zoom").string());
   r = RunGraspkit(cmd + " --zoom pool --score-into " + zoomed);
@@ -248,9 +248,12 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   r = RunGraspkit(cmd + " --box-voting 0.3 --score-into " + vote);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-vote" / "protocol.json"))["variant"],
-            "stage1+vote0.30");
+            "stage1+vote0.3");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore --box-voting 0.3"), 2, "--box-voting");
   ExpectOneLineError(RunGraspkit(cmd + " --box-voting 1.5 --score-into " + vote), 2, "--box-voting");
+  ExpectOneLineError(RunGraspkit(cmd + " --box-voting nan --score-into " + vote), 2, "--box-voting");
+  ExpectOneLineError(RunGraspkit(cmd + " --zoom none --zoom-window 160 --score-into " + vote), 2,
+                     "--zoom-window 160 needs --zoom replace or pool");
   // A reranker fitted per fold on its training images, kept beside the scores; the tiny model may
   // give no training image both a right and a wrong candidate, which is then the one-line error.
   const std::string rerank = Quote((dir_.path() / "folds-rerank").string());

@@ -1,5 +1,6 @@
 // The k-fold work folder's files (graspkit/nets/fold_file.h) and the default-model search
 // (graspkit/nets/model_lookup.h): round trips, malformed input, protocol refusal, lookup order.
+#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -238,6 +239,20 @@ TEST(CrossValidate, RescoreNeedsFinishedFolds) {
   EXPECT_NE(ErrorOf<DataError>([&] { CrossValidate(params, FourImages()); }).find("has no finished fold"), std::string::npos);
 }
 
+TEST(CrossValidate, TrainExtraSharingAnIdIsRefusedBeforeAnythingIsWritten) {
+  TempDir dir;
+  CrossValidationParams params;
+  params.folds = 2;
+  params.work = dir.path() / "work";
+  params.train_extra = FourImages();
+  params.train_extra.resize(1);
+  params.train_extra[0].group = "synth";
+  const std::string message = ErrorOf<DataError>([&] { CrossValidate(params, FourImages()); });
+  EXPECT_NE(message.find("--train-extra image synth/pcd0100 shares id 100 with a --data image"), std::string::npos)
+      << message;
+  EXPECT_FALSE(fs::exists(params.work));
+}
+
 TEST(CrossValidate, ParamsAreChecked) {
   CrossValidationParams params;
   params.work = "w";
@@ -246,6 +261,13 @@ TEST(CrossValidate, ParamsAreChecked) {
   params.folds = 2;
   params.work.clear();
   EXPECT_THROW(params.Validate(), std::invalid_argument);
+  params.work = "w";
+  params.eval.box_voting_iou = std::nan("");
+  EXPECT_THROW(params.Validate(), std::invalid_argument);
+  params.eval.box_voting_iou = 1.5;
+  EXPECT_THROW(params.Validate(), std::invalid_argument);
+  params.eval.box_voting_iou = 0.5;
+  params.Validate();
 }
 
 // ------------------------------------------------------------------ model lookup

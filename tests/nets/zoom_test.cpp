@@ -31,6 +31,7 @@ TEST(ZoomCombine, ReplacePutsTheWindowFirstAndDropsRepeats) {
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[0].x, 101);  // the window's, though its score is lower
   EXPECT_EQ(out[1].x, 300);  // the whole image's `a` repeats it and is gone
+  EXPECT_LT(out[1].score, 0.5 * out[0].score);  // and b scores below the window's: choosers agree
   EXPECT_EQ(CombineZoomedGrasps({a, b}, {a_again}, ZoomMode::kReplace, 1).size(), 1u);
   // Pool: found by both passes, the grasp keeps (the mean of) its scores; b, by one, half its own.
   const std::vector<Grasp> pooled = CombineZoomedGrasps({a, b}, {a_again}, ZoomMode::kPool, 0);

@@ -40,12 +40,15 @@ struct ZoomParams {
   void Validate() const;
 };
 
-/// The window of `params.window` square around (x, y), moved inside an image of `size` (and
-/// clipped to it where the image is smaller).
+/// The `window` × `window` square around (x, y), moved inside an image of `size` (and clipped to
+/// it where the image is smaller); a non-finite coordinate is the image's centre.
 cv::Rect ZoomWindow(double x, double y, cv::Size size, int window);
 
 /// Combines the whole image's ranked grasps with the window's (already in the image's pixels) by
-/// `mode` (kReplace or kPool); at most `max_count` (0: no limit).
+/// `mode`; at most `max_count` (0: no limit). kReplace: the window's, then the whole image's that
+/// repeat none of them (core/top_k.h IsNearDuplicate), their scores scaled (order kept) to below
+/// half the window's lowest, so that choosing by score agrees with the order. kPool:
+/// PoolAugmentedGrasps of the two.
 /// @throws std::invalid_argument for kNone.
 std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window, ZoomMode mode,
                                        int max_count);
