@@ -37,6 +37,8 @@ void RegisterDetect(CLI::App& app) {
     int top = 5, threads = 2;
     ZoomFlags zoom;
     double tool_m = 0.15, depth_scale = 0.0;  // depth_scale 0: not given
+    double mask_threshold = -1.0;              // < 0: the model's
+    int min_object_px = PipelineParams{}.min_object_area_px;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -75,6 +77,12 @@ void RegisterDetect(CLI::App& app) {
                   "views' grasps are pooled by agreement, their object masks averaged (2 or 4 times the detection time)")
       ->check(CLI::IsMember({"none", "flip", "flips"}));
   o->zoom.Add(cmd);
+  cmd->add_option("--mask-threshold", o->mask_threshold,
+                  "Object pixels: the segmentation branch's probability above this (0 to 1; default: the model's, 0.5)")
+      ->check(FiniteRange(0.0, 0.99));
+  cmd->add_option("--min-object-px", o->min_object_px,
+                  "Mask instances smaller than this many pixels are no object (1 to 1000000)")
+      ->check(IntRange(1, 1000000));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o, top] {
     if (!o->out.empty()) {
@@ -106,6 +114,8 @@ void RegisterDetect(CLI::App& app) {
     params.detector.device = o->device;
     params.detector.threads = o->threads;
     params.variant = ParseGraspVariant(o->variant);
+    if (o->mask_threshold >= 0) params.mask_threshold = o->mask_threshold;
+    params.min_object_area_px = o->min_object_px;
     const nets::ZoomParams zoom = o->zoom.Build();
     GraspPipeline pipeline(
         nets::WithZoom(nets::WithTestTimeAugmentation(nets::CreateGraspDetector(params.model, params.detector),

@@ -34,6 +34,7 @@ PipelineResult GraspPipeline::Run(const PipelineInput& in) {
   }
   nets::DetectionOutput detection = detector_->DetectAll(image, &r.detection);
   const auto t0 = std::chrono::steady_clock::now();
+  detection.object_boxes = SuppressOverlappingBoxes(std::move(detection.object_boxes), params_.object_box_nms_iou);
   if (params_.variant != GraspVariant::kStage1) {
     if (!in.object_labels.empty()) {
       r.object_labels = in.object_labels;

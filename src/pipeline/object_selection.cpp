@@ -180,6 +180,8 @@ void PipelineParams::Validate() const {
   GRASPKIT_CHECK_ARG(mask_opening_px >= 0 && mask_opening_px <= 255,
                      "mask_opening_px must be in [0, 255], got ", mask_opening_px);
   GRASPKIT_CHECK_ARG(min_object_area_px >= 1, "min_object_area_px must be >= 1, got ", min_object_area_px);
+  GRASPKIT_CHECK_ARG(object_box_nms_iou >= 0.0 && object_box_nms_iou <= 1.0,
+                     "object_box_nms_iou must be in [0, 1], got ", object_box_nms_iou);
   GRASPKIT_CHECK_ARG(std::isfinite(background.threshold) && background.threshold >= 0.0,
                      "background.threshold must be finite and >= 0, got ", background.threshold);
   GRASPKIT_CHECK_ARG(background.opening_px >= 0, "background.opening_px must be >= 0, got ",
@@ -195,6 +197,24 @@ cv::Mat ObjectLabelsFromProbability(const cv::Mat& probability, const PipelinePa
   const double threshold = params.mask_threshold.value_or(nets::ModelConfig{}.segmentation_threshold);
   const cv::Mat binary = probability > threshold;  // CV_8UC1, 255 where above (NaN is not)
   return vision::LabelComponents(binary, params.mask_opening_px, params.min_object_area_px).labels;
+}
+
+std::vector<RotatedBox> SuppressOverlappingBoxes(std::vector<RotatedBox> boxes, double max_iou) {
+  GRASPKIT_CHECK_ARG(max_iou >= 0.0 && max_iou <= 1.0, "box NMS IoU must be in [0, 1], got ", max_iou);
+  boxes.erase(std::remove_if(boxes.begin(), boxes.end(),
+                             [](const RotatedBox& b) { return !b.IsFinite() || !(b.w > 0.0) || !(b.h > 0.0); }),
+              boxes.end());
+  std::stable_sort(boxes.begin(), boxes.end(), [](const RotatedBox& a, const RotatedBox& b) { return a.score > b.score; });
+  if (max_iou >= 1.0) return boxes;
+  const auto as_rect = [](const RotatedBox& b) { return Grasp{b.x, b.y, b.w, b.h, b.theta, b.score}; };
+  std::vector<RotatedBox> kept;
+  for (const RotatedBox& b : boxes) {
+    const bool overlaps = std::any_of(kept.begin(), kept.end(), [&](const RotatedBox& k) {
+      return RotatedIoU(as_rect(b), as_rect(k)) > max_iou;
+    });
+    if (!overlaps) kept.push_back(b);
+  }
+  return kept;
 }
 
 cv::Mat SplitInstancesByBoxes(const cv::Mat& labels, const std::vector<RotatedBox>& boxes) {
@@ -365,8 +385,10 @@ std::function<std::optional<Grasp>(const nets::DetectionOutput&, const cv::Mat&)
   params.Validate();
   GRASPKIT_CHECK_ARG(angle_bins >= 2, "angle bins must be >= 2, got ", angle_bins);
   const double tolerance_deg = 180.0 / angle_bins;
-  return [params, tolerance_deg](const nets::DetectionOutput& d,
+  return [params, tolerance_deg](const nets::DetectionOutput& detection,
                                  const cv::Mat& /*bgr*/) -> std::optional<Grasp> {
+    nets::DetectionOutput d = detection;  // headers and lists: cheap
+    d.object_boxes = SuppressOverlappingBoxes(std::move(d.object_boxes), params.object_box_nms_iou);
     const cv::Mat labels =
         params.variant != GraspVariant::kStage1 ? ObjectLabelsFromDetection(d, params) : cv::Mat();
     std::optional<Grasp> best;

@@ -196,6 +196,13 @@ TEST_F(DetectStage2Cli, RefinedVariantAndTestTimeAugmentation) {
   ASSERT_GE(zoom.json()["grasps"].size(), 1u);
   ExpectOneLineError(Detect(" --zoom pool --zoom-window 8"), 2, "--zoom-window");
   ExpectOneLineError(Detect(" --zoom-window 224"), 2, "--zoom");
+  // The mask's threshold and smallest object: a threshold that keeps every pixel still runs; bad
+  // values are refused by name.
+  const RunResult low = Detect(" --json --mask-threshold 0 --min-object-px 50");
+  ASSERT_EQ(low.code, 0) << low.err;
+  ExpectOneLineError(Detect(" --mask-threshold 1.5"), 2, "--mask-threshold");
+  ExpectOneLineError(Detect(" --mask-threshold nan"), 2, "--mask-threshold");
+  ExpectOneLineError(Detect(" --min-object-px 0"), 2, "--min-object-px");
 }
 
 TEST_F(DetectStage2Cli, ABackgroundMasksTheImageAndIsReported) {

@@ -172,6 +172,36 @@ TEST_F(Stage2, TouchingObjectsAreSplitByTheirBoxCentres) {
   EXPECT_THROW(SplitInstancesByBoxes(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), {}), std::invalid_argument);
 }
 
+// One elongated object whose centre heatmap peaked twice (the simulator's banana and hammer): the
+// two overlapping boxes are one object, not two; side-by-side objects keep a box each.
+TEST_F(Stage2, OverlappingObjectBoxesAreOneObject) {
+  nets::DetectionOutput d;
+  d.object_probability = Probability({cv::Rect(100, 100, 240, 40)});
+  d.object_boxes = {RotatedBox{190, 120, 180, 40, 0.0, 0.8}, RotatedBox{250, 122, 170, 44, DegToRad(4), 0.9}};
+  d.grasps = {At(150, 120, 90, 0.9), At(300, 120, 90, 0.8)};
+  PipelineResult r = Run(d);
+  ASSERT_EQ(r.objects.size(), 1u);
+  ASSERT_TRUE(r.objects[0].grasp.has_value());
+  EXPECT_DOUBLE_EQ(r.objects[0].grasp->x, 150);
+  ASSERT_EQ(r.object_boxes.size(), 1u);
+  EXPECT_EQ(r.object_boxes[0].score, 0.9);  // the better box stays
+  // Keeping every box splits the bar between them, as before.
+  params_.object_box_nms_iou = 1.0;
+  EXPECT_EQ(Run(d).objects.size(), 2u);
+
+  const std::vector<RotatedBox> apart = {RotatedBox{100, 100, 80, 20, 0.0, 0.5}, RotatedBox{100, 140, 80, 20, 0.0, 0.7},
+                                         RotatedBox{std::nan(""), 1, 1, 1, 0, 0.9}, RotatedBox{5, 5, 0, 4, 0, 0.9}};
+  const std::vector<RotatedBox> kept = SuppressOverlappingBoxes(apart, 0.3);
+  ASSERT_EQ(kept.size(), 2u);  // side by side: both; the non-finite and the empty box: dropped
+  EXPECT_EQ(kept[0].score, 0.7);
+  EXPECT_EQ(SuppressOverlappingBoxes({apart[0], apart[0]}, 0.3).size(), 1u);
+  EXPECT_EQ(SuppressOverlappingBoxes({apart[0], apart[0]}, 1.0).size(), 2u);
+  EXPECT_NE(test::ErrorOf<std::invalid_argument>([&] { SuppressOverlappingBoxes(apart, 1.5); }).find("got 1.5"),
+            std::string::npos);
+  params_.object_box_nms_iou = -0.1;
+  EXPECT_THROW(params_.Validate(), std::invalid_argument);
+}
+
 // The simulation's fused list (FuseRankedGrasps) and the selection's fused grasp take the same
 // box for the same object, even where another object's box also contains the grasp centre.
 TEST_F(Stage2, RankedFusionUsesTheSelectionsBoxForEachObject) {

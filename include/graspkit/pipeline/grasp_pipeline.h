@@ -88,6 +88,10 @@ struct PipelineParams {
   /// Split mask instances that hold several R-CenterNet centres between those boxes
   /// (SplitInstancesByBoxes): touching objects become one object each.
   bool split_by_boxes = true;
+  /// R-CenterNet boxes that overlap a higher-scoring one at rotated IoU above this are dropped
+  /// before anything uses them (SuppressOverlappingBoxes): an elongated object whose centre
+  /// heatmap peaks twice must not be split into two objects. 1: keep every box. @pre in [0, 1].
+  double object_box_nms_iou = 0.3;
   /// Background suppression (SPEC §3), with PipelineInput::background: differencing threshold
   /// and opening.
   vision::BackgroundParams background;
@@ -234,6 +238,12 @@ std::optional<Grasp> BestGraspOnLabel(const std::vector<Grasp>& ranked, const cv
 /// 1..n by decreasing area; all 0 when nothing passes.
 /// @throws std::invalid_argument when the probability image is empty or not CV_32FC1.
 cv::Mat ObjectLabelsFromProbability(const cv::Mat& object_probability, const PipelineParams& params);
+
+/// Non-maximum suppression of rotated boxes: by decreasing score (ties in order), a box is kept
+/// when its rotated IoU with every kept one is at most `max_iou`; non-finite or empty boxes are
+/// dropped. Kept boxes come back by decreasing score. @pre max_iou in [0, 1].
+/// @throws std::invalid_argument for a bad max_iou.
+std::vector<RotatedBox> SuppressOverlappingBoxes(std::vector<RotatedBox> boxes, double max_iou);
 
 /// Splits instances that hold the centres of several R-CenterNet boxes (objects side by side
 /// whose masks touch, which the segmentation branch's coarse map joins): each pixel of such an
