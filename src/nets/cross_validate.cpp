@@ -299,6 +299,14 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
     if (params.collect_per_image && !params.rescore && !finished[f]->contains("per_image")) {
       throw NoPerImageScores(file);
     }
+    // Folds scored with another lever (a variant, mirrors, zoom, ...) must not be pooled with
+    // these: that comparison is what --score-into is for.
+    const std::string scored = finished[f]->value("variant", std::string());
+    GRASPKIT_CHECK_DATA(params.rescore || scored == params.variant, file.string(), " was scored as \"",
+                        scored.empty() ? "stage1" : scored, "\", this run scores \"",
+                        params.variant.empty() ? "stage1" : params.variant,
+                        "\": give the same levers, or score the finished folds into a folder of their own "
+                        "(--score-into)");
   }
   CrossValidationResult out;
   out.folds = params.folds;

@@ -253,6 +253,29 @@ TEST(CrossValidate, TrainExtraSharingAnIdIsRefusedBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(params.work));
 }
 
+// A finished fold scored with another lever is not pooled with this run's: the one-line error
+// names both, before any training.
+TEST(CrossValidate, FinishedFoldsOfAnotherVariantAreRefused) {
+  TempDir dir;
+  CrossValidationParams params;
+  params.folds = 2;
+  params.work = dir.path() / "work";
+  fs::create_directories(params.work);
+  const std::vector<Fold> folds = MakeFolds(ImageIds(FourImages()), 2, params.split, params.train.seed,
+                                            ImageGroups(FourImages()));
+  CheckFoldProtocol(params.work, FoldProtocol(FourImages(), params.model, params.train, params.split, folds));
+  WriteFoldResult(FoldResultPath(params.work, 0), {{"fold", 0},
+                                                   {"images", 2},
+                                                   {"accuracy", {{"0.25", 0.5}}},
+                                                   {"model_ms_per_image", 1.0},
+                                                   {"ms_per_image", 1.0},
+                                                   {"train_wall_s", 1.0},
+                                                   {"variant", "fused"}});
+  const std::string message = ErrorOf<DataError>([&] { CrossValidate(params, FourImages()); });
+  EXPECT_NE(message.find("was scored as \"fused\", this run scores \"stage1\""), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(FoldCheckpointPath(params.work, 1)));
+}
+
 TEST(CrossValidate, ParamsAreChecked) {
   CrossValidationParams params;
   params.work = "w";
