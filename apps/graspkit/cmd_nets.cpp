@@ -23,6 +23,7 @@
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/nets/train_log.h"
 #include "nets_flags.h"
+#include "graspkit/nets/test_time_augmentation.h"
 #endif
 
 namespace graspkit::cli {
@@ -200,12 +201,16 @@ void RegisterBenchDetect(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "detect", "Time grasp detection on a 640x480 image beside a plain ResNet-18 forward pass (same run, same threads)");
   struct Opts {
-    std::string model, image, device = "cpu";
+    std::string model, image, device = "cpu", tta = "none";
     int iterations = 20, threads = 2;
     bool json = false;
+    ZoomFlags zoom;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
+  cmd->add_option("--tta", o->tta, "Time the detector with test-time augmentation: none, flip or flips")
+      ->check(CLI::IsMember({"none", "flip", "flips"}));
+  o->zoom.Add(cmd);
   cmd->add_option("--image", o->image, "RGB image (default: a seeded random 640x480 image)");
   cmd->add_option("--iterations", o->iterations, "Timed runs of each")->check(IntRange(1, 10000));
   cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
@@ -214,15 +219,23 @@ void RegisterBenchDetect(CLI::App& bench) {
   cmd->callback([o] {
     const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
     const std::filesystem::path model = nets::ResolveModelPath(o->model);
+    const nets::ZoomParams zoom = o->zoom.Build();
     const nets::DetectorOptions options = Options(o->device, o->threads);
-    auto detector = nets::CreateGraspDetector(model, options);
+    auto detector = nets::WithZoom(
+        nets::WithTestTimeAugmentation(nets::CreateGraspDetector(model, options), nets::ParseTtaMode(o->tta)), zoom);
     nets::DetectBenchParams params;
     params.iterations = o->iterations;
     if (!o->image.empty()) params.image_file = o->image;
     const nets::DetectBenchResult b = nets::BenchDetect(*detector, image, options, params);
     if (o->json) {
-      PrintJson(nets::BenchDetectJson(b, model));
+      nlohmann::json j = nets::BenchDetectJson(b, model);
+      j["tta"] = o->tta;
+      j["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
+      PrintJson(j);
     } else {
+      if (o->tta != "none" || o->zoom.mode != "none") {
+        std::printf("detector: test-time augmentation %s, zoom %s\n", o->tta.c_str(), o->zoom.mode.c_str());
+      }
       std::printf("%s", nets::FormatBenchDetectReport(b).c_str());
     }
   });

@@ -118,6 +118,12 @@ TEST_F(NetsCli, TrainEvalDetectBench) {
   EXPECT_EQ(j["image"], "640x480");
   EXPECT_GT(j["resnet18_224_ms"].get<double>(), 0.0);
   EXPECT_GT(j["ratio_to_resnet18_224"].get<double>(), 0.0);
+  EXPECT_EQ(j["zoom"]["mode"], "none");
+  // The options' cost is timed the same way.
+  r = RunGraspkit("bench detect --model " + ckpt + " --iterations 1 --threads 1 --zoom pool --tta flip --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.json()["zoom"]["mode"], "pool");
+  EXPECT_EQ(r.json()["tta"], "flip");
 }
 
 TEST_F(NetsCli, BenchTrainTimesEachVariantAndRejectsUnknownOnes) {
