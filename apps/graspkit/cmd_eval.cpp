@@ -230,7 +230,10 @@ void RegisterEval(CLI::App& app) {
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
     std::vector<LabeledImage> train_extra;
     if (!o->train_extra.empty()) {
-      train_extra = nets::LoadCornellImages(o->train_extra, LoadedPrinter(o->quiet), nets::ImagePixels::kDecoded);
+      // Only their counts matter when nothing trains (--rescore, --score-into): no pixels then.
+      const bool trains = !o->rescore && o->score_into.empty();
+      train_extra = nets::LoadCornellImages(o->train_extra, LoadedPrinter(o->quiet),
+                                            trains ? nets::ImagePixels::kDecoded : nets::ImagePixels::kStreamed);
     }
     // One model is loaded once, here; folds train the configuration of the flags.
     std::filesystem::path path;
@@ -251,7 +254,7 @@ void RegisterEval(CLI::App& app) {
       const nets::ModelConfig& m = model_config;
       if (m.segmentation_channels > 0 || m.center_channels > 0) {
         for (std::vector<LabeledImage>* set : {&images, &train_extra}) {
-          if (set->empty()) continue;
+          if (set->empty() || (set == &train_extra && (o->rescore || !o->score_into.empty()))) continue;
           const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(*set, nets::ObjectMaskSource::kAuto);
           if (!o->quiet) {
             std::fprintf(stderr, "object masks%s: %d from files, %d colour, %d from depth, %d images without\n",
