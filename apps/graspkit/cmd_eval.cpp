@@ -174,9 +174,10 @@ void RegisterEval(CLI::App& app) {
       ->check(CLI::IsMember({"train", "other-folds"}))
       ->needs(fit_rerank);
   cmd->add_option("--tta", o->tta,
-                  "Test-time augmentation: none, flip (+ the left-right mirror) or flips (+ all three mirrors); the "
+                  "Test-time augmentation: none, flip (+ the left-right mirror), flips (+ all three mirrors) or dihedral "
+                  "(+ the transposed image and its mirrors: 8 views, for square images; others get flips); the "
                   "views' grasps are pooled by agreement")
-      ->check(CLI::IsMember({"none", "flip", "flips"}))
+      ->check(CLI::IsMember({"none", "flip", "flips", "dihedral"}))
       ->excludes(rescore);
   o->zoom.Add(cmd);
   o->zoom.zoom->excludes(rescore)->excludes(fit_rerank);

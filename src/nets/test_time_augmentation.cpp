@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 #include <utility>
 
 #include <opencv2/core.hpp>
@@ -18,7 +19,8 @@ TtaMode ParseTtaMode(const std::string& name) {
   if (name == "none") return TtaMode::kNone;
   if (name == "flip") return TtaMode::kFlip;
   if (name == "flips") return TtaMode::kFlips;
-  throw std::invalid_argument("test-time augmentation \"" + name + "\": expected none, flip or flips");
+  if (name == "dihedral") return TtaMode::kDihedral;
+  throw std::invalid_argument("test-time augmentation \"" + name + "\": expected none, flip, flips or dihedral");
 }
 
 std::string ToString(TtaMode mode) {
@@ -29,6 +31,8 @@ std::string ToString(TtaMode mode) {
       return "flip";
     case TtaMode::kFlips:
       return "flips";
+    case TtaMode::kDihedral:
+      return "dihedral";
   }
   return "none";
 }
@@ -44,6 +48,14 @@ Grasp MirrorGrasp(const Grasp& g, bool left_right, bool up_down, int cols, int r
   if (left_right) out.x = cols - 1 - g.x;
   if (up_down) out.y = rows - 1 - g.y;
   if (left_right != up_down) out.theta = WrapHalfPi(-g.theta);
+  return out;
+}
+
+Grasp TransposeGrasp(const Grasp& g) {
+  Grasp out = g;
+  out.x = g.y;
+  out.y = g.x;
+  out.theta = WrapHalfPi(kPi / 2.0 - g.theta);
   return out;
 }
 
@@ -125,29 +137,45 @@ class AugmentedDetector final : public GraspDetector {
 
   DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
     GRASPKIT_CHECK_ARG(!bgr.empty() && bgr.type() == CV_8UC3, "detect: expected a non-empty 8-bit BGR image");
-    // (left-right, up-down) of each view; the first is the input.
-    std::vector<std::pair<bool, bool>> mirrors = {{false, false}, {true, false}};
-    if (mode_ == TtaMode::kFlips) mirrors.insert(mirrors.end(), {{false, true}, {true, true}});
+    // (transposed, left-right, up-down) of each view; the first is the input. The mirrors act on
+    // the transposed image where it is transposed.
+    std::vector<std::tuple<bool, bool, bool>> mirrors = {{false, false, false}, {false, true, false}};
+    if (mode_ == TtaMode::kFlips || mode_ == TtaMode::kDihedral) {
+      mirrors.insert(mirrors.end(), {{false, false, true}, {false, true, true}});
+    }
+    const bool square = std::abs(bgr.cols - bgr.rows) <= 0.1 * std::max(bgr.cols, bgr.rows);
+    if (mode_ == TtaMode::kDihedral && square) {
+      for (const auto& [t, lr, ud] : std::vector<std::tuple<bool, bool, bool>>(mirrors)) mirrors.emplace_back(true, lr, ud);
+    }
     DetectionOutput out;
     std::vector<std::vector<Grasp>> views;
     cv::Mat probability_sum;
     int probabilities = 0;
     DetectionTiming total;
-    for (const auto& [lr, ud] : mirrors) {
-      // cv::flip into a fresh Mat: flipping into a header that shares `bgr`'s pixels would mirror
-      // the caller's image in place (and every later view with it).
+    for (const auto& [transposed, lr, ud] : mirrors) {
+      // cv::flip and cv::transpose into fresh Mats: flipping into a header that shares `bgr`'s
+      // pixels would mirror the caller's image in place (and every later view with it).
+      cv::Mat source;  // empty, not a header on `bgr`: a square image would be transposed in place
+      if (transposed) {
+        cv::transpose(bgr, source);
+      } else {
+        source = bgr;
+      }
       cv::Mat view;
       if (lr || ud) {
-        cv::flip(bgr, view, lr && ud ? -1 : (lr ? 1 : 0));
+        cv::flip(source, view, lr && ud ? -1 : (lr ? 1 : 0));
       } else {
-        view = bgr;
+        view = source;
       }
       DetectionTiming t;
       DetectionOutput d = inner_->DetectAll(view, &t);
       total.model_ms += t.model_ms;
       total.total_ms += t.total_ms;
       std::vector<Grasp> back;
-      for (const Grasp& g : d.grasps) back.push_back(MirrorGrasp(g, lr, ud, bgr.cols, bgr.rows));
+      for (const Grasp& g : d.grasps) {
+        const Grasp m = MirrorGrasp(g, lr, ud, source.cols, source.rows);
+        back.push_back(transposed ? TransposeGrasp(m) : m);
+      }
       views.push_back(std::move(back));
       if (!d.object_probability.empty()) {
         cv::Mat p;  // fresh, as `view`: the inner detector's mask may share its pixels with a cache
@@ -156,6 +184,11 @@ class AugmentedDetector final : public GraspDetector {
         } else {
           p = d.object_probability;
         }
+        if (transposed) {
+          cv::Mat back_t;
+          cv::transpose(p, back_t);
+          p = back_t;
+        }
         if (probability_sum.empty()) {
           probability_sum = p.clone();
         } else {
@@ -163,7 +196,7 @@ class AugmentedDetector final : public GraspDetector {
         }
         ++probabilities;
       }
-      if (!lr && !ud) out.object_boxes = std::move(d.object_boxes);
+      if (!transposed && !lr && !ud) out.object_boxes = std::move(d.object_boxes);
     }
     out.grasps = PoolAugmentedGrasps(views, inner_->config().detections_per_image, params_);
     if (probabilities > 0) out.object_probability = probability_sum / probabilities;

@@ -90,6 +90,21 @@ TEST(TtaMirror, CornersAreTheMirroredCorners) {
   }
 }
 
+TEST(TtaTranspose, CornersAreTheTransposedCornersAndTwiceIsTheGrasp) {
+  for (const double deg : {25.0, -60.0, 0.0, -90.0, 89.0}) {
+    SCOPED_TRACE(testing::Message() << "theta " << deg);
+    const Grasp g{30, 20, 40, 16, DegToRad(deg), 0.5};
+    const Corners t = TransposeGrasp(g).ToCorners();
+    for (const Eigen::Vector2d& c : g.ToCorners()) {
+      const Eigen::Vector2d want(c.y(), c.x());
+      double nearest = 1e9;
+      for (const Eigen::Vector2d& m : t) nearest = std::min(nearest, (m - want).norm());
+      EXPECT_LT(nearest, 1e-9);
+    }
+    ExpectSameGrasp(TransposeGrasp(TransposeGrasp(g)), g, 1e-12);
+  }
+}
+
 // --- PoolAugmentedGrasps ---
 
 TEST(TtaPool, AGraspInEveryViewKeepsTheMeanOfItsMatchesAndAppearsOnce) {
@@ -287,6 +302,33 @@ TEST(TtaDetector, FlipsRunsOnAllFourMirrors) {
   EXPECT_TRUE(IsBlue(bgr, 5, 7));
 }
 
+// All eight symmetries on a square image; a non-square one gets the four mirrors (transposed, it
+// would reach the canvas at another scale).
+TEST(TtaDetector, DihedralRunsEightViewsOnASquareImageAndFourOtherwise) {
+  DetectionOutput fixed;
+  fixed.grasps = {{10, 20, 30, 12, 0.3, 0.8}};
+  auto stub = std::make_unique<RecordingDetector>(fixed);
+  RecordingDetector* inner = stub.get();
+  auto detector = WithTestTimeAugmentation(std::move(stub), TtaMode::kDihedral);
+  const int n = 64;
+  cv::Mat bgr(n, n, CV_8UC3, cv::Scalar(100, 100, 100));
+  bgr.at<cv::Vec3b>(7, 5) = cv::Vec3b(255, 0, 0);  // (x 5, y 7)
+  const cv::Mat before = bgr.clone();
+  detector->DetectAll(bgr, nullptr);
+  EXPECT_EQ(cv::norm(bgr, before, cv::NORM_INF), 0.0);  // the caller's image is untouched after every view
+  ASSERT_EQ(inner->seen.size(), 8u);
+  EXPECT_TRUE(IsBlue(inner->seen[3], n - 1 - 5, n - 1 - 7));
+  EXPECT_TRUE(IsBlue(inner->seen[4], 7, 5));                  // transposed
+  EXPECT_TRUE(IsBlue(inner->seen[5], n - 1 - 7, 5));          // transposed, then left-right
+  EXPECT_TRUE(IsBlue(inner->seen[6], 7, n - 1 - 5));          // transposed, then up-down
+  EXPECT_TRUE(IsBlue(inner->seen[7], n - 1 - 7, n - 1 - 5));  // transposed, then both
+  EXPECT_TRUE(IsBlue(bgr, 5, 7));
+  EXPECT_FALSE(IsBlue(bgr, 7, 5));
+  Augmented a(TtaMode::kDihedral);
+  a.detector->DetectAll(MarkedImage(), nullptr);
+  EXPECT_EQ(a.inner->seen.size(), 4u);
+}
+
 TEST(TtaDetector, AGraspAtTheSamePixelOfEveryViewPoolsToTwoHalfScoredGrasps) {
   // The stub finds (10, 20, θ = 0.3) in each view; in the mirror that is (cols − 1 − 10, 20, −0.3)
   // of the original. The two do not overlap, so each is found by one view of two: half the score.
@@ -336,7 +378,7 @@ TEST(TtaDetector, DescribesTheAugmentationAndForwardsTheRest) {
 }
 
 TEST(TtaMode, ParsesItsNamesAndRejectsOthers) {
-  for (const TtaMode m : {TtaMode::kNone, TtaMode::kFlip, TtaMode::kFlips})
+  for (const TtaMode m : {TtaMode::kNone, TtaMode::kFlip, TtaMode::kFlips, TtaMode::kDihedral})
     EXPECT_EQ(ParseTtaMode(ToString(m)), m);
   EXPECT_EQ(ToString(TtaMode::kFlip), "flip");
   const std::string e = ErrorOf<std::invalid_argument>([] { ParseTtaMode("flipz"); });
