@@ -382,13 +382,18 @@ TEST(Checkpoint, SaveRemovesTemporariesOfKilledWriters) {
 
 // Box voting moves the boxes only: the same grasps, scores and angles in the same order. At IoU 1 a
 // box votes with its exact copies alone, which leaves it where it was.
-TEST(GraspDetector, BoxVotingMovesBoxesNotScores) {
-  test::TempDir dir;
+// An untrained tiny detector (seed 2) that keeps every candidate, saved as DIR/m.pt.
+void SaveUntrainedDetector(const std::filesystem::path& dir) {
   torch::manual_seed(2);
   ModelConfig c = TinyConfig();
   c.head_score_threshold = 0.0;
   GraspRcnn model(c);
-  SaveCheckpoint(dir.path() / "m.pt", model);
+  SaveCheckpoint(dir / "m.pt", model);
+}
+
+TEST(GraspDetector, BoxVotingMovesBoxesNotScores) {
+  test::TempDir dir;
+  SaveUntrainedDetector(dir.path());
   cv::Mat image(480, 640, CV_8UC3);
   cv::randu(image, 0, 255);
   auto detect = [&](double voting) {
@@ -426,11 +431,7 @@ TEST(GraspDetector, BoxVotingMovesBoxesNotScores) {
 
 TEST(GraspDetector, ReturnsRankedGraspsInOriginalPixels) {
   test::TempDir dir;
-  torch::manual_seed(2);
-  ModelConfig c = TinyConfig();
-  c.head_score_threshold = 0.0;
-  GraspRcnn model(c);
-  SaveCheckpoint(dir.path() / "m.pt", model);
+  SaveUntrainedDetector(dir.path());
   DetectorOptions options;
   options.threads = 1;
   options.max_detections = 7;
