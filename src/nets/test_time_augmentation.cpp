@@ -136,7 +136,8 @@ class AugmentedDetector final : public GraspDetector {
   }
 
   DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
-    GRASPKIT_CHECK_ARG(!bgr.empty() && bgr.type() == CV_8UC3, "detect: expected a non-empty 8-bit BGR image");
+    GRASPKIT_CHECK_ARG(!bgr.empty() && bgr.type() == CV_8UC3, "detect: expected a non-empty 8-bit BGR image, got ",
+                       bgr.rows, "x", bgr.cols, " of OpenCV type ", bgr.type());
     // (transposed, left-right, up-down) of each view; the first is the input. The mirrors act on
     // the transposed image where it is transposed.
     std::vector<std::tuple<bool, bool, bool>> mirrors = {{false, false, false}, {false, true, false}};
