@@ -129,7 +129,8 @@ if(GRASPKIT_HAS_NETS)
     nets/torchvision_resnet.cpp
     nets/train.cpp
     nets/train_log.cpp
-    nets/zoom.cpp)
+    nets/zoom.cpp
+    nets/inference_detector.cpp)
   target_include_directories(graspkit_nets PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(graspkit_nets PUBLIC graspkit::core graspkit::config graspkit::data opencv_core
                         PRIVATE graspkit::vision torch opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

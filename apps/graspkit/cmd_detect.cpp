@@ -19,8 +19,7 @@
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/pipeline/object_report.h"
 #include "graspkit/nets/model_lookup.h"
-#include "graspkit/nets/test_time_augmentation.h"
-#include "graspkit/nets/zoom.h"
+#include "graspkit/nets/inference_detector.h"
 #endif
 
 namespace graspkit::cli {
@@ -117,12 +116,11 @@ void RegisterDetect(CLI::App& app) {
     params.variant = ParseGraspVariant(o->variant);
     if (o->mask_threshold >= 0) params.mask_threshold = o->mask_threshold;
     params.min_object_area_px = o->min_object_px;
-    const nets::ZoomParams zoom = o->zoom.Build();
-    GraspPipeline pipeline(
-        nets::WithZoom(nets::WithTestTimeAugmentation(nets::CreateGraspDetector(params.model, params.detector),
-                                                      nets::ParseTtaMode(o->tta)),
-                       zoom),
-        params);
+    nets::InferenceOptions inference;
+    inference.detector = params.detector;
+    inference.tta = nets::ParseTtaMode(o->tta);
+    inference.zoom = o->zoom.Build();
+    GraspPipeline pipeline(nets::CreateInferenceDetector(params.model, inference), params);
     const PipelineResult r = pipeline.Run(input);
     std::vector<Grasp> grasps = r.ranked;
     if (static_cast<int>(grasps.size()) > o->top) grasps.resize(o->top);

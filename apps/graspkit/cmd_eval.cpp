@@ -26,9 +26,8 @@
 #include "graspkit/nets/miss_table.h"
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/nets/rerank.h"
-#include "graspkit/nets/zoom.h"
+#include "graspkit/nets/inference_detector.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
-#include "graspkit/vision/contact_sheet.h"
 #include "nets_flags.h"
 
 namespace graspkit::cli {
@@ -59,32 +58,12 @@ class FoldProgress : public nets::CrossValidationObserver {
 using FoldImages = std::vector<std::pair<int, std::vector<nets::ScoredImage>>>;  // (fold or -1, its images)
 
 // --misses DIR: misses.csv (every image's class) and misses.png, a contact sheet of the worst
-// `count` misses (nets::WorstMisses).
+// `count` misses (nets::MissContactSheet).
 void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& folds,
                  const std::vector<LabeledImage>& images) {
-  const std::vector<nets::RankedMiss> worst = nets::WorstMisses(folds, count, "--misses");
+  const cv::Mat sheet = nets::MissContactSheet(folds, images, count, "--misses");
   WriteTextFileAtomic(dir / "misses.csv", nets::MissCsv(folds));
-  std::map<std::pair<std::string, std::string>, const LabeledImage*> by_name;
-  for (const LabeledImage& im : images) by_name[{im.group, im.name}] = &im;
-  std::vector<ContactTile> tiles;
-  for (const nets::RankedMiss& m : worst) {
-    const nets::ScoredImage& s = *m.image;
-    const auto it = by_name.find({s.folder, s.name});
-    if (it == by_name.end()) continue;
-    char line[3][96];
-    std::snprintf(line[0], sizeof line[0], "%s %s%s", s.name.c_str(), s.folder.c_str(),
-                  m.fold >= 0 ? (" f" + std::to_string(m.fold)).c_str() : "");
-    std::snprintf(line[1], sizeof line[1], "%s  IoU %.2f", ToString(*s.miss).c_str(), s.iou);
-    if (s.top1) {
-      const double dtheta = RadToDeg(GraspAngleDistance(s.top1->theta, s.ground_truth->theta));
-      std::snprintf(line[2], sizeof line[2], "top-5 IoU %.2f  dth %.0f deg",
-                    s.top_k_iou ? s.top_k_iou->back() : 0.0, dtheta);
-    } else {
-      std::snprintf(line[2], sizeof line[2], "no grasp");
-    }
-    tiles.push_back({nets::PixelsOf(*it->second), *s.ground_truth, s.top1, {line[0], line[1], line[2]}});
-  }
-  if (!tiles.empty()) WriteImageAtomic(dir / "misses.png", DrawContactSheet(tiles));
+  if (!sheet.empty()) WriteImageAtomic(dir / "misses.png", sheet);
 }
 
 // The name a fold run's scored grasp goes by, before a lever is appended: the variant, or the top-1.
@@ -201,7 +180,12 @@ void RegisterEval(CLI::App& app) {
   o->model.Add(cmd);
   o->train.Add(cmd);
   cmd->callback([o, rescore, variant, score_into] {
-    const nets::ZoomParams zoom = o->zoom.Build();  // first: its one-line error before any other
+    // How every checkpoint here is run; the zoom flags first: their one-line error before any other.
+    nets::InferenceOptions inference;
+    inference.zoom = o->zoom.Build();
+    inference.detector = Options(o->device, o->threads);
+    inference.detector.box_voting_iou = o->box_voting;
+    inference.tta = nets::ParseTtaMode(o->tta);
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
     if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" && o->box_voting < 0 &&
         o->zoom.mode == "none") {
@@ -241,11 +225,7 @@ void RegisterEval(CLI::App& app) {
     std::unique_ptr<nets::GraspDetector> detector;
     if (o->folds == 0) {
       path = nets::ResolveModelPath(o->model_path);
-      nets::DetectorOptions options = Options(o->device, o->threads);
-      options.box_voting_iou = o->box_voting;
-      detector = nets::WithZoom(
-          nets::WithTestTimeAugmentation(nets::CreateGraspDetector(path, options), nets::ParseTtaMode(o->tta)),
-          zoom);
+      detector = nets::CreateInferenceDetector(path, inference);
     }
     const nets::ModelConfig model_config = detector ? detector->config() : o->model.Build();
     {
@@ -297,8 +277,9 @@ void RegisterEval(CLI::App& app) {
       params.split = ParseSplitKind(o->split);
       params.work = o->work.empty() ? std::filesystem::path("folds-" + o->split + "-" + std::to_string(o->folds))
                                     : std::filesystem::path(o->work);
-      params.eval = Options(o->device, o->threads);
-      params.eval.box_voting_iou = o->box_voting;
+      params.eval = inference.detector;
+      params.tta = inference.tta;
+      params.zoom = inference.zoom;
       params.rescore = o->rescore;
       params.train_extra = std::move(train_extra);
       params.collect_per_image = !o->per_image.empty() || !o->misses.empty();
@@ -315,9 +296,8 @@ void RegisterEval(CLI::App& app) {
         const bool quiet = o->quiet;
         const nets::RerankFitSource source =
             o->rerank_fit_on == "other-folds" ? nets::RerankFitSource::kOtherFolds : nets::RerankFitSource::kTrain;
-        params.fit_choose = [fit, source, base = params.choose, quiet, eval = params.eval,
-                             tta = nets::ParseTtaMode(o->tta)](const nets::FoldFit& f) {
-          nets::Reranker reranker = nets::FitFoldReranker(f, fit, source, eval, tta, [quiet](int done, int total) {
+        params.fit_choose = [fit, source, base = params.choose, quiet, inference](const nets::FoldFit& f) {
+          nets::Reranker reranker = nets::FitFoldReranker(f, fit, source, inference, [quiet](int done, int total) {
             if (!quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  reranker: %d/%d", done, total);
           });
           if (!quiet) {
@@ -331,17 +311,6 @@ void RegisterEval(CLI::App& app) {
         };
         params.variant = VariantOrTop1(params.variant) + "+rerank" + std::to_string(fit.candidates) +
                          (source == nets::RerankFitSource::kOtherFolds ? "-oof" : "");
-      }
-      params.tta = nets::ParseTtaMode(o->tta);
-      if (params.tta != nets::TtaMode::kNone) params.variant = VariantOrTop1(params.variant) + "+tta-" + o->tta;
-      params.zoom = zoom;
-      if (params.zoom.mode != nets::ZoomMode::kNone) {
-        params.variant = VariantOrTop1(params.variant) + "+zoom-" + o->zoom.mode + std::to_string(o->zoom.window);
-      }
-      if (o->box_voting >= 0) {
-        char vote[40];  // six digits: folders scored at 0.301 and 0.304 are not taken for each other
-        std::snprintf(vote, sizeof vote, "+vote%g", o->box_voting);
-        params.variant = VariantOrTop1(params.variant) + vote;
       }
       params.score_into = o->score_into;
       FoldProgress progress(o->quiet);

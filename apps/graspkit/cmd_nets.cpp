@@ -23,7 +23,7 @@
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/nets/train_log.h"
 #include "nets_flags.h"
-#include "graspkit/nets/test_time_augmentation.h"
+#include "graspkit/nets/inference_detector.h"
 #endif
 
 namespace graspkit::cli {
@@ -219,10 +219,12 @@ void RegisterBenchDetect(CLI::App& bench) {
   cmd->callback([o] {
     const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
     const std::filesystem::path model = nets::ResolveModelPath(o->model);
-    const nets::ZoomParams zoom = o->zoom.Build();
-    const nets::DetectorOptions options = Options(o->device, o->threads);
-    auto detector = nets::WithZoom(
-        nets::WithTestTimeAugmentation(nets::CreateGraspDetector(model, options), nets::ParseTtaMode(o->tta)), zoom);
+    nets::InferenceOptions inference;
+    inference.zoom = o->zoom.Build();
+    inference.detector = Options(o->device, o->threads);
+    inference.tta = nets::ParseTtaMode(o->tta);
+    const nets::DetectorOptions& options = inference.detector;
+    auto detector = nets::CreateInferenceDetector(model, inference);
     nets::DetectBenchParams params;
     params.iterations = o->iterations;
     if (!o->image.empty()) params.image_file = o->image;

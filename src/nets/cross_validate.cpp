@@ -27,7 +27,7 @@ DataError NoPerImageScores(const fs::path& fold_file) {
 // back): the same accuracy must come out, or the two do not belong together and nothing is written.
 void Rescore(const CrossValidationParams& params, const std::vector<LabeledImage>& test, int f,
              const fs::path& result_file, const fs::path& ckpt, nlohmann::json& result) {
-  auto detector = WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta);
+  auto detector = CreateInferenceDetector(ckpt, params.inference());
   const EvaluationResult r = Evaluate(*detector, test);
   const nlohmann::json again = r.overall.AccuracyTable();
   const int stored_images = result.at("images").get<int>();
@@ -229,7 +229,7 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
       FoldProtocol(images, params.model, params.train, params.split, folds, params.train_extra);
   CheckFoldProtocol(work, protocol);  // the folds of `work` are these images' folds
   nlohmann::json scored_protocol = protocol;
-  scored_protocol["variant"] = params.variant;
+  scored_protocol["variant"] = params.scored_variant();
   fs::create_directories(into);
   CheckFoldProtocol(into, scored_protocol);
   CrossValidationResult out;
@@ -252,11 +252,11 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
       throw DataError("--score-into: " + ckpt.string() + " is missing (fold " + std::to_string(f) + "'s checkpoint)");
     }
     if (observer) observer->OnFoldRescoring(f, k, ckpt);
-    auto detector = WithZoom(WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta), params.zoom);
+    auto detector = CreateInferenceDetector(ckpt, params.inference());
     const GraspChooser choose =
         params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, into)) : params.choose;
     const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, choose);
-    const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.variant);
+    const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.scored_variant());
     WriteFoldResult(FoldResultPath(into, f), result);
     Pool(out, correct, model_ms, ms, result, params.collect_per_image, f, FoldResultPath(into, f));
   }
@@ -302,9 +302,10 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
     // Folds scored with another lever (a variant, mirrors, zoom, ...) must not be pooled with
     // these: that comparison is what --score-into is for.
     const std::string scored = finished[f]->value("variant", std::string());
-    GRASPKIT_CHECK_DATA(params.rescore || scored == params.variant, file.string(), " was scored as \"",
+    const std::string wanted = params.scored_variant();
+    GRASPKIT_CHECK_DATA(params.rescore || scored == wanted, file.string(), " was scored as \"",
                         scored.empty() ? "stage1" : scored, "\", this run scores \"",
-                        params.variant.empty() ? "stage1" : params.variant,
+                        wanted.empty() ? "stage1" : wanted,
                         "\": give the same levers, or score the finished folds into a folder of their own "
                         "(--score-into)");
   }
@@ -342,12 +343,11 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       const TrainResult tr = TrainDetector(params.model, fold_train, train, {},
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
-      auto detector =
-          WithZoom(WithTestTimeAugmentation(CreateGraspDetector(ckpt, params.eval), params.tta), params.zoom);
+      auto detector = CreateInferenceDetector(ckpt, params.inference());
       const GraspChooser choose =
           params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, work)) : params.choose;
       const EvaluationResult r = Evaluate(*detector, test, {}, choose);
-      result = FoldResultJson(f, r, tr.wall_s, params.variant);
+      result = FoldResultJson(f, r, tr.wall_s, params.scored_variant());
       WriteFoldResult(result_file, result);
     }
     if (params.collect_per_image && !result.contains("per_image")) throw NoPerImageScores(result_file);

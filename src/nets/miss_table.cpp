@@ -1,9 +1,14 @@
 #include "graspkit/nets/miss_table.h"
 
 #include <algorithm>
+#include <map>
+#include <cstdio>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/angles.h"
 #include "graspkit/core/rectangle_metric.h"
+#include "graspkit/nets/cornell_images.h"
+#include "graspkit/vision/contact_sheet.h"
 
 namespace graspkit::nets {
 
@@ -92,6 +97,32 @@ MissTable PoolMissClasses(const std::vector<fs::path>& works) {
     GRASPKIT_CHECK_DATA(found > 0, work.string(), " has no finished fold (foldK.json)");
   }
   return t;
+}
+
+cv::Mat MissContactSheet(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
+                         const std::vector<LabeledImage>& images, int count, const std::string& where) {
+  const std::vector<RankedMiss> worst = WorstMisses(folds, count, where);
+  std::map<std::pair<std::string, std::string>, const LabeledImage*> by_name;
+  for (const LabeledImage& im : images) by_name[{im.group, im.name}] = &im;
+  std::vector<ContactTile> tiles;
+  for (const RankedMiss& m : worst) {
+    const ScoredImage& s = *m.image;
+    const auto it = by_name.find({s.folder, s.name});
+    if (it == by_name.end()) continue;
+    char line[3][96];
+    std::snprintf(line[0], sizeof line[0], "%s %s%s", s.name.c_str(), s.folder.c_str(),
+                  m.fold >= 0 ? (" f" + std::to_string(m.fold)).c_str() : "");
+    std::snprintf(line[1], sizeof line[1], "%s  IoU %.2f", ToString(*s.miss).c_str(), s.iou);
+    if (s.top1) {
+      const double dtheta = RadToDeg(GraspAngleDistance(s.top1->theta, s.ground_truth->theta));
+      std::snprintf(line[2], sizeof line[2], "top-5 IoU %.2f  dth %.0f deg", s.top_k_iou ? s.top_k_iou->back() : 0.0,
+                    dtheta);
+    } else {
+      std::snprintf(line[2], sizeof line[2], "no grasp");
+    }
+    tiles.push_back({PixelsOf(*it->second), *s.ground_truth, s.top1, {line[0], line[1], line[2]}});
+  }
+  return tiles.empty() ? cv::Mat() : DrawContactSheet(tiles);
 }
 
 }  // namespace graspkit::nets

@@ -408,14 +408,14 @@ Reranker ReadReranker(const std::filesystem::path& file) {
 }
 
 Reranker FitFoldReranker(const FoldFit& fit, const RerankFitParams& params, RerankFitSource source,
-                         const DetectorOptions& options, TtaMode tta, const std::function<void(int, int)>& progress) {
+                         const InferenceOptions& options, const std::function<void(int, int)>& progress) {
   std::vector<RerankExample> examples;
   size_t images = 0;
   if (source == RerankFitSource::kOtherFolds) {
     GRASPKIT_CHECK_DATA(!fit.other_folds.empty(), "rerank fit on other folds: fold ", fit.fold,
                         " has no other finished fold to fit on");
     for (const auto& [checkpoint, test] : fit.other_folds) {
-      const auto other = WithTestTimeAugmentation(CreateGraspDetector(checkpoint, options), tta);
+      const auto other = CreateInferenceDetector(checkpoint, options);
       std::vector<RerankExample> more = CollectRerankExamples(*other, test, params, progress);
       examples.insert(examples.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
       images += test.size();

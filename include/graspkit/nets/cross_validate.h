@@ -23,7 +23,7 @@
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/test_time_augmentation.h"
 #include "graspkit/nets/train.h"
-#include "graspkit/nets/zoom.h"
+#include "graspkit/nets/inference_detector.h"
 
 namespace graspkit::nets {
 
@@ -67,7 +67,8 @@ struct CrossValidationParams {
   /// Fits a chooser for one fold (a reranker, rerank.h), used in place of `choose` when set. Both
   /// when scoring trained folds and by `score_into`.
   std::function<GraspChooser(const FoldFit& fit)> fit_choose;
-  /// The chooser's name ("fused", ...), recorded in the fold results and score_into's protocol.
+  /// The chooser's name ("fused", "fused+rerank10", ...; empty: the top-1). The fold results and
+  /// score_into's protocol record it with the levers of inference() added (scored_variant()).
   std::string variant;
   /// Non-empty: score the finished folds' checkpoints of `work` with `choose` and write the
   /// results as a work folder of their own here (protocol.json = work's plus "variant"), so that
@@ -80,6 +81,10 @@ struct CrossValidationParams {
   std::vector<LabeledImage> train_extra;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
+  /// How the folds' checkpoints are run: `eval`, `tta` and `zoom` (CreateInferenceDetector).
+  InferenceOptions inference() const { return {eval, tta, zoom}; }
+  /// The name the scored folds record: ScoredVariantName(`variant`, inference()).
+  std::string scored_variant() const { return ScoredVariantName(variant, inference()); }
 };
 
 /// Progress; every method has an empty default. Folds are 0-based.

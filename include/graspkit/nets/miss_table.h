@@ -13,7 +13,10 @@
 #include <nlohmann/json.hpp>
 
 #include "graspkit/core/miss_class.h"
+#include <opencv2/core.hpp>
+
 #include "graspkit/nets/fold_file.h"
+#include "graspkit/nets/labeled_image.h"
 
 namespace graspkit::nets {
 
@@ -53,6 +56,13 @@ struct RankedMiss {
 ///   `folds` has no miss class (its fold file was scored before they were kept).
 std::vector<RankedMiss> WorstMisses(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
                                     int count, const std::string& where);
+
+/// The contact sheet of WorstMisses(folds, count, where): each miss's image (found in `images` by
+/// folder and name; one not there is left out) with its ground truth and top-1 drawn, captioned
+/// with name, folder, fold, miss class, IoU, top-5 IoU and angle error. Empty when no miss is drawn.
+/// @throws as WorstMisses, and DataError when an image's pixels cannot be read.
+cv::Mat MissContactSheet(const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
+                         const std::vector<LabeledImage>& images, int count, const std::string& where);
 
 /// Pools the per-image miss classes of every finished fold (foldK.json) of each work folder; an
 /// image scored in two of the folders (two variants of one run) counts twice.

@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/nets/cross_validate.h"
+#include "graspkit/nets/inference_detector.h"
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/labeled_image.h"
@@ -103,14 +104,13 @@ enum class RerankFitSource {
 };
 
 /// The reranker of one fold (what CrossValidationParams::fit_choose fits): candidates from
-/// `source` (other folds' models loaded with `options` and `tta`), FitReranker, and the result kept
+/// `source` (other folds' models run as `options` says: CreateInferenceDetector), FitReranker, and the result kept
 /// as `fit.dir`/foldK.rerank.json. Its `fit` also records "fit_on" ("train" | "other-folds") and
 /// "fit_images".
 /// @throws DataError for kOtherFolds when no other fold is finished, or as FitReranker and
 ///   WriteReranker.
 Reranker FitFoldReranker(const FoldFit& fit, const RerankFitParams& params, RerankFitSource source,
-                         const DetectorOptions& options, TtaMode tta,
-                         const std::function<void(int, int)>& progress = {});
+                         const InferenceOptions& options, const std::function<void(int, int)>& progress = {});
 
 /// `choose` (empty: the top-1) applied to the re-ranked detection.
 GraspChooser WithReranker(Reranker reranker, GraspChooser choose);
