@@ -32,11 +32,12 @@ void RegisterDetect(CLI::App& app) {
                 "--hand-eye also the base-frame pose, with --robot the joints");
   struct Opts {
     std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current, background;
-    std::string variant = "fused", tta = "none";
+    std::string variant = "fused", tta = "none", objects = "mask";
     int top = 5, threads = 2;
     ZoomFlags zoom;
     double tool_m = 0.15, depth_scale = 0.0;  // depth_scale 0: not given
     double mask_threshold = -1.0;              // < 0: the model's
+    double object_height_mm = 1000.0 * DefaultDepthObjectParams().height_threshold_m;
     int min_object_px = PipelineParams{}.min_object_area_px;
     bool json = false;
   };
@@ -83,8 +84,20 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--min-object-px", o->min_object_px,
                   "Mask instances smaller than this many pixels are no object (1 to 1000000)")
       ->check(IntRange(1, 1000000));
+  auto* objects = cmd->add_option("--objects", o->objects,
+                                  "Where the objects come from: mask (the segmentation branch's instances; default) "
+                                  "or depth (what stands above the table plane in --depth; needs --camera)")
+                      ->check(CLI::IsMember({"mask", "depth"}));
+  cmd->add_option("--object-height-mm", o->object_height_mm,
+                  "With --objects depth: a pixel is an object's when it stands this far above the table (0.5 to 100 mm; "
+                  "default 5)")
+      ->check(FiniteRange(0.5, 100.0))
+      ->needs(objects);
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o, top] {
+    if (o->objects == "depth" && o->depth.empty()) {
+      throw UsageError("--objects depth needs --depth (with --camera and --hand-eye)");
+    }
     if (!o->out.empty()) {
       CheckImageOutput("-o", o->out);
       CheckOutputFile(o->out);
@@ -116,6 +129,9 @@ void RegisterDetect(CLI::App& app) {
     params.variant = ParseGraspVariant(o->variant);
     if (o->mask_threshold >= 0) params.mask_threshold = o->mask_threshold;
     params.min_object_area_px = o->min_object_px;
+    params.objects = ParseObjectSource(o->objects);
+    params.depth_objects.height_threshold_m = o->object_height_mm / 1000.0;
+    params.depth_objects.min_area_px = o->min_object_px;
     nets::InferenceOptions inference;
     inference.detector = params.detector;
     inference.tta = nets::ParseTtaMode(o->tta);
@@ -146,6 +162,7 @@ void RegisterDetect(CLI::App& app) {
                  {"zoom", {{"mode", o->zoom.mode}, {"window", o->zoom.window}}},
                  {"grasps", list},
                  {"objects", objects},
+                 {"object_source", r.object_source},
                  {"foreground_fraction", r.foreground_fraction ? nlohmann::json(*r.foreground_fraction)
                                                                : nlohmann::json(nullptr)},
                  {"model_ms", r.detection.model_ms},
@@ -162,7 +179,8 @@ void RegisterDetect(CLI::App& app) {
       const Grasp& g = grasps[i];
       std::printf("%-4zu %8.1f %8.1f %8.1f %8.1f %9.1f %7.3f\n", i + 1, g.x, g.y, g.w, g.h, RadToDeg(g.theta), g.score);
     }
-    std::printf("%zu object(s), variant %s\n", r.objects.size(), ToString(params.variant));
+    std::printf("%zu object(s) (from %s), variant %s\n", r.objects.size(), r.object_source.c_str(),
+                ToString(params.variant));
     for (const ObjectGrasp& obj : r.objects) std::printf("%s", FormatObjectGrasp(obj).c_str());
     if (!o->out.empty()) std::printf("drawn to %s\n", o->out.c_str());
   });

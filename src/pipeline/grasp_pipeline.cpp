@@ -38,11 +38,18 @@ PipelineResult GraspPipeline::Run(const PipelineInput& in) {
   if (params_.variant != GraspVariant::kStage1) {
     if (!in.object_labels.empty()) {
       r.object_labels = in.object_labels;
-    } else if (detector_->HasSegmentation() && !detection.object_probability.empty()) {
+      r.object_source = "given";
+    } else if (params_.objects == ObjectSource::kDepth) {
+      r.object_labels = ObjectLabelsFromDepth(in, detection.object_boxes, params_);
+      if (!r.object_labels.empty()) r.object_source = "depth";
+    }
+    // The branch's instances: without given labels, or when the depth found nothing on the table.
+    if (r.object_labels.empty() && detector_->HasSegmentation() && !detection.object_probability.empty()) {
       PipelineParams p = params_;
       if (!p.mask_threshold) p.mask_threshold = detector_->config().segmentation_threshold;
       // No instance passes: empty, the whole image is one object, as without the branch.
       r.object_labels = ObjectLabelsFromDetection(detection, p);
+      if (!r.object_labels.empty()) r.object_source = "mask";
     }
   }
   const double tolerance_deg = 180.0 / detector_->config().angle_bins;

@@ -174,6 +174,22 @@ GraspVariant ParseGraspVariant(const std::string& name) {
   throw std::invalid_argument("unknown grasp variant \"" + name + "\" (stage1, selected, fused, foil or refined)");
 }
 
+const char* ToString(ObjectSource s) { return s == ObjectSource::kDepth ? "depth" : "mask"; }
+
+ObjectSource ParseObjectSource(const std::string& name) {
+  if (name == "mask") return ObjectSource::kMask;
+  if (name == "depth") return ObjectSource::kDepth;
+  throw std::invalid_argument("unknown object source \"" + name + "\" (mask or depth)");
+}
+
+vision::TablePlaneParams DefaultDepthObjectParams() {
+  vision::TablePlaneParams p;
+  p.height_threshold_m = 0.005;
+  p.ransac_window = 0.5;  // the table under the image's centre (a platform above a floor)
+  p.min_area_px = kDefaultMinObjectAreaPx;
+  return p;
+}
+
 void PipelineParams::Validate() const {
   GRASPKIT_CHECK_ARG(!mask_threshold || (std::isfinite(*mask_threshold) && *mask_threshold >= 0.0 && *mask_threshold < 1.0),
                      "mask_threshold must be in [0, 1), got ", mask_threshold.value_or(0.0));
@@ -285,6 +301,18 @@ cv::Mat ObjectLabelsFromDetection(const nets::DetectionOutput& detection, const 
   if (params.split_by_boxes && !detection.object_boxes.empty()) {
     labels = SplitInstancesByBoxes(labels, detection.object_boxes);
   }
+  return labels;
+}
+
+cv::Mat ObjectLabelsFromDepth(const PipelineInput& in, const std::vector<RotatedBox>& object_boxes,
+                              const PipelineParams& params) {
+  GRASPKIT_CHECK_DATA(!in.depth.empty() && in.camera,
+                      "objects from depth need a depth image and its camera's intrinsics (--depth, --camera)");
+  vision::TablePlaneParams tp = params.depth_objects;
+  tp.camera = *in.camera;
+  cv::Mat labels = vision::ObjectMasksFromDepth(in.depth, tp).labels;
+  if (cv::countNonZero(labels) == 0) return cv::Mat();
+  if (params.split_by_boxes && !object_boxes.empty()) labels = SplitInstancesByBoxes(labels, object_boxes);
   return labels;
 }
 

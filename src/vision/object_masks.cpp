@@ -190,6 +190,8 @@ ObjectMasks ObjectMasksFromDepth(const cv::Mat& depth_m, const TablePlaneParams&
   GRASPKIT_CHECK_ARG(std::isfinite(p.inlier_distance_m) && p.inlier_distance_m > 0,
                      "plane inlier distance must be finite and > 0 m, got ", p.inlier_distance_m);
   GRASPKIT_CHECK_ARG(p.ransac_iterations >= 1, "RANSAC iterations must be >= 1, got ", p.ransac_iterations);
+  GRASPKIT_CHECK_ARG(p.ransac_window > 0 && p.ransac_window <= 1, "RANSAC window must be in (0, 1], got ",
+                     p.ransac_window);
   GRASPKIT_CHECK_ARG(p.bow_degree >= 0 && p.bow_degree <= 4, "table bow degree must be in [0, 4], got ",
                      p.bow_degree);
   GRASPKIT_CHECK_ARG(p.depth_jump_m > 0, "depth jump must be > 0 m (+inf for none), got ", p.depth_jump_m);
@@ -234,19 +236,33 @@ ObjectMasks ObjectMasksFromDepth(const cv::Mat& depth_m, const TablePlaneParams&
 
   // RANSAC: the plane through 3 random samples that most samples lie close to. rng() % n rather
   // than std::uniform_int_distribution keeps the draws the same with every standard library.
+  // The samples RANSAC sees: those in the central window (all of them at ransac_window 1).
+  std::vector<int> central;
+  {
+    const double half_w = 0.5 * p.ransac_window * W, half_h = 0.5 * p.ransac_window * H;
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(sample_px[i].x + 0.5 - 0.5 * W) <= half_w && std::abs(sample_px[i].y + 0.5 - 0.5 * H) <= half_h) {
+        central.push_back(i);
+      }
+    }
+  }
+  GRASPKIT_CHECK_DATA(central.size() >= static_cast<std::size_t>(kMinPlanePoints),
+                      "too few valid depth pixels in the central ", 100.0 * p.ransac_window,
+                      "% of the image for a table plane: ", central.size(), ", need ", kMinPlanePoints);
+  const std::size_t m = central.size();
   std::mt19937_64 rng(p.seed);
   std::vector<char> inlier(n, 0);
   Plane best;
   int best_count = -1;
   for (int it = 0; it < p.ransac_iterations; ++it) {
-    const std::size_t i = rng() % n, j = rng() % n, k = rng() % n;
+    const std::size_t i = central[rng() % m], j = central[rng() % m], k = central[rng() % m];
     const Eigen::Vector3d normal = (points[j] - points[i]).cross(points[k] - points[i]);
     if (normal.norm() < 1e-12) continue;  // repeated or collinear samples
     Plane candidate;
     candidate.n = normal.normalized();
     candidate.d = -candidate.n.dot(points[i]);
     int count = 0;
-    for (const Eigen::Vector3d& q : points) count += std::abs(candidate.Distance(q)) <= p.inlier_distance_m;
+    for (int c : central) count += std::abs(candidate.Distance(points[c])) <= p.inlier_distance_m;
     if (count > best_count) {
       best = candidate;
       best_count = count;

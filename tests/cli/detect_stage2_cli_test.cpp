@@ -152,7 +152,7 @@ TEST_F(DetectStage2Cli, WithDepthCameraHandEyeAndRobotEveryPartIsThere) {
   // The text form names the object, its grasp and its status.
   const RunResult text = Detect(Rig() + " --robot ur5");
   ASSERT_EQ(text.code, 0) << text.err;
-  EXPECT_THAT(text.out, HasSubstr("object(s), variant fused"));
+  EXPECT_THAT(text.out, HasSubstr("variant fused"));
   EXPECT_THAT(text.out, ::testing::ContainsRegex("object [0-9]+: ok"));
   EXPECT_THAT(text.out, HasSubstr("joints (deg)"));
 }
@@ -215,6 +215,25 @@ TEST_F(DetectStage2Cli, ABackgroundMasksTheImageAndIsReported) {
   const RunResult same = Detect(" --json --background " + In("r.png"));
   ASSERT_EQ(same.code, 0) << same.err;
   EXPECT_DOUBLE_EQ(same.json()["foreground_fraction"].get<double>(), 0.0);
+}
+
+// --objects depth: the demo's box is what stands above its table, one object with a pose.
+TEST_F(DetectStage2Cli, ObjectsFromDepthAreWhatStandsOnTheTable) {
+  const RunResult r = Detect(Rig() + " --objects depth --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j["object_source"], "depth");
+  ASSERT_EQ(j["objects"].size(), 1u) << j["objects"].dump();
+  const nlohmann::json o = FirstWithGrasp(j["objects"]);
+  ExpectObjectSchema(o);
+  EXPECT_EQ(o["status"], "pose_only") << o.dump();
+  EXPECT_GT(o["mask_area_px"].get<int>(), 1000);
+  // The text form says where the objects came from.
+  EXPECT_THAT(Detect(Rig() + " --objects depth").out, HasSubstr("(from depth)"));
+  // Without depth, or with a bad name or height: usage errors naming the flag.
+  ExpectOneLineError(Detect(" --objects depth"), 2, "--objects depth needs --depth");
+  ExpectOneLineError(Detect(Rig() + " --objects lidar"), 2, "lidar");
+  ExpectOneLineError(Detect(Rig() + " --objects depth --object-height-mm 0"), 2, "--object-height-mm");
 }
 
 TEST_F(DetectStage2Cli, BadInputsAreOneLineErrors) {

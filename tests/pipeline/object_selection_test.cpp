@@ -481,6 +481,48 @@ TEST_F(Stage2, NanDepthAtTheSelectedGraspIsTheObjectsStatus) {
   EXPECT_FALSE(r.objects[0].pose.has_value());
 }
 
+// ObjectSource::kDepth: the objects are what stands above the table in the depth image, whatever
+// the branch predicted; a frame with nothing on the table falls back to the branch's instances, and
+// without depth or intrinsics it is a one-line DataError.
+TEST_F(Stage2, ObjectsFromDepthAreWhatStandsOnTheTable) {
+  const SyntheticScene scene = MakeSyntheticScene();
+  input_.bgr = scene.rgb;
+  input_.depth = scene.depth.clone();
+  input_.camera = scene.camera;
+  input_.X_BC = scene.X_BC;
+  const Grasp& g = scene.grasp;
+  nets::DetectionOutput out;
+  // The branch sees two objects, neither of them the box; the best grasp lies on the first.
+  out.object_probability = Probability({cv::Rect(10, 10, 60, 60), cv::Rect(560, 400, 60, 60)});
+  out.grasps = {At(40, 40, 0, 0.99), At(g.x, g.y, RadToDeg(g.theta), 0.5, g.w, g.h)};
+  params_.objects = ObjectSource::kDepth;
+  const PipelineResult r = Run(out);
+  EXPECT_EQ(r.object_source, "depth");
+  ASSERT_EQ(r.objects.size(), 1u);
+  ASSERT_TRUE(r.objects[0].grasp.has_value());
+  EXPECT_DOUBLE_EQ(r.objects[0].grasp->x, g.x);
+  EXPECT_EQ(r.object_labels.at<std::int32_t>(static_cast<int>(g.y) + 12, static_cast<int>(g.x)), 1);
+  EXPECT_EQ(r.object_labels.at<std::int32_t>(40, 40), 0);
+  // The branch's own objects, as before.
+  params_.objects = ObjectSource::kMask;
+  const PipelineResult m = Run(out);
+  EXPECT_EQ(m.object_source, "mask");
+  EXPECT_EQ(m.objects.size(), 2u);
+  // An empty table: nothing stands on it, so the branch's instances are the objects.
+  params_.objects = ObjectSource::kDepth;
+  // (The demo camera looks straight down: the table is one depth, the corner pixel's.)
+  cv::Mat flat(scene.depth.size(), CV_32FC1, cv::Scalar(scene.depth.at<float>(5, 5)));
+  input_.depth = flat;
+  EXPECT_EQ(Run(out).object_source, "mask");
+  // Without depth.
+  input_.depth = cv::Mat();
+  input_.camera.reset();
+  input_.X_BC.reset();
+  EXPECT_NE(test::ErrorOf<DataError>([&] { Run(out); }).find("objects from depth need a depth image"), std::string::npos);
+  EXPECT_EQ(ToString(ParseObjectSource("depth")), std::string("depth"));
+  EXPECT_NE(test::ErrorOf<std::invalid_argument>([] { ParseObjectSource("lidar"); }).find("\"lidar\""), std::string::npos);
+}
+
 TEST_F(Stage2, TheBackgroundIsPaintedInTheModelsFillColourBeforeDetection) {
   input_.background = input_.bgr.clone();
   input_.bgr(cv::Rect(100, 100, 160, 120)).setTo(cv::Scalar(20, 40, 60));

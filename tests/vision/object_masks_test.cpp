@@ -113,6 +113,33 @@ TEST(ObjectMasksFromDepth, TwoBoxesByDecreasingArea) {
   EXPECT_GT(MaskIoU(m.labels == 2, s.which == 1), 0.85);
 }
 
+// A raised platform (the simulator's cell) seen from above, the floor around it filling most of the
+// frame: the whole image's largest plane is the floor, which makes the platform one huge object; the
+// central window (ransac_window 0.5) finds the platform, and the box on it is the only object.
+TEST(ObjectMasksFromDepth, TheCentralWindowFindsARaisedPlatformNotTheFloor) {
+  const CameraIntrinsics K = KinectV1LikeIntrinsics();
+  cv::Mat depth(K.height, K.width, CV_32FC1, cv::Scalar(1.0f));  // the floor, 1 m below the camera
+  const cv::Rect platform(170, 130, 300, 220), box(280, 210, 60, 40);
+  depth(platform).setTo(0.85f);
+  depth(box).setTo(0.80f);
+  cv::Mat truth = cv::Mat::zeros(depth.size(), CV_8UC1);
+  truth(box).setTo(255);
+  TablePlaneParams p;
+  p.camera = K;
+  const ObjectMasks whole = ObjectMasksFromDepth(depth, p);
+  ASSERT_GE(whole.count, 1);
+  EXPECT_GT(whole.areas_px[0], platform.area() / 2);  // the platform stands above the floor
+  p.ransac_window = 0.5;
+  const ObjectMasks central = ObjectMasksFromDepth(depth, p);
+  ASSERT_EQ(central.count, 1);
+  EXPECT_GT(MaskIoU(central.labels, truth), 0.85);
+  ASSERT_TRUE(central.plane.has_value());
+  EXPECT_NEAR(central.plane->offset_m, 0.85, 1e-3);
+  p.ransac_window = 0.0;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { ObjectMasksFromDepth(depth, p); }).find("RANSAC window"),
+            std::string::npos);
+}
+
 TEST(ObjectMasksFromDepth, ToleratesNanAndZeroHoles) {
   TableScene s = RenderTable(15.0, {TableBox{0.0, 0.0, {0.12, 0.08, 0.04}, 0.3}});
   std::mt19937 rng(17);

@@ -69,6 +69,26 @@ const char* ToString(GraspVariant variant);
 GraspVariant ParseGraspVariant(const std::string& name);
 
 /// How the pipeline runs.
+/// Where the objects come from when PipelineInput::object_labels is empty.
+enum class ObjectSource {
+  kMask,   ///< The instances of the segmentation branch's mask (the paper's).
+  /// What stands above the table plane in the depth image (vision::ObjectMasksFromDepth with
+  /// PipelineInput::camera): for a depth camera, whose geometry does not depend on what the branch
+  /// was trained on. Needs depth and intrinsics; a frame where nothing stands above the table falls
+  /// back to kMask.
+  kDepth,
+};
+const char* ToString(ObjectSource s);
+/// @throws std::invalid_argument for a name other than "mask" or "depth" (naming it).
+ObjectSource ParseObjectSource(const std::string& name);
+/// PipelineParams::min_object_area_px's default, px.
+inline constexpr int kDefaultMinObjectAreaPx = 100;
+
+/// TablePlaneParams for ObjectSource::kDepth: the defaults with a 5 mm height threshold, the
+/// pipeline's smallest object (100 px), and the table found under the central half of the image
+/// (ransac_window 0.5).
+vision::TablePlaneParams DefaultDepthObjectParams();
+
 struct PipelineParams {
   /// The detector's checkpoint; empty: the default model (nets::ResolveModelPath's search:
   /// $GRASPKIT_MODEL, the installed share/graspkit/models/default.pt, the source tree's).
@@ -84,7 +104,11 @@ struct PipelineParams {
   /// components are taken (vision::LabelComponents), px; 0: none. @pre in [0, 255].
   int mask_opening_px = 3;
   /// Components of the predicted mask smaller than this are dropped, px. @pre ≥ 1.
-  int min_object_area_px = 100;
+  int min_object_area_px = kDefaultMinObjectAreaPx;
+  ObjectSource objects = ObjectSource::kMask;  ///< Where the objects come from.
+  /// With kDepth: how the table and what stands on it are found; `camera` is replaced by
+  /// PipelineInput::camera. The height threshold is 5 mm (a flat wrench stands 8 mm proud).
+  vision::TablePlaneParams depth_objects = DefaultDepthObjectParams();
   /// Split mask instances that hold several R-CenterNet centres between those boxes
   /// (SplitInstancesByBoxes): touching objects become one object each.
   bool split_by_boxes = true;
@@ -174,6 +198,9 @@ struct PipelineResult {
   /// The instance labels the objects came from: PipelineInput::object_labels, or the predicted
   /// mask's (CV_32SC1); empty when the image was one object (or for GraspVariant::kStage1).
   cv::Mat object_labels;
+  /// Where object_labels came from: "given" (PipelineInput::object_labels), "depth"
+  /// (ObjectSource::kDepth), "mask" (the branch's instances) or "none" (the image is one object).
+  std::string object_source = "none";
   std::vector<RotatedBox> object_boxes;  ///< Every R-CenterNet box the detector gave, best first.
   /// With PipelineInput::background: the foreground mask (CV_8UC1, 255 = kept) and the fraction
   /// of the image it keeps; else empty and none.
@@ -259,6 +286,14 @@ cv::Mat SplitInstancesByBoxes(const cv::Mat& labels, const std::vector<RotatedBo
 /// params.split_by_boxes (SplitInstancesByBoxes). Empty when the model has no segmentation or no
 /// instance passes (the whole image is then one object).
 cv::Mat ObjectLabelsFromDetection(const nets::DetectionOutput& detection, const PipelineParams& params);
+
+/// The objects of ObjectSource::kDepth: what stands above the table plane in `in.depth`
+/// (vision::ObjectMasksFromDepth with params.depth_objects and `in.camera`), split by the boxes'
+/// centres when params.split_by_boxes. Empty when nothing stands above the table.
+/// @throws DataError without depth or intrinsics, or when the depth holds no table plane (from
+///   ObjectMasksFromDepth, which says how much of it the best plane held).
+cv::Mat ObjectLabelsFromDepth(const PipelineInput& in, const std::vector<RotatedBox>& object_boxes,
+                              const PipelineParams& params);
 
 /// Stage 2 on one detection (SPEC §3-§4, eq 11), before depth and planning: the objects and the
 /// grasp params.variant gives each. `object_labels` (CV_8UC1, CV_16UC1 or CV_32SC1, the image's

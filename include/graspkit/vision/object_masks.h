@@ -42,6 +42,12 @@ struct TablePlaneParams {
   double max_height_m = 0.30;
   double inlier_distance_m = 0.004;  ///< RANSAC inlier band (± about the plane), m. @pre > 0.
   int ransac_iterations = 200;       ///< @pre ≥ 1.
+  /// RANSAC draws its planes from, and counts their support among, the samples in the central
+  /// window of this fraction of the image's width and height; the refit and what stands on the
+  /// plane use every sample. 1 = the whole image. Below 1 the table is the plane under the image's
+  /// centre, where a camera aimed at it sees it, even when another plane (a floor around a raised
+  /// platform) fills more of the frame. @pre in (0, 1].
+  double ransac_window = 1.0;
   int sample_stride_px = 4;  ///< RANSAC and the refit use every n-th pixel of every n-th row. @pre ≥ 1.
   /// The plane must hold at least this fraction of the sampled valid pixels. @pre in (0, 1].
   double min_inlier_fraction = 0.2;
