@@ -119,10 +119,16 @@ void RegisterRender(CLI::App& sim_cmd) {
     CellOpts cell;
     std::string object, out, frames, trial_frames, background;
     double x = 0.0, y = 0.0, yaw_deg = 30.0, fps = 10.0;
+    std::string spacing = "0.15 0.12";
+    int columns = 3;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--object", o->object, "A built-in object (or NAME,NAME,... side by side)")->required();
+  cmd->add_option("--columns", o->columns, "Several objects: on a grid this many wide (default 3)")
+      ->check(IntRange(1, 16));
+  cmd->add_option("--spacing", o->spacing,
+                  "Several objects: the grid's pitch \"dx dy\" in metres along x and y (default \"0.15 0.12\")");
   cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
   cmd->add_option("--frames", o->frames,
                   "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
@@ -146,15 +152,21 @@ void RegisterRender(CLI::App& sim_cmd) {
       CheckImageOutput("--background", o->background);
       CheckOutputFile(o->background);
     }
+    const std::vector<double> pitch = ParseNumbers(o->spacing, "--spacing", 2, "\"dx dy\" (m)");
+    for (double d : pitch) {
+      if (!(d > 0 && d <= 1.0)) throw UsageError("--spacing: " + o->spacing + ": each pitch must be in (0, 1] m");
+    }
     sim::SceneParams p = SceneFrom(o->cell);
     const std::vector<std::string> names = sim::ObjectNamesFromSpec(o->object);
+    const int columns = o->columns;
     for (size_t i = 0; i < names.size(); ++i) {
       sim::ObjectPlacement pl;
       pl.model = sim::BuiltinObject(names[i]);
-      // One object at (x, y); several on a 3-wide grid around it.
+      // One object at (x, y); several on a grid `columns` wide around it, rows from +y down.
       const bool grid = names.size() > 1;
-      pl.x_m = o->x + (grid ? 0.15 * (static_cast<int>(i % 3) - 1) : 0.0);
-      pl.y_m = o->y + (grid ? 0.12 * (1 - static_cast<int>(i / 3)) : 0.0);
+      const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
+      pl.x_m = o->x + (grid ? pitch[0] * (col - 0.5 * (columns - 1)) : 0.0);
+      pl.y_m = o->y + (grid ? pitch[1] * (1 - row) : 0.0);
       pl.yaw_rad = DegToRad(o->yaw_deg);
       p.objects.push_back(pl);
     }

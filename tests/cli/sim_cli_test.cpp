@@ -150,6 +150,33 @@ TEST_F(SimCli, Errors) {
   }
 }
 
+// Issue 12's multi-object frame: the paper's four objects side by side on a 4-wide grid, 12 cm
+// apart, each lying along y; `detect --objects depth` (what stands above the platform) gives
+// exactly four objects, each with a grasp. (The shipped model's own mask joins two of them:
+// docs/stage2.md.)
+TEST_F(SimCli, FourObjectsSideBySideAreFourObjectsFromDepth) {
+  TempDir tmp;
+  const fs::path frames = tmp.path() / "four";
+  const RunResult r = RunGraspkit("sim render --object screwdriver,banana,hammer,wrench --columns 4 --spacing \"0.12 0.12\""
+                                  " --yaw 90 --y -0.12 -o " + Quote(tmp.path() / "four.png") + " --frames " + Quote(frames));
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto in = [&](const char* name) { return Quote(frames / name); };
+  const RunResult d = RunGraspkit("detect " + in("r.png") + " --depth " + in("d.tiff") + " --camera " + in("camera.json") +
+                                  " --hand-eye " + in("X_BC.json") + " --robot ur5 --objects depth --threads 1 --json");
+  if (d.code == 2 && d.err.find("not built") != std::string::npos) GTEST_SKIP() << d.err;
+  ASSERT_EQ(d.code, 0) << d.err;
+  const nlohmann::json j = d.json();
+  EXPECT_EQ(j["object_source"], "depth");
+  ASSERT_EQ(j["objects"].size(), 4u) << j["objects"].dump();
+  for (const nlohmann::json& o : j["objects"]) EXPECT_TRUE(o["grasp"].is_object()) << o.dump();
+  // A bad pitch is a usage error naming it.
+  ExpectOneLineError(RunGraspkit("sim render --object banana,hammer --spacing \"0.1\" -o " + Quote(tmp.path() / "x.png")),
+                     2, "--spacing");
+  ExpectOneLineError(RunGraspkit("sim render --object banana,hammer --spacing \"0 0.1\" -o " + Quote(tmp.path() / "x.png")),
+                     2, "--spacing");
+}
+
 // The shipped detector beside the oracle over the same placements (issue 5, step 5).
 TEST_F(SimCli, TrialsWithTheDetectorReportEveryVariant) {
   const RunResult r = RunGraspkit("sim trials --objects glasses_case --placements 1 --detector default --threads 1 --json");
