@@ -266,6 +266,7 @@ void RegisterEval(CLI::App& app) {
       if (o->box_voting >= 0) out["box_voting_iou"] = o->box_voting;
       if (o->zoom.mode != "none") out["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
+      if (r.object_boxes.images > 0) out["object_boxes"] = nets::ObjectBoxJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));
     } else {
       nets::CrossValidationParams params;
@@ -350,6 +351,14 @@ void RegisterEval(CLI::App& app) {
     if (out.contains("mask_iou")) {
       std::printf("segmentation: mask IoU %.3f mean over %d images with object masks\n",
                   out.at("mask_iou").at("mean").get<double>(), out.at("mask_iou").at("images").get<int>());
+    }
+    if (out.contains("object_boxes")) {
+      const nlohmann::json& b = out.at("object_boxes");
+      std::printf("object boxes: %d of %d found at rotated IoU > 0.5 (recall %.3f), %d of %d right (precision "
+                  "%.3f), best IoU %.3f mean, found ones' angle %.1f deg median\n",
+                  b.at("found").get<int>(), b.at("objects").get<int>(), b.at("recall").get<double>(),
+                  b.at("right").get<int>(), b.at("predicted").get<int>(), b.at("precision").get<double>(),
+                  b.at("mean_best_iou").get<double>(), b.at("median_angle_error_deg").get<double>());
     }
     if (out.contains("angle_error_deg")) {
       const nlohmann::json& a = out.at("angle_error_deg");

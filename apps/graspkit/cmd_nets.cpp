@@ -66,6 +66,10 @@ void ModelFlags::Add(CLI::App* cmd) {
       cmd->add_option("--center-channels", overrides.center_channels,
                       "Channels of the R-CenterNet object-box head (stage 2; 0: none)")
           ->check(IntRange(0, 1024)),
+      cmd->add_option("--center-backbone", overrides.center_backbone_channels,
+                      "R-CenterNet on a small backbone of its own with this many channels (0: on the shared "
+                      "pyramid's P2)")
+          ->check(IntRange(0, 1024)),
   };
 }
 

@@ -58,6 +58,19 @@ nlohmann::json AngleErrorJson(const EvaluationResult& r) {
 
 nlohmann::json MaskIouJson(const EvaluationResult& r) { return {{"mean", r.mask_iou.mean}, {"images", r.mask_iou.images}}; }
 
+nlohmann::json ObjectBoxJson(const EvaluationResult& r) {
+  const ObjectBoxSummary& b = r.object_boxes;
+  return {{"images", b.images},
+          {"objects", b.objects},
+          {"found", b.found},
+          {"predicted", b.predicted},
+          {"right", b.right},
+          {"recall", b.objects > 0 ? static_cast<double>(b.found) / b.objects : 0.0},
+          {"precision", b.predicted > 0 ? static_cast<double>(b.right) / b.predicted : 0.0},
+          {"mean_best_iou", b.mean_best_iou},
+          {"median_angle_error_deg", b.median_angle_error_deg}};
+}
+
 nlohmann::json TopKJson(const EvaluationResult& r) {
   nlohmann::json out = nlohmann::json::object();
   for (size_t k = 0; k < kReportedTopK.size(); ++k) out[std::to_string(kReportedTopK[k])] = r.top_k[k].AccuracyTable();
@@ -85,6 +98,7 @@ nlohmann::json FoldResultJson(int f, const EvaluationResult& r, double train_wal
                            {"angle_error_deg", AngleErrorJson(r)},
                            {"top_k", TopKJson(r)}};
   if (r.mask_iou.images > 0) result["mask_iou"] = MaskIouJson(r);
+  if (r.object_boxes.images > 0) result["object_boxes"] = ObjectBoxJson(r);
   if (!variant.empty()) result["variant"] = variant;
   return result;
 }

@@ -305,6 +305,7 @@ class TorchGraspDetector final : public GraspDetector {
        << ToString(c.pyramid) << " (" << c.pyramid_channels << " ch), " << c.angle_bins << " angle bins, input "
        << c.input_width << "x" << c.input_height
        << (c.segmentation_channels > 0 ? ", ASPP segmentation" : "") << (c.center_channels > 0 ? ", R-CenterNet" : "")
+       << (c.center_backbone_channels > 0 ? " (own backbone)" : "")
        << ", " << ParameterCount(c) << " parameters, on "
        << device_.str() << " (" << source_ << ")";
     return os.str();

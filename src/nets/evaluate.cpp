@@ -5,8 +5,10 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/core/angles.h"
+#include "graspkit/core/rotated_iou.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/nets/cornell_images.h"
+#include "graspkit/vision/object_masks.h"
 
 namespace graspkit::nets {
 
@@ -26,12 +28,67 @@ double AngleErrorToNearestDeg(const Grasp& prediction, const std::vector<Grasp>&
   return RadToDeg(GraspAngleDistance(prediction.theta, nearest->theta));
 }
 
+namespace {
+
+Grasp AsGrasp(const RotatedBox& b) {
+  Grasp g;
+  g.x = b.x;
+  g.y = b.y;
+  g.w = b.w;
+  g.h = b.h;
+  g.theta = b.theta;
+  return g;
+}
+
+// One image's predicted object boxes against its labels' boxes, added to `sum`; `best_ious` and
+// `angle_errors` collect the labelled boxes' best IoU and the found ones' angle error.
+void AddObjectBoxes(const std::vector<RotatedBox>& predicted, const cv::Mat& labels, ObjectBoxSummary& sum,
+                    std::vector<double>& best_ious, std::vector<double>& angle_errors) {
+  vision::ObjectMasks masks;
+  masks.labels = labels;
+  double hi = 0;
+  cv::minMaxLoc(labels, nullptr, &hi);
+  masks.count = static_cast<int>(hi);
+  std::vector<Grasp> truth, pred;
+  for (const RotatedBox& b : vision::ObjectBoxes(masks)) {
+    if (b.IsFinite()) truth.push_back(AsGrasp(b));
+  }
+  for (const RotatedBox& b : predicted) {
+    if (b.IsFinite()) pred.push_back(AsGrasp(b));
+  }
+  ++sum.images;
+  sum.objects += static_cast<int>(truth.size());
+  sum.predicted += static_cast<int>(pred.size());
+  std::vector<bool> right(pred.size(), false);
+  for (const Grasp& t : truth) {
+    double best = 0;
+    const Grasp* match = nullptr;
+    for (size_t i = 0; i < pred.size(); ++i) {
+      const double iou = RotatedIoU(t, pred[i]);
+      if (iou > 0.5) right[i] = true;
+      if (iou > best) {
+        best = iou;
+        match = &pred[i];
+      }
+    }
+    best_ious.push_back(best);
+    if (best > 0.5) {
+      ++sum.found;
+      angle_errors.push_back(RadToDeg(GraspAngleDistance(t.theta, match->theta)));
+    }
+  }
+  for (bool r : right) sum.right += r ? 1 : 0;
+}
+
+}  // namespace
+
 EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImage>& images,
                           const std::function<void(int, int)>& progress, const GraspChooser& choose) {
   EvaluationResult r;
   double model_ms = 0, total_ms = 0;
   int timed = 0;
-  std::vector<double> angle_errors, mask_ious;
+  std::vector<double> angle_errors, mask_ious, box_ious, box_angle_errors;
+  const bool boxes = detector.HasObjectBoxes();
   const int total = static_cast<int>(images.size());
   for (int i = 0; i < total; ++i) {
     const LabeledImage& image = images[i];
@@ -83,6 +140,9 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
         s.mask_iou = u == 0 ? 1.0 : static_cast<double>(cv::countNonZero(both)) / u;
         mask_ious.push_back(s.mask_iou);
       }
+      if (boxes && !image.object_labels.empty() && image.object_labels.type() == CV_32SC1) {
+        AddObjectBoxes(detection.object_boxes, image.object_labels, r.object_boxes, box_ious, box_angle_errors);
+      }
       r.per_image.push_back(s);
       model_ms += timing.model_ms;
       total_ms += timing.total_ms;
@@ -99,6 +159,8 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
   r.angle_error.p95_deg = Percentile(angle_errors, 0.95);
   r.mask_iou.images = static_cast<int>(mask_ious.size());
   r.mask_iou.mean = Mean(mask_ious);
+  r.object_boxes.mean_best_iou = Mean(box_ious);
+  r.object_boxes.median_angle_error_deg = box_angle_errors.empty() ? 0.0 : Percentile(box_angle_errors, 0.5);
   return r;
 }
 

@@ -70,7 +70,7 @@ void CheckFoldResultFields(const nlohmann::json& r, const fs::path& file) {
     } else if (key == "variant") {
       expected = "a string";
       ok = v.is_string();
-    } else if (key == "angle_error_deg" || key == "mask_iou") {
+    } else if (key == "angle_error_deg" || key == "mask_iou" || key == "object_boxes") {
       expected = "an object";
       ok = v.is_object();
     } else if (key == "top_k") {
@@ -83,7 +83,7 @@ void CheckFoldResultFields(const nlohmann::json& r, const fs::path& file) {
     } else {
       throw DataError(file.string() + ": unknown key \"" + KeyText(key) +
                       "\" in a fold result (expected fold, images, accuracy, model_ms_per_image, ms_per_image, "
-                      "train_wall_s, per_folder, per_image, variant, angle_error_deg, mask_iou, top_k)");
+                      "train_wall_s, per_folder, per_image, variant, angle_error_deg, mask_iou, object_boxes, top_k)");
     }
     GRASPKIT_CHECK_DATA(ok, file.string(), ": key \"", key, "\" must be ", expected, ", got ",
                         v.is_primitive() && v.dump().size() <= 40 ? v.dump() : std::string(v.type_name()));

@@ -275,8 +275,14 @@ GraspRcnnImpl::GraspRcnnImpl(const ModelConfig& config) : config_(config) {
     segmentation_ = register_module("segmentation", SegmentationHead(config.pyramid_channels, config.segmentation_channels));
   }
   if (config.center_channels > 0) {
-    center_ = register_module("center", CenterHead(config.pyramid_channels, config.center_channels));
+    const int64_t own = config.center_backbone_channels;
+    if (own > 0) center_backbone_ = register_module("center_backbone", CenterBackbone(own));
+    center_ = register_module("center", CenterHead(own > 0 ? own : config.pyramid_channels, config.center_channels));
   }
+}
+
+CenterMaps GraspRcnnImpl::CenterForward(const torch::Tensor& images, const PyramidFeatures& f) {
+  return center_(center_backbone_.is_empty() ? f.maps[0] : center_backbone_(images));
 }
 
 PyramidFeatures GraspRcnnImpl::Features(const torch::Tensor& images) {
@@ -373,7 +379,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
     // Keep the heads in the graph (zero gradient) so every parameter has a gradient every step.
     if (has_segmentation()) losses.segmentation = segmentation_(f.maps[1]).sum() * 0.0;
     if (has_center()) {
-      const CenterMaps m = center_(f.maps[0]);
+      const CenterMaps m = CenterForward(images, f);
       losses.center = (m.heatmap.sum() + m.size.sum() + m.offset.sum() + m.angle.sum()) * 0.0;
     }
     return losses;
@@ -397,7 +403,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
     losses.segmentation = F::binary_cross_entropy_with_logits(lg, target) + dice.mean();
   }
   if (has_center()) {
-    const CenterMaps m = center_(f.maps[0]);
+    const CenterMaps m = CenterForward(images, f);
     torch::Tensor sum = torch::zeros({}, images.options());
     for (int64_t b : with_mask) sum = sum + CenterLoss(m, b, (*objects)[b].boxes, f.strides[0]);
     losses.center = sum / static_cast<double>(with_mask.size());
@@ -471,7 +477,7 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
     for (size_t b = 0; b < out.size(); ++b) out[b].object_logits = logits[static_cast<int64_t>(b)][0];
   }
   if (has_center()) {
-    const CenterMaps m = center_(f.maps[0]);
+    const CenterMaps m = CenterForward(images, f);
     for (size_t b = 0; b < out.size(); ++b) {
       out[b].object_boxes = DecodeCenterMaps(m, static_cast<int64_t>(b), f.strides[0], config_.center_score_threshold,
                                              config_.center_max_objects);
@@ -522,6 +528,68 @@ torch::Tensor SegmentationHeadImpl::forward(const torch::Tensor& x) {
   torch::Tensor y = torch::relu(project_bn_(project_(torch::cat(parts, 1))));
   y = torch::relu(refine_bn_(refine_(y)));
   return logit_(y);
+}
+
+namespace {
+
+// A stride-2 3×3 convolution to `out` channels, then one residual block (two 3×3 with BN).
+class DownStageImpl : public torch::nn::Module {
+ public:
+  DownStageImpl(int64_t in, int64_t out, bool residual) {
+    down_ = register_module("down", FastConv2d(in, out, 3, 2, 1, false));
+    down_bn_ = register_module("down_bn", torch::nn::BatchNorm2d(out));
+    if (residual) {
+      conv1_ = register_module("conv1", FastConv2d(out, out, 3, 1, 1, false));
+      bn1_ = register_module("bn1", torch::nn::BatchNorm2d(out));
+      conv2_ = register_module("conv2", FastConv2d(out, out, 3, 1, 1, false));
+      bn2_ = register_module("bn2", torch::nn::BatchNorm2d(out));
+    }
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    const torch::Tensor y = torch::relu(down_bn_(down_(x)));
+    if (conv1_.is_empty()) return y;
+    return torch::relu(y + bn2_(conv2_(torch::relu(bn1_(conv1_(y))))));
+  }
+
+ private:
+  FastConv2d down_{nullptr}, conv1_{nullptr}, conv2_{nullptr};
+  torch::nn::BatchNorm2d down_bn_{nullptr}, bn1_{nullptr}, bn2_{nullptr};
+};
+TORCH_MODULE(DownStage);
+
+}  // namespace
+
+CenterBackboneImpl::CenterBackboneImpl(int64_t channels) {
+  const int64_t c = channels, c2 = std::max<int64_t>(1, channels / 2), c4 = std::max<int64_t>(1, channels / 4);
+  down_ = register_module("down", torch::nn::ModuleList());
+  down_->push_back(DownStage(3, c4, false));   // stride 2
+  down_->push_back(DownStage(c4, c2, true));   // 4
+  down_->push_back(DownStage(c2, c, true));    // 8
+  down_->push_back(DownStage(c, c, true));     // 16
+  lateral_ = register_module("lateral", torch::nn::ModuleList());
+  smooth_ = register_module("smooth", torch::nn::ModuleList());
+  for (int64_t in : {c, c2}) {  // strides 8, 4
+    lateral_->push_back(FastConv2d(in, c, 1));
+    smooth_->push_back(torch::nn::Sequential(FastConv2d(c, c, 3, 1, 1, false), torch::nn::BatchNorm2d(c),
+                                             torch::nn::ReLU()));
+  }
+}
+
+torch::Tensor CenterBackboneImpl::forward(const torch::Tensor& images) {
+  std::vector<torch::Tensor> levels;  // strides 2, 4, 8, 16
+  torch::Tensor x = images;
+  for (const auto& stage : *down_) {
+    x = stage->as<DownStageImpl>()->forward(x);
+    levels.push_back(x);
+  }
+  torch::Tensor top = levels[3];
+  for (size_t i = 0; i < 2; ++i) {
+    const torch::Tensor& skip = levels[2 - i];  // stride 8, then 4
+    const torch::Tensor up = F::interpolate(
+        top, F::InterpolateFuncOptions().size(std::vector<int64_t>{skip.size(2), skip.size(3)}).mode(torch::kNearest));
+    top = smooth_[i]->as<torch::nn::SequentialImpl>()->forward(up + lateral_[i]->as<FastConv2dImpl>()->forward(skip));
+  }
+  return top;
 }
 
 CenterHeadImpl::CenterHeadImpl(int64_t in_channels, int64_t channels) {

@@ -94,6 +94,9 @@ class GraspRcnnImpl : public torch::nn::Module {
   GraspHead head_{nullptr};
   SegmentationHead segmentation_{nullptr};  // null when config.segmentation_channels == 0
   CenterHead center_{nullptr};              // null when config.center_channels == 0
+  CenterBackbone center_backbone_{nullptr};  // null unless config.center_backbone_channels > 0
+  // The R-CenterNet head's maps: on P2, or on its own backbone's map of the images.
+  CenterMaps CenterForward(const torch::Tensor& images, const PyramidFeatures& f);
 };
 TORCH_MODULE(GraspRcnn);
 

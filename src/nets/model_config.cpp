@@ -38,6 +38,7 @@ template <typename V>
 void VisitStage2Architecture(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels);
   v("center_channels", c.center_channels);
+  v("center_backbone_channels", c.center_backbone_channels);
   v("head_quality", c.head_quality);
 }
 
@@ -46,6 +47,7 @@ template <typename V>
 void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels, 0);
   v("center_channels", c.center_channels, 0);
+  v("center_backbone_channels", c.center_backbone_channels, 0);
   v("head_quality", c.head_quality, false);
   v("quality_power", c.quality_power, 1.0);
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
@@ -280,6 +282,11 @@ void ModelConfig::Validate() const {
                      "segmentation_channels: expected 0 or 4..1024, got ", segmentation_channels);
   GRASPKIT_CHECK_ARG(center_channels == 0 || (center_channels >= 4 && center_channels <= 1024),
                      "center_channels: expected 0 or 4..1024, got ", center_channels);
+  GRASPKIT_CHECK_ARG(center_backbone_channels == 0 || (center_backbone_channels >= 8 && center_backbone_channels <= 1024),
+                     "center_backbone_channels: expected 0 or 8..1024, got ", center_backbone_channels);
+  GRASPKIT_CHECK_ARG(center_backbone_channels == 0 || center_channels > 0,
+                     "center_backbone_channels: ", center_backbone_channels,
+                     " needs the R-CenterNet head (center_channels > 0)");
   GRASPKIT_CHECK_ARG(segmentation_threshold > 0 && segmentation_threshold < 1,
                      "segmentation_threshold: expected (0, 1), got ", segmentation_threshold);
   GRASPKIT_CHECK_ARG(center_max_objects >= 1, "center_max_objects: expected ≥ 1, got ", center_max_objects);
@@ -426,6 +433,7 @@ ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
   if (o.segmentation_channels) c.segmentation_channels = *o.segmentation_channels;
   if (o.head_quality) c.head_quality = *o.head_quality;
   if (o.center_channels) c.center_channels = *o.center_channels;
+  if (o.center_backbone_channels) c.center_backbone_channels = *o.center_backbone_channels;
   if (o.input) {
     int w = 0, h = 0;
     char x = 0, extra = 0;

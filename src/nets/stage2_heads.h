@@ -62,6 +62,25 @@ class CenterHeadImpl : public torch::nn::Module {
 };
 TORCH_MODULE(CenterHead);
 
+/// The R-CenterNet head's backbone of its own (ModelConfig::center_backbone_channels), for the
+/// "small backbone of its own" of issue 12 item 4: the head then learns from the image alone and
+/// its loss no longer reaches the shared features. A stem and three stride-2 stages (C/4, C/2, C,
+/// C channels at strides 2, 4, 8, 16; each stage a stride-2 3×3 convolution and one residual
+/// block, BN + ReLU throughout), then a top-down path (×2 nearest upsampling plus a 1×1 lateral,
+/// each sum refined by a 3×3 convolution) back to stride 4: N×3×H×W → N×C×⌈H/4⌉×⌈W/4⌉, the grid
+/// of P2. At stride 16 a cell sees about 100 canvas pixels, the size of a Cornell object.
+class CenterBackboneImpl : public torch::nn::Module {
+ public:
+  explicit CenterBackboneImpl(int64_t channels);
+  torch::Tensor forward(const torch::Tensor& images);
+
+ private:
+  torch::nn::ModuleList down_{nullptr};     // stem (stride 2) and the three stages
+  torch::nn::ModuleList lateral_{nullptr};  // 1×1 of strides 8 and 4 to C
+  torch::nn::ModuleList smooth_{nullptr};   // 3×3 after each sum
+};
+TORCH_MODULE(CenterBackbone);
+
 /// One image's object targets on the canvas (from its instance masks after augmentation).
 struct ObjectTargets {
   bool has_mask = false;      ///< False: this image adds no stage-2 loss.

@@ -211,6 +211,56 @@ TEST(GraspRcnn, LossesAreFiniteAndDetectionsRanked) {
   }
 }
 
+// The R-CenterNet head on its own backbone (issue 12 item 4): its map is on P2's grid, its loss
+// trains its backbone and never the shared one, and the shared head's loss trains both.
+TEST(GraspRcnn, CenterHeadOnItsOwnBackboneKeepsItsLossOffTheSharedFeatures) {
+  torch::manual_seed(1);
+  for (int own : {0, 16}) {
+    SCOPED_TRACE("center_backbone_channels " + std::to_string(own));
+    ModelConfig c = TinyConfig();
+    c.center_channels = 8;
+    c.center_backbone_channels = own;
+    GraspRcnn model(c);
+    model->train();
+    const torch::Tensor images = torch::randn({2, 3, 66, 98});  // not a multiple of 16 either
+    const std::vector<GraspTargets> targets{GraspsToTargets({{40, 30, 20, 10, 0.3}}, 18, torch::kCPU),
+                                            GraspsToTargets({{50, 30, 20, 10, 1.0}}, 18, torch::kCPU)};
+    std::vector<ObjectTargets> objects(2);
+    for (ObjectTargets& o : objects) {
+      o.has_mask = true;
+      o.mask = torch::zeros({66, 98});
+      o.boxes = {RotatedBox{45, 30, 40, 12, 0.2, 0}};
+    }
+    const GraspLosses l = model->Losses(images, targets, &objects);
+    ASSERT_TRUE(std::isfinite(l.center.item<double>()));
+    l.center.backward();
+    double shared = 0, own_grad = 0;
+    for (const auto& p : model->named_parameters()) {
+      const double g = p.value().grad().defined() ? p.value().grad().abs().sum().item<double>() : 0.0;
+      if (p.key().rfind("backbone.", 0) == 0 || p.key().rfind("pyramid.", 0) == 0) shared += g;
+      if (p.key().rfind("center_backbone.", 0) == 0) own_grad += g;
+    }
+    if (own > 0) {
+      EXPECT_EQ(shared, 0.0);
+      EXPECT_GT(own_grad, 0.0);
+    } else {
+      EXPECT_GT(shared, 0.0);
+    }
+    model->eval();
+    torch::NoGradGuard no_grad;
+    EXPECT_EQ(model->Detect(images).size(), 2u);  // the boxes decode on P2's stride
+  }
+  ModelConfig bad = TinyConfig();
+  bad.center_channels = 0;
+  bad.center_backbone_channels = 16;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { bad.Validate(); }).find("center_backbone_channels"),
+            std::string::npos);
+  bad.center_channels = 8;
+  bad.center_backbone_channels = 4;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { bad.Validate(); }).find("center_backbone_channels"),
+            std::string::npos);
+}
+
 TEST(Checkpoint, RoundTripGivesIdenticalOutputs) {
   test::TempDir dir;
   torch::manual_seed(1);

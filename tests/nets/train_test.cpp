@@ -132,7 +132,7 @@ TEST(Train, TinyDetectorOverfitsAFewImages) {
 
 // Stage 2: the same bars with their masks. The segmentation branch learns the bar's pixels and the
 // R-CenterNet head its rotated box; θ2 (the box's short side) is the grasp's angle.
-TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) {
+void TrainStageTwoAndCheck(int center_backbone_channels, double angle_tolerance_deg) {
   test::TempDir dir;
   std::vector<LabeledImage> images = BarImages();
   for (LabeledImage& im : images) {
@@ -144,6 +144,7 @@ TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) {
   ModelConfig m = OverfitModel();
   m.segmentation_channels = 16;
   m.center_channels = 16;
+  m.center_backbone_channels = center_backbone_channels;
   m.center_score_threshold = 0.2;
   TrainConfig t = OverfitTraining();
   t.epochs = 120;
@@ -177,9 +178,24 @@ TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) {
     EXPECT_NEAR(box.x, images[i].grasps[0].x, 4.0);
     EXPECT_NEAR(box.y, images[i].grasps[0].y, 4.0);
     EXPECT_NEAR(std::max(box.w, box.h), 70.0, 14.0);
-    EXPECT_LT(AngleDifferenceMod180Deg(FineAngleDeg(box), RadToDeg(images[i].grasps[0].theta)), 10.0);
+    EXPECT_LT(AngleDifferenceMod180Deg(FineAngleDeg(box), RadToDeg(images[i].grasps[0].theta)), angle_tolerance_deg);
   }
+  // Evaluate scores the boxes against the labels' minimum-area rectangles: one bar per image.
+  const EvaluationResult e = Evaluate(*detector, images);
+  EXPECT_EQ(e.object_boxes.images, 4);
+  EXPECT_EQ(e.object_boxes.objects, 4);
+  EXPECT_EQ(e.object_boxes.found, 4);
+  EXPECT_GE(e.object_boxes.predicted, 4);
+  EXPECT_GE(e.object_boxes.right, 4);
+  EXPECT_GT(e.object_boxes.mean_best_iou, 0.5);
+  EXPECT_LT(e.object_boxes.median_angle_error_deg, angle_tolerance_deg);
 }
+
+TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) { TrainStageTwoAndCheck(0, 10.0); }
+
+// The R-CenterNet head on a backbone of its own learns the same boxes, from scratch and in the
+// same 120 epochs less exactly (12.8° on one bar when this was written).
+TEST(Train, CenterHeadOnItsOwnBackboneLearnsTheBoxes) { TrainStageTwoAndCheck(16, 20.0); }
 
 TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   test::TempDir dir;

@@ -156,9 +156,11 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
                                     CrossValidationObserver* observer = nullptr);
 
 /// The stage-2 parts of a fold result: "angle_error_deg": {"mean", "p95", "images"} and
-/// "mask_iou": {"mean", "images"}.
+/// "mask_iou": {"mean", "images"}, and "object_boxes": {"images", "objects", "found", "predicted",
+/// "right", "recall", "precision", "mean_best_iou", "median_angle_error_deg"} (ObjectBoxSummary).
 nlohmann::json AngleErrorJson(const EvaluationResult& result);
 nlohmann::json MaskIouJson(const EvaluationResult& result);
+nlohmann::json ObjectBoxJson(const EvaluationResult& result);
 
 /// Top-k accuracy: {"1": {"0.25": accuracy, "0.30": ...}, "3": {...}, "5": {...}}
 /// (EvaluationResult::top_k); a fold result's and `graspkit eval --json`'s "top_k".

@@ -54,6 +54,21 @@ struct MaskIouSummary {
   double mean = 0;  ///< Mean per-image IoU; 0 without images.
 };
 
+/// The R-CenterNet boxes against the object labels' boxes (vision::ObjectBoxes: the minimum-area
+/// rectangle of each instance, what the head is trained on), over the images that have labels, for
+/// a detector with the head. A labelled box is found when a predicted box overlaps it at rotated
+/// IoU above 0.5; a predicted box is right when it overlaps a labelled one so.
+struct ObjectBoxSummary {
+  int images = 0;
+  int objects = 0;    ///< Labelled boxes (finite ones).
+  int found = 0;      ///< Of `objects`, those a predicted box overlaps at IoU > 0.5.
+  int predicted = 0;  ///< Predicted boxes.
+  int right = 0;      ///< Of `predicted`, those that overlap a labelled box at IoU > 0.5.
+  double mean_best_iou = 0;  ///< Mean over `objects` of the best predicted box's IoU (0 when none).
+  /// Median |Δθ| modulo 180° of the found boxes and their best predicted ones, degrees; 0 without.
+  double median_angle_error_deg = 0;
+};
+
 /// The absolute angle error of the scored grasps, degrees.
 struct AngleErrorSummary {
   int images = 0;        ///< Images with a scored grasp (those without one are not in the sample).
@@ -69,6 +84,7 @@ struct EvaluationResult {
   std::vector<ImageScore> per_image;  ///< The scored images, in input order.
   AngleErrorSummary angle_error;      ///< Over the images whose scored grasp exists.
   MaskIouSummary mask_iou;            ///< Over the images with labels, for a detector with the branch.
+  ObjectBoxSummary object_boxes;      ///< Over the images with labels, for a detector with the head.
   /// Top-k accuracy for each k of kReportedTopK (ImageScore::top_k_iou); top_k[0] equals `overall`.
   std::array<RectangleMetricAccumulator, kReportedTopK.size()> top_k;
 };

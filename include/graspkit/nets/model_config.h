@@ -59,6 +59,11 @@ struct ModelConfig {
   /// Channels of the R-CenterNet head on P2 (paper §2.4): object-centre heatmap, size, offset and
   /// angle of a rotated box per object. 0: no head. @pre 0 or in [4, 1024].
   int center_channels = 32;
+  /// The R-CenterNet head's input: 0 = P2 of the shared pyramid (its loss trains the shared
+  /// features too); C > 0 = a small backbone of its own with C channels at stride 4, on the
+  /// normalised image (stage2_heads.h, CenterBackbone). Absent in older checkpoints: 0.
+  /// @pre 0 or in [8, 1024]; > 0 needs center_channels > 0.
+  int center_backbone_channels = 0;
   /// IoU-aware ranking (issue 16): the grasp head also predicts, per proposal, the overlap of its
   /// refined box with the ground truth it matches (a sigmoid trained by BCE against that IoU, 0
   /// for background), and a grasp's score becomes p(bin) × quality^quality_power. Absent in older
@@ -122,6 +127,7 @@ struct ModelOverrides {
   std::optional<int> segmentation_channels;  ///< 0 removes the segmentation branch.
   std::optional<bool> head_quality;           ///< IoU-aware ranking.
   std::optional<int> center_channels;        ///< 0 removes the R-CenterNet head.
+  std::optional<int> center_backbone_channels;  ///< > 0: the R-CenterNet head's own backbone.
 };
 
 /// `base` with `overrides` applied, validated.
