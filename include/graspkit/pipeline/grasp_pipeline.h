@@ -68,7 +68,6 @@ const char* ToString(GraspVariant variant);
 /// The inverse of ToString. @throws std::invalid_argument naming the value and the choices.
 GraspVariant ParseGraspVariant(const std::string& name);
 
-/// How the pipeline runs.
 /// Where the objects come from when PipelineInput::object_labels is empty.
 enum class ObjectSource {
   kMask,   ///< The instances of the segmentation branch's mask (the paper's).
@@ -89,6 +88,7 @@ inline constexpr int kDefaultMinObjectAreaPx = 100;
 /// (ransac_window 0.5).
 vision::TablePlaneParams DefaultDepthObjectParams();
 
+/// How the pipeline runs.
 struct PipelineParams {
   /// The detector's checkpoint; empty: the default model (nets::ResolveModelPath's search:
   /// $GRASPKIT_MODEL, the installed share/graspkit/models/default.pt, the source tree's).
