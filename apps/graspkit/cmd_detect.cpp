@@ -88,15 +88,21 @@ void RegisterDetect(CLI::App& app) {
                                   "Where the objects come from: mask (the segmentation branch's instances; default) "
                                   "or depth (what stands above the table plane in --depth; needs --camera)")
                       ->check(CLI::IsMember({"mask", "depth"}));
-  cmd->add_option("--object-height-mm", o->object_height_mm,
+  auto* height = cmd->add_option("--object-height-mm", o->object_height_mm,
                   "With --objects depth: a pixel is an object's when it stands this far above the table (0.5 to 100 mm; "
                   "default 5)")
       ->check(FiniteRange(0.5, 100.0))
       ->needs(objects);
   cmd->add_flag("--json", o->json, "Print JSON");
-  cmd->callback([o, top] {
+  cmd->callback([o, top, height] {
     if (o->objects == "depth" && o->depth.empty()) {
       throw UsageError("--objects depth needs --depth (with --camera and --hand-eye)");
+    }
+    if (o->objects != "depth" && height->count() > 0) {
+      throw UsageError("--object-height-mm is for --objects depth, not --objects " + o->objects);
+    }
+    if (o->objects == "depth" && o->variant == "stage1") {
+      throw UsageError("--objects depth has nothing to do with --variant stage1 (the top grasp of the whole image)");
     }
     if (!o->out.empty()) {
       CheckImageOutput("-o", o->out);

@@ -67,9 +67,14 @@ void ModelFlags::Add(CLI::App* cmd) {
                       "Channels of the R-CenterNet object-box head (stage 2; 0: none)")
           ->check(IntRange(0, 1024)),
       cmd->add_option("--center-backbone", overrides.center_backbone_channels,
-                      "R-CenterNet on a small backbone of its own with this many channels (0: on the shared "
-                      "pyramid's P2)")
-          ->check(IntRange(0, 1024)),
+                      "R-CenterNet on a small backbone of its own with this many channels, 8 to 1024 (0: on the "
+                      "shared pyramid's P2)")
+          ->check(IntRange(0, 1024))
+          ->check(CLI::Validator(
+              [](std::string& v) {
+                return v == "0" || std::stoll(v) >= 8 ? std::string() : "expected 0 or 8 to 1024, got " + v;
+              },
+              "0 or 8..1024")),
   };
 }
 

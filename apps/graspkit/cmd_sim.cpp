@@ -125,10 +125,12 @@ void RegisterRender(CLI::App& sim_cmd) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--object", o->object, "A built-in object (or NAME,NAME,... side by side)")->required();
-  cmd->add_option("--columns", o->columns, "Several objects: on a grid this many wide (default 3)")
+  cmd->add_option("--columns", o->columns,
+                  "Several objects: on a grid this many wide (1 to 16, default 3), its columns centred on --x, its "
+                  "first row at --y + dy, the next rows dy further towards -y each")
       ->check(IntRange(1, 16));
   cmd->add_option("--spacing", o->spacing,
-                  "Several objects: the grid's pitch \"dx dy\" in metres along x and y (default \"0.15 0.12\")");
+                  "Several objects: the grid's pitch \"dx dy\", each in (0, 1] m, along x and y (default \"0.15 0.12\")");
   cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
   cmd->add_option("--frames", o->frames,
                   "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
@@ -162,7 +164,8 @@ void RegisterRender(CLI::App& sim_cmd) {
     for (size_t i = 0; i < names.size(); ++i) {
       sim::ObjectPlacement pl;
       pl.model = sim::BuiltinObject(names[i]);
-      // One object at (x, y); several on a grid `columns` wide around it, rows from +y down.
+      // One object at (x, y); several on a grid `columns` wide, its columns centred on x, its first
+      // row at y + dy and the next ones dy further towards -y (the 3-wide default as before).
       const bool grid = names.size() > 1;
       const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
       pl.x_m = o->x + (grid ? pitch[0] * (col - 0.5 * (columns - 1)) : 0.0);

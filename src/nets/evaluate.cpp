@@ -140,7 +140,8 @@ EvaluationResult Evaluate(GraspDetector& detector, const std::vector<LabeledImag
         s.mask_iou = u == 0 ? 1.0 : static_cast<double>(cv::countNonZero(both)) / u;
         mask_ious.push_back(s.mask_iou);
       }
-      if (boxes && !image.object_labels.empty() && image.object_labels.type() == CV_32SC1) {
+      if (boxes && !image.object_labels.empty() && image.object_labels.type() == CV_32SC1 &&
+          image.object_labels.size() == bgr.size()) {
         AddObjectBoxes(detection.object_boxes, image.object_labels, r.object_boxes, box_ious, box_angle_errors);
       }
       r.per_image.push_back(s);

@@ -202,6 +202,14 @@ void PipelineParams::Validate() const {
                      "background.threshold must be finite and >= 0, got ", background.threshold);
   GRASPKIT_CHECK_ARG(background.opening_px >= 0, "background.opening_px must be >= 0, got ",
                      background.opening_px);
+  if (objects == ObjectSource::kDepth) {
+    GRASPKIT_CHECK_ARG(std::isfinite(depth_objects.height_threshold_m) && depth_objects.height_threshold_m > 0.0,
+                       "depth_objects.height_threshold_m must be finite and > 0, got ", depth_objects.height_threshold_m);
+    GRASPKIT_CHECK_ARG(depth_objects.ransac_window > 0.0 && depth_objects.ransac_window <= 1.0,
+                       "depth_objects.ransac_window must be in (0, 1], got ", depth_objects.ransac_window);
+    GRASPKIT_CHECK_ARG(depth_objects.min_area_px >= 0, "depth_objects.min_area_px must be >= 0, got ",
+                       depth_objects.min_area_px);
+  }
   plan.Validate();
 }
 
@@ -307,7 +315,8 @@ cv::Mat ObjectLabelsFromDetection(const nets::DetectionOutput& detection, const 
 cv::Mat ObjectLabelsFromDepth(const PipelineInput& in, const std::vector<RotatedBox>& object_boxes,
                               const PipelineParams& params) {
   GRASPKIT_CHECK_DATA(!in.depth.empty() && in.camera,
-                      "objects from depth need a depth image and its camera's intrinsics (--depth, --camera)");
+                      "objects from depth need a depth image and its camera's intrinsics, and the input has ",
+                      in.depth.empty() ? "no depth image" : "no intrinsics");
   vision::TablePlaneParams tp = params.depth_objects;
   tp.camera = *in.camera;
   cv::Mat labels = vision::ObjectMasksFromDepth(in.depth, tp).labels;

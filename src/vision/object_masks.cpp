@@ -268,7 +268,8 @@ ObjectMasks ObjectMasksFromDepth(const cv::Mat& depth_m, const TablePlaneParams&
       best_count = count;
     }
   }
-  GRASPKIT_CHECK_DATA(best_count >= 3, "no table plane: the ", n, " sampled depth points are all collinear");
+  GRASPKIT_CHECK_DATA(best_count >= 3, "no table plane: the ", m, " sampled depth points RANSAC saw (in the central ",
+                      100.0 * p.ransac_window, "% of the image) are all collinear");
   // Least squares on the inliers, twice: the refit plane gathers the inliers it is refit to.
   int count = MarkInliers(points, best, p.inlier_distance_m, inlier);
   for (int round = 0; round < 2 && count >= 3; ++round) {
@@ -279,10 +280,15 @@ ObjectMasks ObjectMasksFromDepth(const cv::Mat& depth_m, const TablePlaneParams&
     count = refit_count;
   }
   count = MarkInliers(points, best, p.inlier_distance_m, inlier);
-  const double fraction = static_cast<double>(count) / n;
+  // The plane's support among the samples RANSAC saw (all of them at ransac_window 1): a table
+  // under the centre of a frame mostly filled by a floor is still a table.
+  int central_count = 0;
+  for (int c : central) central_count += inlier[c];
+  const double fraction = static_cast<double>(central_count) / static_cast<double>(m);
   GRASPKIT_CHECK_DATA(fraction >= p.min_inlier_fraction, "no table plane: the best plane holds ",
-                      100.0 * fraction, "% of the ", n, " sampled valid depth pixels within ",
-                      1000.0 * p.inlier_distance_m, " mm, need ", 100.0 * p.min_inlier_fraction, "%");
+                      100.0 * fraction, "% of the ", m, " sampled valid depth pixels",
+                      p.ransac_window < 1 ? " in the RANSAC window" : "", " within ", 1000.0 * p.inlier_distance_m,
+                      " mm, need ", 100.0 * p.min_inlier_fraction, "%");
   if (best.d < 0) {  // turn the normal towards the camera (the origin of C)
     best.n = -best.n;
     best.d = -best.d;

@@ -234,6 +234,8 @@ TEST_F(DetectStage2Cli, ObjectsFromDepthAreWhatStandsOnTheTable) {
   ExpectOneLineError(Detect(" --objects depth"), 2, "--objects depth needs --depth");
   ExpectOneLineError(Detect(Rig() + " --objects lidar"), 2, "lidar");
   ExpectOneLineError(Detect(Rig() + " --objects depth --object-height-mm 0"), 2, "--object-height-mm");
+  ExpectOneLineError(Detect(Rig() + " --objects mask --object-height-mm 3"), 2, "--object-height-mm");
+  ExpectOneLineError(Detect(Rig() + " --objects depth --variant stage1"), 2, "--variant stage1");
 }
 
 TEST_F(DetectStage2Cli, BadInputsAreOneLineErrors) {

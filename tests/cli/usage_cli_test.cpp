@@ -54,6 +54,18 @@ TEST_F(UsageCli, NegativeSeedsAreRefused) {
   }
 }
 
+// The flags of 2026-12-22 name themselves and their range.
+TEST_F(UsageCli, GridAndBackboneFlagsNameTheirRange) {
+  if (BuiltWithNets()) {
+    ExpectOneLineError(RunGraspkit("train" + Data() + " --center-backbone 4"), 2,
+                       "--center-backbone: expected 0 or 8 to 1024, got 4");
+  }
+  if (BuiltWithSim()) {
+    ExpectOneLineError(RunGraspkit("sim render --object banana,hammer --columns 0 -o x.png"), 2,
+                       "--columns: must be an integer in [1, 16], got 0");
+  }
+}
+
 // Row 16: a value that is not a number is reported as such, not as "not in range".
 TEST_F(UsageCli, NonNumbersAreNamed) {
   ExpectOneLineError(RunGraspkit("pose --grasp '1 2 3 4 5' --depth d --camera c --hand-eye h --window abc"), 2,

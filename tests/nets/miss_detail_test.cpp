@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <map>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -75,6 +76,57 @@ TEST(MissDetail, EvaluateRecordsTopOneGroundTruthClassAndTopK) {
   EXPECT_DOUBLE_EQ(r.top_k[1].Accuracy(0.25), 0.5);
   EXPECT_DOUBLE_EQ(r.top_k[2].Accuracy(0.40), 0.5);
   EXPECT_EQ(r.top_k[1].unpredicted(), 1);
+}
+
+// A detector whose DetectAll gives fixed object boxes (keyed by image width) beside the stub's grasps.
+class BoxStub : public StubDetector {
+ public:
+  BoxStub(std::map<int, std::vector<Grasp>> grasps, std::map<int, std::vector<RotatedBox>> boxes)
+      : StubDetector(std::move(grasps)), boxes_(std::move(boxes)) {}
+  DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
+    DetectionOutput out;
+    out.grasps = DetectTimed(bgr, timing);
+    out.object_boxes = boxes_.at(bgr.cols);
+    return out;
+  }
+  bool HasObjectBoxes() const override { return true; }
+
+ private:
+  std::map<int, std::vector<RotatedBox>> boxes_;
+};
+
+// The object boxes against the labels' minimum-area rectangles: found and right at IoU > 0.5, the
+// best IoU (0 for a labelled box nothing overlaps), the found boxes' angle; label gaps are skipped,
+// and labels of another size than the image are not scored.
+TEST(MissDetail, ObjectBoxesAreScoredAgainstTheLabelsRectangles) {
+  std::vector<LabeledImage> images{Image(300, "frames"), Image(301, "frames"), Image(302, "frames")};
+  for (LabeledImage& im : images) im.object_labels = cv::Mat::zeros(im.bgr.size(), CV_32SC1);
+  // Image 300: two objects, 80x20 at (100, 100) and 40x40 at (220, 100); label 2 is unused (a gap).
+  images[0].object_labels(cv::Rect(60, 90, 80, 20)).setTo(1);
+  images[0].object_labels(cv::Rect(200, 80, 40, 40)).setTo(3);
+  // Image 301: one object; image 302: one object, but labels of another size (not scored).
+  images[1].object_labels(cv::Rect(60, 90, 80, 20)).setTo(1);
+  images[2].object_labels = cv::Mat::zeros(10, 10, CV_32SC1);
+  const RotatedBox on_first{100, 100, 80, 20, DegToRad(4.0), 0.9}, off{40, 40, 20, 20, 0.0, 0.5};
+  BoxStub detector({{300, {kGt}}, {301, {kGt}}, {302, {kGt}}},
+                   {{300, {on_first, off}}, {301, {}}, {302, {on_first}}});
+  const EvaluationResult r = Evaluate(detector, images);
+  const ObjectBoxSummary& b = r.object_boxes;
+  EXPECT_EQ(b.images, 2);
+  EXPECT_EQ(b.objects, 3);    // two on 300 (the gap skipped), one on 301
+  EXPECT_EQ(b.found, 1);      // the first object of 300
+  EXPECT_EQ(b.predicted, 2);  // 300's two boxes; 301 has none
+  EXPECT_EQ(b.right, 1);
+  EXPECT_GT(b.mean_best_iou, 0.7 / 3);
+  EXPECT_LT(b.mean_best_iou, 1.0 / 3 + 1e-9);
+  EXPECT_NEAR(b.median_angle_error_deg, 4.0, 1.0);
+  const nlohmann::json j = ObjectBoxJson(r);
+  EXPECT_EQ(j["found"], 1);
+  EXPECT_NEAR(j["recall"].get<double>(), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(j["precision"].get<double>(), 0.5, 1e-12);
+  // A detector without the head scores no boxes.
+  StubDetector plain({{300, {kGt}}, {301, {kGt}}, {302, {kGt}}});
+  EXPECT_EQ(Evaluate(plain, images).object_boxes.images, 0);
 }
 
 TEST(MissDetail, EvalJsonHasTopKAndMissCounts) {

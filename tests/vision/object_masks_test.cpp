@@ -135,6 +135,11 @@ TEST(ObjectMasksFromDepth, TheCentralWindowFindsARaisedPlatformNotTheFloor) {
   EXPECT_GT(MaskIoU(central.labels, truth), 0.85);
   ASSERT_TRUE(central.plane.has_value());
   EXPECT_NEAR(central.plane->offset_m, 0.85, 1e-3);
+  EXPECT_GT(central.plane->inlier_fraction, 0.5);  // of the samples in the window
+  // A window without depth is a DataError that names it.
+  cv::Mat holed = depth.clone();
+  holed(cv::Rect(150, 110, 340, 260)).setTo(kNaN);
+  EXPECT_THAT(ErrorOf<DataError>([&] { ObjectMasksFromDepth(holed, p); }), HasSubstr("central 50%"));
   p.ransac_window = 0.0;
   EXPECT_NE(ErrorOf<std::invalid_argument>([&] { ObjectMasksFromDepth(depth, p); }).find("RANSAC window"),
             std::string::npos);

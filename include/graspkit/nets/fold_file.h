@@ -85,7 +85,7 @@ std::string MissCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>&
 /// an `accuracy` object of numbers, and numbers `model_ms_per_image`, `ms_per_image`,
 /// `train_wall_s`. `fold` (an integer), `per_folder` (an object), `per_image` (a list), the
 /// stage-2 keys `variant` (a string: which grasp was scored, absent = the top-1),
-/// `angle_error_deg` and `mask_iou` (objects), and `top_k` ({"1": {"0.25": accuracy, ...}, "3": ...,
+/// `angle_error_deg`, `mask_iou` and `object_boxes` (objects), and `top_k` ({"1": {"0.25": accuracy, ...}, "3": ...,
 /// "5": ...}) may be there too and are kept as they are; no other key may.
 /// @throws DataError naming `file` when it is unreadable, not JSON, lacks those keys, has a key
 ///   of the wrong type (naming the key) or an unknown key.

@@ -195,8 +195,9 @@ struct ObjectGrasp {
 struct PipelineResult {
   std::vector<ObjectGrasp> objects;  ///< In label order (one entry without labels).
   std::vector<Grasp> ranked;         ///< Every grasp the detector gave, best first.
-  /// The instance labels the objects came from: PipelineInput::object_labels, or the predicted
-  /// mask's (CV_32SC1); empty when the image was one object (or for GraspVariant::kStage1).
+  /// The instance labels the objects came from: PipelineInput::object_labels, the depth's
+  /// (ObjectSource::kDepth) or the predicted mask's (CV_32SC1); empty when the image was one object
+  /// (or for GraspVariant::kStage1).
   cv::Mat object_labels;
   /// Where object_labels came from: "given" (PipelineInput::object_labels), "depth"
   /// (ObjectSource::kDepth), "mask" (the branch's instances) or "none" (the image is one object).

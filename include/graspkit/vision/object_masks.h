@@ -49,7 +49,8 @@ struct TablePlaneParams {
   /// platform) fills more of the frame. @pre in (0, 1].
   double ransac_window = 1.0;
   int sample_stride_px = 4;  ///< RANSAC and the refit use every n-th pixel of every n-th row. @pre ≥ 1.
-  /// The plane must hold at least this fraction of the sampled valid pixels. @pre in (0, 1].
+  /// The plane must hold at least this fraction of the sampled valid pixels (of those in
+  /// ransac_window). @pre in (0, 1].
   double min_inlier_fraction = 0.2;
   /// Measure heights from the plane bent by a polynomial of this degree in the pixel (u, v),
   /// fitted by least squares to the heights of the samples on it: for depth whose flat table is
@@ -89,7 +90,9 @@ TablePlaneParams CornellTablePlaneParams();
 struct TablePlane {
   Eigen::Vector3d normal_C = Eigen::Vector3d::UnitZ();
   double offset_m = 0.0;         ///< d, metres.
-  double inlier_fraction = 0.0;  ///< Inliers of the final plane / sampled valid pixels, [0, 1].
+  /// Inliers of the final plane / sampled valid pixels (those in TablePlaneParams::ransac_window),
+  /// [0, 1].
+  double inlier_fraction = 0.0;
   /// Signed height of p_C above the plane (towards the camera), metres.
   double HeightOf(const Eigen::Vector3d& p_C) const { return normal_C.dot(p_C) + offset_m; }
 };
