@@ -99,11 +99,15 @@ TEST(Train, TinyDetectorOverfitsAFewImages) {
   test::TempDir dir;
   const std::vector<LabeledImage> images = BarImages();
   Recorder recorder;
-  const TrainResult r = TrainDetector(OverfitModel(), OverfitTraining(), images, images,
-                                      TrainRun{dir.path() / "overfit.pt", false}, &recorder);
+  // 150 epochs: at 100 one of the four bars stayed missed on an AMD EPYC machine (oneDNN's kernels
+  // and their rounding differ between CPUs), where the earlier sessions' machines had all four.
+  TrainConfig t = OverfitTraining();
+  t.epochs = 150;
+  const TrainResult r =
+      TrainDetector(OverfitModel(), t, images, images, TrainRun{dir.path() / "overfit.pt", false}, &recorder);
   ASSERT_TRUE(r.finished);
-  ASSERT_EQ(r.history.size(), 100u);
-  ASSERT_GE(recorder.losses.size(), 100u);
+  ASSERT_EQ(r.history.size(), 150u);
+  ASSERT_GE(recorder.losses.size(), 150u);
   // The loss falls: the last five iterations average far below the first five.
   double first = 0, last = 0;
   for (int i = 0; i < 5; ++i) {
