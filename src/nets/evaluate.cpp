@@ -44,13 +44,8 @@ Grasp AsGrasp(const RotatedBox& b) {
 // `angle_errors` collect the labelled boxes' best IoU and the found ones' angle error.
 void AddObjectBoxes(const std::vector<RotatedBox>& predicted, const cv::Mat& labels, ObjectBoxSummary& sum,
                     std::vector<double>& best_ious, std::vector<double>& angle_errors) {
-  vision::ObjectMasks masks;
-  masks.labels = labels;
-  double hi = 0;
-  cv::minMaxLoc(labels, nullptr, &hi);
-  masks.count = static_cast<int>(hi);
   std::vector<Grasp> truth, pred;
-  for (const RotatedBox& b : vision::ObjectBoxes(masks)) {
+  for (const RotatedBox& b : vision::ObjectBoxesOfLabels(labels)) {
     if (b.IsFinite()) truth.push_back(AsGrasp(b));
   }
   for (const RotatedBox& b : predicted) {

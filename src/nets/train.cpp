@@ -88,17 +88,13 @@ LossValues Values(const GraspLosses& l, const TrainConfig& c) {
 ObjectTargets ObjectTargetsOf(const LabeledImage& im, const CanvasSample& s, cv::Size canvas) {
   ObjectTargets t;
   if (im.object_labels.empty()) return t;
-  vision::ObjectMasks masks;
-  masks.labels = WarpLabelsToCanvas(im.object_labels, s.image_to_canvas, canvas);
-  double hi = 0;
-  cv::minMaxLoc(masks.labels, nullptr, &hi);
-  masks.count = static_cast<int>(hi);
+  const cv::Mat labels = WarpLabelsToCanvas(im.object_labels, s.image_to_canvas, canvas);
   cv::Mat binary;
-  cv::compare(masks.labels, 0, binary, cv::CMP_GT);
+  cv::compare(labels, 0, binary, cv::CMP_GT);
   binary.convertTo(binary, CV_32F, 1.0 / 255.0);
   t.has_mask = true;
   t.mask = torch::from_blob(binary.data, {canvas.height, canvas.width}, torch::kFloat32).clone();
-  t.boxes = vision::ObjectBoxes(masks);
+  t.boxes = vision::ObjectBoxesOfLabels(labels);
   return t;
 }
 

@@ -507,6 +507,15 @@ cv::Mat ApplyForegroundMask(const cv::Mat& bgr, const cv::Mat& mask, const cv::S
   return out;
 }
 
+std::vector<RotatedBox> ObjectBoxesOfLabels(const cv::Mat& labels) {
+  ObjectMasks masks;
+  masks.labels = labels;
+  double hi = 0;
+  if (!labels.empty()) cv::minMaxLoc(labels, nullptr, &hi);
+  masks.count = static_cast<int>(hi);
+  return ObjectBoxes(masks);
+}
+
 std::vector<RotatedBox> ObjectBoxes(const ObjectMasks& masks) {
   if (masks.count == 0) return {};
   GRASPKIT_CHECK_ARG(

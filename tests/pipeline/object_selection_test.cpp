@@ -100,6 +100,15 @@ class Stage2 : public ::testing::Test {
     GraspPipeline pipeline(std::make_unique<Stage2Detector>(std::move(out), &seen_), params_);
     return pipeline.Run(input_);
   }
+  // The demo's box on a table as the input, with its depth, camera and hand-eye.
+  SyntheticScene UseSyntheticScene() {
+    SyntheticScene scene = MakeSyntheticScene();
+    input_.bgr = scene.rgb;
+    input_.depth = scene.depth.clone();
+    input_.camera = scene.camera;
+    input_.X_BC = scene.X_BC;
+    return scene;
+  }
   PipelineInput input_;
   PipelineParams params_;
   cv::Mat seen_;
@@ -463,11 +472,7 @@ TEST_F(Stage2, TheFoilTakesTheLargestIoUWithTheObjectBoxNotTheBestScore) {
 }
 
 TEST_F(Stage2, NanDepthAtTheSelectedGraspIsTheObjectsStatus) {
-  const SyntheticScene scene = MakeSyntheticScene();
-  input_.bgr = scene.rgb;
-  input_.depth = scene.depth.clone();
-  input_.camera = scene.camera;
-  input_.X_BC = scene.X_BC;
+  const SyntheticScene scene = UseSyntheticScene();
   const Grasp& g = scene.grasp;
   input_.depth(cv::Rect(static_cast<int>(g.x) - 15, static_cast<int>(g.y) - 15, 31, 31)).setTo(std::nanf(""));
   nets::DetectionOutput out;
@@ -485,11 +490,7 @@ TEST_F(Stage2, NanDepthAtTheSelectedGraspIsTheObjectsStatus) {
 // the branch predicted; a frame with nothing on the table falls back to the branch's instances, and
 // without depth or intrinsics it is a one-line DataError.
 TEST_F(Stage2, ObjectsFromDepthAreWhatStandsOnTheTable) {
-  const SyntheticScene scene = MakeSyntheticScene();
-  input_.bgr = scene.rgb;
-  input_.depth = scene.depth.clone();
-  input_.camera = scene.camera;
-  input_.X_BC = scene.X_BC;
+  const SyntheticScene scene = UseSyntheticScene();
   const Grasp& g = scene.grasp;
   nets::DetectionOutput out;
   // The branch sees two objects, neither of them the box; the best grasp lies on the first.

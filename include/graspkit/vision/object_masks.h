@@ -187,6 +187,10 @@ cv::Mat ApplyForegroundMask(const cv::Mat& bgr, const cv::Mat& mask, const cv::S
 /// @throws std::invalid_argument when masks.labels is not CV_32SC1 (or empty while count > 0).
 std::vector<RotatedBox> ObjectBoxes(const ObjectMasks& masks);
 
+/// ObjectBoxes of an instance-label image (CV_32SC1: 0 background, k > 0 object k), its labels
+/// 1..max taken as the objects (a label without pixels gets a box with a NaN centre).
+std::vector<RotatedBox> ObjectBoxesOfLabels(const cv::Mat& labels);
+
 /// `bgr` with each object tinted in a colour of its own (mixed `alpha` of it into the pixel) and
 /// its ObjectBoxes rectangle drawn: for checking masks by eye.
 /// @throws std::invalid_argument when `bgr` is not CV_8UC3, the labels not CV_32SC1 of its size,
