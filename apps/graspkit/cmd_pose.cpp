@@ -27,7 +27,7 @@ namespace {
 Grasp ParseGraspArg(const std::string& text) {
   const std::vector<double> v = ParseNumbers(text, "--grasp", 5, "\"x y w h theta_deg\"");
   const Grasp g{v[0], v[1], v[2], v[3], WrapHalfPi(DegToRad(v[4]))};
-  if (g.w < 0 || g.h < 0) throw UsageError("--grasp: w and h must be >= 0, got \"" + text + "\"");
+  if (!(g.w > 0 && g.h > 0)) throw UsageError("--grasp: w and h must be > 0, got \"" + text + "\"");
   return g;
 }
 

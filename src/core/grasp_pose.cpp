@@ -10,8 +10,9 @@ namespace graspkit {
 GripperPose GraspToBaseAtDepth(const Grasp& grasp, double z_m, const CameraIntrinsics& K,
                                const Eigen::Isometry3d& X_BC) {
   GRASPKIT_CHECK_ARG(grasp.IsFinite(), "grasp is not finite: ", ToString(grasp));
-  GRASPKIT_CHECK_ARG(grasp.w >= 0 && grasp.h >= 0, "grasp width and height must be >= 0, got w=",
-                     grasp.w, " h=", grasp.h);
+  // A grasp of no size has no opening to send the gripper: refused rather than an opening of 0 m.
+  GRASPKIT_CHECK_ARG(grasp.w > 0 && grasp.h > 0, "grasp width and height must be > 0, got w=", grasp.w,
+                     " h=", grasp.h);
   K.Validate();
   GRASPKIT_CHECK_ARG(IsRotation(X_BC.linear(), 1e-6) && X_BC.translation().allFinite(),
                      "hand-eye X_BC is not a rigid transform (rotation not orthonormal or not finite)");

@@ -125,6 +125,9 @@ std::optional<Grasp> BestGraspOnLabel(const std::vector<Grasp>& ranked, const cv
 
 ObjectGrasp PlanImageGrasp(const Grasp& grasp, const PipelineInput& in, const PipelineParams& params, int label) {
   CheckPipelineInput(in);
+  // Checked here, not only in GraspToBase, so that a grasp of no size is refused with or without depth.
+  GRASPKIT_CHECK_ARG(std::isfinite(grasp.w) && std::isfinite(grasp.h) && grasp.w > 0 && grasp.h > 0,
+                     "grasp width and height must be finite and > 0, got w=", grasp.w, " h=", grasp.h);
   ObjectGrasp out;
   out.label = label;
   out.grasp = grasp;

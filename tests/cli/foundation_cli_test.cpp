@@ -223,6 +223,10 @@ TEST_F(PoseCli, Errors) {
   ExpectOneLineError(RunGraspkit(Args("1 2 3", depth)), 2, "5 numbers");
   ExpectOneLineError(RunGraspkit(Args("1 2 3 4 abc", depth)), 2, "\"abc\"");
   ExpectOneLineError(RunGraspkit(Args("900 20 30 10 0", depth)), 2, "outside");
+  // A grasp of no size: no opening to send (it printed an opening of 0 m before issue 25).
+  ExpectOneLineError(RunGraspkit(Args("336 191 0 0 0", depth)), 2,
+                     "--grasp: w and h must be > 0, got \"336 191 0 0 0\"");
+  ExpectOneLineError(RunGraspkit(Args("336 191 30 0 0", depth)), 2, "w and h must be > 0");
   ExpectOneLineError(RunGraspkit(Args(DemoGrasp(), tmp_.path() / "none.tiff")), 1, "none.tiff");
   // A grasp on the NaN hole with a window smaller than the hole: no valid depth.
   ExpectOneLineError(RunGraspkit(Args(DemoGrasp(), depth) + " --window 1"), 1, "no valid depth");

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 
@@ -96,6 +97,12 @@ TEST(GraspPose, NoDepthAndWrongSizeAreDataErrors) {
 TEST(GraspPose, BadArgumentsThrow) {
   EXPECT_THROW(GraspToBaseAtDepth({NAN, 0, 1, 1, 0}, 1, kK, OverheadCamera()), std::invalid_argument);
   EXPECT_THROW(GraspToBaseAtDepth({0, 0, -1, 1, 0}, 1, kK, OverheadCamera()), std::invalid_argument);
+  // A grasp of no size (issue 25 item 8): no opening to send, not an opening of 0 m.
+  for (const Grasp& g : {Grasp{336, 191, 0, 0, 0}, Grasp{336, 191, 0, 10, 0}, Grasp{336, 191, 30, 0, 0}}) {
+    EXPECT_EQ(test::ErrorOf<std::invalid_argument>([&] { GraspToBaseAtDepth(g, 1, kK, OverheadCamera()); }),
+              "grasp width and height must be > 0, got w=" + std::to_string(static_cast<int>(g.w)) +
+                  " h=" + std::to_string(static_cast<int>(g.h)));
+  }
   Eigen::Isometry3d bad = OverheadCamera();
   bad.linear() *= 2.0;
   EXPECT_THROW(GraspToBaseAtDepth({0, 0, 1, 1, 0}, 1, kK, bad), std::invalid_argument);

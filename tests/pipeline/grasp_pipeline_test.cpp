@@ -152,6 +152,15 @@ TEST_F(Pipeline, PlanImageGraspNeedsNoDetector) {
   ASSERT_TRUE(o) << o.reason;
   const ObjectGrasp via = Make({scene_.grasp}).Run(input_).objects.front();
   EXPECT_LT((o.plan->q_grasp - via.plan->q_grasp).norm(), 1e-12);
+  // A grasp of no size is refused, with depth or without (issue 25 item 8).
+  Grasp flat = scene_.grasp;
+  flat.w = 0;
+  EXPECT_THROW(PlanImageGrasp(flat, input_, params_), std::invalid_argument);
+  PipelineInput image_only;
+  image_only.bgr = input_.bgr;
+  flat = scene_.grasp;
+  flat.h = 0;
+  EXPECT_THROW(PlanImageGrasp(flat, image_only, params_), std::invalid_argument);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ struct GripperPose {
 /// centre (eqs 3-4), p_BG = X_BC · p_CG (eqs 5-6); G's approach axis is the optical axis +z_C,
 /// and its opening axis is the image opening direction (cos θ, −sin θ) in C — that is,
 /// R_CG = Rz(−θ): θ is counter-clockwise as seen on screen, i.e. about −z_C.
-/// @throws std::invalid_argument when the grasp is not finite, w or h is negative, the
+/// @throws std::invalid_argument when the grasp is not finite, w or h is not > 0, the
 ///   intrinsics are invalid or X_BC is not a rigid transform.
 /// @throws DataError when the depth image size differs from the intrinsics, no valid depth lies
 ///   around the centre, or the camera's distortion cannot be undone at the grasp (the message
@@ -37,6 +37,7 @@ GripperPose GraspToBase(const Grasp& grasp, const DepthImageView& depth, const C
                         const Eigen::Isometry3d& X_BC, const DepthWindowParams& window = {});
 
 /// The same mapping with a known depth Z at the grasp centre.
+/// @throws std::invalid_argument as GraspToBase, or when z_m is not finite and > 0.
 GripperPose GraspToBaseAtDepth(const Grasp& grasp, double z_m, const CameraIntrinsics& K,
                                const Eigen::Isometry3d& X_BC);
 

@@ -252,7 +252,8 @@ void CheckPipelineInput(const PipelineInput& input);
 /// it for each object (`label` is copied into the result; stage1_grasp is `grasp`, θ1 = θ its
 /// angle, nothing fused). Needs no detector: a grasp from elsewhere (a label, a reference) takes
 /// the same path.
-/// @throws as CheckPipelineInput.
+/// @throws as CheckPipelineInput; std::invalid_argument when the grasp's w or h is not finite
+///   and > 0 (a grasp of no size has no opening to plan).
 ObjectGrasp PlanImageGrasp(const Grasp& grasp, const PipelineInput& input, const PipelineParams& params,
                            int label = 0);
 
