@@ -99,6 +99,15 @@ TEST(Cli, ScoreErrors) {
   ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "unknown key \"theta\"");
   std::ofstream(pred) << "[1, 2]";
   ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "expected an object");
+  // Issue 25 item 8: unknown keys, in a grasp or beside the sample names, are errors naming them.
+  std::ofstream(pred) << "{\"pcd0011\": [{\"x\": 1, \"y\": 2, \"w\": 3, \"h\": 4, \"theta_deg\": 0, \"rank\": 1}]}";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1,
+                     pred.string() + ": pcd0011[0]: unknown key \"rank\"");
+  std::ofstream(pred) << "{\"pcd0011\": [], \"model\": []}";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1,
+                     pred.string() + ": sample \"model\" is not in the data");
+  std::ofstream(pred) << "{\"pcd0011\": [], \"model\": \"default.pt\"}";
+  ExpectOneLineError(RunGraspkit("score --pred " + Quote(pred) + data), 1, "model: expected an array of grasps");
   // An empty ranked list is a wrong answer, not an error.
   std::ofstream(pred) << "{\"pcd0011\": []}";
   const RunResult r = RunGraspkit("score --json --pred " + Quote(pred) + data);
@@ -163,6 +172,17 @@ TEST(Cli, DrawWritesAndKeepsOldOutputOnError) {
   r = RunGraspkit("draw --json " + rgb + " " + Quote(tmp.path() / "g.json") + " -o " + Quote(out));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.json()["drawn"], 1);
+  // Issue 25 item 8: a label JSON with a key nobody reads is an error naming it, and nothing is drawn.
+  const auto drawn = fs::file_size(out);
+  const fs::path bad = tmp.path() / "bad.json";
+  std::ofstream(bad) << "[{\"x\": 30, \"y\": 20, \"w\": 20, \"h\": 8, \"theta_deg\": 45, \"label\": 3}]";
+  const std::string draw_bad = "draw " + rgb + " " + Quote(bad) + " -o " + Quote(out);
+  ExpectOneLineError(RunGraspkit(draw_bad), 1, bad.string() + "[0]: unknown key \"label\"");
+  std::ofstream(bad) << "{\"pcd0021\": [{\"x\": 30, \"y\": 20, \"w\": 20, \"h\": 8, \"theta_deg\": 45}]}";
+  ExpectOneLineError(RunGraspkit(draw_bad), 1, bad.string() + ": expected an array of grasps, got object");
+  std::ofstream(bad) << "[{\"x\": 30, \"y\": 20, \"w\": 20, \"h\": 8, \"theta\": 45}]";
+  ExpectOneLineError(RunGraspkit(draw_bad), 1, "unknown key \"theta\"; missing key \"theta_deg\"");
+  EXPECT_EQ(fs::file_size(out), drawn);
 }
 
 class PoseCli : public ::testing::Test {

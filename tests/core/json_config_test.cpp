@@ -83,6 +83,21 @@ TEST(JsonConfig, GraspStrictKeys) {
   EXPECT_NE(ErrorOf<DataError>([] { GraspListFromJson(nlohmann::json::object(), "p.json"); }).find("p.json"), std::string::npos);
 }
 
+// What `draw` and `score` read (issue 25 item 8): an unknown key anywhere in a label list or a
+// prediction file is an error naming the key and where it is.
+TEST(JsonConfig, LabelAndPredictionFilesRejectUnknownKeys) {
+  const nlohmann::json grasp = {{"x", 1}, {"y", 2}, {"w", 3}, {"h", 4}, {"theta_deg", 0}};
+  nlohmann::json extra = grasp;
+  extra["label"] = 3;
+  EXPECT_EQ(ErrorOf<DataError>([&] { GraspListFromJson(nlohmann::json::array({grasp, extra}), "g.json"); }),
+            "g.json[1]: unknown key \"label\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { PredictionsFromJson({{"pcd0001", nlohmann::json::array({extra})}}, "p.json"); }),
+            "p.json: pcd0001[0]: unknown key \"label\"");
+  EXPECT_EQ(ErrorOf<DataError>([&] { PredictionsFromJson({{"pcd0001", nlohmann::json::array({grasp})}, {"model", "m.pt"}}, "p.json"); }),
+            "p.json: model: expected an array of grasps, got string");
+  EXPECT_EQ(PredictionsFromJson({{"pcd0001", nlohmann::json::array({grasp})}}, "p.json").at("pcd0001").size(), 1u);
+}
+
 TEST(JsonConfig, HandEyeForms) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() << 1, 2, 3;
