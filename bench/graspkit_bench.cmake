@@ -17,7 +17,7 @@ endif()
 
 add_library(graspkit_bench STATIC ${CMAKE_CURRENT_LIST_DIR}/ik_bench.cpp)
 target_include_directories(graspkit_bench PUBLIC ${CMAKE_CURRENT_LIST_DIR})
-target_link_libraries(graspkit_bench PUBLIC graspkit::core nlohmann_json::nlohmann_json)
+target_link_libraries(graspkit_bench PUBLIC graspkit::core nlohmann_json::nlohmann_json PRIVATE graspkit::vision)
 if(TARGET graspkit_bench_kdl)
   target_link_libraries(graspkit_bench PRIVATE graspkit_bench_kdl)
   target_compile_definitions(graspkit_bench PRIVATE GRASPKIT_HAS_KDL=1)

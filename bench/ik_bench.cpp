@@ -15,10 +15,12 @@
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
 #include "graspkit/core/text.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/rotation.h"
 #include "graspkit/core/stats.h"
+#include "graspkit/vision/gnuplot.h"
 #ifdef GRASPKIT_HAS_KDL
 #include "kdl_ik.h"
 #endif
@@ -422,6 +424,20 @@ IkBenchPlots MakeIkBenchPlots(const IkBenchResult& result) {
   plots.script = gp.str();
   plots.images = {"fig10_ga_fitness.png", "fig11_ga_newton_error.png", "fig12_errors.png", "fig13_time.png"};
   return plots;
+}
+
+std::vector<std::string> WriteIkBenchPlots(const IkBenchResult& result, const std::filesystem::path& dir) {
+  const IkBenchPlots plots = MakeIkBenchPlots(result);
+  GnuplotJob job{plots.script, plots.data, {}};
+  std::vector<std::string> files;
+  for (const std::string& f : plots.images) {
+    job.outputs.emplace_back(f, dir / f);
+    files.push_back((dir / f).string());
+  }
+  RunGnuplot(job);
+  for (const auto& [name, contents] : job.inputs) WriteFileAtomic(dir / name, contents);
+  WriteFileAtomic(dir / "plots.gp", job.script);
+  return files;
 }
 
 nlohmann::json IkSolverSummaryJson(const IkSolverSummary& s) {

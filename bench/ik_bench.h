@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -156,6 +157,12 @@ struct IkBenchPlots {
 };
 /// @throws std::invalid_argument when the result has no convergence data or no ga-newton run.
 IkBenchPlots MakeIkBenchPlots(const IkBenchResult& result);
+
+/// Draws MakeIkBenchPlots' figures with gnuplot in a scratch folder; on success moves the PNGs
+/// into `dir` and writes the data files and the script (plots.gp) there too, so that
+/// `cd DIR && gnuplot plots.gp` redraws them. On failure nothing in `dir` is touched.
+/// @returns the PNGs' paths. @throws as MakeIkBenchPlots; DataError as RunGnuplot.
+std::vector<std::string> WriteIkBenchPlots(const IkBenchResult& result, const std::filesystem::path& dir);
 
 /// The JSON report of `graspkit bench ik --json`: n, seed, robot, tolerance (position_m,
 /// orientation_deg), kdl_budget_ms, ga_newton (max_rounds, tabu_radius_rad) and solvers, one

@@ -52,12 +52,15 @@ graspkit_library(config
 target_link_libraries(graspkit_config PUBLIC graspkit::core nlohmann_json::nlohmann_json)
 
 if(GRASPKIT_WITH_VISION)
-  # data: Cornell loader, splits. OpenCV for image I/O.
+  # data: Cornell loader, splits, statistics, and the object masks of a folder (vision's masks).
+  # OpenCV for image I/O.
   graspkit_library(data
     data/cornell.cpp
+    data/cornell_masks.cpp
     data/dataset_stats.cpp
     data/splits.cpp)
-  target_link_libraries(graspkit_data PUBLIC graspkit::core opencv_core opencv_imgcodecs PRIVATE opencv_imgproc)
+  target_link_libraries(graspkit_data PUBLIC graspkit::core graspkit::vision opencv_core opencv_imgcodecs
+                        nlohmann_json::nlohmann_json PRIVATE opencv_imgproc)
 
   # vision: drawing, image <-> core views, the synthetic scene.
   graspkit_library(vision
@@ -71,17 +74,19 @@ if(GRASPKIT_WITH_VISION)
   target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc PRIVATE opencv_imgcodecs)
 
   # calibration: camera intrinsics and hand-eye from chessboard views (OpenCV calib3d), the
-  # board and poses.json readers on the strict-JSON engine.
+  # board and poses.json readers on the strict-JSON engine, a folder of views (data's image
+  # reader) and the reports.
   graspkit_library(calibration
     calibration/board.cpp
     calibration/board_pose.cpp
+    calibration/calibration_report.cpp
     calibration/chessboard.cpp
     calibration/hand_eye.cpp
     calibration/hand_eye_views.cpp
     calibration/intrinsics_calibration.cpp
     calibration/robot_poses.cpp)
   target_link_libraries(graspkit_calibration PUBLIC graspkit::core graspkit::config opencv_core opencv_calib3d
-                        PRIVATE opencv_imgproc nlohmann_json::nlohmann_json)
+                        PRIVATE graspkit::data opencv_imgproc nlohmann_json::nlohmann_json)
 endif()
 
 # sim: the MuJoCo 2.2.2 work cell (scene, headless EGL rendering, grasp trials). MuJoCo + EGL,

@@ -44,6 +44,7 @@ graspkit_test_binary(motion_tests SOURCES
 
 if(GRASPKIT_WITH_VISION)
   graspkit_test_binary(data_vision_tests SOURCES
+      data/cornell_masks_test.cpp
       data/cornell_test.cpp
       data/dataset_stats_test.cpp
       data/splits_test.cpp
@@ -56,11 +57,12 @@ if(GRASPKIT_WITH_VISION)
   graspkit_test_binary(calibration_tests SOURCES
       calibration/board_pose_test.cpp
       calibration/board_test.cpp
+      calibration/calibration_report_test.cpp
       calibration/chessboard_test.cpp
       calibration/hand_eye_test.cpp
       calibration/intrinsics_calibration_test.cpp
       calibration/robot_poses_test.cpp
-    LIBS graspkit::calibration)
+    LIBS graspkit::calibration opencv_imgcodecs)
 
   graspkit_test_binary(cli_tests SOURCES
       cli/calibrate_cli_test.cpp

@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 # Flag parsing, one library call, printing (docs/architecture.md).
-add_executable(graspkit main.cpp io.cpp cmd_bench.cpp cmd_calibrate.cpp cmd_calibrate_hand_eye.cpp cmd_compare.cpp
+add_executable(graspkit main.cpp io.cpp cmd_bench.cpp cmd_bench_ik.cpp cmd_calibrate.cpp cmd_calibrate_hand_eye.cpp cmd_compare.cpp
                cmd_dataset.cpp cmd_demo.cpp cmd_detect.cpp cmd_eval.cpp cmd_ik.cpp cmd_nets.cpp cmd_pose.cpp cmd_sim.cpp cmd_synth.cpp
                cmd_train.cpp)
 target_compile_definitions(graspkit PRIVATE GRASPKIT_VERSION="${PROJECT_VERSION}")

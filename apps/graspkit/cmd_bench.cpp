@@ -2,7 +2,7 @@
 
 namespace graspkit::cli {
 
-void RegisterBenchIk(CLI::App& bench);  // cmd_ik.cpp
+void RegisterBenchIk(CLI::App& bench);      // cmd_bench_ik.cpp
 void RegisterBenchDetect(CLI::App& bench);  // cmd_nets.cpp
 void RegisterBenchTrain(CLI::App& bench);   // cmd_nets.cpp
 

@@ -2,8 +2,10 @@
 
 #include <cmath>
 
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/rotation.h"
+#include "graspkit/core/text.h"
 
 namespace graspkit {
 
@@ -62,6 +64,19 @@ GripperPose GraspToBase(const Grasp& grasp, const DepthImageView& depth, const C
   GripperPose pose = GraspToBaseAtDepth(grasp, *z.depth_m, K, X_BC);
   pose.depth_valid_pixels = z.valid_pixels;
   return pose;
+}
+
+std::string FormatGripperPose(const Grasp& g, const GripperPose& pose) {
+  const Eigen::Vector3d& p = pose.X_BG.translation();
+  const Eigen::Vector3d rpy = RpyFromRotation(pose.X_BG.linear());
+  std::string out;
+  Appendf(&out, "grasp (px, deg)      x %.1f  y %.1f  w %.1f  h %.1f  theta %.1f\n", g.x, g.y, g.w, g.h,
+          RadToDeg(g.theta));
+  Appendf(&out, "depth at centre      %.4f m (median of %d valid pixels)\n", pose.depth_m, pose.depth_valid_pixels);
+  Appendf(&out, "p_BG (m)             %.4f %.4f %.4f\n", p.x(), p.y(), p.z());
+  Appendf(&out, "rpy_BG (deg)         %.2f %.2f %.2f\n", RadToDeg(rpy.x()), RadToDeg(rpy.y()), RadToDeg(rpy.z()));
+  Appendf(&out, "opening / jaw (m)    %.4f / %.4f\n", pose.opening_m, pose.jaw_m);
+  return out;
 }
 
 }  // namespace graspkit

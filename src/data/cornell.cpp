@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 #include <string_view>
+#include <utility>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -190,6 +191,33 @@ RectangleFile ReadCornellRectangles(const fs::path& path) {
   return ParseCornellRectangles(ReadFileToString(path), path.string());
 }
 
+namespace {
+
+// The pcdXXXXr.png files of one folder with their ids, in directory order.
+std::vector<std::pair<int, fs::path>> RgbImagesIn(const fs::path& folder) {
+  std::vector<std::pair<int, fs::path>> found;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    const std::string file = entry.path().filename().string();
+    if (!entry.is_regular_file() || file.size() != 12 || file.compare(7, 5, "r.png") != 0) continue;
+    const int id = CornellIdFromName(file);
+    if (id >= 0) found.emplace_back(id, entry.path());
+  }
+  return found;
+}
+
+}  // namespace
+
+std::vector<fs::path> ListCornellImages(const fs::path& dir) {
+  std::error_code ec;
+  GRASPKIT_CHECK_DATA(fs::is_directory(dir, ec), "not a folder: ", dir.string());
+  std::vector<std::pair<int, fs::path>> found = RgbImagesIn(dir);
+  GRASPKIT_CHECK_DATA(!found.empty(), dir.string(), ": no pcdNNNNr.png image");
+  std::sort(found.begin(), found.end());
+  std::vector<fs::path> images;
+  for (auto& [id, path] : found) images.push_back(std::move(path));
+  return images;
+}
+
 std::vector<CornellSample> ScanCornell(const fs::path& root) {
   std::error_code ec;
   GRASPKIT_CHECK_DATA(fs::is_directory(root, ec), "not a folder: ", root.string());
@@ -203,15 +231,11 @@ std::vector<CornellSample> ScanCornell(const fs::path& root) {
   }
   std::map<int, CornellSample> by_id;
   for (const fs::path& folder : folders) {
-    for (const auto& entry : fs::directory_iterator(folder)) {
-      const std::string file = entry.path().filename().string();
-      if (!entry.is_regular_file() || file.size() != 12 || file.compare(7, 5, "r.png") != 0) continue;
-      const int id = CornellIdFromName(file);
-      if (id < 0) continue;
+    for (const auto& [id, rgb] : RgbImagesIn(folder)) {
       CornellSample s;
-      s.name = file.substr(0, 7);
+      s.name = rgb.filename().string().substr(0, 7);
       s.id = id;
-      s.rgb = entry.path();
+      s.rgb = rgb;
       s.positive = folder / (s.name + "cpos.txt");
       GRASPKIT_CHECK_DATA(fs::is_regular_file(s.positive, ec), s.rgb.string(), " has no label file ",
                           s.positive.filename().string());

@@ -1,10 +1,10 @@
 #include "graspkit/data/dataset_stats.h"
 
-#include "graspkit/core/text.h"
-
-#include "graspkit/core/error.h"
+#include <nlohmann/json.hpp>
 
 #include "graspkit/core/angles.h"
+#include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
 
 namespace graspkit {
 
@@ -32,8 +32,51 @@ CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples) {
   return stats;
 }
 
+std::string FormatCornellStats(const CornellStats& st) {
+  std::string out;
+  Appendf(&out, "%-22s %ld (%ld with depth)\n", "images", st.images, st.with_depth);
+  Appendf(&out, "%-22s %ld\n%-22s %ld\n%-22s %ld\n", "positive rectangles", st.positive,
+          "negative rectangles", st.negative, "skipped (NaN corners)", st.skipped_nan);
+  Appendf(&out, "%-22s %8s %8s %8s\n", "", "min", "mean", "max");
+  const auto row = [&](const char* name, const SampleSummary& s) {
+    Appendf(&out, "%-22s %8.1f %8.1f %8.1f\n", name, s.min, s.mean, s.max);
+  };
+  row("positives per image", st.positives_per_image);
+  row("w (opening) px", st.w_px);
+  row("h (jaw) px", st.h_px);
+  row("theta deg", st.theta_deg);
+  return out;
+}
+
+nlohmann::json CornellStatsToJson(const CornellStats& st) {
+  const auto range = [](const SampleSummary& s) -> nlohmann::json {
+    if (s.count == 0) return {{"min", nullptr}, {"mean", nullptr}, {"max", nullptr}};
+    return {{"min", s.min}, {"mean", s.mean}, {"max", s.max}};
+  };
+  return {{"images", st.images},
+          {"with_depth", st.with_depth},
+          {"positive", st.positive},
+          {"negative", st.negative},
+          {"skipped_nan", st.skipped_nan},
+          {"per_image", range(st.positives_per_image)},
+          {"w_px", range(st.w_px)},
+          {"h_px", range(st.h_px)},
+          {"theta_deg", range(st.theta_deg)}};
+}
+
+std::map<std::string, std::vector<Grasp>> LabelsAsPredictions(const std::vector<CornellSample>& samples,
+                                                              double dx_px, double dy_px) {
+  std::map<std::string, std::vector<Grasp>> out;
+  for (const CornellSample& s : samples) {
+    std::vector<Grasp>& list = out[s.name];
+    for (Grasp g : LoadLabels(s).positive) list.push_back({g.x + dx_px, g.y + dy_px, g.w, g.h, g.theta});
+  }
+  return out;
+}
+
 RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vector<Grasp>>& predictions,
-                                            const std::vector<CornellSample>& samples, const std::string& what) {
+                                            const std::vector<CornellSample>& samples,
+                                            const std::string& what) {
   std::map<std::string, const CornellSample*> by_name;
   for (const CornellSample& s : samples) {
     const auto [it, inserted] = by_name.emplace(s.name, &s);
@@ -41,7 +84,8 @@ RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vec
                         s.rgb.string());
   }
   for (const auto& [name, grasps] : predictions) {
-    GRASPKIT_CHECK_DATA(by_name.count(name) != 0, what, ": sample \"", EscapeForMessage(name), "\" is not in the data");
+    GRASPKIT_CHECK_DATA(by_name.count(name) != 0, what, ": sample \"", EscapeForMessage(name),
+                        "\" is not in the data");
   }
   RectangleMetricAccumulator acc;
   for (const auto& [name, sample] : by_name) {

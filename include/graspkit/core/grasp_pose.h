@@ -5,6 +5,8 @@
 /// Frames: B robot base, C camera (x right, y down, z along the optical axis), G gripper
 /// (x = opening/closing direction, z = approach, y = z × x; origin at the grasp centre point).
 
+#include <string>
+
 #include <Eigen/Geometry>
 
 #include "graspkit/core/camera.h"
@@ -40,5 +42,9 @@ GripperPose GraspToBase(const Grasp& grasp, const DepthImageView& depth, const C
 /// @throws std::invalid_argument as GraspToBase, or when z_m is not finite and > 0.
 GripperPose GraspToBaseAtDepth(const Grasp& grasp, double z_m, const CameraIntrinsics& K,
                                const Eigen::Isometry3d& X_BC);
+
+/// The pose as `graspkit pose` prints it: the grasp (px, deg), the depth used, p_BG (m), roll,
+/// pitch, yaw about the base axes (deg), the opening and jaw (m); one line each.
+std::string FormatGripperPose(const Grasp& grasp, const GripperPose& pose);
 
 }  // namespace graspkit

@@ -50,6 +50,11 @@ struct CornellSample {
 ///   the same id appears twice.
 std::vector<CornellSample> ScanCornell(const std::filesystem::path& root);
 
+/// The pcdXXXXr.png images of one folder (not its sub-folders), sorted by id: ScanCornell's images
+/// without its labels (no label file is needed), as `dataset masks` reads them.
+/// @throws DataError when `dir` is not a folder or holds no pcdXXXXr.png.
+std::vector<std::filesystem::path> ListCornellImages(const std::filesystem::path& dir);
+
 /// The samples of several folders pooled: ScanCornell of each, in the order given.
 /// @throws DataError as ScanCornell, or when a sample name appears in two folders (the message
 ///   names both images), or when `roots` is empty.

@@ -4,6 +4,7 @@
 /// the positive rectangles' sizes and angles), and `graspkit score`'s scoring against it.
 
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,19 @@ struct CornellStats {
 /// Loads the labels of every sample (LoadLabels) and counts them.
 /// @throws DataError when a label file cannot be read or parsed.
 CornellStats ComputeCornellStats(const std::vector<CornellSample>& samples);
+
+/// The report `graspkit dataset stats` prints: counts, then min / mean / max of the positives per
+/// image, w, h (pixels) and θ (degrees), one line each.
+std::string FormatCornellStats(const CornellStats& stats);
+/// The same as `dataset stats --json` prints it: the counts, and {"min", "mean", "max"} (nulls
+/// when empty) for per_image, w_px, h_px and theta_deg.
+nlohmann::json CornellStatsToJson(const CornellStats& stats);
+
+/// Every sample's positive labels as its ranked predictions (`graspkit dataset to-pred`: a file
+/// that `score` rates 1.0, or, moved by `dx_px`, `dy_px`, a known miss).
+/// @throws DataError when a label file cannot be read or parsed.
+std::map<std::string, std::vector<Grasp>> LabelsAsPredictions(const std::vector<CornellSample>& samples,
+                                                              double dx_px = 0.0, double dy_px = 0.0);
 
 /// Top-1 scoring of predictions (sample name → ranked grasps) against the samples' labels with
 /// the rectangle metric (ScoreTop1): every sample is scored, and one without a prediction (or

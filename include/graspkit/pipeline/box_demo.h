@@ -10,6 +10,8 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/vision/synthetic_scene.h"
 
@@ -25,6 +27,7 @@ struct BoxDemoParams {
 };
 
 struct BoxDemoResult {
+  std::string robot;                 ///< BoxDemoParams::robot.
   SyntheticScene scene;
   PipelineParams params;             ///< What the pipeline ran with.
   ObjectGrasp object;                ///< Ok: grasp, pose and plan are set.
@@ -44,5 +47,16 @@ struct BoxDemoResult {
 /// model given to a build without the detector; DataError when the model is missing, it finds
 /// no grasp, or the grasp is out of the arm's reach (the reason says which).
 BoxDemoResult RunBoxDemo(const BoxDemoParams& params);
+
+/// What `graspkit demo --box` prints: the pose (FormatGripperPose), the truth and the error, the
+/// joints, and with the detector its grasp against the reference; or, as JSON (`--json`), the
+/// pose (GripperPoseToJson) with the grasps, the detector's numbers, the truth and the joints.
+std::string FormatBoxDemoReport(const BoxDemoResult& r);
+nlohmann::json BoxDemoToJson(const BoxDemoResult& r);
+
+/// Writes the demo's inputs and its drawn grasp into `dir`, atomically: r.png, d.tiff, grasp.png,
+/// camera.json, X_BC.json (what `graspkit pose` reads back).
+/// @throws DataError when a file cannot be written.
+void WriteBoxDemoFolder(const BoxDemoResult& r, const std::filesystem::path& dir);
 
 }  // namespace graspkit
