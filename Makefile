@@ -9,7 +9,7 @@ GRASPKIT := $(BUILD_DIR)/apps/graspkit/graspkit
 OMP_WAIT_POLICY ?= PASSIVE
 export OMP_WAIT_POLICY
 
-.PHONY: setup configure build demo test clean test-asan fuzz fuzz-build fuzz-corpus
+.PHONY: setup configure build demo test test-fast clean test-asan fuzz fuzz-build fuzz-corpus
 
 setup:
 	./scripts/setup
@@ -23,8 +23,13 @@ build: configure
 demo: build
 	$(GRASPKIT) demo
 
+# Every test, both tiers (tests/CMakeLists.txt: the `fast` and `slow` labels and their rule).
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# The fast tier only, for the inner loop: under 3 minutes on 2 cores after a build.
+test-fast: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS) -L fast
 
 clean:
 	rm -rf $(BUILD_DIR)

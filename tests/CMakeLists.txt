@@ -2,9 +2,129 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 find_package(Threads REQUIRED)
 
+# Two tiers (issue 25): every test carries the ctest label `fast` or `slow`. `make test` runs
+# both; `make test-fast` (ctest -L fast) is the inner loop and must stay under 3 minutes on 2
+# cores after a build.
+#
+# The rule: a test that takes 3 s or more in a whole `ctest -j 2` run (Release, 2 cores) is slow,
+# and is named here as a gtest filter pattern (Suite.Name, `*` allowed). A test that is not named
+# is fast, unless its binary is declared SLOW (then all its tests are slow; none is today). The
+# list is by name, not by binary, so a test keeps its tier when its file moves to another binary;
+# a name that matches nothing is harmless. Measure with `ctest -j 2 -O times.log` (each test's
+# time). Measured 2026-12-25 on the shared 2-core machine (the whole suite took 19 min there,
+# 6 min on a quiet one); every test binary but calibration_sim_tests keeps fast tests.
+set(GRASPKIT_SLOW_TESTS
+  CalibrateCli.IntrinsicsErrorsAreOneLine
+  CalibrateCli.IntrinsicsFromSyntheticViewsRejectingTheBadOnes
+  CalibrateHandEyeCli.ErrorsAreOneLine
+  CalibrateHandEyeCli.EyeInHandWritesTheCameraInTheFlange
+  CalibrateHandEyeCli.RecoversTheCameraInTheBase
+  CalibrateIntrinsics.RecoversADistortedCamera
+  CalibrationSimCli.BadOptionsAreOneLine
+  CalibrationSimCli.TheSimulatedRigCalibratesBackToItsTruth
+  Cli.DatasetErrors
+  Cli.DatasetStatsOnFixtures
+  Cli.DrawWritesAndKeepsOldOutputOnError
+  Cli.HelpAndVersion
+  Cli.ScoreErrors
+  Cli.ScorePoolsSeveralFolders
+  Cli.ScoreSelfIsOneAndShiftedIsZero
+  Cli.UsageErrorsExitTwo
+  CliShared.StatsAndScoreOnCornell01
+  Clutter.TwoFailuresInARowEndTheRound
+  ClutterCli.BadValuesAreOneLineErrors
+  ClutterCli.OracleJsonHasTheSummaryKeys
+  CompareCli.FoldsExportDropsTheGroundTruthAndCompareReadsTheCopy
+  CompareCli.FoldsExportRefusesWhatItCannotWrite
+  CompareCli.PairsImagesPerFoldAndPooled
+  CompareCli.RefusesWhatCannotBePaired
+  CompareCli.StrictAboutFoldFiles
+  DemoCli.BoxDemoStaysReachable
+  DemoCli.MissingModelNamesThePath
+  DemoCli.OwnImageStopsAtTheJoints
+  DemoCli.TheWholeLoopWritesItsReportAndFiles
+  DepthCli.AGraspWhereTheLensModelFoldsOverIsADataError
+  DepthCli.AWrongScaleNamesTheMedian
+  DepthCli.AllHolesIsAnError
+  DepthCli.DetectTakesTheScaleToo
+  DepthCli.MillimetrePngGivesTheTiffsPose
+  DepthCli.MostlyHolesWarnsAndRuns
+  DepthCli.PoseUndistortsWithTheCamerasDistortion
+  DepthCli.SixteenBitWithoutAScaleSaysWhatToGive
+  DetectStage2Cli.ABackgroundMasksTheImageAndIsReported
+  DetectStage2Cli.AStageOneModelGivesOneObjectWithTheTopGrasp
+  DetectStage2Cli.BadInputsAreOneLineErrors
+  DetectStage2Cli.EvalVariantsScoreTheSameForAStageOneModel
+  DetectStage2Cli.EveryVariantGivesStageOnesGraspWithoutStageTwoHeads
+  DetectStage2Cli.ImageOnlyGivesTheImagePartAndSaysWhy
+  DetectStage2Cli.NanDepthAtTheGraspIsTheObjectsStatusNotACrash
+  DetectStage2Cli.ObjectsFromDepthAreWhatStandsOnTheTable
+  DetectStage2Cli.RefinedVariantAndTestTimeAugmentation
+  DetectStage2Cli.WithDepthCameraHandEyeAndRobotEveryPartIsThere
+  HighFidelityScene.CompilesAndFollowsTheUr5eDhTable
+  HighFidelityScene.MeshVerticesStayInTheObjectFrame
+  IkCli.BadInputExitsTwo
+  IkCli.EverySolverReachesAReachablePose
+  IkCli.UnreachablePoseExitsOneWithTheReason
+  MasksCli.Errors
+  MasksCli.HeightThresholdAboveTheBoxFindsNothing
+  NetsCli.BadValuesAreUsageErrors
+  NetsCli.BenchTrainTimesEachVariantAndRejectsUnknownOnes
+  NetsCli.FoldsTrainAndTestEachFoldAndResume
+  NetsCli.PrintConfigIsStrictJsonThatRoundTrips
+  NetsCli.TrainEvalDetectBench
+  ParsersCli.CorruptPngIsOneLine
+  ParsersCli.DeepJsonIsOneLineNotACrash
+  ParsersCli.LabelFilesWithBadNumbersOrBytesAreOneEscapedLine
+  PoseCli.DemoGraspsWithTheDetector
+  PoseCli.Errors
+  PoseCli.MatchesTheDemo
+  ShippedModel.LoadsAndFindsGraspsOnCornellFrames
+  SimCli.Errors
+  SimCli.FourObjectsSideBySideAreFourObjectsFromDepth
+  SimCli.RenderChecksEveryOutputBeforeWriting
+  SimCli.RenderJsonReportsTheFrameTime
+  SimCli.RenderWritesAnImage
+  SimCli.RenderWritesTheEmptySceneAsBackground
+  SimCli.TorquePlotKeepsTheJsonClean
+  SimCli.TrialsOracle
+  SimCli.TrialsWithTheDetectorReportEveryVariant
+  SynthCli.BadInputIsOneLineAndWritesNothing
+  SynthCli.WritesACornellFolderThatEveryCommandReads
+  SynthScenes.ObjectsLieApartOnThePlatform
+  SynthScenes.YcbScenesHaveMasksBoxesAndLiftedLabels
+  SynthSet.CornellReadsTheFolder
+  SynthSet.EveryPositiveLabelLiftsAgain
+  SynthSet.LabelsScoreOneAgainstThemselves
+  SynthSet.MasksBoxesAndCalibrationAreThoseOfTheScene
+  SynthSet.SameSeedSameBytesWhateverTheJobs
+  TorchvisionWeights.NamesMapToTorchvisions
+  TorchvisionWeights.RefusesWithOneLineErrors
+  TorchvisionWeights.TrainingStartsFromTheBackboneWeights
+  Train.CenterHeadOnItsOwnBackboneLearnsTheBoxes
+  Train.InitWeightsStartFromAnotherRunAndRejectAnotherArchitecture
+  Train.QualityHeadTrainsAndScoresStayProbabilities
+  Train.ResumeContinuesTheRunAndRejectsAnotherArchitecture
+  Train.StageTwoHeadsLearnTheMasksAndBoxes
+  Train.StopRequestCheckpointsAtTheIterationAndResumes
+  Train.TinyDetectorOverfitsAFewImages
+  TrainCli.BadArchitectureValuesAreUsageErrors
+  TrainCli.FlippedBytesInTheModelAreOneLineError
+  TrainCli.InterruptWritesACheckpointThatResumes
+  TrainCli.UnwritableOutputIsCheckedUpFront
+  UsageCli.EvalRefusesFlagsItWouldIgnore
+  UsageCli.GridAndBackboneFlagsNameTheirRange
+  UsageCli.ImageOutputsNeedAnImageExtension
+  UsageCli.NegativeSeedsAreRefused
+  UsageCli.NonFiniteNumbersNameTheFlag
+  UsageCli.NonNumbersAreNamed
+  UsageCli.OutputFilesNeedAnExistingFolder
+  UsageCli.ThreadCountsHaveOneRange)
+
 # One test binary per layer keeps link time down; each file is one concept's tests.
+# SLOW: every test of the binary is in the slow tier (for binaries whose every test is slow).
 function(graspkit_test_binary name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ENV" ${ARGN})
+  cmake_parse_arguments(T "SLOW" "" "SOURCES;LIBS;ENV" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -12,7 +132,20 @@ function(graspkit_test_binary name)
     GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE Threads::Threads)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "${T_ENV}")
+  # LABELS before ENVIRONMENT: an empty ENV drops out of the list and would take the next word.
+  if(T_SLOW)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS slow TIMEOUT 600 ENVIRONMENT "${T_ENV}")
+  else()
+    # Two discoveries of one binary with disjoint filters: the listed tests, and the rest.
+    list(JOIN GRASPKIT_SLOW_TESTS ":" slow)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow}"
+                         PROPERTIES LABELS fast TIMEOUT 600 ENVIRONMENT "${T_ENV}")
+    if(slow)
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow}"
+                           PROPERTIES LABELS slow TIMEOUT 600 ENVIRONMENT "${T_ENV}")
+    endif()
+  endif()
 endfunction()
 
 graspkit_test_binary(core_tests SOURCES
@@ -94,7 +227,7 @@ if(GRASPKIT_WITH_VISION)
       COMMAND ${GRASPKIT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_gpu_cpu_test.sh
               ${PROJECT_SOURCE_DIR}/scripts/train-gpu.sh $<TARGET_FILE:graspkit>)
     set_tests_properties(train_gpu_script_cpu PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
-                         ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+                         ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS slow)
   else()
     message(STATUS "graspkit: bash not found, the train_gpu_script_cpu test is not registered")
   endif()
@@ -146,7 +279,7 @@ add_test(NAME cmake_export_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_export_work
     -DREADME=${PROJECT_SOURCE_DIR}/README.md
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run.cmake)
-set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(cmake_export_consumer PROPERTIES TIMEOUT 600 LABELS slow)
 
 # The MuJoCo simulation layer (its assets-dependent tests skip when ../shared is absent).
 if(TARGET graspkit::sim)
