@@ -92,6 +92,7 @@ if(GRASPKIT_HAS_SIM)
     sim/calibration_views.cpp
     sim/grasp_source.cpp
     sim/grasp_trial.cpp
+    sim/layout.cpp
     sim/objects.cpp
     sim/renderer.cpp
     sim/scene.cpp
@@ -156,22 +157,44 @@ if(GRASPKIT_WITH_VISION)
   endif()
 endif()
 
-# sim_detector: the simulator's bridge to the rest of graspkit: frames as OpenCV images and as a
-# Cornell-layout folder, synthetic sets with simulation-verified labels (synth.h), results as JSON
-# and, with the nets layer, graspkit::nets' detector behind
-# sim::FrameDetector (sim trials --detector). Its own small target, so that graspkit::sim links
-# no network, OpenCV nor JSON, and graspkit::nets no simulator.
+# The simulation's libraries above graspkit::sim (docs/architecture.md), each its own small target so
+# that graspkit::sim links no network, OpenCV nor JSON, and graspkit::nets no simulator. All keep the
+# namespace graspkit::sim.
 if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
-  set(_sim_detector_sources sim_detector/calibration_folder.cpp sim_detector/calibration_study.cpp
-                            sim_detector/clutter.cpp sim_detector/frame_image.cpp sim_detector/sim_json.cpp
-                            sim_detector/synth.cpp)
+  # sim_bridge: the simulator's frames as OpenCV images and as a Cornell-layout folder and, with
+  # the nets layer, graspkit::nets' detector behind sim::FrameDetector (sim trials --detector).
+  set(_sim_bridge_sources sim_bridge/frame_image.cpp)
   if(GRASPKIT_HAS_NETS)
-    list(APPEND _sim_detector_sources sim_detector/clutter_pipeline.cpp sim_detector/nets_frame_detector.cpp)
+    list(APPEND _sim_bridge_sources sim_bridge/nets_frame_detector.cpp)
   endif()
-  graspkit_library(sim_detector ${_sim_detector_sources})
-  target_link_libraries(graspkit_sim_detector PUBLIC graspkit::sim opencv_core nlohmann_json::nlohmann_json
-                        PRIVATE graspkit::config graspkit::vision graspkit::calibration)
+  graspkit_library(sim_bridge ${_sim_bridge_sources})
+  target_link_libraries(graspkit_sim_bridge PUBLIC graspkit::sim opencv_core
+                        PRIVATE graspkit::config graspkit::vision)
   if(GRASPKIT_HAS_NETS)
-    target_link_libraries(graspkit_sim_detector PUBLIC graspkit::nets graspkit::pipeline)
+    target_link_libraries(graspkit_sim_bridge PUBLIC graspkit::nets graspkit::pipeline)
+  endif()
+
+  # synth: synthetic Cornell-layout sets with simulation-verified labels (graspkit synth).
+  graspkit_library(synth synth/synth.cpp)
+  target_link_libraries(graspkit_synth PUBLIC graspkit::sim graspkit::sim_bridge
+                        PRIVATE graspkit::config graspkit::vision opencv_imgproc nlohmann_json::nlohmann_json)
+
+  # calibration_study: the simulated calibration views as the folder `calibrate` reads, and the
+  # study of the calibration's error against the truth (sim calibration-views / calibration-study).
+  graspkit_library(calibration_study calibration_study/calibration_folder.cpp calibration_study/calibration_study.cpp)
+  target_link_libraries(graspkit_calibration_study PUBLIC graspkit::sim
+                        PRIVATE graspkit::sim_bridge graspkit::config graspkit::vision graspkit::calibration)
+
+  # benchmarks: clutter removal (RunClutter, ClutterStep), trial and torque results as JSON and,
+  # with the nets layer, the pipeline as a clutter planner and the simulated demo (RunSimulatedDemo).
+  set(_benchmarks_sources benchmarks/clutter.cpp benchmarks/results_json.cpp)
+  if(GRASPKIT_HAS_NETS)
+    list(APPEND _benchmarks_sources benchmarks/clutter_pipeline.cpp benchmarks/simulated_demo.cpp)
+  endif()
+  graspkit_library(benchmarks ${_benchmarks_sources})
+  target_link_libraries(graspkit_benchmarks PUBLIC graspkit::sim graspkit::sim_bridge nlohmann_json::nlohmann_json
+                        PRIVATE graspkit::config graspkit::vision)
+  if(GRASPKIT_HAS_NETS)
+    target_link_libraries(graspkit_benchmarks PUBLIC graspkit::nets graspkit::pipeline)
   endif()
 endif()

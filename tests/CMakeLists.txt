@@ -152,26 +152,27 @@ if(TARGET graspkit::sim)
       sim/calibration_views_test.cpp
       sim/experiments_test.cpp
       sim/grasp_trial_test.cpp
+      sim/layout_test.cpp
       sim/trials_result_test.cpp
       sim/renderer_test.cpp
       sim/scene_test.cpp
     LIBS graspkit::sim)
   # Calibrating from the simulator's views against its truth (issue 15).
-  if(TARGET graspkit::sim_detector AND TARGET graspkit::calibration)
+  if(TARGET graspkit::calibration_study AND TARGET graspkit::calibration)
     graspkit_test_binary(calibration_sim_tests SOURCES
         sim/calibration_end_to_end_test.cpp
-      LIBS graspkit::sim_detector graspkit::calibration)
+      LIBS graspkit::calibration_study graspkit::sim_bridge graspkit::calibration)
   endif()
   # Synthetic scenes with simulation-verified labels, read back as a Cornell folder (issue 13).
-  if(TARGET graspkit::sim_detector AND TARGET graspkit::data)
+  if(TARGET graspkit::synth AND TARGET graspkit::data)
     graspkit_test_binary(synth_tests SOURCES
         sim/synth_test.cpp
-      LIBS graspkit::sim_detector graspkit::data graspkit::config opencv_imgcodecs)
+      LIBS graspkit::synth graspkit::data graspkit::config opencv_imgcodecs)
   endif()
   # Clutter removal (VGN/GIGA) and the step `graspkit demo` runs: stop conditions with scripted planners.
-  if(TARGET graspkit::sim_detector)
+  if(TARGET graspkit::benchmarks)
     graspkit_test_binary(clutter_tests SOURCES
         sim/clutter_test.cpp
-      LIBS graspkit::sim_detector)
+      LIBS graspkit::benchmarks)
   endif()
 endif()

@@ -10,7 +10,8 @@ target_link_libraries(graspkit PRIVATE graspkit::core graspkit::config graspkit:
 # The `sim` commands (cmd_sim.cpp) when the MuJoCo layer is built.
 if(TARGET graspkit::sim)
   target_sources(graspkit PRIVATE cmd_sim_trials.cpp cmd_sim_clutter.cpp cmd_sim_calibration.cpp)
-  target_link_libraries(graspkit PRIVATE graspkit::sim graspkit::sim_detector)
+  target_link_libraries(graspkit PRIVATE graspkit::sim graspkit::sim_bridge graspkit::synth graspkit::calibration_study
+                        graspkit::benchmarks)
   target_compile_definitions(graspkit PRIVATE GRASPKIT_HAS_SIM=1)
 endif()
 # `graspkit bench ik` runs the harness of bench/ik_bench.h (graspkit_bench, with the KDL baseline

@@ -1,6 +1,6 @@
 // graspkit demo: the whole loop on a built-in scene — several objects in the simulated cell, the
 // pipeline with the shipped model (stage 1, masks, stage 2, base-frame poses, IK), the best grasp
-// executed in simulation (graspkit/sim_detector/clutter.h's step), the annotated image and the
+// executed in simulation (graspkit/benchmarks/clutter.h's step), the annotated image and the
 // platform torque written. With --rgb/--depth/--camera/--hand-eye the detection-to-joints part on
 // the user's own image; with --box today's box-on-a-table demo (cmd_pose.cpp).
 #include <cmath>
@@ -26,9 +26,9 @@
 #endif
 #if defined(GRASPKIT_HAS_NETS) && defined(GRASPKIT_HAS_SIM)
 #include "graspkit/sim/grasp_trial.h"
-#include "graspkit/sim_detector/clutter.h"
-#include "graspkit/sim_detector/clutter_pipeline.h"
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/benchmarks/clutter.h"
+#include "graspkit/benchmarks/clutter_pipeline.h"
+#include "graspkit/sim_bridge/frame_image.h"
 #endif
 
 namespace graspkit::cli {

@@ -14,8 +14,8 @@
 #include "graspkit/sim/grasp_source.h"
 #include "graspkit/sim/renderer.h"
 #include "graspkit/sim/torque_experiment.h"
-#include "graspkit/sim_detector/frame_image.h"
-#include "graspkit/sim_detector/sim_json.h"
+#include "graspkit/sim_bridge/frame_image.h"
+#include "graspkit/benchmarks/results_json.h"
 #include "graspkit/vision/draw.h"
 #endif
 

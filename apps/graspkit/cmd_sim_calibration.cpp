@@ -6,8 +6,8 @@
 #include "graspkit/calibration/board.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/sim/calibration_views.h"
-#include "graspkit/sim_detector/calibration_folder.h"
-#include "graspkit/sim_detector/calibration_study.h"
+#include "graspkit/calibration_study/calibration_folder.h"
+#include "graspkit/calibration_study/calibration_study.h"
 
 namespace graspkit::cli {
 namespace {

@@ -1,5 +1,5 @@
 // graspkit sim clutter: the clutter-removal benchmark of VGN / GIGA in the simulated cell
-// (graspkit/sim_detector/clutter.h): packed or piled objects, grasped and removed one by one by the
+// (graspkit/benchmarks/clutter.h): packed or piled objects, grasped and removed one by one by the
 // oracle and by the detector's pipeline (stage 1 alone, and fused).
 #include <algorithm>
 #include <cstdio>
@@ -11,10 +11,10 @@
 
 #include "commands.h"
 #include "graspkit/sim/objects.h"
-#include "graspkit/sim_detector/clutter.h"
+#include "graspkit/benchmarks/clutter.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/model_lookup.h"
-#include "graspkit/sim_detector/clutter_pipeline.h"
+#include "graspkit/benchmarks/clutter_pipeline.h"
 #endif
 
 namespace graspkit::cli {

@@ -1,5 +1,5 @@
 // graspkit sim trials: grasp-and-lift trials at random placements, by the oracle and, beside it,
-// by the detector from the rendered image (graspkit::sim_detector).
+// by the detector from the rendered image (graspkit::sim_bridge).
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -10,16 +10,16 @@
 #include "graspkit/core/error.h"
 #include "graspkit/sim/grasp_source.h"
 #include "graspkit/sim/trials.h"
-#include "graspkit/sim_detector/sim_json.h"
+#include "graspkit/benchmarks/results_json.h"
 #ifdef GRASPKIT_HAS_NETS
-#include "graspkit/sim_detector/nets_frame_detector.h"
+#include "graspkit/sim_bridge/nets_frame_detector.h"
 #include "graspkit/nets/model_lookup.h"
 #endif
 
 namespace graspkit::cli {
 namespace {
 
-// The grasp detector behind `sim trials --detector` (graspkit::sim_detector). "default" is the
+// The grasp detector behind `sim trials --detector` (graspkit::sim_bridge). "default" is the
 // model `graspkit detect` uses without --model.
 #ifdef GRASPKIT_HAS_NETS
 using SimDetector = sim::NetsFrameDetector;

@@ -1,5 +1,5 @@
 // graspkit synth: synthetic scenes with simulation-verified grasp labels, in Cornell's layout
-// (graspkit::sim_detector, synth.h).
+// (graspkit::synth, synth.h).
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,7 +14,7 @@
 #ifdef GRASPKIT_HAS_SIM
 #include "graspkit/core/text.h"
 #include "graspkit/sim/objects.h"
-#include "graspkit/sim_detector/synth.h"
+#include "graspkit/synth/synth.h"
 #endif
 
 namespace graspkit::cli {

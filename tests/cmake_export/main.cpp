@@ -1,6 +1,7 @@
 // Uses the installed graspkit: one call into every exported target, so that each links.
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include <graspkit/calibration/hand_eye.h>
 #include <graspkit/config/json_config.h>
@@ -12,7 +13,11 @@
 #include <graspkit/nets/model_config.h>
 #include <graspkit/pipeline/grasp_pipeline.h>
 #include <graspkit/sim/grasp_source.h>
-#include <graspkit/sim_detector/frame_image.h>
+#include <graspkit/benchmarks/clutter.h>
+#include <graspkit/calibration_study/calibration_study.h>
+#include <graspkit/sim/layout.h>
+#include <graspkit/sim_bridge/frame_image.h>
+#include <graspkit/synth/synth.h>
 #include <graspkit/vision/synthetic_scene.h>
 #include <nlohmann/json.hpp>
 
@@ -49,7 +54,20 @@ int main() {
   f.rgb = {10, 20, 30};
   f.depth_m = {0.5f};
   f.segmentation = {1};
-  check(graspkit::sim::BgrImageOf(f).at<cv::Vec3b>(0, 0)[0] == 30, "sim_detector: BgrImageOf");
+  check(graspkit::sim::BgrImageOf(f).at<cv::Vec3b>(0, 0)[0] == 30, "sim_bridge: BgrImageOf");
+  check(graspkit::sim::FootprintOf(graspkit::sim::BuiltinObject("banana")).area() > 0, "sim: FootprintOf");
+  check(graspkit::sim::SynthSampleName(7) == "pcd0007", "synth: SynthSampleName");
+  check(graspkit::sim::ParseClutterSceneType("pile") == graspkit::sim::ClutterSceneType::kPile,
+        "benchmarks: ParseClutterSceneType");
+  graspkit::sim::CalibrationStudyParams study;
+  study.seeds = 0;
+  bool threw = false;
+  try {
+    study.Validate();
+  } catch (const std::invalid_argument&) {
+    threw = true;
+  }
+  check(threw, "calibration_study: CalibrationStudyParams::Validate");
   std::printf("consumer: %s\n", ok ? "ok" : "FAILED");
   return ok ? 0 : 1;
 }

@@ -10,7 +10,7 @@
 #include "graspkit/calibration/intrinsics_calibration.h"
 #include "graspkit/core/error.h"
 #include "graspkit/sim/calibration_views.h"
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 
 namespace graspkit {
 namespace {

@@ -1,4 +1,4 @@
-#include "graspkit/sim_detector/synth.h"
+#include "graspkit/synth/synth.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-#include "graspkit/sim_detector/clutter_pipeline.h"
+#include "graspkit/benchmarks/clutter_pipeline.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 
 namespace graspkit::sim {
 

@@ -1,4 +1,4 @@
-#include "graspkit/sim_detector/sim_json.h"
+#include "graspkit/benchmarks/results_json.h"
 
 #include <algorithm>
 

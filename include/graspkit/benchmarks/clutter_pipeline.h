@@ -2,13 +2,13 @@
 /// @file
 /// The detector's clutter planner: the rendered frame through the whole pipeline
 /// (graspkit/pipeline/grasp_pipeline.h: stage 1, masks, stage 2, base-frame poses, IK), its
-/// planned objects ranked by their grasp's score. Part of graspkit::sim_detector with the nets
+/// planned objects ranked by their grasp's score. Part of graspkit::benchmarks with the nets
 /// layer.
 
 #include <memory>
 
 #include "graspkit/pipeline/grasp_pipeline.h"
-#include "graspkit/sim_detector/clutter.h"
+#include "graspkit/benchmarks/clutter.h"
 
 namespace graspkit::sim {
 

@@ -1,4 +1,4 @@
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 
 #include <cstring>
 

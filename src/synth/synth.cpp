@@ -1,4 +1,4 @@
-#include "graspkit/sim_detector/synth.h"
+#include "graspkit/synth/synth.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -20,7 +20,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/grasp_pose.h"
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 #include "graspkit/vision/image_io.h"
 
 namespace graspkit::sim {

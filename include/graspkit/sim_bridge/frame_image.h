@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// A rendered simulator frame (graspkit/sim/renderer.h) as OpenCV images, for the detector and
-/// for writing pictures. Part of graspkit::sim_detector (sim + OpenCV).
+/// for writing pictures. Part of graspkit::sim_bridge (sim + OpenCV).
 
 #include <filesystem>
 #include <string>

@@ -1,7 +1,7 @@
-#include "graspkit/sim_detector/nets_frame_detector.h"
+#include "graspkit/sim_bridge/nets_frame_detector.h"
 
 #include "graspkit/pipeline/grasp_pipeline.h"
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 
 namespace graspkit::sim {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Internal to graspkit::sim_detector: the simulated board as a calibration::ChessboardSpec, and
+// Internal to graspkit::calibration_study: the simulated board as a calibration::ChessboardSpec, and
 // the simulated views as the flange poses of poses.json, named as the folder names their images
 // (CalibrationViewImage).
 #include <vector>

@@ -2,7 +2,7 @@
 /// @file
 /// The grasp detector the simulation runs (`sim trials --detector`): graspkit::nets' detector
 /// behind sim::FrameDetector, the seam of graspkit/sim/grasp_source.h. Its own small target
-/// (graspkit::sim_detector), so that the sim layer links no network and the nets layer no
+/// (graspkit::sim_bridge), so that the sim layer links no network and the nets layer no
 /// simulator.
 
 #include <filesystem>

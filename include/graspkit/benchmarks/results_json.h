@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The simulation's results as JSON, as `graspkit sim trials --json` and `sim torque --json`
-/// print them (graspkit::sim_detector: the sim layer itself carries no JSON).
+/// print them (graspkit::benchmarks: the sim layer itself carries no JSON).
 
 #include <nlohmann/json_fwd.hpp>
 

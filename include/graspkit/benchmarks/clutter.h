@@ -7,7 +7,7 @@
 /// the table is clear, after two failures in a row, when the planner finds no grasp, or at the step
 /// limit. Reported: grasp success rate, percent cleared and planning time per grasp.
 ///
-/// One step (ClutterStep) is what `graspkit demo` runs once. Part of graspkit::sim_detector; no
+/// One step (ClutterStep) is what `graspkit demo` runs once. Part of graspkit::benchmarks; no
 /// printing. The detector's planner (the whole pipeline) is in clutter_pipeline.h.
 
 #include <cstdint>

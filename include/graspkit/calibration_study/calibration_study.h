@@ -2,7 +2,7 @@
 /// @file
 /// How well calibration recovers the simulated rig's truth, against the number of views and the
 /// hand-eye method (docs/calibration.md; `graspkit sim calibration-study`). Part of
-/// graspkit::sim_detector.
+/// graspkit::calibration_study.
 
 #include <cstdint>
 #include <functional>

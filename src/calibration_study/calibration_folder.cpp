@@ -1,11 +1,11 @@
-#include "graspkit/sim_detector/calibration_folder.h"
+#include "graspkit/calibration_study/calibration_folder.h"
 
 #include <nlohmann/json.hpp>
 
 #include "graspkit/calibration/board.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/file_io.h"
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 #include "graspkit/vision/image_io.h"
 #include "calibration_internal.h"
 

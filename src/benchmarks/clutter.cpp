@@ -1,4 +1,4 @@
-#include "graspkit/sim_detector/clutter.h"
+#include "graspkit/benchmarks/clutter.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "graspkit/sim_detector/calibration_study.h"
+#include "graspkit/calibration_study/calibration_study.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "graspkit/calibration/intrinsics_calibration.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/stats.h"
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 #include "calibration_internal.h"
 
 namespace graspkit::sim {

@@ -2,7 +2,7 @@
 /// @file
 /// Writes simulated calibration views (graspkit/sim/calibration_views.h) as the folder that
 /// `graspkit calibrate intrinsics` and `graspkit calibrate hand-eye` read, with the truth beside
-/// it. Part of graspkit::sim_detector.
+/// it. Part of graspkit::calibration_study.
 
 #include <filesystem>
 #include <vector>
