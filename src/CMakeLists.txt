@@ -61,13 +61,16 @@ if(GRASPKIT_WITH_VISION)
 
   # vision: drawing, image <-> core views, the synthetic scene.
   graspkit_library(vision
+    vision/background_mask.cpp
+    vision/colour_masks.cpp
     vision/contact_sheet.cpp
     vision/draw.cpp
     vision/gnuplot.cpp
     vision/image_io.cpp
     vision/image_view.cpp
     vision/object_masks.cpp
-    vision/synthetic_scene.cpp)
+    vision/synthetic_scene.cpp
+    vision/table_plane.cpp)
   target_link_libraries(graspkit_vision PUBLIC graspkit::core opencv_core opencv_imgproc PRIVATE opencv_imgcodecs)
 
   # calibration: camera intrinsics and hand-eye from chessboard views (OpenCV calib3d), the

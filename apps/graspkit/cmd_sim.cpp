@@ -12,6 +12,7 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/sim/grasp_source.h"
+#include "graspkit/sim/layout.h"
 #include "graspkit/sim/renderer.h"
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim_bridge/frame_image.h"
@@ -119,18 +120,16 @@ void RegisterRender(CLI::App& sim_cmd) {
     CellOpts cell;
     std::string object, out, frames, trial_frames, background;
     double x = 0.0, y = 0.0, yaw_deg = 30.0, fps = 10.0;
-    std::string spacing = "0.15 0.12";
+    std::string spacing = "auto";
     int columns = 3;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--object", o->object, "A built-in object (or NAME,NAME,... side by side)")->required();
-  cmd->add_option("--columns", o->columns,
-                  "Several objects: on a grid this many wide (1 to 16, default 3), its columns centred on --x, its "
-                  "first row at --y + dy, the next rows dy further towards -y each")
+  cmd->add_option("--columns", o->columns, "Several objects: a grid this many wide (1 to 16, default 3)")
       ->check(IntRange(1, 16));
   cmd->add_option("--spacing", o->spacing,
-                  "Several objects: the grid's pitch \"dx dy\", each in (0, 1] m, along x and y (default \"0.15 0.12\")");
+                  "The grid's pitch \"dx dy\" in metres, or auto: side by side, 1 cm apart (default auto)");
   cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
   cmd->add_option("--frames", o->frames,
                   "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
@@ -154,23 +153,31 @@ void RegisterRender(CLI::App& sim_cmd) {
       CheckImageOutput("--background", o->background);
       CheckOutputFile(o->background);
     }
-    const std::vector<double> pitch = ParseNumbers(o->spacing, "--spacing", 2, "\"dx dy\" (m)");
-    for (double d : pitch) {
-      if (!(d > 0 && d <= 1.0)) throw UsageError("--spacing: " + o->spacing + ": each pitch must be in (0, 1] m");
-    }
     sim::SceneParams p = SceneFrom(o->cell);
-    const std::vector<std::string> names = sim::ObjectNamesFromSpec(o->object);
-    const int columns = o->columns;
-    for (size_t i = 0; i < names.size(); ++i) {
+    std::vector<sim::ObjectModel> models;
+    for (const std::string& name : sim::ObjectNamesFromSpec(o->object)) models.push_back(sim::BuiltinObject(name));
+    sim::GridParams grid;
+    grid.columns = o->columns;
+    grid.origin = {o->x, o->y, DegToRad(o->yaw_deg)};
+    if (o->spacing != "auto") {
+      const std::vector<double> pitch = ParseNumbers(o->spacing, "--spacing", 2, "\"dx dy\" (m)");
+      for (double d : pitch) {
+        if (!(d > 0 && d <= 1.0)) throw UsageError("--spacing: " + o->spacing + ": each pitch must be in (0, 1] m");
+      }
+      grid.pitch_m = Eigen::Vector2d(pitch[0], pitch[1]);
+    }
+    std::vector<sim::PlanarPose> poses;
+    try {
+      poses = sim::GridLayout(models, grid);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("--spacing: " + o->spacing + ": " + e.what());
+    }
+    for (size_t i = 0; i < models.size(); ++i) {
       sim::ObjectPlacement pl;
-      pl.model = sim::BuiltinObject(names[i]);
-      // One object at (x, y); several on a grid `columns` wide, its columns centred on x, its first
-      // row at y + dy and the next ones dy further towards -y (the 3-wide default as before).
-      const bool grid = names.size() > 1;
-      const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
-      pl.x_m = o->x + (grid ? pitch[0] * (col - 0.5 * (columns - 1)) : 0.0);
-      pl.y_m = o->y + (grid ? pitch[1] * (1 - row) : 0.0);
-      pl.yaw_rad = DegToRad(o->yaw_deg);
+      pl.model = models[i];
+      pl.x_m = poses[i].x_m;
+      pl.y_m = poses[i].y_m;
+      pl.yaw_rad = poses[i].yaw_rad;
       p.objects.push_back(pl);
     }
     if (!o->frames.empty()) PrepareOutputFolder("--frames", o->frames);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <set>
 #include <utility>
@@ -15,11 +16,11 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/text.h"
 #include "graspkit/sim/grasp_source.h"
+#include "graspkit/sim/layout.h"
 
 namespace graspkit::sim {
 namespace {
 
-using Eigen::Matrix2d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
@@ -29,41 +30,6 @@ double Uniform01(std::mt19937& g) { return (static_cast<double>(g()) + 0.5) / 42
 std::mt19937 RoundGenerator(std::uint32_t seed, int round, std::uint32_t stream) {
   std::seed_seq seq{seed, static_cast<std::uint32_t>(round), stream};
   return std::mt19937(seq);
-}
-
-// The object's footprint in O: the axis-aligned rectangle around its geoms seen from above.
-struct Footprint {
-  Vector2d centre_O = Vector2d::Zero();
-  Vector2d half_m = Vector2d::Zero();
-};
-
-Footprint FootprintOf(const ObjectModel& m) {
-  Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-  auto add = [&](const Vector2d& p, double r) {
-    lo = lo.cwiseMin(p - Vector2d(r, r));
-    hi = hi.cwiseMax(p + Vector2d(r, r));
-  };
-  for (const PrimitiveGeom& g : m.geoms) {
-    switch (g.type) {
-      case PrimitiveType::kBox:
-      case PrimitiveType::kEllipsoid: {
-        const Matrix2d R = Eigen::Rotation2Dd(g.yaw).toRotationMatrix();
-        const Vector2d h = (R.cwiseAbs() * g.size.head<2>());
-        lo = lo.cwiseMin(g.p_O.head<2>() - h);
-        hi = hi.cwiseMax(g.p_O.head<2>() + h);
-        break;
-      }
-      case PrimitiveType::kSphere:
-        add(g.p_O.head<2>(), g.size.x());
-        break;
-      case PrimitiveType::kCapsule:
-      case PrimitiveType::kCylinder:
-        add(g.from_O.head<2>(), g.size.x());
-        add(g.to_O.head<2>(), g.size.x());
-        break;
-    }
-  }
-  return {(lo + hi) / 2, (hi - lo) / 2};
 }
 
 // Radius of a sphere about O's origin that holds every geom.
@@ -87,37 +53,6 @@ double BoundingRadius(const ObjectModel& m) {
   return r;
 }
 
-// A footprint placed in the platform frame: centre, half extents and the rotation.
-struct PlacedBox {
-  Vector2d c;
-  Vector2d h;
-  Matrix2d R;
-};
-
-PlacedBox Place(const Footprint& f, double x, double y, double yaw) {
-  const Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
-  return {Vector2d(x, y) + R * f.centre_O, f.half_m, R};
-}
-
-// Separating-axis test of two rotated rectangles grown by gap / 2 each.
-bool Overlap(const PlacedBox& a, const PlacedBox& b, double gap) {
-  const Vector2d d = b.c - a.c;
-  for (const PlacedBox* box : {&a, &b}) {
-    for (int k = 0; k < 2; ++k) {
-      const Vector2d axis = box->R.col(k);
-      const double ra = (a.R.transpose() * axis).cwiseAbs().dot(a.h) + gap / 2;
-      const double rb = (b.R.transpose() * axis).cwiseAbs().dot(b.h) + gap / 2;
-      if (std::abs(d.dot(axis)) > ra + rb) return false;
-    }
-  }
-  return true;
-}
-
-bool InsidePlatform(const PlacedBox& b, const Vector2d& platform_half) {
-  const Vector2d ext = b.R.cwiseAbs() * b.h;
-  return (b.c.cwiseAbs() + ext - platform_half).maxCoeff() < -0.005;
-}
-
 // The round's objects: K distinct names of the pool, shuffled by (seed, round).
 std::vector<std::string> DrawObjects(const ClutterParams& p, int round) {
   std::mt19937 g = RoundGenerator(p.seed, round, 1);
@@ -130,35 +65,39 @@ std::vector<std::string> DrawObjects(const ClutterParams& p, int round) {
   return pool;
 }
 
-// Packed placements of `names`, or nothing after `attempts` tries.
+// Packed placements of `names` by the layout's one gap rule (graspkit/sim/layout.h), footprints
+// 5 mm inside the platform; nothing after `attempts` tries of 100 poses an object.
 std::optional<std::vector<ObjectPlacement>> PackedLayout(const ClutterParams& p, const std::vector<std::string>& names,
                                                          std::mt19937& g, int attempts) {
-  const Vector2d platform_half = p.scene.platform.half_size_m;
+  std::vector<ObjectPlacement> out;
+  std::vector<Footprint> footprints;
+  for (const std::string& name : names) {
+    ObjectPlacement op;
+    op.model = BuiltinObject(name);
+    footprints.push_back(FootprintOf(op.model));
+    out.push_back(op);
+  }
+  PackParams pack;
+  pack.area_half_m = p.scene.platform.half_size_m - Vector2d::Constant(0.005);
+  pack.gap_m = p.packed_gap_m;
+  pack.tries_per_object = 100;
+  pack.stop_at_first_miss = true;
+  const auto draw = [&] {
+    PlanarPose pose;
+    pose.x_m = (2 * Uniform01(g) - 1) * p.packed_half_range_m.x();
+    pose.y_m = (2 * Uniform01(g) - 1) * p.packed_half_range_m.y();
+    pose.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
+    return pose;
+  };
   for (int attempt = 0; attempt < attempts; ++attempt) {
-    std::vector<ObjectPlacement> out;
-    std::vector<PlacedBox> boxes;
-    bool ok = true;
-    for (const std::string& name : names) {
-      ObjectPlacement op;
-      op.model = BuiltinObject(name);
-      const Footprint f = FootprintOf(op.model);
-      bool placed = false;
-      for (int k = 0; k < 100 && !placed; ++k) {
-        op.x_m = (2 * Uniform01(g) - 1) * p.packed_half_range_m.x();
-        op.y_m = (2 * Uniform01(g) - 1) * p.packed_half_range_m.y();
-        op.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
-        const PlacedBox b = Place(f, op.x_m, op.y_m, op.yaw_rad);
-        if (!InsidePlatform(b, platform_half)) continue;
-        placed = std::none_of(boxes.begin(), boxes.end(), [&](const PlacedBox& o) { return Overlap(b, o, p.packed_gap_m); });
-        if (placed) boxes.push_back(b);
-      }
-      if (!placed) {
-        ok = false;
-        break;
-      }
-      out.push_back(op);
+    const std::vector<std::optional<PlanarPose>> poses = PackFootprints(footprints, pack, draw);
+    if (!std::all_of(poses.begin(), poses.end(), [](const auto& q) { return q.has_value(); })) continue;
+    for (size_t i = 0; i < out.size(); ++i) {
+      out[i].x_m = poses[i]->x_m;
+      out[i].y_m = poses[i]->y_m;
+      out[i].yaw_rad = poses[i]->yaw_rad;
     }
-    if (ok) return out;
+    return out;
   }
   return std::nullopt;
 }
@@ -240,8 +179,7 @@ void ClutterParams::Validate() const {
     // Whether K objects fit at all: the largest K of the pool, many tries.
     std::vector<std::string> largest = objects;
     std::sort(largest.begin(), largest.end(), [](const std::string& a, const std::string& b) {
-      const Vector2d ha = FootprintOf(BuiltinObject(a)).half_m, hb = FootprintOf(BuiltinObject(b)).half_m;
-      return ha.prod() > hb.prod();
+      return FootprintOf(BuiltinObject(a)).area() > FootprintOf(BuiltinObject(b)).area();
     });
     largest.resize(objects_per_scene);
     std::mt19937 g = RoundGenerator(seed, -1, 7);

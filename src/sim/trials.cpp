@@ -11,6 +11,7 @@
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/core/text.h"
+#include "graspkit/sim/layout.h"
 #include "graspkit/sim/renderer.h"
 
 namespace graspkit::sim {
@@ -24,6 +25,37 @@ std::uint32_t NameHash(const std::string& s) {
   std::uint32_t h = 2166136261u;  // FNV-1a
   for (unsigned char c : s) h = (h ^ c) * 16777619u;
   return h;
+}
+
+// Object j of a clutter scene of n: its cell of the 3-wide grid, 15 cm x 12 cm apart
+// (layout.h's GridOffset), jittered by +-2 cm with a random yaw, drawn again (up to 100 times) until
+// its footprint keeps the layout's gap to those already placed; when no draw does, the one
+// farthest from them. The first draw is RandomPlacement(seed, key, k, 0.02)'s.
+Placement ClutterGridPlacement(std::uint32_t seed, const std::string& key, int k, int j, int n,
+                               const Footprint& footprint, std::vector<PlacedFootprint>* placed) {
+  std::seed_seq seq{seed, NameHash(key), static_cast<std::uint32_t>(k)};
+  std::mt19937 g(seq);
+  const Eigen::Vector2d cell = GridOffset(j, n, 3, Eigen::Vector2d(0.15, 0.12));
+  Placement best;
+  PlacedFootprint best_footprint;
+  double best_gap = -1e300;
+  for (int draw = 0; draw < 100; ++draw) {
+    Placement p;
+    p.x_m = (2 * Uniform01(g) - 1) * 0.02 + cell.x();
+    p.y_m = (2 * Uniform01(g) - 1) * 0.02 + cell.y();
+    p.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
+    const PlacedFootprint f = PlaceFootprint(footprint, {p.x_m, p.y_m, p.yaw_rad});
+    double gap = 1e300;
+    for (const PlacedFootprint& o : *placed) gap = std::min(gap, FootprintGap(o, f));
+    if (gap > best_gap) {
+      best = p;
+      best_footprint = f;
+      best_gap = gap;
+    }
+    if (gap > kDefaultObjectGap_m) break;
+  }
+  placed->push_back(best_footprint);
+  return best;
 }
 
 }  // namespace
@@ -115,16 +147,15 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
       // The scene's objects: the one under test, then (with clutter) the ones after it.
       std::vector<ObjectPlacement> all;
       std::vector<Placement> placed;
+      std::vector<PlacedFootprint> footprints;
       for (int j = 0; j < params.clutter; ++j) {
         const std::string& other = params.objects[(i + j) % n_objects];
-        Placement pl;
-        if (params.clutter == 1) {
-          pl = RandomPlacement(params.seed, name, k, params.placement_half_range_m);
-        } else {
-          pl = RandomPlacement(params.seed, name + "/" + std::to_string(j) + "/" + other, k, 0.02);
-          pl.x_m += 0.15 * (j % 3 - 1);
-          pl.y_m += 0.12 * (1 - j / 3);
-        }
+        const Footprint footprint = FootprintOf(BuiltinObject(other));
+        const Placement pl =
+            params.clutter == 1
+                ? RandomPlacement(params.seed, name, k, params.placement_half_range_m)
+                : ClutterGridPlacement(params.seed, name + "/" + std::to_string(j) + "/" + other, k, j,
+                                       params.clutter, footprint, &footprints);
         ObjectPlacement op;
         op.model = BuiltinObject(other);
         op.x_m = pl.x_m;

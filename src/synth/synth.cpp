@@ -20,6 +20,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/sim/layout.h"
 #include "graspkit/sim_bridge/frame_image.h"
 #include "graspkit/vision/image_io.h"
 
@@ -55,42 +56,6 @@ enum Stream : std::uint32_t { kObjects = 1, kPlacement = 2, kLooks = 3, kFitChec
 
 // ------------------------------------------------------------------ footprints
 
-// The rectangle around an object's geoms seen from above, in its frame O: its axes turned by
-// yaw_O from O's (zero for the built-in objects).
-struct Footprint {
-  Vector2d centre_O = Vector2d::Zero();
-  Vector2d half = Vector2d::Zero();
-  double yaw_O = 0;
-  double area() const { return 4 * half.x() * half.y(); }
-};
-
-Footprint FootprintOf(const ObjectModel& m) {
-  Vector2d lo = Vector2d::Constant(1e9), hi = Vector2d::Constant(-1e9);
-  auto add = [&](const Vector2d& p, const Vector2d& r) {
-    lo = lo.cwiseMin(p - r);
-    hi = hi.cwiseMax(p + r);
-  };
-  for (const PrimitiveGeom& g : m.geoms) {
-    switch (g.type) {
-      case PrimitiveType::kBox:
-      case PrimitiveType::kEllipsoid: {
-        const double c = std::abs(std::cos(g.yaw)), s = std::abs(std::sin(g.yaw));
-        add(g.p_O.head<2>(), Vector2d(c * g.size.x() + s * g.size.y(), s * g.size.x() + c * g.size.y()));
-        break;
-      }
-      case PrimitiveType::kSphere:
-        add(g.p_O.head<2>(), Vector2d::Constant(g.size.x()));
-        break;
-      case PrimitiveType::kCapsule:
-      case PrimitiveType::kCylinder:
-        add(g.from_O.head<2>(), Vector2d::Constant(g.size.x()));
-        add(g.to_O.head<2>(), Vector2d::Constant(g.size.x()));
-        break;
-    }
-  }
-  return {(lo + hi) / 2, (hi - lo) / 2};
-}
-
 // The footprint of object `name`'s YCB model: the extent of its mesh geoms in its frame O, from
 // the compiled high-fidelity scene (the scans keep their own origins, so the built-in twin's
 // footprint does not fit). Built once per model and folder in the process.
@@ -117,7 +82,7 @@ Footprint YcbFootprint(const fs::path& asset_dir, const std::string& name) {
   const cv::RotatedRect r = cv::minAreaRect(points);
   Footprint f;
   f.centre_O = Vector2d(r.center.x, r.center.y);
-  f.half = Vector2d(r.size.width, r.size.height) / 2;
+  f.half_m = Vector2d(r.size.width, r.size.height) / 2;
   f.yaw_O = DegToRad(r.angle);
   return cache.emplace(key, f).first->second;
 }
@@ -129,72 +94,24 @@ Footprint FootprintFor(const SynthParams& p, const std::string& name) {
   return HighFidelity(p) ? YcbFootprint(p.scene.asset_dir, name) : FootprintOf(BuiltinObject(name));
 }
 
-// A footprint placed on the platform: centre and axes in P.
-struct PlacedBox {
-  Vector2d centre;
-  Matrix2d R;  // columns: the footprint's axes
-  Vector2d half;
-};
-
-PlacedBox Place(const Footprint& f, double x, double y, double yaw) {
-  PlacedBox b;
-  b.R << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
-  b.centre = Vector2d(x, y) + b.R * f.centre_O;
-  if (f.yaw_O != 0) {
-    const double a = yaw + f.yaw_O;
-    b.R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
-  }
-  b.half = f.half;
-  return b;
-}
-
-bool InsideArea(const PlacedBox& b, const Vector2d& area_half) {
-  const Vector2d reach = b.R.cwiseAbs() * b.half;  // half extents along x_P, y_P
-  return (b.centre.cwiseAbs() + reach - area_half).maxCoeff() <= 0;
-}
-
-// Separating axis test for two rectangles each grown by `gap / 2`.
-bool Overlap(const PlacedBox& a, const PlacedBox& b, double gap) {
-  const Vector2d ha = a.half.array() + gap / 2, hb = b.half.array() + gap / 2;
-  const Vector2d d = b.centre - a.centre;
-  for (const PlacedBox* box : {&a, &b}) {
-    for (int k = 0; k < 2; ++k) {
-      const Vector2d axis = box->R.col(k);
-      const double ra = std::abs(axis.dot(a.R.col(0))) * ha.x() + std::abs(axis.dot(a.R.col(1))) * ha.y();
-      const double rb = std::abs(axis.dot(b.R.col(0))) * hb.x() + std::abs(axis.dot(b.R.col(1))) * hb.y();
-      if (std::abs(axis.dot(d)) > ra + rb) return false;
-    }
-  }
-  return true;
-}
-
-struct Pose2 {
-  double x = 0, y = 0, yaw = 0;
-};
-
 constexpr int kPlacementTries = 2000;
 
-// Places the footprints one after the other, each at the first of `kPlacementTries` random poses
-// that lies inside the area and clear of those placed; nullopt for one that found no place.
-std::vector<std::optional<Pose2>> PlaceFootprints(const std::vector<Footprint>& fs, const Vector2d& area_half,
-                                                  double clearance, Rng& rng) {
-  std::vector<std::optional<Pose2>> out;
-  std::vector<PlacedBox> placed;
-  for (const Footprint& f : fs) {
-    std::optional<Pose2> pose;
-    for (int t = 0; t < kPlacementTries && !pose; ++t) {
-      const Pose2 p{rng.Symmetric(area_half.x()), rng.Symmetric(area_half.y()), rng.Symmetric(kPi)};
-      const PlacedBox b = Place(f, p.x, p.y, p.yaw);
-      if (!InsideArea(b, area_half)) continue;
-      if (std::any_of(placed.begin(), placed.end(),
-                      [&](const PlacedBox& o) { return Overlap(o, b, clearance); }))
-        continue;
-      placed.push_back(b);
-      pose = p;
-    }
-    out.push_back(pose);
-  }
-  return out;
+// The footprints one after the other by the layout's one gap rule (graspkit/sim/layout.h), each at
+// the first of `kPlacementTries` random poses inside the area and clear of those placed; nullopt
+// for one that found no place.
+std::vector<std::optional<PlanarPose>> PlaceFootprints(const std::vector<Footprint>& fs, const Vector2d& area_half,
+                                                       double clearance, Rng& rng) {
+  PackParams pack;
+  pack.area_half_m = area_half;
+  pack.gap_m = clearance;
+  pack.tries_per_object = kPlacementTries;
+  return PackFootprints(fs, pack, [&] {
+    PlanarPose p;
+    p.x_m = rng.Symmetric(area_half.x());
+    p.y_m = rng.Symmetric(area_half.y());
+    p.yaw_rad = rng.Symmetric(kPi);
+    return p;
+  });
 }
 
 // ------------------------------------------------------------------ drawing a scene
@@ -610,9 +527,9 @@ DrawnScene DrawScene(const SynthParams& p, int index) {
     pl.model = models[order[j]];
     const int copy = ++copies[pl.model.name];
     if (copy > 1) pl.model.name += "_n" + std::to_string(copy);
-    pl.x_m = poses[j]->x;
-    pl.y_m = poses[j]->y;
-    pl.yaw_rad = poses[j]->yaw;
+    pl.x_m = poses[j]->x_m;
+    pl.y_m = poses[j]->y_m;
+    pl.yaw_rad = poses[j]->yaw_rad;
     cell.objects.push_back(pl);
     out.names.push_back(names[order[j]]);
   }

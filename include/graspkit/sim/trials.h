@@ -25,7 +25,8 @@ struct TrialsParams {
   double settle_s = 0.3;                 ///< The object settles this long before the grasp. @pre ≥ 0.
   /// Objects per scene. 1: the object alone. K > 1: the object under test and the K − 1 objects
   /// that follow it in `objects` (cyclically) on a 3-wide grid 15 cm × 12 cm apart, each jittered
-  /// by ±2 cm with a random yaw; they are grasped in that order, and each grasped object is
+  /// by ±2 cm with a random yaw, drawn again until its footprint keeps layout.h's gap
+  /// (kDefaultObjectGap_m) to those placed before it; they are grasped in that order, and each grasped object is
   /// removed before the next (the scene is rebuilt with the remaining objects at their
   /// placements), so a placement gives K trials. @pre 1 ≤ K ≤ 6.
   int clutter = 1;
