@@ -166,7 +166,7 @@ endif()
 if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   # sim_bridge: the simulator's frames as OpenCV images and as a Cornell-layout folder and, with
   # the nets layer, graspkit::nets' detector behind sim::FrameDetector (sim trials --detector).
-  set(_sim_bridge_sources sim_bridge/frame_image.cpp)
+  set(_sim_bridge_sources sim_bridge/frame_image.cpp sim_bridge/render_look.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _sim_bridge_sources sim_bridge/nets_frame_detector.cpp)
   endif()
@@ -178,14 +178,15 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   endif()
 
   # synth: synthetic Cornell-layout sets with simulation-verified labels (graspkit synth).
-  graspkit_library(synth synth/synth.cpp)
-  target_link_libraries(graspkit_synth PUBLIC graspkit::sim graspkit::sim_bridge
-                        PRIVATE graspkit::config graspkit::vision opencv_imgproc nlohmann_json::nlohmann_json)
+  graspkit_library(synth synth/synth.cpp synth/synth_report.cpp)
+  target_link_libraries(graspkit_synth PUBLIC graspkit::sim graspkit::sim_bridge nlohmann_json::nlohmann_json
+                        PRIVATE graspkit::config graspkit::vision opencv_imgproc)
 
   # calibration_study: the simulated calibration views as the folder `calibrate` reads, and the
   # study of the calibration's error against the truth (sim calibration-views / calibration-study).
-  graspkit_library(calibration_study calibration_study/calibration_folder.cpp calibration_study/calibration_study.cpp)
-  target_link_libraries(graspkit_calibration_study PUBLIC graspkit::sim
+  graspkit_library(calibration_study calibration_study/calibration_folder.cpp calibration_study/calibration_report.cpp
+                    calibration_study/calibration_study.cpp)
+  target_link_libraries(graspkit_calibration_study PUBLIC graspkit::sim nlohmann_json::nlohmann_json
                         PRIVATE graspkit::sim_bridge graspkit::config graspkit::vision graspkit::calibration)
 
   # benchmarks: clutter removal (RunClutter, ClutterStep), trial and torque results as JSON and,
@@ -196,7 +197,7 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   endif()
   graspkit_library(benchmarks ${_benchmarks_sources})
   target_link_libraries(graspkit_benchmarks PUBLIC graspkit::sim graspkit::sim_bridge nlohmann_json::nlohmann_json
-                        PRIVATE graspkit::config graspkit::vision)
+                        PRIVATE graspkit::config graspkit::vision opencv_imgproc)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_benchmarks PUBLIC graspkit::nets graspkit::pipeline)
   endif()

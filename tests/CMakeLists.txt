@@ -174,5 +174,9 @@ if(TARGET graspkit::sim)
     graspkit_test_binary(clutter_tests SOURCES
         sim/clutter_test.cpp
       LIBS graspkit::benchmarks)
+    if(GRASPKIT_HAS_NETS)
+      # The demo's simulated run and its object source, with the shipped model.
+      target_sources(clutter_tests PRIVATE sim/simulated_demo_test.cpp)
+    endif()
   endif()
 endif()

@@ -11,13 +11,9 @@
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/grasp_pose.h"
-#include "graspkit/sim/grasp_source.h"
-#include "graspkit/sim/layout.h"
-#include "graspkit/sim/renderer.h"
-#include "graspkit/sim/torque_experiment.h"
-#include "graspkit/sim_bridge/frame_image.h"
 #include "graspkit/benchmarks/results_json.h"
-#include "graspkit/vision/draw.h"
+#include "graspkit/sim/torque_experiment.h"
+#include "graspkit/sim_bridge/render_look.h"
 #endif
 
 namespace graspkit::cli {
@@ -114,128 +110,73 @@ void RegisterTorque(CLI::App& sim_cmd) {
 
 
 void RegisterRender(CLI::App& sim_cmd) {
-  auto* cmd =
-      sim_cmd.add_subcommand("render", "Render the overhead RGB-D camera over one object, to look at");
+  auto* cmd = sim_cmd.add_subcommand("render", "Render the overhead camera's view of objects on the platform");
   struct Opts {
     CellOpts cell;
-    std::string object, out, frames, trial_frames, background;
+    std::string object, out, frames, trial_frames, background, spacing = "auto";
     double x = 0.0, y = 0.0, yaw_deg = 30.0, fps = 10.0;
-    std::string spacing = "auto";
     int columns = 3;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--object", o->object, "A built-in object (or NAME,NAME,... side by side)")->required();
+  cmd->add_option("--object", o->object, "A built-in object, or NAME,NAME,... on a grid")->required();
+  cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
   cmd->add_option("--columns", o->columns, "Several objects: a grid this many wide (1 to 16, default 3)")
       ->check(IntRange(1, 16));
-  cmd->add_option("--spacing", o->spacing,
-                  "The grid's pitch \"dx dy\" in metres, or auto: side by side, 1 cm apart (default auto)");
-  cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
-  cmd->add_option("--frames", o->frames,
-                  "Also write the Cornell-style frame here: r.png, d.tiff (metres), mask.png (0 background, "
-                  "k object k, 255 robot), camera.json, X_BC.json, grasp.json (the oracle's) and grasp.png");
-  cmd->add_option("--trial-frames", o->trial_frames, "Run the oracle grasp and write its frames here (PNG)");
-  cmd->add_option("--background", o->background,
-                  "Also render the same cell without the objects here (PNG): the empty-scene image that "
-                  "`detect --background` subtracts (SPEC §3)");
-  cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames")->check(FiniteRange(0.5, 100.0));
-  cmd->add_option("--x", o->x, "Object position on the platform, x (m)")->check(Finite());
-  cmd->add_option("--y", o->y, "Object position on the platform, y (m)")->check(Finite());
-  cmd->add_option("--yaw", o->yaw_deg, "Object yaw, degrees")->check(Finite());
+  cmd->add_option("--spacing", o->spacing, "The grid's pitch \"dx dy\" in metres, or auto: side by side, 1 cm apart (default)");
+  cmd->add_option("--x", o->x, "Where the object (the grid's middle) stands, x in metres")->check(Finite());
+  cmd->add_option("--y", o->y, "... and y in metres (the grid's first row is one pitch further)")->check(Finite());
+  cmd->add_option("--yaw", o->yaw_deg, "The objects' yaw, degrees (default 30)")->check(Finite());
+  cmd->add_option("--frames", o->frames, "Also write a Cornell-style frame folder here (r.png, d.tiff, mask.png, ...)");
+  cmd->add_option("--background", o->background, "Also render the empty cell here (PNG), for `detect --background`");
+  cmd->add_option("--trial-frames", o->trial_frames, "Run the oracle's grasp and write its frames here (PNG)");
+  cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames (default 10)")->check(FiniteRange(0.5, 100.0));
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
   cmd->callback([o] {
-    // Every output is checked before anything is rendered or written (the folders are made
-    // once the scene's options are known to be good).
+    // Every output and the layout are checked before anything is rendered or written.
+    sim::RenderLookParams p;
     CheckImageOutput("-o", o->out);
     CheckOutputFile(o->out);
     if (!o->background.empty()) {
       CheckImageOutput("--background", o->background);
       CheckOutputFile(o->background);
     }
-    sim::SceneParams p = SceneFrom(o->cell);
-    std::vector<sim::ObjectModel> models;
-    for (const std::string& name : sim::ObjectNamesFromSpec(o->object)) models.push_back(sim::BuiltinObject(name));
-    sim::GridParams grid;
-    grid.columns = o->columns;
-    grid.origin = {o->x, o->y, DegToRad(o->yaw_deg)};
+    p.grid.columns = o->columns;
+    p.grid.origin = {o->x, o->y, DegToRad(o->yaw_deg)};
     if (o->spacing != "auto") {
       const std::vector<double> pitch = ParseNumbers(o->spacing, "--spacing", 2, "\"dx dy\" (m)");
       for (double d : pitch) {
         if (!(d > 0 && d <= 1.0)) throw UsageError("--spacing: " + o->spacing + ": each pitch must be in (0, 1] m");
       }
-      grid.pitch_m = Eigen::Vector2d(pitch[0], pitch[1]);
+      p.grid.pitch_m = Eigen::Vector2d(pitch[0], pitch[1]);
     }
-    std::vector<sim::PlanarPose> poses;
+    p.objects = sim::ObjectNamesFromSpec(o->object);
     try {
-      poses = sim::GridLayout(models, grid);
+      sim::GridPlacements(p.objects, p.grid);
     } catch (const std::invalid_argument& e) {
       throw UsageError("--spacing: " + o->spacing + ": " + e.what());
     }
-    for (size_t i = 0; i < models.size(); ++i) {
-      sim::ObjectPlacement pl;
-      pl.model = models[i];
-      pl.x_m = poses[i].x_m;
-      pl.y_m = poses[i].y_m;
-      pl.yaw_rad = poses[i].yaw_rad;
-      p.objects.push_back(pl);
-    }
+    p.scene = SceneFrom(o->cell);
+    p.image = o->out;
+    p.background = o->background;
+    p.frames = o->frames;
+    p.trial_frames = o->trial_frames;
+    p.fps = o->fps;
     if (!o->frames.empty()) PrepareOutputFolder("--frames", o->frames);
     if (!o->trial_frames.empty()) PrepareOutputFolder("--trial-frames", o->trial_frames);
-    sim::Scene scene(p);
-    scene.Settle(0.3);
-    sim::Renderer renderer(scene);
-    const auto render0 = std::chrono::steady_clock::now();
-    const sim::RenderedFrame f = renderer.Render(scene);
-    const double render_wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - render0).count();
-    const cv::Mat bgr = sim::BgrImageOf(f);
-    WriteImageAtomic(o->out, bgr);
-    const sim::GraspCandidate grasp = sim::OracleGrasp(scene, 0);
-    std::vector<std::string> written{o->out};
-    if (!o->background.empty()) {
-      sim::SceneParams empty_params = p;
-      empty_params.objects.clear();
-      sim::Scene empty(empty_params);
-      empty.Settle(0.3);
-      sim::Renderer empty_renderer(empty);
-      WriteImageAtomic(o->background, sim::BgrImageOf(empty_renderer.Render(empty)));
-      written.push_back(o->background);
-    }
-    if (!o->frames.empty()) {
-      for (const fs::path& w : sim::WriteFrameFolder(o->frames, f, scene.camera(), scene.X_BC(), grasp.grasp)) {
-        written.push_back(w.string());
-      }
-    }
-    std::string outcome;
-    if (!o->trial_frames.empty()) {
-      const fs::path dir(o->trial_frames);
-      const GripperPose pose = GraspToBaseAtDepth(grasp.grasp, *grasp.depth_m, scene.camera(), scene.X_BC());
-      int frame = 0;
-      double next_t = 0.0;
-      const sim::GraspTrialResult r = sim::RunGraspTrial(scene, 0, pose, {}, [&](sim::Scene& s, double t) {
-        if (t + 1e-9 < next_t) return;
-        next_t += 1.0 / o->fps;
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%04d.png", frame++);
-        WriteImageAtomic(dir / name, sim::BgrImageOf(renderer.Render(s)));
-      });
-      outcome = sim::ToString(r.outcome);
-      written.push_back((dir / "frame_*.png").string() + " (" + std::to_string(frame) + " frames, grasp " +
-                        outcome + ")");
-    }
+    const sim::RenderLookResult r = sim::RenderLook(p);
     if (o->json) {
       PrintJson({{"object", o->object},
-                 {"written", written},
-                 {"oracle_grasp", GraspToJson(grasp.grasp)},
-                 {"render_wall_s", render_wall_s},
-                 {"trial", outcome.empty() ? nlohmann::json() : nlohmann::json(outcome)}});
+                 {"written", r.written},
+                 {"oracle_grasp", GraspToJson(r.oracle_grasp)},
+                 {"render_wall_s", r.render_wall_s},
+                 {"trial", r.trial_outcome.empty() ? nlohmann::json() : nlohmann::json(r.trial_outcome)}});
       return;
     }
-    for (const std::string& w : written) std::printf("wrote %s\n", w.c_str());
+    for (const std::string& w : r.written) std::printf("wrote %s\n", w.c_str());
   });
 }
-
 
 }  // namespace
 
@@ -248,6 +189,7 @@ void RegisterSim(CLI::App& app) {
   RegisterSimClutter(*cmd);
   RegisterRender(*cmd);
   RegisterSimCalibration(*cmd);
+  RegisterSimStudies(app);  // graspkit-lab's, registered here until it has its own main
 }
 
 #else
@@ -257,6 +199,11 @@ void RegisterSim(CLI::App& app) {
   cmd->allow_extras();
   cmd->callback(
       [] { throw DataError("this graspkit was built without MuJoCo (libmujoco-dev) and EGL: no sim"); });
+}
+
+void RegisterSimStudies(CLI::App& app) {
+  const auto found = app.get_subcommands([](const CLI::App* s) { return s->get_name() == "sim"; });
+  if (found.empty()) RegisterSim(app);  // the same "not in this build" error
 }
 
 #endif

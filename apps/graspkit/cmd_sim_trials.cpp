@@ -64,21 +64,14 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--objects", o->objects, "all, table2 (default), paper, or NAME,NAME,...");
-  cmd->add_option("--placements", o->placements, "Random placements an object")->check(IntRange(1, 10000));
-  cmd->add_option("--clutter", o->clutter,
-                  "Objects a scene (1 to 6): the object under test and the ones after it in --objects, side by "
-                  "side, grasped and removed in turn")
+  cmd->add_option("--placements", o->placements, "Random placements of each object (default 10)")->check(IntRange(1, 10000));
+  cmd->add_option("--clutter", o->clutter, "Objects a scene, 1 to 6: grasped and removed in turn (default 1)")
       ->check(IntRange(1, 6));
-  cmd->add_option("--seed", o->seed, "Seed of the placements")->check(Seed(std::numeric_limits<std::uint32_t>::max()));
-  auto* det = cmd->add_option("--detector", o->detector,
-                              "Also grasp from the rendered image through this detector model ('default': the "
-                              "one `graspkit detect` uses without --model) and compare it with the oracle over "
-                              "the same placements");
+  cmd->add_option("--seed", o->seed, "Seed of the placements (default 1)")->check(Seed(std::numeric_limits<std::uint32_t>::max()));
+  auto* det = cmd->add_option("--detector", o->detector, "Also grasp through this model ('default': the shipped one), beside the oracle");
   det->check([](const std::string& v) { return v.empty() ? std::string("needs a model path or 'default'") : ""; });
-  cmd->add_option("--threads", o->threads, "Threads of the detector (1 to 256)")->check(Threads())->needs(det);
-  cmd->add_option("--pick", o->pick,
-                  "Which detected grasp on the object: score (the best, the paper's rule) or centroid (of those "
-                  "scoring at least half the best, the nearest to the object's centroid)")
+  cmd->add_option("--threads", o->threads, "Threads of the detector (default 2)")->check(Threads())->needs(det);
+  cmd->add_option("--pick", o->pick, "The detector's grasp on the object: score (the best) or centroid (default)")
       ->check(CLI::IsMember({"score", "centroid"}))
       ->needs(det);
   cmd->add_flag("--json", o->json, "Print JSON");

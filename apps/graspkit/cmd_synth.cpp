@@ -48,34 +48,11 @@ class SynthProgressBar {
   int last_tenth_ = -1;
 };
 
-nlohmann::json SummaryJson(const sim::SynthParams& p, const std::string& out, const sim::SynthSummary& s) {
-  nlohmann::json per_object = nlohmann::json::object();
-  for (const auto& [name, t] : s.per_object)
-    per_object[name] = {{"candidates", t.candidates}, {"positive", t.positive}};
-  return {{"out", out},
-          {"scenes", s.scenes},
-          {"first", sim::SynthSampleName(s.first_id)},
-          {"last", sim::SynthSampleName(s.last_id)},
-          {"seed", p.seed},
-          {"jobs", p.jobs},
-          {"objects", s.objects},
-          {"dropped_objects", s.dropped_objects},
-          {"positive", s.positive},
-          {"negative", s.negative},
-          {"success_rate", s.success_rate()},
-          {"left_out", {{"unreachable", s.unreachable}, {"no_depth", s.no_depth}}},
-          {"per_object", per_object},
-          {"wall_s", s.wall_s},
-          {"scenes_per_s", s.scenes_per_s()}};
-}
-
 }  // namespace
 
 void RegisterSynth(CLI::App& app) {
-  auto* cmd = app.add_subcommand("synth",
-                                 "Synthetic RGB-D scenes of the built-in objects (or of their YCB models, "
-                                 "--assets) with grasp labels verified by a simulated lift, in Cornell's "
-                                 "layout");
+  auto* cmd = app.add_subcommand(
+      "synth", "Synthetic RGB-D scenes in Cornell's layout, each grasp label checked by a simulated lift");
   struct Opts {
     std::string out, objects = "all", assets;
     int n = 0, max_objects = 3, grasps = 6, jobs = 1;
@@ -83,62 +60,34 @@ void RegisterSynth(CLI::App& app) {
     bool json = false, quiet = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--n", o->n, "Number of scenes")
-      ->required()
-      ->check(IntRange(1, sim::kSynthLastId - sim::kSynthFirstId + 1));
-  cmd->add_option(
-         "-o,--out", o->out,
-         "A new or empty folder: pcdNNNNr.png, d.tiff (metres), cpos.txt, cneg.txt, mask.png, boxes.json, "
-         "camera.json, X_BC.json per scene, from pcd2000")
-      ->required();
+  cmd->add_option("--n", o->n, "How many scenes")->required()->check(IntRange(1, sim::kSynthLastId - sim::kSynthFirstId + 1));
+  cmd->add_option("-o,--out", o->out, "A new or empty folder for them (pcd2000r.png, d.tiff, cpos.txt, ...)")->required();
   cmd->add_option("--seed", o->seed, "Seed (default 1): the same seed and options give the same bytes")
       ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
-  cmd->add_option("--objects", o->objects,
-                  "all (default; with --assets the four with YCB models), table2, paper, or NAME,NAME,...");
-  cmd->add_option("--max-objects", o->max_objects, "K: each scene holds 1..K objects (default 3)")
+  cmd->add_option("--objects", o->objects, "all (default), table2, paper, or NAME,NAME,...");
+  cmd->add_option("--max-objects", o->max_objects, "Each scene holds 1 to this many objects (default 3)")
       ->check(IntRange(1, 254));
-  cmd->add_option("--grasps-per-object", o->grasps,
-                  "At most this many grasp candidates an object are executed (default 6)")
-      ->check(IntRange(1, 50));
-  cmd->add_option("--jobs", o->jobs,
-                  "Scenes generated in parallel (threads, default 1; the output does not depend on it)")
-      ->check(Threads());
-  cmd->add_option("--assets", o->assets,
-                  "Scenes of the YCB models (banana, wrench, screwdriver, hammer) in the high-fidelity cell "
-                  "(Menagerie UR5e + Robotiq 2F-85) from this folder (shared/assets/mujoco)");
+  cmd->add_option("--grasps-per-object", o->grasps, "Grasps tried on each object (default 6)")->check(IntRange(1, 50));
+  cmd->add_option("--jobs", o->jobs, "Scenes made in parallel (default 1; the output is the same)")->check(Threads());
+  cmd->add_option("--assets", o->assets, "Use the YCB models from this folder (shared/assets/mujoco)");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   cmd->callback([o, cmd] {
     sim::SynthParams p;
+    const bool ycb = !o->assets.empty();
     try {
-      p.objects = sim::ObjectNamesFromSpec(o->objects);
+      p.objects = sim::SynthObjectsFromSpec(o->objects, ycb);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--objects: ") + e.what());
     }
-    const bool ycb = !o->assets.empty();
     int max_objects = o->max_objects;
     if (ycb) {
-      std::string with_model;
-      for (const std::string& name : sim::BuiltinObjectNames())
-        if (sim::HasHighFidelityModel(name)) with_model += (with_model.empty() ? "" : ", ") + name;
-      if (o->objects == "all") {
-        p.objects.erase(
-            std::remove_if(p.objects.begin(), p.objects.end(),
-                           [](const std::string& name) { return !sim::HasHighFidelityModel(name); }),
-            p.objects.end());
-      }
-      for (const std::string& name : p.objects) {
-        if (!sim::HasHighFidelityModel(name)) {
-          throw UsageError("--objects: " + name + " has no YCB model (with --assets: " + with_model + ")");
-        }
-      }
       std::error_code ec;
       if (!fs::is_directory(o->assets, ec)) throw DataError("--assets: no such folder: " + o->assets);
       p.scene.fidelity = sim::SceneFidelity::kHighFidelity;
       p.scene.asset_dir = o->assets;
       // Each YCB model is placed at most once a scene: the default K shrinks to the list.
-      if (cmd->count("--max-objects") == 0)
-        max_objects = std::min(max_objects, static_cast<int>(p.objects.size()));
+      if (cmd->count("--max-objects") == 0) max_objects = std::min(max_objects, static_cast<int>(p.objects.size()));
     }
     p.scenes = o->n;
     p.seed = o->seed;
@@ -146,51 +95,23 @@ void RegisterSynth(CLI::App& app) {
     p.jobs = o->jobs;
     const int fit = sim::SynthMaxObjectsThatFit(p);
     if (max_objects > fit) {
-      char clearance[32];
-      std::snprintf(clearance, sizeof clearance, "%g", 100 * p.clearance_m);
+      std::string gap;
+      Appendf(&gap, "%g", 100 * p.clearance_m);
       throw UsageError("--max-objects " + std::to_string(max_objects) + ": at most " + std::to_string(fit) +
-                       (fit == 1 ? " object" : " objects") + " of '" + o->objects + "'" +
-                       (fit == 1 ? " fits" : " fit") + " on the platform with " + clearance +
-                       " cm between them (in 9 of 10 random scenes" +
-                       (ycb ? "; each YCB model at most once a scene)" : ")"));
+                       (fit == 1 ? " object" : " objects") + " of '" + o->objects + "'" + (fit == 1 ? " fits" : " fit") +
+                       " on the platform with " + gap +
+                       " cm between them (in 9 of 10 random scenes" + (ycb ? "; each YCB model at most once a scene)" : ")"));
     }
     p.max_objects = max_objects;
     p.Validate();
-    // Nothing already there is overwritten.
-    std::error_code ec;
-    if (fs::exists(o->out, ec)) {
-      if (!fs::is_directory(o->out, ec)) throw DataError("--out " + o->out + ": exists and is not a folder");
-      long entries = 0;
-      for (auto it = fs::directory_iterator(o->out, ec); !ec && it != fs::directory_iterator();
-           it.increment(ec)) {
-        ++entries;
-      }
-      if (entries > 0) {
-        throw DataError("--out " + o->out + ": the folder is not empty (" + std::to_string(entries) +
-                        " entries); synth writes only into a new or empty folder");
-      }
-    }
     SynthProgressBar bar(o->quiet);
-    const sim::SynthSummary s = sim::RunSynth(
-        p, o->out,
-        [&bar](int done, int total, const sim::SynthSummary& so_far) { bar(done, total, so_far); });
+    const sim::SynthSummary s =
+        sim::RunSynth(p, o->out, [&bar](int done, int total, const sim::SynthSummary& so_far) { bar(done, total, so_far); });
     if (o->json) {
-      PrintJson(SummaryJson(p, o->out, s));
-      return;
+      PrintJson(sim::SynthSummaryJson(p, o->out, s));
+    } else {
+      std::printf("%s", sim::FormatSynthSummary(p, o->out, s).c_str());
     }
-    std::printf("wrote %d scenes to %s (%s..%s): %d objects", s.scenes, o->out.c_str(),
-                sim::SynthSampleName(s.first_id).c_str(), sim::SynthSampleName(s.last_id).c_str(), s.objects);
-    if (s.dropped_objects > 0) std::printf(" (%d more drawn found no free place)", s.dropped_objects);
-    std::printf("\ngrasps executed: %d lifted (positive, %.1f %%), %d not (negative)", s.positive,
-                100.0 * s.success_rate(), s.negative);
-    if (s.unreachable + s.no_depth > 0) {
-      std::printf("; left out: %d out of the arm's reach, %d without depth", s.unreachable, s.no_depth);
-    }
-    std::printf("\n");
-    for (const auto& [name, t] : s.per_object)
-      std::printf("  %-14s %4d/%-4d lifted\n", name.c_str(), t.positive, t.candidates);
-    std::printf("%.1f s, %.2f scenes/s with %d job%s\n", s.wall_s, s.scenes_per_s(), p.jobs,
-                p.jobs == 1 ? "" : "s");
   });
 }
 

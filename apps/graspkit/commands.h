@@ -111,6 +111,8 @@ sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError when --asse
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
 void RegisterSimClutter(CLI::App& sim_cmd);     // cmd_sim_clutter.cpp
 void RegisterSimCalibration(CLI::App& sim_cmd);  // cmd_sim_calibration.cpp
+// `sim calibration-study` on `app` (its `sim` made when missing): graspkit-lab's simulation studies.
+void RegisterSimStudies(CLI::App& app);  // cmd_sim_calibration.cpp
 #endif
 
 }  // namespace graspkit::cli

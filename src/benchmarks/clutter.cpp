@@ -137,6 +137,24 @@ const char* ToString(ClutterStop stop) {
   return "unknown";
 }
 
+std::vector<std::string> ParseClutterVariants(const std::string& csv) {
+  std::vector<std::string> variants;
+  std::string v;
+  for (size_t i = 0; i <= csv.size(); ++i) {
+    if (i < csv.size() && csv[i] != ',') {
+      v += csv[i];
+      continue;
+    }
+    if (v.empty() && i == csv.size()) break;
+    GRASPKIT_CHECK_ARG(v == "oracle" || v == "stage1" || v == "fused", "unknown variant '", v,
+                       "' (expected oracle, stage1 or fused)");
+    if (std::find(variants.begin(), variants.end(), v) == variants.end()) variants.push_back(v);
+    v.clear();
+  }
+  GRASPKIT_CHECK_ARG(!variants.empty(), "expected oracle, stage1 and/or fused, got \"\"");
+  return variants;
+}
+
 std::vector<std::string> ClutterObjectNames(double max_opening_m) {
   std::vector<std::string> out;
   for (const std::string& name : BuiltinObjectNames()) {

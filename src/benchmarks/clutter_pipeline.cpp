@@ -64,4 +64,20 @@ ClutterPlanner MakePipelineClutterPlanner(GraspPipeline& pipeline, bool rendered
   };
 }
 
+ClutterPlanners MakeClutterPlanners(const std::vector<std::string>& variants, const ClutterParams& params,
+                                    PipelineParams base, bool rendered_labels) {
+  ClutterPlanners out;
+  const Scene probe(params.scene);  // the cell's table height and fingertip reach
+  for (const std::string& v : variants) {
+    if (v == "oracle") {
+      out.planners[v] = MakeOracleClutterPlanner();
+      continue;
+    }
+    base.variant = ParseGraspVariant(v);
+    out.pipelines.push_back(std::make_unique<GraspPipeline>(PipelineParamsForScene(probe, params.trial, base)));
+    out.planners[v] = MakePipelineClutterPlanner(*out.pipelines.back(), rendered_labels);
+  }
+  return out;
+}
+
 }  // namespace graspkit::sim

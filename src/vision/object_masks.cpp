@@ -51,7 +51,7 @@ ObjectMasks CleanAndLabel(const cv::Mat& binary, int opening_px, int min_area_px
 
 }  // namespace internal
 
-using internal::Ellipse;
+using internal::CleanAndLabel;
 using internal::SizeText;
 
 ObjectMasks LabelComponents(const cv::Mat& binary, int opening_px, int min_area_px) {

@@ -1,12 +1,18 @@
 // graspkit demo: the whole loop on the built-in scene (simulated objects → pipeline → the best
 // grasp executed), on the user's own image, and the box demo behind --box. Runs with a tiny model
 // the suite trains for itself in a few seconds; skips without the detector or the sim layer.
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli/cli_util.h"
+#include "graspkit/core/angles.h"
+#include "graspkit/core/rotated_box.h"
 #include "test_util.h"
 
 namespace graspkit::test {
@@ -70,6 +76,64 @@ TEST_F(DemoCli, TheWholeLoopWritesItsReportAndFiles) {
   for (const nlohmann::json& f : j["files"]) EXPECT_GT(fs::file_size(f.get<std::string>()), 1000u) << f;
   EXPECT_TRUE(fs::exists(out / "grasps.png"));
   EXPECT_TRUE(fs::exists(out / "scene.png"));
+}
+
+// Issue 25 item 7: the shipped model on the demo's own table (4 objects, seed 1) finds the 4
+// objects, each with its grasp centre on its own object and its object box over no other one.
+// Checked on the label images the demo writes (the renderer's truth and the pipeline's objects),
+// not on the demo's own verdict alone.
+TEST_F(DemoCli, TheDefaultTableGivesFourObjectsEachGraspedOnItself) {
+  const fs::path out = tmp_.path() / "four";
+  const RunResult r = RunGraspkit("demo --threads 2 -o " + Quote(out.string()) + " --json");
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  if (r.code == 1 && r.err.find("no such model file") != std::string::npos) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j["object_source"], "depth");
+  ASSERT_EQ(j["scene_objects"].size(), 4u);
+  ASSERT_EQ(j["objects"].size(), 4u) << j["objects"].dump();
+  const cv::Mat scene = cv::imread((out / "scene_labels.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat objects = cv::imread((out / "objects.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(scene.type(), CV_8UC1);
+  ASSERT_EQ(objects.type(), CV_16UC1);
+  std::map<int, long> pixels;  // scene label (k + 1) -> rendered pixels
+  for (int v = 0; v < scene.rows; ++v)
+    for (int u = 0; u < scene.cols; ++u) ++pixels[scene.at<std::uint8_t>(v, u)];
+  std::set<int> owners;
+  for (const nlohmann::json& o : j["objects"]) {
+    SCOPED_TRACE(o.dump());
+    ASSERT_TRUE(o["grasp"].is_object());
+    ASSERT_TRUE(o["box"].is_object());
+    // Its own object: the scene label most of its pixels render.
+    std::map<int, long> under;
+    for (int v = 0; v < scene.rows; ++v)
+      for (int u = 0; u < scene.cols; ++u)
+        if (objects.at<std::uint16_t>(v, u) == o["label"].get<int>()) ++under[scene.at<std::uint8_t>(v, u)];
+    int own = 0;
+    for (const auto& [k, n] : under)
+      if (k > 0 && k < 255 && (own == 0 || n > under[own])) own = k;
+    ASSERT_GT(own, 0);
+    owners.insert(own);
+    const int gu = static_cast<int>(std::lround(o["grasp"]["x"].get<double>()));
+    const int gv = static_cast<int>(std::lround(o["grasp"]["y"].get<double>()));
+    EXPECT_EQ(scene.at<std::uint8_t>(gv, gu), own) << "the grasp centre is not on its own object";
+    EXPECT_TRUE(o["grasp_on_own"].get<bool>());
+    // The box covers at most 5 % of any other object.
+    const nlohmann::json& b = o["box"];
+    const RotatedBox box{b["x"].get<double>(), b["y"].get<double>(), b["w"].get<double>(), b["h"].get<double>(),
+                         DegToRad(b["theta_deg"].get<double>()), 0.0};
+    std::map<int, long> inside;
+    for (int v = 0; v < scene.rows; ++v)
+      for (int u = 0; u < scene.cols; ++u)
+        if (box.Contains(u, v)) ++inside[scene.at<std::uint8_t>(v, u)];
+    for (const auto& [k, n] : inside) {
+      if (k == 0 || k == 255 || k == own) continue;
+      EXPECT_LE(n, 0.05 * pixels[k]) << "the box covers " << n << " of scene object " << k - 1 << "'s " << pixels[k]
+                                     << " px";
+    }
+    EXPECT_TRUE(o["box_covers"].empty());
+  }
+  EXPECT_EQ(owners.size(), 4u) << "two of the pipeline's objects are the same scene object";
 }
 
 TEST_F(DemoCli, OwnImageStopsAtTheJoints) {

@@ -71,7 +71,7 @@ TEST_F(SynthCli, BadInputIsOneLineAndWritesNothing) {
   expect_error("--objects hammer --max-objects 3", 2, "--max-objects 3: at most 1 object of 'hammer' fits");
   expect_error("--max-objects 40", 2, "fit on the platform");
   expect_error("--assets /tmp --objects banana,mouse", 2,
-               "--objects: mouse has no YCB model (with --assets: screwdriver, banana,");
+               "--objects: mouse has no YCB model (those with one: screwdriver, banana,");
   expect_error("--assets /tmp --objects table2", 2, "has no YCB model");
   expect_error("--assets " + Quote(tmp.path() / "none"), 1, "--assets: no such folder");
   expect_error("--jobs 0", 2, "--jobs");

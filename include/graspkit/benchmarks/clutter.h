@@ -194,6 +194,12 @@ struct ClutterResult {
   ClutterSummary Summarize(const std::string& variant) const;
 };
 
+/// The planners `sim clutter --variants` names, comma-separated, repeats dropped: "oracle",
+/// "stage1" (the pipeline's top-ranked grasp), "fused" (the pipeline's per-object grasps).
+/// @throws std::invalid_argument for an unknown one ("unknown variant 'x' (expected oracle, stage1
+///   or fused)") or an empty list.
+std::vector<std::string> ParseClutterVariants(const std::string& csv);
+
 /// Runs every round with every planner (in the map's order of `variants`): each round starts from
 /// BuildClutterScene(params, r), so all planners see the same rounds.
 /// @pre every name of `variants` is a key of `planners`.

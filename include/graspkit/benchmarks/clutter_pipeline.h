@@ -5,7 +5,10 @@
 /// planned objects ranked by their grasp's score. Part of graspkit::benchmarks with the nets
 /// layer.
 
+#include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/benchmarks/clutter.h"
@@ -29,5 +32,16 @@ ClutterProposal ProposalFromPipeline(const PipelineResult& result, const Rendere
 /// when `last` is given, each run's whole result is stored there (for a report or a picture).
 ClutterPlanner MakePipelineClutterPlanner(GraspPipeline& pipeline, bool rendered_labels = false,
                                           std::shared_ptr<PipelineResult> last = nullptr);
+
+/// The planners of ParseClutterVariants' names: the oracle, and a pipeline per detector variant
+/// (`base` with that variant, fitted to the cell by PipelineParamsForScene), which it owns.
+struct ClutterPlanners {
+  std::map<std::string, ClutterPlanner> planners;
+  std::vector<std::unique_ptr<GraspPipeline>> pipelines;
+};
+
+/// @throws std::invalid_argument for an unknown variant; DataError for a model that does not load.
+ClutterPlanners MakeClutterPlanners(const std::vector<std::string>& variants, const ClutterParams& params,
+                                    PipelineParams base, bool rendered_labels);
 
 }  // namespace graspkit::sim

@@ -5,7 +5,10 @@
 /// it. Part of graspkit::calibration_study.
 
 #include <filesystem>
+#include <string>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "graspkit/sim/calibration_views.h"
 
@@ -23,5 +26,12 @@ namespace graspkit::sim {
 /// @throws DataError naming a file that cannot be written.
 std::vector<std::filesystem::path> WriteCalibrationViewFolder(const std::filesystem::path& dir,
                                                               const CalibrationViewSet& set);
+
+/// `graspkit sim calibration-views --json`: {"views", "draws", "robot", "board", "camera", "X_BC",
+/// "written"}.
+nlohmann::json CalibrationViewSetJson(const CalibrationViewSet& set, const std::vector<std::filesystem::path>& written);
+
+/// What `graspkit sim calibration-views` prints: the views, the board, what was written to `dir`.
+std::string FormatCalibrationViewSet(const CalibrationViewSet& set, const std::filesystem::path& dir);
 
 }  // namespace graspkit::sim

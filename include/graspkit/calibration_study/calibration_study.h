@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "graspkit/sim/calibration_views.h"
 
 namespace graspkit::sim {
@@ -48,5 +50,13 @@ using CalibrationStudyProgress = std::function<void(int done, int total)>;
 ///   RenderCalibrationViews.
 std::vector<CalibrationStudyRow> RunCalibrationStudy(const SceneParams& cell, const CalibrationStudyParams& params,
                                                      const CalibrationStudyProgress& progress = {});
+
+/// `graspkit sim calibration-study --json`'s rows: {"views", "method", "runs", "failures",
+/// "median_translation_mm", ..., "median_rms_px"} each.
+nlohmann::json CalibrationStudyJson(const std::vector<CalibrationStudyRow>& rows);
+
+/// The study as a Markdown table (docs/calibration.md's), headed by the arm and the seeds.
+std::string FormatCalibrationStudy(const std::vector<CalibrationStudyRow>& rows, const std::string& robot,
+                                   const CalibrationStudyParams& params);
 
 }  // namespace graspkit::sim

@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "graspkit/core/camera.h"
 #include "graspkit/core/grasp.h"
 #include "graspkit/sim/grasp_trial.h"
@@ -194,5 +196,19 @@ using SynthProgress = std::function<void(int done, int total, const SynthSummary
 ///   folder, or from a scene (the message names it; the scenes finished before stay written).
 SynthSummary RunSynth(const SynthParams& params, const std::filesystem::path& dir,
                       const SynthProgress& progress = {});
+
+/// The objects of `spec` (ObjectNamesFromSpec) for synth: in the high-fidelity cell only those with
+/// a YCB model, "all" meaning those.
+/// @throws std::invalid_argument for an unknown name, or one without a YCB model in the
+///   high-fidelity cell ("mouse has no YCB model (those with one: screwdriver, ...)").
+std::vector<std::string> SynthObjectsFromSpec(const std::string& spec, bool high_fidelity);
+
+/// `graspkit synth --json`: {"out", "scenes", "first", "last", "seed", "jobs", "objects",
+/// "dropped_objects", "positive", "negative", "success_rate", "left_out": {"unreachable",
+/// "no_depth"}, "per_object": {name: {"candidates", "positive"}}, "wall_s", "scenes_per_s"}.
+nlohmann::json SynthSummaryJson(const SynthParams& params, const std::filesystem::path& out, const SynthSummary& s);
+
+/// The summary `graspkit synth` prints.
+std::string FormatSynthSummary(const SynthParams& params, const std::filesystem::path& out, const SynthSummary& s);
 
 }  // namespace graspkit::sim
