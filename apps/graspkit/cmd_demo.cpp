@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/data/cornell.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 
 struct DemoOpts {
   BoxDemoOpts box_opts;
-  std::string out_dir = "demo-out", rgb, depth, camera, hand_eye, current;
+  std::string out_dir = "demo-out", rgb, depth, camera, hand_eye;
   int objects = 4, threads = 2;
   std::uint32_t seed = 1;
   bool box = false;
@@ -52,10 +53,6 @@ void RunImageDemo(const DemoOpts& o) {
   Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
   X_FT.translation().z() = o.box_opts.tool_m;
   input.robot = RobotModel::FromName(o.box_opts.robot).WithTool(X_FT);
-  if (!o.current.empty()) {
-    const std::vector<double> q = ParseNumbers(o.current, "--current", 6, "\"q1 ... q6\" (rad)");
-    input.q_current = Eigen::Map<const JointVector>(q.data());
-  }
   CheckPipelineInput(input);
   PipelineParams params;
   params.model = DemoModel(o.box_opts.model);
@@ -131,9 +128,8 @@ void RegisterDemo(CLI::App& app) {
   auto* depth = cmd->add_option("--depth", o->depth, "With --rgb: its depth, float32 TIFF in metres");
   auto* camera = cmd->add_option("--camera", o->camera, "With --rgb: the camera's intrinsics (JSON)");
   auto* hand_eye = cmd->add_option("--hand-eye", o->hand_eye, "With --rgb: the camera in the robot base (JSON)");
-  auto* current = cmd->add_option("--current", o->current, "With --rgb: the arm's joints now, \"q1 ... q6\" (rad)");
   rgb->needs(depth)->needs(camera)->needs(hand_eye);
-  for (CLI::Option* opt : {depth, camera, hand_eye, current}) opt->needs(rgb);
+  for (CLI::Option* opt : {depth, camera, hand_eye}) opt->needs(rgb);
   for (CLI::Option* opt : {rgb, objects, seed}) opt->excludes(box)->excludes(reference);
   rgb->excludes(objects)->excludes(seed);
   cmd->callback([o, out] {

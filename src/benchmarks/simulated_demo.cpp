@@ -97,6 +97,7 @@ nlohmann::json NameOrNull(const std::optional<std::string>& s) { return s ? nloh
 PipelineParams DefaultDemoPipelineParams() {
   PipelineParams p;
   p.objects = ObjectSource::kDepth;
+  p.detector.max_detections = 300;
   return p;
 }
 

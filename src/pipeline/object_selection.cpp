@@ -73,7 +73,8 @@ bool OnInstance(const cv::Mat& labels, double u, double v, int index) {
 }
 
 // The object's R-CenterNet box: the best box centred on the instance, else the one that overlaps
-// the instance's minimum-area rectangle most (IoU > 0), else none.
+// the instance's minimum-area rectangle most (IoU > 0) and is centred on no other instance (that
+// one is the other object's box), else none.
 std::optional<RotatedBox> BoxOnInstance(const std::vector<RotatedBox>& boxes, const cv::Mat& index, int i,
                                         const RotatedBox& instance_box) {
   for (const RotatedBox& b : boxes) {
@@ -82,6 +83,10 @@ std::optional<RotatedBox> BoxOnInstance(const std::vector<RotatedBox>& boxes, co
   std::optional<RotatedBox> best;
   double best_iou = 0.0;
   for (const RotatedBox& b : boxes) {
+    const long col = b.IsFinite() ? std::lround(b.x) : -1, row = b.IsFinite() ? std::lround(b.y) : -1;
+    if (col >= 0 && row >= 0 && col < index.cols && row < index.rows &&
+        index.at<std::int32_t>(static_cast<int>(row), static_cast<int>(col)) != 0)
+      continue;  // centred on another object: that one's box
     const double iou = b.IsFinite() ? RotatedIoU(AsGrasp(b), AsGrasp(instance_box)) : 0.0;
     if (iou > best_iou) {
       best_iou = iou;
