@@ -44,6 +44,7 @@ TEST(Layout, PackedLayoutsKeepTheGapAndRepeatForTheSameDraws) {
   PackParams p;
   p.area_half_m = Eigen::Vector2d(0.15, 0.12);
   p.gap_m = 0.02;
+  p.tries_per_object = 2000;  // synth's: most random poses leave the area
   auto run = [&](std::uint32_t seed) {
     std::mt19937 g(seed);
     return PackFootprints(fs, p, [&] {
