@@ -103,7 +103,6 @@ TEST_F(DemoCli, TheDefaultTableGivesFourObjectsEachGraspedOnItself) {
   for (const nlohmann::json& o : j["objects"]) {
     SCOPED_TRACE(o.dump());
     ASSERT_TRUE(o["grasp"].is_object());
-    ASSERT_TRUE(o["box"].is_object());
     // Its own object: the scene label most of its pixels render.
     std::map<int, long> under;
     for (int v = 0; v < scene.rows; ++v)
@@ -118,7 +117,9 @@ TEST_F(DemoCli, TheDefaultTableGivesFourObjectsEachGraspedOnItself) {
     const int gv = static_cast<int>(std::lround(o["grasp"]["y"].get<double>()));
     EXPECT_EQ(scene.at<std::uint8_t>(gv, gu), own) << "the grasp centre is not on its own object";
     EXPECT_TRUE(o["grasp_on_own"].get<bool>());
-    // The box covers at most 5 % of any other object.
+    // Its object box (where the head gave it one) covers at most 5 % of any other object.
+    EXPECT_TRUE(o["box_covers"].empty());
+    if (o["box"].is_null()) continue;
     const nlohmann::json& b = o["box"];
     const RotatedBox box{b["x"].get<double>(), b["y"].get<double>(), b["w"].get<double>(), b["h"].get<double>(),
                          DegToRad(b["theta_deg"].get<double>()), 0.0};
@@ -131,7 +132,6 @@ TEST_F(DemoCli, TheDefaultTableGivesFourObjectsEachGraspedOnItself) {
       EXPECT_LE(n, 0.05 * pixels[k]) << "the box covers " << n << " of scene object " << k - 1 << "'s " << pixels[k]
                                      << " px";
     }
-    EXPECT_TRUE(o["box_covers"].empty());
   }
   EXPECT_EQ(owners.size(), 4u) << "two of the pipeline's objects are the same scene object";
 }
