@@ -7,7 +7,7 @@
 /// the table is clear, after two failures in a row, when the planner finds no grasp, or at the step
 /// limit. Reported: grasp success rate, percent cleared and planning time per grasp.
 ///
-/// One step (ClutterStep) is what `graspkit demo` runs once. Part of graspkit::sim_detector; no
+/// One step (ClutterStep) is what `graspkit demo` runs once. Part of graspkit::benchmarks; no
 /// printing. The detector's planner (the whole pipeline) is in clutter_pipeline.h.
 
 #include <cstdint>
@@ -193,6 +193,12 @@ struct ClutterResult {
   double wall_time_s = 0.0;
   ClutterSummary Summarize(const std::string& variant) const;
 };
+
+/// The planners `sim clutter --variants` names, comma-separated, repeats dropped: "oracle",
+/// "stage1" (the pipeline's top-ranked grasp), "fused" (the pipeline's per-object grasps).
+/// @throws std::invalid_argument for an unknown one ("unknown variant 'x' (expected oracle, stage1
+///   or fused)") or an empty list.
+std::vector<std::string> ParseClutterVariants(const std::string& csv);
 
 /// Runs every round with every planner (in the map's order of `variants`): each round starts from
 /// BuildClutterScene(params, r), so all planners see the same rounds.

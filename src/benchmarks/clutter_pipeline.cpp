@@ -1,9 +1,9 @@
-#include "graspkit/sim_detector/clutter_pipeline.h"
+#include "graspkit/benchmarks/clutter_pipeline.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "graspkit/sim_detector/frame_image.h"
+#include "graspkit/sim_bridge/frame_image.h"
 
 namespace graspkit::sim {
 
@@ -62,6 +62,22 @@ ClutterPlanner MakePipelineClutterPlanner(GraspPipeline& pipeline, bool rendered
     if (last) *last = std::move(r);
     return p;
   };
+}
+
+ClutterPlanners MakeClutterPlanners(const std::vector<std::string>& variants, const ClutterParams& params,
+                                    PipelineParams base, bool rendered_labels) {
+  ClutterPlanners out;
+  const Scene probe(params.scene);  // the cell's table height and fingertip reach
+  for (const std::string& v : variants) {
+    if (v == "oracle") {
+      out.planners[v] = MakeOracleClutterPlanner();
+      continue;
+    }
+    base.variant = ParseGraspVariant(v);
+    out.pipelines.push_back(std::make_unique<GraspPipeline>(PipelineParamsForScene(probe, params.trial, base)));
+    out.planners[v] = MakePipelineClutterPlanner(*out.pipelines.back(), rendered_labels);
+  }
+  return out;
 }
 
 }  // namespace graspkit::sim
