@@ -92,7 +92,7 @@ void RegisterEval(CLI::App& app) {
     std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses,
         reranker, tta = "none";
     int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
-    double rerank_l2 = 1e-2, box_voting = -1.0;
+    double rerank_l2 = 1e-2;
     std::string rerank_fit_on = "train";
     bool json = false, quiet = false, rescore = false, fit_rerank = false;
     ModelFlags model;
@@ -130,7 +130,7 @@ void RegisterEval(CLI::App& app) {
       ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
   auto* score_into = cmd->add_option(
       "--score-into", o->score_into,
-      "With --folds and a lever (--variant, --tta, --zoom, --box-voting, --fit-rerank): score the finished folds of "
+      "With --folds and a lever (--variant, --tta, --zoom, --fit-rerank): score the finished folds of "
       "--work with it and write them as a work folder of their own here (pair them with `graspkit compare WORK DIR`); trains nothing");
   score_into->needs(folds);
   score_into->excludes(rescore);
@@ -160,11 +160,6 @@ void RegisterEval(CLI::App& app) {
       ->excludes(rescore);
   o->zoom.Add(cmd);
   o->zoom.zoom->excludes(rescore)->excludes(fit_rerank);
-  cmd->add_option("--box-voting", o->box_voting,
-                  "Box voting: each grasp's box becomes the score-weighted mean of the candidates of its angle class "
-                  "overlapping it at IoU >= this (0 to 1; 0: off; default: the model's, off in models/default.pt)")
-      ->check(FiniteRange(0.0, 1.0))
-      ->excludes(rescore);
   cmd->add_option("--reranker", o->reranker,
                   "Re-rank the model's top candidates with this reranker (a foldK.rerank.json that --fit-rerank wrote) "
                   "before --variant's choice")
@@ -184,12 +179,11 @@ void RegisterEval(CLI::App& app) {
     nets::InferenceOptions inference;
     inference.zoom = o->zoom.Build();
     inference.detector = Options(o->device, o->threads);
-    inference.detector.box_voting_iou = o->box_voting;
     inference.tta = nets::ParseTtaMode(o->tta);
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
-    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" && o->box_voting < 0 &&
+    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" &&
         o->zoom.mode == "none") {
-      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta, --zoom or --box-voting");
+      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta or --zoom");
     }
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
     // ignored, so they are refused.
@@ -263,7 +257,6 @@ void RegisterEval(CLI::App& app) {
       out["variant"] = o->variant;
       if (!o->reranker.empty()) out["reranker"] = o->reranker;
       if (o->tta != "none") out["tta"] = o->tta;
-      if (o->box_voting >= 0) out["box_voting_iou"] = o->box_voting;
       if (o->zoom.mode != "none") out["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       if (r.object_boxes.images > 0) out["object_boxes"] = nets::ObjectBoxJson(r);

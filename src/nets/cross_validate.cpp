@@ -110,9 +110,9 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
   GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) || static_cast<bool>(fit_choose) ||
-                         tta != TtaMode::kNone || eval.box_voting_iou >= 0 || zoom.mode != ZoomMode::kNone,
+                         tta != TtaMode::kNone || zoom.mode != ZoomMode::kNone,
                      "score_into needs something to score differently: a grasp chooser (a variant or a fitted one), "
-                     "test-time augmentation, box voting or zoom");
+                     "test-time augmentation or zoom");
   GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
   GRASPKIT_CHECK_ARG(!rescore || tta == TtaMode::kNone,
                      "rescore reproduces the stored scores: it takes no test-time augmentation (use score_into)");
@@ -121,10 +121,6 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(!fit_choose || zoom.mode == ZoomMode::kNone,
                      "a fitted chooser (reranker) is fitted without zoom: they do not combine");
   zoom.Validate();
-  GRASPKIT_CHECK_ARG(!(eval.box_voting_iou > 1) && !std::isnan(eval.box_voting_iou),
-                     "box_voting_iou must be <= 1 (< 0: the model's), got ", eval.box_voting_iou);
-  GRASPKIT_CHECK_ARG(!rescore || eval.box_voting_iou < 0,
-                     "rescore reproduces the stored scores: it takes no box-voting override (use score_into)");
   model.Validate();
   train.Validate();
 }

@@ -446,17 +446,14 @@ std::unique_ptr<GraspDetector> CreateGraspDetector(const std::filesystem::path& 
                                                    const DetectorOptions& options) {
   GRASPKIT_CHECK_ARG(options.threads >= 1, "threads: expected ≥ 1, got ", options.threads);
   GRASPKIT_CHECK_ARG(options.max_detections >= 0, "max_detections: expected ≥ 0, got ", options.max_detections);
-  GRASPKIT_CHECK_ARG(options.box_voting_iou <= 1.0, "box_voting_iou: expected ≤ 1 (< 0: the model's), got ",
-                     options.box_voting_iou);
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
   LoadedCheckpoint loaded = LoadCheckpoint(checkpoint, torch::kCPU);
   GraspRcnn model = loaded.model;
-  if (options.max_detections > 0 || options.box_voting_iou >= 0) {
+  if (options.max_detections > 0) {
     // The inference parameters are not part of the weights: rebuild with the overrides.
     ModelConfig c = model->config();
-    if (options.max_detections > 0) c.detections_per_image = options.max_detections;
-    if (options.box_voting_iou >= 0) c.head_box_voting_iou = options.box_voting_iou;
+    c.detections_per_image = options.max_detections;
     GraspRcnn m(c);
     LoadWeightsInto(m, checkpoint);
     model = m;

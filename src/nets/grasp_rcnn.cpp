@@ -453,17 +453,6 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
                                           cls.index_select(0, ok), config_.head_nms_iou, config_.detections_per_image);
     const torch::Tensor sel = ok.index_select(0, keep);
     d.boxes = cboxes.index_select(0, sel);
-    if (config_.head_box_voting_iou > 0 && sel.numel() > 0) {
-      // Box voting. A kept box is among its own voters (IoU 1, same class) when it has an area; one
-      // without an area or with no positive-scored voter keeps its box.
-      const torch::Tensor vb = cboxes.index_select(0, ok), vs = cscores.index_select(0, ok),
-                          vc = cls.index_select(0, ok), kc = cls.index_select(0, sel);
-      const torch::Tensor voters =
-          (BoxIou(d.boxes, vb) >= config_.head_box_voting_iou) & (kc.unsqueeze(1) == vc.unsqueeze(0));
-      const torch::Tensor w = voters.to(vs.scalar_type()) * vs.unsqueeze(0);
-      const torch::Tensor wsum = w.sum(1, true);
-      d.boxes = torch::where(wsum > 0, w.matmul(vb) / wsum.clamp_min(1e-12), d.boxes);
-    }
     d.scores = cscores.index_select(0, sel);
     d.bins = cls.index_select(0, sel);
     out.push_back(d);

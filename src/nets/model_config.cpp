@@ -53,7 +53,6 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
-  v("head_box_voting_iou", c.head_box_voting_iou, 0.0);
 }
 template <typename V>
 void VisitOptionalFields(TrainConfig& c, V&& v) {
@@ -164,10 +163,41 @@ nlohmann::json StructToJson(const T& c) {
   return j;
 }
 
+// Keys of levers removed after measurement (docs/experiments/not-kept.md). A file written before
+// keeps loading while such a key holds the value that meant "off"; any other value is refused,
+// naming the key, since the model would no longer run as it was measured.
+struct RetiredKey {
+  const char* key;
+  const char* lever;
+  nlohmann::json off;
+};
+template <typename T>
+std::vector<RetiredKey> RetiredKeys() {
+  return {};
+}
+template <>
+std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
+  return {
+      {"head_box_voting_iou", "box voting", 0.0},
+  };
+}
+
+template <typename T>
+void ReadRetiredKeys(config::ObjectReader& r) {
+  for (const RetiredKey& k : RetiredKeys<T>()) {
+    const nlohmann::json* j = r.Find(k.key, config::ObjectReader::kOptional);
+    if (j != nullptr && *j != k.off) {
+      throw DataError(r.Where(k.key) + " is " + config::Summarize(*j) + ", but " + k.lever +
+                      " was removed (docs/experiments/not-kept.md); only " + k.off.dump() + " (off) still loads");
+    }
+  }
+}
+
 template <typename T>
 T StructFromJson(const nlohmann::json& j, const std::string& what) {
   config::ObjectReader r(j, what);
   T c;
+  ReadRetiredKeys<T>(r);
   VisitFields(c, [&](const char* key, auto& value) { ReadField(r, key, value); });
   VisitOptionalFields(c, [&](const char* key, auto& value, auto absent) {
     value = absent;
@@ -274,7 +304,6 @@ void ModelConfig::Validate() const {
   CheckFraction(head_positive_fraction, "head_positive_fraction");
   CheckFraction(head_nms_iou, "head_nms_iou");
   CheckFraction(head_score_threshold, "head_score_threshold");
-  CheckFraction(head_box_voting_iou, "head_box_voting_iou");
   GRASPKIT_CHECK_ARG(detections_per_image >= 1, "detections_per_image: expected ≥ 1, got ", detections_per_image);
   GRASPKIT_CHECK_ARG(std::isfinite(quality_power) && quality_power >= 0.0 && quality_power <= 8.0,
                      "quality_power: expected 0..8, got ", quality_power);
@@ -390,6 +419,9 @@ void EraseAbsentDefaults(nlohmann::json& j) {
   VisitOptionalFields(c, [&](const char* key, auto&, auto absent) {
     if (j.contains(key) && j.at(key) == ValueToJson(absent)) j.erase(key);
   });
+  for (const RetiredKey& k : RetiredKeys<T>()) {
+    if (j.contains(k.key) && j.at(k.key) == k.off) j.erase(k.key);
+  }
 }
 }  // namespace
 

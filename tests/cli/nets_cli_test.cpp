@@ -249,15 +249,7 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-zoom" / "protocol.json"))["variant"],
             "stage1+zoom-pool224");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore --zoom pool"), 2, "--zoom");
-  // Box voting the same way; an IoU outside [0, 1] is refused by name.
   const std::string vote = Quote((dir_.path() / "folds-vote").string());
-  r = RunGraspkit(cmd + " --box-voting 0.3 --score-into " + vote);
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-vote" / "protocol.json"))["variant"],
-            "stage1+vote0.3");
-  ExpectOneLineError(RunGraspkit(cmd + " --rescore --box-voting 0.3"), 2, "--box-voting");
-  ExpectOneLineError(RunGraspkit(cmd + " --box-voting 1.5 --score-into " + vote), 2, "--box-voting");
-  ExpectOneLineError(RunGraspkit(cmd + " --box-voting nan --score-into " + vote), 2, "--box-voting");
   ExpectOneLineError(RunGraspkit(cmd + " --zoom none --zoom-window 160 --score-into " + vote), 2,
                      "--zoom-window 160 needs --zoom replace or pool");
   // A reranker fitted per fold on its training images, kept beside the scores; the tiny model may

@@ -49,6 +49,32 @@ TEST(ModelConfig, StrictJsonNamesTheKey) {
   EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("\"pan\""), std::string::npos);
 }
 
+// The keys of removed levers (docs/experiments/not-kept.md): a file that holds one at its "off"
+// value loads as before; any other value is refused in one line naming the key.
+TEST(ModelConfig, RetiredKeysLoadWhenOffAndNameThemselvesOtherwise) {
+  struct Retired {
+    std::string key;
+    nlohmann::json off, on;
+  };
+  const std::vector<Retired> retired = {
+      {"head_box_voting_iou", 0.0, 0.3},
+  };
+  for (const auto& [key, off, on] : retired) {
+    nlohmann::json j = ToJson(ModelConfig{});
+    EXPECT_FALSE(j.contains(key)) << key;
+    j[key] = off;
+    EXPECT_EQ(ToJson(ModelConfigFromJson(j, "checkpoint m.pt: model_config")), ToJson(ModelConfig{})) << key;
+    nlohmann::json erased = j;
+    EraseAbsentDefaultsOfModel(erased);
+    EXPECT_FALSE(erased.contains(key)) << key;
+    j[key] = on;
+    const std::string e = ErrorOf<DataError>([&] { ModelConfigFromJson(j, "checkpoint m.pt: model_config"); });
+    EXPECT_NE(e.find("checkpoint m.pt: model_config: key \"" + key + "\""), std::string::npos) << e;
+    EXPECT_NE(e.find("removed"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
 TEST(ModelConfig, ValidateNamesTheField) {
   ModelConfig c;
   c.input_width = 330;

@@ -285,11 +285,6 @@ TEST(CrossValidate, ParamsAreChecked) {
   params.work.clear();
   EXPECT_THROW(params.Validate(), std::invalid_argument);
   params.work = "w";
-  params.eval.box_voting_iou = std::nan("");
-  EXPECT_THROW(params.Validate(), std::invalid_argument);
-  params.eval.box_voting_iou = 1.5;
-  EXPECT_THROW(params.Validate(), std::invalid_argument);
-  params.eval.box_voting_iou = 0.5;
   params.Validate();
 }
 

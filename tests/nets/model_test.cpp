@@ -430,8 +430,6 @@ TEST(Checkpoint, SaveRemovesTemporariesOfKilledWriters) {
   EXPECT_EQ(files, 1);
 }
 
-// Box voting moves the boxes only: the same grasps, scores and angles in the same order. At IoU 1 a
-// box votes with its exact copies alone, which leaves it where it was.
 // An untrained tiny detector (seed 2) that keeps every candidate, saved as DIR/m.pt.
 void SaveUntrainedDetector(const std::filesystem::path& dir) {
   torch::manual_seed(2);
@@ -439,44 +437,6 @@ void SaveUntrainedDetector(const std::filesystem::path& dir) {
   c.head_score_threshold = 0.0;
   GraspRcnn model(c);
   SaveCheckpoint(dir / "m.pt", model);
-}
-
-TEST(GraspDetector, BoxVotingMovesBoxesNotScores) {
-  test::TempDir dir;
-  SaveUntrainedDetector(dir.path());
-  cv::Mat image(480, 640, CV_8UC3);
-  cv::randu(image, 0, 255);
-  auto detect = [&](double voting) {
-    DetectorOptions options;
-    options.threads = 1;
-    options.box_voting_iou = voting;
-    return CreateGraspDetector(dir.path() / "m.pt", options)->Detect(image);
-  };
-  const std::vector<Grasp> off = detect(-1), none = detect(0), exact = detect(1.0), voted = detect(0.3);
-  ASSERT_FALSE(off.empty());
-  ASSERT_EQ(voted.size(), off.size());
-  ASSERT_EQ(exact.size(), off.size());
-  ASSERT_EQ(none.size(), off.size());
-  int moved = 0;
-  for (size_t i = 0; i < off.size(); ++i) {
-    EXPECT_EQ(none[i].x, off[i].x);
-    EXPECT_NEAR(exact[i].x, off[i].x, 1e-3);
-    EXPECT_NEAR(exact[i].w, off[i].w, 1e-3);
-    EXPECT_NEAR(voted[i].score, off[i].score, 1e-6);
-    EXPECT_NEAR(voted[i].theta, off[i].theta, 1e-9);
-    EXPECT_TRUE(voted[i].IsFinite());
-    if (std::abs(voted[i].x - off[i].x) + std::abs(voted[i].w - off[i].w) + std::abs(voted[i].h - off[i].h) > 1e-3) {
-      ++moved;
-    }
-  }
-  EXPECT_GT(moved, 0);
-  DetectorOptions bad;
-  bad.box_voting_iou = 1.5;
-  const std::string e = ErrorOf<std::invalid_argument>([&] { CreateGraspDetector(dir.path() / "m.pt", bad); });
-  EXPECT_NE(e.find("box_voting_iou"), std::string::npos) << e;
-  ModelConfig wrong = TinyConfig();
-  wrong.head_box_voting_iou = -0.5;
-  EXPECT_THROW(wrong.Validate(), std::invalid_argument);
 }
 
 TEST(GraspDetector, ReturnsRankedGraspsInOriginalPixels) {

@@ -68,8 +68,6 @@ struct DetectorOptions {
   std::string device = "cpu";  ///< "cpu", "cuda" or "cuda:N".
   int threads = 2;             ///< Intra-op threads (process-wide setting). @pre ≥ 1.
   int max_detections = 0;      ///< Overrides the model's detections_per_image when > 0.
-  /// Overrides the model's head_box_voting_iou (box voting; 0: off) when ≥ 0. @pre ≤ 1.
-  double box_voting_iou = -1.0;
 };
 
 /// The Faster R-CNN grasp detector loaded from a checkpoint written by `TrainDetector`.

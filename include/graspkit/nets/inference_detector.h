@@ -27,8 +27,8 @@ std::unique_ptr<GraspDetector> CreateInferenceDetector(const std::filesystem::pa
                                                        const InferenceOptions& options);
 
 /// The name a scored result records for the grasp `chooser` ("" = the top-1) under `options`: the
-/// chooser's name (or "stage1" once any lever is added), then "+tta-MODE", "+zoom-MODEWINDOW" and
-/// "+voteIOU" (%g) for each lever in use. Two results with different names were scored differently.
+/// chooser's name (or "stage1" once any lever is added), then "+tta-MODE" and "+zoom-MODEWINDOW"
+/// for each lever in use. Two results with different names were scored differently.
 std::string ScoredVariantName(const std::string& chooser, const InferenceOptions& options);
 
 }  // namespace graspkit::nets

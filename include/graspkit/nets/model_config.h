@@ -92,10 +92,6 @@ struct ModelConfig {
   double head_score_threshold = 0.01;
   double quality_power = 1.0;      ///< With head_quality: the exponent of the quality in the score. @pre in [0, 8].
   int detections_per_image = 50;
-  /// Box voting (Gidaris & Komodakis 2015): each final grasp's box becomes the score-weighted mean
-  /// of every candidate of its angle class that overlaps it at IoU ≥ this, before NMS dropped them.
-  /// 0: off (each grasp keeps its own box). @pre in [0, 1]. Absent in older checkpoints: 0.
-  double head_box_voting_iou = 0.0;
 
   // --- stage-2 inference (no effect on the weights; absent in older checkpoints: these defaults)
   double segmentation_threshold = 0.5;  ///< A pixel is object above this probability. @pre in (0, 1).
