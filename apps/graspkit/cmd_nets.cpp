@@ -58,8 +58,6 @@ void ModelFlags::Add(CLI::App* cmd) {
       cmd->add_option("--channels", overrides.pyramid_channels, "Pyramid channels")->check(PositiveInt()),
       cmd->add_option("--head-hidden", overrides.head_hidden, "Grasp head width")->check(PositiveInt()),
       cmd->add_option("--input", overrides.input, "Network canvas WIDTHxHEIGHT (images are letterboxed into it)"),
-      cmd->add_option("--head-quality", overrides.head_quality,
-                      "IoU-aware ranking: the head also predicts its box's overlap (true/false)"),
       cmd->add_option("--seg-channels", overrides.segmentation_channels,
                       "Channels of the ASPP segmentation branch (stage 2; 0: none)")
           ->check(IntRange(0, 1024)),

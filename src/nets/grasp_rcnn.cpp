@@ -198,7 +198,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
 
 // ---------------------------------------------------------------- grasp head
 
-GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins, bool quality) {
+GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins) {
   fc1_ = register_module("fc1", FastConv2d(channels, hidden, roi_size));
   fc2_ = register_module("fc2", FastConv2d(hidden, hidden, 1));
   cls_ = register_module("cls", FastConv2d(hidden, angle_bins + 1, 1));
@@ -208,19 +208,12 @@ GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden,
   nn::init::zeros_(cls_->bias);
   nn::init::normal_(reg_->weight, 0.0, 0.001);
   nn::init::zeros_(reg_->bias);
-  if (quality) {
-    quality_ = register_module("quality", FastConv2d(hidden, 1, 1));
-    nn::init::normal_(quality_->weight, 0.0, 0.01);
-    nn::init::zeros_(quality_->bias);
-  }
 }
 
-std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> GraspHeadImpl::forward(const torch::Tensor& pooled) {
+std::pair<torch::Tensor, torch::Tensor> GraspHeadImpl::forward(const torch::Tensor& pooled) {
   torch::Tensor x = torch::relu(fc1_(pooled));  // K×hidden×1×1
   x = torch::relu(fc2_(x));
-  torch::Tensor quality;
-  if (!quality_.is_empty()) quality = quality_(x).flatten();
-  return {cls_(x).flatten(1), reg_(x).flatten(1), quality};
+  return {cls_(x).flatten(1), reg_(x).flatten(1)};
 }
 
 // ---------------------------------------------------------------- the detector
@@ -270,7 +263,7 @@ GraspRcnnImpl::GraspRcnnImpl(const ModelConfig& config) : config_(config) {
   pyramid_ = register_module("pyramid", FeaturePyramid(p));
   rpn_ = register_module("rpn", RegionProposalNetwork(config, config.pyramid_channels));
   head_ = register_module("head", GraspHead(config.pyramid_channels, config.roi_size, config.head_hidden,
-                                            config.angle_bins, config.head_quality));
+                                            config.angle_bins));
   if (config.segmentation_channels > 0) {
     segmentation_ = register_module("segmentation", SegmentationHead(config.pyramid_channels, config.segmentation_channels));
   }
@@ -319,7 +312,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   RpnOutput rpn = rpn_(f.maps, images.size(2), images.size(3), &targets);
 
   // Sample proposals (+ the ground-truth boxes themselves) for the head.
-  std::vector<torch::Tensor> boxes, labels, box_targets, matched_boxes;
+  std::vector<torch::Tensor> boxes, labels, box_targets;
   {
     torch::NoGradGuard no_grad;
     for (size_t b = 0; b < targets.size(); ++b) {
@@ -331,20 +324,17 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
       boxes.push_back(candidates.index_select(0, idx));
       torch::Tensor lab = torch::zeros({idx.numel()}, torch::TensorOptions().dtype(torch::kInt64).device(images.device()));
       torch::Tensor reg = torch::zeros({idx.numel(), 4}, images.options());
-      torch::Tensor matched = torch::zeros({idx.numel(), 4}, images.options());
       if (pos.numel() > 0) {
         const torch::Tensor gt = matches.index_select(0, pos);
         lab.narrow(0, 0, pos.numel()).copy_(t.labels.index_select(0, gt));
         reg.narrow(0, 0, pos.numel())
             .copy_(EncodeBoxes(candidates.index_select(0, pos), t.boxes.index_select(0, gt), kHeadWeights));
-        matched.narrow(0, 0, pos.numel()).copy_(t.boxes.index_select(0, gt));
       }
       labels.push_back(lab);
       box_targets.push_back(reg);
-      matched_boxes.push_back(matched);
     }
   }
-  const auto [logits, deltas, quality] = head_(Pool(f, boxes));
+  const auto [logits, deltas] = head_(Pool(f, boxes));
   const torch::Tensor label = torch::cat(labels), target = torch::cat(box_targets);
   const torch::Tensor pos = torch::nonzero(label > 0).flatten();
   GraspLosses losses;
@@ -354,19 +344,6 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   const double count = std::max<int64_t>(1, label.numel());
   losses.head_box = pos.numel() == 0 ? deltas.sum() * 0.0
                                      : SmoothL1Sum(deltas.index_select(0, pos), target.index_select(0, pos)) / count;
-  losses.head_quality = torch::zeros({}, images.options());
-  if (quality.defined() && label.numel() > 0) {
-    // The target: the overlap of the refined box (not a gradient path) with the matched ground
-    // truth, 0 for background; what the score should rank by.
-    torch::Tensor iou = torch::zeros({label.numel()}, images.options());
-    if (pos.numel() > 0) {
-      torch::NoGradGuard no_grad;
-      const torch::Tensor refined =
-          DecodeBoxes(torch::cat(boxes).index_select(0, pos), deltas.detach().index_select(0, pos), kHeadWeights);
-      iou.index_copy_(0, pos, PairedBoxIou(refined, torch::cat(matched_boxes).index_select(0, pos)));
-    }
-    losses.head_quality = F::binary_cross_entropy_with_logits(quality, iou);
-  }
   losses.segmentation = torch::zeros({}, images.options());
   losses.center = torch::zeros({}, images.options());
   std::vector<int64_t> with_mask;
@@ -422,12 +399,8 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
     const int64_t k = p.size(0), target = config_.rpn_post_nms_test;
     padded.push_back(k > 0 && k < target ? torch::cat({p, p.narrow(0, k - 1, 1).expand({target - k, 4})}) : p);
   }
-  const auto [logits, deltas, quality] = head_(Pool(f, padded));
+  const auto [logits, deltas] = head_(Pool(f, padded));
   const torch::Tensor prob = torch::softmax(logits, 1);
-  // IoU-aware ranking: candidates pass the threshold on p(bin), and rank by p(bin) × quality^power.
-  const torch::Tensor rank = quality.defined()
-                                 ? prob * torch::sigmoid(quality).pow(config_.quality_power).unsqueeze(1)
-                                 : prob;
   std::vector<RawDetections> out;
   int64_t start = 0;
   const int64_t bins = config_.angle_bins;
@@ -436,7 +409,6 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
     const int64_t k = proposals.size(0);
     RawDetections d;
     const torch::Tensor p = prob.narrow(0, start, k).narrow(1, 1, bins);  // K×bins, background dropped
-    const torch::Tensor r = rank.narrow(0, start, k).narrow(1, 1, bins);
     torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, deltas.narrow(0, start, k), kHeadWeights),
                                   static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
     start += padded[b].size(0);
@@ -445,7 +417,7 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
     const torch::Tensor cand = torch::nonzero(flat > config_.head_score_threshold).flatten();
     const torch::Tensor prop = torch::div(cand, bins, "floor");
     const torch::Tensor cls = cand - prop * bins;
-    torch::Tensor cboxes = box.index_select(0, prop), cscores = r.reshape({-1}).index_select(0, cand);
+    torch::Tensor cboxes = box.index_select(0, prop), cscores = flat.index_select(0, cand);
     const torch::Tensor wide = ((cboxes.select(1, 2) - cboxes.select(1, 0)) >= config_.min_box_size) &
                                ((cboxes.select(1, 3) - cboxes.select(1, 1)) >= config_.min_box_size);
     const torch::Tensor ok = torch::nonzero(wide).flatten();

@@ -33,20 +33,18 @@ struct PyramidFeatures {
 /// the stage-2 heads' two (zero without heads or masks).
 struct GraspLosses {
   torch::Tensor rpn_objectness, rpn_box, head_class, head_box;
-  torch::Tensor head_quality;  ///< BCE of the box-quality logit (0 without ModelConfig::head_quality).
   torch::Tensor segmentation, center;
   /// The weighted sum that training minimises.
   torch::Tensor Total(double segmentation_weight = 1.0, double center_weight = 1.0) const {
-    torch::Tensor t = rpn_objectness + rpn_box + head_class + head_box + segmentation_weight * segmentation +
-                      center_weight * center;
-    return head_quality.defined() ? t + head_quality : t;
+    return rpn_objectness + rpn_box + head_class + head_box + segmentation_weight * segmentation +
+           center_weight * center;
   }
 };
 
 /// Detections of one image on the canvas, ranked by score.
 struct RawDetections {
   torch::Tensor boxes;   ///< D×4 (x1, y1, x2, y2), canvas px; the unrotated grasp rectangle.
-  torch::Tensor scores;  ///< D, probability of the angle class (× quality^power with ModelConfig::head_quality).
+  torch::Tensor scores;  ///< D, probability of the angle class.
   torch::Tensor bins;    ///< D int64, angle bin in [0, angle_bins).
   /// The segmentation branch's logits on the canvas, H×W (undefined without the branch).
   torch::Tensor object_logits;

@@ -39,7 +39,6 @@ void VisitStage2Architecture(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels);
   v("center_channels", c.center_channels);
   v("center_backbone_channels", c.center_backbone_channels);
-  v("head_quality", c.head_quality);
 }
 
 // Optional keys: absent means the value given here (not the struct's default).
@@ -48,8 +47,6 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels, 0);
   v("center_channels", c.center_channels, 0);
   v("center_backbone_channels", c.center_backbone_channels, 0);
-  v("head_quality", c.head_quality, false);
-  v("quality_power", c.quality_power, 1.0);
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
@@ -179,6 +176,8 @@ template <>
 std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
   return {
       {"head_box_voting_iou", "box voting", 0.0},
+      {"head_quality", "IoU-aware ranking (the grasp head's quality logit)", false},
+      {"quality_power", "IoU-aware ranking", 1.0},
   };
 }
 
@@ -305,8 +304,6 @@ void ModelConfig::Validate() const {
   CheckFraction(head_nms_iou, "head_nms_iou");
   CheckFraction(head_score_threshold, "head_score_threshold");
   GRASPKIT_CHECK_ARG(detections_per_image >= 1, "detections_per_image: expected ≥ 1, got ", detections_per_image);
-  GRASPKIT_CHECK_ARG(std::isfinite(quality_power) && quality_power >= 0.0 && quality_power <= 8.0,
-                     "quality_power: expected 0..8, got ", quality_power);
   GRASPKIT_CHECK_ARG(segmentation_channels == 0 || (segmentation_channels >= 4 && segmentation_channels <= 1024),
                      "segmentation_channels: expected 0 or 4..1024, got ", segmentation_channels);
   GRASPKIT_CHECK_ARG(center_channels == 0 || (center_channels >= 4 && center_channels <= 1024),
@@ -463,7 +460,6 @@ ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
   }
   if (o.head_hidden) c.head_hidden = *o.head_hidden;
   if (o.segmentation_channels) c.segmentation_channels = *o.segmentation_channels;
-  if (o.head_quality) c.head_quality = *o.head_quality;
   if (o.center_channels) c.center_channels = *o.center_channels;
   if (o.center_backbone_channels) c.center_backbone_channels = *o.center_backbone_channels;
   if (o.input) {

@@ -78,7 +78,6 @@ LossValues Values(const GraspLosses& l, const TrainConfig& c) {
   v.head_box = l.head_box.item<double>();
   v.segmentation = l.segmentation.item<double>();
   v.center = l.center.item<double>();
-  v.head_quality = l.head_quality.defined() ? l.head_quality.item<double>() : 0.0;
   v.total = l.Total(c.segmentation_weight, c.center_weight).item<double>();
   return v;
 }
@@ -106,7 +105,6 @@ void Accumulate(LossValues& sum, const LossValues& v) {
   sum.head_box += v.head_box;
   sum.segmentation += v.segmentation;
   sum.center += v.center;
-  sum.head_quality += v.head_quality;
 }
 
 LossValues Scaled(LossValues v, double s) {
@@ -117,7 +115,6 @@ LossValues Scaled(LossValues v, double s) {
   v.head_box *= s;
   v.segmentation *= s;
   v.center *= s;
-  v.head_quality *= s;
   return v;
 }
 

@@ -58,6 +58,8 @@ TEST(ModelConfig, RetiredKeysLoadWhenOffAndNameThemselvesOtherwise) {
   };
   const std::vector<Retired> retired = {
       {"head_box_voting_iou", 0.0, 0.3},
+      {"head_quality", false, true},
+      {"quality_power", 1.0, 2.0},
   };
   for (const auto& [key, off, on] : retired) {
     nlohmann::json j = ToJson(ModelConfig{});

@@ -241,41 +241,6 @@ TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   EXPECT_THROW(TrainDetector(m, t, {}, {}, run), std::invalid_argument);
 }
 
-// IoU-aware ranking (ModelConfig::head_quality): the quality logit trains (its loss is in the
-// total and falls), the checkpoint records the head, and scores stay probabilities.
-TEST(Train, QualityHeadTrainsAndScoresStayProbabilities) {
-  test::TempDir dir;
-  const std::vector<LabeledImage> images = BarImages();
-  ModelConfig m = OverfitModel();
-  m.head_quality = true;
-  TrainConfig t = OverfitTraining();
-  t.epochs = 30;
-  Recorder rec;
-  const TrainRun run{dir.path() / "q.pt", false};
-  const TrainResult r = TrainDetector(m, t, images, {}, run, &rec);
-  ASSERT_TRUE(r.finished);
-  ASSERT_FALSE(r.history.empty());
-  EXPECT_GT(r.history.front().loss.head_quality, 0.0);
-  EXPECT_LT(r.history.back().loss.head_quality, r.history.front().loss.head_quality);
-  LoadedCheckpoint c = LoadCheckpoint(run.checkpoint);
-  EXPECT_TRUE(c.model->config().head_quality);
-  const std::vector<Grasp> grasps = DetectWithModel(c.model, images[0].bgr, torch::kCPU);
-  ASSERT_FALSE(grasps.empty());
-  for (const Grasp& g : grasps) {
-    EXPECT_GE(g.score, 0.0);
-    EXPECT_LE(g.score, 1.0);
-  }
-  // A configuration written before the key existed reads as no quality head.
-  nlohmann::json j = ToJson(ModelConfig{});
-  j.erase("head_quality");
-  j.erase("quality_power");
-  EXPECT_FALSE(ModelConfigFromJson(j).head_quality);
-  nlohmann::json with = ToJson(m);
-  EraseAbsentDefaultsOfModel(with);
-  EXPECT_TRUE(with.contains("head_quality"));
-  EXPECT_FALSE(with.contains("quality_power"));  // 1.0 is what its absence means
-}
-
 // Fine-tuning (TrainConfig::init_weights): the run starts from another run's weights with a fresh
 // schedule; a missing file or another architecture is refused before any step.
 TEST(Train, InitWeightsStartFromAnotherRunAndRejectAnotherArchitecture) {

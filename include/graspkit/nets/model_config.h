@@ -64,11 +64,6 @@ struct ModelConfig {
   /// normalised image (stage2_heads.h, CenterBackbone). Absent in older checkpoints: 0.
   /// @pre 0 or in [8, 1024]; > 0 needs center_channels > 0.
   int center_backbone_channels = 0;
-  /// IoU-aware ranking (issue 16): the grasp head also predicts, per proposal, the overlap of its
-  /// refined box with the ground truth it matches (a sigmoid trained by BCE against that IoU, 0
-  /// for background), and a grasp's score becomes p(bin) × quality^quality_power. Absent in older
-  /// checkpoints: false.
-  bool head_quality = false;
   std::vector<double> pixel_mean{0.485, 0.456, 0.406};  ///< RGB mean of [0,1] pixels. @pre 3 values.
   std::vector<double> pixel_std{0.229, 0.224, 0.225};   ///< RGB std. @pre 3 values > 0.
 
@@ -90,7 +85,6 @@ struct ModelConfig {
   double head_positive_fraction = 0.5;  ///< 0.5 learnt the angles faster than 0.25 (docs/detector.md).
   double head_nms_iou = 0.3;       ///< Per-angle-class NMS of the final grasps.
   double head_score_threshold = 0.01;
-  double quality_power = 1.0;      ///< With head_quality: the exponent of the quality in the score. @pre in [0, 8].
   int detections_per_image = 50;
 
   // --- stage-2 inference (no effect on the weights; absent in older checkpoints: these defaults)
@@ -121,7 +115,6 @@ struct ModelOverrides {
   std::optional<int> head_hidden;        ///< Grasp head width.
   std::optional<std::string> input;      ///< Network canvas "WIDTHxHEIGHT", pixels.
   std::optional<int> segmentation_channels;  ///< 0 removes the segmentation branch.
-  std::optional<bool> head_quality;           ///< IoU-aware ranking.
   std::optional<int> center_channels;        ///< 0 removes the R-CenterNet head.
   std::optional<int> center_backbone_channels;  ///< > 0: the R-CenterNet head's own backbone.
 };
