@@ -123,7 +123,6 @@ if(GRASPKIT_HAS_NETS)
     nets/model_config.cpp
     nets/model_lookup.cpp
     nets/ops.cpp
-    nets/rerank.cpp
     nets/test_time_augmentation.cpp
     nets/torch_state_dict.cpp
     nets/torchvision_resnet.cpp

@@ -119,7 +119,6 @@ if(GRASPKIT_HAS_NETS)
       nets/miss_detail_test.cpp
       nets/model_test.cpp
       nets/ops_test.cpp
-      nets/rerank_test.cpp
       nets/shipped_model_test.cpp
       nets/test_time_augmentation_test.cpp
       nets/torchvision_weights_test.cpp

@@ -25,7 +25,6 @@
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/miss_table.h"
 #include "graspkit/nets/model_lookup.h"
-#include "graspkit/nets/rerank.h"
 #include "graspkit/nets/inference_detector.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "nets_flags.h"
@@ -66,8 +65,6 @@ void WriteMisses(const std::filesystem::path& dir, int count, const FoldImages& 
   if (!sheet.empty()) WriteImageAtomic(dir / "misses.png", sheet);
 }
 
-// The name a fold run's scored grasp goes by, before a lever is appended: the variant, or the top-1.
-std::string VariantOrTop1(const std::string& variant) { return variant.empty() ? "stage1" : variant; }
 
 
 void PrintTopK(const nlohmann::json& top_k) {
@@ -90,11 +87,9 @@ void RegisterEval(CLI::App& app) {
   struct Opts {
     std::vector<std::string> data, train_extra;
     std::string model_path, split = "image", work, device = "cpu", per_image, variant = "fused", score_into, misses,
-        reranker, tta = "none";
-    int folds = 0, threads = 2, misses_count = 24, rerank_candidates = 10;
-    double rerank_l2 = 1e-2;
-    std::string rerank_fit_on = "train";
-    bool json = false, quiet = false, rescore = false, fit_rerank = false;
+        tta = "none";
+    int folds = 0, threads = 2, misses_count = 24;
+    bool json = false, quiet = false, rescore = false;
     ModelFlags model;
     TrainFlags train;
     ZoomFlags zoom;
@@ -130,28 +125,10 @@ void RegisterEval(CLI::App& app) {
       ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
   auto* score_into = cmd->add_option(
       "--score-into", o->score_into,
-      "With --folds and a lever (--variant, --tta, --zoom, --fit-rerank): score the finished folds of "
+      "With --folds and a lever (--variant, --tta, --zoom): score the finished folds of "
       "--work with it and write them as a work folder of their own here (pair them with `graspkit compare WORK DIR`); trains nothing");
   score_into->needs(folds);
   score_into->excludes(rescore);
-  auto* fit_rerank = cmd->add_flag(
-      "--fit-rerank", o->fit_rerank,
-      "With --folds: fit a reranker of each fold's top candidates on that fold's training images (its model's "
-      "detections there), keep it as foldK.rerank.json and score the re-ranked grasps (then --variant's choice)");
-  fit_rerank->needs(folds);
-  fit_rerank->excludes(rescore);
-  cmd->add_option("--rerank-candidates", o->rerank_candidates, "With --fit-rerank: candidates re-ranked per image (2 to 100)")
-      ->check(IntRange(2, 100))
-      ->needs(fit_rerank);
-  cmd->add_option("--rerank-l2", o->rerank_l2, "With --fit-rerank: weight decay of the reranker (>= 0)")
-      ->check(CLI::NonNegativeNumber)
-      ->needs(fit_rerank);
-  cmd->add_option("--rerank-fit-on", o->rerank_fit_on,
-                  "With --fit-rerank: the candidates it is fitted on: train (the fold's model on its own training "
-                  "images) or other-folds (each other finished fold's model on its held-out images: out-of-fold "
-                  "candidates, as a new image gets)")
-      ->check(CLI::IsMember({"train", "other-folds"}))
-      ->needs(fit_rerank);
   cmd->add_option("--tta", o->tta,
                   "Test-time augmentation: none, flip (+ the left-right mirror), flips (+ all three mirrors) or dihedral "
                   "(+ the transposed image and its mirrors: 8 views, for square images; others get flips); the "
@@ -159,12 +136,7 @@ void RegisterEval(CLI::App& app) {
       ->check(CLI::IsMember({"none", "flip", "flips", "dihedral"}))
       ->excludes(rescore);
   o->zoom.Add(cmd);
-  o->zoom.zoom->excludes(rescore)->excludes(fit_rerank);
-  cmd->add_option("--reranker", o->reranker,
-                  "Re-rank the model's top candidates with this reranker (a foldK.rerank.json that --fit-rerank wrote) "
-                  "before --variant's choice")
-      ->excludes(folds)
-      ->excludes(o->zoom.zoom);  // fitted on one-pass candidates
+  o->zoom.zoom->excludes(rescore);
   cmd->add_option("--misses", o->misses,
                   "Write misses.csv (each image's miss class at J > 0.25, top-1 and ground truth, top-k IoU) and "
                   "misses.png (a contact sheet of the worst misses) into this folder; with --folds from the fold "
@@ -181,9 +153,9 @@ void RegisterEval(CLI::App& app) {
     inference.detector = Options(o->device, o->threads);
     inference.tta = nets::ParseTtaMode(o->tta);
     if (o->rescore && o->folds == 0) throw UsageError(rescore->get_name() + " needs --folds");
-    if (!o->score_into.empty() && variant->count() == 0 && !o->fit_rerank && o->tta == "none" &&
+    if (!o->score_into.empty() && variant->count() == 0 && o->tta == "none" &&
         o->zoom.mode == "none") {
-      throw UsageError(score_into->get_name() + " needs --variant, --fit-rerank, --tta or --zoom");
+      throw UsageError(score_into->get_name() + " needs --variant, --tta or --zoom");
     }
     // Without --folds a checkpoint is scored as it is: architecture and training flags would be
     // ignored, so they are refused.
@@ -201,9 +173,6 @@ void RegisterEval(CLI::App& app) {
     // --rescore only reads a finished work folder: CrossValidate refuses one without protocol.json.
     if (o->folds != 0 && !o->work.empty() && !o->rescore && o->score_into.empty()) PrepareOutputFolder("--work", o->work);
     if (!o->score_into.empty()) PrepareOutputFolder("--score-into", o->score_into);
-    // A reranker file is read before the images load: a bad one costs nothing.
-    std::optional<nets::Reranker> reranker;
-    if (!o->reranker.empty()) reranker = nets::ReadReranker(o->reranker);
     // Evaluating one model streams the pixels (memory bounded by one image); folds train on them.
     std::vector<LabeledImage> images = nets::LoadCornellImages(
         o->data, LoadedPrinter(o->quiet), o->folds == 0 ? nets::ImagePixels::kStreamed : nets::ImagePixels::kDecoded);
@@ -250,12 +219,10 @@ void RegisterEval(CLI::App& app) {
           [&](int done, int total) {
             if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  %d/%d", done, total);
           },
-          reranker ? nets::WithReranker(*reranker, MakeGraspChooser(selection, detector->config()))
-                   : MakeGraspChooser(selection, detector->config()));
+          MakeGraspChooser(selection, detector->config()));
       if (!o->quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
       out = nets::EvaluationSummaryJson(r, path);
       out["variant"] = o->variant;
-      if (!o->reranker.empty()) out["reranker"] = o->reranker;
       if (o->tta != "none") out["tta"] = o->tta;
       if (o->zoom.mode != "none") out["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
@@ -282,29 +249,6 @@ void RegisterEval(CLI::App& app) {
         selection.variant = ParseGraspVariant(o->variant);
         params.choose = MakeGraspChooser(selection, params.model);
         params.variant = o->variant;
-      }
-      if (o->fit_rerank) {
-        nets::RerankFitParams fit;
-        fit.candidates = o->rerank_candidates;
-        fit.l2 = o->rerank_l2;
-        const bool quiet = o->quiet;
-        const nets::RerankFitSource source =
-            o->rerank_fit_on == "other-folds" ? nets::RerankFitSource::kOtherFolds : nets::RerankFitSource::kTrain;
-        params.fit_choose = [fit, source, base = params.choose, quiet, inference](const nets::FoldFit& f) {
-          nets::Reranker reranker = nets::FitFoldReranker(f, fit, source, inference, [quiet](int done, int total) {
-            if (!quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\r  reranker: %d/%d", done, total);
-          });
-          if (!quiet) {
-            std::fprintf(stderr, "\rfold %d: reranker fitted on %d %s images: top-1 among its %d candidates %.3f -> %.3f\n",
-                         f.fold, reranker.fit.at("fit_images").get<int>(),
-                         source == nets::RerankFitSource::kOtherFolds ? "other folds' held-out" : "training",
-                         fit.candidates, reranker.fit.at("top1_before").get<double>(),
-                         reranker.fit.at("top1_after").get<double>());
-          }
-          return nets::WithReranker(std::move(reranker), base);
-        };
-        params.variant = VariantOrTop1(params.variant) + "+rerank" + std::to_string(fit.candidates) +
-                         (source == nets::RerankFitSource::kOtherFolds ? "-oof" : "");
       }
       params.score_into = o->score_into;
       FoldProgress progress(o->quiet);

@@ -109,17 +109,15 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(folds >= 2 && folds <= 20, "folds must be in [2, 20], got ", folds);
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
-  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) || static_cast<bool>(fit_choose) ||
+  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) ||
                          tta != TtaMode::kNone || zoom.mode != ZoomMode::kNone,
-                     "score_into needs something to score differently: a grasp chooser (a variant or a fitted one), "
+                     "score_into needs something to score differently: a grasp chooser (a variant), "
                      "test-time augmentation or zoom");
   GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
   GRASPKIT_CHECK_ARG(!rescore || tta == TtaMode::kNone,
                      "rescore reproduces the stored scores: it takes no test-time augmentation (use score_into)");
   GRASPKIT_CHECK_ARG(!rescore || zoom.mode == ZoomMode::kNone,
                      "rescore reproduces the stored scores: it takes no zoom (use score_into)");
-  GRASPKIT_CHECK_ARG(!fit_choose || zoom.mode == ZoomMode::kNone,
-                     "a fitted chooser (reranker) is fitted without zoom: they do not combine");
   zoom.Validate();
   model.Validate();
   train.Validate();
@@ -206,23 +204,6 @@ void Pool(CrossValidationResult& out, std::map<std::string, double>& correct, do
   ++out.folds_completed;
 }
 
-// The FoldFit of fold f: its model, training images, and the other finished folds of `work`.
-FoldFit MakeFoldFit(GraspDetector& detector, const std::vector<LabeledImage>& images, const std::vector<Fold>& folds,
-                    int f, const fs::path& work, const fs::path& dir) {
-  FoldFit fit;
-  fit.detector = &detector;
-  fit.train = SubsetImages(images, folds[f].train);
-  fit.fold = f;
-  fit.dir = dir;
-  std::error_code ec;
-  for (int g = 0; g < static_cast<int>(folds.size()); ++g) {
-    const fs::path ckpt = FoldCheckpointPath(work, g);
-    if (g == f || !FoldResultExists(FoldResultPath(work, g)) || !fs::is_regular_file(ckpt, ec)) continue;
-    fit.other_folds.emplace_back(ckpt, SubsetImages(images, folds[g].test));
-  }
-  return fit;
-}
-
 CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
                                 CrossValidationObserver* observer) {
   const fs::path& work = params.work;
@@ -263,9 +244,7 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
     }
     if (observer) observer->OnFoldRescoring(f, k, ckpt);
     auto detector = CreateInferenceDetector(ckpt, params.inference());
-    const GraspChooser choose =
-        params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, into)) : params.choose;
-    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, choose);
+    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, params.choose);
     const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.scored_variant());
     WriteFoldResult(FoldResultPath(into, f), result);
     Pool(out, correct, model_ms, ms, result, params.collect_per_image, f, FoldResultPath(into, f));
@@ -354,9 +333,7 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
       auto detector = CreateInferenceDetector(ckpt, params.inference());
-      const GraspChooser choose =
-          params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, work)) : params.choose;
-      const EvaluationResult r = Evaluate(*detector, test, {}, choose);
+      const EvaluationResult r = Evaluate(*detector, test, {}, params.choose);
       result = FoldResultJson(f, r, tr.wall_s, params.scored_variant());
       WriteFoldResult(result_file, result);
     }

@@ -252,40 +252,6 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   const std::string vote = Quote((dir_.path() / "folds-vote").string());
   ExpectOneLineError(RunGraspkit(cmd + " --zoom none --zoom-window 160 --score-into " + vote), 2,
                      "--zoom-window 160 needs --zoom replace or pool");
-  // A reranker fitted per fold on its training images, kept beside the scores; the tiny model may
-  // give no training image both a right and a wrong candidate, which is then the one-line error.
-  const std::string rerank = Quote((dir_.path() / "folds-rerank").string());
-  r = RunGraspkit(cmd + " --fit-rerank --rerank-candidates 5 --score-into " + rerank);
-  if (r.code == 0) {
-    EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-rerank" / "protocol.json"))["variant"],
-              "stage1+rerank5");
-    EXPECT_TRUE(std::filesystem::exists(dir_.path() / "folds-rerank" / "fold0.rerank.json"));
-    const RunResult one = RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --model " +
-                                      Quote((dir_.path() / "folds" / "fold0.pt").string()) + " --reranker " +
-                                      Quote((dir_.path() / "folds-rerank" / "fold0.rerank.json").string()) +
-                                      " --eval-threads 1 --json -q");
-    ASSERT_EQ(one.code, 0) << one.err;
-    EXPECT_TRUE(one.json().contains("reranker"));
-  } else {
-    ExpectOneLineError(r, 1, "nothing to learn the order from");
-  }
-  // ... or on the other folds' held-out candidates (each fold of two fits on the other).
-  const std::string oof = Quote((dir_.path() / "folds-rerank-oof").string());
-  r = RunGraspkit(cmd + " --fit-rerank --rerank-fit-on other-folds --score-into " + oof);
-  if (r.code == 0) {
-    EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-rerank-oof" / "protocol.json"))["variant"],
-              "stage1+rerank10-oof");
-    const nlohmann::json fitted =
-        nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-rerank-oof" / "fold1.rerank.json"));
-    EXPECT_EQ(fitted["fit"]["fit_on"], "other-folds");
-  } else {
-    ExpectOneLineError(r, 1, "nothing to learn the order from");
-  }
-  ExpectOneLineError(RunGraspkit(cmd + " --rerank-candidates 5"), 2, "--fit-rerank");
-  ExpectOneLineError(RunGraspkit(cmd + " --rerank-fit-on other-folds"), 2, "--fit-rerank");
-  ExpectOneLineError(RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --reranker " +
-                                 Quote((dir_.path() / "none.json").string()) + " --eval-threads 1 -q"),
-                     1, "none.json");
   // The folds keep top-k and each image's miss class: pooled by graspkit misses, image by image.
   EXPECT_TRUE(scored0.contains("top_k"));
   r = RunGraspkit("misses " + work + " --json");

@@ -27,18 +27,6 @@
 
 namespace graspkit::nets {
 
-/// What CrossValidationParams::fit_choose gets for one fold.
-struct FoldFit {
-  GraspDetector* detector = nullptr;  ///< The fold's model (as the fold is scored).
-  std::vector<LabeledImage> train;    ///< The fold's training images.
-  int fold = 0;
-  std::filesystem::path dir;  ///< The folder the fold's results go to, for what the fit keeps beside them.
-  /// The other finished folds of the work folder: each one's checkpoint and held-out images. Their
-  /// candidates are out of fold (no model has seen the images it is run on), which a fit of how
-  /// candidates rank on new images needs; the fold's own held-out images are never among them.
-  std::vector<std::pair<std::filesystem::path, std::vector<LabeledImage>>> other_folds;
-};
-
 /// What a cross-validation run does.
 struct CrossValidationParams {
   ModelConfig model;  ///< The architecture every fold trains. @pre Validate() passes.
@@ -49,11 +37,11 @@ struct CrossValidationParams {
   SplitKind split = SplitKind::kImageWise;   ///< Folds by seeded image ids, or object blocks.
   std::filesystem::path work;                ///< The work folder (created). @pre not empty.
   DetectorOptions eval;                      ///< Device and threads for scoring the folds.
-  /// Test-time augmentation when scoring the folds (and fitting `fit_choose`); with anything but
+  /// Test-time augmentation when scoring the folds; with anything but
   /// kNone `rescore` cannot reproduce the stored scores, so use score_into.
   TtaMode tta = TtaMode::kNone;
   /// The zoomed second pass when scoring the folds (zoom.h); as `tta`, only for scoring, not for
-  /// rescore or fit_choose.
+  /// rescore.
   ZoomParams zoom;
   /// Score the finished folds' checkpoints again and add their per-image scores to foldK.json
   /// (the accuracy must come out the same); trains nothing. The work folder must exist.
@@ -64,10 +52,7 @@ struct CrossValidationParams {
   /// Which grasp of each detection is scored (Evaluate's `choose`): empty = the top-1. Used when
   /// scoring trained folds and by `score_into`.
   GraspChooser choose;
-  /// Fits a chooser for one fold (a reranker, rerank.h), used in place of `choose` when set. Both
-  /// when scoring trained folds and by `score_into`.
-  std::function<GraspChooser(const FoldFit& fit)> fit_choose;
-  /// The chooser's name ("fused", "fused+rerank10", ...; empty: the top-1). The fold results and
+  /// The chooser's name ("fused", "refined", ...; empty: the top-1). The fold results and
   /// score_into's protocol record it with the levers of inference() added (scored_variant()).
   std::string variant;
   /// Non-empty: score the finished folds' checkpoints of `work` with `choose` and write the

@@ -1,8 +1,7 @@
 #pragma once
 /// @file
 /// The detector as evaluation and detection run it: a checkpoint, then test-time augmentation,
-/// then the zoomed second pass, built in one place (the commands, the fold runs and the reranker
-/// fit all call it). No LibTorch here.
+/// then the zoomed second pass, built in one place (the commands and the fold runs call it). No LibTorch here.
 
 #include <filesystem>
 #include <memory>
