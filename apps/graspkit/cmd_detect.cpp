@@ -73,10 +73,8 @@ void RegisterDetect(CLI::App& app) {
                   "of its chord)")
       ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
   cmd->add_option("--tta", o->tta,
-                  "Test-time augmentation: none, flip (+ the left-right mirror), flips (+ all three mirrors) or dihedral "
-                  "(+ the transposed image and its mirrors: 8 views, for square images; others get flips); the "
-                  "views' grasps are pooled by agreement, their object masks averaged (2 or 4 times the detection time)")
-      ->check(CLI::IsMember({"none", "flip", "flips", "dihedral"}));
+                  "Test-time augmentation: none or flips (+ the three mirrors, pooled by agreement; 4x the time)")
+      ->check(CLI::IsMember({"none", "flips"}));
   o->zoom.Add(cmd);
   cmd->add_option("--mask-threshold", o->mask_threshold,
                   "Object pixels: the segmentation branch's probability above this (0 to 1; default: the model's, 0.5)")

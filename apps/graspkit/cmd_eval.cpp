@@ -130,10 +130,8 @@ void RegisterEval(CLI::App& app) {
   score_into->needs(folds);
   score_into->excludes(rescore);
   cmd->add_option("--tta", o->tta,
-                  "Test-time augmentation: none, flip (+ the left-right mirror), flips (+ all three mirrors) or dihedral "
-                  "(+ the transposed image and its mirrors: 8 views, for square images; others get flips); the "
-                  "views' grasps are pooled by agreement")
-      ->check(CLI::IsMember({"none", "flip", "flips", "dihedral"}))
+                  "Test-time augmentation: none or flips (+ the three mirrors, pooled by agreement; 4x the time)")
+      ->check(CLI::IsMember({"none", "flips"}))
       ->excludes(rescore);
   o->zoom.Add(cmd);
   o->zoom.zoom->excludes(rescore);

@@ -215,8 +215,8 @@ void RegisterBenchDetect(CLI::App& bench) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
-  cmd->add_option("--tta", o->tta, "Time the detector with test-time augmentation: none, flip, flips or dihedral")
-      ->check(CLI::IsMember({"none", "flip", "flips", "dihedral"}));
+  cmd->add_option("--tta", o->tta, "Time the detector with test-time augmentation: none or flips")
+      ->check(CLI::IsMember({"none", "flips"}));
   o->zoom.Add(cmd);
   cmd->add_option("--image", o->image, "RGB image (default: a seeded random 640x480 image)");
   cmd->add_option("--iterations", o->iterations, "Timed runs of each")->check(IntRange(1, 10000));

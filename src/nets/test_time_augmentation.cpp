@@ -17,24 +17,12 @@ namespace graspkit::nets {
 
 TtaMode ParseTtaMode(const std::string& name) {
   if (name == "none") return TtaMode::kNone;
-  if (name == "flip") return TtaMode::kFlip;
   if (name == "flips") return TtaMode::kFlips;
-  if (name == "dihedral") return TtaMode::kDihedral;
-  throw std::invalid_argument("test-time augmentation \"" + name + "\": expected none, flip, flips or dihedral");
+  throw std::invalid_argument("test-time augmentation \"" + name + "\": expected none or flips");
 }
 
 std::string ToString(TtaMode mode) {
-  switch (mode) {
-    case TtaMode::kNone:
-      return "none";
-    case TtaMode::kFlip:
-      return "flip";
-    case TtaMode::kFlips:
-      return "flips";
-    case TtaMode::kDihedral:
-      return "dihedral";
-  }
-  return "none";
+  return mode == TtaMode::kFlips ? "flips" : "none";
 }
 
 void TtaPoolParams::Validate() const {
@@ -51,13 +39,6 @@ Grasp MirrorGrasp(const Grasp& g, bool left_right, bool up_down, int cols, int r
   return out;
 }
 
-Grasp TransposeGrasp(const Grasp& g) {
-  Grasp out = g;
-  out.x = g.y;
-  out.y = g.x;
-  out.theta = WrapHalfPi(kPi / 2.0 - g.theta);
-  return out;
-}
 
 namespace {
 
@@ -138,45 +119,28 @@ class AugmentedDetector final : public GraspDetector {
   DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
     GRASPKIT_CHECK_ARG(!bgr.empty() && bgr.type() == CV_8UC3, "detect: expected a non-empty 8-bit BGR image, got ",
                        bgr.rows, "x", bgr.cols, " of OpenCV type ", bgr.type());
-    // (transposed, left-right, up-down) of each view; the first is the input. The mirrors act on
-    // the transposed image where it is transposed.
-    std::vector<std::tuple<bool, bool, bool>> mirrors = {{false, false, false}, {false, true, false}};
-    if (mode_ == TtaMode::kFlips || mode_ == TtaMode::kDihedral) {
-      mirrors.insert(mirrors.end(), {{false, false, true}, {false, true, true}});
-    }
-    const bool square = std::abs(bgr.cols - bgr.rows) <= 0.1 * std::max(bgr.cols, bgr.rows);
-    if (mode_ == TtaMode::kDihedral && square) {
-      for (const auto& [t, lr, ud] : std::vector<std::tuple<bool, bool, bool>>(mirrors)) mirrors.emplace_back(true, lr, ud);
-    }
+    // (left-right, up-down) of each view; the first is the input.
+    const std::vector<std::pair<bool, bool>> mirrors = {{false, false}, {true, false}, {false, true}, {true, true}};
     DetectionOutput out;
     std::vector<std::vector<Grasp>> views;
     cv::Mat probability_sum;
     int probabilities = 0;
     DetectionTiming total;
-    for (const auto& [transposed, lr, ud] : mirrors) {
-      // cv::flip and cv::transpose into fresh Mats: flipping into a header that shares `bgr`'s
-      // pixels would mirror the caller's image in place (and every later view with it).
-      cv::Mat source;  // empty, not a header on `bgr`: a square image would be transposed in place
-      if (transposed) {
-        cv::transpose(bgr, source);
-      } else {
-        source = bgr;
-      }
+    for (const auto& [lr, ud] : mirrors) {
+      // cv::flip into a fresh Mat: flipping into a header that shares `bgr`'s pixels would mirror
+      // the caller's image in place (and every later view with it).
       cv::Mat view;
       if (lr || ud) {
-        cv::flip(source, view, lr && ud ? -1 : (lr ? 1 : 0));
+        cv::flip(bgr, view, lr && ud ? -1 : (lr ? 1 : 0));
       } else {
-        view = source;
+        view = bgr;
       }
       DetectionTiming t;
       DetectionOutput d = inner_->DetectAll(view, &t);
       total.model_ms += t.model_ms;
       total.total_ms += t.total_ms;
       std::vector<Grasp> back;
-      for (const Grasp& g : d.grasps) {
-        const Grasp m = MirrorGrasp(g, lr, ud, source.cols, source.rows);
-        back.push_back(transposed ? TransposeGrasp(m) : m);
-      }
+      for (const Grasp& g : d.grasps) back.push_back(MirrorGrasp(g, lr, ud, bgr.cols, bgr.rows));
       views.push_back(std::move(back));
       if (!d.object_probability.empty()) {
         cv::Mat p;  // fresh, as `view`: the inner detector's mask may share its pixels with a cache
@@ -185,11 +149,6 @@ class AugmentedDetector final : public GraspDetector {
         } else {
           p = d.object_probability;
         }
-        if (transposed) {
-          cv::Mat back_t;
-          cv::transpose(p, back_t);
-          p = back_t;
-        }
         if (probability_sum.empty()) {
           probability_sum = p.clone();
         } else {
@@ -197,7 +156,7 @@ class AugmentedDetector final : public GraspDetector {
         }
         ++probabilities;
       }
-      if (!transposed && !lr && !ud) out.object_boxes = std::move(d.object_boxes);
+      if (!lr && !ud) out.object_boxes = std::move(d.object_boxes);
     }
     out.grasps = PoolAugmentedGrasps(views, inner_->config().detections_per_image, params_);
     if (probabilities > 0) out.object_probability = probability_sum / probabilities;

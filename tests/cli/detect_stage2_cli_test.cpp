@@ -183,13 +183,13 @@ TEST_F(DetectStage2Cli, RefinedVariantAndTestTimeAugmentation) {
   } else if (!o["fused"].get<bool>()) {
     EXPECT_DOUBLE_EQ(o["theta_deg"].get<double>(), o["theta1_deg"].get<double>());
   }
-  const RunResult flip = Detect(" --json --tta flip");
+  const RunResult flip = Detect(" --json --tta flips");
   ASSERT_EQ(flip.code, 0) << flip.err;
-  EXPECT_EQ(flip.json()["tta"], "flip");
+  EXPECT_EQ(flip.json()["tta"], "flips");
   ASSERT_GE(flip.json()["grasps"].size(), 1u);
   ExpectOneLineError(Detect(" --tta mirror"), 2, "--tta");
   // The zoomed second pass, with and without the mirrors; a bad window is refused by name.
-  const RunResult zoom = Detect(" --json --tta flip --zoom pool");
+  const RunResult zoom = Detect(" --json --tta flips --zoom pool");
   ASSERT_EQ(zoom.code, 0) << zoom.err;
   EXPECT_EQ(zoom.json()["zoom"]["mode"], "pool");
   EXPECT_EQ(zoom.json()["zoom"]["window"], 224);

@@ -120,10 +120,10 @@ TEST_F(NetsCli, TrainEvalDetectBench) {
   EXPECT_GT(j["ratio_to_resnet18_224"].get<double>(), 0.0);
   EXPECT_EQ(j["zoom"]["mode"], "none");
   // The options' cost is timed the same way.
-  r = RunGraspkit("bench detect --model " + ckpt + " --iterations 1 --threads 1 --zoom pool --tta flip --json");
+  r = RunGraspkit("bench detect --model " + ckpt + " --iterations 1 --threads 1 --zoom pool --tta flips --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.json()["zoom"]["mode"], "pool");
-  EXPECT_EQ(r.json()["tta"], "flip");
+  EXPECT_EQ(r.json()["tta"], "flips");
 }
 
 TEST_F(NetsCli, BenchTrainTimesEachVariantAndRejectsUnknownOnes) {
@@ -231,11 +231,11 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   ASSERT_EQ(r.code, 0) << r.err;
   // Test-time augmentation scored into a folder of its own; --rescore cannot take it.
   const std::string flip = Quote((dir_.path() / "folds-flip").string());
-  r = RunGraspkit(cmd + " --tta flip --score-into " + flip);
+  r = RunGraspkit(cmd + " --tta flips --score-into " + flip);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-flip" / "protocol.json"))["variant"],
-            "stage1+tta-flip");
-  ExpectOneLineError(RunGraspkit(cmd + " --rescore --tta flip"), 2, "--tta");
+            "stage1+tta-flips");
+  ExpectOneLineError(RunGraspkit(cmd + " --rescore --tta flips"), 2, "--tta");
   // --train-extra: only with --folds, and never an image of a --data id (its scene would be tested).
   ExpectOneLineError(RunGraspkit("eval --data " + Quote(dir_.path().string()) + " --train-extra " +
                                  Quote(dir_.path().string()) + " -q"),

@@ -90,21 +90,6 @@ TEST(TtaMirror, CornersAreTheMirroredCorners) {
   }
 }
 
-TEST(TtaTranspose, CornersAreTheTransposedCornersAndTwiceIsTheGrasp) {
-  for (const double deg : {25.0, -60.0, 0.0, -90.0, 89.0}) {
-    SCOPED_TRACE(testing::Message() << "theta " << deg);
-    const Grasp g{30, 20, 40, 16, DegToRad(deg), 0.5};
-    const Corners t = TransposeGrasp(g).ToCorners();
-    for (const Eigen::Vector2d& c : g.ToCorners()) {
-      const Eigen::Vector2d want(c.y(), c.x());
-      double nearest = 1e9;
-      for (const Eigen::Vector2d& m : t) nearest = std::min(nearest, (m - want).norm());
-      EXPECT_LT(nearest, 1e-9);
-    }
-    ExpectSameGrasp(TransposeGrasp(TransposeGrasp(g)), g, 1e-12);
-  }
-}
-
 // --- PoolAugmentedGrasps ---
 
 TEST(TtaPool, AGraspInEveryViewKeepsTheMeanOfItsMatchesAndAppearsOnce) {
@@ -263,94 +248,68 @@ TEST(TtaDetector, NoneGivesTheDetectorBack) {
 }
 
 TEST(TtaDetector, RejectsANullDetectorAndBadParams) {
-  EXPECT_THROW(WithTestTimeAugmentation(nullptr, TtaMode::kFlip), std::invalid_argument);
+  EXPECT_THROW(WithTestTimeAugmentation(nullptr, TtaMode::kFlips), std::invalid_argument);
   TtaPoolParams p;
   p.max_angle_deg = 0;
   EXPECT_THROW(
-      WithTestTimeAugmentation(std::make_unique<RecordingDetector>(FixedDetection()), TtaMode::kFlip, p),
+      WithTestTimeAugmentation(std::make_unique<RecordingDetector>(FixedDetection()), TtaMode::kFlips, p),
       std::invalid_argument);
-  Augmented a(TtaMode::kFlip);
+  Augmented a(TtaMode::kFlips);
   EXPECT_THROW(a.detector->DetectAll(cv::Mat(), nullptr), std::invalid_argument);
   EXPECT_THROW(a.detector->DetectAll(cv::Mat(kRows, kCols, CV_8UC1), nullptr), std::invalid_argument);
-}
-
-TEST(TtaDetector, FlipRunsOnTheInputAndItsMirror) {
-  Augmented a(TtaMode::kFlip);
-  const cv::Mat bgr = MarkedImage();
-  DetectionTiming timing;
-  a.detector->DetectAll(bgr, &timing);
-  ASSERT_EQ(a.inner->seen.size(), 2u);
-  EXPECT_TRUE(IsBlue(a.inner->seen[0], 5, 7));
-  EXPECT_TRUE(IsBlue(a.inner->seen[1], kCols - 1 - 5, 7));
-  EXPECT_FALSE(IsBlue(a.inner->seen[1], 5, 7));
-  EXPECT_DOUBLE_EQ(timing.model_ms, 2.0);
-  EXPECT_DOUBLE_EQ(timing.total_ms, 4.0);
-  // The caller's image is left as it was.
-  EXPECT_TRUE(IsBlue(bgr, 5, 7));
-  EXPECT_FALSE(IsBlue(bgr, kCols - 1 - 5, 7));
 }
 
 TEST(TtaDetector, FlipsRunsOnAllFourMirrors) {
   Augmented a(TtaMode::kFlips);
   const cv::Mat bgr = MarkedImage();
-  a.detector->DetectAll(bgr, nullptr);
+  DetectionTiming timing;
+  a.detector->DetectAll(bgr, &timing);
   ASSERT_EQ(a.inner->seen.size(), 4u);
   EXPECT_TRUE(IsBlue(a.inner->seen[0], 5, 7));
   EXPECT_TRUE(IsBlue(a.inner->seen[1], kCols - 1 - 5, 7));
+  EXPECT_FALSE(IsBlue(a.inner->seen[1], 5, 7));
   EXPECT_TRUE(IsBlue(a.inner->seen[2], 5, kRows - 1 - 7));
   EXPECT_TRUE(IsBlue(a.inner->seen[3], kCols - 1 - 5, kRows - 1 - 7));
+  EXPECT_DOUBLE_EQ(timing.model_ms, 4.0);
+  EXPECT_DOUBLE_EQ(timing.total_ms, 8.0);
+  // The caller's image is left as it was.
   EXPECT_TRUE(IsBlue(bgr, 5, 7));
+  EXPECT_FALSE(IsBlue(bgr, kCols - 1 - 5, 7));
 }
 
-// All eight symmetries on a square image; a non-square one gets the four mirrors (transposed, it
-// would reach the canvas at another scale).
-TEST(TtaDetector, DihedralRunsEightViewsOnASquareImageAndFourOtherwise) {
-  DetectionOutput fixed;
-  fixed.grasps = {{10, 20, 30, 12, 0.3, 0.8}};
-  auto stub = std::make_unique<RecordingDetector>(fixed);
-  RecordingDetector* inner = stub.get();
-  auto detector = WithTestTimeAugmentation(std::move(stub), TtaMode::kDihedral);
-  const int n = 64;
-  cv::Mat bgr(n, n, CV_8UC3, cv::Scalar(100, 100, 100));
-  bgr.at<cv::Vec3b>(7, 5) = cv::Vec3b(255, 0, 0);  // (x 5, y 7)
-  const cv::Mat before = bgr.clone();
-  detector->DetectAll(bgr, nullptr);
-  EXPECT_EQ(cv::norm(bgr, before, cv::NORM_INF), 0.0);  // the caller's image is untouched after every view
-  ASSERT_EQ(inner->seen.size(), 8u);
-  EXPECT_TRUE(IsBlue(inner->seen[3], n - 1 - 5, n - 1 - 7));
-  EXPECT_TRUE(IsBlue(inner->seen[4], 7, 5));                  // transposed
-  EXPECT_TRUE(IsBlue(inner->seen[5], n - 1 - 7, 5));          // transposed, then left-right
-  EXPECT_TRUE(IsBlue(inner->seen[6], 7, n - 1 - 5));          // transposed, then up-down
-  EXPECT_TRUE(IsBlue(inner->seen[7], n - 1 - 7, n - 1 - 5));  // transposed, then both
-  EXPECT_TRUE(IsBlue(bgr, 5, 7));
-  EXPECT_FALSE(IsBlue(bgr, 7, 5));
-  Augmented a(TtaMode::kDihedral);
-  a.detector->DetectAll(MarkedImage(), nullptr);
-  EXPECT_EQ(a.inner->seen.size(), 4u);
-}
-
-TEST(TtaDetector, AGraspAtTheSamePixelOfEveryViewPoolsToTwoHalfScoredGrasps) {
-  // The stub finds (10, 20, θ = 0.3) in each view; in the mirror that is (cols − 1 − 10, 20, −0.3)
-  // of the original. The two do not overlap, so each is found by one view of two: half the score.
-  Augmented a(TtaMode::kFlip);
+TEST(TtaDetector, AGraspAtTheSamePixelOfEveryViewPoolsToFourQuarterScoredGrasps) {
+  // The stub finds (10, 20, θ = 0.3) in each view; in the left-right mirror that is
+  // (cols − 1 − 10, 20, −0.3) of the original, and so on. None overlap, so each is found by one
+  // view of four: a quarter of the score.
+  Augmented a(TtaMode::kFlips);
   const std::vector<Grasp> grasps = a.detector->DetectAll(MarkedImage(), nullptr).grasps;
-  ASSERT_EQ(grasps.size(), 2u);
-  ExpectSameGrasp(grasps[0], {10, 20, 30, 12, 0.3, 0.4});
-  ExpectSameGrasp(grasps[1], {kCols - 1 - 10, 20, 30, 12, -0.3, 0.4});
+  ASSERT_EQ(grasps.size(), 4u);
+  ExpectSameGrasp(grasps[0], {10, 20, 30, 12, 0.3, 0.2});
+  const auto found = [&](const Grasp& want) {
+    return std::any_of(grasps.begin(), grasps.end(), [&](const Grasp& g) {
+      return std::abs(g.x - want.x) < 1e-9 && std::abs(g.y - want.y) < 1e-9 && std::abs(g.theta - want.theta) < 1e-9 &&
+             std::abs(g.score - want.score) < 1e-9;
+    });
+  };
+  EXPECT_TRUE(found({kCols - 1 - 10, 20, 30, 12, -0.3, 0.2}));
+  EXPECT_TRUE(found({10, kRows - 1 - 20, 30, 12, -0.3, 0.2}));
+  EXPECT_TRUE(found({kCols - 1 - 10, kRows - 1 - 20, 30, 12, 0.3, 0.2}));
   // Detect gives the same pooled grasps.
   const std::vector<Grasp> again = a.detector->Detect(MarkedImage());
-  ASSERT_EQ(again.size(), 2u);
+  ASSERT_EQ(again.size(), 4u);
   ExpectSameGrasp(again[1], grasps[1]);
 }
 
 TEST(TtaDetector, ObjectProbabilityIsTheMeanOfTheViewsFlippedBack) {
-  Augmented a(TtaMode::kFlip);
+  Augmented a(TtaMode::kFlips);
   const DetectionOutput d = a.detector->DetectAll(MarkedImage(), nullptr);
   ASSERT_EQ(d.object_probability.type(), CV_32FC1);
   ASSERT_EQ(d.object_probability.size(), cv::Size(kCols, kRows));
-  // The stub's one pixel at (2, 3) is at (cols − 1 − 2, 3) of the mirror's mask, flipped back.
-  EXPECT_FLOAT_EQ(d.object_probability.at<float>(3, 2), 0.5f);
-  EXPECT_FLOAT_EQ(d.object_probability.at<float>(3, kCols - 1 - 2), 0.5f);
+  // The stub's one pixel at (2, 3) is at (cols − 1 − 2, 3) of the left-right mirror's mask, and
+  // so on, flipped back.
+  EXPECT_FLOAT_EQ(d.object_probability.at<float>(3, 2), 0.25f);
+  EXPECT_FLOAT_EQ(d.object_probability.at<float>(3, kCols - 1 - 2), 0.25f);
+  EXPECT_FLOAT_EQ(d.object_probability.at<float>(kRows - 1 - 3, 2), 0.25f);
   EXPECT_DOUBLE_EQ(cv::sum(d.object_probability)[0], 1.0);
   // The stub's own mask is not flipped in place.
   EXPECT_FLOAT_EQ(a.inner->fixed().object_probability.at<float>(3, 2), 1.0f);
@@ -367,20 +326,20 @@ TEST(TtaDetector, ObjectBoxesComeFromTheFirstView) {
 }
 
 TEST(TtaDetector, DescribesTheAugmentationAndForwardsTheRest) {
-  Augmented a(TtaMode::kFlip);
+  Augmented a(TtaMode::kFlips);
   const std::string text = a.detector->Describe();
   EXPECT_NE(text.find("stub"), std::string::npos) << text;
-  EXPECT_NE(text.find("flip"), std::string::npos) << text;
-  EXPECT_NE(Augmented(TtaMode::kFlips).detector->Describe().find("flips"), std::string::npos);
+  EXPECT_NE(text.find("flips"), std::string::npos) << text;
   EXPECT_TRUE(a.detector->HasSegmentation());
   EXPECT_FALSE(a.detector->HasObjectBoxes());
   EXPECT_EQ(&a.detector->config(), &a.inner->config());
 }
 
 TEST(TtaMode, ParsesItsNamesAndRejectsOthers) {
-  for (const TtaMode m : {TtaMode::kNone, TtaMode::kFlip, TtaMode::kFlips, TtaMode::kDihedral})
-    EXPECT_EQ(ParseTtaMode(ToString(m)), m);
-  EXPECT_EQ(ToString(TtaMode::kFlip), "flip");
+  for (const TtaMode m : {TtaMode::kNone, TtaMode::kFlips}) EXPECT_EQ(ParseTtaMode(ToString(m)), m);
+  EXPECT_EQ(ToString(TtaMode::kFlips), "flips");
+  EXPECT_THROW(ParseTtaMode("flip"), std::invalid_argument);      // removed: docs/experiments/not-kept.md
+  EXPECT_THROW(ParseTtaMode("dihedral"), std::invalid_argument);  // removed
   const std::string e = ErrorOf<std::invalid_argument>([] { ParseTtaMode("flipz"); });
   EXPECT_NE(e.find("flipz"), std::string::npos) << e;
   EXPECT_THROW(ParseTtaMode(""), std::invalid_argument);

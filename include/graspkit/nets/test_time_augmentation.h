@@ -19,16 +19,10 @@ namespace graspkit::nets {
 /// Which views are added to the input.
 enum class TtaMode {
   kNone,   ///< The input only.
-  kFlip,   ///< + the left-right mirror (2 views).
   kFlips,  ///< + the left-right, the up-down and both mirrors (4 views).
-  /// + the transposed image and its three mirrors: all eight symmetries of the square (the
-  /// rotations by 90° among them), for the square images only (a Cornell crop); an image whose
-  /// sides differ by more than 10 % would reach the canvas at another scale transposed, and gets
-  /// the four mirrors of kFlips.
-  kDihedral,
 };
 
-/// "none", "flip", "flips", "dihedral". @throws std::invalid_argument for another name (names it).
+/// "none", "flips". @throws std::invalid_argument for another name (names it).
 TtaMode ParseTtaMode(const std::string& name);
 std::string ToString(TtaMode mode);
 
@@ -55,10 +49,6 @@ std::vector<Grasp> PoolAugmentedGrasps(const std::vector<std::vector<Grasp>>& vi
 /// A grasp of a mirror image mapped back to the original's pixels (the mirror is its own inverse):
 /// left-right (x → cols − 1 − x) and/or up-down (y → rows − 1 − y); each mirror negates θ.
 Grasp MirrorGrasp(const Grasp& g, bool left_right, bool up_down, int cols, int rows);
-
-/// A grasp of the transposed image (pixel (x, y) ↔ (y, x)) mapped back: x and y swap, θ → π/2 − θ
-/// (mod π). Its own inverse.
-Grasp TransposeGrasp(const Grasp& g);
 
 /// `detector` with test-time augmentation; kNone gives `detector` back unchanged.
 /// @throws std::invalid_argument for a null detector.
