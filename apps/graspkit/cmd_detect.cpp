@@ -68,10 +68,9 @@ void RegisterDetect(CLI::App& app) {
                   "Image of the empty scene, the size of RGB: what matches it is masked out before detection");
   cmd->add_option("--variant", o->variant,
                   "Which grasp each object gets: stage1 (the top-ranked of the image), selected (the best on "
-                  "the object's mask), fused (selected, angle fused with the object box; default), foil (the "
-                  "largest IoU with the object box), refined (fused, then the object mask's axis and the centre "
+                  "the object's mask), fused (selected, angle fused with the object box; default), refined (fused, then the object mask's axis and the centre "
                   "of its chord)")
-      ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
+      ->check(CLI::IsMember({"stage1", "selected", "fused", "refined"}));
   cmd->add_option("--tta", o->tta,
                   "Test-time augmentation: none or flips (+ the three mirrors, pooled by agreement; 4x the time)")
       ->check(CLI::IsMember({"none", "flips"}));

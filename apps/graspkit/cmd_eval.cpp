@@ -118,11 +118,10 @@ void RegisterEval(CLI::App& app) {
   auto* variant = cmd->add_option(
       "--variant", o->variant,
       "Which grasp of each image is scored: stage1 (the top-ranked), selected (the best on an object's mask), "
-      "fused (selected, angle fused with the object box; default), foil (the largest IoU with the object box), "
-      "refined (fused, then the object mask's axis and the centre of its chord). "
+      "fused (selected, angle fused with the object box; default), refined (fused, then the object mask's axis and the centre of its chord). "
       "Without stage-2 heads all of them are stage 1's top-1. With --folds only when given (folds score the top-1 "
       "by default)")
-      ->check(CLI::IsMember({"stage1", "selected", "fused", "foil", "refined"}));
+      ->check(CLI::IsMember({"stage1", "selected", "fused", "refined"}));
   auto* score_into = cmd->add_option(
       "--score-into", o->score_into,
       "With --folds and a lever (--variant, --tta, --zoom): score the finished folds of "

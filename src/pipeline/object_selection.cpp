@@ -102,21 +102,6 @@ std::optional<RotatedBox> BoxForImage(const std::vector<RotatedBox>& boxes, cons
   return std::nullopt;
 }
 
-// The grasp of `ranked` with the largest rotated IoU against `box` (the first of equals: the best
-// ranked), or none when none overlaps it.
-std::optional<Grasp> FoilGrasp(const std::vector<Grasp>& ranked, const RotatedBox& box) {
-  std::optional<Grasp> best;
-  double best_iou = 0.0;
-  for (const Grasp& g : ranked) {
-    const double iou = RotatedIoU(g, AsGrasp(box));
-    if (iou > best_iou) {
-      best_iou = iou;
-      best = g;
-    }
-  }
-  return best;
-}
-
 // Fills the grasp part of `o` from the variant's pick `g` (θ1) and the object's box.
 void Decide(const std::optional<Grasp>& g, GraspVariant variant, double tolerance_deg, ObjectGrasp& o) {
   if (o.box) o.theta2_deg = FineAngleDeg(*o.box);
@@ -158,8 +143,6 @@ const char* ToString(GraspVariant variant) {
       return "selected";
     case GraspVariant::kFused:
       return "fused";
-    case GraspVariant::kFoil:
-      return "foil";
     case GraspVariant::kRefined:
       return "refined";
   }
@@ -167,11 +150,11 @@ const char* ToString(GraspVariant variant) {
 }
 
 GraspVariant ParseGraspVariant(const std::string& name) {
-  for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused, GraspVariant::kFoil,
+  for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused,
                                GraspVariant::kRefined}) {
     if (name == ToString(v)) return v;
   }
-  throw std::invalid_argument("unknown grasp variant \"" + name + "\" (stage1, selected, fused, foil or refined)");
+  throw std::invalid_argument("unknown grasp variant \"" + name + "\" (stage1, selected, fused or refined)");
 }
 
 const char* ToString(ObjectSource s) { return s == ObjectSource::kDepth ? "depth" : "mask"; }
@@ -335,13 +318,9 @@ std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detecti
   if (params.variant == GraspVariant::kStage1 || labels.empty()) {
     ObjectGrasp o;
     if (params.variant != GraspVariant::kStage1) o.box = BoxForImage(detection.object_boxes, top);
-    std::optional<Grasp> g = top;
-    if (params.variant == GraspVariant::kFoil && o.box) g = FoilGrasp(ranked, *o.box);
+    const std::optional<Grasp> g = top;
     Decide(g, params.variant, tolerance_deg, o);
-    if (!g) {
-      o.reason =
-          ranked.empty() ? "the detector found no grasp in the image" : "no grasp overlaps the object box";
-    }
+    if (!g) o.reason = "the detector found no grasp in the image";
     out.push_back(std::move(o));
     return out;
   }
@@ -354,20 +333,10 @@ std::vector<ObjectGrasp> SelectObjectGrasps(const nets::DetectionOutput& detecti
     o.label = inst.values[k];
     o.mask_area_px = inst.areas[k];
     o.box = BoxOnInstance(detection.object_boxes, inst.index, i, inst.min_area_boxes[k]);
-    std::optional<Grasp> g;
-    if (params.variant == GraspVariant::kFoil) {
-      // The foil needs an object box: the head's, else the mask's own rectangle.
-      g = FoilGrasp(ranked, o.box ? *o.box : inst.min_area_boxes[k]);
-    } else {
-      g = BestGraspOnLabel(ranked, inst.index, i);
-    }
+    const std::optional<Grasp> g = BestGraspOnLabel(ranked, inst.index, i);
     Decide(g, params.variant, tolerance_deg, o);
     if (g && params.variant == GraspVariant::kRefined) Refine(inst, i, tolerance_deg, o);
-    if (!g) {
-      o.reason = params.variant == GraspVariant::kFoil
-                     ? "no grasp overlaps the box of object " + std::to_string(o.label)
-                     : "the detector found no grasp centred on object " + std::to_string(o.label);
-    }
+    if (!g) o.reason = "the detector found no grasp centred on object " + std::to_string(o.label);
     out.push_back(std::move(o));
   }
   return out;

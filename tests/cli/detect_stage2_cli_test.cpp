@@ -159,7 +159,7 @@ TEST_F(DetectStage2Cli, WithDepthCameraHandEyeAndRobotEveryPartIsThere) {
 
 TEST_F(DetectStage2Cli, EveryVariantGivesStageOnesGraspWithoutStageTwoHeads) {
   const nlohmann::json fused = DetectStageOne(" --json").json()["objects"][0]["grasp"];
-  for (const char* v : {"stage1", "selected", "foil", "refined"}) {
+  for (const char* v : {"stage1", "selected", "refined"}) {
     const RunResult r = DetectStageOne(std::string(" --json --variant ") + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     EXPECT_EQ(r.json()["variant"], v);
@@ -300,7 +300,7 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   EXPECT_LE(mean, 90.0);
   EXPECT_GE(p95, 0.0);
   EXPECT_LE(p95, 90.0);
-  for (const char* v : {"stage1", "selected", "fused", "foil", "refined"}) {
+  for (const char* v : {"stage1", "selected", "fused", "refined"}) {
     const RunResult r = RunGraspkit(cmd + " --variant " + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     const nlohmann::json j = r.json();

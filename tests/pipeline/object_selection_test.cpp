@@ -451,26 +451,6 @@ TEST_F(Stage2, WithoutAMaskTheRefinedVariantIsTheFusedOne) {
   EXPECT_DOUBLE_EQ(r.grasp->theta, f.grasp->theta);
 }
 
-TEST_F(Stage2, TheFoilTakesTheLargestIoUWithTheObjectBoxNotTheBestScore) {
-  nets::DetectionOutput out;
-  out.object_probability = Probability({{100, 100, 160, 60}});
-  const Grasp best = At(175, 128, 10, 0.9), covering = At(180, 130, 90, 0.3, 140, 50);
-  out.grasps = {best, covering};
-  out.object_boxes = {BoxClosingAt(180, 130, 160, 60, 90.0)};
-  params_.variant = GraspVariant::kFoil;
-  ObjectGrasp o = Run(out).objects[0];
-  EXPECT_DOUBLE_EQ(o.grasp->score, 0.3);
-  EXPECT_FALSE(o.fused);
-  // Without the head the mask's own rectangle is the object box.
-  out.object_boxes.clear();
-  o = Run(out).objects[0];
-  EXPECT_DOUBLE_EQ(o.grasp->score, 0.3);
-  EXPECT_FALSE(o.box.has_value());
-  // Neither mask nor box: the selected grasp, as every variant gives for a stage-1 model.
-  out.object_probability = cv::Mat();
-  EXPECT_DOUBLE_EQ(Run(out).objects[0].grasp->score, 0.9);
-}
-
 TEST_F(Stage2, NanDepthAtTheSelectedGraspIsTheObjectsStatus) {
   const SyntheticScene scene = UseSyntheticScene();
   const Grasp& g = scene.grasp;
@@ -557,7 +537,7 @@ TEST_F(Stage2, TheEvaluationChooserIsTheTopGraspForAStage1ModelWhateverTheVarian
   nets::DetectionOutput out;
   out.grasps = {At(300, 50, 0, 0.99), At(130, 120, 30, 0.7)};
   for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused,
-                               GraspVariant::kFoil, GraspVariant::kRefined}) {
+                               GraspVariant::kRefined}) {
     params_.variant = v;
     const auto choose = MakeGraspChooser(params_, 18);
     const std::optional<Grasp> g = choose(out, input_.bgr);
@@ -576,14 +556,15 @@ TEST_F(Stage2, TheEvaluationChooserIsTheTopGraspForAStage1ModelWhateverTheVarian
 
 TEST_F(Stage2, VariantNamesRoundTripAndABadOneIsNamed) {
   for (const GraspVariant v : {GraspVariant::kStage1, GraspVariant::kSelected, GraspVariant::kFused,
-                               GraspVariant::kFoil, GraspVariant::kRefined}) {
+                               GraspVariant::kRefined}) {
     EXPECT_EQ(ParseGraspVariant(ToString(v)), v);
   }
   EXPECT_STREQ(ToString(GraspVariant::kRefined), "refined");
   EXPECT_EQ(ParseGraspVariant("refined"), GraspVariant::kRefined);
+  EXPECT_THROW(ParseGraspVariant("foil"), std::invalid_argument);  // removed: docs/experiments/not-kept.md
   const std::string what = test::ErrorOf<std::invalid_argument>([] { ParseGraspVariant("fusion"); });
   EXPECT_NE(what.find("\"fusion\""), std::string::npos) << what;
-  for (const char* choice : {"stage1", "selected", "fused", "foil", "refined"}) {
+  for (const char* choice : {"stage1", "selected", "fused", "refined"}) {
     EXPECT_NE(what.find(choice), std::string::npos) << choice << ": " << what;
   }
   params_.mask_threshold = 1.0;

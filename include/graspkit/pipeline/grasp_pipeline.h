@@ -47,15 +47,11 @@ namespace graspkit {
 
 /// Which grasp each object gets: the paper's pipeline and the baselines it is measured against
 /// (issue 12 item 7). For a model without stage-2 heads and without given labels, kSelected,
-/// kFused and kFoil all give kStage1's grasp.
+/// and kFused give kStage1's grasp.
 enum class GraspVariant {
   kStage1,    ///< Stage 1 alone: the top-ranked grasp of the whole image, one object; masks and boxes ignored.
   kSelected,  ///< Per object, the highest-scoring grasp centred on its mask (SPEC §3); its bin angle θ1.
   kFused,     ///< kSelected, then eq 11: θ2 of the object's box replaces θ1 when they agree (the paper's).
-  /// Per object, the grasp with the largest rotated IoU against the object's box (its R-CenterNet
-  /// box, else the minimum-area rectangle of its mask), angle unchanged: the selection the paper
-  /// argues against. Without either box, kSelected's grasp.
-  kFoil,
   /// kFused, then refined on the object's mask (core/grasp_refinement.h RefineOnMask, past the
   /// paper): θ3, the mask's closing direction from its second moments, replaces the angle when the
   /// two agree within eq 11's T, and the centre moves to the middle of the object's chord along the
@@ -63,7 +59,7 @@ enum class GraspVariant {
   kRefined,
 };
 
-/// "stage1", "selected", "fused", "foil", "refined".
+/// "stage1", "selected", "fused", "refined".
 const char* ToString(GraspVariant variant);
 /// The inverse of ToString. @throws std::invalid_argument naming the value and the choices.
 GraspVariant ParseGraspVariant(const std::string& name);
@@ -300,7 +296,7 @@ cv::Mat ObjectLabelsFromDepth(const PipelineInput& in, const std::vector<Rotated
 /// grasp params.variant gives each. `object_labels` (CV_8UC1, CV_16UC1 or CV_32SC1, the image's
 /// size) holds the objects; empty: the whole image is one object (label 0, the top-ranked grasp,
 /// the box that contains its centre, else the best box). kStage1 ignores labels and boxes.
-/// An object gets status kNoGrasp when no grasp lies on it (for kFoil: none overlaps its box),
+/// An object gets status kNoGrasp when no grasp lies on it,
 /// else kImageOnly (not planned yet). In label order.
 /// @param tolerance_deg eq 11's T, degrees: the width of stage 1's angle bins (180° / bins).
 /// @throws std::invalid_argument for labels of another type or a bad tolerance.
