@@ -162,7 +162,7 @@ void RegisterDetect(CLI::App& app) {
                  {"model", params.model.string()},
                  {"variant", ToString(params.variant)},
                  {"tta", o->tta},
-                 {"zoom", {{"mode", o->zoom.mode}, {"window", o->zoom.window}}},
+                 {"zoom", {{"mode", o->zoom.mode}}},
                  {"grasps", list},
                  {"objects", objects},
                  {"object_source", r.object_source},

@@ -221,7 +221,7 @@ void RegisterEval(CLI::App& app) {
       out = nets::EvaluationSummaryJson(r, path);
       out["variant"] = o->variant;
       if (o->tta != "none") out["tta"] = o->tta;
-      if (o->zoom.mode != "none") out["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
+      if (o->zoom.mode != "none") out["zoom"] = {{"mode", o->zoom.mode}};
       if (r.mask_iou.images > 0) out["mask_iou"] = nets::MaskIouJson(r);
       if (r.object_boxes.images > 0) out["object_boxes"] = nets::ObjectBoxJson(r);
       per_image.emplace_back(-1, nets::ToScoredImages(r));

@@ -169,22 +169,14 @@ void PrintAccuracyTable(const std::map<std::string, double>& acc) {
 
 void ZoomFlags::Add(CLI::App* cmd) {
   zoom = cmd->add_option("--zoom", mode,
-                         "Coarse to fine: none, or re-detect in a window of the image's own pixels around the first "
-                         "pass's best grasp (when it magnifies >= 1.5x: a 640x480 frame, not a 224x224 crop) and put "
-                         "its grasps first (replace) or pool the two passes by agreement (pool); one more forward "
-                         "pass")
-             ->check(CLI::IsMember({"none", "replace", "pool"}));
-  window_ = cmd->add_option("--zoom-window", window, "With --zoom: the window's side in input pixels (32 to 4096)")
-                ->check(IntRange(32, 4096));
+                         "Coarse to fine: none, or pool (re-detect in a window around the first pass's best grasp "
+                         "where it magnifies, and pool the two passes by agreement; one more forward pass)")
+             ->check(CLI::IsMember({"none", "pool"}));
 }
 
 nets::ZoomParams ZoomFlags::Build() const {
   nets::ZoomParams z;
   z.mode = nets::ParseZoomMode(mode);
-  z.window = window;
-  if (window_ && window_->count() > 0 && z.mode == nets::ZoomMode::kNone) {
-    throw UsageError("--zoom-window " + std::to_string(window) + " needs --zoom replace or pool");
-  }
   return z;
 }
 
@@ -239,7 +231,7 @@ void RegisterBenchDetect(CLI::App& bench) {
     if (o->json) {
       nlohmann::json j = nets::BenchDetectJson(b, model);
       j["tta"] = o->tta;
-      j["zoom"] = {{"mode", o->zoom.mode}, {"window", o->zoom.window}};
+      j["zoom"] = {{"mode", o->zoom.mode}};
       PrintJson(j);
     } else {
       if (o->tta != "none" || o->zoom.mode != "none") {

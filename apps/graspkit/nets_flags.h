@@ -49,17 +49,12 @@ struct TrainFlags {
   std::vector<CLI::Option*> options_;
 };
 
-// --zoom and --zoom-window (detect, eval).
+// --zoom none|pool (the lab's eval, bench detect).
 struct ZoomFlags {
   std::string mode = "none";
-  int window = 224;
   void Add(CLI::App* cmd);
-  // @throws UsageError for a --zoom-window without --zoom replace|pool.
   nets::ZoomParams Build() const;
   CLI::Option* zoom = nullptr;  // --zoom, for excludes/needs
-
- private:
-  CLI::Option* window_ = nullptr;
 };
 
 // Prints "loaded N images from DIR" on stderr after each folder (nothing when quiet).

@@ -192,10 +192,8 @@ TEST_F(DetectStage2Cli, RefinedVariantAndTestTimeAugmentation) {
   const RunResult zoom = Detect(" --json --tta flips --zoom pool");
   ASSERT_EQ(zoom.code, 0) << zoom.err;
   EXPECT_EQ(zoom.json()["zoom"]["mode"], "pool");
-  EXPECT_EQ(zoom.json()["zoom"]["window"], 224);
   ASSERT_GE(zoom.json()["grasps"].size(), 1u);
-  ExpectOneLineError(Detect(" --zoom pool --zoom-window 8"), 2, "--zoom-window");
-  ExpectOneLineError(Detect(" --zoom-window 224"), 2, "--zoom");
+  ExpectOneLineError(Detect(" --zoom replace"), 2, "--zoom");  // removed: docs/experiments/not-kept.md
   // The mask's threshold and smallest object: a threshold that keeps every pixel still runs; bad
   // values are refused by name.
   const RunResult low = Detect(" --json --mask-threshold 0 --min-object-px 50");

@@ -247,11 +247,9 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   r = RunGraspkit(cmd + " --zoom pool --score-into " + zoomed);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-zoom" / "protocol.json"))["variant"],
-            "stage1+zoom-pool224");
+            "stage1+zoom-pool");
   ExpectOneLineError(RunGraspkit(cmd + " --rescore --zoom pool"), 2, "--zoom");
-  const std::string vote = Quote((dir_.path() / "folds-vote").string());
-  ExpectOneLineError(RunGraspkit(cmd + " --zoom none --zoom-window 160 --score-into " + vote), 2,
-                     "--zoom-window 160 needs --zoom replace or pool");
+  ExpectOneLineError(RunGraspkit(cmd + " --zoom replace --score-into " + zoomed), 2, "--zoom");  // removed
   // The folds keep top-k and each image's miss class: pooled by graspkit misses, image by image.
   EXPECT_TRUE(scored0.contains("top_k"));
   r = RunGraspkit("misses " + work + " --json");
