@@ -246,28 +246,21 @@ void RegisterBenchDetect(CLI::App& bench) {
 
 void RegisterBenchTrain(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
-      "train", "Time a training step (forward, backward, SGD) per variant on a synthetic batch of 640x480 images");
+      "train", "Time a training step (forward, backward, SGD) on a synthetic batch of 640x480 images");
   struct Opts {
     ModelFlags model;
-    std::string variants = "baseline,channels-last,bf16";
     int iterations = 10, batch = 4, threads = 2;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   o->model.Add(cmd);
-  cmd->add_option("--iterations", o->iterations, "Timed steps of each variant (round-robin, after one warm-up each)")
+  cmd->add_option("--iterations", o->iterations, "Timed steps (after one warm-up step)")
       ->check(IntRange(1, 10000));
   cmd->add_option("--batch", o->batch, "Images per step")->check(PositiveInt());
   cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
-  cmd->add_option("--variants", o->variants, "Comma-separated: baseline, channels-last, bf16 (CPU autocast)");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     nets::TrainBenchParams params;
-    try {
-      params.variants = nets::ParseTrainBenchVariants(o->variants);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--variants: ") + e.what());
-    }
     params.iterations = o->iterations;
     params.batch = o->batch;
     params.threads = o->threads;

@@ -126,7 +126,7 @@ TEST_F(NetsCli, TrainEvalDetectBench) {
   EXPECT_EQ(r.json()["tta"], "flips");
 }
 
-TEST_F(NetsCli, BenchTrainTimesEachVariantAndRejectsUnknownOnes) {
+TEST_F(NetsCli, BenchTrainTimesATrainingStep) {
   const std::string tiny = " --width 0.125 --channels 16 --head-hidden 16 --input 64x64 --threads 1";
   RunResult r = RunGraspkit("bench train --iterations 1 --batch 1 --json" + tiny);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -135,19 +135,10 @@ TEST_F(NetsCli, BenchTrainTimesEachVariantAndRejectsUnknownOnes) {
   EXPECT_EQ(j["canvas"], "64x64");
   EXPECT_EQ(j["batch"], 1);
   EXPECT_EQ(j["iterations"], 1);
-  EXPECT_TRUE(j["cpu_bf16"].is_string());
-  ASSERT_EQ(j["variants"].size(), 3u);
-  const std::vector<std::string> names{"baseline", "channels-last", "bf16"};
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const nlohmann::json& v = j["variants"][i];
-    EXPECT_EQ(v["name"], names[i]);
-    ASSERT_TRUE(v["ok"].get<bool>()) << v["error"];
-    EXPECT_GT(v["step_ms"]["median"].get<double>(), 0.0);
-    EXPECT_GT(v["ratio_to_baseline"].get<double>(), 0.0);
-  }
-  EXPECT_DOUBLE_EQ(j["variants"][0]["ratio_to_baseline"].get<double>(), 1.0);
-
-  ExpectOneLineError(RunGraspkit("bench train --variants baseline,channels_last" + tiny), 2, "'channels_last'");
+  EXPECT_GT(j["step_ms"]["median"].get<double>(), 0.0);
+  EXPECT_GE(j["step_ms"]["median"].get<double>(), j["step_ms"]["min"].get<double>());
+  // The variants that were not kept are gone (docs/experiments/not-kept.md).
+  ExpectOneLineError(RunGraspkit("bench train --variants bf16" + tiny), 2, "--variants");
 }
 
 TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
