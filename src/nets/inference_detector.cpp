@@ -1,6 +1,5 @@
 #include "graspkit/nets/inference_detector.h"
 
-#include <cstdio>
 
 namespace graspkit::nets {
 
@@ -8,6 +7,14 @@ std::unique_ptr<GraspDetector> CreateInferenceDetector(const std::filesystem::pa
                                                        const InferenceOptions& options) {
   return WithZoom(WithTestTimeAugmentation(CreateGraspDetector(checkpoint, options.detector), options.tta),
                   options.zoom);
+}
+
+InferenceOptions AccurateInference(const DetectorOptions& detector) {
+  InferenceOptions o;
+  o.detector = detector;
+  o.tta = TtaMode::kFlips;
+  o.zoom.mode = ZoomMode::kPool;
+  return o;
 }
 
 std::string ScoredVariantName(const std::string& chooser, const InferenceOptions& options) {

@@ -12,6 +12,7 @@
 
 #include "error_of.h"
 #include "graspkit/core/angles.h"
+#include "graspkit/nets/inference_detector.h"
 
 namespace graspkit::nets {
 namespace {
@@ -343,6 +344,24 @@ TEST(TtaMode, ParsesItsNamesAndRejectsOthers) {
   const std::string e = ErrorOf<std::invalid_argument>([] { ParseTtaMode("flipz"); });
   EXPECT_NE(e.find("flipz"), std::string::npos) << e;
   EXPECT_THROW(ParseTtaMode(""), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace graspkit::nets
+
+namespace graspkit::nets {
+namespace {
+
+// --accurate: the mirrors pooled with the zoom, on the caller's device and threads.
+TEST(AccurateInference, IsFlipsWithZoomPoolOnTheGivenDevice) {
+  DetectorOptions d;
+  d.threads = 3;
+  const InferenceOptions o = AccurateInference(d);
+  EXPECT_EQ(o.tta, TtaMode::kFlips);
+  EXPECT_EQ(o.zoom.mode, ZoomMode::kPool);
+  EXPECT_EQ(o.detector.threads, 3);
+  EXPECT_EQ(ScoredVariantName("", o), "stage1+tta-flips+zoom-pool");
+  EXPECT_EQ(ScoredVariantName("fused", InferenceOptions{}), "fused");
 }
 
 }  // namespace

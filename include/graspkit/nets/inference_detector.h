@@ -20,6 +20,14 @@ struct InferenceOptions {
   ZoomParams zoom;
 };
 
+/// The measured best inference setting (`--accurate`): the four mirrored views (TtaMode::kFlips)
+/// pooled with the zoomed second pass (ZoomMode::kPool), on `detector`'s device and threads.
+/// Measured on Cornell, five folds, 655 held-out images, J > 0.25 (docs/detector.md): 89.5 %
+/// against one pass's 85.3 % image-wise (+4.1 ± 1.3 points), 88.4 % against 85.6 % object-wise
+/// (+2.7 ± 1.1); about 8 times one pass's time on a 640×480 frame (299 against 38 ms median, 2
+/// threads). A 224×224 crop pays no zoom.
+InferenceOptions AccurateInference(const DetectorOptions& detector = {});
+
 /// WithZoom(WithTestTimeAugmentation(CreateGraspDetector(checkpoint, options.detector), ...)).
 /// @throws what those throw.
 std::unique_ptr<GraspDetector> CreateInferenceDetector(const std::filesystem::path& checkpoint,
