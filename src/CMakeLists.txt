@@ -142,13 +142,14 @@ endif()
 # Without the nets layer only PlanImageGrasp (a given grasp → pose → joints) is built.
 if(GRASPKIT_WITH_VISION)
   set(_pipeline_sources pipeline/box_demo.cpp pipeline/object_report.cpp pipeline/object_selection.cpp
-                        pipeline/plan_image_grasp.cpp)
+                        pipeline/pipeline_input_files.cpp pipeline/plan_image_grasp.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _pipeline_sources pipeline/grasp_pipeline.cpp)
   endif()
   graspkit_library(pipeline ${_pipeline_sources})
   target_include_directories(graspkit_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(graspkit_pipeline PUBLIC graspkit::motion graspkit::vision graspkit::config opencv_core)
+  target_link_libraries(graspkit_pipeline PUBLIC graspkit::motion graspkit::vision graspkit::config graspkit::data
+                        opencv_core)
   if(GRASPKIT_HAS_NETS)
     target_link_libraries(graspkit_pipeline PUBLIC graspkit::nets)
     target_compile_definitions(graspkit_pipeline PRIVATE GRASPKIT_PIPELINE_HAS_DETECTOR)

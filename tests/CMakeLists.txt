@@ -76,12 +76,14 @@ if(GRASPKIT_WITH_VISION)
       cli/masks_cli_test.cpp
       cli/nets_cli_test.cpp
       cli/parsers_cli_test.cpp
+      cli/product_cli_test.cpp
       cli/sim_cli_test.cpp
       cli/synth_cli_test.cpp
       cli/usage_cli_test.cpp
     LIBS graspkit::data graspkit::vision nlohmann_json::nlohmann_json)
-  target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
-  add_dependencies(cli_tests graspkit)
+  target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>"
+                             GRASPKIT_LAB_EXE="$<TARGET_FILE:graspkit-lab>")
+  add_dependencies(cli_tests graspkit graspkit-lab)
 
   # scripts/train-gpu.sh's train step on CPU with a tiny network (issue 16 item 5): what the GPU
   # machine runs, in seconds. It skips (77) when graspkit has no nets layer; without bash it is
@@ -90,7 +92,7 @@ if(GRASPKIT_WITH_VISION)
   if(GRASPKIT_BASH)
     add_test(NAME train_gpu_script_cpu
       COMMAND ${GRASPKIT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_gpu_cpu_test.sh
-              ${PROJECT_SOURCE_DIR}/scripts/train-gpu.sh $<TARGET_FILE:graspkit>)
+              ${PROJECT_SOURCE_DIR}/scripts/train-gpu.sh $<TARGET_FILE:graspkit-lab>)
     set_tests_properties(train_gpu_script_cpu PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
                          ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   else()
@@ -132,6 +134,7 @@ if(GRASPKIT_HAS_NETS)
   graspkit_test_binary(pipeline_tests SOURCES
       pipeline/grasp_pipeline_test.cpp
       pipeline/object_selection_test.cpp
+      pipeline/pipeline_input_files_test.cpp
     LIBS graspkit::pipeline graspkit::vision opencv_imgproc)
 endif()
 
