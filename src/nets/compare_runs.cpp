@@ -2,6 +2,7 @@
 
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
 #include "graspkit/core/rectangle_metric.h"
 
 namespace graspkit::nets {
@@ -83,6 +84,70 @@ RunComparison CompareRuns(const fs::path& work_a, const fs::path& work_b) {
   }
   for (const auto& [label, ca] : pooled_a) out.thresholds[label].pooled = ComparePaired(ca, pooled_b.at(label));
   out.protocol_differences = JsonDifferences(out.protocol_a, out.protocol_b);
+  return out;
+}
+
+namespace {
+
+nlohmann::json ComparisonJson(const PairedComparison& c) {
+  return {{"images", c.n},           {"accuracy_a", c.accuracy_a}, {"accuracy_b", c.accuracy_b},
+          {"difference", c.difference}, {"standard_error", c.standard_error}, {"both", c.both},
+          {"only_a", c.only_a},      {"only_b", c.only_b},         {"neither", c.neither},
+          {"p_value", c.p_value}};
+}
+
+void AppendRow(std::string& out, const std::string& label, const PairedComparison& c) {
+  Appendf(&out, "%-6s %6d  %6.3f  %6.3f  %+6.1f  %5.1f  %6d  %6d  %6.2g\n", label.c_str(), c.n, c.accuracy_a,
+          c.accuracy_b, 100 * c.difference, 100 * c.standard_error, c.only_a, c.only_b, c.p_value);
+}
+
+}  // namespace
+
+nlohmann::json RunComparisonJson(const RunComparison& r, const std::string& work_a, const std::string& work_b) {
+  nlohmann::json differences = nlohmann::json::array(), thresholds = nlohmann::json::object();
+  for (const JsonDifference& d : r.protocol_differences) differences.push_back({{"key", d.key}, {"a", d.a}, {"b", d.b}});
+  for (const auto& [label, t] : r.thresholds) {
+    nlohmann::json per_fold = nlohmann::json::array();
+    for (const auto& [f, fc] : t.per_fold) {
+      per_fold.push_back(ComparisonJson(fc));
+      per_fold.back()["fold"] = f;
+    }
+    thresholds[label] = ComparisonJson(t.pooled);
+    thresholds[label]["per_fold"] = per_fold;
+  }
+  return {{"a", work_a},
+          {"b", work_b},
+          {"protocol_differences", differences},
+          {"folds", r.folds},
+          {"folds_compared", r.folds_compared},
+          {"images", r.thresholds.empty() ? 0 : r.thresholds.begin()->second.pooled.n},
+          {"thresholds", thresholds}};
+}
+
+std::string FormatRunComparison(const RunComparison& r, const std::string& work_a, const std::string& work_b) {
+  std::string out = "A: " + work_a + "\nB: " + work_b + "\n";
+  if (r.protocol_differences.empty()) {
+    out += "the protocols are identical\n";
+  } else {
+    out += "the protocols differ in:";
+    for (const JsonDifference& d : r.protocol_differences) {
+      out += " " + d.key + " (A " + d.a.dump() + ", B " + d.b.dump() + ")";
+    }
+    out += "\n";
+  }
+  Appendf(&out,
+          "folds compared: %zu of %d; A, B: top-1 accuracy; A-B and SE (its paired standard error) in points; "
+          "only A / only B: images right for one run only; p: exact McNemar test, two-sided\n\n",
+          r.folds_compared.size(), r.folds);
+  const char* header = "%-6s %6s  %6s  %6s  %6s  %5s  %6s  %6s  %6s\n";
+  out += "J > 0.25, by fold\n";
+  Appendf(&out, header, "fold", "images", "A", "B", "A-B", "SE", "only A", "only B", "p");
+  const ThresholdComparison& at25 = r.thresholds.at(JaccardThresholdLabel(0.25));
+  for (const auto& [f, c] : at25.per_fold) AppendRow(out, std::to_string(f), c);
+  AppendRow(out, "all", at25.pooled);
+  out += "\npooled, by Jaccard threshold\n";
+  Appendf(&out, header, "J >", "images", "A", "B", "A-B", "SE", "only A", "only B", "p");
+  for (const auto& [label, t] : r.thresholds) AppendRow(out, label, t.pooled);
   return out;
 }
 

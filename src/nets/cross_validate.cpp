@@ -8,6 +8,9 @@
 #include <system_error>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/miss_class.h"
+#include "graspkit/core/rectangle_metric.h"
+#include "graspkit/core/text.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/miss_table.h"
 
@@ -377,6 +380,53 @@ nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const 
           {"per_fold", r.per_fold}};
   if (!r.top_k.empty()) out["top_k"] = r.top_k;
   return out;
+}
+
+std::string FormatEvaluationSummary(const nlohmann::json& out, const std::string& variant) {
+  std::string s;
+  Appendf(&s, "images %d, split %s, folds %d\n", out.at("images").get<int>(), out.at("split").get<std::string>().c_str(),
+          out.at("folds").get<int>());
+  Appendf(&s, "%-10s %s\n", "Jaccard >", "top-1 accuracy (|dtheta| < 30 deg)");
+  for (const auto& [j, a] : out.at("accuracy").items()) Appendf(&s, "%-10s %.4f\n", j.c_str(), a.get<double>());
+  if (out.contains("top_k")) {
+    Appendf(&s, "%-10s", "top-k");
+    for (double t : kReportedJaccardThresholds) Appendf(&s, " %7s", ("J>" + JaccardThresholdLabel(t)).c_str());
+    s += "   (near-duplicates counted once)\n";
+    for (const auto& [k, table] : out.at("top_k").items()) {
+      Appendf(&s, "%-10s", ("top-" + k).c_str());
+      for (double t : kReportedJaccardThresholds) Appendf(&s, " %7.4f", table.at(JaccardThresholdLabel(t)).get<double>());
+      s += "\n";
+    }
+  }
+  if (out.contains("misses")) {
+    s += "at J > 0.25:";
+    for (MissClass c : kMissClasses) {
+      const int n = out.at("misses").value(ToString(c), 0);
+      if (n > 0) Appendf(&s, " %s %d", ToString(c).c_str(), n);
+    }
+    s += "\n";
+  }
+  if (out.contains("mask_iou")) {
+    Appendf(&s, "segmentation: mask IoU %.3f mean over %d images with object masks\n",
+            out.at("mask_iou").at("mean").get<double>(), out.at("mask_iou").at("images").get<int>());
+  }
+  if (out.contains("object_boxes")) {
+    const nlohmann::json& b = out.at("object_boxes");
+    Appendf(&s,
+            "object boxes: %d of %d found at rotated IoU > 0.5 (recall %.3f), %d of %d right (precision %.3f), best "
+            "IoU %.3f mean, found ones' angle %.1f deg median\n",
+            b.at("found").get<int>(), b.at("objects").get<int>(), b.at("recall").get<double>(), b.at("right").get<int>(),
+            b.at("predicted").get<int>(), b.at("precision").get<double>(), b.at("mean_best_iou").get<double>(),
+            b.at("median_angle_error_deg").get<double>());
+  }
+  if (out.contains("angle_error_deg")) {
+    const nlohmann::json& a = out.at("angle_error_deg");
+    Appendf(&s, "variant %s: angle error of the scored grasp %.2f deg mean, %.2f deg p95 (%d images)\n",
+            variant.c_str(), a.at("mean").get<double>(), a.at("p95").get<double>(), a.at("images").get<int>());
+  }
+  Appendf(&s, "model %.1f ms/image, end to end %.1f ms/image\n", out.at("model_ms_per_image").get<double>(),
+          out.at("ms_per_image").get<double>());
+  return s;
 }
 
 }  // namespace graspkit::nets

@@ -344,4 +344,30 @@ void CheckFoldProtocol(const fs::path& work, const nlohmann::json& protocol) {
                   " there, " + d.BText() + " now); use another --work or the same options");
 }
 
+int ExportFoldsWithoutGroundTruth(const std::filesystem::path& work, const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  const int folds = ReadProtocol(work).at("folds").get<int>();
+  std::error_code ec;
+  if (fs::exists(out, ec) && fs::equivalent(out, work, ec)) {
+    throw DataError("-o: " + out.string() + " is the work folder itself: export into another folder");
+  }
+  if (fs::is_directory(out, ec) && !fs::is_empty(out, ec)) {
+    throw DataError("-o: " + out.string() + " is not empty: export into a new or empty folder");
+  }
+  const std::string protocol = ReadFileToString(ProtocolPath(work));
+  std::vector<std::pair<int, nlohmann::json>> results;
+  for (int f = 0; f < folds; ++f) {
+    const fs::path file = FoldResultPath(work, f);
+    if (!FoldResultExists(file)) continue;
+    nlohmann::json result = ReadFoldResult(file);
+    if (result.contains("per_image")) ReadPerImage(result.at("per_image"), file.string());
+    results.emplace_back(f, WithoutGroundTruth(std::move(result)));
+  }
+  if (results.empty()) throw DataError(work.string() + " has no finished fold (foldK.json) to export");
+  PrepareOutputFolder("-o", out);
+  WriteFileAtomic(ProtocolPath(out), protocol);
+  for (const auto& [f, result] : results) WriteFoldResult(FoldResultPath(out, f), result);
+  return static_cast<int>(results.size());
+}
+
 }  // namespace graspkit::nets

@@ -5,10 +5,13 @@
 #include <cstdio>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
+#include "graspkit/core/text.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/rectangle_metric.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/vision/contact_sheet.h"
+#include "graspkit/vision/image_io.h"
 
 namespace graspkit::nets {
 
@@ -123,6 +126,50 @@ cv::Mat MissContactSheet(const std::vector<std::pair<int, std::vector<ScoredImag
     tiles.push_back({PixelsOf(*it->second), *s.ground_truth, s.top1, {line[0], line[1], line[2]}});
   }
   return tiles.empty() ? cv::Mat() : DrawContactSheet(tiles);
+}
+
+nlohmann::json WriteMissFiles(const std::filesystem::path& dir,
+                              const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
+                              const std::vector<LabeledImage>& images, int count) {
+  const cv::Mat sheet = MissContactSheet(folds, images, count, "--misses");
+  WriteFileAtomic(dir / "misses.csv", MissCsv(folds));
+  if (!sheet.empty()) WriteImageAtomic(dir / "misses.png", sheet);
+  std::vector<ScoredImage> all;
+  for (const auto& [fold, scores] : folds) all.insert(all.end(), scores.begin(), scores.end());
+  return MissCountsToJson(TabulateMisses(all, "--misses").all);
+}
+
+nlohmann::json MissTableJson(const MissTable& t) {
+  nlohmann::json per_folder = nlohmann::json::object(), files = nlohmann::json::array();
+  for (const auto& [folder, counts] : t.per_folder) {
+    per_folder[folder] = {{"images", t.folder_images.at(folder)}, {"classes", MissCountsToJson(counts)}};
+  }
+  for (const auto& f : t.fold_files) files.push_back(f.string());
+  return {{"images", t.images}, {"classes", MissCountsToJson(t.all)}, {"per_folder", per_folder}, {"fold_files", files}};
+}
+
+std::string FormatMissTable(const MissTable& t) {
+  std::string out;
+  Appendf(&out, "%zu fold files, %d images; count (share of the column's images)\n\n", t.fold_files.size(), t.images);
+  Appendf(&out, "%-12s %14s", "class", "all");
+  for (const auto& [folder, counts] : t.per_folder) Appendf(&out, " %18s", folder.c_str());
+  out += "\n";
+  const auto cell = [](int n, int total) {
+    std::string c;
+    Appendf(&c, "%d (%.1f%%)", n, total > 0 ? 100.0 * n / total : 0.0);
+    return c;
+  };
+  for (MissClass c : kMissClasses) {
+    Appendf(&out, "%-12s %14s", ToString(c).c_str(), cell(t.all.at(c), t.images).c_str());
+    for (const auto& [folder, counts] : t.per_folder) {
+      Appendf(&out, " %18s", cell(counts.at(c), t.folder_images.at(folder)).c_str());
+    }
+    out += "\n";
+  }
+  Appendf(&out, "%-12s %14d", "images", t.images);
+  for (const auto& [folder, counts] : t.per_folder) Appendf(&out, " %18d", t.folder_images.at(folder));
+  out += "\n";
+  return out;
 }
 
 }  // namespace graspkit::nets

@@ -408,6 +408,37 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what
   return StructFromJson<TrainConfig>(j, what);
 }
 
+nlohmann::json ToJson(const TrainRecipe& r) { return {{"model", ToJson(r.model)}, {"train", ToJson(r.train)}}; }
+
+namespace {
+// `over`'s keys written onto `base` (objects one level down merged the same way), for the strict
+// reader to check: an unknown key stays unknown.
+nlohmann::json Overlay(nlohmann::json base, const nlohmann::json& over, const std::string& where) {
+  if (!over.is_object()) throw DataError(where + " must be a JSON object, got " + config::Summarize(over));
+  for (const auto& [key, value] : over.items()) {
+    if (base.contains(key) && base[key].is_object() && value.is_object()) {
+      base[key] = Overlay(base[key], value, where + "." + key);
+    } else {
+      base[key] = value;
+    }
+  }
+  return base;
+}
+}  // namespace
+
+TrainRecipe TrainRecipeFromJson(const nlohmann::json& j, const std::string& what, const TrainRecipe& base) {
+  config::ObjectReader r(j, what);
+  TrainRecipe out = base;
+  if (const nlohmann::json* m = r.Find("model", config::ObjectReader::kOptional)) {
+    out.model = ModelConfigFromJson(Overlay(ToJson(base.model), *m, r.Where("model")), what + ": model");
+  }
+  if (const nlohmann::json* t = r.Find("train", config::ObjectReader::kOptional)) {
+    out.train = TrainConfigFromJson(Overlay(ToJson(base.train), *t, r.Where("train")), what + ": train");
+  }
+  r.Finish();
+  return out;
+}
+
 namespace {
 template <typename T>
 void EraseAbsentDefaults(nlohmann::json& j) {

@@ -125,4 +125,23 @@ std::string FormatEpochLine(const EpochRecord& r, const std::string& monitor_set
   return out;
 }
 
+nlohmann::json TrainResultJson(const TrainResult& r) {
+  nlohmann::json last = nlohmann::json::object();
+  if (!r.history.empty()) {
+    const EpochRecord& e = r.history.back();
+    last = {{"epoch", e.epoch}, {"loss", e.loss.total}, {"monitor_images", e.monitor_images},
+            {"monitor_accuracy", e.monitor_accuracy}};
+  }
+  return {{"finished", r.finished}, {"epochs_completed", r.epochs_completed}, {"steps", r.steps},
+          {"wall_s", r.wall_s}, {"last_epoch", last}};
+}
+
+std::string FormatTrainResult(const TrainResult& r, const std::string& checkpoint) {
+  std::string out;
+  Appendf(&out, "%s after %d epoch(s), %lld iterations, %s wall time; checkpoint %s\n",
+          r.finished ? "finished" : "stopped (time limit; run again with --resume)", r.epochs_completed,
+          static_cast<long long>(r.steps), FormatClock(r.wall_s).c_str(), checkpoint.c_str());
+  return out;
+}
+
 }  // namespace graspkit::nets

@@ -1,5 +1,6 @@
 #include "graspkit/pipeline/object_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -139,6 +140,34 @@ void DrawPipelineResult(cv::Mat& image, const PipelineResult& r, const ResultDra
   DrawStyle grasp_style;
   grasp_style.thickness_px = style.thickness_px;
   DrawGrasps(image, grasps, grasp_style);
+}
+
+nlohmann::json PipelineResultToJson(const PipelineResult& r, int top) {
+  nlohmann::json grasps = nlohmann::json::array(), objects = nlohmann::json::array();
+  for (int i = 0; i < top && i < static_cast<int>(r.ranked.size()); ++i) grasps.push_back(GraspToJson(r.ranked[i]));
+  for (const ObjectGrasp& o : r.objects) objects.push_back(ObjectGraspToJson(o));
+  return {{"grasps", grasps},
+          {"objects", objects},
+          {"object_source", r.object_source},
+          {"foreground_fraction", r.foreground_fraction ? nlohmann::json(*r.foreground_fraction) : nlohmann::json()},
+          {"model_ms", r.detection.model_ms},
+          {"plan_ms", r.plan_ms},
+          {"ms", {{"detect", r.detection.total_ms}, {"plan", r.plan_ms}, {"total", r.total_ms}}}};
+}
+
+std::string FormatPipelineResult(const PipelineResult& r, int top) {
+  const int n = std::min<int>(top, static_cast<int>(r.ranked.size()));
+  std::string s;
+  Appendf(&s, "%d grasp(s) in %.1f ms (model %.1f ms)\n", n, r.detection.total_ms, r.detection.model_ms);
+  if (r.foreground_fraction) Appendf(&s, "background masked: %.1f%% of the image kept\n", 100 * *r.foreground_fraction);
+  Appendf(&s, "%-4s %8s %8s %8s %8s %9s %7s\n", "rank", "x", "y", "w", "h", "theta_deg", "score");
+  for (int i = 0; i < n; ++i) {
+    const Grasp& g = r.ranked[i];
+    Appendf(&s, "%-4d %8.1f %8.1f %8.1f %8.1f %9.1f %7.3f\n", i + 1, g.x, g.y, g.w, g.h, RadToDeg(g.theta), g.score);
+  }
+  Appendf(&s, "%zu object(s) (from %s)\n", r.objects.size(), r.object_source.c_str());
+  for (const ObjectGrasp& o : r.objects) s += FormatObjectGrasp(o);
+  return s;
 }
 
 }  // namespace graspkit

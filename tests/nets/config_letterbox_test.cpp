@@ -77,6 +77,27 @@ TEST(ModelConfig, RetiredKeysLoadWhenOffAndNameThemselvesOtherwise) {
   }
 }
 
+// train --config: any subset of the recipe's keys over a base, strictly.
+TEST(TrainRecipe, PartsOverlayTheBaseAndUnknownKeysAreNamed) {
+  TrainRecipe base;
+  base.model = PaperModelConfig();
+  EXPECT_EQ(ToJson(TrainRecipeFromJson(ToJson(base), "r.json")), ToJson(base));
+  const nlohmann::json part = nlohmann::json::parse(R"({"model": {"pyramid": "fpn"}, "train": {"augment": {"colour": 0.2}}})");
+  const TrainRecipe r = TrainRecipeFromJson(part, "r.json", base);
+  EXPECT_EQ(r.model.pyramid, PyramidKind::kFpn);
+  EXPECT_EQ(r.model.backbone_depth, 101);  // the base's
+  EXPECT_DOUBLE_EQ(r.train.augment.colour, 0.2);
+  EXPECT_DOUBLE_EQ(r.train.augment.rotation_deg, base.train.augment.rotation_deg);
+  EXPECT_EQ(ToJson(TrainRecipeFromJson(nlohmann::json::object(), "r.json", base)), ToJson(base));
+  for (const char* bad : {R"({"model": {"pyramidd": "fpn"}})", R"({"train": {"augment": {"hue": 1}}})", R"({"extra": 1})"}) {
+    const std::string e = ErrorOf<DataError>([&] { TrainRecipeFromJson(nlohmann::json::parse(bad), "r.json"); });
+    EXPECT_NE(e.find("r.json"), std::string::npos) << e;
+    EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  }
+  EXPECT_THROW(TrainRecipeFromJson(nlohmann::json::parse(R"({"model": 3})"), "r.json"), DataError);
+  EXPECT_THROW(TrainRecipeFromJson(nlohmann::json::parse(R"({"train": {"epochs": 0}})"), "r.json"), DataError);
+}
+
 TEST(ModelConfig, ValidateNamesTheField) {
   ModelConfig c;
   c.input_width = 330;

@@ -43,4 +43,13 @@ struct RunComparison {
 ///   images differ between the runs or are none.
 RunComparison CompareRuns(const std::filesystem::path& work_a, const std::filesystem::path& work_b);
 
+/// `compare --json`: {a, b, protocol_differences [{key, a, b}], folds, folds_compared, images,
+/// thresholds {label: {images, accuracy_a, accuracy_b, difference, standard_error, both, only_a,
+/// only_b, neither, p_value, per_fold [... + fold]}}}.
+nlohmann::json RunComparisonJson(const RunComparison& r, const std::string& work_a, const std::string& work_b);
+
+/// `compare`'s text: the protocols' differences, J > 0.25 by fold, then every threshold pooled
+/// (accuracies, the difference and its paired SE in points, discordant images, McNemar's p).
+std::string FormatRunComparison(const RunComparison& r, const std::string& work_a, const std::string& work_b);
+
 }  // namespace graspkit::nets

@@ -117,6 +117,11 @@ nlohmann::json EvaluationSummaryJson(const EvaluationResult& result, const std::
 nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& result, const std::string& split,
                                           const std::filesystem::path& work);
 
+/// `graspkit eval`'s text from either summary above: images, split and folds, the accuracy table,
+/// top-k, the miss classes at J > 0.25, the stage-2 parts present, and the time per image;
+/// `variant` names the scored grasp in the angle-error line.
+std::string FormatEvaluationSummary(const nlohmann::json& summary, const std::string& variant);
+
 /// The evaluation's per-image scores as a fold file keeps them (ScoredImage::folder = group).
 std::vector<ScoredImage> ToScoredImages(const EvaluationResult& result);
 

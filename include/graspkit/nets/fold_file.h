@@ -98,6 +98,13 @@ nlohmann::json ReadFoldResult(const std::filesystem::path& file);
 /// be redistributed); the rest (scores, miss classes, top-1 grasps) is the run's own.
 nlohmann::json WithoutGroundTruth(nlohmann::json fold_result);
 
+/// `folds-export`: copies the protocol.json and the finished fold files of `work` into `out` (new
+/// or empty; created) without the ground truth (WithoutGroundTruth); checkpoints are not copied.
+/// Everything is read and checked before anything is written. Returns how many fold files it wrote.
+/// @throws DataError when `work` is not a work folder or has no finished fold, `out` is `work`
+///   itself or a folder that is not empty, or a fold file is malformed.
+int ExportFoldsWithoutGroundTruth(const std::filesystem::path& work, const std::filesystem::path& out);
+
 /// Writes a fold result (2-space indented JSON and a newline) atomically.
 /// @throws DataError naming `file` when it cannot be written.
 void WriteFoldResult(const std::filesystem::path& file, const nlohmann::json& result);

@@ -70,4 +70,17 @@ cv::Mat MissContactSheet(const std::vector<std::pair<int, std::vector<ScoredImag
 ///   fold's per-image list lacks the miss classes (written before they were kept: rescore it).
 MissTable PoolMissClasses(const std::vector<std::filesystem::path>& works);
 
+/// `eval --misses DIR`: writes DIR/misses.csv (MissCsv: every image's class) and DIR/misses.png
+/// (MissContactSheet of the worst `count`; none when nothing was missed), and returns the images
+/// per class (MissCountsToJson). @throws DataError as MissContactSheet and TabulateMisses, or when
+/// a file cannot be written.
+nlohmann::json WriteMissFiles(const std::filesystem::path& dir,
+                              const std::vector<std::pair<int, std::vector<ScoredImage>>>& folds,
+                              const std::vector<LabeledImage>& images, int count);
+
+/// `misses --json`: {images, classes, per_folder {folder: {images, classes}}, fold_files}.
+nlohmann::json MissTableJson(const MissTable& t);
+/// `misses`' text: one row per class, the count and share of all images and of each folder's.
+std::string FormatMissTable(const MissTable& t);
+
 }  // namespace graspkit::nets

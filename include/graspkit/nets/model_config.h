@@ -195,6 +195,19 @@ AugmentConfig AugmentConfigFromJson(const nlohmann::json& j, const std::string& 
 nlohmann::json ToJson(const TrainConfig& c);
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what = "train config");
 
+/// A training recipe: the architecture and its training, as `graspkit train --print-config` writes
+/// it and `--config` reads it: {"model": {...}, "train": {...}}.
+struct TrainRecipe {
+  ModelConfig model;
+  TrainConfig train;
+};
+nlohmann::json ToJson(const TrainRecipe& recipe);
+/// `base` with the keys `j` gives: either part may be absent, and a part may give any of its keys
+/// ("augment" too), the others keeping `base`'s values; the result is validated.
+/// @throws DataError naming `what` and the key for an unknown key (strict, as every config file),
+///   a value of the wrong type or out of range.
+TrainRecipe TrainRecipeFromJson(const nlohmann::json& j, const std::string& what, const TrainRecipe& base = {});
+
 /// Removes the optional keys (those older files may lack) whose value is what their absence means,
 /// from a model / train configuration's JSON: two records of the same configuration written before
 /// and after a key was added then compare equal (the fold protocol, nets/cross_validate.h).

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "graspkit/nets/train.h"
@@ -29,6 +30,13 @@ std::string FormatIterationLine(const IterationReport& report);
 
 /// The line at the end of an epoch: loss, learning rate, wall time and, when measured, the
 /// monitor set's accuracy at J > 0.25 (no line ending).
+/// `train --json`'s run part: finished, epochs_completed, steps, wall_s and last_epoch {epoch,
+/// loss, monitor_images, monitor_accuracy} ({} before the first epoch).
+nlohmann::json TrainResultJson(const TrainResult& result);
+
+/// `train`'s closing line: finished or stopped, epochs, iterations, wall time, the checkpoint.
+std::string FormatTrainResult(const TrainResult& result, const std::string& checkpoint);
+
 std::string FormatEpochLine(const EpochRecord& record, const std::string& monitor_set);
 
 }  // namespace graspkit::nets

@@ -38,6 +38,15 @@ nlohmann::json RotatedBoxToJson(const RotatedBox& box);
 /// the base-frame pose and the joints (degrees) when the pipeline got that far.
 std::string FormatObjectGrasp(const ObjectGrasp& object);
 
+/// A whole run as `graspkit detect --json` reports it: "grasps" (the first `top` of the ranked
+/// list), "objects" (ObjectGraspToJson each), "object_source", "foreground_fraction" (null without
+/// a background image), "model_ms", "plan_ms" and "ms" {"detect", "plan", "total"}.
+nlohmann::json PipelineResultToJson(const PipelineResult& result, int top);
+
+/// A whole run as text: the time, the background kept, the first `top` ranked grasps as a table,
+/// then each object (FormatObjectGrasp).
+std::string FormatPipelineResult(const PipelineResult& result, int top);
+
 /// How DrawPipelineResult draws.
 struct ResultDrawStyle {
   double mask_alpha = 0.4;          ///< How much of an object's tint is mixed into its pixels. @pre in [0, 1].
