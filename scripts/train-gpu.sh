@@ -35,7 +35,7 @@
 #   --debs DIR        the .deb folder (default build-gpu-debs)
 #   --jobs N          build jobs (default: all cores)
 #   --dry-run         print the commands instead of running them
-#   -- FLAGS...       passed on to `graspkit train`; a flag given here replaces the script's own
+#   -- FLAGS...       passed on to `graspkit-lab train` (every training flag); a flag given here replaces the script's own
 #                     (e.g. -- --batch 24 --lr 0.02)
 #
 # Epochs: unless --epochs is given, train first runs one epoch of the same configuration (the
@@ -402,9 +402,9 @@ do_build() {
       die "build: cmake configure failed (see $log: $(grep -m 1 -A 1 'CMake Error' "$log" | tr -s ' \n' ' ' || tail -n 1 "$log"))"
     quote "${args[@]}" >"$BUILD/.train-gpu-args"
   fi
-  { echo "+ cmake --build $BUILD --target graspkit -j $jobs"; cmake --build "$BUILD" --target graspkit -j "$jobs"; } >>"$log" 2>&1 ||
+  { echo "+ cmake --build $BUILD --target graspkit-lab -j $jobs"; cmake --build "$BUILD" --target graspkit-lab -j "$jobs"; } >>"$log" 2>&1 ||
     die "build: compiling graspkit failed (see $log: $(grep -m 1 -E ' error: |FAILED: ' "$log" || tail -n 1 "$log"))"
-  local exe=$BUILD/apps/graspkit/graspkit missing
+  local exe=$BUILD/apps/graspkit-lab/graspkit-lab missing
   missing=$(ldd "$exe" | awk '/not found/ { print $1 }' | tr '\n' ' ')
   [ -z "$missing" ] || die "build: graspkit needs libraries that are not there: $missing"
   "$exe" --version >>"$log" 2>&1 || die "build: $exe does not start (see $log)"
@@ -442,7 +442,7 @@ check_train_inputs() {
     gk=$graspkit
     [ -x "$gk" ] || die "train: no graspkit binary at $gk"
   else
-    gk=$BUILD/apps/graspkit/graspkit
+    gk=$BUILD/apps/graspkit-lab/graspkit-lab
   fi
 }
 
@@ -528,7 +528,7 @@ do_train() {
   echo "+ $(quote "${main[@]}")" >>"$out/train.log"
   # stdout (the JSON) to result.json, progress to train.log and to the terminal
   if ! "${main[@]}" 2>&1 >"$out/result.json" | tee -a "$out/train.log" >&2; then
-    die "train: graspkit train failed (see $out/train.log: $(grep -m 1 '^graspkit:' "$out/train.log" || tail -n 1 "$out/train.log"))"
+    die "train: graspkit train failed (see $out/train.log: $(grep -m 1 '^graspkit[a-z-]*:' "$out/train.log" || tail -n 1 "$out/train.log"))"
   fi
   local done_epochs
   done_epochs=$(json_number "$out/result.json" epochs_completed)

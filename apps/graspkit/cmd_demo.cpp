@@ -23,6 +23,7 @@
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/pipeline/object_report.h"
+#include "graspkit/pipeline/pipeline_input_files.h"
 #endif
 #if defined(GRASPKIT_HAS_NETS) && defined(GRASPKIT_HAS_SIM)
 #include "graspkit/sim/grasp_trial.h"
@@ -75,20 +76,21 @@ std::string AngleText(const ObjectGrasp& o) {
 
 // The user's own image: detection → base frame → joints, no simulation.
 void RunImageDemo(const DemoOpts& o) {
-  PipelineInput input;
-  input.bgr = ReadRgbImage(o.rgb);
-  const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o.camera));
-  input.camera = K;
-  input.X_BC = HandEyeFromJson(ReadJsonFile(o.hand_eye));
-  input.depth = ReadCameraDepth(o.depth, K, o.depth_scale);
-  Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
-  X_FT.translation().z() = o.box_opts.tool_m;
-  input.robot = RobotModel::FromName(o.box_opts.robot).WithTool(X_FT);
+  PipelineInputFiles files;
+  files.rgb = o.rgb;
+  files.depth = o.depth;
+  files.depth_scale = o.depth_scale;
+  files.camera = o.camera;
+  files.hand_eye = o.hand_eye;
+  files.robot = o.box_opts.robot;
+  files.tool_m = o.box_opts.tool_m;
   if (!o.current.empty()) {
     const std::vector<double> q = ParseNumbers(o.current, "--current", 6, "\"q1 ... q6\" (rad)");
-    input.q_current = Eigen::Map<const JointVector>(q.data());
+    files.q_current = Eigen::Map<const JointVector>(q.data());
   }
-  CheckPipelineInput(input);
+  std::vector<std::string> warnings;
+  const PipelineInput input = ReadPipelineInput(files, &warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
   PipelineParams params;
   params.model = DemoModel(o.box_opts.model);
   params.detector.threads = o.threads;

@@ -40,13 +40,21 @@ void RegisterDraw(CLI::App& app);
 void RegisterScore(CLI::App& app);
 void RegisterPose(CLI::App& app);
 void RegisterKinematics(CLI::App& app);  // ik
-void RegisterBench(CLI::App& app);       // bench ...
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
 void RegisterSynth(CLI::App& app);       // synth (cmd_synth.cpp)
-void RegisterNets(CLI::App& app);        // train | eval | detect | compare
-void RegisterDetect(CLI::App& app);      // detect (cmd_detect.cpp; called by RegisterNets)
-void RegisterCompare(CLI::App& app);     // compare, misses (cmd_compare.cpp; called by RegisterNets)
 void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd_calibrate*.cpp)
+
+// Which executable registers a command: the product (graspkit: one screen of help per command)
+// or the lab (graspkit-lab: the research protocol, every knob).
+enum class Tier { kProduct, kLab };
+void RegisterNets(CLI::App& app, Tier tier);  // train | eval | detect (nets_flags.cpp)
+void RegisterCompare(CLI::App& app);          // lab: compare | misses | folds-export (cmd_compare.cpp)
+void RegisterBench(CLI::App& app);            // lab: bench ik | detect | train (cmd_bench.cpp)
+void RegisterSimStudies(CLI::App& app);       // lab: sim calibration-study (beside cmd_sim_calibration.cpp)
+
+// Parses argv into `app` and runs the command: every failure one line on stderr, exit code 2 for
+// a bad command line, 1 for bad data, 130 after Ctrl-C (io.cpp).
+int RunCommandLine(CLI::App& app, int argc, char** argv);
 
 // Helpers shared by the commands (io.cpp).
 std::string ReadTextFile(const std::filesystem::path& path);

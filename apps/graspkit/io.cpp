@@ -11,6 +11,7 @@
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
+#include "graspkit/core/memory_policy.h"
 #include "graspkit/core/text.h"
 #include "graspkit/data/cornell.h"
 
@@ -124,6 +125,41 @@ cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, doub
   const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), path, read);
   if (!warning.empty()) std::fprintf(stderr, "graspkit: warning: %s\n", warning.c_str());
   return depth;
+}
+
+namespace {
+// Every failure is one line on stderr, then the exit code (2 usage, 1 data).
+int Fail(const std::string& program, int code, const std::string& message) {
+  std::cerr << program << ": error: " << OneLine(message) << "\n";
+  return code;
+}
+}  // namespace
+
+int RunCommandLine(CLI::App& app, int argc, char** argv) {
+  KeepFreedMemory();  // one heavy job a process (graspkit/core/memory_policy.h)
+  const std::string program = app.get_name();
+  // At most one command; "none given" is checked after parsing so that an unknown argument is
+  // reported by name first.
+  app.require_subcommand(0, 1);
+  app.fallthrough(false);
+  try {
+    app.parse(argc, argv);
+    if (app.get_subcommands().empty()) return Fail(program, 2, "a command is required (see " + program + " --help)");
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
+    return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {  // a command that stops on purpose (train on Ctrl-C)
+    if (e.what() && *e.what()) std::cerr << program << ": " << OneLine(e.what()) << "\n";
+    return e.get_exit_code();
+  } catch (const CLI::ParseError& e) {
+    return Fail(program, 2, std::string(e.what()) + " (see " + program + " --help)");
+  } catch (const std::invalid_argument& e) {
+    return Fail(program, 2, e.what());
+  } catch (const std::exception& e) {  // graspkit::DataError and everything else a run can meet
+    return Fail(program, 1, e.what());
+  } catch (...) {
+    return Fail(program, 1, "unexpected failure");
+  }
+  return 0;
 }
 
 }  // namespace graspkit::cli

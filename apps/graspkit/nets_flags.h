@@ -1,14 +1,14 @@
 #pragma once
-// What the detector commands (cmd_nets.cpp, cmd_train.cpp, cmd_eval.cpp) share: the architecture
-// and training flags, the training progress printer, small formatting helpers.
+// What the detector commands (train, eval, detect, bench) share: the lab's architecture and
+// training flags, the training progress printer.
 #ifdef GRASPKIT_HAS_NETS
 
-#include <map>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "commands.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/model_config.h"
@@ -17,49 +17,46 @@
 
 namespace graspkit::cli {
 
-void RegisterTrain(CLI::App& app);  // cmd_train.cpp
-void RegisterEval(CLI::App& app);   // cmd_eval.cpp
+void RegisterTrain(CLI::App& app, Tier tier);   // cmd_train.cpp
+void RegisterEval(CLI::App& app, Tier tier);    // cmd_eval.cpp
+void RegisterDetect(CLI::App& app, Tier tier);  // cmd_detect.cpp
 
-// Architecture flags: a preset, optionally a JSON file, then individual overrides.
+// The lab's architecture flags: a preset, optionally a JSON file, then individual overrides.
 struct ModelFlags {
   std::string preset = "cpu", config_file;
   nets::ModelOverrides overrides;
   void Add(CLI::App* cmd);
-  // @throws what nets::ApplyModelOverrides throws.
-  nets::ModelConfig Build() const;
+  nets::ModelConfig Build() const;  // @throws what nets::ApplyModelOverrides throws
   // The first of these flags given on the command line ("--backbone"), empty when none was.
   std::string Given() const;
-  bool any() const { return !Given().empty(); }
 
  private:
   std::vector<CLI::Option*> options_;
 };
 
+// The lab's training flags.
 struct TrainFlags {
   nets::TrainConfig t;
   std::string schedule = "cosine";
   bool no_augment = false;
   void Add(CLI::App* cmd);
   nets::TrainConfig Build() const;
-  // The first of these flags given on the command line ("--epochs"), empty when none was.
-  std::string Given() const;
-  bool any() const { return !Given().empty(); }
+  std::string Given() const;  // as ModelFlags::Given
 
  private:
   std::vector<CLI::Option*> options_;
 };
 
-// --zoom none|pool (the lab's eval, bench detect).
+// --zoom none|pool (the lab's eval, detect and bench detect).
 struct ZoomFlags {
   std::string mode = "none";
   void Add(CLI::App* cmd);
   nets::ZoomParams Build() const;
-  CLI::Option* zoom = nullptr;  // --zoom, for excludes/needs
+  CLI::Option* zoom = nullptr;
 };
 
 // Prints "loaded N images from DIR" on stderr after each folder (nothing when quiet).
 nets::FolderLoaded LoadedPrinter(bool quiet);
-
 
 // Training progress on stderr: a redrawn bar on a terminal, one line every 10 iterations
 // otherwise; after each epoch the CSV log and the plot are rewritten when their paths are set.
@@ -75,8 +72,13 @@ class Progress : public nets::TrainObserver {
   bool quiet_, tty_;
 };
 
-void PrintAccuracyTable(const std::map<std::string, double>& acc);
 nets::DetectorOptions Options(const std::string& device, int threads);
+
+// The help line of --accurate (detect, eval): what it selects, what it costs, where it was measured.
+inline constexpr const char* kAccurateHelp =
+    "The measured best setting: four mirrored views and a zoomed second pass, pooled. About 8x the time of a "
+    "640x480 frame; on Cornell (5 folds, J > 0.25) 89.5 % instead of 85.3 % image-wise, 88.4 % instead of "
+    "85.6 % on unseen objects";
 
 }  // namespace graspkit::cli
 

@@ -21,13 +21,13 @@ struct RunResult {
   nlohmann::json json() const { return nlohmann::json::parse(out); }
 };
 
-// Runs `graspkit ARGS` through the shell; ARGS is shell-quoted by the caller.
-inline RunResult RunGraspkit(const std::string& args) {
+// Runs `EXE ARGS` through the shell; ARGS is shell-quoted by the caller.
+inline RunResult RunExecutable(const std::string& exe, const std::string& args) {
   char err_template[] = "/tmp/graspkit-cli-stderr-XXXXXX";
   const int fd = mkstemp(err_template);
   if (fd >= 0) close(fd);
   const std::string err_file = err_template;
-  const std::string cmd = std::string("'") + GRASPKIT_EXE + "' " + args + " 2>'" + err_file + "'";
+  const std::string cmd = "'" + exe + "' " + args + " 2>'" + err_file + "'";
   RunResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -44,13 +44,21 @@ inline RunResult RunGraspkit(const std::string& args) {
   return r;
 }
 
+// `graspkit ARGS`, the product.
+inline RunResult RunGraspkit(const std::string& args) { return RunExecutable(GRASPKIT_EXE, args); }
+
+#ifdef GRASPKIT_LAB_EXE
+// `graspkit-lab ARGS`, the research protocol.
+inline RunResult RunLab(const std::string& args) { return RunExecutable(GRASPKIT_LAB_EXE, args); }
+#endif
+
 inline std::string Quote(const std::string& s) { return "'" + s + "'"; }
 
 // The failure contract of every command: exit `code`, and exactly one line on stderr,
-// "graspkit: error: ...", that contains `needle`.
+// "graspkit: error: ..." (or "graspkit-lab: error: ..."), that contains `needle`.
 inline void ExpectOneLineError(const RunResult& r, int code, const std::string& needle) {
   EXPECT_EQ(r.code, code) << r.err;
-  EXPECT_EQ(r.err.rfind("graspkit: error: ", 0), 0u) << r.err;
+  EXPECT_TRUE(r.err.rfind("graspkit: error: ", 0) == 0 || r.err.rfind("graspkit-lab: error: ", 0) == 0) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << "expected \"" << needle << "\" in: " << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }

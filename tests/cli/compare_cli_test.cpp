@@ -44,7 +44,7 @@ class CompareCli : public ::testing::Test {
  protected:
   // compare reads the fold files through graspkit::nets: a build without it has no compare.
   void SetUp() override {
-    if (RunGraspkit("compare a b").err.find("built without the detector") != std::string::npos) {
+    if (RunLab("compare a b").err.find("built without the detector") != std::string::npos) {
       GTEST_SKIP() << "built without the detector (-DGRASPKIT_WITH_NETS=OFF)";
     }
   }
@@ -58,7 +58,7 @@ TEST_F(CompareCli, PairsImagesPerFoldAndPooled) {
   // 0.30 only), B on 2.
   WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}, {0.32, 0.0, 0.1}});
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}, {0.8, 0.7, 0.0}});
-  const RunResult r = RunGraspkit("compare " + A() + " " + B() + " --json");
+  const RunResult r = RunLab("compare " + A() + " " + B() + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = r.json();
   EXPECT_EQ(j["folds_compared"], nlohmann::json({0, 1}));
@@ -79,7 +79,7 @@ TEST_F(CompareCli, PairsImagesPerFoldAndPooled) {
   // At J > 0.35 (and 0.40) A loses fold 1's 0.32 and fold 0's 0.3.
   EXPECT_NEAR(j["thresholds"]["0.40"]["accuracy_a"].get<double>(), 2.0 / 6, 1e-12);
 
-  const RunResult text = RunGraspkit("compare " + A() + " " + B());
+  const RunResult text = RunLab("compare " + A() + " " + B());
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("model/pyramid (A \"afpn\", B \"fpn\")"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("folds compared: 2 of 2"), std::string::npos) << text.out;
@@ -90,7 +90,7 @@ TEST_F(CompareCli, PairsImagesPerFoldAndPooled) {
 TEST_F(CompareCli, ComparesOnlyTheFoldsFinishedInBoth) {
   WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}, {0.32, 0.0, 0.1}});
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}});
-  const RunResult r = RunGraspkit("compare " + A() + " " + B() + " --json");
+  const RunResult r = RunLab("compare " + A() + " " + B() + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.json()["folds_compared"], nlohmann::json({0}));
   EXPECT_EQ(r.json()["images"], 3);
@@ -102,32 +102,32 @@ TEST_F(CompareCli, RefusesWhatCannotBePaired) {
   nlohmann::json other = Protocol("fpn");
   other["test_ids"] = {{1, 2, 4}, {3, 5, 6}};
   WriteRun(dir_.path() / "b", other, {{0.6, 0.1, 0.2}});
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "test_ids/0/2 is 3 in ");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "test_ids/0/2 is 3 in ");
   // The same protocol, but a fold's scored images differ.
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1}});
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "crops/pcd0103 is scored in");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "crops/pcd0103 is scored in");
   // Malformed per-image lists name the file.
   nlohmann::json bad = {{"per_image", {{{"folder", 5}, {"name", "x"}, {"id", 1}, {"iou", 0.5}}}}};
   std::ofstream(dir_.path() / "b" / "fold0.json") << bad.dump();
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json: malformed per_image entry");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "fold0.json: malformed per_image entry");
   std::ofstream(dir_.path() / "b" / "fold0.json") << R"({"per_image": null})";
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json: key \"per_image\" must be a list");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "fold0.json: key \"per_image\" must be a list");
   // Folds written before per-image scores were kept: says how to add them.
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}}, false);
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "--rescore");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "--rescore");
   // No fold finished in both.
   std::filesystem::remove_all(dir_.path() / "b");
   WriteRun(dir_.path() / "b", Protocol("fpn"), {});
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "no fold is finished in both");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "no fold is finished in both");
   // Not a work folder; a missing folder; a corrupt fold file.
   std::filesystem::remove(dir_.path() / "b" / "protocol.json");
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "has no protocol.json");
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + Quote((dir_.path() / "none").string())), 1,
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "has no protocol.json");
+  ExpectOneLineError(RunLab("compare " + A() + " " + Quote((dir_.path() / "none").string())), 1,
                      "is not a folder");
   std::ofstream(dir_.path() / "a" / "fold0.json") << "{\"per_image\": [";
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}});
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, "fold0.json");
-  ExpectOneLineError(RunGraspkit("compare " + A()), 2, "B is required");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, "fold0.json");
+  ExpectOneLineError(RunLab("compare " + A()), 2, "B is required");
 }
 
 // A fold file that cannot be read, or holds what no fold result holds, is an error: it used to
@@ -135,12 +135,12 @@ TEST_F(CompareCli, RefusesWhatCannotBePaired) {
 TEST_F(CompareCli, StrictAboutFoldFiles) {
   WriteRun(dir_.path() / "a", Protocol("afpn"), {{0.9, 0.5, 0.3}, {0.32, 0.0, 0.1}});
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}, {0.8, 0.7, 0.0}});
-  ASSERT_EQ(RunGraspkit("compare " + A() + " " + B()).code, 0);
+  ASSERT_EQ(RunLab("compare " + A() + " " + B()).code, 0);
   const std::filesystem::path fold1 = dir_.path() / "b" / "fold1.json";
   // A folder where fold1.json should be.
   std::filesystem::remove(fold1);
   std::filesystem::create_directories(fold1);
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1, fold1.string() + ": not a regular file");
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1, fold1.string() + ": not a regular file");
   std::filesystem::remove(fold1);
   // A field of the wrong type.
   WriteRun(dir_.path() / "b", Protocol("fpn"), {{0.6, 0.1, 0.2}, {0.8, 0.7, 0.0}});
@@ -149,13 +149,13 @@ TEST_F(CompareCli, StrictAboutFoldFiles) {
   in.close();
   result["images"] = "many";
   std::ofstream(fold1) << result.dump();
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1,
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1,
                      fold1.string() + ": key \"images\" must be a non-negative integer, got \"many\"");
   // An unknown key (a misspelling of per_image, say).
   result["images"] = 3;
   result["per_images"] = result["per_image"];
   std::ofstream(fold1) << result.dump();
-  ExpectOneLineError(RunGraspkit("compare " + A() + " " + B()), 1,
+  ExpectOneLineError(RunLab("compare " + A() + " " + B()), 1,
                      fold1.string() + ": unknown key \"per_images\" in a fold result");
 }
 
@@ -220,7 +220,7 @@ bool HasGt(const nlohmann::json& j) {
 TEST_F(CompareCli, FoldsExportDropsTheGroundTruthAndCompareReadsTheCopy) {
   const std::filesystem::path work = dir_.path() / "a", out = dir_.path() / "export";
   WriteDetailedRun(work);
-  const RunResult r = RunGraspkit("folds-export " + A() + " -o " + Quote(out.string()));
+  const RunResult r = RunLab("folds-export " + A() + " -o " + Quote(out.string()));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("2 of 2 fold files"), std::string::npos) << r.out;
   // protocol.json and the fold results, no checkpoint.
@@ -239,13 +239,13 @@ TEST_F(CompareCli, FoldsExportDropsTheGroundTruthAndCompareReadsTheCopy) {
     EXPECT_EQ(copy, expected) << fold;
   }
   // The copy still compares (with the original: the same run) and its miss classes still pool.
-  const RunResult c = RunGraspkit("compare " + A() + " " + Quote(out.string()) + " --json");
+  const RunResult c = RunLab("compare " + A() + " " + Quote(out.string()) + " --json");
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_EQ(c.json()["folds_compared"], nlohmann::json({0, 1}));
   EXPECT_EQ(c.json()["images"], 6);
   EXPECT_TRUE(c.json()["protocol_differences"].empty());
   EXPECT_EQ(c.json()["thresholds"]["0.25"]["difference"], 0.0);
-  const RunResult m = RunGraspkit("misses " + Quote(out.string()) + " --json");
+  const RunResult m = RunLab("misses " + Quote(out.string()) + " --json");
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_EQ(m.json()["classes"]["wrong_place"], 4);
 }
@@ -254,26 +254,26 @@ TEST_F(CompareCli, FoldsExportRefusesWhatItCannotWrite) {
   const std::filesystem::path work = dir_.path() / "a", out = dir_.path() / "export";
   WriteDetailedRun(work);
   // Into the work folder itself, or a folder that holds anything.
-  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + A()), 1, "is the work folder itself");
-  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + Quote((work / ".").string())), 1,
+  ExpectOneLineError(RunLab("folds-export " + A() + " -o " + A()), 1, "is the work folder itself");
+  ExpectOneLineError(RunLab("folds-export " + A() + " -o " + Quote((work / ".").string())), 1,
                      "is the work folder itself");
   std::filesystem::create_directories(out);
   std::ofstream(out / "notes.txt") << "x";
-  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + Quote(out.string())), 1, "is not empty");
+  ExpectOneLineError(RunLab("folds-export " + A() + " -o " + Quote(out.string())), 1, "is not empty");
   std::filesystem::remove(out / "notes.txt");
   // An empty folder is fine.
-  ASSERT_EQ(RunGraspkit("folds-export " + A() + " -o " + Quote(out.string())).code, 0);
+  ASSERT_EQ(RunLab("folds-export " + A() + " -o " + Quote(out.string())).code, 0);
   // Not a work folder, no finished fold, a malformed fold file: nothing is written.
   const std::filesystem::path none = dir_.path() / "none";
-  ExpectOneLineError(RunGraspkit("folds-export " + B() + " -o " + Quote(none.string())), 1,
+  ExpectOneLineError(RunLab("folds-export " + B() + " -o " + Quote(none.string())), 1,
                      "is not a folder");
   WriteRun(dir_.path() / "b", Protocol("fpn"), {});
-  ExpectOneLineError(RunGraspkit("folds-export " + B() + " -o " + Quote(none.string())), 1,
+  ExpectOneLineError(RunLab("folds-export " + B() + " -o " + Quote(none.string())), 1,
                      "has no finished fold");
   std::ofstream(work / "fold1.json") << R"({"images": 3})";
-  ExpectOneLineError(RunGraspkit("folds-export " + A() + " -o " + Quote(none.string())), 1, "fold1.json");
+  ExpectOneLineError(RunLab("folds-export " + A() + " -o " + Quote(none.string())), 1, "fold1.json");
   EXPECT_FALSE(std::filesystem::exists(none));
-  ExpectOneLineError(RunGraspkit("folds-export " + A()), 2, "--out is required");
+  ExpectOneLineError(RunLab("folds-export " + A()), 2, "--out is required");
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ class DemoCli : public ::testing::Test {
         for (int id = 100; id < 104; ++id) WriteSample(data, id, true);
       }
       const std::string out = (dir.path() / "tiny.pt").string();
-      const RunResult r = RunGraspkit("train --data " + Quote(data.string()) + " -o " + Quote(out) +
+      const RunResult r = RunLab("train --data " + Quote(data.string()) + " -o " + Quote(out) +
                                       " --epochs 2 --seg-channels 8 --center-channels 8 --width 0.125 --channels 16"
                                       " --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 -q");
       EXPECT_EQ(r.code, 0) << r.err;

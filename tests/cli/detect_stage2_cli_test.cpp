@@ -35,7 +35,7 @@ class DetectStage2Cli : public ::testing::Test {
   std::string In(const std::string& name) const { return Quote((tmp_.path() / name).string()); }
   // `detect` on the demo's image with the shipped model; `extra` adds flags.
   RunResult Detect(const std::string& extra, const std::string& rgb = "r.png") const {
-    return RunGraspkit("detect " + In(rgb) + " --model " + Quote(kShippedModel.string()) + " --threads 1" + extra);
+    return RunLab("detect " + In(rgb) + " --model " + Quote(kShippedModel.string()) + " --threads 1" + extra);
   }
   std::string Rig(const std::string& depth = "d.tiff") const {
     return " --depth " + In(depth) + " --camera " + In("camera.json") + " --hand-eye " + In("X_BC.json");
@@ -47,7 +47,7 @@ class DetectStage2Cli : public ::testing::Test {
     if (model.empty()) {
       for (int id = 100; id < 104; ++id) WriteSample(dir.path(), id, true);
       const std::string out = (dir.path() / "stage1.pt").string();
-      const RunResult r = RunGraspkit("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
+      const RunResult r = RunLab("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
                                       " --epochs 1 --seg-channels 0 --center-channels 0 --width 0.125 --channels 16"
                                       " --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 -q");
       EXPECT_EQ(r.code, 0) << r.err;
@@ -56,7 +56,7 @@ class DetectStage2Cli : public ::testing::Test {
     return model;
   }
   RunResult DetectStageOne(const std::string& extra) const {
-    return RunGraspkit("detect " + In("r.png") + " --model " + Quote(StageOneModel()) + " --threads 1" + extra);
+    return RunLab("detect " + In("r.png") + " --model " + Quote(StageOneModel()) + " --threads 1" + extra);
   }
   TempDir tmp_;
 };
@@ -248,7 +248,7 @@ TEST_F(DetectStage2Cli, BadInputsAreOneLineErrors) {
   ASSERT_TRUE(cv::imwrite((tmp_.path() / "half.png").string(), half));
   ExpectOneLineError(Detect(Rig(), "half.png"), 1, "the depth image is 640x480, the colour image 320x240");
   // A camera file that is not there names it.
-  r = RunGraspkit("detect " + In("r.png") + " --model " + Quote(kShippedModel.string()) + " --depth " + In("d.tiff") +
+  r = RunLab("detect " + In("r.png") + " --model " + Quote(kShippedModel.string()) + " --depth " + In("d.tiff") +
                   " --camera " + In("none.json") + " --hand-eye " + In("X_BC.json"));
   ExpectOneLineError(r, 1, "none.json");
   // A missing background image too.
@@ -288,7 +288,7 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   for (int id = 100; id < 104; ++id) WriteSample(data, id, true);
   const std::string cmd =
       "eval --data " + Quote(data.string()) + " --model " + Quote(StageOneModel()) + " --eval-threads 1 --json -q";
-  const RunResult plain = RunGraspkit(cmd);
+  const RunResult plain = RunLab(cmd);
   ASSERT_EQ(plain.code, 0) << plain.err;
   const nlohmann::json base = plain.json();
   EXPECT_EQ(base["variant"], "fused");
@@ -299,7 +299,7 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   EXPECT_GE(p95, 0.0);
   EXPECT_LE(p95, 90.0);
   for (const char* v : {"stage1", "selected", "fused", "refined"}) {
-    const RunResult r = RunGraspkit(cmd + " --variant " + v);
+    const RunResult r = RunLab(cmd + " --variant " + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     const nlohmann::json j = r.json();
     EXPECT_EQ(j["variant"], v);
@@ -307,9 +307,9 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
     EXPECT_EQ(j["angle_error_deg"], base["angle_error_deg"]) << v;
     EXPECT_EQ(j["images"], base["images"]) << v;
   }
-  ExpectOneLineError(RunGraspkit(cmd + " --variant best"), 2, "--variant");
+  ExpectOneLineError(RunLab(cmd + " --variant best"), 2, "--variant");
   // --score-into scores a fold run's checkpoints: it needs --folds.
-  ExpectOneLineError(RunGraspkit(cmd + " --variant stage1 --score-into " + Quote((data / "x").string())), 2,
+  ExpectOneLineError(RunLab(cmd + " --variant stage1 --score-into " + Quote((data / "x").string())), 2,
                      "--score-into");
 }
 

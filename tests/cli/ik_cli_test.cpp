@@ -132,15 +132,15 @@ TEST(IkCli, BadInputExitsTwo) {
   ExpectOneLineError(RunGraspkit("ik --robot ur5"), 2, "--pose");
   ExpectOneLineError(RunGraspkit("ik --pose \"0.4 0.2 0.3 0 0 0\" --current \"0 0 0 0 0 9\""), 2,
                      "outside the ur5 joint limits");
-  ExpectOneLineError(RunGraspkit("bench ik --n 0"), 2, "--n");
-  ExpectOneLineError(RunGraspkit("bench ik --n 3 --solvers analytic,fast"), 2, "fast");
-  ExpectOneLineError(RunGraspkit("bench ik --n 3 --solvers analytic --plots /tmp/never"), 2, "--plots needs");
-  ExpectOneLineError(RunGraspkit("bench ik --n 3 --max-rounds 0"), 2, "--max-rounds");
-  ExpectOneLineError(RunGraspkit("bench ik --n 3 --tabu-radius -1"), 2, "--tabu-radius");
+  ExpectOneLineError(RunLab("bench ik --n 0"), 2, "--n");
+  ExpectOneLineError(RunLab("bench ik --n 3 --solvers analytic,fast"), 2, "fast");
+  ExpectOneLineError(RunLab("bench ik --n 3 --solvers analytic --plots /tmp/never"), 2, "--plots needs");
+  ExpectOneLineError(RunLab("bench ik --n 3 --max-rounds 0"), 2, "--max-rounds");
+  ExpectOneLineError(RunLab("bench ik --n 3 --tabu-radius -1"), 2, "--tabu-radius");
 }
 
 TEST(IkCli, BenchJsonHasTheBuiltInSolvers) {
-  const RunResult r = RunGraspkit("bench ik --n 12 --seed 5 --json --kdl-budget-ms 1");
+  const RunResult r = RunLab("bench ik --n 12 --seed 5 --json --kdl-budget-ms 1");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = r.json();
   EXPECT_EQ(j["n"], 12);
@@ -176,7 +176,7 @@ TEST(IkCli, BenchJsonHasTheBuiltInSolvers) {
 }
 
 TEST(IkCli, BenchWithOneRoundFailsExactlyTheFirstHandOverFailures) {
-  const RunResult r = RunGraspkit("bench ik --n 40 --seed 2 --solvers ga-newton --max-rounds 1 --json");
+  const RunResult r = RunLab("bench ik --n 40 --seed 2 --solvers ga-newton --max-rounds 1 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = r.json();
   EXPECT_EQ(j["ga_newton"]["max_rounds"], 1);
@@ -187,11 +187,11 @@ TEST(IkCli, BenchWithOneRoundFailsExactlyTheFirstHandOverFailures) {
 }
 
 TEST(IkCli, BenchJsonHasTheKdlSolvers) {
-  const RunResult r = RunGraspkit("bench ik --n 12 --seed 5 --json --kdl-budget-ms 1");
+  const RunResult r = RunLab("bench ik --n 12 --seed 5 --json --kdl-budget-ms 1");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<std::string> names = SolverNames(r.json());
   if (!ListsKdl(names)) {
-    ExpectOneLineError(RunGraspkit("bench ik --n 3 --solvers kdl-nr-jl"), 2, "needs KDL");
+    ExpectOneLineError(RunLab("bench ik --n 3 --solvers kdl-nr-jl"), 2, "needs KDL");
     GTEST_SKIP() << "graspkit was built without orocos_kdl: bench ik lists no kdl-* solver";
   }
   for (const char* want : {"kdl-nr-jl", "kdl-nr-jl-restarts"}) {
@@ -203,7 +203,7 @@ TEST(IkCli, BenchWritesTheFourPlotsAndTheirSources) {
   if (!HasGnuplot()) GTEST_SKIP() << "gnuplot is not installed";
   const TempDir dir("plots");
   const RunResult r =
-      RunGraspkit("bench ik --n 6 --solvers ga,ga-newton --json --plots " + Quote(dir.path().string()));
+      RunLab("bench ik --n 6 --solvers ga,ga-newton --json --plots " + Quote(dir.path().string()));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // gnuplot's own messages stay out of our stderr
   EXPECT_EQ(r.json()["plots"].size(), 4u);
@@ -243,7 +243,7 @@ TEST(IkCli, GnuplotFailureIsOneLineAndLeavesThePlotFolderAlone) {
   RunResult r;
   {
     const ScopedPath path(bin.path().string() + ":" + old_path);
-    r = RunGraspkit("bench ik --n 2 --solvers ga,ga-newton --plots " + Quote(dir.path().string()));
+    r = RunLab("bench ik --n 2 --solvers ga,ga-newton --plots " + Quote(dir.path().string()));
   }
   ExpectOneLineError(r, 1, "gnuplot failed: line 3: first complaint");
   EXPECT_EQ(r.err.find("second complaint"), std::string::npos) << r.err;
@@ -258,14 +258,14 @@ TEST(IkCli, MissingGnuplotIsOneLine) {
   RunResult r;
   {
     const ScopedPath path(empty.path().string());
-    r = RunGraspkit("bench ik --n 2 --solvers ga,ga-newton --plots " + Quote(dir.path().string()));
+    r = RunLab("bench ik --n 2 --solvers ga,ga-newton --plots " + Quote(dir.path().string()));
   }
   ExpectOneLineError(r, 1, "gnuplot is not installed");
   EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 
 TEST(IkCli, UncreatablePlotFolderFailsBeforeTheBench) {
-  ExpectOneLineError(RunGraspkit("bench ik --n 2 --solvers ga,ga-newton --plots /proc/graspkit_no/plots"), 1,
+  ExpectOneLineError(RunLab("bench ik --n 2 --solvers ga,ga-newton --plots /proc/graspkit_no/plots"), 1,
                      "--plots: cannot create the folder /proc/graspkit_no/plots");
 }
 

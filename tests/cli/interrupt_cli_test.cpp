@@ -27,7 +27,7 @@ const std::string kTinyModel =
 
 bool BuiltWithNets() { return RunGraspkit("train --print-config").out.find("\"model\"") != std::string::npos; }
 
-// `graspkit ARGS` started without a shell, its stderr on a pipe (stdout to /dev/null).
+// `graspkit-lab ARGS` started without a shell, its stderr on a pipe (stdout to /dev/null).
 class Child {
  public:
   explicit Child(const std::vector<std::string>& args) {
@@ -40,10 +40,10 @@ class Child {
       ::dup2(null, 1);
       ::close(fds[0]);
       ::close(fds[1]);
-      std::vector<char*> argv{const_cast<char*>(GRASPKIT_EXE)};
+      std::vector<char*> argv{const_cast<char*>(GRASPKIT_LAB_EXE)};
       for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
-      ::execv(GRASPKIT_EXE, argv.data());
+      ::execv(GRASPKIT_LAB_EXE, argv.data());
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -137,13 +137,13 @@ TEST_F(TrainCli, InterruptWritesACheckpointThatResumes) {
   ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << ": "
                                  << train.err();
   EXPECT_EQ(WEXITSTATUS(status), 130) << train.err();
-  const std::string message = "graspkit: interrupted: checkpoint written to " + ckpt + " (resume with --resume)\n";
+  const std::string message = "graspkit-lab: interrupted: checkpoint written to " + ckpt + " (resume with --resume)\n";
   ASSERT_GE(train.err().size(), message.size());
   EXPECT_EQ(train.err().substr(train.err().size() - message.size()), message) << train.err();
   ASSERT_TRUE(std::filesystem::exists(ckpt));
 
   // The checkpoint loads and the run goes on from it to the end.
-  const RunResult r = RunGraspkit("train --data " + Quote(dir_.path().string()) + " -o " + Quote(ckpt) + kTinyModel +
+  const RunResult r = RunLab("train --data " + Quote(dir_.path().string()) + " -o " + Quote(ckpt) + kTinyModel +
                                   " --epochs 20 --resume --json -q");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.json()["finished"].get<bool>());
@@ -185,15 +185,15 @@ TEST_F(TrainCli, BadArchitectureValuesAreUsageErrors) {
   const std::string base = "train -q --data " + Quote(dir_.path().string()) + " -o " +
                            Quote((dir_.path() / "t.pt").string()) + " ";
   for (const char* v : {"0", "-1", "nan"}) {
-    ExpectUsageErrorNaming(RunGraspkit(base + "--width " + v), "--width", "backbone_width");
+    ExpectUsageErrorNaming(RunLab(base + "--width " + v), "--width", "backbone_width");
   }
-  ExpectUsageErrorNaming(RunGraspkit(base + "--channels 0"), "--channels", "pyramid_channels");
-  ExpectUsageErrorNaming(RunGraspkit(base + "--channels 100000000"), "--channels", "pyramid_channels");
-  ExpectUsageErrorNaming(RunGraspkit(base + "--head-hidden 0"), "--head-hidden", "head_hidden");
-  ExpectOneLineError(RunGraspkit(base + "--input 160000x128000"), 2,
+  ExpectUsageErrorNaming(RunLab(base + "--channels 0"), "--channels", "pyramid_channels");
+  ExpectUsageErrorNaming(RunLab(base + "--channels 100000000"), "--channels", "pyramid_channels");
+  ExpectUsageErrorNaming(RunLab(base + "--head-hidden 0"), "--head-hidden", "head_hidden");
+  ExpectOneLineError(RunLab(base + "--input 160000x128000"), 2,
                      "input_width: expected a multiple of 16 in [64, 4096], got 160000");
-  ExpectOneLineError(RunGraspkit(base + "--input 320x100000"), 2, "input_height");
-  ExpectUsageErrorNaming(RunGraspkit(base + "--monitor-images -3" + kTinyModel), "monitor", "-3");
+  ExpectOneLineError(RunLab(base + "--input 320x100000"), 2, "input_height");
+  ExpectUsageErrorNaming(RunLab(base + "--monitor-images -3" + kTinyModel), "monitor", "-3");
   EXPECT_FALSE(std::filesystem::exists(dir_.path() / "t.pt"));
 }
 

@@ -28,8 +28,8 @@ TEST_F(UsageCli, ThreadCountsHaveOneRange) {
   if (!BuiltWithNets()) GTEST_SKIP() << "built without the detector";
   const std::string range = "must be an integer in [1, 256], got 100000";
   ExpectOneLineError(RunGraspkit("detect " + Rgb() + " --threads 100000"), 2, "--threads: " + range);
-  ExpectOneLineError(RunGraspkit("eval" + Data() + " --eval-threads 100000"), 2, "--eval-threads: " + range);
-  ExpectOneLineError(RunGraspkit("bench detect --threads 100000"), 2, "--threads: " + range);
+  ExpectOneLineError(RunLab("eval" + Data() + " --eval-threads 100000"), 2, "--eval-threads: " + range);
+  ExpectOneLineError(RunLab("bench detect --threads 100000"), 2, "--threads: " + range);
   ExpectOneLineError(RunGraspkit("train" + Data() + " --threads 100000"), 2, "--threads: " + range);
   ExpectOneLineError(RunGraspkit("detect " + Rgb() + " --threads 0"), 2, "--threads: must be an integer in [1, 256], got 0");
   ExpectOneLineError(RunGraspkit("detect " + Rgb() + " --threads 2.5"), 2, "got 2.5");
@@ -42,11 +42,11 @@ TEST_F(UsageCli, ThreadCountsHaveOneRange) {
 TEST_F(UsageCli, NegativeSeedsAreRefused) {
   const std::string message = "--seed: must be a non-negative integer, got -1";
   ExpectOneLineError(RunGraspkit("ik --pose '0.4 0.1 0.3 3.14 0 0' --seed -1"), 2, message);
-  ExpectOneLineError(RunGraspkit("bench ik --n 1 --seed -1"), 2, message);
+  ExpectOneLineError(RunLab("bench ik --n 1 --seed -1"), 2, message);
   ExpectOneLineError(RunGraspkit("ik --pose '0.4 0.1 0.3 3.14 0 0' --seed 1.5"), 2, "non-negative integer, got 1.5");
   if (BuiltWithNets()) {
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --seed -1"), 2, message);
-    ExpectOneLineError(RunGraspkit("eval" + Data() + " --folds 2 --seed -1"), 2, message);
+    ExpectOneLineError(RunLab("train" + Data() + " --seed -1"), 2, message);
+    ExpectOneLineError(RunLab("eval" + Data() + " --folds 2 --seed -1"), 2, message);
   }
   if (BuiltWithSim()) {
     ExpectOneLineError(RunGraspkit("sim trials --seed -1"), 2, message);
@@ -57,7 +57,7 @@ TEST_F(UsageCli, NegativeSeedsAreRefused) {
 // The flags of 2026-12-22 name themselves and their range.
 TEST_F(UsageCli, GridAndBackboneFlagsNameTheirRange) {
   if (BuiltWithNets()) {
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --center-backbone 4"), 2,
+    ExpectOneLineError(RunLab("train" + Data() + " --center-backbone 4"), 2,
                        "--center-backbone: expected 0 or 8 to 1024, got 4");
   }
   if (BuiltWithSim()) {
@@ -70,19 +70,19 @@ TEST_F(UsageCli, GridAndBackboneFlagsNameTheirRange) {
 TEST_F(UsageCli, NonNumbersAreNamed) {
   ExpectOneLineError(RunGraspkit("pose --grasp '1 2 3 4 5' --depth d --camera c --hand-eye h --window abc"), 2,
                      "--window: \"abc\" is not a number");
-  ExpectOneLineError(RunGraspkit("bench ik --n abc"), 2, "--n: \"abc\" is not a number");
+  ExpectOneLineError(RunLab("bench ik --n abc"), 2, "--n: \"abc\" is not a number");
   // The label files' rule (IsPlainDecimal): hex is not taken as a number on the command line either.
-  ExpectOneLineError(RunGraspkit("bench ik --tabu-radius 0x1"), 2, "--tabu-radius: must be a finite number in [0, 10], got 0x1");
+  ExpectOneLineError(RunLab("bench ik --tabu-radius 0x1"), 2, "--tabu-radius: must be a finite number in [0, 10], got 0x1");
   ExpectOneLineError(RunGraspkit("ik --pose '0x1 0.1 0.3 3.14 0 0'"), 2, "\"0x1\" is not a number");
-  ExpectOneLineError(RunGraspkit("bench ik --tabu-radius abc"), 2, "--tabu-radius: \"abc\" is not a number");
+  ExpectOneLineError(RunLab("bench ik --tabu-radius abc"), 2, "--tabu-radius: \"abc\" is not a number");
   ExpectOneLineError(RunGraspkit("draw " + Rgb() + " " + Labels() + " -o x.png --thickness 3x"), 2,
                      "--thickness: \"3x\" is not a number");
   ExpectOneLineError(RunGraspkit("pose --grasp '1 2 3 4 5' --depth d --camera c --hand-eye h --window 51"), 2,
                      "--window: must be an integer in [0, 50], got 51");
   if (BuiltWithNets()) {
     ExpectOneLineError(RunGraspkit("train" + Data() + " --epochs abc"), 2, "--epochs: \"abc\" is not a number");
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --lr abc"), 2, "--lr: \"abc\" is not a number");
-    ExpectOneLineError(RunGraspkit("detect " + Rgb() + " --top abc"), 2, "--top: \"abc\" is not a number");
+    ExpectOneLineError(RunLab("train" + Data() + " --lr abc"), 2, "--lr: \"abc\" is not a number");
+    ExpectOneLineError(RunLab("detect " + Rgb() + " --top abc"), 2, "--top: \"abc\" is not a number");
   }
 }
 
@@ -92,14 +92,14 @@ TEST_F(UsageCli, NonFiniteNumbersNameTheFlag) {
                      "--tool-m: must be a finite number in [0, 0.5], got nan");
   ExpectOneLineError(RunGraspkit("demo --reference --tool-m 0.6"), 2,
                      "--tool-m: must be a finite number in [0, 0.5], got 0.6");
-  ExpectOneLineError(RunGraspkit("bench ik --kdl-budget-ms inf"), 2, "--kdl-budget-ms: must be a finite number > 0");
-  ExpectOneLineError(RunGraspkit("bench ik --tabu-radius nan"), 2, "--tabu-radius: must be a finite number in [0, 10]");
+  ExpectOneLineError(RunLab("bench ik --kdl-budget-ms inf"), 2, "--kdl-budget-ms: must be a finite number > 0");
+  ExpectOneLineError(RunLab("bench ik --tabu-radius nan"), 2, "--tabu-radius: must be a finite number in [0, 10]");
   if (BuiltWithNets()) {
     ExpectOneLineError(RunGraspkit("detect " + Rgb() + " --depth d --camera c --hand-eye h --robot ur5 --tool-m inf"),
                        2, "--tool-m: must be a finite number in [0, 0.5], got inf");
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --lr nan"), 2, "--lr: must be a finite number, got nan");
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --width inf"), 2, "--width: must be a finite number > 0");
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --max-minutes inf"), 2, "--max-minutes: must be a finite number");
+    ExpectOneLineError(RunLab("train" + Data() + " --lr nan"), 2, "--lr: must be a finite number, got nan");
+    ExpectOneLineError(RunLab("train" + Data() + " --width inf"), 2, "--width: must be a finite number > 0");
+    ExpectOneLineError(RunLab("train" + Data() + " --max-minutes inf"), 2, "--max-minutes: must be a finite number");
   }
   if (BuiltWithSim()) {
     ExpectOneLineError(RunGraspkit("sim render --object banana -o x.png --yaw nan"), 2,
@@ -113,13 +113,13 @@ TEST_F(UsageCli, NonFiniteNumbersNameTheFlag) {
 // architecture and training flags would be ignored: they are refused before any image loads.
 TEST_F(UsageCli, EvalRefusesFlagsItWouldIgnore) {
   if (!BuiltWithNets()) GTEST_SKIP() << "built without the detector";
-  ExpectOneLineError(RunGraspkit("eval" + Data() + " --model M --backbone 34"), 2,
+  ExpectOneLineError(RunLab("eval" + Data() + " --model M --backbone 34"), 2,
                      "--backbone: the model M fixes the architecture; architecture flags need --folds");
-  ExpectOneLineError(RunGraspkit("eval" + Data() + " --preset paper"), 2,
+  ExpectOneLineError(RunLab("eval" + Data() + " --preset paper"), 2,
                      "--preset: the default model fixes the architecture");
-  ExpectOneLineError(RunGraspkit("eval" + Data() + " --model M --epochs 3"), 2,
+  ExpectOneLineError(RunLab("eval" + Data() + " --model M --epochs 3"), 2,
                      "--epochs: the model M is only scored; training flags need --folds");
-  ExpectOneLineError(RunGraspkit("eval" + Data() + " --model M --folds 2"), 2, "--model excludes --folds");
+  ExpectOneLineError(RunLab("eval" + Data() + " --model M --folds 2"), 2, "--model excludes --folds");
 }
 
 // Row 19: an output that is not an image name is a command-line mistake (exit 2), found before
@@ -165,7 +165,7 @@ TEST_F(UsageCli, OutputFilesNeedAnExistingFolder) {
     ExpectOneLineError(RunGraspkit("train" + Data() + " -o " + Quote(nodir / "t.pt")), 1,
                        "cannot write " + (nodir / "t.pt").string() + missing);
     ExpectOneLineError(RunGraspkit("train" + Data() + " --log " + Quote(nodir / "l.csv")), 1, missing);
-    ExpectOneLineError(RunGraspkit("train" + Data() + " --plot " + Quote(dir_.path() / "p.txt")), 2, "--plot");
+    ExpectOneLineError(RunLab("train" + Data() + " --plot " + Quote(dir_.path() / "p.txt")), 2, "--plot");
   }
   EXPECT_FALSE(fs::exists(nodir));
   // Folder-valued outputs are made, with their parents.
