@@ -90,9 +90,6 @@ CLI::Validator Threads();
 // than the unsigned wrap-around).
 CLI::Validator Seed(unsigned long long max = 18446744073709551615ull);
 
-// Output checks, made up front before any work (CheckImageOutput: graspkit/vision/image_io.h;
-// CheckOutputFile, PrepareOutputFolder: graspkit/core/file_io.h).
-
 // Depth for `pose` and `detect`: the --depth-scale option (0 = not given), and the image read at
 // the camera's size with that scale, its depths checked to be plausible (DataError) and a warning
 // line on stderr when most of it holds no reading.
@@ -104,9 +101,6 @@ cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, doub
 // @throws UsageError naming `option` and the bad token.
 std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
                                  const std::string& expected);
-
-// GnuplotJob / RunGnuplot (graspkit/vision/gnuplot.h) and OneLine (graspkit/core/error.h) are
-// the libraries'; the commands use them unqualified.
 
 
 #ifdef GRASPKIT_HAS_SIM

@@ -24,12 +24,9 @@ const std::vector<std::string> kProductCommands = {
     "dataset to-pred", "calibrate intrinsics", "calibrate hand-eye", "sim torque", "sim trials", "sim clutter",
     "sim render",
 };
-// Commands whose help other parts of issue 25 shorten: their limits are checked once those land
-// (the coordinator empties this list at merge). The others must hold them now.
-const std::set<std::string> kShortenedElsewhere = {
-    "demo", "synth", "pose", "ik", "score", "draw", "dataset stats", "dataset masks", "dataset to-pred",
-    "calibrate intrinsics", "calibrate hand-eye", "sim torque", "sim trials", "sim clutter", "sim render",
-};
+// Commands whose help another part of issue 25 shortens (demo: 16 options today): their limits
+// are checked once that lands (the coordinator empties this list at merge). The others hold them.
+const std::set<std::string> kShortenedElsewhere = {"demo"};
 
 struct HelpSize {
   int lines = 0, options = 0;

@@ -78,7 +78,7 @@ TEST_F(InputFiles, EachBadFileIsOneErrorNamingIt) {
   WithDepth();
   std::ofstream(Path("camera.json")) << R"({"fx": 60})";
   e = test::ErrorOf<DataError>([&] { ReadPipelineInput(files_); });
-  EXPECT_NE(e.find("camera.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("camera intrinsics: missing keys \"fy\""), std::string::npos) << e;
   files_.camera.clear();
   EXPECT_THROW(ReadPipelineInput(files_), std::invalid_argument);  // depth without intrinsics
   files_ = {};
