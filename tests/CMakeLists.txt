@@ -211,12 +211,14 @@ if(GRASPKIT_WITH_VISION)
       cli/masks_cli_test.cpp
       cli/nets_cli_test.cpp
       cli/parsers_cli_test.cpp
+      cli/product_cli_test.cpp
       cli/sim_cli_test.cpp
       cli/synth_cli_test.cpp
       cli/usage_cli_test.cpp
     LIBS graspkit::data graspkit::vision nlohmann_json::nlohmann_json)
-  target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
-  add_dependencies(cli_tests graspkit)
+  target_compile_definitions(cli_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>"
+                             GRASPKIT_LAB_EXE="$<TARGET_FILE:graspkit-lab>")
+  add_dependencies(cli_tests graspkit graspkit-lab)
 
   # scripts/train-gpu.sh's train step on CPU with a tiny network (issue 16 item 5): what the GPU
   # machine runs, in seconds. It skips (77) when graspkit has no nets layer; without bash it is
@@ -225,7 +227,7 @@ if(GRASPKIT_WITH_VISION)
   if(GRASPKIT_BASH)
     add_test(NAME train_gpu_script_cpu
       COMMAND ${GRASPKIT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_gpu_cpu_test.sh
-              ${PROJECT_SOURCE_DIR}/scripts/train-gpu.sh $<TARGET_FILE:graspkit>)
+              ${PROJECT_SOURCE_DIR}/scripts/train-gpu.sh $<TARGET_FILE:graspkit-lab>)
     set_tests_properties(train_gpu_script_cpu PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
                          ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS slow)
   else()
@@ -254,7 +256,6 @@ if(GRASPKIT_HAS_NETS)
       nets/miss_detail_test.cpp
       nets/model_test.cpp
       nets/ops_test.cpp
-      nets/rerank_test.cpp
       nets/shipped_model_test.cpp
       nets/test_time_augmentation_test.cpp
       nets/torchvision_weights_test.cpp
@@ -268,6 +269,7 @@ if(GRASPKIT_HAS_NETS)
   graspkit_test_binary(pipeline_tests SOURCES
       pipeline/grasp_pipeline_test.cpp
       pipeline/object_selection_test.cpp
+      pipeline/pipeline_input_files_test.cpp
     LIBS graspkit::pipeline graspkit::vision opencv_imgproc)
 endif()
 

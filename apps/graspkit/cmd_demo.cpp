@@ -16,6 +16,7 @@
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/pipeline/object_report.h"
+#include "graspkit/pipeline/pipeline_input_files.h"
 #endif
 #if defined(GRASPKIT_HAS_NETS) && defined(GRASPKIT_HAS_SIM)
 #include "graspkit/benchmarks/simulated_demo.h"
@@ -44,16 +45,16 @@ fs::path DemoModel(const std::string& flag) {
 
 // The user's own image: detection → base frame → joints, no simulation.
 void RunImageDemo(const DemoOpts& o) {
-  PipelineInput input;
-  input.bgr = ReadRgbImage(o.rgb);
-  const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(o.camera));
-  input.camera = K;
-  input.X_BC = HandEyeFromJson(ReadJsonFile(o.hand_eye));
-  input.depth = ReadCameraDepth(o.depth, K, 0.0);
-  Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();
-  X_FT.translation().z() = o.box_opts.tool_m;
-  input.robot = RobotModel::FromName(o.box_opts.robot).WithTool(X_FT);
-  CheckPipelineInput(input);
+  PipelineInputFiles files;
+  files.rgb = o.rgb;
+  files.depth = o.depth;
+  files.camera = o.camera;
+  files.hand_eye = o.hand_eye;
+  files.robot = o.box_opts.robot;
+  files.tool_m = o.box_opts.tool_m;
+  std::vector<std::string> warnings;
+  const PipelineInput input = ReadPipelineInput(files, &warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
   PipelineParams params;
   params.model = DemoModel(o.box_opts.model);
   params.detector.threads = o.threads;

@@ -189,7 +189,6 @@ void RegisterSim(CLI::App& app) {
   RegisterSimClutter(*cmd);
   RegisterRender(*cmd);
   RegisterSimCalibration(*cmd);
-  RegisterSimStudies(app);  // graspkit-lab's, registered here until it has its own main
 }
 
 #else

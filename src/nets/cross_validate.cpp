@@ -8,6 +8,9 @@
 #include <system_error>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/miss_class.h"
+#include "graspkit/core/rectangle_metric.h"
+#include "graspkit/core/text.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/miss_table.h"
 
@@ -109,22 +112,16 @@ void CrossValidationParams::Validate() const {
   GRASPKIT_CHECK_ARG(folds >= 2 && folds <= 20, "folds must be in [2, 20], got ", folds);
   GRASPKIT_CHECK_ARG(!work.empty(), "cross-validation needs a work folder, got an empty path");
   GRASPKIT_CHECK_ARG(eval.threads >= 1, "evaluation threads must be >= 1, got ", eval.threads);
-  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) || static_cast<bool>(fit_choose) ||
-                         tta != TtaMode::kNone || eval.box_voting_iou >= 0 || zoom.mode != ZoomMode::kNone,
-                     "score_into needs something to score differently: a grasp chooser (a variant or a fitted one), "
-                     "test-time augmentation, box voting or zoom");
+  GRASPKIT_CHECK_ARG(score_into.empty() || static_cast<bool>(choose) ||
+                         tta != TtaMode::kNone || zoom.mode != ZoomMode::kNone,
+                     "score_into needs something to score differently: a grasp chooser (a variant), "
+                     "test-time augmentation or zoom");
   GRASPKIT_CHECK_ARG(score_into.empty() || !rescore, "score_into and rescore exclude each other");
   GRASPKIT_CHECK_ARG(!rescore || tta == TtaMode::kNone,
                      "rescore reproduces the stored scores: it takes no test-time augmentation (use score_into)");
   GRASPKIT_CHECK_ARG(!rescore || zoom.mode == ZoomMode::kNone,
                      "rescore reproduces the stored scores: it takes no zoom (use score_into)");
-  GRASPKIT_CHECK_ARG(!fit_choose || zoom.mode == ZoomMode::kNone,
-                     "a fitted chooser (reranker) is fitted without zoom: they do not combine");
   zoom.Validate();
-  GRASPKIT_CHECK_ARG(!(eval.box_voting_iou > 1) && !std::isnan(eval.box_voting_iou),
-                     "box_voting_iou must be <= 1 (< 0: the model's), got ", eval.box_voting_iou);
-  GRASPKIT_CHECK_ARG(!rescore || eval.box_voting_iou < 0,
-                     "rescore reproduces the stored scores: it takes no box-voting override (use score_into)");
   model.Validate();
   train.Validate();
 }
@@ -210,23 +207,6 @@ void Pool(CrossValidationResult& out, std::map<std::string, double>& correct, do
   ++out.folds_completed;
 }
 
-// The FoldFit of fold f: its model, training images, and the other finished folds of `work`.
-FoldFit MakeFoldFit(GraspDetector& detector, const std::vector<LabeledImage>& images, const std::vector<Fold>& folds,
-                    int f, const fs::path& work, const fs::path& dir) {
-  FoldFit fit;
-  fit.detector = &detector;
-  fit.train = SubsetImages(images, folds[f].train);
-  fit.fold = f;
-  fit.dir = dir;
-  std::error_code ec;
-  for (int g = 0; g < static_cast<int>(folds.size()); ++g) {
-    const fs::path ckpt = FoldCheckpointPath(work, g);
-    if (g == f || !FoldResultExists(FoldResultPath(work, g)) || !fs::is_regular_file(ckpt, ec)) continue;
-    fit.other_folds.emplace_back(ckpt, SubsetImages(images, folds[g].test));
-  }
-  return fit;
-}
-
 CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::vector<LabeledImage>& images,
                                 CrossValidationObserver* observer) {
   const fs::path& work = params.work;
@@ -267,9 +247,7 @@ CrossValidationResult ScoreInto(const CrossValidationParams& params, const std::
     }
     if (observer) observer->OnFoldRescoring(f, k, ckpt);
     auto detector = CreateInferenceDetector(ckpt, params.inference());
-    const GraspChooser choose =
-        params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, into)) : params.choose;
-    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, choose);
+    const EvaluationResult r = Evaluate(*detector, SubsetImages(images, folds[f].test), {}, params.choose);
     const nlohmann::json result = FoldResultJson(f, r, trained.at("train_wall_s").get<double>(), params.scored_variant());
     WriteFoldResult(FoldResultPath(into, f), result);
     Pool(out, correct, model_ms, ms, result, params.collect_per_image, f, FoldResultPath(into, f));
@@ -358,9 +336,7 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
                                            {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
       if (!tr.finished) break;  // time limit: call again to continue
       auto detector = CreateInferenceDetector(ckpt, params.inference());
-      const GraspChooser choose =
-          params.fit_choose ? params.fit_choose(MakeFoldFit(*detector, images, folds, f, work, work)) : params.choose;
-      const EvaluationResult r = Evaluate(*detector, test, {}, choose);
+      const EvaluationResult r = Evaluate(*detector, test, {}, params.choose);
       result = FoldResultJson(f, r, tr.wall_s, params.scored_variant());
       WriteFoldResult(result_file, result);
     }
@@ -404,6 +380,53 @@ nlohmann::json CrossValidationSummaryJson(const CrossValidationResult& r, const 
           {"per_fold", r.per_fold}};
   if (!r.top_k.empty()) out["top_k"] = r.top_k;
   return out;
+}
+
+std::string FormatEvaluationSummary(const nlohmann::json& out, const std::string& variant) {
+  std::string s;
+  Appendf(&s, "images %d, split %s, folds %d\n", out.at("images").get<int>(), out.at("split").get<std::string>().c_str(),
+          out.at("folds").get<int>());
+  Appendf(&s, "%-10s %s\n", "Jaccard >", "top-1 accuracy (|dtheta| < 30 deg)");
+  for (const auto& [j, a] : out.at("accuracy").items()) Appendf(&s, "%-10s %.4f\n", j.c_str(), a.get<double>());
+  if (out.contains("top_k")) {
+    Appendf(&s, "%-10s", "top-k");
+    for (double t : kReportedJaccardThresholds) Appendf(&s, " %7s", ("J>" + JaccardThresholdLabel(t)).c_str());
+    s += "   (near-duplicates counted once)\n";
+    for (const auto& [k, table] : out.at("top_k").items()) {
+      Appendf(&s, "%-10s", ("top-" + k).c_str());
+      for (double t : kReportedJaccardThresholds) Appendf(&s, " %7.4f", table.at(JaccardThresholdLabel(t)).get<double>());
+      s += "\n";
+    }
+  }
+  if (out.contains("misses")) {
+    s += "at J > 0.25:";
+    for (MissClass c : kMissClasses) {
+      const int n = out.at("misses").value(ToString(c), 0);
+      if (n > 0) Appendf(&s, " %s %d", ToString(c).c_str(), n);
+    }
+    s += "\n";
+  }
+  if (out.contains("mask_iou")) {
+    Appendf(&s, "segmentation: mask IoU %.3f mean over %d images with object masks\n",
+            out.at("mask_iou").at("mean").get<double>(), out.at("mask_iou").at("images").get<int>());
+  }
+  if (out.contains("object_boxes")) {
+    const nlohmann::json& b = out.at("object_boxes");
+    Appendf(&s,
+            "object boxes: %d of %d found at rotated IoU > 0.5 (recall %.3f), %d of %d right (precision %.3f), best "
+            "IoU %.3f mean, found ones' angle %.1f deg median\n",
+            b.at("found").get<int>(), b.at("objects").get<int>(), b.at("recall").get<double>(), b.at("right").get<int>(),
+            b.at("predicted").get<int>(), b.at("precision").get<double>(), b.at("mean_best_iou").get<double>(),
+            b.at("median_angle_error_deg").get<double>());
+  }
+  if (out.contains("angle_error_deg")) {
+    const nlohmann::json& a = out.at("angle_error_deg");
+    Appendf(&s, "variant %s: angle error of the scored grasp %.2f deg mean, %.2f deg p95 (%d images)\n",
+            variant.c_str(), a.at("mean").get<double>(), a.at("p95").get<double>(), a.at("images").get<int>());
+  }
+  Appendf(&s, "model %.1f ms/image, end to end %.1f ms/image\n", out.at("model_ms_per_image").get<double>(),
+          out.at("ms_per_image").get<double>());
+  return s;
 }
 
 }  // namespace graspkit::nets

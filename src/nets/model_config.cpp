@@ -39,7 +39,6 @@ void VisitStage2Architecture(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels);
   v("center_channels", c.center_channels);
   v("center_backbone_channels", c.center_backbone_channels);
-  v("head_quality", c.head_quality);
 }
 
 // Optional keys: absent means the value given here (not the struct's default).
@@ -48,12 +47,9 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels, 0);
   v("center_channels", c.center_channels, 0);
   v("center_backbone_channels", c.center_backbone_channels, 0);
-  v("head_quality", c.head_quality, false);
-  v("quality_power", c.quality_power, 1.0);
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
-  v("head_box_voting_iou", c.head_box_voting_iou, 0.0);
 }
 template <typename V>
 void VisitOptionalFields(TrainConfig& c, V&& v) {
@@ -164,10 +160,43 @@ nlohmann::json StructToJson(const T& c) {
   return j;
 }
 
+// Keys of levers removed after measurement (docs/experiments/not-kept.md). A file written before
+// keeps loading while such a key holds the value that meant "off"; any other value is refused,
+// naming the key, since the model would no longer run as it was measured.
+struct RetiredKey {
+  const char* key;
+  const char* lever;
+  nlohmann::json off;
+};
+template <typename T>
+std::vector<RetiredKey> RetiredKeys() {
+  return {};
+}
+template <>
+std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
+  return {
+      {"head_box_voting_iou", "box voting", 0.0},
+      {"head_quality", "IoU-aware ranking (the grasp head's quality logit)", false},
+      {"quality_power", "IoU-aware ranking", 1.0},
+  };
+}
+
+template <typename T>
+void ReadRetiredKeys(config::ObjectReader& r) {
+  for (const RetiredKey& k : RetiredKeys<T>()) {
+    const nlohmann::json* j = r.Find(k.key, config::ObjectReader::kOptional);
+    if (j != nullptr && *j != k.off) {
+      throw DataError(r.Where(k.key) + " is " + config::Summarize(*j) + ", but " + k.lever +
+                      " was removed (docs/experiments/not-kept.md); only " + k.off.dump() + " (off) still loads");
+    }
+  }
+}
+
 template <typename T>
 T StructFromJson(const nlohmann::json& j, const std::string& what) {
   config::ObjectReader r(j, what);
   T c;
+  ReadRetiredKeys<T>(r);
   VisitFields(c, [&](const char* key, auto& value) { ReadField(r, key, value); });
   VisitOptionalFields(c, [&](const char* key, auto& value, auto absent) {
     value = absent;
@@ -274,10 +303,7 @@ void ModelConfig::Validate() const {
   CheckFraction(head_positive_fraction, "head_positive_fraction");
   CheckFraction(head_nms_iou, "head_nms_iou");
   CheckFraction(head_score_threshold, "head_score_threshold");
-  CheckFraction(head_box_voting_iou, "head_box_voting_iou");
   GRASPKIT_CHECK_ARG(detections_per_image >= 1, "detections_per_image: expected ≥ 1, got ", detections_per_image);
-  GRASPKIT_CHECK_ARG(std::isfinite(quality_power) && quality_power >= 0.0 && quality_power <= 8.0,
-                     "quality_power: expected 0..8, got ", quality_power);
   GRASPKIT_CHECK_ARG(segmentation_channels == 0 || (segmentation_channels >= 4 && segmentation_channels <= 1024),
                      "segmentation_channels: expected 0 or 4..1024, got ", segmentation_channels);
   GRASPKIT_CHECK_ARG(center_channels == 0 || (center_channels >= 4 && center_channels <= 1024),
@@ -382,6 +408,37 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what
   return StructFromJson<TrainConfig>(j, what);
 }
 
+nlohmann::json ToJson(const TrainRecipe& r) { return {{"model", ToJson(r.model)}, {"train", ToJson(r.train)}}; }
+
+namespace {
+// `over`'s keys written onto `base` (objects one level down merged the same way), for the strict
+// reader to check: an unknown key stays unknown.
+nlohmann::json Overlay(nlohmann::json base, const nlohmann::json& over, const std::string& where) {
+  if (!over.is_object()) throw DataError(where + " must be a JSON object, got " + config::Summarize(over));
+  for (const auto& [key, value] : over.items()) {
+    if (base.contains(key) && base[key].is_object() && value.is_object()) {
+      base[key] = Overlay(base[key], value, where + "." + key);
+    } else {
+      base[key] = value;
+    }
+  }
+  return base;
+}
+}  // namespace
+
+TrainRecipe TrainRecipeFromJson(const nlohmann::json& j, const std::string& what, const TrainRecipe& base) {
+  config::ObjectReader r(j, what);
+  TrainRecipe out = base;
+  if (const nlohmann::json* m = r.Find("model", config::ObjectReader::kOptional)) {
+    out.model = ModelConfigFromJson(Overlay(ToJson(base.model), *m, r.Where("model")), what + ": model");
+  }
+  if (const nlohmann::json* t = r.Find("train", config::ObjectReader::kOptional)) {
+    out.train = TrainConfigFromJson(Overlay(ToJson(base.train), *t, r.Where("train")), what + ": train");
+  }
+  r.Finish();
+  return out;
+}
+
 namespace {
 template <typename T>
 void EraseAbsentDefaults(nlohmann::json& j) {
@@ -390,6 +447,9 @@ void EraseAbsentDefaults(nlohmann::json& j) {
   VisitOptionalFields(c, [&](const char* key, auto&, auto absent) {
     if (j.contains(key) && j.at(key) == ValueToJson(absent)) j.erase(key);
   });
+  for (const RetiredKey& k : RetiredKeys<T>()) {
+    if (j.contains(k.key) && j.at(k.key) == k.off) j.erase(k.key);
+  }
 }
 }  // namespace
 
@@ -431,7 +491,6 @@ ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
   }
   if (o.head_hidden) c.head_hidden = *o.head_hidden;
   if (o.segmentation_channels) c.segmentation_channels = *o.segmentation_channels;
-  if (o.head_quality) c.head_quality = *o.head_quality;
   if (o.center_channels) c.center_channels = *o.center_channels;
   if (o.center_backbone_channels) c.center_backbone_channels = *o.center_backbone_channels;
   if (o.input) {

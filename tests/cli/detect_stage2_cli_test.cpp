@@ -35,7 +35,7 @@ class DetectStage2Cli : public ::testing::Test {
   std::string In(const std::string& name) const { return Quote((tmp_.path() / name).string()); }
   // `detect` on the demo's image with the shipped model; `extra` adds flags.
   RunResult Detect(const std::string& extra, const std::string& rgb = "r.png") const {
-    return RunGraspkit("detect " + In(rgb) + " --model " + Quote(kShippedModel.string()) + " --threads 1" + extra);
+    return RunLab("detect " + In(rgb) + " --model " + Quote(kShippedModel.string()) + " --threads 1" + extra);
   }
   std::string Rig(const std::string& depth = "d.tiff") const {
     return " --depth " + In(depth) + " --camera " + In("camera.json") + " --hand-eye " + In("X_BC.json");
@@ -47,7 +47,7 @@ class DetectStage2Cli : public ::testing::Test {
     if (model.empty()) {
       for (int id = 100; id < 104; ++id) WriteSample(dir.path(), id, true);
       const std::string out = (dir.path() / "stage1.pt").string();
-      const RunResult r = RunGraspkit("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
+      const RunResult r = RunLab("train --data " + Quote(dir.path().string()) + " -o " + Quote(out) +
                                       " --epochs 1 --seg-channels 0 --center-channels 0 --width 0.125 --channels 16"
                                       " --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 -q");
       EXPECT_EQ(r.code, 0) << r.err;
@@ -56,7 +56,7 @@ class DetectStage2Cli : public ::testing::Test {
     return model;
   }
   RunResult DetectStageOne(const std::string& extra) const {
-    return RunGraspkit("detect " + In("r.png") + " --model " + Quote(StageOneModel()) + " --threads 1" + extra);
+    return RunLab("detect " + In("r.png") + " --model " + Quote(StageOneModel()) + " --threads 1" + extra);
   }
   TempDir tmp_;
 };
@@ -159,7 +159,7 @@ TEST_F(DetectStage2Cli, WithDepthCameraHandEyeAndRobotEveryPartIsThere) {
 
 TEST_F(DetectStage2Cli, EveryVariantGivesStageOnesGraspWithoutStageTwoHeads) {
   const nlohmann::json fused = DetectStageOne(" --json").json()["objects"][0]["grasp"];
-  for (const char* v : {"stage1", "selected", "foil", "refined"}) {
+  for (const char* v : {"stage1", "selected", "refined"}) {
     const RunResult r = DetectStageOne(std::string(" --json --variant ") + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     EXPECT_EQ(r.json()["variant"], v);
@@ -183,19 +183,17 @@ TEST_F(DetectStage2Cli, RefinedVariantAndTestTimeAugmentation) {
   } else if (!o["fused"].get<bool>()) {
     EXPECT_DOUBLE_EQ(o["theta_deg"].get<double>(), o["theta1_deg"].get<double>());
   }
-  const RunResult flip = Detect(" --json --tta flip");
+  const RunResult flip = Detect(" --json --tta flips");
   ASSERT_EQ(flip.code, 0) << flip.err;
-  EXPECT_EQ(flip.json()["tta"], "flip");
+  EXPECT_EQ(flip.json()["tta"], "flips");
   ASSERT_GE(flip.json()["grasps"].size(), 1u);
   ExpectOneLineError(Detect(" --tta mirror"), 2, "--tta");
   // The zoomed second pass, with and without the mirrors; a bad window is refused by name.
-  const RunResult zoom = Detect(" --json --tta flip --zoom pool");
+  const RunResult zoom = Detect(" --json --tta flips --zoom pool");
   ASSERT_EQ(zoom.code, 0) << zoom.err;
   EXPECT_EQ(zoom.json()["zoom"]["mode"], "pool");
-  EXPECT_EQ(zoom.json()["zoom"]["window"], 224);
   ASSERT_GE(zoom.json()["grasps"].size(), 1u);
-  ExpectOneLineError(Detect(" --zoom pool --zoom-window 8"), 2, "--zoom-window");
-  ExpectOneLineError(Detect(" --zoom-window 224"), 2, "--zoom");
+  ExpectOneLineError(Detect(" --zoom replace"), 2, "--zoom");  // removed: docs/experiments/not-kept.md
   // The mask's threshold and smallest object: a threshold that keeps every pixel still runs; bad
   // values are refused by name.
   const RunResult low = Detect(" --json --mask-threshold 0 --min-object-px 50");
@@ -250,7 +248,7 @@ TEST_F(DetectStage2Cli, BadInputsAreOneLineErrors) {
   ASSERT_TRUE(cv::imwrite((tmp_.path() / "half.png").string(), half));
   ExpectOneLineError(Detect(Rig(), "half.png"), 1, "the depth image is 640x480, the colour image 320x240");
   // A camera file that is not there names it.
-  r = RunGraspkit("detect " + In("r.png") + " --model " + Quote(kShippedModel.string()) + " --depth " + In("d.tiff") +
+  r = RunLab("detect " + In("r.png") + " --model " + Quote(kShippedModel.string()) + " --depth " + In("d.tiff") +
                   " --camera " + In("none.json") + " --hand-eye " + In("X_BC.json"));
   ExpectOneLineError(r, 1, "none.json");
   // A missing background image too.
@@ -290,7 +288,7 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   for (int id = 100; id < 104; ++id) WriteSample(data, id, true);
   const std::string cmd =
       "eval --data " + Quote(data.string()) + " --model " + Quote(StageOneModel()) + " --eval-threads 1 --json -q";
-  const RunResult plain = RunGraspkit(cmd);
+  const RunResult plain = RunLab(cmd);
   ASSERT_EQ(plain.code, 0) << plain.err;
   const nlohmann::json base = plain.json();
   EXPECT_EQ(base["variant"], "fused");
@@ -300,8 +298,8 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
   EXPECT_LE(mean, 90.0);
   EXPECT_GE(p95, 0.0);
   EXPECT_LE(p95, 90.0);
-  for (const char* v : {"stage1", "selected", "fused", "foil", "refined"}) {
-    const RunResult r = RunGraspkit(cmd + " --variant " + v);
+  for (const char* v : {"stage1", "selected", "fused", "refined"}) {
+    const RunResult r = RunLab(cmd + " --variant " + v);
     ASSERT_EQ(r.code, 0) << v << ": " << r.err;
     const nlohmann::json j = r.json();
     EXPECT_EQ(j["variant"], v);
@@ -309,9 +307,9 @@ TEST_F(DetectStage2Cli, EvalVariantsScoreTheSameForAStageOneModel) {
     EXPECT_EQ(j["angle_error_deg"], base["angle_error_deg"]) << v;
     EXPECT_EQ(j["images"], base["images"]) << v;
   }
-  ExpectOneLineError(RunGraspkit(cmd + " --variant best"), 2, "--variant");
+  ExpectOneLineError(RunLab(cmd + " --variant best"), 2, "--variant");
   // --score-into scores a fold run's checkpoints: it needs --folds.
-  ExpectOneLineError(RunGraspkit(cmd + " --variant stage1 --score-into " + Quote((data / "x").string())), 2,
+  ExpectOneLineError(RunLab(cmd + " --variant stage1 --score-into " + Quote((data / "x").string())), 2,
                      "--score-into");
 }
 

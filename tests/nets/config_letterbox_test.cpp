@@ -49,6 +49,55 @@ TEST(ModelConfig, StrictJsonNamesTheKey) {
   EXPECT_NE(ErrorOf([&] { ModelConfigFromJson(j); }).find("\"pan\""), std::string::npos);
 }
 
+// The keys of removed levers (docs/experiments/not-kept.md): a file that holds one at its "off"
+// value loads as before; any other value is refused in one line naming the key.
+TEST(ModelConfig, RetiredKeysLoadWhenOffAndNameThemselvesOtherwise) {
+  struct Retired {
+    std::string key;
+    nlohmann::json off, on;
+  };
+  const std::vector<Retired> retired = {
+      {"head_box_voting_iou", 0.0, 0.3},
+      {"head_quality", false, true},
+      {"quality_power", 1.0, 2.0},
+  };
+  for (const auto& [key, off, on] : retired) {
+    nlohmann::json j = ToJson(ModelConfig{});
+    EXPECT_FALSE(j.contains(key)) << key;
+    j[key] = off;
+    EXPECT_EQ(ToJson(ModelConfigFromJson(j, "checkpoint m.pt: model_config")), ToJson(ModelConfig{})) << key;
+    nlohmann::json erased = j;
+    EraseAbsentDefaultsOfModel(erased);
+    EXPECT_FALSE(erased.contains(key)) << key;
+    j[key] = on;
+    const std::string e = ErrorOf<DataError>([&] { ModelConfigFromJson(j, "checkpoint m.pt: model_config"); });
+    EXPECT_NE(e.find("checkpoint m.pt: model_config: key \"" + key + "\""), std::string::npos) << e;
+    EXPECT_NE(e.find("removed"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
+// train --config: any subset of the recipe's keys over a base, strictly.
+TEST(TrainRecipe, PartsOverlayTheBaseAndUnknownKeysAreNamed) {
+  TrainRecipe base;
+  base.model = PaperModelConfig();
+  EXPECT_EQ(ToJson(TrainRecipeFromJson(ToJson(base), "r.json")), ToJson(base));
+  const nlohmann::json part = nlohmann::json::parse(R"({"model": {"pyramid": "fpn"}, "train": {"augment": {"colour": 0.2}}})");
+  const TrainRecipe r = TrainRecipeFromJson(part, "r.json", base);
+  EXPECT_EQ(r.model.pyramid, PyramidKind::kFpn);
+  EXPECT_EQ(r.model.backbone_depth, 101);  // the base's
+  EXPECT_DOUBLE_EQ(r.train.augment.colour, 0.2);
+  EXPECT_DOUBLE_EQ(r.train.augment.rotation_deg, base.train.augment.rotation_deg);
+  EXPECT_EQ(ToJson(TrainRecipeFromJson(nlohmann::json::object(), "r.json", base)), ToJson(base));
+  for (const char* bad : {R"({"model": {"pyramidd": "fpn"}})", R"({"train": {"augment": {"hue": 1}}})", R"({"extra": 1})"}) {
+    const std::string e = ErrorOf<DataError>([&] { TrainRecipeFromJson(nlohmann::json::parse(bad), "r.json"); });
+    EXPECT_NE(e.find("r.json"), std::string::npos) << e;
+    EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  }
+  EXPECT_THROW(TrainRecipeFromJson(nlohmann::json::parse(R"({"model": 3})"), "r.json"), DataError);
+  EXPECT_THROW(TrainRecipeFromJson(nlohmann::json::parse(R"({"train": {"epochs": 0}})"), "r.json"), DataError);
+}
+
 TEST(ModelConfig, ValidateNamesTheField) {
   ModelConfig c;
   c.input_width = 330;
