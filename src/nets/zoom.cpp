@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <cstdio>
 #include <utility>
 
 #include "graspkit/core/error.h"
-#include "graspkit/core/top_k.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/test_time_augmentation.h"
 
@@ -14,26 +13,45 @@ namespace graspkit::nets {
 
 ZoomMode ParseZoomMode(const std::string& name) {
   if (name == "none") return ZoomMode::kNone;
-  if (name == "replace") return ZoomMode::kReplace;
   if (name == "pool") return ZoomMode::kPool;
-  throw std::invalid_argument("zoom \"" + name + "\": expected none, replace or pool");
+  throw std::invalid_argument("zoom \"" + name + "\": expected none or pool");
 }
 
-std::string ToString(ZoomMode mode) {
-  switch (mode) {
-    case ZoomMode::kNone:
-      return "none";
-    case ZoomMode::kReplace:
-      return "replace";
-    case ZoomMode::kPool:
-      return "pool";
-  }
-  return "none";
-}
+std::string ToString(ZoomMode mode) { return mode == ZoomMode::kPool ? "pool" : "none"; }
 
 void ZoomParams::Validate() const {
-  GRASPKIT_CHECK_ARG(window >= 32, "zoom window must be >= 32 px, got ", window);
+  GRASPKIT_CHECK_ARG(std::isfinite(window_per_opening) && window_per_opening > 0,
+                     "zoom window_per_opening must be > 0, got ", window_per_opening);
+  GRASPKIT_CHECK_ARG(scale_grasps >= 1, "zoom scale_grasps must be >= 1, got ", scale_grasps);
+  GRASPKIT_CHECK_ARG(min_window >= 32, "zoom min_window must be >= 32 px, got ", min_window);
   GRASPKIT_CHECK_ARG(std::isfinite(min_gain) && min_gain >= 1, "zoom min_gain must be >= 1, got ", min_gain);
+}
+
+std::string ZoomName(const ZoomParams& params) {
+  if (params.mode == ZoomMode::kNone) return "none";
+  char name[64];
+  std::snprintf(name, sizeof name, "pool-x%g", params.window_per_opening);
+  std::string out = name;
+  if (params.min_gain != ZoomParams{}.min_gain) {
+    std::snprintf(name, sizeof name, "-g%g", params.min_gain);
+    out += name;
+  }
+  return out;
+}
+
+int ZoomWindowSide(const std::vector<Grasp>& first, const ZoomParams& params) {
+  std::vector<double> openings;
+  for (const Grasp& g : first) {
+    if (static_cast<int>(openings.size()) >= params.scale_grasps) break;
+    if (std::isfinite(g.w) && g.w > 0) openings.push_back(g.w);
+  }
+  if (openings.empty()) return 0;
+  std::sort(openings.begin(), openings.end());
+  const size_t n = openings.size();
+  const double median = n % 2 ? openings[n / 2] : 0.5 * (openings[n / 2 - 1] + openings[n / 2]);
+  // Capped before the cast: a wild opening must not overflow the int.
+  const double side = std::min(params.window_per_opening * median, 1e7);
+  return std::max(params.min_window, static_cast<int>(std::lround(side)));
 }
 
 cv::Rect ZoomWindow(double x, double y, cv::Size size, int window) {
@@ -46,27 +64,9 @@ cv::Rect ZoomWindow(double x, double y, cv::Size size, int window) {
   return {x0, y0, w, h};
 }
 
-std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window, ZoomMode mode,
+std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window,
                                        int max_count) {
-  GRASPKIT_CHECK_ARG(mode != ZoomMode::kNone, "CombineZoomedGrasps needs replace or pool");
-  if (mode == ZoomMode::kPool) return PoolAugmentedGrasps({whole, window}, max_count);
-  // The whole image's scores are scaled (order kept) to lie below the window's lowest, so that a
-  // chooser that picks by score, as the stage-2 variants do, sees the window's grasps first too.
-  double window_min = std::numeric_limits<double>::infinity(), whole_max = 0;
-  for (const Grasp& g : window) window_min = std::min(window_min, g.score);
-  for (const Grasp& g : whole) whole_max = std::max(whole_max, g.score);
-  const double factor = !window.empty() && whole_max >= window_min ? std::max(window_min, 0.0) / whole_max * 0.5 : 1.0;
-  std::vector<Grasp> out;
-  auto add = [&](const Grasp& g) {
-    if (max_count > 0 && static_cast<int>(out.size()) >= max_count) return;
-    if (std::none_of(out.begin(), out.end(), [&g](const Grasp& k) { return IsNearDuplicate(g, k); })) out.push_back(g);
-  };
-  for (const Grasp& g : window) add(g);
-  for (Grasp g : whole) {
-    g.score *= factor;
-    add(g);
-  }
-  return out;
+  return PoolAugmentedGrasps({whole, window}, max_count);
 }
 
 namespace {
@@ -87,8 +87,10 @@ class ZoomDetector final : public GraspDetector {
     if (timing) *timing = first;
     if (out.grasps.empty()) return out;
     const cv::Size canvas(config().input_width, config().input_height);
+    const int side = ZoomWindowSide(out.grasps, params_);
+    if (side == 0) return out;
     const Grasp& best = out.grasps.front();
-    const cv::Rect window = ZoomWindow(best.x, best.y, bgr.size(), params_.window);
+    const cv::Rect window = ZoomWindow(best.x, best.y, bgr.size(), side);
     const double gain = FitLetterbox(window.size(), canvas).scale / FitLetterbox(bgr.size(), canvas).scale;
     if (gain < params_.min_gain) return out;
     DetectionTiming second;
@@ -99,7 +101,7 @@ class ZoomDetector final : public GraspDetector {
       g.x += window.x;
       g.y += window.y;
     }
-    out.grasps = CombineZoomedGrasps(out.grasps, back, params_.mode, config().detections_per_image);
+    out.grasps = CombineZoomedGrasps(out.grasps, back, config().detections_per_image);
     if (timing) {
       timing->model_ms += second.model_ms;
       timing->total_ms += second.total_ms;
@@ -110,7 +112,7 @@ class ZoomDetector final : public GraspDetector {
   bool HasSegmentation() const override { return inner_->HasSegmentation(); }
   bool HasObjectBoxes() const override { return inner_->HasObjectBoxes(); }
   std::string Describe() const override {
-    return inner_->Describe() + ", zoom " + ToString(params_.mode) + " (" + std::to_string(params_.window) + " px)";
+    return inner_->Describe() + ", zoom " + ZoomName(params_);
   }
   const ModelConfig& config() const override { return inner_->config(); }
 

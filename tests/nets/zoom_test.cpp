@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,20 +26,37 @@ TEST(ZoomWindow, CentredOnThePointAndMovedInside) {
   EXPECT_EQ(ZoomWindow(std::nan(""), 1e300, {640, 480}, 224), cv::Rect(208, 256, 224, 224));  // NaN: the centre
 }
 
-TEST(ZoomCombine, ReplacePutsTheWindowFirstAndDropsRepeats) {
+TEST(ZoomWindowSide, FollowsTheFirstPassOpenings) {
+  ZoomParams p;
+  p.mode = ZoomMode::kPool;
+  // The median opening of the top five (the sixth is not counted): 7.1 x 32 = 227 px.
+  const std::vector<Grasp> first{{0, 0, 30, 10, 0, 0.9}, {0, 0, 32, 10, 0, 0.8}, {0, 0, 60, 10, 0, 0.7},
+                                 {0, 0, 20, 10, 0, 0.6}, {0, 0, 34, 10, 0, 0.5}, {0, 0, 500, 10, 0, 0.4}};
+  EXPECT_EQ(ZoomWindowSide(first, p), 227);
+  // Twice the image, twice the openings: twice the window (the rule does not depend on the scale).
+  std::vector<Grasp> twice = first;
+  for (Grasp& g : twice) g.w *= 2;
+  EXPECT_EQ(ZoomWindowSide(twice, p), 454);
+  // Tiny openings get the smallest window; unusable ones are skipped; none usable: no window.
+  EXPECT_EQ(ZoomWindowSide({{0, 0, 2, 1, 0, 0.9}}, p), 64);
+  EXPECT_EQ(ZoomWindowSide({{0, 0, std::nan(""), 1, 0, 0.9}, {0, 0, 0, 1, 0, 0.8}, {0, 0, 40, 1, 0, 0.7}}, p), 284);
+  EXPECT_EQ(ZoomWindowSide({{0, 0, std::nan(""), 1, 0, 0.9}}, p), 0);
+  EXPECT_EQ(ZoomWindowSide({}, p), 0);
+  EXPECT_GT(ZoomWindowSide({{0, 0, 1e300, 1, 0, 0.9}}, p), 0);  // no overflow
+  EXPECT_EQ(ZoomName(p), "pool-x7.1");
+  p.min_gain = 2;
+  EXPECT_EQ(ZoomName(p), "pool-x7.1-g2");
+  EXPECT_EQ(ZoomName(ZoomParams{}), "none");
+}
+
+TEST(ZoomCombine, PoolsTheTwoPassesByAgreement) {
   const Grasp a{100, 100, 40, 20, 0.0, 0.9}, a_again{101, 100, 40, 20, 0.0, 0.5}, b{300, 200, 30, 15, 0.5, 0.8};
-  const std::vector<Grasp> out = CombineZoomedGrasps({a, b}, {a_again}, ZoomMode::kReplace, 0);
-  ASSERT_EQ(out.size(), 2u);
-  EXPECT_EQ(out[0].x, 101);  // the window's, though its score is lower
-  EXPECT_EQ(out[1].x, 300);  // the whole image's `a` repeats it and is gone
-  EXPECT_LT(out[1].score, 0.5 * out[0].score);  // and b scores below the window's: choosers agree
-  EXPECT_EQ(CombineZoomedGrasps({a, b}, {a_again}, ZoomMode::kReplace, 1).size(), 1u);
-  // Pool: found by both passes, the grasp keeps (the mean of) its scores; b, by one, half its own.
-  const std::vector<Grasp> pooled = CombineZoomedGrasps({a, b}, {a_again}, ZoomMode::kPool, 0);
+  // Found by both passes, the grasp keeps (the mean of) its scores; b, by one, half its own.
+  const std::vector<Grasp> pooled = CombineZoomedGrasps({a, b}, {a_again}, 0);
   ASSERT_EQ(pooled.size(), 2u);
   EXPECT_NEAR(pooled[0].score, 0.7, 1e-9);
   EXPECT_NEAR(pooled[1].score, 0.4, 1e-9);
-  EXPECT_THROW(CombineZoomedGrasps({a}, {a}, ZoomMode::kNone, 0), std::invalid_argument);
+  EXPECT_EQ(CombineZoomedGrasps({a, b}, {a_again}, 1).size(), 1u);
 }
 
 // Records the size and the top-left pixel of every image it is shown (the test images carry their
@@ -65,24 +83,45 @@ cv::Mat CoordinateImage(int cols, int rows) {
 }
 
 TEST(ZoomDetector, RedetectsAroundTheBestGraspAndMapsBack) {
-  const Grasp best{400, 300, 40, 20, 0.1, 0.9}, other{100, 100, 40, 20, 0.1, 0.5}, in_window{50, 60, 30, 10, 0.2, 0.7};
-  auto stub = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{640, {best, other}}, {224, {in_window}}});
+  // Openings of 32 px, as on a Cornell frame: a window of 227 px.
+  const Grasp best{400, 300, 32, 20, 0.1, 0.9}, other{100, 100, 32, 20, 0.1, 0.5}, in_window{50, 60, 30, 10, 0.2, 0.7};
+  auto stub = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{640, {best, other}}, {227, {in_window}}});
   RecordingStub* seen = stub.get();
   ZoomParams p;
-  p.mode = ZoomMode::kReplace;
+  p.mode = ZoomMode::kPool;
   auto zoom = WithZoom(std::move(stub), p);
-  EXPECT_NE(zoom->Describe().find("zoom replace (224 px)"), std::string::npos);
+  EXPECT_NE(zoom->Describe().find("zoom pool-x7.1"), std::string::npos);
   DetectionTiming t;
   const std::vector<Grasp> out = zoom->DetectTimed(CoordinateImage(640, 480), &t);
   ASSERT_EQ(seen->shown.size(), 2u);
-  EXPECT_EQ(seen->shown[1], cv::Size(224, 224));
-  EXPECT_EQ(seen->corner[1], cv::Vec3b(288 / 4, 188 / 4, 0));  // the window (288, 188) around (400, 300)
+  EXPECT_EQ(seen->shown[1], cv::Size(227, 227));
+  EXPECT_EQ(seen->corner[1], cv::Vec3b(287 / 4, 187 / 4, 0));  // the window (287, 187) around (400, 300)
   EXPECT_EQ(t.model_ms, 2.0);                                   // both passes
   ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[0].x, 288 + 50);  // the window's grasp, in the image's pixels, first
-  EXPECT_EQ(out[0].y, 188 + 60);
-  EXPECT_EQ(out[0].w, 30);
-  EXPECT_EQ(out[1].x, 400);
+  EXPECT_EQ(out[0].x, 400);  // found by one pass each: their own scores halved, order by score
+  EXPECT_NEAR(out[1].x, 287 + 50, 1e-9);  // the window's grasp, in the image's pixels
+  EXPECT_NEAR(out[1].y, 187 + 60, 1e-9);
+  EXPECT_NEAR(out[1].w, 30, 1e-9);
+}
+
+TEST(ZoomDetector, LargeObjectsOnALargeImageGetOnePass) {
+  // A 1024 x 1024 image whose openings are 100 px: the window (710 px) would magnify by 1.44 < 1.5,
+  // so the objects are already near the crops' scale and the zoom stays off. With 32 px openings
+  // on the same image the window is 227 px and the second pass runs.
+  const Grasp large{500, 500, 100, 30, 0.1, 0.9}, small{500, 500, 32, 20, 0.1, 0.9};
+  auto stub = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{1024, {large}}});
+  RecordingStub* seen = stub.get();
+  ZoomParams p;
+  p.mode = ZoomMode::kPool;
+  auto zoom = WithZoom(std::move(stub), p);
+  EXPECT_EQ(zoom->Detect(CoordinateImage(1024, 1024)).front().score, 0.9);
+  EXPECT_EQ(seen->shown.size(), 1u);
+  auto stub2 = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{1024, {small}}, {227, {}}});
+  RecordingStub* seen2 = stub2.get();
+  auto zoom2 = WithZoom(std::move(stub2), p);
+  zoom2->Detect(CoordinateImage(1024, 1024));
+  ASSERT_EQ(seen2->shown.size(), 2u);
+  EXPECT_EQ(seen2->shown[1], cv::Size(227, 227));
 }
 
 TEST(ZoomDetector, ImagesTheWindowDoesNotMagnifyGetOnePass) {
@@ -112,17 +151,24 @@ TEST(ZoomDetector, NoGraspNoSecondPassAndParamsChecked) {
   GraspDetector* raw = plain.get();
   EXPECT_EQ(WithZoom(std::move(plain), ZoomParams{}).get(), raw);
   ZoomParams bad;
-  bad.mode = ZoomMode::kReplace;
-  bad.window = 8;
+  bad.mode = ZoomMode::kPool;
+  bad.min_window = 8;
   EXPECT_NE(ErrorOf<std::invalid_argument>([&] { WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad); })
-                .find("zoom window must be >= 32 px, got 8"),
+                .find("zoom min_window must be >= 32 px, got 8"),
             std::string::npos);
-  bad.window = 224;
+  bad.min_window = 64;
+  bad.window_per_opening = std::nan("");
+  EXPECT_THROW(WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad), std::invalid_argument);
+  bad.window_per_opening = 7.1;
+  bad.scale_grasps = 0;
+  EXPECT_THROW(WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad), std::invalid_argument);
+  bad.scale_grasps = 5;
   bad.min_gain = 0.5;
   EXPECT_THROW(WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad), std::invalid_argument);
   EXPECT_THROW(WithZoom(nullptr, p), std::invalid_argument);
   EXPECT_EQ(ParseZoomMode("pool"), ZoomMode::kPool);
   EXPECT_NE(ErrorOf<std::invalid_argument>([] { ParseZoomMode("zoomy"); }).find("\"zoomy\""), std::string::npos);
+  EXPECT_THROW(ParseZoomMode("replace"), std::invalid_argument);  // removed (docs/experiments/not-kept.md)
 }
 
 }  // namespace

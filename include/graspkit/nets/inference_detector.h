@@ -27,7 +27,7 @@ std::unique_ptr<GraspDetector> CreateInferenceDetector(const std::filesystem::pa
                                                        const InferenceOptions& options);
 
 /// The name a scored result records for the grasp `chooser` ("" = the top-1) under `options`: the
-/// chooser's name (or "stage1" once any lever is added), then "+tta-MODE", "+zoom-MODEWINDOW" and
+/// chooser's name (or "stage1" once any lever is added), then "+tta-MODE", "+zoom-" + ZoomName and
 /// "+voteIOU" (%g) for each lever in use. Two results with different names were scored differently.
 std::string ScoredVariantName(const std::string& chooser, const InferenceOptions& options);
 

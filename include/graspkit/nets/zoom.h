@@ -1,11 +1,13 @@
 #pragma once
 /// @file
 /// Coarse to fine: the detector runs on the whole image, then once more on a window of the input's
-/// own pixels around its best grasp, and the window's grasps, mapped back, lead the ranking. A
-/// 640×480 frame reaches the 320×240 canvas at scale 0.5, where a jaw is 4-27 px; the window
-/// reaches it at about 1×, the scale of Cornell's 224×224 crops, on which the detector does best.
-/// The window is placed by the first pass, never by a label. The stage-2 outputs (object
-/// probability, object boxes) are the whole image's. No LibTorch here.
+/// own pixels around its best grasp, and the two passes' grasps are pooled. The window is sized
+/// by the grasps the first pass found, so that they reach the canvas at the scale of the training
+/// crops (Cornell's 224×224 crops, whose median opening is 31.6 px: a side of 7.1 openings), on
+/// which the detector does best. A 640×480 Cornell frame (openings about 32 px) gets a window of
+/// about 224 px; an image whose objects already fill the canvas at that scale gets no second pass,
+/// whatever its size. The window is placed by the first pass, never by a label. The stage-2
+/// outputs (object probability, object boxes) are the whole image's. No LibTorch here.
 
 #include <memory>
 #include <string>
@@ -18,40 +20,49 @@
 
 namespace graspkit::nets {
 
-/// How the two passes' grasps are combined.
+/// Whether a second pass runs, and how the two passes' grasps are combined.
 enum class ZoomMode {
-  kNone,     ///< One pass (the detector unchanged).
-  kReplace,  ///< The window's grasps first, then the whole image's that repeat none of them.
-  kPool,     ///< Both passes pooled by agreement, as test-time augmentation's views (2 views).
+  kNone,  ///< One pass (the detector unchanged).
+  kPool,  ///< Both passes pooled by agreement, as test-time augmentation's views (2 views).
 };
 
-/// "none", "replace", "pool". @throws std::invalid_argument for another name (names it).
+/// "none", "pool". @throws std::invalid_argument for another name (names it).
 ZoomMode ParseZoomMode(const std::string& name);
 std::string ToString(ZoomMode mode);
 
 struct ZoomParams {
   ZoomMode mode = ZoomMode::kNone;
-  /// The window's side in input pixels (square; clipped to the image). @pre ≥ 32.
-  int window = 224;
+  /// The window's side over the first pass's grasp opening (the median `w` of its top
+  /// `scale_grasps` grasps): 224 / 31.6 = 7.1, the training crops' side over their median opening.
+  /// @pre finite, > 0.
+  double window_per_opening = 7.1;
+  /// How many of the first pass's top grasps measure the opening. @pre ≥ 1.
+  int scale_grasps = 5;
+  /// The smallest window side in input pixels (clipped to the image). @pre ≥ 32.
+  int min_window = 64;
   /// Zoom only when the window reaches the canvas at least this many times the scale of the whole
-  /// image (smaller images, such as the crops, get one pass). @pre ≥ 1.
+  /// image (images whose grasps are already at the crops' scale get one pass). @pre ≥ 1.
   double min_gain = 1.5;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
 
+/// The name a scored result records for the zoom: "none", or "pool" with the window rule
+/// ("pool-x7.1"; "pool-x7.1-g2" when min_gain is not the default's).
+std::string ZoomName(const ZoomParams& params);
+
+/// The window's side in input pixels for the first pass's ranked grasps `first`:
+/// `window_per_opening` × the median opening `w` of the top `scale_grasps` (finite, > 0) of them,
+/// at least `min_window`; 0 when none of them has a usable opening.
+int ZoomWindowSide(const std::vector<Grasp>& first, const ZoomParams& params);
+
 /// The `window` × `window` square around (x, y), moved inside an image of `size` (and clipped to
 /// it where the image is smaller); a non-finite coordinate is the image's centre.
 cv::Rect ZoomWindow(double x, double y, cv::Size size, int window);
 
-/// Combines the whole image's ranked grasps with the window's (already in the image's pixels) by
-/// `mode`; at most `max_count` (0: no limit). kReplace: the window's, then the whole image's that
-/// repeat none of them (core/top_k.h IsNearDuplicate), their scores scaled (order kept) to below
-/// half the window's lowest, so that choosing by score agrees with the order. kPool:
-/// PoolAugmentedGrasps of the two.
-/// @throws std::invalid_argument for kNone.
-std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window, ZoomMode mode,
-                                       int max_count);
+/// Pools the whole image's ranked grasps with the window's (already in the image's pixels), as
+/// test-time augmentation pools its views (PoolAugmentedGrasps); at most `max_count` (0: no limit).
+std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window, int max_count);
 
 /// `detector` with the second, zoomed pass; kNone gives `detector` back unchanged.
 /// @throws std::invalid_argument for a null detector or bad params.
