@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <utility>
 
 #include "graspkit/core/error.h"
@@ -20,17 +21,17 @@ ZoomMode ParseZoomMode(const std::string& name) {
 std::string ToString(ZoomMode mode) { return mode == ZoomMode::kPool ? "pool" : "none"; }
 
 void ZoomParams::Validate() const {
-  GRASPKIT_CHECK_ARG(std::isfinite(window_per_opening) && window_per_opening > 0,
-                     "zoom window_per_opening must be > 0, got ", window_per_opening);
-  GRASPKIT_CHECK_ARG(scale_grasps >= 1, "zoom scale_grasps must be >= 1, got ", scale_grasps);
-  GRASPKIT_CHECK_ARG(min_window >= 32, "zoom min_window must be >= 32 px, got ", min_window);
+  GRASPKIT_CHECK_ARG(std::isfinite(window_per_object) && window_per_object > 0,
+                     "zoom window_per_object must be > 0, got ", window_per_object);
+  GRASPKIT_CHECK_ARG(std::isfinite(max_magnification) && max_magnification > 0,
+                     "zoom max_magnification must be > 0, got ", max_magnification);
   GRASPKIT_CHECK_ARG(std::isfinite(min_gain) && min_gain >= 1, "zoom min_gain must be >= 1, got ", min_gain);
 }
 
 std::string ZoomName(const ZoomParams& params) {
   if (params.mode == ZoomMode::kNone) return "none";
   char name[64];
-  std::snprintf(name, sizeof name, "pool-x%g", params.window_per_opening);
+  std::snprintf(name, sizeof name, "pool-obj%g", params.window_per_object);
   std::string out = name;
   if (params.min_gain != ZoomParams{}.min_gain) {
     std::snprintf(name, sizeof name, "-g%g", params.min_gain);
@@ -39,19 +40,24 @@ std::string ZoomName(const ZoomParams& params) {
   return out;
 }
 
-int ZoomWindowSide(const std::vector<Grasp>& first, const ZoomParams& params) {
-  std::vector<double> openings;
-  for (const Grasp& g : first) {
-    if (static_cast<int>(openings.size()) >= params.scale_grasps) break;
-    if (std::isfinite(g.w) && g.w > 0) openings.push_back(g.w);
+int ZoomWindowSide(const Grasp& best, const std::vector<RotatedBox>& boxes, cv::Size canvas, const ZoomParams& params) {
+  // The side at which the window reaches the canvas at max_magnification (a square's letterbox
+  // scale is the canvas's short side over the square's).
+  const double floor_side = std::min(canvas.width, canvas.height) / params.max_magnification;
+  double side = floor_side;
+  const RotatedBox* nearest = nullptr;
+  double nearest_d2 = std::numeric_limits<double>::infinity();
+  for (const RotatedBox& b : boxes) {
+    if (!b.IsFinite()) continue;
+    const double d2 = (b.x - best.x) * (b.x - best.x) + (b.y - best.y) * (b.y - best.y);
+    if (d2 < nearest_d2) {
+      nearest_d2 = d2;
+      nearest = &b;
+    }
   }
-  if (openings.empty()) return 0;
-  std::sort(openings.begin(), openings.end());
-  const size_t n = openings.size();
-  const double median = n % 2 ? openings[n / 2] : 0.5 * (openings[n / 2 - 1] + openings[n / 2]);
-  // Capped before the cast: a wild opening must not overflow the int.
-  const double side = std::min(params.window_per_opening * median, 1e7);
-  return std::max(params.min_window, static_cast<int>(std::lround(side)));
+  // Capped before the cast: a wild box must not overflow the int.
+  if (nearest) side = std::max(side, std::min(params.window_per_object * std::max(nearest->w, nearest->h), 1e7));
+  return static_cast<int>(std::lround(side));
 }
 
 cv::Rect ZoomWindow(double x, double y, cv::Size size, int window) {
@@ -87,9 +93,8 @@ class ZoomDetector final : public GraspDetector {
     if (timing) *timing = first;
     if (out.grasps.empty()) return out;
     const cv::Size canvas(config().input_width, config().input_height);
-    const int side = ZoomWindowSide(out.grasps, params_);
-    if (side == 0) return out;
     const Grasp& best = out.grasps.front();
+    const int side = ZoomWindowSide(best, out.object_boxes, canvas, params_);
     const cv::Rect window = ZoomWindow(best.x, best.y, bgr.size(), side);
     const double gain = FitLetterbox(window.size(), canvas).scale / FitLetterbox(bgr.size(), canvas).scale;
     if (gain < params_.min_gain) return out;

@@ -26,26 +26,26 @@ TEST(ZoomWindow, CentredOnThePointAndMovedInside) {
   EXPECT_EQ(ZoomWindow(std::nan(""), 1e300, {640, 480}, 224), cv::Rect(208, 256, 224, 224));  // NaN: the centre
 }
 
-TEST(ZoomWindowSide, FollowsTheFirstPassOpenings) {
+TEST(ZoomWindowSide, FollowsTheObjectNearestTheBestGrasp) {
   ZoomParams p;
   p.mode = ZoomMode::kPool;
-  // The median opening of the top five (the sixth is not counted): 7.1 x 32 = 227 px.
-  const std::vector<Grasp> first{{0, 0, 30, 10, 0, 0.9}, {0, 0, 32, 10, 0, 0.8}, {0, 0, 60, 10, 0, 0.7},
-                                 {0, 0, 20, 10, 0, 0.6}, {0, 0, 34, 10, 0, 0.5}, {0, 0, 500, 10, 0, 0.4}};
-  EXPECT_EQ(ZoomWindowSide(first, p), 227);
-  // Twice the image, twice the openings: twice the window (the rule does not depend on the scale).
-  std::vector<Grasp> twice = first;
-  for (Grasp& g : twice) g.w *= 2;
-  EXPECT_EQ(ZoomWindowSide(twice, p), 454);
-  // Tiny openings get the smallest window; unusable ones are skipped; none usable: no window.
-  EXPECT_EQ(ZoomWindowSide({{0, 0, 2, 1, 0, 0.9}}, p), 64);
-  EXPECT_EQ(ZoomWindowSide({{0, 0, std::nan(""), 1, 0, 0.9}, {0, 0, 0, 1, 0, 0.8}, {0, 0, 40, 1, 0, 0.7}}, p), 284);
-  EXPECT_EQ(ZoomWindowSide({{0, 0, std::nan(""), 1, 0, 0.9}}, p), 0);
-  EXPECT_EQ(ZoomWindowSide({}, p), 0);
-  EXPECT_GT(ZoomWindowSide({{0, 0, 1e300, 1, 0, 0.9}}, p), 0);  // no overflow
-  EXPECT_EQ(ZoomName(p), "pool-x7.1");
+  const cv::Size canvas(320, 240);
+  const Grasp best{300, 200, 30, 10, 0, 0.9};
+  // No boxes: the crops' scale, 224 px on a 240 px canvas.
+  EXPECT_EQ(ZoomWindowSide(best, {}, canvas, p), 224);
+  // The box nearest the grasp sets the side (2.1 x its long side), not the higher-scored one.
+  const RotatedBox near{310, 190, 60, 150, 0.3, 0.2}, far{50, 50, 400, 20, 0, 0.9};
+  EXPECT_EQ(ZoomWindowSide(best, {far, near}, canvas, p), 315);
+  // Twice the image, twice the box: twice the window (the rule does not depend on the image's size).
+  const RotatedBox twice{620, 380, 120, 300, 0.3, 0.2};
+  EXPECT_EQ(ZoomWindowSide(Grasp{600, 400, 60, 20, 0, 0.9}, {twice}, canvas, p), 630);
+  // A small object is not magnified past the crops' scale; non-finite boxes are skipped.
+  EXPECT_EQ(ZoomWindowSide(best, {RotatedBox{300, 200, 10, 10, 0, 0.5}}, canvas, p), 224);
+  EXPECT_EQ(ZoomWindowSide(best, {RotatedBox{std::nan(""), 200, 500, 500, 0, 0.5}}, canvas, p), 224);
+  EXPECT_GT(ZoomWindowSide(best, {RotatedBox{300, 200, 1e300, 1, 0, 0.5}}, canvas, p), 0);  // no overflow
+  EXPECT_EQ(ZoomName(p), "pool-obj2.1");
   p.min_gain = 2;
-  EXPECT_EQ(ZoomName(p), "pool-x7.1-g2");
+  EXPECT_EQ(ZoomName(p), "pool-obj2.1-g2");
   EXPECT_EQ(ZoomName(ZoomParams{}), "none");
 }
 
@@ -83,45 +83,60 @@ cv::Mat CoordinateImage(int cols, int rows) {
 }
 
 TEST(ZoomDetector, RedetectsAroundTheBestGraspAndMapsBack) {
-  // Openings of 32 px, as on a Cornell frame: a window of 227 px.
-  const Grasp best{400, 300, 32, 20, 0.1, 0.9}, other{100, 100, 32, 20, 0.1, 0.5}, in_window{50, 60, 30, 10, 0.2, 0.7};
-  auto stub = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{640, {best, other}}, {227, {in_window}}});
+  // No object boxes (the stub has no R-CenterNet head): the crops' scale, a 224 px window.
+  const Grasp best{400, 300, 40, 20, 0.1, 0.9}, other{100, 100, 40, 20, 0.1, 0.5}, in_window{50, 60, 30, 10, 0.2, 0.7};
+  auto stub = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{640, {best, other}}, {224, {in_window}}});
   RecordingStub* seen = stub.get();
   ZoomParams p;
   p.mode = ZoomMode::kPool;
   auto zoom = WithZoom(std::move(stub), p);
-  EXPECT_NE(zoom->Describe().find("zoom pool-x7.1"), std::string::npos);
+  EXPECT_NE(zoom->Describe().find("zoom pool-obj2.1"), std::string::npos);
   DetectionTiming t;
   const std::vector<Grasp> out = zoom->DetectTimed(CoordinateImage(640, 480), &t);
   ASSERT_EQ(seen->shown.size(), 2u);
-  EXPECT_EQ(seen->shown[1], cv::Size(227, 227));
-  EXPECT_EQ(seen->corner[1], cv::Vec3b(287 / 4, 187 / 4, 0));  // the window (287, 187) around (400, 300)
+  EXPECT_EQ(seen->shown[1], cv::Size(224, 224));
+  EXPECT_EQ(seen->corner[1], cv::Vec3b(288 / 4, 188 / 4, 0));  // the window (288, 188) around (400, 300)
   EXPECT_EQ(t.model_ms, 2.0);                                   // both passes
   ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[0].x, 400);  // found by one pass each: their own scores halved, order by score
-  EXPECT_NEAR(out[1].x, 287 + 50, 1e-9);  // the window's grasp, in the image's pixels
-  EXPECT_NEAR(out[1].y, 187 + 60, 1e-9);
+  EXPECT_EQ(out[0].x, 400);  // each found by one pass: half their own scores, ranked by them
+  EXPECT_NEAR(out[1].x, 288 + 50, 1e-9);  // the window's grasp, in the image's pixels
+  EXPECT_NEAR(out[1].y, 188 + 60, 1e-9);
   EXPECT_NEAR(out[1].w, 30, 1e-9);
 }
 
-TEST(ZoomDetector, LargeObjectsOnALargeImageGetOnePass) {
-  // A 1024 x 1024 image whose openings are 100 px: the window (710 px) would magnify by 1.44 < 1.5,
-  // so the objects are already near the crops' scale and the zoom stays off. With 32 px openings
-  // on the same image the window is 227 px and the second pass runs.
-  const Grasp large{500, 500, 100, 30, 0.1, 0.9}, small{500, 500, 32, 20, 0.1, 0.9};
-  auto stub = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{1024, {large}}});
-  RecordingStub* seen = stub.get();
+// A stub with object boxes: the first pass (the whole image) gives one box around its grasp.
+class BoxStub : public RecordingStub {
+ public:
+  BoxStub(std::map<int, std::vector<Grasp>> by_width, RotatedBox box) : RecordingStub(std::move(by_width)), box_(box) {}
+  DetectionOutput DetectAll(const cv::Mat& bgr, DetectionTiming* timing) override {
+    DetectionOutput out;
+    out.grasps = DetectTimed(bgr, timing);
+    if (shown.size() == 1) out.object_boxes = {box_};
+    return out;
+  }
+  bool HasObjectBoxes() const override { return true; }
+
+ private:
+  RotatedBox box_;
+};
+
+TEST(ZoomDetector, LargeObjectsGetOnePassSmallOnesAWindowOfTheirScale) {
+  // A 1024 x 1024 image with a 450 px object: the window (945 px) would magnify by 1.08 < 1.5,
+  // so the zoom stays off. The same image with a 110 px object: a 231 px window, second pass.
   ZoomParams p;
   p.mode = ZoomMode::kPool;
-  auto zoom = WithZoom(std::move(stub), p);
+  const Grasp g{500, 500, 60, 20, 0.1, 0.9};
+  auto large = std::make_unique<BoxStub>(std::map<int, std::vector<Grasp>>{{1024, {g}}}, RotatedBox{500, 500, 450, 200, 0, 0.8});
+  BoxStub* seen = large.get();
+  auto zoom = WithZoom(std::move(large), p);
   EXPECT_EQ(zoom->Detect(CoordinateImage(1024, 1024)).front().score, 0.9);
   EXPECT_EQ(seen->shown.size(), 1u);
-  auto stub2 = std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{{1024, {small}}, {227, {}}});
-  RecordingStub* seen2 = stub2.get();
-  auto zoom2 = WithZoom(std::move(stub2), p);
+  auto small = std::make_unique<BoxStub>(std::map<int, std::vector<Grasp>>{{1024, {g}}, {231, {}}}, RotatedBox{500, 500, 110, 50, 0, 0.8});
+  BoxStub* seen2 = small.get();
+  auto zoom2 = WithZoom(std::move(small), p);
   zoom2->Detect(CoordinateImage(1024, 1024));
   ASSERT_EQ(seen2->shown.size(), 2u);
-  EXPECT_EQ(seen2->shown[1], cv::Size(227, 227));
+  EXPECT_EQ(seen2->shown[1], cv::Size(231, 231));
 }
 
 TEST(ZoomDetector, ImagesTheWindowDoesNotMagnifyGetOnePass) {
@@ -152,17 +167,14 @@ TEST(ZoomDetector, NoGraspNoSecondPassAndParamsChecked) {
   EXPECT_EQ(WithZoom(std::move(plain), ZoomParams{}).get(), raw);
   ZoomParams bad;
   bad.mode = ZoomMode::kPool;
-  bad.min_window = 8;
+  bad.window_per_object = 0;
   EXPECT_NE(ErrorOf<std::invalid_argument>([&] { WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad); })
-                .find("zoom min_window must be >= 32 px, got 8"),
+                .find("zoom window_per_object must be > 0, got 0"),
             std::string::npos);
-  bad.min_window = 64;
-  bad.window_per_opening = std::nan("");
+  bad.window_per_object = 2.1;
+  bad.max_magnification = std::nan("");
   EXPECT_THROW(WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad), std::invalid_argument);
-  bad.window_per_opening = 7.1;
-  bad.scale_grasps = 0;
-  EXPECT_THROW(WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad), std::invalid_argument);
-  bad.scale_grasps = 5;
+  bad.max_magnification = 1;
   bad.min_gain = 0.5;
   EXPECT_THROW(WithZoom(std::make_unique<RecordingStub>(std::map<int, std::vector<Grasp>>{}), bad), std::invalid_argument);
   EXPECT_THROW(WithZoom(nullptr, p), std::invalid_argument);

@@ -1,13 +1,18 @@
 #pragma once
 /// @file
 /// Coarse to fine: the detector runs on the whole image, then once more on a window of the input's
-/// own pixels around its best grasp, and the two passes' grasps are pooled. The window is sized
-/// by the grasps the first pass found, so that they reach the canvas at the scale of the training
-/// crops (Cornell's 224×224 crops, whose median opening is 31.6 px: a side of 7.1 openings), on
-/// which the detector does best. A 640×480 Cornell frame (openings about 32 px) gets a window of
-/// about 224 px; an image whose objects already fill the canvas at that scale gets no second pass,
-/// whatever its size. The window is placed by the first pass, never by a label. The stage-2
-/// outputs (object probability, object boxes) are the whole image's. No LibTorch here.
+/// own pixels around its best grasp, and the two passes' grasps are pooled. The window follows the
+/// scale of the image and of its objects, so the setting is safe at any image size:
+/// - its side is `window_per_object` × the long side of the R-CenterNet object box nearest the best
+///   grasp (2.1: a 224 px window on Cornell's 640×480 frames, whose boxes' median long side is
+///   107.7 px), so twice the image gives twice the window;
+/// - it is never magnified beyond the crops' own scale (a 224 px crop on the 240 px canvas):
+///   pixels are not invented, and a 224×224 crop gets one pass;
+/// - the second pass runs only when the window magnifies the image at least `min_gain` times, so
+///   an image whose objects already fill the canvas gets one pass.
+/// Without object boxes (a model without the R-CenterNet head) the side is the smallest one, the
+/// crops' scale. The window is placed by the first pass, never by a label. The stage-2 outputs
+/// (object probability, object boxes) are the whole image's. No LibTorch here.
 
 #include <memory>
 #include <string>
@@ -16,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "graspkit/core/grasp.h"
+#include "graspkit/core/rotated_box.h"
 #include "graspkit/nets/grasp_detector.h"
 
 namespace graspkit::nets {
@@ -32,29 +38,26 @@ std::string ToString(ZoomMode mode);
 
 struct ZoomParams {
   ZoomMode mode = ZoomMode::kNone;
-  /// The window's side over the first pass's grasp opening (the median `w` of its top
-  /// `scale_grasps` grasps): 224 / 31.6 = 7.1, the training crops' side over their median opening.
-  /// @pre finite, > 0.
-  double window_per_opening = 7.1;
-  /// How many of the first pass's top grasps measure the opening. @pre ≥ 1.
-  int scale_grasps = 5;
-  /// The smallest window side in input pixels (clipped to the image). @pre ≥ 32.
-  int min_window = 64;
+  /// The window's side over the long side of the object box nearest the best grasp. @pre > 0.
+  double window_per_object = 2.1;
+  /// The most the window is magnified onto the canvas: 240 / 224, a Cornell crop's. @pre > 0.
+  double max_magnification = 240.0 / 224.0;
   /// Zoom only when the window reaches the canvas at least this many times the scale of the whole
-  /// image (images whose grasps are already at the crops' scale get one pass). @pre ≥ 1.
+  /// image. @pre ≥ 1.
   double min_gain = 1.5;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
 
-/// The name a scored result records for the zoom: "none", or "pool" with the window rule
-/// ("pool-x7.1"; "pool-x7.1-g2" when min_gain is not the default's).
+/// The name a scored result records for the zoom: "none", or "pool" with its rule
+/// ("pool-obj2.1"; "-g2" is appended when min_gain is not the default's).
 std::string ZoomName(const ZoomParams& params);
 
-/// The window's side in input pixels for the first pass's ranked grasps `first`:
-/// `window_per_opening` × the median opening `w` of the top `scale_grasps` (finite, > 0) of them,
-/// at least `min_window`; 0 when none of them has a usable opening.
-int ZoomWindowSide(const std::vector<Grasp>& first, const ZoomParams& params);
+/// The window's side in input pixels after a first pass whose best grasp is `best` and whose
+/// object boxes are `boxes`, for the network canvas `canvas`: `window_per_object` × the long side
+/// of the box whose centre is nearest the best grasp's, and at least the side that
+/// `max_magnification` allows (224 px on a 320×240 canvas).
+int ZoomWindowSide(const Grasp& best, const std::vector<RotatedBox>& boxes, cv::Size canvas, const ZoomParams& params);
 
 /// The `window` × `window` square around (x, y), moved inside an image of `size` (and clipped to
 /// it where the image is smaller); a non-finite coordinate is the image's centre.
