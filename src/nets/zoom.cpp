@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
 #include "graspkit/core/error.h"
-#include "graspkit/core/top_k.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/test_time_augmentation.h"
 
@@ -14,26 +14,50 @@ namespace graspkit::nets {
 
 ZoomMode ParseZoomMode(const std::string& name) {
   if (name == "none") return ZoomMode::kNone;
-  if (name == "replace") return ZoomMode::kReplace;
   if (name == "pool") return ZoomMode::kPool;
-  throw std::invalid_argument("zoom \"" + name + "\": expected none, replace or pool");
+  throw std::invalid_argument("zoom \"" + name + "\": expected none or pool");
 }
 
-std::string ToString(ZoomMode mode) {
-  switch (mode) {
-    case ZoomMode::kNone:
-      return "none";
-    case ZoomMode::kReplace:
-      return "replace";
-    case ZoomMode::kPool:
-      return "pool";
-  }
-  return "none";
-}
+std::string ToString(ZoomMode mode) { return mode == ZoomMode::kPool ? "pool" : "none"; }
 
 void ZoomParams::Validate() const {
-  GRASPKIT_CHECK_ARG(window >= 32, "zoom window must be >= 32 px, got ", window);
+  GRASPKIT_CHECK_ARG(std::isfinite(window_per_object) && window_per_object > 0,
+                     "zoom window_per_object must be > 0, got ", window_per_object);
+  GRASPKIT_CHECK_ARG(std::isfinite(max_magnification) && max_magnification > 0,
+                     "zoom max_magnification must be > 0, got ", max_magnification);
   GRASPKIT_CHECK_ARG(std::isfinite(min_gain) && min_gain >= 1, "zoom min_gain must be >= 1, got ", min_gain);
+}
+
+std::string ZoomName(const ZoomParams& params) {
+  if (params.mode == ZoomMode::kNone) return "none";
+  char name[64];
+  std::snprintf(name, sizeof name, "pool-obj%g", params.window_per_object);
+  std::string out = name;
+  if (params.min_gain != ZoomParams{}.min_gain) {
+    std::snprintf(name, sizeof name, "-g%g", params.min_gain);
+    out += name;
+  }
+  return out;
+}
+
+int ZoomWindowSide(const Grasp& best, const std::vector<RotatedBox>& boxes, cv::Size canvas, const ZoomParams& params) {
+  // The side at which the window reaches the canvas at max_magnification (a square's letterbox
+  // scale is the canvas's short side over the square's).
+  const double floor_side = std::min(canvas.width, canvas.height) / params.max_magnification;
+  double side = floor_side;
+  const RotatedBox* nearest = nullptr;
+  double nearest_d2 = std::numeric_limits<double>::infinity();
+  for (const RotatedBox& b : boxes) {
+    if (!b.IsFinite()) continue;
+    const double d2 = (b.x - best.x) * (b.x - best.x) + (b.y - best.y) * (b.y - best.y);
+    if (d2 < nearest_d2) {
+      nearest_d2 = d2;
+      nearest = &b;
+    }
+  }
+  // Capped before the cast: a wild box must not overflow the int.
+  if (nearest) side = std::max(side, std::min(params.window_per_object * std::max(nearest->w, nearest->h), 1e7));
+  return static_cast<int>(std::lround(side));
 }
 
 cv::Rect ZoomWindow(double x, double y, cv::Size size, int window) {
@@ -46,27 +70,9 @@ cv::Rect ZoomWindow(double x, double y, cv::Size size, int window) {
   return {x0, y0, w, h};
 }
 
-std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window, ZoomMode mode,
+std::vector<Grasp> CombineZoomedGrasps(const std::vector<Grasp>& whole, const std::vector<Grasp>& window,
                                        int max_count) {
-  GRASPKIT_CHECK_ARG(mode != ZoomMode::kNone, "CombineZoomedGrasps needs replace or pool");
-  if (mode == ZoomMode::kPool) return PoolAugmentedGrasps({whole, window}, max_count);
-  // The whole image's scores are scaled (order kept) to lie below the window's lowest, so that a
-  // chooser that picks by score, as the stage-2 variants do, sees the window's grasps first too.
-  double window_min = std::numeric_limits<double>::infinity(), whole_max = 0;
-  for (const Grasp& g : window) window_min = std::min(window_min, g.score);
-  for (const Grasp& g : whole) whole_max = std::max(whole_max, g.score);
-  const double factor = !window.empty() && whole_max >= window_min ? std::max(window_min, 0.0) / whole_max * 0.5 : 1.0;
-  std::vector<Grasp> out;
-  auto add = [&](const Grasp& g) {
-    if (max_count > 0 && static_cast<int>(out.size()) >= max_count) return;
-    if (std::none_of(out.begin(), out.end(), [&g](const Grasp& k) { return IsNearDuplicate(g, k); })) out.push_back(g);
-  };
-  for (const Grasp& g : window) add(g);
-  for (Grasp g : whole) {
-    g.score *= factor;
-    add(g);
-  }
-  return out;
+  return PoolAugmentedGrasps({whole, window}, max_count);
 }
 
 namespace {
@@ -88,7 +94,8 @@ class ZoomDetector final : public GraspDetector {
     if (out.grasps.empty()) return out;
     const cv::Size canvas(config().input_width, config().input_height);
     const Grasp& best = out.grasps.front();
-    const cv::Rect window = ZoomWindow(best.x, best.y, bgr.size(), params_.window);
+    const int side = ZoomWindowSide(best, out.object_boxes, canvas, params_);
+    const cv::Rect window = ZoomWindow(best.x, best.y, bgr.size(), side);
     const double gain = FitLetterbox(window.size(), canvas).scale / FitLetterbox(bgr.size(), canvas).scale;
     if (gain < params_.min_gain) return out;
     DetectionTiming second;
@@ -99,7 +106,7 @@ class ZoomDetector final : public GraspDetector {
       g.x += window.x;
       g.y += window.y;
     }
-    out.grasps = CombineZoomedGrasps(out.grasps, back, params_.mode, config().detections_per_image);
+    out.grasps = CombineZoomedGrasps(out.grasps, back, config().detections_per_image);
     if (timing) {
       timing->model_ms += second.model_ms;
       timing->total_ms += second.total_ms;
@@ -110,7 +117,7 @@ class ZoomDetector final : public GraspDetector {
   bool HasSegmentation() const override { return inner_->HasSegmentation(); }
   bool HasObjectBoxes() const override { return inner_->HasObjectBoxes(); }
   std::string Describe() const override {
-    return inner_->Describe() + ", zoom " + ToString(params_.mode) + " (" + std::to_string(params_.window) + " px)";
+    return inner_->Describe() + ", zoom " + ZoomName(params_);
   }
   const ModelConfig& config() const override { return inner_->config(); }
 

@@ -238,7 +238,7 @@ TEST_F(NetsCli, FoldsTrainAndTestEachFoldAndResume) {
   r = RunLab(cmd + " --zoom pool --score-into " + zoomed);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(ReadFileToString(dir_.path() / "folds-zoom" / "protocol.json"))["variant"],
-            "stage1+zoom-pool");
+            "stage1+zoom-pool-obj2.1");
   ExpectOneLineError(RunLab(cmd + " --rescore --zoom pool"), 2, "--zoom");
   ExpectOneLineError(RunLab(cmd + " --zoom replace --score-into " + zoomed), 2, "--zoom");  // removed
   // The folds keep top-k and each image's miss class: pooled by graspkit misses, image by image.

@@ -135,7 +135,7 @@ TEST(ProductCli, AccurateIsTheMirrorsAndTheZoom) {
   EXPECT_EQ(r.json()["tta"], "none");
   r = RunGraspkit("eval --data " + data + " --model " + ckpt + " --accurate --threads 1 --json -q");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.json()["inference"], "fused+tta-flips+zoom-pool");
+  EXPECT_EQ(r.json()["inference"], "fused+tta-flips+zoom-pool-obj2.1");
   EXPECT_EQ(r.json()["images"], 4);
   r = RunGraspkit("eval --data " + data + " --model " + ckpt + " --variant refined --threads 1 -q");
   ASSERT_EQ(r.code, 0) << r.err;

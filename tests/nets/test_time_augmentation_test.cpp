@@ -360,7 +360,7 @@ TEST(AccurateInference, IsFlipsWithZoomPoolOnTheGivenDevice) {
   EXPECT_EQ(o.tta, TtaMode::kFlips);
   EXPECT_EQ(o.zoom.mode, ZoomMode::kPool);
   EXPECT_EQ(o.detector.threads, 3);
-  EXPECT_EQ(ScoredVariantName("", o), "stage1+tta-flips+zoom-pool");
+  EXPECT_EQ(ScoredVariantName("", o), "stage1+tta-flips+zoom-pool-obj2.1");
   EXPECT_EQ(ScoredVariantName("fused", InferenceOptions{}), "fused");
 }
 
