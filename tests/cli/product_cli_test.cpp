@@ -2,7 +2,6 @@
 // protocol only in graspkit-lab, train's recipe file, --accurate on detect and eval.
 #include <fstream>
 #include <regex>
-#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,11 +21,8 @@ bool BuiltWithSim() { return RunGraspkit("--help").out.find("not in this build")
 const std::vector<std::string> kProductCommands = {
     "detect", "train", "eval", "demo", "synth", "pose", "ik", "score", "draw", "dataset stats", "dataset masks",
     "dataset to-pred", "calibrate intrinsics", "calibrate hand-eye", "sim torque", "sim trials", "sim clutter",
-    "sim render",
+    "sim render", "sim calibration-views",
 };
-// Commands whose help another part of issue 25 shortens (demo: 16 options today): their limits
-// are checked once that lands (the coordinator empties this list at merge). The others hold them.
-const std::set<std::string> kShortenedElsewhere = {"demo"};
 
 struct HelpSize {
   int lines = 0, options = 0;
@@ -52,10 +48,6 @@ TEST(ProductCli, EveryCommandsHelpFitsOneScreen) {
     const RunResult r = RunGraspkit(c + " --help");
     ASSERT_EQ(r.code, 0) << c << ": " << r.err;
     const HelpSize s = Measure(r.out);
-    if (kShortenedElsewhere.count(c) > 0) {
-      if (s.lines > 40 || s.options > 15) std::cout << "[pending] graspkit " << c << ": " << s.lines << " lines, " << s.options << " options\n";
-      continue;
-    }
     EXPECT_LE(s.lines, 40) << "graspkit " << c << " --help:\n" << r.out;
     EXPECT_LE(s.options, 15) << "graspkit " << c << " --help:\n" << r.out;
   }
