@@ -4,15 +4,18 @@
 # Cornell folder, the configurations of `train --print-config`, the fold files and a tiny
 # checkpoint of a two-fold run of a tiny detector. Nothing is copied from a data set.
 #
-#   fuzz/make_corpus.sh GRASPKIT OUT     (make fuzz runs it; GRASPKIT is the CLI of `make build`)
+#   fuzz/make_corpus.sh GRASPKIT OUT [GRASPKIT_LAB]   (make fuzz runs it; the CLIs of `make build`;
+#   the lab's defaults to graspkit-lab beside graspkit's build folder)
 set -euo pipefail
 if [[ $# -ne 2 ]]; then
   echo "usage: $0 GRASPKIT OUT" >&2
   exit 2
 fi
 G=$(realpath "$1")
+L=$(realpath "${3:-$(dirname "$G")/../graspkit-lab/graspkit-lab}")
 OUT=$2
 [[ -x $G ]] || { echo "$0: $G is not an executable graspkit" >&2; exit 2; }
+[[ -x $L ]] || { echo "$0: $L is not an executable graspkit-lab" >&2; exit 2; }
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
 TMP=$(mktemp -d)
@@ -73,7 +76,7 @@ PY
 
 # The model and training configurations, as `train --print-config` prints them.
 "$G" train --print-config > "$OUT/model_config/cpu.json"
-"$G" train --print-config --preset paper --pyramid fpn > "$OUT/model_config/paper_fpn.json"
+"$L" train --print-config --preset paper --pyramid fpn > "$OUT/model_config/paper_fpn.json"
 python3 - "$OUT" <<'PY'
 import json, sys
 out = sys.argv[1]
@@ -85,7 +88,7 @@ PY
 # A tiny detector (the CLI tests' size): two folds of one epoch write protocol.json and
 # foldK.json, then one epoch of training writes the checkpoint seed.
 TINY=(--width 0.125 --channels 16 --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3 --epochs 1)
-"$G" eval --data "$TMP/cornell" --folds 2 --work "$TMP/folds" "${TINY[@]}" > /dev/null 2>&1
+"$L" eval --data "$TMP/cornell" --folds 2 --work "$TMP/folds" "${TINY[@]}" > /dev/null 2>&1
 cp "$TMP/folds/protocol.json" "$OUT/fold_file/protocol.json"
 for f in "$TMP"/folds/fold*.json; do cp "$f" "$OUT/fold_file/$(basename "$f")"; done
 python3 - "$OUT" <<'PY'
@@ -94,6 +97,6 @@ out = sys.argv[1]
 fold = json.load(open(out + "/fold_file/fold0.json"))
 json.dump(fold["per_image"], open(out + "/fold_file/per_image.json", "w"))
 PY
-"$G" train --data "$TMP/cornell" -o "$OUT/checkpoint/tiny.pt" "${TINY[@]}" -q > /dev/null
+"$L" train --data "$TMP/cornell" -o "$OUT/checkpoint/tiny.pt" "${TINY[@]}" -q > /dev/null
 echo "seed corpora in $OUT:"
 for d in "$OUT"/*/; do printf '  %-16s %3d file(s)\n' "$(basename "$d")" "$(ls "$d" | wc -l)"; done
