@@ -76,9 +76,10 @@ nets::DetectorOptions Options(const std::string& device, int threads);
 
 // The help line of --accurate (detect, eval): what it selects, what it costs, where it was measured.
 inline constexpr const char* kAccurateHelp =
-    "The measured best setting: four mirrored views and a zoomed second pass, pooled. About 8x the time of a "
-    "640x480 frame; on Cornell (5 folds, J > 0.25) 89.5 % instead of 85.3 % image-wise, 88.4 % instead of "
-    "85.6 % on unseen objects";
+    "The measured best setting: four mirrored views and a second pass zoomed to the object's size, pooled. "
+    "About 8x the time of a 640x480 frame; on Cornell (5 folds, J > 0.25, with the earlier fixed 224 px "
+    "zoom) 89.5 % instead of 85.3 % image-wise, 88.4 % instead of 85.6 % on unseen objects. Large objects "
+    "get no zoom, only the mirrored views";
 
 }  // namespace graspkit::cli
 
