@@ -14,6 +14,7 @@
 #include "graspkit/core/memory_policy.h"
 #include "graspkit/core/text.h"
 #include "graspkit/data/cornell.h"
+#include "graspkit/pipeline/pipeline_input_files.h"
 
 namespace graspkit::cli {
 namespace fs = std::filesystem;
@@ -118,12 +119,9 @@ CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale) {
 }
 
 cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale) {
-  DepthReadOptions read;
-  read.scale = scale;
-  read.scale_name = "--depth-scale";
-  cv::Mat depth = ReadDepthImage(path, cv::Size(K.width, K.height), read);
-  const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), path, read);
-  if (!warning.empty()) std::fprintf(stderr, "graspkit: warning: %s\n", warning.c_str());
+  std::vector<std::string> warnings;
+  cv::Mat depth = graspkit::ReadCameraDepth(path, K, scale, &warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
   return depth;
 }
 

@@ -13,6 +13,17 @@ namespace {
 nlohmann::json ReadJson(const std::filesystem::path& path) { return ParseJson(ReadFileToString(path), path.string()); }
 }  // namespace
 
+cv::Mat ReadCameraDepth(const std::filesystem::path& path, const CameraIntrinsics& camera, double scale,
+                        std::vector<std::string>* warnings) {
+  DepthReadOptions read;
+  read.scale = scale;
+  read.scale_name = "--depth-scale";
+  cv::Mat depth = ReadDepthImage(path, cv::Size(camera.width, camera.height), read);
+  const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), path.string(), read);
+  if (!warning.empty() && warnings) warnings->push_back(warning);
+  return depth;
+}
+
 PipelineInput ReadPipelineInput(const PipelineInputFiles& f, std::vector<std::string>* warnings) {
   const bool depth = !f.depth.empty();
   GRASPKIT_CHECK_ARG(depth == !f.camera.empty() && depth == !f.hand_eye.empty(),
@@ -24,12 +35,7 @@ PipelineInput ReadPipelineInput(const PipelineInputFiles& f, std::vector<std::st
     const CameraIntrinsics K = IntrinsicsFromJson(ReadJson(f.camera));
     input.camera = K;
     input.X_BC = HandEyeFromJson(ReadJson(f.hand_eye));
-    DepthReadOptions read;
-    read.scale = f.depth_scale;
-    read.scale_name = "--depth-scale";
-    input.depth = ReadDepthImage(f.depth, cv::Size(K.width, K.height), read);
-    const std::string warning = CheckDepthPlausible(CheckDepthImage(input.depth), f.depth.string(), read);
-    if (!warning.empty() && warnings) warnings->push_back(warning);
+    input.depth = ReadCameraDepth(f.depth, K, f.depth_scale, warnings);
   }
   if (!f.robot.empty()) {
     Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();

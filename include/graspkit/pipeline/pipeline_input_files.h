@@ -37,4 +37,11 @@ struct PipelineInputFiles {
 ///   without depth, or an unknown robot name.
 PipelineInput ReadPipelineInput(const PipelineInputFiles& files, std::vector<std::string>* warnings = nullptr);
 
+/// A depth image at the camera's size, read as ReadPipelineInput reads it: float32 TIFF in metres,
+/// or 16-bit PNG times `scale` (0 = not given; errors name `--depth-scale`), its depths checked.
+/// A depth image that is mostly without readings adds a line to `warnings` (when not null).
+/// @throws graspkit::DataError for a missing, corrupt, wrongly sized or implausible image.
+cv::Mat ReadCameraDepth(const std::filesystem::path& path, const CameraIntrinsics& camera, double scale,
+                        std::vector<std::string>* warnings = nullptr);
+
 }  // namespace graspkit
