@@ -23,6 +23,10 @@
 #   --tiny            a tiny network (ResNet-18 x0.125, 64x64 canvas, batch 2, 1 epoch, 1 thread):
 #                     the CPU smoke test of tests/scripts/train_gpu_cpu_test.sh
 #   --device DEV      cuda (default), cuda:N or cpu
+#   --gpus N          N data-parallel ranks on this machine, launched through torchrun
+#                     (`torchrun --standalone --nproc_per_node N --no_python graspkit-lab train`):
+#                     NCCL on cuda (rank r on cuda:r), Gloo with --device cpu; --batch stays the
+#                     global batch (default 1: one process, no torchrun)
 #   --minutes M       wall-clock budget of this invocation, build included (default 9.5, inside
 #                     the device's 10-minute limit per command); 0: no limit (needs --epochs)
 #   --epochs N        train N epochs (default: as many as fit in the budget, see "Epochs" below)
@@ -112,7 +116,7 @@ case "$cmd" in
 esac
 
 data=() extra=()
-out=${OUT:-} preset=paper device=cuda minutes=9.5 epochs="" val_fraction=0.2 seed=0 threads=""
+out=${OUT:-} preset=paper device=cuda gpus=1 minutes=9.5 epochs="" val_fraction=0.2 seed=0 threads=""
 graspkit="" work=$ROOT/build-gpu/runs debs=$ROOT/build-gpu-debs jobs="" tiny=0 dry_run=0
 need_value() { [ $# -ge 2 ] && [ -n "$2" ] && [[ $2 != --* ]] || die "$1 needs a value"; }
 while [ $# -gt 0 ]; do
@@ -125,6 +129,7 @@ while [ $# -gt 0 ]; do
     --out) need_value "$@"; out=$2; shift ;;
     --preset) need_value "$@"; preset=$2; shift ;;
     --device) need_value "$@"; device=$2; shift ;;
+    --gpus) need_value "$@"; gpus=$2; shift ;;
     --minutes) need_value "$@"; minutes=$2; shift ;;
     --epochs) need_value "$@"; epochs=$2; shift ;;
     --val-fraction) need_value "$@"; val_fraction=$2; shift ;;
@@ -438,6 +443,20 @@ check_train_inputs() {
   done
   [ -n "$out" ] || die "train: --out DIR is required (or \$OUT set)"
   [ "$budget_s" -gt 0 ] || [ -n "$epochs" ] || die "train: --minutes 0 (no limit) needs --epochs"
+  [[ $gpus =~ ^[1-9][0-9]*$ ]] || die "--gpus: expected a positive integer, got '$gpus'"
+  launch=()
+  if [ "$gpus" -gt 1 ]; then
+    [[ $device == cuda:* ]] && die "--gpus $gpus: give --device cuda (rank r trains on cuda:r), not $device"
+    # torchrun 1.13 (Debian's) spells its options with underscores (2.x, the GPU wheel, takes both), and
+    # on Python 3.11 it fails at start with its default "0" redirects: "2" (stderr teed) works.
+    if command -v torchrun >/dev/null; then
+      launch=(torchrun --standalone --nproc_per_node "$gpus" --redirects 2 --tee 2 --no_python)
+    elif python3 -c 'import torch.distributed.run' 2>/dev/null; then
+      launch=(python3 -m torch.distributed.run --standalone --nproc_per_node "$gpus" --redirects 2 --tee 2 --no_python)
+    else
+      need "--gpus $gpus: no torchrun (python3-torch, or the PyTorch wheel) to launch the ranks"
+    fi
+  fi
   if [ -n "$graspkit" ]; then
     gk=$graspkit
     [ -x "$gk" ] || die "train: no graspkit binary at $gk"
@@ -481,7 +500,7 @@ do_train() {
   run rm -f "$run_dir/train.pt" "$run_dir/probe.pt" "$run_dir/model.pt"  # a fresh run each time
   if [ "$dry_run" = 0 ]; then
     {
-      echo "train-gpu.sh train: preset $name on $device, data ${data[*]}"
+      echo "train-gpu.sh train: preset $name on $device ($gpus rank(s)), data ${data[*]}"
       if command -v nvidia-smi >/dev/null; then nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader || true; fi
     } >"$out/train.log"
   fi
@@ -492,10 +511,10 @@ do_train() {
     local t0=$SECONDS
     say "train: probe: one epoch to measure the time per epoch"
     if [ "$dry_run" = 1 ]; then
-      run "$gk" train --data "${data[@]}" "${targs[@]}" "${extra[@]+"${extra[@]}"}" --epochs 1 -o "$run_dir/probe.pt" --json -q
+      run "${launch[@]+"${launch[@]}"}" "$gk" train --data "${data[@]}" "${targs[@]}" "${extra[@]+"${extra[@]}"}" --epochs 1 -o "$run_dir/probe.pt" --json -q
       epochs="<from the probe>"
     else
-      "$gk" train --data "${data[@]}" "${targs[@]}" "${extra[@]+"${extra[@]}"}" --epochs 1 -o "$run_dir/probe.pt" --json -q \
+      "${launch[@]+"${launch[@]}"}" "$gk" train --data "${data[@]}" "${targs[@]}" "${extra[@]+"${extra[@]}"}" --epochs 1 -o "$run_dir/probe.pt" --json -q \
         >"$run_dir/probe.json" 2>>"$out/train.log" || die "train: the probe failed (see $out/train.log: $(tail -n 1 "$out/train.log"))"
       epoch_s=$(json_number "$run_dir/probe.json" wall_s)
       [ -n "$epoch_s" ] || die "train: the probe's result has no wall_s ($run_dir/probe.json)"
@@ -517,7 +536,7 @@ do_train() {
   [[ $epochs =~ ^[0-9]+$ ]] && [ "$epochs" -ge 20 ] && every=$((epochs / 10))  # about ten accuracy passes
   add --monitor-every "$every"
 
-  local main=("$gk" train --data "${data[@]}" "${targs[@]}" "${extra[@]+"${extra[@]}"}" --epochs "$epochs"
+  local main=("${launch[@]+"${launch[@]}"}" "$gk" train --data "${data[@]}" "${targs[@]}" "${extra[@]+"${extra[@]}"}" --epochs "$epochs"
     -o "$run_dir/train.pt" --export "$run_dir/model.pt" --log "$out/train.csv" --plot "$out/train.png" --json)
   if [ "$dry_run" = 1 ]; then
     echo "+ $(quote "${main[@]}") > $(printf '%q' "$out/result.json") 2>> $(printf '%q' "$out/train.log")"

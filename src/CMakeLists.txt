@@ -122,7 +122,9 @@ if(GRASPKIT_HAS_NETS)
     nets/compare_runs.cpp
     nets/cornell_images.cpp
     nets/cross_validate.cpp
+    nets/data_parallel.cpp
     nets/detector.cpp
+    nets/distributed.cpp
     nets/evaluate.cpp
     nets/fold_file.cpp
     nets/grasp_rcnn.cpp
@@ -144,6 +146,25 @@ if(GRASPKIT_HAS_NETS)
                         PRIVATE graspkit::vision torch opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
   # The default model's last fallback: <source tree>/models/default.pt (model_lookup.cpp).
   target_compile_definitions(graspkit_nets PRIVATE GRASPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Data-parallel training (nets/data_parallel.cpp) uses LibTorch's c10d Gloo backend, whose header
+  # needs USE_C10D_GLOO (LibTorch's CMake config does not export it) and Gloo's headers (Debian:
+  # libgloo-dev). Without them the build trains one process only: a launcher's WORLD_SIZE > 1
+  # is then an error that says so.
+  find_path(GRASPKIT_GLOO_INCLUDE_DIR gloo/algorithm.h HINTS ${TORCH_INCLUDE_DIRS})
+  if(GRASPKIT_GLOO_INCLUDE_DIR)
+    target_compile_definitions(graspkit_nets PRIVATE USE_C10D_GLOO GRASPKIT_HAS_GLOO)
+    target_include_directories(graspkit_nets PRIVATE ${GRASPKIT_GLOO_INCLUDE_DIR})
+  else()
+    message(STATUS "graspkit: no gloo/algorithm.h (libgloo-dev): data-parallel training is not built")
+  endif()
+  # On a CUDA LibTorch (the GPU machine's PyTorch wheel), ranks on GPUs reduce through NCCL.
+  # Debian's LibTorch is CPU only: there the Gloo backend is the only one.
+  find_file(GRASPKIT_C10D_NCCL_HEADER torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp HINTS ${TORCH_INCLUDE_DIRS}
+            NO_DEFAULT_PATH)
+  if(GRASPKIT_GLOO_INCLUDE_DIR AND GRASPKIT_C10D_NCCL_HEADER AND TARGET torch_cuda)
+    target_compile_definitions(graspkit_nets PRIVATE USE_C10D_NCCL GRASPKIT_HAS_NCCL)
+    message(STATUS "graspkit: data-parallel training on GPUs through NCCL")
+  endif()
 endif()
 
 # pipeline: image → grasp per object → base-frame pose → joints (graspkit/pipeline). The one

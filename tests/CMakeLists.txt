@@ -43,6 +43,7 @@ set(GRASPKIT_SLOW_TESTS
   DemoCli.MissingModelNamesThePath
   DemoCli.OwnImageStopsAtTheJoints
   DemoCli.TheWholeLoopWritesItsReportAndFiles
+  DistributedCli.*
   DepthCli.AGraspWhereTheLensModelFoldsOverIsADataError
   DepthCli.AWrongScaleNamesTheMedian
   DepthCli.AllHolesIsAnError
@@ -252,6 +253,7 @@ if(GRASPKIT_HAS_NETS)
       nets/compare_runs_test.cpp
       nets/config_letterbox_test.cpp
       nets/cornell_images_test.cpp
+      nets/distributed_test.cpp
       nets/fold_file_test.cpp
       nets/miss_detail_test.cpp
       nets/model_test.cpp
@@ -264,6 +266,16 @@ if(GRASPKIT_HAS_NETS)
     LIBS graspkit::nets graspkit::data torch
     ENV "GLIBC_TUNABLES=glibc.malloc.trim_threshold=18446744073709551615:glibc.malloc.mmap_max=0:glibc.malloc.top_pad=268435456")
   target_include_directories(nets_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+  # Data-parallel `graspkit train` (issue 26): ranks started as processes with the launcher's
+  # environment, their checkpoints compared through the private checkpoint reader.
+  graspkit_test_binary(distributed_cli_tests SOURCES
+      cli/distributed_cli_test.cpp
+    LIBS graspkit::nets torch opencv_imgcodecs opencv_imgproc
+    ENV "OMP_WAIT_POLICY=PASSIVE")
+  target_include_directories(distributed_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(distributed_cli_tests PRIVATE GRASPKIT_LAB_EXE="$<TARGET_FILE:graspkit-lab>")
+  add_dependencies(distributed_cli_tests graspkit-lab)
 
   # The pipeline with a detector of the test's own: no model file, no training.
   graspkit_test_binary(pipeline_tests SOURCES

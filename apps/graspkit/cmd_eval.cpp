@@ -15,6 +15,7 @@
 #include "graspkit/data/splits.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/cross_validate.h"
+#include "graspkit/nets/distributed.h"
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/inference_detector.h"
 #include "graspkit/nets/miss_table.h"
@@ -116,6 +117,9 @@ void RegisterEval(CLI::App& app, Tier tier) {
     }
     const bool folds = o->folds != 0;
     if (o->rescore && !folds) throw UsageError("--rescore needs --folds");
+    // k-fold training launched by torchrun or srun: each fold trains data-parallel; rank 0 reports.
+    const nets::DistributedEnv dist = folds ? nets::DistributedEnvFromProcess() : nets::DistributedEnv{};
+    if (dist.rank != 0) o->quiet = true;
     if (!o->score_into.empty() && variant->count() == 0 && inference.tta == nets::TtaMode::kNone &&
         inference.zoom.mode == nets::ZoomMode::kNone) {
       throw UsageError("--score-into needs --variant, --tta, --zoom or --accurate");
@@ -197,8 +201,10 @@ void RegisterEval(CLI::App& app, Tier tier) {
         params.variant = o->variant;
       }
       params.score_into = o->score_into;
+      params.distributed = dist;
       FoldProgress progress(o->quiet);
       nets::CrossValidationResult r = nets::CrossValidate(params, images, &progress);
+      if (dist.rank != 0) return;
       per_image = std::move(r.per_image);
       out = nets::CrossValidationSummaryJson(r, o->split, params.score_into.empty() ? params.work : params.score_into);
       if (r.folds_completed < o->folds && !o->quiet) {

@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "graspkit/core/interrupt.h"
 #include "graspkit/nets/cornell_images.h"
+#include "graspkit/nets/distributed.h"
 #include "graspkit/nets/train.h"
 #include "graspkit/nets/train_log.h"
 #include "nets_flags.h"
@@ -61,6 +62,7 @@ nets::TrainRecipe Recipe(const Opts& o, const CLI::App& cmd, Tier tier) {
   if (cmd.count("--init")) r.train.init_weights = o.train.t.init_weights;
   if (cmd.count("--device")) r.train.device = o.train.t.device;
   if (cmd.count("--threads")) r.train.threads = o.train.t.threads;
+  if (cmd.count("--accumulate")) r.train.accumulate_steps = o.train.t.accumulate_steps;
   r.train.Validate();
   return r;
 }
@@ -85,6 +87,9 @@ void RegisterTrain(CLI::App& app, Tier tier) {
     cmd->add_option("--init", o->train.t.init_weights, "Start from this checkpoint's weights (fine-tuning)");
     cmd->add_option("--device", o->train.t.device, "cpu, cuda or cuda:N");
     cmd->add_option("--threads", o->train.t.threads, "Threads (1 to 256)")->check(Threads());
+    cmd->add_option("--accumulate", o->train.t.accumulate_steps,
+                    "Sum K micro-batches before each step (a larger batch in the same memory)")
+        ->check(PositiveInt());
   } else {
     cmd->add_option("--plot", o->plot, "PNG plot of loss and accuracy");
     cmd->add_option("--val-fraction", o->val_fraction, "Hold out this fraction of ids for validation")
@@ -103,6 +108,9 @@ void RegisterTrain(CLI::App& app, Tier tier) {
     const nets::TrainConfig& train = recipe.train;
     if (o->print_config) return PrintJson(nets::ToJson(recipe));
     if (o->data.empty()) throw UsageError("train: --data is required");
+    // Launched by torchrun or srun: one rank of a data-parallel run; only rank 0 prints and writes.
+    const nets::DistributedEnv dist = nets::DistributedEnvFromProcess();
+    if (dist.rank != 0) o->quiet = true;
     nets::CheckInitWeights(model, train);
     if (!o->resume || !std::filesystem::exists(o->out)) {
       const nets::BackboneWeightsReport bw = nets::CheckBackboneWeights(model, train);
@@ -136,11 +144,13 @@ void RegisterTrain(CLI::App& app, Tier tier) {
                    static_cast<long long>(nets::ParameterCount(model)), o->out.c_str());
     }
     InterruptibleProgress progress(*ctrl_c, o->log, o->plot, sets.monitor_name, o->quiet);
-    const nets::TrainResult r = nets::TrainDetector(model, train, sets.train, sets.monitor, {o->out, o->resume}, &progress);
+    const nets::TrainResult r = nets::TrainDetector(model, train, sets.train, sets.monitor, {o->out, o->resume}, &progress,
+                                                  dist);
     ctrl_c.reset();
     if (r.interrupted) {  // main prints "graspkit: <message>" and exits with 128 + SIGINT, as a shell
       throw CLI::RuntimeError("interrupted: checkpoint written to " + o->out + " (resume with --resume)", 130);
     }
+    if (dist.rank != 0) return;  // rank 0 exports and reports the run
     const bool exported = !o->export_path.empty() && r.finished;
     if (exported) nets::ExportModel(o->out, o->export_path, true);
     if (!o->json) {

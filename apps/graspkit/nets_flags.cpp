@@ -62,7 +62,9 @@ void TrainFlags::Add(CLI::App* cmd) {
   const int kMaxInt = std::numeric_limits<int>::max();
   options_ = {
       cmd->add_option("--epochs", t.epochs, "Epochs")->check(PositiveInt()),
-      cmd->add_option("--batch", t.batch_size, "Images per iteration")->check(PositiveInt()),
+      cmd->add_option("--batch", t.batch_size, "Images per step, all ranks together")->check(PositiveInt()),
+      cmd->add_option("--accumulate", t.accumulate_steps, "Sum K micro-batches of batch/K images before each step")
+          ->check(PositiveInt()),
       cmd->add_option("--lr", t.lr, "Peak learning rate (SGD)")->check(Finite()),
       cmd->add_option("--momentum", t.momentum, "SGD momentum")->check(Finite()),
       cmd->add_option("--weight-decay", t.weight_decay, "Weight decay")->check(Finite()),

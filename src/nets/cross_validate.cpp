@@ -276,10 +276,15 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
     GRASPKIT_CHECK_DATA(!ids.count(im.id), "--train-extra image ", im.group, "/", im.name, " shares id ", im.id,
                         " with a --data image: its scene would be trained on and tested");
   }
-  fs::create_directories(work);
+  const DistributedEnv& dist = params.distributed;
+  const bool writer = dist.rank == 0;  // data-parallel: rank 0 alone writes the work folder
+  if (writer) fs::create_directories(work);
   const std::vector<Fold> folds =
       MakeFolds(ImageIds(images), params.folds, params.split, params.train.seed, ImageGroups(images));
-  CheckFoldProtocol(work, FoldProtocol(images, params.model, params.train, params.split, folds, params.train_extra));
+  // The other ranks' options and data are checked against rank 0's when each fold's training starts.
+  if (writer) {
+    CheckFoldProtocol(work, FoldProtocol(images, params.model, params.train, params.split, folds, params.train_extra));
+  }
   const int k = static_cast<int>(folds.size());
   // The finished folds, each read once and before any training: a corrupt one, or (for the
   // per-image list) one without per-image scores, stops the run before it spends an hour.
@@ -325,20 +330,25 @@ CrossValidationResult CrossValidate(const CrossValidationParams& params, const s
       }
     } else {
       if (params.rescore) continue;  // scores what is finished; trains nothing
-      if (params.train.max_minutes > 0 && minutes_used() >= params.train.max_minutes) break;
+      // Data-parallel ranks must stop at the same fold: the fold starts on every rank, and the
+      // ranks' agreed stop (rank 0's clock) ends it at once when the time is spent.
+      const bool spent = params.train.max_minutes > 0 && minutes_used() >= params.train.max_minutes;
+      if (spent && !dist.distributed()) break;
       const std::vector<LabeledImage> test = SubsetImages(images, folds[f].test);
       std::vector<LabeledImage> train = SubsetImages(images, folds[f].train);
       train.insert(train.end(), params.train_extra.begin(), params.train_extra.end());
       if (observer) observer->OnFoldTraining(f, k, train.size(), test.size());
       TrainConfig fold_train = params.train;  // max_minutes bounds the whole call
-      if (params.train.max_minutes > 0) fold_train.max_minutes = params.train.max_minutes - minutes_used();
-      const TrainResult tr = TrainDetector(params.model, fold_train, train, {},
-                                           {ckpt, true}, observer ? observer->FoldTrainObserver(f) : nullptr);
+      if (params.train.max_minutes > 0) fold_train.max_minutes = std::max(1e-6, params.train.max_minutes - minutes_used());
+      DistributedEnv fold_dist = dist;  // each fold's rendezvous keys apart (torchrun's store outlives a fold)
+      fold_dist.run_tag = dist.run_tag + "-fold" + std::to_string(f);
+      const TrainResult tr = TrainDetector(params.model, fold_train, train, {}, {ckpt, true},
+                                           observer ? observer->FoldTrainObserver(f) : nullptr, fold_dist);
       if (!tr.finished) break;  // time limit: call again to continue
       auto detector = CreateInferenceDetector(ckpt, params.inference());
       const EvaluationResult r = Evaluate(*detector, test, {}, params.choose);
       result = FoldResultJson(f, r, tr.wall_s, params.scored_variant());
-      WriteFoldResult(result_file, result);
+      if (writer) WriteFoldResult(result_file, result);
     }
     if (params.collect_per_image && !result.contains("per_image")) throw NoPerImageScores(result_file);
     Pool(out, correct, model_ms, ms, std::move(result), params.collect_per_image, f, result_file);

@@ -57,6 +57,7 @@ void VisitOptionalFields(TrainConfig& c, V&& v) {
   v("center_weight", c.center_weight, 1.0);
   v("init_weights", c.init_weights, std::string());
   v("backbone_weights", c.backbone_weights, std::string());
+  v("accumulate_steps", c.accumulate_steps, 1);
 }
 template <typename V>
 void VisitOptionalFields(AugmentConfig&, V&&) {}
@@ -368,6 +369,8 @@ void AugmentConfig::Validate() const {
 void TrainConfig::Validate() const {
   GRASPKIT_CHECK_ARG(epochs >= 1, "epochs: expected ≥ 1, got ", epochs);
   GRASPKIT_CHECK_ARG(batch_size >= 1, "batch_size: expected ≥ 1, got ", batch_size);
+  GRASPKIT_CHECK_ARG(accumulate_steps >= 1 && batch_size % accumulate_steps == 0,
+                     "accumulate_steps: expected a divisor of batch_size ", batch_size, ", got ", accumulate_steps);
   GRASPKIT_CHECK_ARG(std::isfinite(lr) && lr > 0, "lr: expected > 0, got ", lr);
   GRASPKIT_CHECK_ARG(momentum >= 0 && momentum < 1, "momentum: expected [0, 1), got ", momentum);
   GRASPKIT_CHECK_ARG(weight_decay >= 0, "weight_decay: expected ≥ 0, got ", weight_decay);

@@ -5,13 +5,16 @@
 #include <random>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
 #include "nets/checkpoint.h"
+#include "nets/data_parallel.h"
 #include "nets/image_tensor.h"
 #include "nets/torchvision_resnet.h"
+#include "graspkit/nets/distributed.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/train.h"
@@ -118,10 +121,177 @@ LossValues Scaled(LossValues v, double s) {
   return v;
 }
 
+// --- several micro-batches a step: accumulation, and the ranks of a data-parallel run ---
+
+// Seeds of micro-batch `micro` of a step: micro-batch 0 keeps the step's own (one process without
+// accumulation trains as before), the others are drawn from it.
+std::uint64_t MicroSeed(std::uint64_t step_seed, int micro) {
+  return micro == 0 ? step_seed : Mix(step_seed, static_cast<std::uint64_t>(micro));
+}
+
+// Batch-norm running statistics with several micro-batches a step: each micro-batch's forward
+// starts from the statistics as they were before the step, and the step ends with their mean over
+// all micro-batches of all ranks. Ranks then agree, and K micro-batches in one process equal K
+// ranks. (Normalisation during training uses each micro-batch's own statistics, as PyTorch's DDP
+// without SyncBatchNorm does.)
+class RunningStats {
+ public:
+  RunningStats(GraspRcnn& model, int micro_batches) : micro_batches_(micro_batches) {
+    if (micro_batches <= 1) return;
+    for (const auto& b : model->named_buffers()) {
+      const std::string& k = b.key();
+      auto ends = [&](const std::string& tail) {
+        return k.size() >= tail.size() && k.compare(k.size() - tail.size(), tail.size(), tail) == 0;
+      };
+      if (ends("running_mean") || ends("running_var")) buffers_.push_back(b.value());
+      if (ends("num_batches_tracked")) counters_.push_back(b.value());  // one forward a step, as one rank
+    }
+  }
+  void Begin() {
+    before_.clear();
+    counters_before_.clear();
+    sum_.clear();
+    for (const torch::Tensor& b : buffers_) before_.push_back(b.clone());
+    for (const torch::Tensor& c : counters_) counters_before_.push_back(c.clone());
+  }
+  void Restore(int a) {
+    torch::NoGradGuard no_grad;
+    if (a == 0) return;
+    for (size_t i = 0; i < buffers_.size(); ++i) buffers_[i].copy_(before_[i]);
+    for (size_t i = 0; i < counters_.size(); ++i) counters_[i].copy_(counters_before_[i]);
+  }
+  void Add() {
+    for (size_t i = 0; i < buffers_.size(); ++i) {
+      if (sum_.size() <= i) {
+        sum_.push_back(buffers_[i].clone());
+      } else {
+        sum_[i] += buffers_[i];
+      }
+    }
+  }
+  void Finish(DataParallel* ranks) {
+    if (buffers_.empty()) return;
+    torch::NoGradGuard no_grad;
+    if (ranks) ranks->AllReduceSum(sum_);
+    for (size_t i = 0; i < buffers_.size(); ++i) buffers_[i].copy_(sum_[i] / micro_batches_);
+  }
+
+ private:
+  int micro_batches_;
+  std::vector<torch::Tensor> buffers_, before_, sum_, counters_, counters_before_;
+};
+
+constexpr int kLossFields = 7;
+void ToArray(const LossValues& v, double* a) {
+  const double f[kLossFields] = {v.total, v.rpn_objectness, v.rpn_box, v.head_class,
+                                 v.head_box, v.segmentation, v.center};
+  std::copy(f, f + kLossFields, a);
+}
+LossValues FromArray(const double* a) {
+  LossValues v;
+  v.total = a[0];
+  v.rpn_objectness = a[1];
+  v.rpn_box = a[2];
+  v.head_class = a[3];
+  v.head_box = a[4];
+  v.segmentation = a[5];
+  v.center = a[6];
+  return v;
+}
+
+// The ranks' sums of a step's losses and non-finite micro-batches, and which parameters have a
+// gradient on some rank (a stage-2 head sees no masks in one rank's micro-batch but in another's):
+// those get zeros where they have none, so that every rank all-reduces the same tensors.
+void AgreeOnStep(DataParallel& ranks, const std::vector<torch::Tensor>& params, LossValues& sum, int& non_finite) {
+  const int n = static_cast<int>(params.size());
+  torch::Tensor meta = torch::zeros({kLossFields + 1 + n}, torch::kFloat64);
+  double* m = meta.data_ptr<double>();
+  ToArray(sum, m);
+  m[kLossFields] = non_finite;
+  for (int i = 0; i < n; ++i) m[kLossFields + 1 + i] = params[i].grad().defined() ? 1 : 0;
+  ranks.AllReduceSum({meta});
+  sum = FromArray(m);
+  non_finite = static_cast<int>(m[kLossFields]);
+  for (int i = 0; i < n; ++i) {
+    torch::Tensor p = params[i];
+    if (m[kLossFields + 1 + i] > 0 && !p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+  }
+}
+
+// Any rank's stop request, and rank 0's clock, stop every rank at the same iteration.
+void AgreeOnStop(DataParallel& ranks, bool& stop, bool& out_of_time) {
+  torch::Tensor flags = torch::tensor({stop ? 1.0 : 0.0, ranks.rank() == 0 && out_of_time ? 1.0 : 0.0}, torch::kFloat64);
+  ranks.AllReduceSum({flags});
+  stop = flags[0].item<double>() > 0;
+  out_of_time = flags[1].item<double>() > 0;
+}
+
+// The number of ranks for which `flag` holds.
+int CountRanks(DataParallel& ranks, bool flag) {
+  torch::Tensor t = torch::tensor({flag ? 1.0 : 0.0}, torch::kFloat64);
+  ranks.AllReduceSum({t});
+  return static_cast<int>(t.item<double>());
+}
+
+// Forwards the stop question only: ranks other than 0 report nothing.
+class StopOnly : public TrainObserver {
+ public:
+  explicit StopOnly(TrainObserver* inner) : inner_(inner) {}
+  bool ShouldStop() override { return inner_ && inner_->ShouldStop(); }
+
+ private:
+  TrainObserver* inner_;
+};
+
+std::unique_ptr<DataParallel> ConnectRanks(const ModelConfig& model, const TrainConfig& config,
+                                           const std::vector<LabeledImage>& train,
+                                           const std::vector<LabeledImage>& monitor, const TrainRun& run,
+                                           const DistributedEnv& distributed, const torch::Device& device) {
+  if (!distributed.distributed()) return nullptr;
+  GRASPKIT_CHECK_ARG(device.is_cpu() || (device.is_cuda() && DataParallel::HasNccl()), "data-parallel training on ",
+                     config.device,
+                     " needs LibTorch's NCCL backend, which this build lacks (its Gloo backend is CPU only); "
+                     "train with --device cpu");
+  DataParallel::Agreement a;
+  a.options_json = nlohmann::json{{"model", ToJson(model)},
+                                  {"train", ToJson(config)},
+                                  {"checkpoint", run.checkpoint.string()},
+                                  {"resume", run.resume},
+                                  {"monitor_images", monitor.size()}}
+                       .dump();
+  a.data_hash = TrainingDataHash(train) * 1000003ull ^ TrainingDataHash(monitor);
+  a.data_images = static_cast<std::int64_t>(train.size());
+  return DataParallel::Connect(distributed, a, device);
+}
+
 RectangleMetricAccumulator MonitorAccuracy(GraspRcnn& model, const std::vector<LabeledImage>& images,
-                                           torch::Device device, TrainObserver* observer) {
+                                           torch::Device device, TrainObserver* observer, DataParallel* dp) {
   RectangleMetricAccumulator acc;
   model->eval();
+  if (dp) {
+    // Rank r scores images r, r + W, ...; the scores are summed into one table (zeros elsewhere)
+    // and every rank adds them in the images' order, as one process would.
+    const int n = static_cast<int>(images.size());
+    torch::Tensor scores = torch::zeros({n, 4}, torch::kFloat64);
+    auto s = scores.accessor<double, 2>();
+    for (int i = dp->rank(); i < n; i += dp->world_size()) {
+      if (!images[i].grasps.empty()) {
+        const std::vector<Grasp> ranked = DetectWithModel(model, images[i].bgr, device);
+        const Top1Score t = ScoreTop1(&ranked, images[i].grasps);
+        s[i][0] = 1;
+        s[i][1] = t.scored;
+        s[i][2] = t.predicted;
+        s[i][3] = t.iou;
+      }
+      if (observer) observer->OnMonitorProgress(std::min(n, i + dp->world_size()), n);
+    }
+    dp->AllReduceSum({scores});
+    for (int i = 0; i < n; ++i) {
+      if (s[i][0] > 0) acc.Add(Top1Score{s[i][1] > 0, s[i][2] > 0, s[i][3]});
+    }
+    model->train();
+    return acc;
+  }
   int done = 0;
   for (const LabeledImage& image : images) {
     if (!image.grasps.empty()) {
@@ -165,7 +335,7 @@ void CheckInitWeights(const ModelConfig& model, const TrainConfig& train_config)
 
 TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& config,
                           const std::vector<LabeledImage>& train, const std::vector<LabeledImage>& monitor,
-                          const TrainRun& run, TrainObserver* observer) {
+                          const TrainRun& run, TrainObserver* observer, const DistributedEnv& distributed) {
   model_config.Validate();
   config.Validate();
   GRASPKIT_CHECK_ARG(!train.empty(), "TrainDetector: the training set is empty");
@@ -174,8 +344,26 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     GRASPKIT_CHECK_ARG(!im.bgr.empty() && im.bgr.type() == CV_8UC3, "TrainDetector: image ", im.name,
                        " is empty or not 8-bit BGR");
   }
-  const torch::Device device = ParseDevice(config.device);
+  torch::Device device = ParseDevice(config.device);
+  // Data-parallel on GPUs: "cuda" is each rank's own, cuda:LOCAL_RANK (torchrun's one GPU a process).
+  if (distributed.distributed() && device.is_cuda() && !device.has_index()) {
+    device = torch::Device(torch::kCUDA, static_cast<c10::DeviceIndex>(distributed.local_rank));
+  }
   if (!run.resume) CheckInitWeights(model_config, config);
+  const int world = distributed.distributed() ? distributed.world_size : 1;
+  const int n = static_cast<int>(train.size());
+  const int batch = std::min(config.batch_size, n);
+  const int micro_batches = world * config.accumulate_steps;
+  GRASPKIT_CHECK_ARG(batch % micro_batches == 0, "TrainDetector: a batch of ", batch, " images",
+                     batch < config.batch_size ? " (the training set's size)" : "", " does not split into ",
+                     micro_batches, " equal micro-batches (WORLD_SIZE ", world, " x accumulate_steps ",
+                     config.accumulate_steps, ")");
+  // Data-parallel: rendezvous, and the ranks' agreement on options and data (data_parallel.h).
+  const std::unique_ptr<DataParallel> dp = ConnectRanks(model_config, config, train, monitor, run, distributed, device);
+  DataParallel* const ranks = dp.get();
+  const int rank = ranks ? ranks->rank() : 0;
+  StopOnly stop_only(observer);
+  if (rank != 0) observer = &stop_only;  // rank 0 alone reports, logs and writes
   at::set_num_threads(config.threads);
   const auto t_start = Clock::now();
 
@@ -185,12 +373,31 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
   state.config = config;
   std::error_code ec;
   const bool resuming = run.resume && std::filesystem::exists(run.checkpoint, ec);
+  if (ranks) {
+    const int seeing = CountRanks(*ranks, resuming);
+    if (seeing != 0 && seeing != world) {
+      throw std::runtime_error("rank " + std::to_string(rank) + ": the checkpoint " + run.checkpoint.string() +
+                               " to resume from exists on " + std::to_string(seeing) + " of " +
+                               std::to_string(world) + " ranks; every rank must see it (a shared folder)");
+    }
+  }
   if (resuming) {
     LoadWeightsInto(model, run.checkpoint);
     LoadedCheckpoint stored = LoadCheckpoint(run.checkpoint);
     GRASPKIT_CHECK_DATA(stored.state.has_value(), "checkpoint ", run.checkpoint.string(),
                         ": has no training state to resume from");
     state = *stored.state;
+    if (ranks) {
+      torch::Tensor step0 = torch::tensor({static_cast<double>(state.step)}, torch::kFloat64);
+      ranks->Broadcast({step0});
+      const int others = CountRanks(*ranks, step0.item<double>() != static_cast<double>(state.step));
+      if (others > 0) {
+        throw std::runtime_error("rank " + std::to_string(rank) + ": " + std::to_string(others) +
+                                 " rank(s) found another checkpoint at " + run.checkpoint.string() +
+                                 " than rank 0 (step " + std::to_string(static_cast<std::int64_t>(step0.item<double>())) +
+                                 "); every rank must see the same file");
+      }
+    }
     if (state.epoch >= config.epochs) {
       // Nothing left to do: report the stored run and leave its checkpoint untouched (rewriting it
       // would record the smaller epoch count as the run's own).
@@ -203,6 +410,12 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
   } else if (!config.backbone_weights.empty()) {
     LoadTorchvisionResNet(model_config, *model->backbone(), config.backbone_weights);
   }
+  if (ranks) {
+    // Every rank starts from rank 0's weights (the same seed gives them anyway; this makes it so).
+    std::vector<torch::Tensor> all = model->parameters();
+    for (const torch::Tensor& b : model->buffers()) all.push_back(b);
+    ranks->Broadcast(all);
+  }
   model->to(device);
   model->train();
   torch::optim::SGD optimizer(model->parameters(), torch::optim::SGDOptions(config.lr)
@@ -210,8 +423,6 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
                                                        .weight_decay(config.weight_decay));
   if (resuming) LoadOptimizerState(optimizer, run.checkpoint, device);
 
-  const int n = static_cast<int>(train.size());
-  const int batch = std::min(config.batch_size, n);
   const int iterations = std::max(1, n / batch);  // the last partial batch is dropped
   const std::int64_t total_steps = static_cast<std::int64_t>(iterations) * config.epochs;
   const cv::Size canvas(model_config.input_width, model_config.input_height);
@@ -226,12 +437,13 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
   const double wall_at_start = state.wall_s;
   auto save = [&] {
     state.wall_s = wall_at_start + SecondsSince(t_start);
-    SaveCheckpoint(run.checkpoint, model, &state, &optimizer);
+    if (rank == 0) SaveCheckpoint(run.checkpoint, model, &state, &optimizer);
     if (observer) observer->OnCheckpoint(run.checkpoint, state.step);
   };
   auto finish = [&](bool finished, bool interrupted = false) {
     state.finished = finished;
     save();
+    if (ranks) ranks->Barrier();  // no rank returns before rank 0's checkpoint is on disk
     return ResultOf(state, finished, interrupted);
   };
   auto stop_requested = [&] { return observer && observer->ShouldStop(); };
@@ -239,6 +451,8 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
   const auto t_loop = Clock::now();
   std::int64_t steps_this_run = 0;
   int bad_steps = 0;
+  const std::vector<torch::Tensor> params = model->parameters();
+  RunningStats running_stats(model, micro_batches);
   for (int epoch = state.epoch; epoch < config.epochs; ++epoch) {
     const std::vector<int> order = EpochOrder(n, config.seed, epoch);
     LossValues epoch_sum;
@@ -247,27 +461,49 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     // then covers this invocation's iterations only.
     for (int it = state.iteration_in_epoch; it < iterations; ++it) {
       const std::int64_t step = static_cast<std::int64_t>(epoch) * iterations + it;
-      std::mt19937_64 rng(Mix(config.seed, 2 * static_cast<std::uint64_t>(step) + 7));
-      torch::manual_seed(Mix(config.seed, 2 * static_cast<std::uint64_t>(step) + 8));
-      std::vector<torch::Tensor> images;
-      std::vector<GraspTargets> targets;
-      std::vector<ObjectTargets> objects;
-      bool any_mask = false;
-      for (int b = 0; b < batch; ++b) {
-        const LabeledImage& im = train[order[(static_cast<size_t>(it) * batch + b) % n]];
-        const CanvasSample s = AugmentToCanvas(im.bgr, im.grasps, canvas, config.augment, fill, rng);
-        images.push_back(BgrImageToTensor(s.bgr, norm));
-        targets.push_back(GraspsToTargets(s.grasps, model_config.angle_bins, device));
-        objects.push_back(stage2 ? ObjectTargetsOf(im, s, canvas) : ObjectTargets{});
-        any_mask = any_mask || objects.back().has_mask;
-      }
       const double lr = LearningRate(config, step, total_steps);
       SetLearningRate(optimizer, lr);
       optimizer.zero_grad();
-      const GraspLosses losses = model->Losses(torch::stack(images).to(device), targets, any_mask ? &objects : nullptr);
-      const torch::Tensor total = losses.Total(config.segmentation_weight, config.center_weight);
-      const LossValues v = Values(losses, config);
-      if (!std::isfinite(v.total)) {
+      // This rank's micro-batches of the step (MicroBatchOf): one process without accumulation
+      // runs micro-batch 0, the whole batch, as it always has.
+      LossValues v;
+      int non_finite = 0;
+      running_stats.Begin();
+      for (int a = 0; a < config.accumulate_steps; ++a) {
+        const int micro = rank * config.accumulate_steps + a;
+        const MicroBatchSlice slice = MicroBatchOf(batch, micro_batches, micro);
+        std::mt19937_64 rng(MicroSeed(Mix(config.seed, 2 * static_cast<std::uint64_t>(step) + 7), micro));
+        torch::manual_seed(MicroSeed(Mix(config.seed, 2 * static_cast<std::uint64_t>(step) + 8), micro));
+        std::vector<torch::Tensor> images;
+        std::vector<GraspTargets> targets;
+        std::vector<ObjectTargets> objects;
+        bool any_mask = false;
+        for (int b = slice.begin; b < slice.end; ++b) {
+          const LabeledImage& im = train[order[(static_cast<size_t>(it) * batch + b) % n]];
+          const CanvasSample s = AugmentToCanvas(im.bgr, im.grasps, canvas, config.augment, fill, rng);
+          images.push_back(BgrImageToTensor(s.bgr, norm));
+          targets.push_back(GraspsToTargets(s.grasps, model_config.angle_bins, device));
+          objects.push_back(stage2 ? ObjectTargetsOf(im, s, canvas) : ObjectTargets{});
+          any_mask = any_mask || objects.back().has_mask;
+        }
+        running_stats.Restore(a);
+        const GraspLosses losses =
+            model->Losses(torch::stack(images).to(device), targets, any_mask ? &objects : nullptr);
+        const torch::Tensor total = losses.Total(config.segmentation_weight, config.center_weight);
+        const LossValues mv = Values(losses, config);
+        if (!std::isfinite(mv.total)) {
+          ++non_finite;
+        } else {
+          // The micro-batches' mean gradient: summed here and over the ranks by all-reduce.
+          (micro_batches > 1 ? total * (1.0 / micro_batches) : total).backward();
+        }
+        running_stats.Add();
+        Accumulate(v, mv);
+      }
+      if (ranks) AgreeOnStep(*ranks, params, v, non_finite);
+      if (micro_batches > 1) v = Scaled(v, 1.0 / micro_batches);
+      running_stats.Finish(ranks);
+      if (non_finite > 0) {
         if (++bad_steps > 5) {
           throw std::runtime_error("training diverged: the loss was not finite for 6 iterations in a row (step " +
                                    std::to_string(step + 1) + ", lr " + std::to_string(lr) +
@@ -275,7 +511,13 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
         }
       } else {
         bad_steps = 0;
-        total.backward();
+        if (ranks) {
+          std::vector<torch::Tensor> grads;
+          for (const torch::Tensor& p : params) {
+            if (p.grad().defined()) grads.push_back(p.grad());
+          }
+          ranks->AllReduceSum(grads);
+        }
         if (config.clip_grad_norm > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), config.clip_grad_norm);
         optimizer.step();
         Accumulate(epoch_sum, v);
@@ -301,9 +543,11 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
         r.eta_s = r.seconds_per_iteration * static_cast<double>(total_steps - state.step);
         observer->OnIteration(r);
       }
-      const bool out_of_time = config.max_minutes > 0 && SecondsSince(t_start) > 60.0 * config.max_minutes;
+      bool out_of_time = config.max_minutes > 0 && SecondsSince(t_start) > 60.0 * config.max_minutes;
       if (it + 1 < iterations) {
-        if (stop_requested()) return finish(false, true);
+        bool stop = stop_requested();
+        if (ranks) AgreeOnStop(*ranks, stop, out_of_time);
+        if (stop) return finish(false, true);
         if (out_of_time) return finish(false);
       }
       if (config.checkpoint_every_iters > 0 && (it + 1) % config.checkpoint_every_iters == 0 && it + 1 < iterations) {
@@ -317,7 +561,7 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     record.loss = Scaled(epoch_sum, 1.0 / std::max(1, epoch_count));
     const bool last = epoch + 1 == config.epochs;
     if (!monitor.empty() && ((epoch + 1) % config.monitor_every_epochs == 0 || last)) {
-      const RectangleMetricAccumulator acc = MonitorAccuracy(model, monitor, device, observer);
+      const RectangleMetricAccumulator acc = MonitorAccuracy(model, monitor, device, observer, ranks);
       record.monitor_images = acc.images();
       record.monitor_accuracy = acc.AccuracyTable();
     }
@@ -327,9 +571,13 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
     record.wall_s = state.wall_s;
     state.history.push_back(record);
     if (observer) observer->OnEpoch(record, state.history);
-    const bool out_of_time = config.max_minutes > 0 && SecondsSince(t_start) > 60.0 * config.max_minutes;
-    if (!last && stop_requested()) return finish(false, true);
-    if (out_of_time && !last) return finish(false);
+    bool out_of_time = config.max_minutes > 0 && SecondsSince(t_start) > 60.0 * config.max_minutes;
+    if (!last) {
+      bool stop = stop_requested();
+      if (ranks) AgreeOnStop(*ranks, stop, out_of_time);
+      if (stop) return finish(false, true);
+      if (out_of_time) return finish(false);
+    }
     save();
   }
   return finish(true);

@@ -61,5 +61,18 @@ mkdir "$tmp/nodebs"
 expect_error "train-gpu.sh: build: no .deb files in $tmp/nodebs" build --debs "$tmp/nodebs"
 expect_error "train-gpu.sh: unknown option: --bogus" train --bogus
 expect_error "train-gpu.sh: --preset: expected paper, wide or cpu, got huge" train --preset huge
+expect_error "train-gpu.sh: --gpus: expected a positive integer, got '0'" \
+  train --device cpu --tiny --data "$tmp/data" --out "$tmp/o" --graspkit "$gk" --gpus 0
 [ ! -e "$tmp/o" ] || fail "a failed command wrote its output folder"
+
+# 4. --gpus 2 launches two ranks through torchrun (Gloo on CPU here, NCCL on the GPU machine).
+if command -v torchrun >/dev/null; then
+  bash "$script" train "${common[@]}" --gpus 2 --out "$tmp/dp" --work "$tmp/work3" >"$tmp/stdout" 2>"$tmp/stderr" ||
+    { cat "$tmp/stdout" "$tmp/stderr"; fail "the tiny two-rank run failed"; }
+  grep -q '"finished": true' "$tmp/dp/result.json" || fail "two ranks: result.json does not say finished"
+  [ -s "$tmp/dp/model.pt" ] || fail "two ranks: no model.pt"
+  grep -q "torchrun --standalone --nproc_per_node 2" "$tmp/dp/train.log" || fail "two ranks: not launched by torchrun"
+else
+  echo "note: torchrun not installed (python3-torch): the --gpus 2 run is not tested"
+fi
 echo "PASS"

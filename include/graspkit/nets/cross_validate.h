@@ -22,6 +22,7 @@
 #include "graspkit/nets/labeled_image.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/test_time_augmentation.h"
+#include "graspkit/nets/distributed.h"
 #include "graspkit/nets/train.h"
 #include "graspkit/nets/inference_detector.h"
 
@@ -64,6 +65,11 @@ struct CrossValidationParams {
   /// folds, and so the held-out images, are cut from `images` alone. Their count per folder is part
   /// of the protocol (protocol.json's "train_extra", absent when there are none).
   std::vector<LabeledImage> train_extra;
+  /// The launcher's environment (DistributedEnvFromProcess): with world_size > 1 every fold trains
+  /// data-parallel (TrainDetector), every rank scores the fold the same way, and only rank 0 writes
+  /// the work folder (protocol.json, foldK.json; its checkpoints, as TrainDetector does). Every rank
+  /// must see the work folder (a shared file system).
+  DistributedEnv distributed;
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
   /// How the folds' checkpoints are run: `eval`, `tta` and `zoom` (CreateInferenceDetector).

@@ -149,7 +149,11 @@ std::string ToString(LrSchedule s);
 /// Training parameters (SPEC §5: SGD, lr 0.01, momentum 0.9, weight decay 1e-4, batch 12).
 struct TrainConfig {
   int epochs = 30;               ///< @pre ≥ 1.
-  int batch_size = 12;           ///< @pre ≥ 1.
+  int batch_size = 12;           ///< Images per optimiser step, all ranks together. @pre ≥ 1.
+  /// Gradient accumulation: each step sums this many micro-batches of batch_size / accumulate_steps
+  /// images (one backward each) before the optimiser step (train.h). Absent in older files: 1.
+  /// @pre ≥ 1, and it divides batch_size (× WORLD_SIZE when data-parallel; checked by TrainDetector).
+  int accumulate_steps = 1;
   double lr = 0.01;              ///< Peak learning rate. @pre > 0.
   double momentum = 0.9;         ///< @pre in [0, 1).
   double weight_decay = 1e-4;    ///< @pre ≥ 0.

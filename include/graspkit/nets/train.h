@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "graspkit/nets/distributed.h"
 #include "graspkit/nets/labeled_image.h"
 #include "graspkit/nets/model_config.h"
 
@@ -82,9 +83,18 @@ struct TrainResult {
 /// @throws std::invalid_argument for bad configs, an empty training set or a bad device;
 ///   DataError for an unreadable or mismatched checkpoint; std::runtime_error when the loss stays
 ///   non-finite.
+///
+/// `distributed` is the launcher's environment (DistributedEnvFromProcess). With world_size > 1
+/// the run is data-parallel (docs/training.md): each rank trains its micro-batches of every step
+/// (MicroBatchOf), the gradients are averaged by all-reduce, and only rank 0 writes the checkpoint
+/// and calls the observer's reporting methods (ShouldStop is asked on every rank; any rank's stop,
+/// and rank 0's max_minutes, stop all at the same iteration). Every rank must see the same
+/// checkpoint to resume. @throws std::runtime_error, one line naming the rank and the cause, for a
+/// failed rendezvous, ranks with other options or data, or a lost rank.
 TrainResult TrainDetector(const ModelConfig& model, const TrainConfig& train_config,
                           const std::vector<LabeledImage>& train, const std::vector<LabeledImage>& monitor,
-                          const TrainRun& run, TrainObserver* observer = nullptr);
+                          const TrainRun& run, TrainObserver* observer = nullptr,
+                          const DistributedEnv& distributed = DistributedEnv{});
 
 /// Checks TrainConfig::init_weights before any work: nothing to check when it is empty.
 /// @throws DataError naming the file when it is missing or not a graspkit checkpoint, or each
