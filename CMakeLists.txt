@@ -46,6 +46,20 @@ if(GRASPKIT_WITH_VISION AND GRASPKIT_WITH_NETS)
   set(GRASPKIT_HAS_NETS 1)
 endif()
 
+# graspkit serve (issue 29): gRPC and protobuf from Debian (libgrpc++-dev, protobuf-compiler-grpc);
+# the stubs are generated at build time. Without them the service is not built.
+option(GRASPKIT_WITH_SERVE "Build graspkit serve, the gRPC service, and its clients" ON)
+set(GRASPKIT_HAS_SERVE 0)
+if(GRASPKIT_WITH_SERVE AND GRASPKIT_HAS_NETS)
+  find_package(gRPC CONFIG QUIET)  # finds Protobuf too
+  if(gRPC_FOUND AND TARGET protobuf::protoc AND TARGET gRPC::grpc_cpp_plugin)
+    set(GRASPKIT_HAS_SERVE 1)
+    find_program(GRASPKIT_GRPC_PYTHON_PLUGIN grpc_python_plugin)
+  else()
+    message(STATUS "graspkit: gRPC, protoc or grpc_cpp_plugin not found, graspkit serve is not built")
+  endif()
+endif()
+
 add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wpedantic>)
 
 # libFuzzer targets (fuzz/, docs/reliability.md): clang only. Every library is then compiled with
@@ -70,6 +84,10 @@ if(GRASPKIT_HAS_FUZZ)
 endif()
 if(GRASPKIT_WITH_VISION)
   add_subdirectory(apps/graspkit)
+endif()
+
+if(GRASPKIT_HAS_SERVE AND GRASPKIT_GRPC_PYTHON_PLUGIN)
+  add_subdirectory(clients/python)
 endif()
 
 if(GRASPKIT_BUILD_TESTS)

@@ -207,3 +207,32 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
     target_link_libraries(graspkit_benchmarks PUBLIC graspkit::nets graspkit::pipeline)
   endif()
 endif()
+
+# serve: the pipeline as the gRPC service of proto/graspkit/v1 (graspkit serve, detect-remote, the
+# lab's bench serve). The C++ stubs are generated at build time by protoc and grpc_cpp_plugin into
+# serve_proto (warnings off: generated code); graspkit_serve holds the request checks, the server
+# and the client. Not installed: the product executable links it.
+if(GRASPKIT_HAS_SERVE)
+  set(_proto ${PROJECT_SOURCE_DIR}/proto/graspkit/v1/grasp_service.proto)
+  set(_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  set(_gen_files ${_gen}/graspkit/v1/grasp_service.pb.cc ${_gen}/graspkit/v1/grasp_service.pb.h
+                 ${_gen}/graspkit/v1/grasp_service.grpc.pb.cc ${_gen}/graspkit/v1/grasp_service.grpc.pb.h)
+  add_custom_command(OUTPUT ${_gen_files}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
+    COMMAND protobuf::protoc -I ${PROJECT_SOURCE_DIR}/proto --cpp_out=${_gen} --grpc_out=${_gen}
+            --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin> ${_proto}
+    DEPENDS ${_proto}
+    COMMENT "protoc: C++ stubs of graspkit/v1/grasp_service.proto")
+  add_library(graspkit_serve_proto STATIC ${_gen_files})
+  target_include_directories(graspkit_serve_proto PUBLIC ${_gen})
+  target_link_libraries(graspkit_serve_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
+  target_compile_options(graspkit_serve_proto PRIVATE -w)
+
+  add_library(graspkit_serve STATIC serve/grasp_client.cpp serve/grasp_server.cpp serve/image_header.cpp
+              serve/load_bench.cpp serve/request_convert.cpp)
+  add_library(graspkit::serve ALIAS graspkit_serve)
+  target_include_directories(graspkit_serve PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(graspkit_serve PUBLIC graspkit::pipeline graspkit_serve_proto
+                        PRIVATE graspkit::data graspkit::nets opencv_imgcodecs opencv_imgproc)
+  target_compile_definitions(graspkit_serve PRIVATE GRASPKIT_VERSION="${PROJECT_VERSION}")
+endif()

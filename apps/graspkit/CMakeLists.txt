@@ -21,10 +21,15 @@ if(GRASPKIT_HAS_NETS)
   target_link_libraries(graspkit_cli PUBLIC graspkit::nets)
   target_compile_definitions(graspkit_cli PUBLIC GRASPKIT_HAS_NETS)
 endif()
+# serve and detect-remote (issue 29), and the lab's bench serve.
+if(GRASPKIT_HAS_SERVE)
+  target_link_libraries(graspkit_cli PUBLIC graspkit::serve)
+  target_compile_definitions(graspkit_cli PUBLIC GRASPKIT_HAS_SERVE)
+endif()
 
 # The product: flag parsing, one library call, printing (docs/architecture.md).
 add_executable(graspkit main.cpp cmd_calibrate.cpp cmd_calibrate_hand_eye.cpp cmd_dataset.cpp cmd_demo.cpp cmd_ik.cpp
-               cmd_pose.cpp cmd_synth.cpp)
+               cmd_pose.cpp cmd_synth.cpp cmd_serve.cpp cmd_detect_remote.cpp)
 target_link_libraries(graspkit PRIVATE graspkit_cli)
 install(TARGETS graspkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The shipped model goes where nets::DefaultModelSearch looks for it (share/graspkit/models beside bin/).

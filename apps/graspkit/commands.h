@@ -51,6 +51,7 @@ void RegisterNets(CLI::App& app, Tier tier);  // train | eval | detect (nets_fla
 void RegisterCompare(CLI::App& app);          // lab: compare | misses | folds-export (cmd_compare.cpp)
 void RegisterBench(CLI::App& app);            // lab: bench ik | detect | train (cmd_bench.cpp)
 void RegisterSimStudies(CLI::App& app);       // lab: sim calibration-study (beside cmd_sim_calibration.cpp)
+void RegisterServe(CLI::App& app);            // serve | detect-remote (cmd_serve.cpp, cmd_detect_remote.cpp)
 
 // Parses argv into `app` and runs the command: every failure one line on stderr, exit code 2 for
 // a bad command line, 1 for bad data, 130 after Ctrl-C (io.cpp).

@@ -21,5 +21,6 @@ int main(int argc, char** argv) {
   RegisterNets(app, Tier::kProduct);
   RegisterSim(app);
   RegisterSynth(app);
+  RegisterServe(app);
   return RunCommandLine(app, argc, argv);
 }
