@@ -80,6 +80,8 @@ set(GRASPKIT_SLOW_TESTS
   PoseCli.Errors
   PoseCli.MatchesTheDemo
   ShippedModel.LoadsAndFindsGraspsOnCornellFrames
+  ServeCli.BadStartUpIsOneLine
+  ServeCli.DetectRemoteEqualsDetectAndTheServerStopsCleanly
   SimCli.Errors
   SimCli.FourObjectsSideBySideAreFourObjectsFromDepth
   SimCli.RenderChecksEveryOutputBeforeWriting
@@ -315,5 +317,29 @@ if(TARGET graspkit::sim)
       # The demo's simulated run and its object source, with the shipped model.
       target_sources(clutter_tests PRIVATE sim/simulated_demo_test.cpp)
     endif()
+  endif()
+endif()
+
+# graspkit serve (issue 29): the server in process with a detector double (refusals, queue,
+# deadlines, health, TLS), and the executables on loopback: serve with the shipped model,
+# detect-remote against a local detect, signals, a corrupt model, and the Python client.
+if(GRASPKIT_HAS_SERVE)
+  graspkit_test_binary(serve_tests SOURCES
+      serve/grasp_server_test.cpp
+      serve/image_header_test.cpp
+      serve/serve_cli_test.cpp
+    LIBS graspkit::serve graspkit::vision graspkit::config gRPC::grpc++ opencv_imgcodecs
+    ENV "OMP_WAIT_POLICY=PASSIVE")
+  target_compile_definitions(serve_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
+  add_dependencies(serve_tests graspkit)
+  if(TARGET graspkit_python_stubs)
+    add_dependencies(serve_tests graspkit_python_stubs)
+  endif()
+  if(GRASPKIT_GRPC_PYTHON_PLUGIN AND GRASPKIT_BASH)
+    add_test(NAME serve_python_client
+      COMMAND ${GRASPKIT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/serve/python_client_test.sh $<TARGET_FILE:graspkit>
+              ${PROJECT_SOURCE_DIR}/clients/python ${PROJECT_BINARY_DIR}/clients/python)
+    set_tests_properties(serve_python_client PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS slow
+                         ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   endif()
 endif()
