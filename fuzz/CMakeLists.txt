@@ -33,6 +33,11 @@ if(GRASPKIT_HAS_NETS)
   graspkit_fuzzer(fuzz_checkpoint checkpoint_fuzz.cpp graspkit::nets opencv_core)
 endif()
 
+if(GRASPKIT_HAS_SERVE)
+  # graspkit serve's request checks and image headers (issue 29), before any pixel is decoded.
+  graspkit_fuzzer(fuzz_serve_request serve_request_fuzz.cpp graspkit::serve)
+endif()
+
 get_property(_fuzzers GLOBAL PROPERTY GRASPKIT_FUZZERS)
 add_custom_target(fuzzers DEPENDS ${_fuzzers})
 message(STATUS "graspkit: fuzz targets: ${_fuzzers}")

@@ -18,6 +18,7 @@ namespace graspkit::cli {
 
 void RegisterBenchIk(CLI::App& bench);  // apps/graspkit/cmd_bench_ik.cpp
 void RegisterUnbuilt(CLI::App& parent, const std::string& name);  // nets_flags.cpp, without the nets layer
+void RegisterBenchServe(CLI::App& bench);  // cmd_bench_serve.cpp
 
 namespace {
 
@@ -102,6 +103,7 @@ void RegisterBench(CLI::App& app) {
   RegisterBenchIk(*bench);
   RegisterBenchDetect(*bench);
   RegisterBenchTrain(*bench);
+  RegisterBenchServe(*bench);
 }
 
 }  // namespace graspkit::cli

@@ -1,0 +1,55 @@
+// graspkit-lab bench serve: graspkit serve on loopback under concurrent clients (graspkit/serve/load_bench.h).
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+
+#ifdef GRASPKIT_HAS_SERVE
+#include "graspkit/data/cornell.h"
+#include "graspkit/nets/bench_detect.h"
+#include "graspkit/nets/model_lookup.h"
+#include "graspkit/serve/load_bench.h"
+#endif
+
+namespace graspkit::cli {
+
+#ifdef GRASPKIT_HAS_SERVE
+void RegisterBenchServe(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("serve", "Load graspkit serve on loopback: throughput, latency percentiles, statuses, RSS");
+  struct Opts {
+    serve::LoadBenchParams p;
+    std::string model, image;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--clients", o->p.clients, "Concurrent clients (default 8)")->check(IntRange(1, 1024));
+  cmd->add_option("--requests", o->p.requests, "Calls in all, after the warm-up (default 200)")->check(IntRange(1, 10000000));
+  cmd->add_option("--workers", o->p.server.workers, "Server workers (default 1)")->check(IntRange(1, 64));
+  cmd->add_option("--threads", o->p.server.threads, "LibTorch threads (default: the cores over the workers)")->check(IntRange(0, 256));
+  cmd->add_option("--max-queue", o->p.server.max_queue, "Server queue (default 16)")->check(IntRange(1, 100000));
+  cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
+  cmd->add_option("--image", o->image, "RGB image (default: bench detect's seeded random 640x480 image)");
+  cmd->add_option("--timeout-s", o->p.timeout_s, "Each call's deadline (default 60)")->check(Positive());
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
+    PipelineInput in;
+    in.bgr = image;
+    o->p.request = serve::MakeDetectRequest(in, {});
+    o->p.server.model = nets::ResolveModelPath(o->model);
+    serve::SilenceGrpcLogs();
+    const serve::LoadBenchResult r = serve::RunLoadBench(o->p);
+    if (o->json) return PrintJson(serve::LoadBenchJson(r));
+    std::printf("%s", serve::FormatLoadBenchReport(r).c_str());
+  });
+}
+#else
+void RegisterBenchServe(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("serve", "(not built: needs gRPC, scripts/setup)");
+  cmd->allow_extras();
+  cmd->callback([] { throw UsageError("bench serve: built without gRPC (scripts/setup installs it)"); });
+}
+#endif
+
+}  // namespace graspkit::cli
