@@ -30,6 +30,7 @@ void RegisterBenchServe(CLI::App& bench) {
   cmd->add_option("--max-queue", o->p.server.max_queue, "Server queue (default 16)")->check(IntRange(1, 100000));
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
   cmd->add_option("--image", o->image, "RGB image (default: bench detect's seeded random 640x480 image)");
+  cmd->add_option("--warmup", o->p.warmup, "Calls before the measurement (default 2 per client)")->check(IntRange(0, 10000000));
   cmd->add_option("--timeout-s", o->p.timeout_s, "Each call's deadline (default 60)")->check(Positive());
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
