@@ -285,6 +285,36 @@ TEST(GraspServer, ExpiredAndCancelledCallsAreDroppedUnrun) {
   EXPECT_EQ(cancel, 1);
 }
 
+TEST(GraspServer, AClientThatLeavesMidCallLeavesTheServerServing) {
+  auto gate = std::make_shared<Gate>();
+  serve::ServerParams p = FakeParams(gate);
+  std::mutex m;
+  std::vector<std::string> statuses;
+  p.on_request = [&](const serve::RequestLog& l) {
+    std::lock_guard<std::mutex> lock(m);
+    statuses.push_back(l.status + ": " + l.message);
+  };
+  GraspServer server(p);
+  auto stub = Connect(server.port());
+  gate->Close();
+  grpc::ClientContext ctx;
+  v1::DetectResponse ignored;
+  std::promise<grpc::Status> left;
+  const v1::DetectRequest request = SceneRequest();
+  stub->async()->Detect(&ctx, &request, &ignored, [&](grpc::Status s) { left.set_value(s); });
+  gate->WaitEntered(1);  // running on the worker
+  ctx.TryCancel();
+  EXPECT_EQ(left.get_future().get().error_code(), grpc::CANCELLED);
+  gate->Open();
+  EXPECT_TRUE(Detect(*stub, SceneRequest()).ok());
+  server.Shutdown();
+  ASSERT_EQ(statuses.size(), 2u);
+  // The worker finished the call; it is logged as cancelled once gRPC has told the server (which
+  // may come after the answer).
+  EXPECT_TRUE(statuses[0] == "CANCELLED: the caller left before the answer" || statuses[0] == "OK: ") << statuses[0];
+  EXPECT_EQ(statuses[1], "OK: ");
+}
+
 std::string HealthStatus(int port, const std::string& service) {
   auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials());
   grpc::GenericStub stub(channel);
