@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -16,6 +17,8 @@
 
 namespace graspkit::serve {
 namespace {
+
+using Clock = std::chrono::steady_clock;
 
 double RssMb() {
   std::ifstream in("/proc/self/status");
@@ -57,36 +60,49 @@ LoadBenchResult RunLoadBench(const LoadBenchParams& params) {
   r.max_queue = sp.max_queue;
   r.model = server.model().file();
   std::mutex m;
+  std::condition_variable turn;
   std::vector<double> latencies;
-  // Each client takes the next call number until `total` are taken.
-  const auto load = [&](int total, bool record) {
-    std::atomic<int> next{0};
-    std::vector<std::thread> threads;
-    for (int c = 0; c < params.clients; ++c) {
-      threads.emplace_back([&] {
-        while (next.fetch_add(1) < total) {
-          const auto t0 = std::chrono::steady_clock::now();
-          std::string status = "OK";
-          try {
-            client.Detect(params.request);
-          } catch (const ServiceError& e) {
-            status = e.code_name();
-          }
-          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-          if (!record) continue;
-          std::lock_guard<std::mutex> lock(m);
-          ++r.by_status[status];
-          if (status == "OK") latencies.push_back(ms);
-        }
-      });
+  // The same client threads warm up and then measure: threads started for the measurement alone
+  // would bring malloc arenas of their own, which the RSS would count as growth.
+  const int warmup = params.warmup > 0 ? params.warmup : 2 * params.clients;
+  std::atomic<int> next{0};
+  int warmed = 0;
+  bool go = false;
+  Clock::time_point start;
+  const auto call = [&](bool record) {
+    const auto t0 = Clock::now();
+    std::string status = "OK";
+    try {
+      client.Detect(params.request);
+    } catch (const ServiceError& e) {
+      status = e.code_name();
     }
-    for (std::thread& t : threads) t.join();
+    if (!record) return;
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(m);
+    ++r.by_status[status];
+    if (status == "OK") latencies.push_back(ms);
   };
-  load(params.warmup > 0 ? params.warmup : 2 * params.clients, false);
-  r.rss_before_mb = RssMb();
-  const auto start = std::chrono::steady_clock::now();
-  load(params.requests, true);
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::vector<std::thread> threads;
+  for (int c = 0; c < params.clients; ++c) {
+    threads.emplace_back([&] {
+      while (next.fetch_add(1) < warmup) call(false);
+      {
+        std::unique_lock<std::mutex> lock(m);
+        if (++warmed == params.clients) {  // the last one in measures the RSS and starts the clock
+          r.rss_before_mb = RssMb();
+          next = 0;
+          start = Clock::now();
+          go = true;
+          turn.notify_all();
+        }
+        turn.wait(lock, [&] { return go; });
+      }
+      while (next.fetch_add(1) < params.requests) call(true);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   r.rss_after_mb = RssMb();
   server.Shutdown();
   r.throughput_rps = latencies.size() / r.wall_s;
