@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
+#include "nets/angle_targets.h"
 #include "nets/box_ops.h"
 #include "nets/grasp_rcnn.h"
 #include "nets/roi_align.h"
@@ -312,13 +313,15 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   RpnOutput rpn = rpn_(f.maps, images.size(2), images.size(3), &targets);
 
   // Sample proposals (+ the ground-truth boxes themselves) for the head.
-  std::vector<torch::Tensor> boxes, labels, box_targets;
+  std::vector<torch::Tensor> boxes, labels, box_targets, soft_labels;
+  const bool multi = config_.head_multi_label_angles;
   {
     torch::NoGradGuard no_grad;
     for (size_t b = 0; b < targets.size(); ++b) {
       const GraspTargets& t = targets[b];
       const torch::Tensor candidates = torch::cat({rpn.proposals[b], t.boxes});
-      const torch::Tensor matches = Match(BoxIou(t.boxes, candidates), config_.head_fg_iou, config_.head_fg_iou, false);
+      const torch::Tensor iou = BoxIou(t.boxes, candidates);
+      const torch::Tensor matches = Match(iou, config_.head_fg_iou, config_.head_fg_iou, false);
       const auto [pos, neg] = Sample(matches, config_.head_batch_per_image, config_.head_positive_fraction);
       const torch::Tensor idx = torch::cat({pos, neg});
       boxes.push_back(candidates.index_select(0, idx));
@@ -332,6 +335,10 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
       }
       labels.push_back(lab);
       box_targets.push_back(reg);
+      if (multi) {
+        soft_labels.push_back(MultiLabelAngleTargets(iou.index_select(1, pos) >= config_.head_fg_iou, t.labels,
+                                                     config_.angle_bins + 1, neg.numel()));
+      }
     }
   }
   const auto [logits, deltas] = head_(Pool(f, boxes));
@@ -340,7 +347,9 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   GraspLosses losses;
   losses.rpn_objectness = rpn.loss_objectness;
   losses.rpn_box = rpn.loss_box;
-  losses.head_class = label.numel() == 0 ? logits.sum() * 0.0 : F::cross_entropy(logits, label);
+  losses.head_class = label.numel() == 0 ? logits.sum() * 0.0
+                      : multi           ? SoftCrossEntropy(logits, torch::cat(soft_labels))
+                                        : F::cross_entropy(logits, label);
   const double count = std::max<int64_t>(1, label.numel());
   losses.head_box = pos.numel() == 0 ? deltas.sum() * 0.0
                                      : SmoothL1Sum(deltas.index_select(0, pos), target.index_select(0, pos)) / count;

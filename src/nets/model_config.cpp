@@ -50,6 +50,7 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
+  v("head_multi_label_angles", c.head_multi_label_angles, false);
 }
 template <typename V>
 void VisitOptionalFields(TrainConfig& c, V&& v) {
@@ -496,6 +497,11 @@ ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
   if (o.segmentation_channels) c.segmentation_channels = *o.segmentation_channels;
   if (o.center_channels) c.center_channels = *o.center_channels;
   if (o.center_backbone_channels) c.center_backbone_channels = *o.center_backbone_channels;
+  if (o.angle_targets) {
+    GRASPKIT_CHECK_ARG(*o.angle_targets == "single" || *o.angle_targets == "multi",
+                       "--angle-targets: expected single or multi, got \"", *o.angle_targets, "\"");
+    c.head_multi_label_angles = *o.angle_targets == "multi";
+  }
   if (o.input) {
     int w = 0, h = 0;
     char x = 0, extra = 0;
