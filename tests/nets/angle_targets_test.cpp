@@ -10,7 +10,7 @@ namespace {
 TEST(AngleTargets, EachPositiveSharesItsWeightOverTheDistinctClassesItOverlaps) {
   // Three ground truths: classes 2, 5 and 5 again; two positives and one negative.
   const torch::Tensor labels = torch::tensor({2, 5, 5}, torch::kInt64);
-  const torch::Tensor overlaps = torch::tensor({1, 1, 0, 1, 1, 0}, torch::kBool).view({3, 2});  // G×P
+  const torch::Tensor overlaps = torch::tensor({1, 1, 1, 0, 1, 0}, torch::kBool).view({3, 2});  // G×P
   const torch::Tensor q = MultiLabelAngleTargets(overlaps, labels, 7, 1);
   ASSERT_EQ(q.size(0), 3);
   ASSERT_EQ(q.size(1), 7);
