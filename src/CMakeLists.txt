@@ -112,7 +112,7 @@ if(GRASPKIT_HAS_SIM)
 endif()
 
 # nets: the LibTorch grasp detector (Faster R-CNN + FPN/AFPN), its training and evaluation.
-# Only ops, layers, grasp_rcnn, detector, train and bench_train include LibTorch (slow to compile). The
+# Only ops, layers, grasp_rcnn, stage2_heads, detector, train and bench_train include LibTorch (slow to compile). The
 # public headers (include/graspkit/nets) include none; the LibTorch layer's headers are private
 # (src/nets/*.h), and so is LibTorch itself: consumers link it only at link time.
 if(GRASPKIT_HAS_NETS)
@@ -134,6 +134,7 @@ if(GRASPKIT_HAS_NETS)
     nets/model_config.cpp
     nets/model_lookup.cpp
     nets/ops.cpp
+    nets/stage2_heads.cpp
     nets/test_time_augmentation.cpp
     nets/torch_state_dict.cpp
     nets/torchvision_resnet.cpp
