@@ -163,6 +163,7 @@ graspkit_test_binary(core_tests SOURCES
     core/rotated_iou_test.cpp
     core/stats_test.cpp
     core/strict_json_test.cpp
+    core/text_test.cpp
     core/top_k_test.cpp
     core/kinematics/analytic_ik_test.cpp
     core/kinematics/fast_math_test.cpp

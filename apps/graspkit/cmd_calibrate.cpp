@@ -45,28 +45,19 @@ void RegisterIntrinsics(CLI::App& calibrate) {
   cmd->callback([o] {
     CheckOutputFile(o->out);
     const ChessboardSpec board = BoardFrom(o->board);
-    std::vector<std::string> names;
-    for (const fs::path& p : ListCalibrationImages(o->images, "--images"))
-      names.push_back(p.filename().string());
-    const BoardObservations seen = FindChessboardsInFiles(o->images, names, board);
-    RequireViews("intrinsics calibration", seen.found.size(), names.size(), seen.rejected);
     IntrinsicsParams params;
-    const std::string& d = o->distortion;
-    params.distortion = d == "0"   ? DistortionModel::kNone
-                        : d == "4" ? DistortionModel::kFour
-                        : d == "8" ? DistortionModel::kRational
-                                   : DistortionModel::kFive;
-    IntrinsicsCalibration c = CalibrateIntrinsics(seen.found, seen.image_size, board, params);
-    c.rejected = seen.rejected;
+    params.distortion = ParseDistortionModel(o->distortion);
+    const FolderIntrinsics r = CalibrateIntrinsicsFromFolder(o->images, "--images", board, params);
+    const IntrinsicsCalibration& c = r.calibration;
     WriteTextFileAtomic(o->out, IntrinsicsToJson(c.K).dump(2) + "\n");
     if (board.symmetric())
       std::fprintf(stderr, "graspkit: warning: %s\n", SymmetricBoardWarning(board, false).c_str());
     if (o->json) {
-      nlohmann::json j = IntrinsicsReportToJson(c, board, names.size());
+      nlohmann::json j = IntrinsicsReportToJson(c, board, r.images);
       j["output"] = o->out;
       return PrintJson(j);
     }
-    std::printf("%swrote %s\n", FormatIntrinsicsReport(c, board, names.size()).c_str(), o->out.c_str());
+    std::printf("%swrote %s\n", FormatIntrinsicsReport(c, board, r.images).c_str(), o->out.c_str());
   });
 }
 

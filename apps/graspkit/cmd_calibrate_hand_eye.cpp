@@ -71,23 +71,16 @@ void RegisterCalibrateHandEye(CLI::App& calibrate) {
         o->robot.empty() ? std::nullopt : std::optional<std::string>(o->robot);
     const std::vector<RobotPoseView> poses =
         FromFile(o->poses, [&](const nlohmann::json& j) { return RobotPosesFromJson(j, robot); });
-    CheckImageFolder(o->images, "--images");
-    std::vector<std::string> names;
-    for (const RobotPoseView& p : poses) names.push_back(p.image);
-    const BoardObservations seen =
-        FindChessboardsInFiles(o->images, names, board, cv::Size(K.width, K.height));
-    const BoardViewsHandEye r = CalibrateHandEyeFromViews(seen, poses, board, K, setup, method);
-    const nlohmann::json written = {
-        {CameraTransformName(setup), TransformToJson(r.comparison.chosen.X_camera)}};
-    WriteTextFileAtomic(o->out, written.dump(2) + "\n");
+    const BoardViewsHandEye r = CalibrateHandEyeFromFolder(o->images, "--images", poses, board, K, setup, method);
+    WriteTextFileAtomic(o->out, HandEyeOutputJson(r, setup).dump(2) + "\n");
     if (board.symmetric())
       std::fprintf(stderr, "graspkit: warning: %s\n", SymmetricBoardWarning(board, true).c_str());
     if (o->json) {
-      nlohmann::json j = HandEyeReportToJson(r, names.size());
+      nlohmann::json j = HandEyeReportToJson(r, poses.size());
       j["output"] = o->out;
       return PrintJson(j);
     }
-    std::printf("%swrote %s\n", FormatHandEyeReport(r, names.size()).c_str(), o->out.c_str());
+    std::printf("%swrote %s\n", FormatHandEyeReport(r, poses.size()).c_str(), o->out.c_str());
   });
 }
 

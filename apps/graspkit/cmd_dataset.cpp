@@ -43,8 +43,7 @@ void RegisterToPred(CLI::App& dataset) {
     const std::vector<double> shift = ParseNumbers(o->shift, "--shift", 2, "\"dx dy\" in pixels");
     CheckOutputFile(o->out);
     const Predictions pred = LabelsAsPredictions(ScanCornell(o->dir), shift[0], shift[1]);
-    size_t grasps = 0;
-    for (const auto& [name, list] : pred) grasps += list.size();
+    const size_t grasps = CountGrasps(pred);
     WriteTextFileAtomic(o->out, PredictionsToJson(pred).dump(1) + "\n");
     if (o->json) return PrintJson({{"output", o->out}, {"images", pred.size()}, {"grasps", grasps}});
     std::printf("wrote %zu image(s), %zu grasp(s) to %s\n", pred.size(), grasps, o->out.c_str());
@@ -93,20 +92,7 @@ void RegisterMasks(CLI::App& dataset) {
       j.update(nlohmann::json{{"output", o->out}, {"method", o->method}});
       return PrintJson(j);
     }
-    for (const ImageMasksReport& m : r.masked) {
-      if (m.colour_iou) {
-        std::printf("%s  depth %d object(s), colour %d, colour IoU %.3f\n", m.image.c_str(), m.objects,
-                    *m.colour_objects, *m.colour_iou);
-      }
-    }
-    std::printf(
-        "masked %zu of %d image(s) (%d by depth, %d by colour; %zu skipped: no depth; %zu failed), %d "
-        "object(s), to %s",
-        r.masked.size(), r.images, r.by_depth, r.by_colour, r.skipped_no_depth.size(), r.failed.size(),
-        r.objects, o->out.c_str());
-    if (r.iou_images > 0)
-      std::printf("; colour vs depth mask IoU: mean %.3f over %d image(s)", r.mean_colour_iou, r.iou_images);
-    std::printf("\n");
+    std::fputs(FormatCornellMasksReport(r, o->out).c_str(), stdout);
   });
 }
 
@@ -174,18 +160,8 @@ void RegisterScore(CLI::App& app) {
     std::string folders;
     for (const std::string& d : o->data) folders += (folders.empty() ? "" : ", ") + d;
     GRASPKIT_CHECK_DATA(acc.images() > 0, folders, ": no image with ground truth to score");
-    if (o->json) {
-      return PrintJson({{"images", acc.images()},
-                        {"accuracy", acc.AccuracyTable()},
-                        {"unpredicted", acc.unpredicted()},
-                        {"skipped_no_ground_truth", acc.no_ground_truth()}});
-    }
-    std::printf(
-        "images scored: %d (%d of them without a prediction, counted wrong; %d without ground truth, "
-        "skipped)\n",
-        acc.images(), acc.unpredicted(), acc.no_ground_truth());
-    std::printf("%-10s %s\n", "Jaccard >", "top-1 accuracy (|dtheta| < 30 deg)");
-    for (const auto& [j, a] : acc.AccuracyTable()) std::printf("%-10s %.4f\n", j.c_str(), a);
+    if (o->json) return PrintJson(ScoreReportJson(acc));
+    std::fputs(FormatScoreReport(acc).c_str(), stdout);
   });
 }
 

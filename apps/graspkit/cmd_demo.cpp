@@ -12,11 +12,10 @@
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/kinematics/robot_model.h"
 #include "graspkit/data/cornell.h"
+#include "graspkit/pipeline/pipeline_input_files.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/model_lookup.h"
-#include "graspkit/pipeline/grasp_pipeline.h"
-#include "graspkit/pipeline/object_report.h"
-#include "graspkit/pipeline/pipeline_input_files.h"
+#include "graspkit/pipeline/image_demo.h"
 #endif
 #if defined(GRASPKIT_HAS_NETS) && defined(GRASPKIT_HAS_SIM)
 #include "graspkit/benchmarks/simulated_demo.h"
@@ -28,7 +27,8 @@ namespace fs = std::filesystem;
 
 struct DemoOpts {
   BoxDemoOpts box_opts;
-  std::string out_dir = "demo-out", rgb, depth, camera, hand_eye;
+  PipelineInputFiles files;  // --rgb, --depth, --camera, --hand-eye
+  std::string out_dir = "demo-out";
   int objects = 4, threads = 2;
   std::uint32_t seed = 1;
   bool box = false;
@@ -44,12 +44,8 @@ fs::path DemoModel(const std::string& flag) {
 }
 
 // The user's own image: detection → base frame → joints, no simulation.
-void RunImageDemo(const DemoOpts& o) {
-  PipelineInputFiles files;
-  files.rgb = o.rgb;
-  files.depth = o.depth;
-  files.camera = o.camera;
-  files.hand_eye = o.hand_eye;
+void RunImageDemoCommand(const DemoOpts& o) {
+  PipelineInputFiles files = o.files;
   files.robot = o.box_opts.robot;
   files.tool_m = o.box_opts.tool_m;
   std::vector<std::string> warnings;
@@ -59,22 +55,10 @@ void RunImageDemo(const DemoOpts& o) {
   params.model = DemoModel(o.box_opts.model);
   params.detector.threads = o.threads;
   PrepareOutputFolder("-o", o.out_dir);
-  GraspPipeline pipeline(params);
-  const PipelineResult r = pipeline.Run(input);
-  cv::Mat canvas = input.bgr.clone();
-  DrawPipelineResult(canvas, r);
-  const fs::path drawn = fs::path(o.out_dir) / "grasps.png";
-  WriteImageAtomic(drawn, canvas);
-  if (o.box_opts.json) {
-    nlohmann::json objects = nlohmann::json::array();
-    for (const ObjectGrasp& obj : r.objects) objects.push_back(ObjectGraspToJson(obj));
-    PrintJson({{"model", pipeline.model().string()}, {"image", o.rgb},        {"objects", objects},
-               {"executed", nullptr},                {"files", {drawn.string()}}, {"ms", r.total_ms}});
-    return;
-  }
-  std::printf("graspkit demo: %s on %s (%.0f ms)\n", pipeline.Describe().c_str(), o.rgb.c_str(), r.total_ms);
-  for (const ObjectGrasp& obj : r.objects) std::printf("%s", FormatObjectGrasp(obj).c_str());
-  std::printf("wrote %s\n", drawn.string().c_str());
+  const ImageDemoResult demo = RunImageDemo(input, params, o.out_dir);
+  const std::string image = o.files.rgb.string();
+  if (o.box_opts.json) return PrintJson(ImageDemoJson(demo, image));
+  std::fputs(FormatImageDemo(demo, image).c_str(), stdout);
 }
 
 #ifdef GRASPKIT_HAS_SIM
@@ -125,10 +109,10 @@ void RegisterDemo(CLI::App& app) {
   reference->excludes(model);
   cmd->add_option("--tool-m", o->box_opts.tool_m, "Flange to gripper centre, metres (box and own image)")
       ->check(FiniteRange(0.0, 0.5));
-  auto* rgb = cmd->add_option("--rgb", o->rgb, "Your own colour image instead (no simulation)");
-  auto* depth = cmd->add_option("--depth", o->depth, "With --rgb: its depth, float32 TIFF in metres");
-  auto* camera = cmd->add_option("--camera", o->camera, "With --rgb: the camera's intrinsics (JSON)");
-  auto* hand_eye = cmd->add_option("--hand-eye", o->hand_eye, "With --rgb: the camera in the robot base (JSON)");
+  auto* rgb = cmd->add_option("--rgb", o->files.rgb, "Your own colour image instead (no simulation)");
+  auto* depth = cmd->add_option("--depth", o->files.depth, "With --rgb: its depth, float32 TIFF in metres");
+  auto* camera = cmd->add_option("--camera", o->files.camera, "With --rgb: the camera's intrinsics (JSON)");
+  auto* hand_eye = cmd->add_option("--hand-eye", o->files.hand_eye, "With --rgb: the camera in the robot base (JSON)");
   rgb->needs(depth)->needs(camera)->needs(hand_eye);
   for (CLI::Option* opt : {depth, camera, hand_eye}) opt->needs(rgb);
   for (CLI::Option* opt : {rgb, objects, seed}) opt->excludes(box)->excludes(reference);
@@ -138,10 +122,10 @@ void RegisterDemo(CLI::App& app) {
     b.out_dir = out->count() > 0 ? o->out_dir : "";
     if (o->box || o->box_opts.reference) return RunBoxDemoCommand(b);
 #ifndef GRASPKIT_HAS_NETS
-    if (!o->rgb.empty()) throw UsageError("--rgb: this graspkit was built without the detector");
+    if (!o->files.rgb.empty()) throw UsageError("--rgb: this graspkit was built without the detector");
     RunBoxDemoCommand(b);  // without the detector only the box demo remains
 #else
-    if (!o->rgb.empty()) return RunImageDemo(*o);
+    if (!o->files.rgb.empty()) return RunImageDemoCommand(*o);
 #ifdef GRASPKIT_HAS_SIM
     RunSimDemo(*o);
 #else

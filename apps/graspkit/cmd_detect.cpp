@@ -1,7 +1,6 @@
 // graspkit detect: the pipeline (graspkit/pipeline) on one image — a grasp per object, the ranked
 // grasps, printed and optionally drawn; with depth, intrinsics and hand-eye each object's
 // base-frame pose; with a robot too, the joints that reach it. The lab adds the tuning knobs.
-#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -16,18 +15,16 @@
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/pipeline/object_report.h"
 #include "graspkit/pipeline/pipeline_input_files.h"
-#include "graspkit/vision/draw.h"
 
 namespace graspkit::cli {
 
 namespace {
 struct Opts {
-  PipelineInputFiles files;
-  std::string rgb, model, out, device = "cpu", depth, camera, hand_eye, robot, current, background;
-  std::string variant = "fused", tta = "none", objects = "mask";
+  PipelineInputFiles files;  // the input's flags, as ReadPipelineInput takes them
+  std::string model, out, device = "cpu", current, variant = "fused", tta = "none", objects = "mask";
   int top = 5, threads = 2;
   ZoomFlags zoom;
-  double depth_scale = 0.0, mask_threshold = -1.0;  // 0: not given; < 0: the model's
+  double mask_threshold = -1.0;  // < 0: the model's
   double object_height_mm = 1000.0 * DefaultDepthObjectParams().height_threshold_m;
   int min_object_px = PipelineParams{}.min_object_area_px;
   bool json = false, accurate = false;
@@ -55,22 +52,24 @@ void RegisterDetect(CLI::App& app, Tier tier) {
   const bool lab = tier == Tier::kLab;
   auto* cmd = app.add_subcommand("detect", "Detect a grasp per object in one RGB image; with depth, the robot pose");
   auto o = std::make_shared<Opts>();
-  cmd->add_option("RGB", o->rgb, "Colour image")->required();
+  PipelineInputFiles& f = o->files;
+  f.depth_scale_name = kDepthScaleFlag;
+  cmd->add_option("RGB", f.rgb, "Colour image")->required();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
   cmd->add_option("-o,--out", o->out, "Draw the objects and their grasps into this PNG");
-  auto* depth = cmd->add_option("--depth", o->depth, "Depth image: float32 TIFF in metres, or 16-bit PNG");
-  AddDepthScaleOption(cmd, o->depth_scale)->needs(depth);
-  auto* camera = cmd->add_option("--camera", o->camera, "Camera intrinsics JSON");
-  auto* hand_eye = cmd->add_option("--hand-eye", o->hand_eye, "Hand-eye JSON: the camera in the robot base");
+  auto* depth = cmd->add_option("--depth", f.depth, "Depth image: float32 TIFF in metres, or 16-bit PNG");
+  AddDepthScaleOption(cmd, f.depth_scale)->needs(depth);
+  auto* camera = cmd->add_option("--camera", f.camera, "Camera intrinsics JSON");
+  auto* hand_eye = cmd->add_option("--hand-eye", f.hand_eye, "Hand-eye JSON: the camera in the robot base");
   depth->needs(camera)->needs(hand_eye);
   camera->needs(depth);
   hand_eye->needs(depth);
-  auto* robot = cmd->add_option("--robot", o->robot, "Plan the joints of this arm: ur5 or ur5e")->needs(depth);
-  cmd->add_option("--tool-m", o->files.tool_m, "Flange to gripper centre, metres (default 0.15)")
+  auto* robot = cmd->add_option("--robot", f.robot, "Plan the joints of this arm: ur5 or ur5e")->needs(depth);
+  cmd->add_option("--tool-m", f.tool_m, "Flange to gripper centre, metres (default 0.15)")
       ->check(FiniteRange(0.0, 0.5))
       ->needs(robot);
   cmd->add_option("--current", o->current, "The arm's joints now, \"q1 ... q6\" in radians (default: home)")->needs(robot);
-  cmd->add_option("--background", o->background, "Image of the empty scene: what matches it is ignored");
+  cmd->add_option("--background", f.background, "Image of the empty scene: what matches it is ignored");
   cmd->add_option("--variant", o->variant,
                   lab ? "Grasp per object: stage1, selected, fused (default) or refined"
                       : "Grasp per object: fused (default) or refined (also follows the object's outline)")
@@ -86,7 +85,8 @@ void RegisterDetect(CLI::App& app, Tier tier) {
       const CLI::Option* opt = cmd->get_option_no_throw(name);
       return opt != nullptr && opt->count() > 0;
     };
-    if (o->objects == "depth" && o->depth.empty()) throw UsageError("--objects depth needs --depth (with --camera and --hand-eye)");
+    PipelineInputFiles& f = o->files;
+    if (o->objects == "depth" && f.depth.empty()) throw UsageError("--objects depth needs --depth (with --camera and --hand-eye)");
     if (o->objects != "depth" && given("--object-height-mm")) {
       throw UsageError("--object-height-mm is for --objects depth, not --objects " + o->objects);
     }
@@ -97,14 +97,6 @@ void RegisterDetect(CLI::App& app, Tier tier) {
       CheckImageOutput("-o", o->out);
       CheckOutputFile(o->out);
     }
-    PipelineInputFiles& f = o->files;
-    f.rgb = o->rgb;
-    f.depth = o->depth;
-    f.depth_scale = o->depth_scale;
-    f.camera = o->camera;
-    f.hand_eye = o->hand_eye;
-    f.robot = o->robot;
-    f.background = o->background;
     if (!o->current.empty()) {
       const std::vector<double> q = ParseNumbers(o->current, "--current", 6, "\"q1 ... q6\" (rad)");
       f.q_current = Eigen::Map<const JointVector>(q.data());
@@ -130,18 +122,13 @@ void RegisterDetect(CLI::App& app, Tier tier) {
     const PipelineResult r = pipeline.Run(input);
     if (!o->out.empty()) {
       cv::Mat canvas = input.bgr.clone();
-      if (given("--top")) {  // the ranked list under the objects' grasps, thin, the best last
-        std::vector<Grasp> ranked(r.ranked.begin(), r.ranked.begin() + std::min<size_t>(o->top, r.ranked.size()));
-        DrawStyle thin;
-        thin.thickness_px = 1;
-        DrawGrasps(canvas, std::vector<Grasp>(ranked.rbegin(), ranked.rend()), thin);
-      }
+      if (given("--top")) DrawRankedGrasps(canvas, r, o->top);
       DrawPipelineResult(canvas, r);
       WriteImageAtomic(o->out, canvas);
     }
     if (o->json) {
       nlohmann::json j = PipelineResultToJson(r, o->top);
-      j["image"] = o->rgb;
+      j["image"] = f.rgb.string();
       j["model"] = params.model.string();
       j["variant"] = ToString(params.variant);
       j["inference"] = nets::ScoredVariantName(ToString(params.variant), inference);

@@ -1,5 +1,5 @@
 // graspkit train: a recipe (the --config file and a few flags; in the lab every flag) →
-// nets::TrainDetector, progress on stderr, the result.
+// nets::RunTraining (graspkit/nets/train_run.h), progress on stderr, the result.
 #ifdef GRASPKIT_HAS_NETS
 #include <unistd.h>
 
@@ -10,45 +10,55 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "commands.h"
 #include "graspkit/core/interrupt.h"
-#include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/distributed.h"
 #include "graspkit/nets/train.h"
-#include "graspkit/nets/train_log.h"
+#include "graspkit/nets/train_run.h"
 #include "nets_flags.h"
 
 namespace graspkit::cli {
 namespace {
 
 // Ctrl-C during training stops at the next iteration boundary with a checkpoint.
-class InterruptibleProgress : public Progress {
+class TrainProgress : public Progress {
  public:
-  InterruptibleProgress(const ScopedInterruptFlag& flag, std::string csv, std::string plot, std::string monitor,
-                        bool quiet)
-      : Progress(std::move(csv), std::move(plot), std::move(monitor), quiet), flag_(flag) {}
-  bool ShouldStop() override { return flag_.raised(); }
+  TrainProgress(std::string csv, std::string plot, bool quiet, std::string out)
+      : Progress(std::move(csv), std::move(plot), "", quiet), out_(std::move(out)) {}
+  void OnObjectMasks(const nets::ObjectMaskCounts& m) override {
+    if (quiet()) return;
+    std::fprintf(stderr, "object masks: %d from files, %d colour, %d from depth, %d images without (no stage-2 loss)\n",
+                 m.from_file, m.from_colour, m.from_depth, m.without);
+  }
+  void OnTrainingStart(const nets::TrainMonitorSplit& sets, std::int64_t parameters) override {
+    ctrl_c_.emplace();  // before the line below: once it is out, Ctrl-C checkpoints
+    Progress::OnTrainingStart(sets, parameters);
+    if (quiet()) return;
+    std::fprintf(stderr, "training on %zu images, monitoring %zu %s images; %lld parameters; checkpoint %s\n",
+                 sets.train.size(), sets.monitor.size(), sets.monitor_name.c_str(), static_cast<long long>(parameters),
+                 out_.c_str());
+  }
+  bool ShouldStop() override { return ctrl_c_ && ctrl_c_->raised(); }
+  void OnTrainingEnd(const nets::TrainResult&) override { ctrl_c_.reset(); }
 
  private:
-  const ScopedInterruptFlag& flag_;
+  std::string out_;
+  std::optional<ScopedInterruptFlag> ctrl_c_;
 };
 
 // CheckOutputFile, and the folder must be writable: checked before any data loads.
-void CheckWritableOutput(const std::string& out) {
+void CheckWritableOutput(const std::filesystem::path& out) {
   CheckOutputFile(out);
-  const std::filesystem::path p(out), parent = p.has_parent_path() ? p.parent_path() : ".";
-  GRASPKIT_CHECK_DATA(::access(parent.c_str(), W_OK) == 0, "cannot write ", out, ": the folder ", parent.string(),
+  const std::filesystem::path parent = out.has_parent_path() ? out.parent_path() : ".";
+  GRASPKIT_CHECK_DATA(::access(parent.c_str(), W_OK) == 0, "cannot write ", out.string(), ": the folder ", parent.string(),
                       " is not writable (", std::strerror(errno), ")");
 }
 
 struct Opts {
-  std::vector<std::string> data;
-  std::string out = "graspkit-model.pt", log, plot, split = "image", export_path, masks = "auto", config;
-  double val_fraction = 0;
-  int monitor_images = 64;
-  bool resume = false, json = false, quiet = false, print_config = false;
+  nets::TrainRunParams run;  // the flags that are RunTraining's parameters as they are
+  std::string log, plot, config;
+  bool json = false, quiet = false, print_config = false;
   ModelFlags model;  // the lab's
   TrainFlags train;  // the lab's; the product's few flags write into train.t
 };
@@ -72,11 +82,11 @@ nets::TrainRecipe Recipe(const Opts& o, const CLI::App& cmd, Tier tier) {
 void RegisterTrain(CLI::App& app, Tier tier) {
   auto* cmd = app.add_subcommand("train", "Train the grasp detector (resumable checkpoints)");
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--data", o->data, "Cornell folders (full layout or flat crop folders); all are used");
-  cmd->add_option("-o,--out", o->out, "Checkpoint to write (also the resume point)");
-  cmd->add_flag("--resume", o->resume, "Continue from --out when it exists");
-  cmd->add_option("--export", o->export_path, "When finished, also write the model alone (float16) here");
-  cmd->add_option("--masks", o->masks,
+  cmd->add_option("--data", o->run.data, "Cornell folders (full layout or flat crop folders); all are used");
+  cmd->add_option("-o,--out", o->run.out, "Checkpoint to write (also the resume point)");
+  cmd->add_flag("--resume", o->run.resume, "Continue from --out when it exists");
+  cmd->add_option("--export", o->run.export_path, "When finished, also write the model alone (float16) here");
+  cmd->add_option("--masks", o->run.masks,
                   "Object masks for the stage-2 heads: auto (mask files, else colour), colour, depth or none")
       ->check(CLI::IsMember({"auto", "colour", "depth", "none"}));
   cmd->add_option("--log", o->log, "CSV log, one row per epoch");
@@ -92,80 +102,49 @@ void RegisterTrain(CLI::App& app, Tier tier) {
         ->check(PositiveInt());
   } else {
     cmd->add_option("--plot", o->plot, "PNG plot of loss and accuracy");
-    cmd->add_option("--val-fraction", o->val_fraction, "Hold out this fraction of ids for validation")
+    cmd->add_option("--val-fraction", o->run.val_fraction, "Hold out this fraction of ids for validation")
         ->check(FiniteRange(0.0, 0.5));
-    cmd->add_option("--split", o->split, "How ids are held out: image or object")
+    cmd->add_option("--split", o->run.split, "How ids are held out: image or object")
         ->check(CLI::IsMember({"image", "object"}));
-    cmd->add_option("--monitor-images", o->monitor_images, "Without validation: training images monitored");
+    cmd->add_option("--monitor-images", o->run.monitor_images, "Without validation: training images monitored");
     o->model.Add(cmd);
     o->train.Add(cmd);
   }
   cmd->add_flag("--json", o->json, "Print the result as JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   cmd->callback([o, cmd, tier] {
-    const nets::TrainRecipe recipe = Recipe(*o, *cmd, tier);
-    const nets::ModelConfig& model = recipe.model;
-    const nets::TrainConfig& train = recipe.train;
-    if (o->print_config) return PrintJson(nets::ToJson(recipe));
-    if (o->data.empty()) throw UsageError("train: --data is required");
+    nets::TrainRunParams& p = o->run;
+    p.recipe = Recipe(*o, *cmd, tier);
+    const nets::ModelConfig& model = p.recipe.model;
+    const nets::TrainConfig& train = p.recipe.train;
+    if (o->print_config) return PrintJson(nets::ToJson(p.recipe));
+    if (p.data.empty()) throw UsageError("train: --data is required");
     // Launched by torchrun or srun: one rank of a data-parallel run; only rank 0 prints and writes.
-    const nets::DistributedEnv dist = nets::DistributedEnvFromProcess();
-    if (dist.rank != 0) o->quiet = true;
+    p.distributed = nets::DistributedEnvFromProcess();
+    if (p.distributed.rank != 0) o->quiet = true;
     nets::CheckInitWeights(model, train);
-    if (!o->resume || !std::filesystem::exists(o->out)) {
+    if (!p.resume || !std::filesystem::exists(p.out)) {
       const nets::BackboneWeightsReport bw = nets::CheckBackboneWeights(model, train);
       if (bw.tensors_loaded > 0 && !o->quiet) {
         std::fprintf(stderr, "loaded %d backbone tensors from %s%s\n", bw.tensors_loaded,
                      train.backbone_weights.c_str(), bw.unused.empty() ? "" : " (fc.* unused)");
       }
     }
-    CheckWritableOutput(o->out);
-    if (!o->export_path.empty()) CheckWritableOutput(o->export_path);
+    CheckWritableOutput(p.out);
+    if (!p.export_path.empty()) CheckWritableOutput(p.export_path);
     if (!o->log.empty()) CheckOutputFile(o->log);
     if (!o->plot.empty()) {
       CheckImageOutput("--plot", o->plot);
       CheckOutputFile(o->plot);
     }
-    std::vector<nets::LabeledImage> images = nets::LoadCornellImages(o->data, LoadedPrinter(o->quiet));
-    const bool stage2 = model.segmentation_channels > 0 || model.center_channels > 0;
-    const nets::ObjectMaskCounts masks = nets::AttachObjectMasks(
-        images, stage2 ? nets::ParseObjectMaskSource(o->masks) : nets::ObjectMaskSource::kNone);
-    if (stage2 && !o->quiet) {
-      std::fprintf(stderr, "object masks: %d from files, %d colour, %d from depth, %d images without (no stage-2 loss)\n",
-                   masks.from_file, masks.from_colour, masks.from_depth, masks.without);
+    TrainProgress progress(o->log, o->plot, o->quiet, p.out.string());
+    const nets::TrainRunResult r = nets::RunTraining(p, &progress);
+    if (r.train.interrupted) {  // main prints "graspkit: <message>" and exits with 128 + SIGINT, as a shell
+      throw CLI::RuntimeError("interrupted: checkpoint written to " + p.out.string() + " (resume with --resume)", 130);
     }
-    const nets::TrainMonitorSplit sets =
-        nets::SplitForTraining(images, o->val_fraction, o->split, train.seed, o->monitor_images);
-    std::optional<ScopedInterruptFlag> ctrl_c;
-    ctrl_c.emplace();  // before the line below: once it is out, Ctrl-C checkpoints
-    if (!o->quiet) {
-      std::fprintf(stderr, "training on %zu images, monitoring %zu %s images; %lld parameters; checkpoint %s\n",
-                   sets.train.size(), sets.monitor.size(), sets.monitor_name.c_str(),
-                   static_cast<long long>(nets::ParameterCount(model)), o->out.c_str());
-    }
-    InterruptibleProgress progress(*ctrl_c, o->log, o->plot, sets.monitor_name, o->quiet);
-    const nets::TrainResult r = nets::TrainDetector(model, train, sets.train, sets.monitor, {o->out, o->resume}, &progress,
-                                                  dist);
-    ctrl_c.reset();
-    if (r.interrupted) {  // main prints "graspkit: <message>" and exits with 128 + SIGINT, as a shell
-      throw CLI::RuntimeError("interrupted: checkpoint written to " + o->out + " (resume with --resume)", 130);
-    }
-    if (dist.rank != 0) return;  // rank 0 exports and reports the run
-    const bool exported = !o->export_path.empty() && r.finished;
-    if (exported) nets::ExportModel(o->out, o->export_path, true);
-    if (!o->json) {
-      std::printf("%s", nets::FormatTrainResult(r, o->out).c_str());
-      if (exported) std::printf("model exported to %s\n", o->export_path.c_str());
-      return;
-    }
-    nlohmann::json j = nets::TrainResultJson(r);
-    j["checkpoint"] = o->out;
-    j["exported"] = exported ? nlohmann::json(o->export_path) : nlohmann::json(nullptr);
-    j["train_images"] = sets.train.size();
-    j["object_masks"] = {{"from_file", masks.from_file}, {"from_colour", masks.from_colour},
-                         {"from_depth", masks.from_depth}, {"without", masks.without}};
-    j["monitor_set"] = sets.monitor_name;
-    PrintJson(j);
+    if (p.distributed.rank != 0) return;  // rank 0 exports and reports the run
+    if (o->json) return PrintJson(nets::TrainRunJson(r, p));
+    std::printf("%s", nets::FormatTrainRun(r, p).c_str());
   });
 }
 

@@ -11,11 +11,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "graspkit/config/json_config.h"
 #include "graspkit/core/camera.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/core/text.h"
 #include "graspkit/sim/scene.h"  // types only: no MuJoCo header
 #include "graspkit/vision/gnuplot.h"
 #include "graspkit/vision/image_io.h"
@@ -56,16 +58,12 @@ void RegisterSimStudies(CLI::App& app);       // lab: sim calibration-study (bes
 // a bad command line, 1 for bad data, 130 after Ctrl-C (io.cpp).
 int RunCommandLine(CLI::App& app, int argc, char** argv);
 
-// Helpers shared by the commands (io.cpp).
-std::string ReadTextFile(const std::filesystem::path& path);
-nlohmann::json ReadJsonFile(const std::filesystem::path& path);
+// Helpers shared by the commands (io.cpp); ReadJsonFile is graspkit/config/json_config.h's.
 // Writes via a temporary file in the same folder, fsync and a rename, so a failure never leaves
 // a half-written file nor destroys the old one.
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
-// Six joint angles as a JSON array (radians).
-nlohmann::json JointsJson(const JointVector& q);
 
 // CLI11 checks. CLI11 prefixes each message with the option's name, so a failure reads
 // "--window: \"abc\" is not a number" or "--threads: must be an integer in [1, 256], got 100000".
@@ -93,15 +91,11 @@ CLI::Validator Seed(unsigned long long max = 18446744073709551615ull);
 // Depth for `pose` and `detect`: the --depth-scale option (0 = not given), and the image read at
 // the camera's size with that scale, its depths checked to be plausible (DataError) and a warning
 // line on stderr when most of it holds no reading.
+inline constexpr const char* kDepthScaleFlag = "--depth-scale";  // also how depth errors name it
 CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale);
 cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale);
 
-// Exactly `count` finite numbers separated by white space, for options like --pose "x y z r p y".
-// `expected` describes them in the error ("\"x y z roll pitch yaw\"").
-// @throws UsageError naming `option` and the bad token.
-std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
-                                 const std::string& expected);
-
+// ParseNumbers (lists such as --pose "x y z r p y") is graspkit/core/text.h's.
 
 #ifdef GRASPKIT_HAS_SIM
 // The sim commands' shared options (cmd_sim.cpp): which arm, and the high-fidelity models.

@@ -1,11 +1,7 @@
 // What the commands share: JSON in and out, number options and their checks.
-#include <cctype>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <limits>
-#include <sstream>
 
 #include "commands.h"
 #include "graspkit/config/json_config.h"
@@ -19,63 +15,17 @@
 namespace graspkit::cli {
 namespace fs = std::filesystem;
 
-std::string ReadTextFile(const fs::path& path) { return ReadFileToString(path); }
-
-nlohmann::json ReadJsonFile(const fs::path& path) { return ParseJson(ReadTextFile(path), path.string()); }
-
 void WriteTextFileAtomic(const fs::path& path, const std::string& text) { WriteFileAtomic(path, text); }
-
-nlohmann::json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + 6); }
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
-std::vector<double> ParseNumbers(const std::string& text, const std::string& option, int count,
-                                 const std::string& expected) {
-  std::istringstream in(text);
-  std::vector<double> v;
-  std::string tok;
-  while (in >> tok) {
-    double x = 0.0;
-    try {
-      size_t used = 0;
-      x = std::stod(tok, &used);
-      if (used != tok.size() || (std::isfinite(x) && !IsPlainDecimal(tok))) throw std::invalid_argument(tok);
-    } catch (const std::exception&) {
-      throw UsageError(option + ": \"" + tok + "\" is not a number (expected " + expected + ")");
-    }
-    if (!std::isfinite(x)) throw UsageError(option + ": values must be finite, got \"" + text + "\"");
-    v.push_back(x);
-  }
-  if (static_cast<int>(v.size()) != count) {
-    throw UsageError(option + " expects " + std::to_string(count) + " numbers " + expected + ", got \"" + text +
-                     "\"");
-  }
-  return v;
-}
-
 namespace {
 
-// The one number check behind every numeric option: `text` must be a number ("x" is not a
-// number), then finite, an integer when asked (decimal only: no fraction, exponent or hex), and
-// in [lo, hi]; `expected` words the range ("an integer in [1, 256]").
+// The one number check behind every numeric option (core/text.h CheckNumberText).
 CLI::Validator NumberCheck(long double lo, long double hi, bool integer, const std::string& expected,
                            const std::string& name) {
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        char* end = nullptr;
-        const bool blank = text.empty() || std::isspace(static_cast<unsigned char>(text.front()));
-        const long double value = blank ? 0 : std::strtold(text.c_str(), &end);
-        if (blank || end == text.c_str() || *end != '\0') return "\"" + text + "\" is not a number";
-        // strtold also takes hex, inf and nan: only a plain decimal is a finite value here.
-        const bool decimal = IsPlainDecimal(text);
-        const bool decimal_integer = decimal && text.find_first_of(".eE") == std::string::npos;
-        if (integer && lo == 0 && decimal_integer && value < 0) return "must be a non-negative integer, got " + text;
-        if (!decimal || (integer && !decimal_integer) || value < lo || value > hi) {
-          return "must be " + expected + ", got " + text;
-        }
-        return {};
-      },
-      expected, name);
+  const NumberRule rule{lo, hi, integer, expected};
+  return CLI::Validator([rule](std::string& text) { return CheckNumberText(text, rule); }, expected, name);
 }
 
 std::string Num(long double x) {
@@ -112,7 +62,7 @@ CLI::Validator Seed(unsigned long long max) {
 
 CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale) {
   return cmd
-      ->add_option("--depth-scale", scale,
+      ->add_option(kDepthScaleFlag, scale,
                    "Metres per depth unit: needed for 16-bit PNG depth (0.001 for millimetres); default 1 for "
                    "float TIFF in metres")
       ->check(Positive());
@@ -120,7 +70,7 @@ CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale) {
 
 cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale) {
   std::vector<std::string> warnings;
-  cv::Mat depth = graspkit::ReadCameraDepth(path, K, scale, &warnings);
+  cv::Mat depth = graspkit::ReadCameraDepth(path, K, {scale, kDepthScaleFlag}, &warnings);
   for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
   return depth;
 }

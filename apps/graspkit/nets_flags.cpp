@@ -107,14 +107,15 @@ nets::ZoomParams ZoomFlags::Build() const {
   return z;
 }
 
-nets::FolderLoaded LoadedPrinter(bool quiet) {
-  if (quiet) return {};
-  return [](const std::string& dir, std::size_t n) { std::fprintf(stderr, "loaded %zu images from %s\n", n, dir.c_str()); };
-}
-
 Progress::Progress(std::string csv, std::string plot, std::string monitor, bool quiet)
     : csv_(std::move(csv)), plot_(std::move(plot)), monitor_(std::move(monitor)), quiet_(quiet),
       tty_(isatty(fileno(stderr)) != 0) {}
+
+void Progress::OnFolderLoaded(const std::string& dir, std::size_t n) {
+  if (!quiet_) std::fprintf(stderr, "loaded %zu images from %s\n", n, dir.c_str());
+}
+
+void Progress::OnTrainingStart(const nets::TrainMonitorSplit& sets, std::int64_t) { monitor_ = sets.monitor_name; }
 
 void Progress::OnIteration(const nets::IterationReport& r) {
   if (quiet_ || (!tty_ && r.iteration % 10 != 0 && r.iteration != r.iterations_per_epoch)) return;

@@ -13,6 +13,7 @@
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/train.h"
+#include "graspkit/nets/train_run.h"
 #include "graspkit/nets/zoom.h"
 
 namespace graspkit::cli {
@@ -55,17 +56,17 @@ struct ZoomFlags {
   CLI::Option* zoom = nullptr;
 };
 
-// Prints "loaded N images from DIR" on stderr after each folder (nothing when quiet).
-nets::FolderLoaded LoadedPrinter(bool quiet);
-
 // Training progress on stderr: a redrawn bar on a terminal, one line every 10 iterations
 // otherwise; after each epoch the CSV log and the plot are rewritten when their paths are set.
-class Progress : public nets::TrainObserver {
+class Progress : public nets::TrainRunObserver {
  public:
   Progress(std::string csv, std::string plot, std::string monitor, bool quiet);
+  void OnFolderLoaded(const std::string& dir, std::size_t images) override;  // "loaded N images from DIR"
+  void OnTrainingStart(const nets::TrainMonitorSplit& sets, std::int64_t parameters) override;  // its monitor
   void OnIteration(const nets::IterationReport& r) override;
   void OnMonitorProgress(int done, int total) override;
   void OnEpoch(const nets::EpochRecord& r, const std::vector<nets::EpochRecord>& history) override;
+  bool quiet() const { return quiet_; }
 
  private:
   std::string csv_, plot_, monitor_;

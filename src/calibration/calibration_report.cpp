@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -245,6 +246,41 @@ nlohmann::json HandEyeReportToJson(const BoardViewsHandEye& r, size_t total) {
       {"rejected", RejectedViewsToJson(r.rejected)},
       {"methods", methods},
       {"spread", {{"translation_mm", cmp.spread.translation_mm}, {"rotation_deg", cmp.spread.rotation_deg}}}};
+}
+
+DistortionModel ParseDistortionModel(const std::string& d) {
+  if (d == "0") return DistortionModel::kNone;
+  if (d == "4") return DistortionModel::kFour;
+  if (d == "5") return DistortionModel::kFive;
+  if (d == "8") return DistortionModel::kRational;
+  throw std::invalid_argument("distortion: expected 0, 4, 5 or 8 coefficients, got \"" + d + "\"");
+}
+
+FolderIntrinsics CalibrateIntrinsicsFromFolder(const std::filesystem::path& dir, const std::string& what,
+                                               const ChessboardSpec& board, const IntrinsicsParams& params) {
+  std::vector<std::string> names;
+  for (const std::filesystem::path& p : ListCalibrationImages(dir, what)) names.push_back(p.filename().string());
+  const BoardObservations seen = FindChessboardsInFiles(dir, names, board);
+  RequireViews("intrinsics calibration", seen.found.size(), names.size(), seen.rejected);
+  FolderIntrinsics out;
+  out.calibration = CalibrateIntrinsics(seen.found, seen.image_size, board, params);
+  out.calibration.rejected = seen.rejected;
+  out.images = names.size();
+  return out;
+}
+
+BoardViewsHandEye CalibrateHandEyeFromFolder(const std::filesystem::path& dir, const std::string& what,
+                                             const std::vector<RobotPoseView>& poses, const ChessboardSpec& board,
+                                             const CameraIntrinsics& K, HandEyeSetup setup, HandEyeMethod method) {
+  CheckImageFolder(dir, what);
+  std::vector<std::string> names;
+  for (const RobotPoseView& p : poses) names.push_back(p.image);
+  const BoardObservations seen = FindChessboardsInFiles(dir, names, board, cv::Size(K.width, K.height));
+  return CalibrateHandEyeFromViews(seen, poses, board, K, setup, method);
+}
+
+nlohmann::json HandEyeOutputJson(const BoardViewsHandEye& r, HandEyeSetup setup) {
+  return {{CameraTransformName(setup), TransformToJson(r.comparison.chosen.X_camera)}};
 }
 
 }  // namespace graspkit::calibration

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "graspkit/core/file_io.h"
 #include "graspkit/core/text.h"
 
 namespace graspkit::config {
@@ -245,5 +246,7 @@ void ObjectReader::Finish() const {
   if (!missing_.empty()) message += KeyList("missing", missing_);
   throw DataError(message);
 }
+
+nlohmann::json ReadJsonFile(const std::filesystem::path& path) { return ParseJson(ReadFileToString(path), path.string()); }
 
 }  // namespace graspkit::config

@@ -1,8 +1,12 @@
 #include "graspkit/core/text.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
 
 namespace graspkit {
 namespace {
@@ -115,6 +119,45 @@ bool IsPlainDecimal(std::string_view t) {
     if (digits() == 0) return false;
   }
   return i == t.size();
+}
+
+std::string CheckNumberText(const std::string& text, const NumberRule& rule) {
+  char* end = nullptr;
+  const bool blank = text.empty() || std::isspace(static_cast<unsigned char>(text.front()));
+  const long double value = blank ? 0 : std::strtold(text.c_str(), &end);
+  if (blank || end == text.c_str() || *end != '\0') return "\"" + text + "\" is not a number";
+  // strtold also takes hex, inf and nan: only a plain decimal is a finite value here.
+  const bool decimal = IsPlainDecimal(text);
+  const bool decimal_integer = decimal && text.find_first_of(".eE") == std::string::npos;
+  if (rule.integer && rule.lo == 0 && decimal_integer && value < 0) return "must be a non-negative integer, got " + text;
+  if (!decimal || (rule.integer && !decimal_integer) || value < rule.lo || value > rule.hi) {
+    return "must be " + rule.expected + ", got " + text;
+  }
+  return {};
+}
+
+std::vector<double> ParseNumbers(const std::string& text, const std::string& what, int count,
+                                 const std::string& expected) {
+  std::istringstream in(text);
+  std::vector<double> v;
+  std::string tok;
+  while (in >> tok) {
+    double x = 0.0;
+    try {
+      size_t used = 0;
+      x = std::stod(tok, &used);
+      if (used != tok.size() || (std::isfinite(x) && !IsPlainDecimal(tok))) throw std::invalid_argument(tok);
+    } catch (const std::exception&) {
+      throw std::invalid_argument(what + ": \"" + tok + "\" is not a number (expected " + expected + ")");
+    }
+    if (!std::isfinite(x)) throw std::invalid_argument(what + ": values must be finite, got \"" + text + "\"");
+    v.push_back(x);
+  }
+  if (static_cast<int>(v.size()) != count) {
+    throw std::invalid_argument(what + " expects " + std::to_string(count) + " numbers " + expected + ", got \"" +
+                                text + "\"");
+  }
+  return v;
 }
 
 }  // namespace graspkit

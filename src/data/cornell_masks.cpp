@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/text.h"
 #include "graspkit/data/cornell.h"
 #include "graspkit/vision/image_io.h"
 
@@ -121,6 +122,24 @@ nlohmann::json CornellMasksReportToJson(const CornellMasksReport& r) {
           {"mean_colour_iou", r.iou_images > 0 ? nlohmann::json(r.mean_colour_iou) : nlohmann::json(nullptr)},
           {"iou_images", r.iou_images},
           {"per_image", rows}};
+}
+
+std::string FormatCornellMasksReport(const CornellMasksReport& r, const std::string& out_dir) {
+  std::string text;
+  for (const ImageMasksReport& m : r.masked) {
+    if (!m.colour_iou) continue;
+    Appendf(&text, "%s  depth %d object(s), colour %d, colour IoU %.3f\n", m.image.c_str(), m.objects,
+            *m.colour_objects, *m.colour_iou);
+  }
+  Appendf(&text,
+          "masked %zu of %d image(s) (%d by depth, %d by colour; %zu skipped: no depth; %zu failed), %d "
+          "object(s), to %s",
+          r.masked.size(), r.images, r.by_depth, r.by_colour, r.skipped_no_depth.size(), r.failed.size(), r.objects,
+          out_dir.c_str());
+  if (r.iou_images > 0) {
+    Appendf(&text, "; colour vs depth mask IoU: mean %.3f over %d image(s)", r.mean_colour_iou, r.iou_images);
+  }
+  return text + "\n";
 }
 
 }  // namespace graspkit

@@ -95,4 +95,26 @@ RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vec
   return acc;
 }
 
+nlohmann::json ScoreReportJson(const RectangleMetricAccumulator& acc) {
+  return {{"images", acc.images()},
+          {"accuracy", acc.AccuracyTable()},
+          {"unpredicted", acc.unpredicted()},
+          {"skipped_no_ground_truth", acc.no_ground_truth()}};
+}
+
+std::string FormatScoreReport(const RectangleMetricAccumulator& acc) {
+  std::string text;
+  Appendf(&text, "images scored: %d (%d of them without a prediction, counted wrong; %d without ground truth, skipped)\n",
+          acc.images(), acc.unpredicted(), acc.no_ground_truth());
+  Appendf(&text, "%-10s %s\n", "Jaccard >", "top-1 accuracy (|dtheta| < 30 deg)");
+  for (const auto& [j, a] : acc.AccuracyTable()) Appendf(&text, "%-10s %.4f\n", j.c_str(), a);
+  return text;
+}
+
+std::size_t CountGrasps(const std::map<std::string, std::vector<Grasp>>& predictions) {
+  std::size_t n = 0;
+  for (const auto& [name, list] : predictions) n += list.size();
+  return n;
+}
+
 }  // namespace graspkit

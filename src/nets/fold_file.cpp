@@ -18,8 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json ReadJson(const fs::path& file) { return config::ParseJson(ReadFileToString(file), file.string()); }
-
 // A CSV field, quoted when it holds a comma, a quote or a line break.
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
@@ -263,7 +261,7 @@ std::string MissCsv(const std::vector<std::pair<int, std::vector<ScoredImage>>>&
 }
 
 nlohmann::json ReadFoldResult(const fs::path& file) {
-  const nlohmann::json r = ReadJson(file);
+  const nlohmann::json r = config::ReadJsonFile(file);
   CheckFoldResultFields(r, file);
   bool ok = r.is_object() && r.contains("images") && r.at("images").is_number_integer() && r.contains("accuracy") &&
             r.at("accuracy").is_object();
@@ -294,7 +292,7 @@ void WriteFoldResult(const fs::path& file, const nlohmann::json& result) {
 }
 
 std::vector<ScoredImage> ReadFoldScores(const fs::path& file) {
-  const nlohmann::json result = ReadJson(file);
+  const nlohmann::json result = config::ReadJsonFile(file);
   CheckFoldResultFields(result, file);
   if (!result.contains("per_image")) {
     throw DataError(file.string() + " has no per-image scores (written before they were kept): run its graspkit "
@@ -310,7 +308,7 @@ nlohmann::json ReadProtocol(const fs::path& work) {
   if (!fs::is_regular_file(file, ec)) {
     throw DataError(work.string() + " has no protocol.json: not a work folder of graspkit eval --folds");
   }
-  const nlohmann::json protocol = ReadJson(file);
+  const nlohmann::json protocol = config::ReadJsonFile(file);
   GRASPKIT_CHECK_DATA(protocol.is_object() && protocol.contains("folds") && protocol.at("folds").is_number_integer() &&
                           protocol.at("folds").get<int>() > 0,
                       file.string(), ": no \"folds\" count");
@@ -335,7 +333,7 @@ void CheckFoldProtocol(const fs::path& work, const nlohmann::json& protocol) {
     WriteFileAtomic(file, protocol.dump(2) + "\n");
     return;
   }
-  nlohmann::json stored = ReadJson(file);
+  nlohmann::json stored = config::ReadJsonFile(file);
   if (stored.is_object() && stored.contains("model")) EraseAbsentDefaultsOfModel(stored["model"]);
   if (stored.is_object() && stored.contains("train")) EraseAbsentDefaultsOfTrain(stored["train"]);
   if (stored == protocol) return;

@@ -170,4 +170,11 @@ std::string FormatPipelineResult(const PipelineResult& r, int top) {
   return s;
 }
 
+void DrawRankedGrasps(cv::Mat& image, const PipelineResult& result, int top) {
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(std::max(top, 0)), result.ranked.size());
+  DrawStyle thin;
+  thin.thickness_px = 1;
+  DrawGrasps(image, std::vector<Grasp>(result.ranked.rend() - static_cast<std::ptrdiff_t>(n), result.ranked.rend()), thin);
+}
+
 }  // namespace graspkit

@@ -9,15 +9,8 @@
 
 namespace graspkit {
 
-namespace {
-nlohmann::json ReadJson(const std::filesystem::path& path) { return ParseJson(ReadFileToString(path), path.string()); }
-}  // namespace
-
-cv::Mat ReadCameraDepth(const std::filesystem::path& path, const CameraIntrinsics& camera, double scale,
-                        std::vector<std::string>* warnings) {
-  DepthReadOptions read;
-  read.scale = scale;
-  read.scale_name = "--depth-scale";
+cv::Mat ReadCameraDepth(const std::filesystem::path& path, const CameraIntrinsics& camera,
+                        const DepthReadOptions& read, std::vector<std::string>* warnings) {
   cv::Mat depth = ReadDepthImage(path, cv::Size(camera.width, camera.height), read);
   const std::string warning = CheckDepthPlausible(CheckDepthImage(depth), path.string(), read);
   if (!warning.empty() && warnings) warnings->push_back(warning);
@@ -32,10 +25,10 @@ PipelineInput ReadPipelineInput(const PipelineInputFiles& f, std::vector<std::st
   PipelineInput input;
   input.bgr = ReadRgbImage(f.rgb);
   if (depth) {
-    const CameraIntrinsics K = IntrinsicsFromJson(ReadJson(f.camera));
+    const CameraIntrinsics K = IntrinsicsFromJson(ReadJsonFile(f.camera));
     input.camera = K;
-    input.X_BC = HandEyeFromJson(ReadJson(f.hand_eye));
-    input.depth = ReadCameraDepth(f.depth, K, f.depth_scale, warnings);
+    input.X_BC = HandEyeFromJson(ReadJsonFile(f.hand_eye));
+    input.depth = ReadCameraDepth(f.depth, K, {f.depth_scale, f.depth_scale_name}, warnings);
   }
   if (!f.robot.empty()) {
     Eigen::Isometry3d X_FT = Eigen::Isometry3d::Identity();

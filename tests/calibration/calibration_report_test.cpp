@@ -64,6 +64,38 @@ TEST(CalibrationImages, MissingAndCorruptFilesAreRejectedWithTheReason) {
   EXPECT_EQ(RejectedViewsToJson(seen.rejected)[0]["image"], "gone.png");
 }
 
+TEST(CalibrationFolder, TooFewViewsAndNamedFolders) {
+  test::TempDir tmp;
+  ASSERT_TRUE(cv::imwrite((tmp.path() / "plain.png").string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(200))));
+  const ChessboardSpec board{9, 6, 0.025};
+  const std::string e =
+      ErrorOf<DataError>([&] { CalibrateIntrinsicsFromFolder(tmp.path(), "--images", board, IntrinsicsParams{}); });
+  EXPECT_NE(e.find("intrinsics calibration needs at least 3 views"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf<DataError>([&] {
+              CalibrateHandEyeFromFolder(tmp.path() / "none", "views", {}, board, CameraIntrinsics{},
+                                         HandEyeSetup::kEyeToHand, HandEyeMethod::kPark);
+            }),
+            "views: " + (tmp.path() / "none").string() + " does not exist");
+}
+
+TEST(CalibrationReport, DistortionModelNames) {
+  EXPECT_EQ(ParseDistortionModel("0"), DistortionModel::kNone);
+  EXPECT_EQ(ParseDistortionModel("4"), DistortionModel::kFour);
+  EXPECT_EQ(ParseDistortionModel("5"), DistortionModel::kFive);
+  EXPECT_EQ(ParseDistortionModel("8"), DistortionModel::kRational);
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([] { ParseDistortionModel("6"); }),
+            "distortion: expected 0, 4, 5 or 8 coefficients, got \"6\"");
+}
+
+TEST(CalibrationReport, TheOutputFileNamesTheCameraTransform) {
+  BoardViewsHandEye r;
+  r.comparison.chosen.X_camera = Eigen::Isometry3d::Identity();
+  r.comparison.chosen.X_camera.translation() << 0.1, 0.2, 0.3;
+  const nlohmann::json j = HandEyeOutputJson(r, HandEyeSetup::kEyeInHand);
+  ASSERT_TRUE(j.contains("X_FC"));
+  EXPECT_DOUBLE_EQ(j["X_FC"][1][3].get<double>(), 0.2);
+}
+
 TEST(CalibrationReport, NamesAndWarnings) {
   EXPECT_EQ(CameraTransformName(HandEyeSetup::kEyeToHand), "X_BC");
   EXPECT_EQ(BoardTransformName(HandEyeSetup::kEyeToHand), "X_FM");

@@ -1,5 +1,10 @@
 #include "graspkit/config/strict_json.h"
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -44,6 +49,17 @@ TEST(StrictJson, ReadsTypedFields) {
   EXPECT_TRUE(b);
   EXPECT_EQ(s, "x");
   EXPECT_EQ(v, (std::vector<double>{1, 2.5}));
+}
+
+TEST(StrictJson, ReadsAFileNamingItInErrors) {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("graspkit-strict-json-" + std::to_string(::getpid()) + ".json");
+  std::ofstream(file) << "{\"a\": 1}";
+  EXPECT_EQ(ReadJsonFile(file)["a"], 1);
+  std::ofstream(file) << "{\"a\": ";
+  EXPECT_EQ(ErrorOf<DataError>([&] { ReadJsonFile(file); }).rfind(file.string() + ": invalid JSON", 0), 0u);
+  std::filesystem::remove(file);
+  EXPECT_THROW(ReadJsonFile(file), DataError);
 }
 
 TEST(StrictJson, UnknownKeyIsNamed) {

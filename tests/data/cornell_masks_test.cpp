@@ -111,6 +111,11 @@ TEST(CornellMasks, BothComparesTheColourMasksAndReportsBadImages) {
   EXPECT_EQ(j["per_image"][0]["colour_objects"], 1);
   EXPECT_FALSE(j["per_image"][1].contains("colour_iou"));
   EXPECT_EQ(j["failed"][0]["image"], "pcd0003");
+  const std::string text = FormatCornellMasksReport(r, "out");
+  EXPECT_NE(text.find("pcd0001  depth 1 object(s), colour 1, colour IoU "), std::string::npos) << text;
+  EXPECT_NE(text.find("masked 2 of 3 image(s) (1 by depth, 1 by colour; 0 skipped: no depth; 1 failed)"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("to out; colour vs depth mask IoU: mean "), std::string::npos) << text;
 }
 
 TEST(CornellMasks, MethodNames) {

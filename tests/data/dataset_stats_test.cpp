@@ -4,6 +4,8 @@
 
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "test_util.h"
 
 namespace graspkit {
@@ -47,6 +49,24 @@ TEST(CornellStats, NoPositivesGivesEmptySummaries) {
   EXPECT_DOUBLE_EQ(s.positives_per_image.max, 0.0);
   EXPECT_EQ(s.w_px.count, 0);
   EXPECT_EQ(s.theta_deg.count, 0);
+}
+
+TEST(ScoreReport, CountsTheUnpredictedAndTheThresholds) {
+  RectangleMetricAccumulator acc;
+  acc.Add(nullptr, std::vector<Grasp>{});  // no prediction: scored wrong
+  const nlohmann::json j = ScoreReportJson(acc);
+  EXPECT_EQ(j["images"], 1);
+  EXPECT_EQ(j["unpredicted"], 1);
+  EXPECT_EQ(j["skipped_no_ground_truth"], 0);
+  EXPECT_DOUBLE_EQ(j["accuracy"]["0.25"].get<double>(), 0.0);
+  const std::string text = FormatScoreReport(acc);
+  EXPECT_EQ(text.rfind("images scored: 1 (1 of them without a prediction, counted wrong; 0 without", 0), 0u) << text;
+  EXPECT_NE(text.find("0.25       0.0000\n"), std::string::npos) << text;
+}
+
+TEST(ScoreReport, CountsThePredictedGrasps) {
+  std::map<std::string, std::vector<Grasp>> pred{{"a", {Grasp{}, Grasp{}}}, {"b", {}}, {"c", {Grasp{}}}};
+  EXPECT_EQ(CountGrasps(pred), 3u);
 }
 
 TEST(CornellStats, EmptyInputIsAllZero) {

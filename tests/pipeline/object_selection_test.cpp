@@ -605,5 +605,29 @@ TEST_F(Stage2, TheReportCarriesThetaOneThetaTwoAndTheBox) {
   EXPECT_GT(green, 200);
 }
 
+TEST(DrawRankedGrasps, DrawsOnlyTheTopGrasps) {
+  cv::Mat canvas(200, 300, CV_8UC3, cv::Scalar::all(255));
+  PipelineResult r;
+  Grasp a, b;
+  a.x = 60;
+  a.y = 100;
+  b.x = 240;
+  b.y = 100;
+  a.w = b.w = 40;
+  a.h = b.h = 20;
+  r.ranked = {a, b};
+  DrawRankedGrasps(canvas, r, 1);
+  const auto changed = [&](int x0, int x1) {
+    for (int y = 0; y < canvas.rows; ++y)
+      for (int x = x0; x < x1; ++x)
+        if (canvas.at<cv::Vec3b>(y, x) != cv::Vec3b(255, 255, 255)) return true;
+    return false;
+  };
+  EXPECT_TRUE(changed(0, 150));
+  EXPECT_FALSE(changed(150, 300));
+  DrawRankedGrasps(canvas, r, 1000);  // more than there are: all of them
+  EXPECT_TRUE(changed(150, 300));
+}
+
 }  // namespace
 }  // namespace graspkit

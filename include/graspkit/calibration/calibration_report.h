@@ -62,4 +62,31 @@ std::string BoardTransformName(HandEyeSetup setup);
 std::string FormatHandEyeReport(const BoardViewsHandEye& r, size_t total);
 nlohmann::json HandEyeReportToJson(const BoardViewsHandEye& r, size_t total);
 
+/// `--distortion`'s names: "0" (none), "4", "5" or "8" (rational) coefficients.
+/// @throws std::invalid_argument `distortion: expected 0, 4, 5 or 8 coefficients, got "<text>"`.
+DistortionModel ParseDistortionModel(const std::string& coefficients);
+
+/// `calibrate intrinsics` on a folder: the board found in each image of `dir`
+/// (ListCalibrationImages; `what` names the folder's source), then CalibrateIntrinsics on the views
+/// found, with the rejected ones in IntrinsicsCalibration::rejected.
+struct FolderIntrinsics {
+  IntrinsicsCalibration calibration;
+  std::size_t images = 0;  ///< The images of the folder, found or not.
+};
+/// @throws DataError as ListCalibrationImages, RequireViews (fewer than 3 views) and
+///   CalibrateIntrinsics; std::invalid_argument for a board that is not valid.
+FolderIntrinsics CalibrateIntrinsicsFromFolder(const std::filesystem::path& dir, const std::string& what,
+                                               const ChessboardSpec& board, const IntrinsicsParams& params);
+
+/// `calibrate hand-eye` on a folder: the images that `poses` names in `dir` (CheckImageFolder;
+/// `what` names its source) at K's size, then CalibrateHandEyeFromViews.
+/// @throws as CheckImageFolder and CalibrateHandEyeFromViews.
+BoardViewsHandEye CalibrateHandEyeFromFolder(const std::filesystem::path& dir, const std::string& what,
+                                             const std::vector<RobotPoseView>& poses, const ChessboardSpec& board,
+                                             const CameraIntrinsics& K, HandEyeSetup setup, HandEyeMethod method);
+
+/// The file `calibrate hand-eye` writes: {"X_BC" | "X_FC" (CameraTransformName): 4×4} of the chosen
+/// method's transform, as HandEyeFromJson reads it.
+nlohmann::json HandEyeOutputJson(const BoardViewsHandEye& r, HandEyeSetup setup);
+
 }  // namespace graspkit::calibration

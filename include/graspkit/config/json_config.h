@@ -59,5 +59,6 @@ nlohmann::json PredictionsToJson(const Predictions& predictions);
 
 /// ParseJson is the engine's (strict_json.h); named here too for the callers in graspkit.
 using config::ParseJson;
+using config::ReadJsonFile;
 
 }  // namespace graspkit

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,10 @@ inline constexpr int kMaxJsonDepth = 200;
 ///   anything recurses over the value); `<what>: duplicate key "fx"` when an object holds a key
 ///   twice (nlohmann would keep the last).
 nlohmann::json ParseJson(const std::string& text, const std::string& what);
+
+/// ParseJson of a file's text, the path naming it in errors.
+/// @throws DataError when the file cannot be read (ReadFileToString), or as ParseJson.
+nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 
 /// A one-line rendering of `v` for error messages, at most about `max_chars` characters: its
 /// `dump()` when short, else cut with "...". Arrays and objects below depth 3 show as `[...]` /

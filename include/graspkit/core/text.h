@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace graspkit {
 
@@ -30,5 +31,27 @@ std::string FormatClock(double seconds);
 /// '.', an optional exponent. Not hex, inf, nan or trailing text (which strtod would take): the
 /// one rule for numbers in label files and on the command line.
 bool IsPlainDecimal(std::string_view text);
+
+/// What a number written as text must be (a command-line value, say): in [lo, hi], and with
+/// `integer` a decimal integer (no fraction, exponent or hex).
+struct NumberRule {
+  long double lo = 0, hi = 0;
+  bool integer = false;
+  std::string expected;  ///< The rule in words, for the message: "an integer in [1, 256]".
+};
+
+/// Empty when `text` is a plain decimal number (IsPlainDecimal) that keeps `rule`, else why not:
+/// `"abc" is not a number` (also for blank text or leading white space), `must be a non-negative
+/// integer, got -1` (an integer rule from 0), or `must be <expected>, got <text>`. A value that is
+/// not a number is reported as such before any range.
+std::string CheckNumberText(const std::string& text, const NumberRule& rule);
+
+/// Exactly `count` finite plain-decimal numbers separated by white space, as in "x y z r p y".
+/// `what` names the text in the error (an option: "--pose") and `expected` describes the numbers
+/// ("\"x y z roll pitch yaw\"").
+/// @throws std::invalid_argument `<what>: "tok" is not a number (expected <expected>)`, `<what>:
+///   values must be finite, got "<text>"` or `<what> expects N numbers <expected>, got "<text>"`.
+std::vector<double> ParseNumbers(const std::string& text, const std::string& what, int count,
+                                 const std::string& expected);
 
 }  // namespace graspkit

@@ -81,4 +81,8 @@ CornellMasksReport MaskCornellImages(const std::vector<std::filesystem::path>& i
 /// plane_inlier_fraction][, colour_objects, colour_iou]}].
 nlohmann::json CornellMasksReportToJson(const CornellMasksReport& report);
 
+/// The report as `dataset masks` prints it: a line per image with both kinds of masks, then the
+/// totals, ending "to OUT_DIR[; colour vs depth mask IoU: mean M over N image(s)]\n".
+std::string FormatCornellMasksReport(const CornellMasksReport& report, const std::string& out_dir);
+
 }  // namespace graspkit

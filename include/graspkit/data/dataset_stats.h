@@ -54,4 +54,12 @@ std::map<std::string, std::vector<Grasp>> LabelsAsPredictions(const std::vector<
 RectangleMetricAccumulator ScorePredictions(const std::map<std::string, std::vector<Grasp>>& predictions,
                                             const std::vector<CornellSample>& samples, const std::string& what);
 
+/// `graspkit score --json`: {"images", "accuracy" (AccuracyTable), "unpredicted", "skipped_no_ground_truth"}.
+nlohmann::json ScoreReportJson(const RectangleMetricAccumulator& acc);
+/// `graspkit score`'s text: the counts, then a line per Jaccard threshold with its top-1 accuracy.
+std::string FormatScoreReport(const RectangleMetricAccumulator& acc);
+
+/// The number of grasps over every image of `predictions` (`dataset to-pred`'s count).
+std::size_t CountGrasps(const std::map<std::string, std::vector<Grasp>>& predictions);
+
 }  // namespace graspkit

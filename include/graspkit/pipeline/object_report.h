@@ -61,4 +61,8 @@ struct ResultDrawStyle {
 ///   of another size, or the style is out of range.
 void DrawPipelineResult(cv::Mat& image, const PipelineResult& result, const ResultDrawStyle& style = {});
 
+/// Draws the first `top` ranked grasps of `result` thin (1 px), the best last so that it lies on
+/// top, as `detect --top N -o` does under DrawPipelineResult. @throws as DrawGrasps.
+void DrawRankedGrasps(cv::Mat& image, const PipelineResult& result, int top);
+
 }  // namespace graspkit

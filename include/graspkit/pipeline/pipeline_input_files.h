@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/data/cornell.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 
 namespace graspkit {
@@ -21,6 +22,8 @@ struct PipelineInputFiles {
   /// Needs `camera` and `hand_eye`.
   std::filesystem::path depth;
   double depth_scale = 0.0;        ///< Metres per stored depth unit (0: not given; float TIFF is metres).
+  /// How messages name the scale (DepthReadOptions::scale_name): a command line passes its flag.
+  std::string depth_scale_name = DepthReadOptions{}.scale_name;
   std::filesystem::path camera;    ///< Intrinsics JSON (config/json_config.h IntrinsicsFromJson).
   std::filesystem::path hand_eye;  ///< Hand-eye JSON: X_BC, the camera in the robot base.
   std::string robot;               ///< "ur5" or "ur5e"; empty: no joints are planned. Needs `depth`.
@@ -38,10 +41,10 @@ struct PipelineInputFiles {
 PipelineInput ReadPipelineInput(const PipelineInputFiles& files, std::vector<std::string>* warnings = nullptr);
 
 /// A depth image at the camera's size, read as ReadPipelineInput reads it: float32 TIFF in metres,
-/// or 16-bit PNG times `scale` (0 = not given; errors name `--depth-scale`), its depths checked.
-/// A depth image that is mostly without readings adds a line to `warnings` (when not null).
+/// or 16-bit PNG times `read.scale` (0 = not given; errors name `read.scale_name`), its depths
+/// checked. A depth image that is mostly without readings adds a line to `warnings` (when not null).
 /// @throws graspkit::DataError for a missing, corrupt, wrongly sized or implausible image.
-cv::Mat ReadCameraDepth(const std::filesystem::path& path, const CameraIntrinsics& camera, double scale,
-                        std::vector<std::string>* warnings = nullptr);
+cv::Mat ReadCameraDepth(const std::filesystem::path& path, const CameraIntrinsics& camera,
+                        const DepthReadOptions& read, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace graspkit
