@@ -262,6 +262,7 @@ if(GRASPKIT_HAS_NETS)
       nets/shipped_model_test.cpp
       nets/test_time_augmentation_test.cpp
       nets/torchvision_weights_test.cpp
+      nets/train_run_test.cpp
       nets/train_test.cpp
       nets/zoom_test.cpp
     LIBS graspkit::nets graspkit::data torch
@@ -281,6 +282,7 @@ if(GRASPKIT_HAS_NETS)
   # The pipeline with a detector of the test's own: no model file, no training.
   graspkit_test_binary(pipeline_tests SOURCES
       pipeline/grasp_pipeline_test.cpp
+      pipeline/image_demo_test.cpp
       pipeline/object_selection_test.cpp
       pipeline/pipeline_input_files_test.cpp
     LIBS graspkit::pipeline graspkit::vision opencv_imgproc)
