@@ -1,4 +1,4 @@
-// The model and training configurations from JSON (graspkit/nets/model_config.h) after ParseJson:
+// The model and training configurations from JSON (graspkit/nets/model_config.h, train_config.h) after ParseJson:
 // `train --model-config` and `train --print-config` output ({"model": ..., "train": ...}). Each
 // reader validates, so an accepted configuration must also pass Validate().
 #include <nlohmann/json.hpp>
@@ -6,6 +6,7 @@
 #include "fuzz_util.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 
 namespace nets = graspkit::nets;
 

@@ -139,6 +139,7 @@ if(GRASPKIT_HAS_NETS)
     nets/torch_state_dict.cpp
     nets/torchvision_resnet.cpp
     nets/train.cpp
+    nets/train_config.cpp
     nets/train_log.cpp
     nets/train_run.cpp
     nets/zoom.cpp

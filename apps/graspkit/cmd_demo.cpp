@@ -9,9 +9,6 @@
 #include <vector>
 
 #include "commands.h"
-#include "graspkit/config/json_config.h"
-#include "graspkit/core/kinematics/robot_model.h"
-#include "graspkit/data/cornell.h"
 #include "graspkit/pipeline/pipeline_input_files.h"
 #ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/model_lookup.h"

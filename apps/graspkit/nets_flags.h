@@ -12,6 +12,7 @@
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 #include "graspkit/nets/train.h"
 #include "graspkit/nets/train_run.h"
 #include "graspkit/nets/zoom.h"

@@ -13,7 +13,7 @@
 
 #include "graspkit/nets/grasp_detector.h"
 #include "nets/grasp_rcnn.h"
-#include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 #include "graspkit/nets/train.h"
 
 namespace graspkit::nets {

@@ -11,6 +11,7 @@
 #include "graspkit/core/file_io.h"
 #include "graspkit/core/rectangle_metric.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 
 namespace graspkit::nets {
 

@@ -10,11 +10,16 @@
 #include "graspkit/config/strict_json.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
+#include "nets/config_fields.h"
 
 namespace graspkit::nets {
 namespace {
 
 constexpr int kMaxInputSide = 4096;  // px: 4× the paper's 640×480 frames, and more
+
+}  // namespace
+
+namespace config_fields {
 
 // Every struct lists its fields once, in VisitFields; JSON reading, writing and comparing are
 // written once over that list.
@@ -51,16 +56,6 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
 }
-template <typename V>
-void VisitOptionalFields(TrainConfig& c, V&& v) {
-  v("segmentation_weight", c.segmentation_weight, 1.0);
-  v("center_weight", c.center_weight, 1.0);
-  v("init_weights", c.init_weights, std::string());
-  v("backbone_weights", c.backbone_weights, std::string());
-  v("accumulate_steps", c.accumulate_steps, 1);
-}
-template <typename V>
-void VisitOptionalFields(AugmentConfig&, V&&) {}
 
 template <typename V>
 void VisitFields(ModelConfig& c, V&& v) {
@@ -90,89 +85,6 @@ void VisitFields(ModelConfig& c, V&& v) {
   v("detections_per_image", c.detections_per_image);
 }
 
-template <typename V>
-void VisitFields(AugmentConfig& c, V&& v) {
-  v("enabled", c.enabled);
-  v("rotation_deg", c.rotation_deg);
-  v("scale_min", c.scale_min);
-  v("scale_max", c.scale_max);
-  v("translation", c.translation);
-  v("flip_probability", c.flip_probability);
-  v("brightness", c.brightness);
-  v("contrast", c.contrast);
-  v("colour", c.colour);
-}
-
-template <typename V>
-void VisitFields(TrainConfig& c, V&& v) {
-  v("epochs", c.epochs);
-  v("batch_size", c.batch_size);
-  v("lr", c.lr);
-  v("momentum", c.momentum);
-  v("weight_decay", c.weight_decay);
-  v("warmup_iters", c.warmup_iters);
-  v("warmup_factor", c.warmup_factor);
-  v("schedule", c.schedule);
-  v("lr_steps", c.lr_steps);
-  v("lr_gamma", c.lr_gamma);
-  v("clip_grad_norm", c.clip_grad_norm);
-  v("seed", c.seed);
-  v("threads", c.threads);
-  v("device", c.device);
-  v("checkpoint_every_iters", c.checkpoint_every_iters);
-  v("monitor_every_epochs", c.monitor_every_epochs);
-  v("max_minutes", c.max_minutes);
-  v("augment", c.augment);
-}
-
-// --- values <-> JSON ---
-nlohmann::json ValueToJson(int v) { return v; }
-nlohmann::json ValueToJson(std::uint64_t v) { return v; }
-nlohmann::json ValueToJson(double v) { return v; }
-nlohmann::json ValueToJson(bool v) { return v; }
-nlohmann::json ValueToJson(const std::string& v) { return v; }
-nlohmann::json ValueToJson(const std::vector<double>& v) { return v; }
-nlohmann::json ValueToJson(PyramidKind v) { return ToString(v); }
-nlohmann::json ValueToJson(LrSchedule v) { return ToString(v); }
-nlohmann::json ValueToJson(const AugmentConfig& v) { return ToJson(v); }
-
-// Reads one field through the strict-JSON engine; an absent key leaves the default for
-// Finish() to report.
-template <typename T>
-void ReadField(config::ObjectReader& r, const char* key, T& v) {
-  r.Read(key, v);
-}
-void ReadField(config::ObjectReader& r, const char* key, PyramidKind& v) {
-  if (const nlohmann::json* j = r.Find(key)) v = config::AsEnum(*j, r.Where(key), ParsePyramidKind);
-}
-void ReadField(config::ObjectReader& r, const char* key, LrSchedule& v) {
-  if (const nlohmann::json* j = r.Find(key)) v = config::AsEnum(*j, r.Where(key), ParseLrSchedule);
-}
-void ReadField(config::ObjectReader& r, const char* key, AugmentConfig& v) {
-  if (const nlohmann::json* j = r.Find(key)) v = AugmentConfigFromJson(*j, r.Where(key));
-}
-
-template <typename T>
-nlohmann::json StructToJson(const T& c) {
-  nlohmann::json j = nlohmann::json::object();
-  T copy = c;
-  VisitFields(copy, [&](const char* key, auto& value) { j[key] = ValueToJson(value); });
-  VisitOptionalFields(copy, [&](const char* key, auto& value, auto) { j[key] = ValueToJson(value); });
-  return j;
-}
-
-// Keys of levers removed after measurement (docs/experiments/not-kept.md). A file written before
-// keeps loading while such a key holds the value that meant "off"; any other value is refused,
-// naming the key, since the model would no longer run as it was measured.
-struct RetiredKey {
-  const char* key;
-  const char* lever;
-  nlohmann::json off;
-};
-template <typename T>
-std::vector<RetiredKey> RetiredKeys() {
-  return {};
-}
 template <>
 std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
   return {
@@ -182,57 +94,15 @@ std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
   };
 }
 
-template <typename T>
-void ReadRetiredKeys(config::ObjectReader& r) {
-  for (const RetiredKey& k : RetiredKeys<T>()) {
-    const nlohmann::json* j = r.Find(k.key, config::ObjectReader::kOptional);
-    if (j != nullptr && *j != k.off) {
-      throw DataError(r.Where(k.key) + " is " + config::Summarize(*j) + ", but " + k.lever +
-                      " was removed (docs/experiments/not-kept.md); only " + k.off.dump() + " (off) still loads");
-    }
-  }
-}
+}  // namespace config_fields
 
-template <typename T>
-T StructFromJson(const nlohmann::json& j, const std::string& what) {
-  config::ObjectReader r(j, what);
-  T c;
-  ReadRetiredKeys<T>(r);
-  VisitFields(c, [&](const char* key, auto& value) { ReadField(r, key, value); });
-  VisitOptionalFields(c, [&](const char* key, auto& value, auto absent) {
-    value = absent;
-    r.Read(key, value, config::ObjectReader::kOptional);
-  });
-  r.Finish();
-  try {
-    c.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw DataError(what + ": " + e.what());
-  }
-  return c;
-}
-
-std::string Join(const std::vector<double>& v) {
-  std::ostringstream os;
-  os << "[";
-  for (size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
-  os << "]";
-  return os.str();
-}
-
-void CheckPositiveList(const std::vector<double>& v, size_t size, const char* name) {
-  if (size > 0) {
-    GRASPKIT_CHECK_ARG(v.size() == size, name, ": expected ", size, " values, got ", v.size(), " (", Join(v), ")");
-  }
-  GRASPKIT_CHECK_ARG(!v.empty(), name, ": expected at least one value");
-  for (double x : v) GRASPKIT_CHECK_ARG(std::isfinite(x) && x > 0, name, ": expected values > 0, got ", Join(v));
-}
-
-void CheckFraction(double v, const char* name) {
-  GRASPKIT_CHECK_ARG(v >= 0 && v <= 1, name, ": expected a value in [0, 1], got ", v);
-}
-
-}  // namespace
+using config_fields::CheckFraction;
+using config_fields::CheckPositiveList;
+using config_fields::StructFromJson;
+using config_fields::StructToJson;
+using config_fields::ValueToJson;
+using config_fields::VisitArchitecture;
+using config_fields::VisitStage2Architecture;
 
 PyramidKind ParsePyramidKind(const std::string& name) {
   if (name == "fpn") return PyramidKind::kFpn;
@@ -241,25 +111,6 @@ PyramidKind ParsePyramidKind(const std::string& name) {
 }
 
 std::string ToString(PyramidKind kind) { return kind == PyramidKind::kFpn ? "fpn" : "afpn"; }
-
-LrSchedule ParseLrSchedule(const std::string& name) {
-  if (name == "cosine") return LrSchedule::kCosine;
-  if (name == "step") return LrSchedule::kStep;
-  if (name == "constant") return LrSchedule::kConstant;
-  throw std::invalid_argument("schedule: expected \"cosine\", \"step\" or \"constant\", got \"" + name + "\"");
-}
-
-std::string ToString(LrSchedule s) {
-  switch (s) {
-    case LrSchedule::kCosine:
-      return "cosine";
-    case LrSchedule::kStep:
-      return "step";
-    case LrSchedule::kConstant:
-      break;
-  }
-  return "constant";
-}
 
 void ModelConfig::Validate() const {
   GRASPKIT_CHECK_ARG(backbone_depth == 18 || backbone_depth == 34 || backbone_depth == 50 || backbone_depth == 101,
@@ -353,111 +204,14 @@ ModelConfig ModelPreset(const std::string& name) {
   throw std::invalid_argument("preset: expected \"cpu\" or \"paper\", got \"" + name + "\"");
 }
 
-void AugmentConfig::Validate() const {
-  GRASPKIT_CHECK_ARG(rotation_deg >= 0 && rotation_deg <= 180, "augment.rotation_deg: expected 0..180, got ",
-                     rotation_deg);
-  GRASPKIT_CHECK_ARG(scale_min > 0 && scale_max >= scale_min && std::isfinite(scale_max),
-                     "augment.scale_min/scale_max: expected 0 < min ≤ max, got ", scale_min, "/", scale_max);
-  GRASPKIT_CHECK_ARG(translation >= 0 && translation <= 0.5, "augment.translation: expected 0..0.5, got ",
-                     translation);
-  CheckFraction(flip_probability, "augment.flip_probability");
-  GRASPKIT_CHECK_ARG(brightness >= 0 && brightness <= 1, "augment.brightness: expected 0..1, got ", brightness);
-  GRASPKIT_CHECK_ARG(contrast >= 0 && contrast < 1, "augment.contrast: expected [0, 1), got ", contrast);
-  GRASPKIT_CHECK_ARG(colour >= 0 && colour < 1, "augment.colour: expected [0, 1), got ", colour);
-}
-
-void TrainConfig::Validate() const {
-  GRASPKIT_CHECK_ARG(epochs >= 1, "epochs: expected ≥ 1, got ", epochs);
-  GRASPKIT_CHECK_ARG(batch_size >= 1, "batch_size: expected ≥ 1, got ", batch_size);
-  GRASPKIT_CHECK_ARG(accumulate_steps >= 1 && batch_size % accumulate_steps == 0,
-                     "accumulate_steps: expected a divisor of batch_size ", batch_size, ", got ", accumulate_steps);
-  GRASPKIT_CHECK_ARG(std::isfinite(lr) && lr > 0, "lr: expected > 0, got ", lr);
-  GRASPKIT_CHECK_ARG(momentum >= 0 && momentum < 1, "momentum: expected [0, 1), got ", momentum);
-  GRASPKIT_CHECK_ARG(weight_decay >= 0, "weight_decay: expected ≥ 0, got ", weight_decay);
-  GRASPKIT_CHECK_ARG(warmup_iters >= 0, "warmup_iters: expected ≥ 0, got ", warmup_iters);
-  GRASPKIT_CHECK_ARG(warmup_factor > 0 && warmup_factor <= 1, "warmup_factor: expected (0, 1], got ", warmup_factor);
-  for (double s : lr_steps) {
-    GRASPKIT_CHECK_ARG(s > 0 && s < 1, "lr_steps: expected fractions in (0, 1), got ", Join(lr_steps));
-  }
-  GRASPKIT_CHECK_ARG(lr_gamma > 0 && lr_gamma <= 1, "lr_gamma: expected (0, 1], got ", lr_gamma);
-  GRASPKIT_CHECK_ARG(clip_grad_norm >= 0, "clip_grad_norm: expected ≥ 0, got ", clip_grad_norm);
-  GRASPKIT_CHECK_ARG(threads >= 1 && threads <= 256, "threads: expected 1..256, got ", threads);
-  GRASPKIT_CHECK_ARG(device == "cpu" || device.rfind("cuda", 0) == 0,
-                     "device: expected \"cpu\", \"cuda\" or \"cuda:N\", got \"", device, "\"");
-  GRASPKIT_CHECK_ARG(checkpoint_every_iters >= 0, "checkpoint_every_iters: expected ≥ 0, got ",
-                     checkpoint_every_iters);
-  GRASPKIT_CHECK_ARG(monitor_every_epochs >= 1, "monitor_every_epochs: expected ≥ 1, got ", monitor_every_epochs);
-  GRASPKIT_CHECK_ARG(max_minutes >= 0, "max_minutes: expected ≥ 0, got ", max_minutes);
-  GRASPKIT_CHECK_ARG(std::isfinite(segmentation_weight) && segmentation_weight >= 0,
-                     "segmentation_weight: expected ≥ 0, got ", segmentation_weight);
-  GRASPKIT_CHECK_ARG(std::isfinite(center_weight) && center_weight >= 0, "center_weight: expected ≥ 0, got ",
-                     center_weight);
-  GRASPKIT_CHECK_ARG(init_weights.empty() || backbone_weights.empty(),
-                     "init_weights and backbone_weights: give one (an init checkpoint already holds the backbone), "
-                     "got \"", init_weights, "\" and \"", backbone_weights, "\"");
-  augment.Validate();
-}
-
 nlohmann::json ToJson(const ModelConfig& c) { return StructToJson(c); }
 ModelConfig ModelConfigFromJson(const nlohmann::json& j, const std::string& what) {
   return StructFromJson<ModelConfig>(j, what);
 }
-nlohmann::json ToJson(const AugmentConfig& c) { return StructToJson(c); }
-AugmentConfig AugmentConfigFromJson(const nlohmann::json& j, const std::string& what) {
-  return StructFromJson<AugmentConfig>(j, what);
-}
-nlohmann::json ToJson(const TrainConfig& c) { return StructToJson(c); }
-TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& what) {
-  return StructFromJson<TrainConfig>(j, what);
-}
 
-nlohmann::json ToJson(const TrainRecipe& r) { return {{"model", ToJson(r.model)}, {"train", ToJson(r.train)}}; }
-
-namespace {
-// `over`'s keys written onto `base` (objects one level down merged the same way), for the strict
-// reader to check: an unknown key stays unknown.
-nlohmann::json Overlay(nlohmann::json base, const nlohmann::json& over, const std::string& where) {
-  if (!over.is_object()) throw DataError(where + " must be a JSON object, got " + config::Summarize(over));
-  for (const auto& [key, value] : over.items()) {
-    if (base.contains(key) && base[key].is_object() && value.is_object()) {
-      base[key] = Overlay(base[key], value, where + "." + key);
-    } else {
-      base[key] = value;
-    }
-  }
-  return base;
+void EraseAbsentDefaultsOfModel(nlohmann::json& model_json) {
+  config_fields::EraseAbsentDefaults<ModelConfig>(model_json);
 }
-}  // namespace
-
-TrainRecipe TrainRecipeFromJson(const nlohmann::json& j, const std::string& what, const TrainRecipe& base) {
-  config::ObjectReader r(j, what);
-  TrainRecipe out = base;
-  if (const nlohmann::json* m = r.Find("model", config::ObjectReader::kOptional)) {
-    out.model = ModelConfigFromJson(Overlay(ToJson(base.model), *m, r.Where("model")), what + ": model");
-  }
-  if (const nlohmann::json* t = r.Find("train", config::ObjectReader::kOptional)) {
-    out.train = TrainConfigFromJson(Overlay(ToJson(base.train), *t, r.Where("train")), what + ": train");
-  }
-  r.Finish();
-  return out;
-}
-
-namespace {
-template <typename T>
-void EraseAbsentDefaults(nlohmann::json& j) {
-  if (!j.is_object()) return;
-  T c;
-  VisitOptionalFields(c, [&](const char* key, auto&, auto absent) {
-    if (j.contains(key) && j.at(key) == ValueToJson(absent)) j.erase(key);
-  });
-  for (const RetiredKey& k : RetiredKeys<T>()) {
-    if (j.contains(k.key) && j.at(k.key) == k.off) j.erase(k.key);
-  }
-}
-}  // namespace
-
-void EraseAbsentDefaultsOfModel(nlohmann::json& model_json) { EraseAbsentDefaults<ModelConfig>(model_json); }
-void EraseAbsentDefaultsOfTrain(nlohmann::json& train_json) { EraseAbsentDefaults<TrainConfig>(train_json); }
 
 std::vector<std::string> ArchitectureDifferences(const ModelConfig& a, const ModelConfig& b) {
   nlohmann::json ja = nlohmann::json::object(), jb = nlohmann::json::object();

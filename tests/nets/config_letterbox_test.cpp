@@ -10,6 +10,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/nets/letterbox.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 #include "error_of.h"
 
 namespace graspkit::nets {

@@ -16,6 +16,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/grasp.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 #include "graspkit/nets/train.h"
 #include "nets/checkpoint.h"
 #include "nets/grasp_rcnn.h"

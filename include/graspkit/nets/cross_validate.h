@@ -21,6 +21,7 @@
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/labeled_image.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 #include "graspkit/nets/test_time_augmentation.h"
 #include "graspkit/nets/distributed.h"
 #include "graspkit/nets/train.h"

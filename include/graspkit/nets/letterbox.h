@@ -16,6 +16,7 @@
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/rotated_box.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 
 namespace graspkit::nets {
 

@@ -14,6 +14,7 @@
 #include "graspkit/nets/distributed.h"
 #include "graspkit/nets/labeled_image.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 
 namespace graspkit::nets {
 

@@ -14,6 +14,7 @@
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/distributed.h"
 #include "graspkit/nets/model_config.h"
+#include "graspkit/nets/train_config.h"
 #include "graspkit/nets/train.h"
 
 namespace graspkit::nets {
