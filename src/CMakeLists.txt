@@ -112,7 +112,7 @@ if(GRASPKIT_HAS_SIM)
 endif()
 
 # nets: the LibTorch grasp detector (Faster R-CNN + FPN/AFPN), its training and evaluation.
-# Only ops, layers, grasp_rcnn, detector, train and bench_train include LibTorch (slow to compile). The
+# Only ops, layers, grasp_rcnn, stage2_heads, detector, train and bench_train include LibTorch (slow to compile). The
 # public headers (include/graspkit/nets) include none; the LibTorch layer's headers are private
 # (src/nets/*.h), and so is LibTorch itself: consumers link it only at link time.
 if(GRASPKIT_HAS_NETS)
@@ -134,12 +134,15 @@ if(GRASPKIT_HAS_NETS)
     nets/model_config.cpp
     nets/model_lookup.cpp
     nets/ops.cpp
+    nets/stage2_heads.cpp
     nets/test_time_augmentation.cpp
     nets/torch_state_dict.cpp
     nets/torchvision_resnet.cpp
     nets/angle_targets.cpp
     nets/train.cpp
+    nets/train_config.cpp
     nets/train_log.cpp
+    nets/train_run.cpp
     nets/zoom.cpp
     nets/inference_detector.cpp)
   target_include_directories(graspkit_nets PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -175,7 +178,7 @@ if(GRASPKIT_WITH_VISION)
   set(_pipeline_sources pipeline/box_demo.cpp pipeline/object_report.cpp pipeline/object_selection.cpp
                         pipeline/pipeline_input_files.cpp pipeline/plan_image_grasp.cpp)
   if(GRASPKIT_HAS_NETS)
-    list(APPEND _pipeline_sources pipeline/grasp_pipeline.cpp)
+    list(APPEND _pipeline_sources pipeline/evaluation_run.cpp pipeline/grasp_pipeline.cpp pipeline/image_demo.cpp)
   endif()
   graspkit_library(pipeline ${_pipeline_sources})
   target_include_directories(graspkit_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)
