@@ -105,6 +105,7 @@ if(GRASPKIT_HAS_SIM)
     sim/renderer.cpp
     sim/scene.cpp
     sim/scene_hifi.cpp
+    sim/scene_xml.cpp
     sim/torque_experiment.cpp
     sim/trials.cpp
     sim/xml_lite.cpp)
@@ -183,7 +184,7 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   endif()
 
   # synth: synthetic Cornell-layout sets with simulation-verified labels (graspkit synth).
-  graspkit_library(synth synth/synth.cpp synth/synth_report.cpp)
+  graspkit_library(synth synth/synth.cpp synth/synth_labels.cpp synth/synth_report.cpp)
   target_link_libraries(graspkit_synth PUBLIC graspkit::sim graspkit::sim_bridge nlohmann_json::nlohmann_json
                         PRIVATE graspkit::config graspkit::vision opencv_imgproc)
 

@@ -13,6 +13,10 @@ struct mjModel_;
 
 namespace graspkit::sim::internal {
 
+// How far past "closed" the finger servo's closing target lies, metres, so that the force limit
+// (not the stiffness) sets the grip force (written into the MJCF, used by Scene::CloseGripper).
+inline constexpr double kFingerOvershoot = 0.03;
+
 // Flange → TCP distance of the built-in gripper (middle of the pads), metres.
 double TcpOffset(const GripperParams& g);
 
