@@ -98,9 +98,11 @@ if(GRASPKIT_HAS_SIM)
   graspkit_library(sim
     sim/calibration_board.cpp
     sim/calibration_views.cpp
+    sim/depth_noise.cpp
     sim/grasp_source.cpp
     sim/grasp_trial.cpp
     sim/layout.cpp
+    sim/object_set.cpp
     sim/objects.cpp
     sim/renderer.cpp
     sim/scene.cpp
@@ -197,7 +199,7 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
 
   # benchmarks: clutter removal (RunClutter, ClutterStep), trial and torque results as JSON and,
   # with the nets layer, the pipeline as a clutter planner and the simulated demo (RunSimulatedDemo).
-  set(_benchmarks_sources benchmarks/clutter.cpp benchmarks/results_json.cpp)
+  set(_benchmarks_sources benchmarks/clutter.cpp benchmarks/clutter_report.cpp benchmarks/results_json.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _benchmarks_sources benchmarks/clutter_pipeline.cpp benchmarks/simulated_demo.cpp)
   endif()

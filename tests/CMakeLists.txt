@@ -290,6 +290,7 @@ if(TARGET graspkit::sim)
       sim/experiments_test.cpp
       sim/grasp_trial_test.cpp
       sim/layout_test.cpp
+      sim/object_set_test.cpp
       sim/trials_result_test.cpp
       sim/renderer_test.cpp
       sim/scene_test.cpp

@@ -53,6 +53,15 @@ void CheckGrid(const GridParams& p) {
 }  // namespace
 
 Footprint FootprintOf(const ObjectModel& m) {
+  if (!m.mjcf.empty() && m.geoms.size() == 1) {
+    // A model file's stand-in box is its meshes' least rectangle, at its angle (object_set.h).
+    const PrimitiveGeom& g = m.geoms[0];
+    Footprint f;
+    f.centre_O = g.p_O.head<2>();
+    f.half_m = g.size.head<2>();
+    f.yaw_O = g.yaw;
+    return f;
+  }
   Vector2d lo = Vector2d::Constant(1e9), hi = Vector2d::Constant(-1e9);
   auto add = [&](const Vector2d& p, const Vector2d& r) {
     lo = lo.cwiseMin(p - r);

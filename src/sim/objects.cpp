@@ -142,6 +142,8 @@ bool ValidName(const std::string& s) {
 void ObjectModel::Validate() const {
   GRASPKIT_CHECK_ARG(ValidName(name), "object name must be [a-z0-9_]+, got '", name, "'");
   GRASPKIT_CHECK_ARG(!geoms.empty(), "object '", name, "' has no geoms");
+  GRASPKIT_CHECK_ARG(std::isfinite(density_kg_m3) && density_kg_m3 >= 0, "object '", name,
+                     "' density must be >= 0 kg/m3, got ", density_kg_m3);
   GRASPKIT_CHECK_ARG(std::isfinite(friction) && friction > 0, "object '", name,
                      "' friction must be > 0, got ", friction);
   for (size_t i = 0; i < geoms.size(); ++i) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <set>
@@ -118,7 +119,7 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
     std::map<std::string, double> offsets;
     const mjModel* m = model_.get();
     for (const ObjectPlacement& o : params_.objects) {
-      if (!internal::HasHighFidelityModel(o.model.name)) continue;
+      if (!internal::HasModelFile(o.model)) continue;
       const int b = mj_name2id(m, mjOBJ_BODY, o.model.name.c_str());
       double z_min = 1e9;
       for (int g = 0; g < m->ngeom; ++g) {
@@ -170,6 +171,38 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
   }
   ResetArm(q_start_);
 }
+
+Scene::Scene(const Scene& o, CloneTag)
+    : params_(o.params_),
+      xml_(o.xml_),
+      robot_(o.robot_),
+      X_BC_(o.X_BC_),
+      q_start_(o.q_start_),
+      objects_(o.objects_),
+      object_of_body_(o.object_of_body_),
+      arm_damping_(o.arm_damping_),
+      gripper_act_(o.gripper_act_),
+      finger_target_(o.finger_target_),
+      finger_goal_(o.finger_goal_),
+      q_hold_(o.q_hold_),
+      tcp_site_(o.tcp_site_),
+      flange_site_(o.flange_site_),
+      force_adr_(o.force_adr_),
+      torque_adr_(o.torque_adr_),
+      max_opening_m_(o.max_opening_m_),
+      tcp_to_fingertip_m_(o.tcp_to_fingertip_m_) {
+  std::copy(std::begin(o.arm_qpos_), std::end(o.arm_qpos_), arm_qpos_);
+  std::copy(std::begin(o.arm_dof_), std::end(o.arm_dof_), arm_dof_);
+  std::copy(std::begin(o.arm_act_), std::end(o.arm_act_), arm_act_);
+  std::copy(std::begin(o.finger_act_), std::end(o.finger_act_), finger_act_);
+  std::copy(std::begin(o.finger_qpos_), std::end(o.finger_qpos_), finger_qpos_);
+  model_.reset(mj_copyModel(nullptr, o.model_.get()));
+  GRASPKIT_CHECK_DATA(model_ != nullptr, "MuJoCo could not copy the model");
+  data_.reset(mj_copyData(nullptr, model_.get(), o.data_.get()));
+  GRASPKIT_CHECK_DATA(data_ != nullptr, "MuJoCo could not copy the simulation data");
+}
+
+std::unique_ptr<Scene> Scene::Clone() const { return std::unique_ptr<Scene>(new Scene(*this, CloneTag{})); }
 
 Scene::~Scene() = default;
 Scene::Scene(Scene&&) noexcept = default;

@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "graspkit/core/error.h"
@@ -38,8 +39,7 @@ struct Mjcf {
   fs::path dir;
 };
 
-Mjcf Load(const fs::path& asset_dir, const std::string& relative) {
-  const fs::path path = asset_dir / relative;
+Mjcf Load(const fs::path& path) {
   std::error_code ec;
   GRASPKIT_CHECK_DATA(fs::is_regular_file(path, ec), "high-fidelity asset not found: ", path.string(),
                       " (the asset folder should be shared/assets/mujoco)");
@@ -51,6 +51,8 @@ Mjcf Load(const fs::path& asset_dir, const std::string& relative) {
   GRASPKIT_CHECK_DATA(m.root.tag == "mujoco", path.string(), ": expected <mujoco>, got <", m.root.tag, ">");
   return m;
 }
+
+Mjcf Load(const fs::path& asset_dir, const std::string& relative) { return Load(asset_dir / relative); }
 
 // Makes mesh and texture files absolute (meshdir / texturedir of the file's <compiler>), and
 // checks that they exist.
@@ -101,7 +103,55 @@ std::string Children(const XmlNode* n, int indent) {
   return s;
 }
 
+// What goes into the object's body: the geoms of the file's one body (the GSO layout), or the
+// worldbody's own (the YCB layout).
+const XmlNode* ObjectContent(const Mjcf& m, const fs::path& file) {
+  const XmlNode* world = m.root.Child("worldbody");
+  GRASPKIT_CHECK_DATA(world != nullptr && !world->children.empty(), file.string(), " has no <worldbody> content");
+  if (world->children.size() == 1 && world->children[0].tag == "body") return &world->children[0];
+  return world;
+}
+
+// Collision geoms that give no mass (nor a class that might) weigh `density`.
+void SetDensity(XmlNode& n, double density) {
+  if (n.tag == "geom" && !n.Attr("mass") && !n.Attr("class") && !(n.Attr("contype") && *n.Attr("contype") == "0")) {
+    n.SetAttr("density", Num(density));
+  }
+  for (XmlNode& c : n.children) SetDensity(c, density);
+}
+
+// The model file of a placed object: its own (ObjectModel::mjcf), or the YCB twin of a built-in.
+std::optional<Mjcf> ObjectFile(const SceneParams& p, const ObjectModel& model) {
+  fs::path file;
+  if (!model.mjcf.empty()) {
+    file = model.mjcf;
+  } else if (const auto it = YcbFiles().find(model.name); it != YcbFiles().end()) {
+    file = p.asset_dir / it->second;
+  } else {
+    return std::nullopt;
+  }
+  Mjcf m = Load(file);
+  AbsolutePaths(m);
+  if (XmlNode* world = m.root.Child("worldbody"); world && model.density_kg_m3 > 0) SetDensity(*world, model.density_kg_m3);
+  Prefix(m.root, model.name + "_");
+  ObjectContent(m, file);  // checks there is one
+  return m;
+}
+
 }  // namespace
+
+std::string BuildObjectOnlyXml(const ObjectModel& model) {
+  SceneParams p;
+  const std::optional<Mjcf> m = ObjectFile(p, model);
+  GRASPKIT_CHECK_ARG(m.has_value(), "object '", model.name, "' has no model file");
+  std::ostringstream os;
+  os << "<mujoco model=\"" << model.name << "\">\n  <compiler angle=\"radian\"/>\n  <default>\n"
+     << Children(m->root.Child("default"), 4) << "  </default>\n  <asset>\n"
+     << Children(m->root.Child("asset"), 4) << "  </asset>\n  <worldbody>\n    <body name=\"" << model.name
+     << "\">\n      <freejoint/>\n"
+     << Children(ObjectContent(*m, model.mjcf), 6) << "    </body>\n  </worldbody>\n</mujoco>\n";
+  return os.str();
+}
 
 std::string BuildHighFidelityXml(const SceneParams& p, const std::map<std::string, double>& z_offsets) {
   Mjcf arm = Load(p.asset_dir, kUr5eFile);
@@ -109,14 +159,9 @@ std::string BuildHighFidelityXml(const SceneParams& p, const std::map<std::strin
   AbsolutePaths(arm);
   AbsolutePaths(hand);
   Prefix(hand.root, "rq_");
-  std::map<std::string, Mjcf> ycb;
+  std::map<std::string, Mjcf> ycb;  // the objects with a model file, by name
   for (const ObjectPlacement& o : p.objects) {
-    const auto it = YcbFiles().find(o.model.name);
-    if (it == YcbFiles().end()) continue;
-    Mjcf m = Load(p.asset_dir, it->second);
-    AbsolutePaths(m);
-    Prefix(m.root, o.model.name + "_");
-    ycb.emplace(o.model.name, std::move(m));
+    if (std::optional<Mjcf> m = ObjectFile(p, o.model)) ycb.emplace(o.model.name, std::move(*m));
   }
 
   // The arm: its base frame is the DH base frame B = world (Menagerie's base body is turned by
@@ -164,7 +209,7 @@ std::string BuildHighFidelityXml(const SceneParams& p, const std::map<std::strin
         if (it == ycb.end()) {
           WritePrimitiveObject(out, o, indent);
         } else {
-          out << Children(it->second.root.Child("worldbody"), static_cast<int>(indent.size()));
+          out << Children(ObjectContent(it->second, o.model.mjcf), static_cast<int>(indent.size()));
         }
       },
       z_offsets);
@@ -181,6 +226,8 @@ std::string BuildHighFidelityXml(const SceneParams& p, const std::map<std::strin
 }
 
 bool HasHighFidelityModel(const std::string& object) { return YcbFiles().count(object) > 0; }
+
+bool HasModelFile(const ObjectModel& model) { return !model.mjcf.empty() || HasHighFidelityModel(model.name); }
 
 }  // namespace graspkit::sim::internal
 

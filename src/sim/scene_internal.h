@@ -56,6 +56,12 @@ std::string BuildHighFidelityXml(const SceneParams& params, const std::map<std::
 
 // Whether the high-fidelity scene has a YCB model for a built-in object.
 bool HasHighFidelityModel(const std::string& object);
+// Whether the high-fidelity scene builds the object from a model file (its own or a YCB twin).
+bool HasModelFile(const ObjectModel& model);
+
+// An object with a model file alone, on a free joint (object_set.cpp measures it).
+// Throws DataError naming a missing file.
+std::string BuildObjectOnlyXml(const ObjectModel& model);
 
 // Joint, actuator and site names of the two arms.
 inline constexpr const char* kPrimitiveJoints[6] = {"joint1", "joint2", "joint3",

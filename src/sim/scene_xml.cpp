@@ -261,6 +261,8 @@ void SceneParams::Validate() const {
     GRASPKIT_CHECK_ARG(!ReservedNames().count(o.model.name), "object name '", o.model.name,
                        "' is reserved for a part of the scene");
     GRASPKIT_CHECK_ARG(seen.insert(o.model.name).second, "object '", o.model.name, "' is placed twice");
+    GRASPKIT_CHECK_ARG(o.model.mjcf.empty() || fidelity == SceneFidelity::kHighFidelity, "object '", o.model.name,
+                       "' is a model file (", o.model.mjcf.string(), "): it needs the high-fidelity cell");
     GRASPKIT_CHECK_ARG(std::isfinite(o.x_m) && std::isfinite(o.y_m) && std::isfinite(o.yaw_rad), "object '",
                        o.model.name, "' placement is not finite");
     GRASPKIT_CHECK_ARG(
@@ -268,6 +270,28 @@ void SceneParams::Validate() const {
         o.model.name, "' at (", o.x_m, ", ", o.y_m, ") m lies off the platform (half size ",
         platform.half_size_m.x(), " x ", platform.half_size_m.y(), " m)");
   }
+}
+
+ObjectModel CellObject(const SceneParams& cell, const std::string& name) {
+  if (const ObjectModel* m = cell.object_set.Find(name)) return *m;
+  if (!cell.object_set.empty()) {
+    GRASPKIT_CHECK_ARG(false, "object '", name, "' is not in the set ", cell.object_set.dir.string(), " (",
+                       cell.object_set.objects.size(), " objects, e.g. ", cell.object_set.objects.front().name, ")");
+  }
+  return BuiltinObject(name);
+}
+
+std::vector<std::string> CellObjectNames(const SceneParams& cell, const std::string& spec) {
+  if (cell.object_set.empty()) return ObjectNamesFromSpec(spec);
+  if (spec == "all" || spec == "fit") return cell.object_set.names();
+  std::vector<std::string> names;
+  std::stringstream ss(spec);
+  for (std::string n; std::getline(ss, n, ',');) {
+    GRASPKIT_CHECK_ARG(!n.empty(), "empty object name in '", spec, "'");
+    names.push_back(CellObject(cell, n).name);
+  }
+  GRASPKIT_CHECK_ARG(!names.empty(), "expected all or NAME,NAME,..., got ''");
+  return names;
 }
 
 namespace internal {
@@ -380,7 +404,10 @@ void WriteSensors(std::ostringstream& os) {
 }  // namespace internal
 
 std::string DescribeCell(const SceneParams& p) {
-  if (p.fidelity == SceneFidelity::kHighFidelity) return "Menagerie UR5e + Robotiq 2F-85 + YCB objects";
+  if (p.fidelity == SceneFidelity::kHighFidelity) {
+    return "Menagerie UR5e + Robotiq 2F-85 + " +
+           (p.object_set.empty() ? std::string("YCB objects") : "the objects of " + p.object_set.dir.string());
+  }
   return (p.robot.name() == "ur5e" ? std::string("UR5e") : std::string("UR5")) + " (DH capsules) + two-finger gripper";
 }
 

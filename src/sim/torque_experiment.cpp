@@ -13,7 +13,7 @@
 namespace graspkit::sim {
 
 void TorqueExperimentParams::Validate() const {
-  BuiltinObject(object);  // throws for an unknown name
+  CellObject(scene, object);  // throws for an unknown name
   GRASPKIT_CHECK_ARG(!angle_errors_deg.empty(), "the torque experiment needs at least one angle error");
   for (double e : angle_errors_deg) {
     GRASPKIT_CHECK_ARG(std::isfinite(e) && std::abs(e) <= 90.0,
@@ -24,12 +24,22 @@ void TorqueExperimentParams::Validate() const {
   trial.Validate();
 }
 
+std::string TorqueExperimentResult::NoGripMessage() const {
+  const TorqueRun* failed = first_failure();
+  if (any_gripped() || failed == nullptr) return {};
+  std::string t;
+  Appendf(&t, "no run gripped the %s (angle error %g deg: %s%s%s)", object.c_str(), failed->angle_error_deg,
+          ToString(failed->outcome), failed->message.empty() ? "" : ": ", failed->message.c_str());
+  return t;
+}
+
 TorqueExperimentResult RunTorqueExperiment(const TorqueExperimentParams& params) {
   params.Validate();
   TorqueExperimentResult result;
   result.object = params.object;
+  result.skipped = params.scene.object_set.skipped;
   ObjectPlacement placement;
-  placement.model = BuiltinObject(params.object);
+  placement.model = CellObject(params.scene, params.object);
   placement.fixed = true;
   placement.yaw_rad = params.yaw_rad;
   // Put the centre of mass over the sensor axis (or where asked): the jaws' forces then pass

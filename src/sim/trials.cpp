@@ -62,7 +62,7 @@ Placement ClutterGridPlacement(std::uint32_t seed, const std::string& key, int k
 
 void TrialsParams::Validate() const {
   GRASPKIT_CHECK_ARG(!objects.empty(), "trials need at least one object");
-  for (const std::string& o : objects) BuiltinObject(o);
+  for (const std::string& o : objects) CellObject(scene, o);
   GRASPKIT_CHECK_ARG(placements >= 1, "placements must be >= 1, got ", placements);
   GRASPKIT_CHECK_ARG(
       std::isfinite(placement_half_range_m) && placement_half_range_m >= 0 &&
@@ -138,6 +138,7 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
   TrialsResult result;
   result.source = source.name();
   result.variants = source.variants();
+  result.skipped = params.scene.object_set.skipped;
   GraspTrialParams tp = params.trial;
   tp.lift = true;
   const int n_objects = static_cast<int>(params.objects.size());
@@ -150,14 +151,14 @@ TrialsResult RunGraspTrials(const TrialsParams& params, GraspSource& source) {
       std::vector<PlacedFootprint> footprints;
       for (int j = 0; j < params.clutter; ++j) {
         const std::string& other = params.objects[(i + j) % n_objects];
-        const Footprint footprint = FootprintOf(BuiltinObject(other));
+        const Footprint footprint = FootprintOf(CellObject(params.scene, other));
         const Placement pl =
             params.clutter == 1
                 ? RandomPlacement(params.seed, name, k, params.placement_half_range_m)
                 : ClutterGridPlacement(params.seed, name + "/" + std::to_string(j) + "/" + other, k, j,
                                        params.clutter, footprint, &footprints);
         ObjectPlacement op;
-        op.model = BuiltinObject(other);
+        op.model = CellObject(params.scene, other);
         op.x_m = pl.x_m;
         op.y_m = pl.y_m;
         op.yaw_rad = pl.yaw_rad;

@@ -33,7 +33,8 @@ struct Footprint {
   double area() const { return 4 * half_m.x() * half_m.y(); }
 };
 
-/// The axis-aligned (in O) rectangle around the model's primitive geoms seen from above.
+/// The axis-aligned (in O) rectangle around the model's primitive geoms seen from above; for a model
+/// file (ObjectModel::mjcf) its stand-in box itself, which may lie at an angle.
 Footprint FootprintOf(const ObjectModel& model);
 
 /// A pose on the platform, frame P: the object's origin at (x, y), turned by yaw about z.

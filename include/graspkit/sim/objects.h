@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,13 @@ struct ObjectModel {
   std::string name;                  ///< MJCF body name. @pre [a-z0-9_]+, not empty.
   std::vector<PrimitiveGeom> geoms;  ///< @pre not empty.
   double friction = 0.6;             ///< Sliding friction coefficient of its surfaces. @pre > 0.
+  /// A model file (MJCF) that is this object in the high-fidelity cell (object_set.h); `geoms`
+  /// then hold its stand-in: one box, the meshes' footprint (FootprintOf), height and mass.
+  /// Empty: the primitives are the object.
+  std::filesystem::path mjcf;
+  /// With `mjcf`: density of its collision geoms that give no mass, kg/m³; 0: MuJoCo's 1000. @pre ≥ 0.
+  double density_kg_m3 = 0.0;
+  std::string folder;  ///< With `mjcf`: the object folder's name, as the user wrote it.
 
   /// @throws std::invalid_argument naming the object and the first bad field.
   void Validate() const;

@@ -22,6 +22,7 @@
 
 #include "graspkit/core/camera.h"
 #include "graspkit/core/kinematics/robot_model.h"
+#include "graspkit/sim/object_set.h"
 #include "graspkit/sim/objects.h"
 
 struct mjModel_;
@@ -124,6 +125,10 @@ struct SceneParams {
   SceneFidelity fidelity = SceneFidelity::kPrimitive;
   /// The folder holding `menagerie/` and `ycb/` (shared/assets/mujoco). High fidelity only.
   std::filesystem::path asset_dir;
+  /// The objects the experiments draw by name (CellObject), from a folder (LoadObjectSet; high
+  /// fidelity), and the folders it left out, which the reports list. Empty: the built-in objects
+  /// (their YCB models in the high-fidelity cell).
+  ObjectSet object_set;
 
   /// @throws std::invalid_argument naming the first bad field or placement.
   void Validate() const;
@@ -139,6 +144,16 @@ struct Wrench {
 /// The MJCF text of the primitive scene (SceneFidelity::kPrimitive).
 /// @throws std::invalid_argument as SceneParams::Validate.
 std::string BuildSceneXml(const SceneParams& params);
+
+/// The object called `name` of the cell: the object set's when there is one, else the built-in.
+/// @throws std::invalid_argument for a name not in the set (naming it and the set), or an unknown
+///   built-in (as BuiltinObject).
+ObjectModel CellObject(const SceneParams& cell, const std::string& name);
+
+/// The objects a user names: with an object set, "all" (or "fit": the set holds only what the
+/// gripper can close on) or NAME,NAME,... of the set; without, ObjectNamesFromSpec.
+/// @throws std::invalid_argument naming an unknown object.
+std::vector<std::string> CellObjectNames(const SceneParams& cell, const std::string& spec);
 
 /// Whether the high-fidelity scene has a YCB model of built-in object `name` (banana, wrench,
 /// screwdriver, hammer: the paper's four); it builds any other from its primitives.
@@ -169,6 +184,13 @@ class Scene {
   Scene& operator=(Scene&&) noexcept;
   Scene(const Scene&) = delete;
   Scene& operator=(const Scene&) = delete;
+
+  /// An exact copy of the scene as it is now: the compiled model (mj_copyModel) and the whole
+  /// simulation state (mj_copyData), so stepping the copy gives bit for bit what stepping this
+  /// scene would. Much cheaper than compiling the MJCF again (synth runs every grasp candidate in
+  /// a copy of the settled scene).
+  /// @throws DataError when MuJoCo cannot allocate the copy.
+  std::unique_ptr<Scene> Clone() const;
 
   const mjModel_* model() const { return model_.get(); }
   mjData_* data() { return data_.get(); }
@@ -264,6 +286,8 @@ class Scene {
     int body = -1;
     bool fixed = false;
   };
+  struct CloneTag {};
+  Scene(const Scene& other, CloneTag);
   void Bind();
 
   SceneParams params_;

@@ -47,6 +47,7 @@ struct TorqueRun {
 struct TorqueExperimentResult {
   std::string object;
   std::vector<TorqueRun> runs;
+  std::vector<SkippedObject> skipped;  ///< The object set's folders left out (the params' scene).
   /// Whether some run gripped the object (without one there is no torque to compare).
   bool any_gripped() const {
     for (const TorqueRun& r : runs) {
@@ -61,6 +62,9 @@ struct TorqueExperimentResult {
     }
     return nullptr;
   }
+  /// Empty when some run gripped; else why none did: "no run gripped the banana (angle error 10
+  /// deg: missed: ...)" — without a grip there is no torque to compare.
+  std::string NoGripMessage() const;
 };
 
 /// Runs the experiment: one fresh scene a run, so the runs differ only in the angle error.

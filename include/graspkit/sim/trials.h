@@ -85,6 +85,7 @@ struct TrialsResult {
   long physics_steps = 0;           ///< Physics steps in sim_time_s / wall_time_s.
   int scenes_built = 0;             ///< Scenes constructed (one a placement and variant).
   double scene_build_wall_s = 0.0;  ///< Wall-clock seconds spent constructing them, in total.
+  std::vector<SkippedObject> skipped;  ///< The object set's folders left out (TrialsParams::scene).
 
   /// Simulated seconds per wall-clock second of the physics.
   double realtime_factor() const { return wall_time_s > 0 ? sim_time_s / wall_time_s : 0.0; }
