@@ -96,6 +96,7 @@ bool HighFidelity(const SynthParams& p) { return p.scene.fidelity == SceneFideli
 
 // The footprint synth places object `name` by: its YCB model's in the high-fidelity cell.
 Footprint FootprintFor(const SynthParams& p, const std::string& name) {
+  if (const ObjectModel* m = p.scene.object_set.Find(name)) return FootprintOf(*m);
   return HighFidelity(p) ? YcbFootprint(p.scene.asset_dir, name) : FootprintOf(BuiltinObject(name));
 }
 
@@ -173,8 +174,9 @@ void SynthParams::Validate() const {
   GRASPKIT_CHECK_ARG(scenes >= 1 && scenes <= kSynthLastId - first_id + 1,
                      "the number of scenes must be in [1, ", kSynthLastId - first_id + 1, "] (ids pcd",
                      first_id, "..pcd", kSynthLastId, "), got ", scenes);
+  SynthShardRange(scenes, shard, shards);
   GRASPKIT_CHECK_ARG(!objects.empty(), "synth needs at least one object");
-  for (const std::string& o : objects) BuiltinObject(o);  // names the unknown one and the choices
+  for (const std::string& o : objects) CellObject(scene, o);  // names the unknown one and the choices
   GRASPKIT_CHECK_ARG(max_candidates >= 1 && max_candidates <= 50,
                      "grasp candidates an object must be in [1, 50], got ", max_candidates);
   GRASPKIT_CHECK_ARG(jobs >= 1 && jobs <= 256, "jobs must be in [1, 256], got ", jobs);
@@ -194,20 +196,25 @@ void SynthParams::Validate() const {
                      "opening margin must be in [0, 0.05] m, got ", opening_margin_m);
   GRASPKIT_CHECK_ARG(std::isfinite(min_width_m) && min_width_m >= 0 && min_width_m <= 0.05,
                      "least width must be in [0, 0.05] m, got ", min_width_m);
-  if (HighFidelity(*this)) {
+  if (HighFidelity(*this) && scene.object_set.empty()) {
     std::string with_model;
     for (const std::string& o : BuiltinObjectNames())
       if (HasHighFidelityModel(o)) with_model += (with_model.empty() ? "" : ", ") + o;
-    std::set<std::string> seen;
     for (const std::string& o : objects) {
       GRASPKIT_CHECK_ARG(HasHighFidelityModel(o), "object '", o,
                          "' has no YCB model for the high-fidelity scene (those with one: ", with_model, ")");
+    }
+  }
+  if (HighFidelity(*this)) {
+    std::set<std::string> seen;
+    for (const std::string& o : objects) {
       GRASPKIT_CHECK_ARG(seen.insert(o).second, "object '", o,
-                         "' is listed twice (a YCB model is placed at most once a scene)");
+                         "' is listed twice (a model file is placed at most once a scene)");
     }
   }
   scene.Validate();
   trial.Validate();
+  if (depth_noise) depth_noise->Validate();
   GRASPKIT_CHECK_ARG(max_objects >= 1, "objects a scene must be >= 1, got ", max_objects);
   if (HighFidelity(*this)) {
     GRASPKIT_CHECK_ARG(max_objects <= static_cast<int>(objects.size()), "objects a scene must be at most ",
@@ -221,11 +228,34 @@ void SynthParams::Validate() const {
                      " m placement area with ", clearance_m, " m between them");
 }
 
+std::pair<int, int> SynthShardRange(int scenes, int shard, int shards) {
+  GRASPKIT_CHECK_ARG(shards >= 1 && shard >= 1 && shard <= shards, "shard must be K/N with 1 <= K <= N, got ", shard,
+                     "/", shards);
+  GRASPKIT_CHECK_ARG(shards <= scenes, "shard ", shard, "/", shards, ": more shards than the ", scenes, " scenes");
+  // Block k holds [floor((k-1)·n/N), floor(k·n/N)): in 64 bits, n·N stays exact.
+  const auto bound = [&](int k) { return static_cast<int>(static_cast<long long>(k) * scenes / shards); };
+  return {bound(shard - 1), bound(shard)};
+}
+
+std::pair<int, int> ParseSynthShard(const std::string& text, int scenes) {
+  const size_t slash = text.find('/');
+  auto number = [&](const std::string& s) {
+    GRASPKIT_CHECK_ARG(!s.empty() && s.size() <= 6 && s.find_first_not_of("0123456789") == std::string::npos,
+                       "expected K/N (shard K of N, e.g. 3/8), got '", text, "'");
+    return std::stoi(s);
+  };
+  GRASPKIT_CHECK_ARG(slash != std::string::npos, "expected K/N (shard K of N, e.g. 3/8), got '", text, "'");
+  const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
+  GRASPKIT_CHECK_ARG(n >= 1 && k >= 1 && k <= n, "expected K/N with 1 <= K <= N, got '", text, "'");
+  if (scenes > 0) SynthShardRange(scenes, k, n);
+  return {k, n};
+}
+
 int SynthMaxObjectsThatFit(const SynthParams& p) {
   GRASPKIT_CHECK_ARG(!p.objects.empty(), "synth needs at least one object");
   std::map<std::string, Footprint> footprint;
   for (const std::string& name : p.objects) {
-    BuiltinObject(name);  // names an unknown one before any model is built
+    CellObject(p.scene, name);  // names an unknown one before any model is built
     if (!footprint.count(name)) footprint.emplace(name, FootprintFor(p, name));
   }
   // A YCB model appears once a scene (its MJCF names are its own).
@@ -313,7 +343,7 @@ DrawnScene DrawScene(const SynthParams& p, int index) {
   std::vector<ObjectModel> models;
   std::vector<Footprint> fps;
   for (const std::string& n : names) {
-    models.push_back(BuiltinObject(n));
+    models.push_back(CellObject(p.scene, n));
     if (p.vary_colours) VaryColours(models.back(), looks);
     fps.push_back(HighFidelity(p) ? FootprintFor(p, n) : FootprintOf(models.back()));
   }
@@ -358,20 +388,18 @@ SynthScene Generate(const SynthParams& p, int index) {
   out.scene = drawn.cell;
   out.drawn_objects = drawn.drawn;
   const SceneParams& cell = out.scene;
-  auto settled = [&] {
-    auto s = std::make_unique<Scene>(cell);
-    s->Settle(p.settle_s);
-    return s;
-  };
-  double max_opening_m = 0;  // the cell's gripper: the 2F-85 opens 85 mm
+  // Built and settled once; every grasp runs in an exact copy of that state (Scene::Clone), which
+  // is what building and settling it again would give, without compiling the MJCF again.
+  std::unique_ptr<Scene> settled = std::make_unique<Scene>(cell);
+  settled->Settle(p.settle_s);
+  const double max_opening_m = settled->max_opening_m();  // the cell's gripper: the 2F-85 opens 85 mm
   {
-    std::unique_ptr<Scene> scene = settled();
-    max_opening_m = scene->max_opening_m();
-    Renderer renderer(*scene);
-    out.frame = renderer.Render(*scene);
-    out.camera = scene->camera();
-    out.X_BC = scene->X_BC();
+    Renderer renderer(*settled);
+    out.frame = renderer.Render(*settled);
+    out.camera = settled->camera();
+    out.X_BC = settled->X_BC();
   }
+  if (p.depth_noise) ApplyDepthNoise(out.frame, out.camera.fx, *p.depth_noise, p.seed, static_cast<std::uint32_t>(index));
   const LabelImage L(out.frame);
   GraspTrialParams trial = p.trial;
   trial.lift = true;
@@ -390,7 +418,7 @@ SynthScene Generate(const SynthParams& p, int index) {
         ++out.no_depth;
         continue;
       }
-      std::unique_ptr<Scene> scene = settled();  // every grasp from the rendered state
+      std::unique_ptr<Scene> scene = settled->Clone();  // every grasp from the rendered state
       const GraspTrialResult r = RunGraspTrial(*scene, k, pose, trial);
       c.outcome = r.outcome;
       c.message = r.message;
@@ -461,16 +489,18 @@ SynthSummary RunSynth(const SynthParams& params, const fs::path& dir, const Synt
 
   const auto wall0 = std::chrono::steady_clock::now();
   SynthSummary summary;
-  summary.first_id = params.first_id;
-  summary.last_id = params.first_id + params.scenes - 1;
+  const auto [begin, end] = SynthShardRange(params.scenes, params.shard, params.shards);
+  const int count = end - begin;
+  summary.first_id = params.first_id + begin;
+  summary.last_id = params.first_id + end - 1;
   std::mutex mutex;
-  std::atomic<int> next{0};
+  std::atomic<int> next{begin};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
-  int error_index = params.scenes;
+  int error_index = end;
   int done = 0;
   auto worker = [&] {
-    for (int i; !failed && (i = next++) < params.scenes;) {
+    for (int i; !failed && (i = next++) < end;) {
       try {
         SynthScene s = Generate(params, i);
         WriteSynthScene(dir, s);
@@ -492,7 +522,7 @@ SynthSummary RunSynth(const SynthParams& params, const fs::path& dir, const Synt
         }
         ++done;
         summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        if (progress) progress(done, params.scenes, summary);
+        if (progress) progress(done, count, summary);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
         failed = true;
@@ -509,7 +539,7 @@ SynthSummary RunSynth(const SynthParams& params, const fs::path& dir, const Synt
       }
     }
   };
-  const int threads = std::min(params.jobs, params.scenes);
+  const int threads = std::min(params.jobs, count);
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 
 #include "cli/cli_util.h"
 #include "test_util.h"
@@ -75,6 +76,12 @@ TEST_F(SynthCli, BadInputIsOneLineAndWritesNothing) {
   expect_error("--assets /tmp --objects table2", 2, "has no YCB model");
   expect_error("--assets " + Quote(tmp.path() / "none"), 1, "--assets: no such folder");
   expect_error("--jobs 0", 2, "--jobs");
+  expect_error("--shard 3/2", 2, "--shard: expected K/N with 1 <= K <= N, got '3/2'");
+  expect_error("--shard 0/2", 2, "--shard");
+  expect_error("--shard two", 2, "--shard: expected K/N");
+  expect_error("--shard 1/2", 2, "--shard: shard 1/2: more shards than the 1 scenes");
+  expect_error("--object-set " + Quote(tmp.path()), 2, "--object-set requires --assets");
+  expect_error("--object-list x.txt", 2, "--object-list requires --object-set");
   ExpectOneLineError(RunGraspkit("synth --n 0" + out), 2, "--n");
   EXPECT_FALSE(fs::exists(tmp.path() / "new"));
 
@@ -87,6 +94,35 @@ TEST_F(SynthCli, BadInputIsOneLineAndWritesNothing) {
   std::ifstream kept(full / "pcd2000r.png");
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "mine");
   ExpectOneLineError(RunGraspkit("synth --n 1 --out " + Quote(full / "pcd2000r.png")), 1, "not a folder");
+}
+
+// Slurm job arrays: shards 1/2 and 2/2 together are the unsharded run, byte for byte.
+TEST_F(SynthCli, ShardsTogetherAreTheWholeSetByteForByte) {
+  TempDir tmp;
+  const std::string args = "synth --n 3 --seed 4 --max-objects 1 --grasps-per-object 1 -q --out ";
+  const RunResult whole = RunGraspkit(args + Quote(tmp.path() / "whole"));
+  if (whole.code != 0 && whole.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no headless EGL/OpenGL here";
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  for (const char* k : {"1", "2"}) {
+    const RunResult r = RunGraspkit(args + Quote(tmp.path() / (std::string("shard") + k)) + " --shard " + k + "/2 --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.json()["shard"], std::string(k) + "/2");
+  }
+  auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  std::map<std::string, std::string> sharded;
+  for (const char* d : {"shard1", "shard2"}) {
+    for (const auto& e : fs::directory_iterator(tmp.path() / d)) {
+      EXPECT_TRUE(sharded.emplace(e.path().filename().string(), bytes(e.path())).second) << "in both: " << e.path();
+    }
+  }
+  std::map<std::string, std::string> unsharded;
+  for (const auto& e : fs::directory_iterator(tmp.path() / "whole")) unsharded[e.path().filename().string()] = bytes(e.path());
+  EXPECT_EQ(sharded.size(), unsharded.size());
+  EXPECT_TRUE(sharded == unsharded);
+  EXPECT_TRUE(sharded.count("pcd2000r.png") && sharded.count("pcd2002r.png"));
 }
 
 }  // namespace

@@ -227,6 +227,27 @@ TEST(SynthScenes, ObjectsLieApartOnThePlatform) {
   }
 }
 
+TEST(SynthShards, AreContiguousDisjointAndCoverEveryScene) {
+  for (int n : {1, 3, 10, 97}) {
+    for (int shards = 1; shards <= std::min(n, 8); ++shards) {
+      int next = 0;
+      for (int k = 1; k <= shards; ++k) {
+        const auto [a, b] = SynthShardRange(n, k, shards);
+        EXPECT_EQ(a, next);
+        EXPECT_GE(b - a, n / shards);
+        EXPECT_LE(b - a, n / shards + 1);
+        next = b;
+      }
+      EXPECT_EQ(next, n);
+    }
+  }
+  EXPECT_EQ(ParseSynthShard("3/8"), std::make_pair(3, 8));
+  for (const char* bad : {"", "3", "3/", "/8", "0/8", "9/8", "a/b", "-1/2", "1/2/3"}) {
+    EXPECT_THROW(ParseSynthShard(bad), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(SynthShardRange(2, 1, 3), std::invalid_argument);
+}
+
 TEST(SynthScenes, BadParametersNameTheValue) {
   SynthParams p = SmallSet();
   p.objects = {"banana", "spoon"};

@@ -19,13 +19,16 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "graspkit/core/camera.h"
 #include "graspkit/core/grasp.h"
+#include "graspkit/sim/depth_noise.h"
 #include "graspkit/sim/grasp_trial.h"
 #include "graspkit/sim/objects.h"
 #include "graspkit/sim/renderer.h"
@@ -52,6 +55,11 @@ struct SynthParams {
   int max_candidates = 6;
   int jobs = 1;                  ///< Scenes generated at once, one thread each. @pre in [1, 256].
   int first_id = kSynthFirstId;  ///< Scene i is pcd<first_id + i>. @pre in [kSynthFirstId, kSynthLastId].
+  /// Shard K of N (a Slurm job array's task): RunSynth makes only the scenes of
+  /// SynthShardRange(scenes, shard, shards), each as the unsharded run makes it, so the N folders
+  /// together hold the unsharded run's files byte for byte. @pre 1 ≤ shard ≤ shards ≤ scenes.
+  int shard = 1;
+  int shards = 1;  ///< N. @pre ≥ 1.
 
   // Placement.
   /// Every object's footprint (the rectangle around its geoms seen from above) lies inside this
@@ -65,6 +73,9 @@ struct SynthParams {
   double camera_shift_m = 0.02;  ///< x, y and height. @pre in [0, 0.1].
   double camera_tilt_deg = 3.0;  ///< Roll, pitch and yaw. @pre in [0, 10].
   bool vary_colours = true;      ///< Object and platform colours, and the lighting.
+  /// The camera's errors (depth_noise.h) on the written depth, drawn from (seed, scene): the
+  /// benchmark's sensor. The grasps are planned from the noisy depth and verified all the same.
+  std::optional<DepthNoiseParams> depth_noise;
 
   // Labels.
   /// A label's opening w is the object's local width on the mask plus this. @pre in [0, 0.05].
@@ -85,6 +96,16 @@ struct SynthParams {
   /// @throws DataError when the high-fidelity cell's assets cannot be loaded (names the path).
   void Validate() const;
 };
+
+/// The scene indices [first, last) of shard `shard` of `shards` over `scenes` scenes: contiguous
+/// blocks, sizes differing by at most one, disjoint, covering [0, scenes).
+/// @throws std::invalid_argument unless 1 ≤ shard ≤ shards ≤ scenes.
+std::pair<int, int> SynthShardRange(int scenes, int shard, int shards);
+
+/// "K/N" as a user writes it (`synth --shard 3/8`) → {K, N}; with `scenes` > 0, also checked
+/// against them (SynthShardRange).
+/// @throws std::invalid_argument naming the text unless it is K/N with 1 ≤ K ≤ N (≤ scenes).
+std::pair<int, int> ParseSynthShard(const std::string& text, int scenes = 0);
 
 /// The largest K for which the K largest footprints of `params.objects` (repeats included)
 /// can be placed in `area_half_m` with `clearance_m` between them by the placement sampler;
@@ -172,14 +193,14 @@ struct SynthTally {
 
 /// What a run made.
 struct SynthSummary {
-  int scenes = 0;
+  int scenes = 0;           ///< Made by this run (this shard's).
   int objects = 0;          ///< Placed, over all scenes.
   int dropped_objects = 0;  ///< Drawn but left out for want of a free place.
   int positive = 0, negative = 0;
   int unreachable = 0, no_depth = 0;             ///< Candidates left out of the labels.
   std::map<std::string, SynthTally> per_object;  ///< By built-in name.
   double wall_s = 0.0;                           ///< The whole run.
-  int first_id = 0, last_id = 0;
+  int first_id = 0, last_id = 0;  ///< This run's (this shard's) first and last scene id.
 
   double scenes_per_s() const { return wall_s > 0 ? scenes / wall_s : 0.0; }
   /// positive / (positive + negative); 0 with none.
@@ -197,15 +218,25 @@ using SynthProgress = std::function<void(int done, int total, const SynthSummary
 SynthSummary RunSynth(const SynthParams& params, const std::filesystem::path& dir,
                       const SynthProgress& progress = {});
 
-/// The objects of `spec` (ObjectNamesFromSpec) for synth: in the high-fidelity cell only those with
-/// a YCB model, "all" meaning those.
+/// The objects of `spec` for synth in `cell`: with an object set, CellObjectNames; else
+/// ObjectNamesFromSpec, and in the high-fidelity cell only those with a YCB model, "all" meaning those.
 /// @throws std::invalid_argument for an unknown name, or one without a YCB model in the
 ///   high-fidelity cell ("mouse has no YCB model (those with one: screwdriver, ...)").
-std::vector<std::string> SynthObjectsFromSpec(const std::string& spec, bool high_fidelity);
+std::vector<std::string> SynthObjectsFromSpec(const std::string& spec, const SceneParams& cell);
 
-/// `graspkit synth --json`: {"out", "scenes", "first", "last", "seed", "jobs", "objects",
+/// K for `params` as a user asks for `requested` (`explicit_k`: asked, not the default) of the
+/// objects `spec`: with model files (the high-fidelity cell) the default shrinks to the list.
+/// @throws std::invalid_argument "at most 3 objects of 'all' fit on the platform with 1 cm between
+///   them (...)" when K does not fit (SynthMaxObjectsThatFit).
+int SynthMaxObjects(const SynthParams& params, int requested, bool explicit_k, const std::string& spec);
+
+/// The progress line after `done` of `total` scenes: a bar, scenes, grasps lifted, rate, eta.
+std::string FormatSynthProgress(int done, int total, const SynthSummary& so_far);
+
+/// `graspkit synth --json`: {"out", "scenes", "first", "last", "shard": "K/N", "seed", "jobs", "objects",
 /// "dropped_objects", "positive", "negative", "success_rate", "left_out": {"unreachable",
-/// "no_depth"}, "per_object": {name: {"candidates", "positive"}}, "wall_s", "scenes_per_s"}.
+/// "no_depth"}, "per_object": {name: {"candidates", "positive"}}, "skipped": [{"object", "reason"}]
+/// (the object set's), "wall_s", "scenes_per_s"}.
 nlohmann::json SynthSummaryJson(const SynthParams& params, const std::filesystem::path& out, const SynthSummary& s);
 
 /// The summary `graspkit synth` prints.
