@@ -30,6 +30,13 @@ void AddCellOptions(CLI::App* cmd, CellOpts& o) {
       "(shared/assets/mujoco)");
 }
 
+void AddObjectSetOptions(CLI::App* cmd, CellOpts& o, bool lab) {
+  auto* set = cmd->add_option("--object-set", o.object_set, "Objects from this folder of object folders (model.xml each)")
+                  ->needs(cmd->get_option("--assets"));
+  cmd->add_option("--object-list", o.object_list, "Only the object folders this file names, one a line")->needs(set);
+  if (lab) cmd->add_option("--object-density", o.density, "Density of the set's meshes, kg/m3 (default 400)")->check(FiniteRange(10, 5000));
+}
+
 sim::SceneParams SceneFrom(const CellOpts& o) {
   sim::SceneParams p;
   p.robot = RobotModel::FromName(o.robot);
@@ -39,6 +46,10 @@ sim::SceneParams SceneFrom(const CellOpts& o) {
     p.fidelity = sim::SceneFidelity::kHighFidelity;
     p.asset_dir = o.assets;
   }
+  if (o.object_set.empty()) return p;
+  p.object_set = sim::LoadObjectSet({o.object_set, o.object_list, o.density});
+  for (const sim::SkippedObject& s : p.object_set.skipped)
+    std::fprintf(stderr, "graspkit: skipped object %s: %s\n", s.folder.c_str(), s.reason.c_str());
   return p;
 }
 
@@ -66,8 +77,7 @@ void RegisterTorque(CLI::App& sim_cmd) {
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--object", o->object,
-                  "screwdriver, banana, hammer, wrench (paper), or any built-in object")
+  cmd->add_option("--object", o->object, "screwdriver, banana, hammer, wrench (paper), any built-in, or one of --object-set")
       ->required();
   cmd->add_option("--angle-error", o->errors,
                   "Angle errors added to the oracle's angle, degrees (comma list)")
@@ -78,6 +88,7 @@ void RegisterTorque(CLI::App& sim_cmd) {
   cmd->add_option("--plot", o->plot, "Plot Mz over time per angle error (PNG, needs gnuplot)");
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
+  AddObjectSetOptions(cmd, o->cell, false);
   cmd->callback([o] {
     if (!o->csv.empty()) CheckOutputFile(o->csv);
     if (!o->plot.empty()) CheckOutputFile(o->plot);
@@ -97,14 +108,7 @@ void RegisterTorque(CLI::App& sim_cmd) {
       if (!o->plot.empty()) std::printf("wrote %s\n", o->plot.c_str());
     }
     // The results are printed either way; without a single grip there is no torque to compare.
-    if (!r.any_gripped() && r.first_failure() != nullptr) {
-      const sim::TorqueRun* failed = r.first_failure();
-      char angle[32];
-      std::snprintf(angle, sizeof angle, "%g", failed->angle_error_deg);
-      throw DataError("no run gripped the " + r.object + " (angle error " + angle +
-                      " deg: " + sim::ToString(failed->outcome) +
-                      (failed->message.empty() ? std::string() : ": " + failed->message) + ")");
-    }
+    if (const std::string why = r.NoGripMessage(); !why.empty()) throw DataError(why);
   });
 }
 
@@ -186,7 +190,7 @@ void RegisterSim(CLI::App& app) {
   cmd->require_subcommand(1);
   RegisterTorque(*cmd);
   RegisterSimTrials(*cmd);
-  RegisterSimClutter(*cmd);
+  RegisterSimClutter(*cmd, Tier::kProduct);
   RegisterRender(*cmd);
   RegisterSimCalibration(*cmd);
 }

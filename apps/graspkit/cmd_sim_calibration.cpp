@@ -30,6 +30,7 @@ void RegisterSimStudies(CLI::App& app) {
   const std::vector<CLI::App*> found = app.get_subcommands([](const CLI::App* s) { return s->get_name() == "sim"; });
   CLI::App* sim_cmd = found.empty() ? app.add_subcommand("sim", "Simulation studies") : found.front();
   sim_cmd->require_subcommand(1);
+  RegisterSimClutter(*sim_cmd, Tier::kLab);
   auto* cmd = sim_cmd->add_subcommand(
       "calibration-study", "How closely calibration from simulated views finds the true camera and X_BC, by views and method");
   struct Opts {

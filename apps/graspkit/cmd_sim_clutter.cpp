@@ -16,15 +16,15 @@
 
 namespace graspkit::cli {
 
-void RegisterSimClutter(CLI::App& sim_cmd) {
+void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
   auto* cmd = sim_cmd.add_subcommand(
       "clutter", "Clutter removal (VGN/GIGA): grasp and remove packed or piled objects until the table is clear");
   struct Opts {
     CellOpts cell;
-    std::string scenes = "packed", objects = "fit", variants = "oracle,stage1,fused", model;
+    std::string scenes = "packed", objects = "fit", variants = "oracle,stage1,fused,refined", model, failures;
     int objects_per_scene = 5, rounds = 10, threads = 2, max_steps = 0;
     std::uint32_t seed = 1;
-    bool json = false, rendered_masks = false;
+    bool json = false, rendered_masks = false, depth_noise = false, vary_looks = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--scenes", o->scenes, "packed (upright, side by side; default) or pile (dropped on each other)");
@@ -34,14 +34,19 @@ void RegisterSimClutter(CLI::App& sim_cmd) {
   cmd->add_option("--seed", o->seed, "Seed: round r depends on (seed, r) only")
       ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--objects", o->objects, "The pool: fit (those the gripper can close on; default), all, or NAME,...");
-  cmd->add_option("--variants", o->variants, "Planners: oracle, stage1, fused, comma-separated (default all three)");
+  cmd->add_option("--variants", o->variants, "Planners: oracle, stage1, fused, refined, comma-separated (default all)");
   cmd->add_option("--model", o->model, "Detector model (default: the shipped one)");
-  cmd->add_option("--threads", o->threads, "Threads of the detector (default 2)")->check(Threads());
-  cmd->add_option("--max-steps", o->max_steps, "Step limit of a round (default twice the objects)")
-      ->check(IntRange(1, 100000));
-  cmd->add_flag("--rendered-masks", o->rendered_masks, "Objects from the renderer instead of the model's masks");
+  cmd->add_flag("--depth-noise", o->depth_noise, "The benchmark's camera: structured-light depth noise, light and colours per round");
+  cmd->add_option("--failures", o->failures, "Write a contact sheet of the failed grasps here (PNG)");
+  if (tier == Tier::kLab) {
+    cmd->add_option("--threads", o->threads, "Threads of the detector (default 2)")->check(Threads());
+    cmd->add_flag("--vary-looks", o->vary_looks, "Light and platform colour drawn per round");
+    cmd->add_option("--max-steps", o->max_steps, "Step limit of a round (default twice the objects)")->check(IntRange(1, 100000));
+    cmd->add_flag("--rendered-masks", o->rendered_masks, "Objects from the renderer instead of the model's masks");
+  }
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
+  AddObjectSetOptions(cmd, o->cell, tier == Tier::kLab);
   cmd->callback([o] {
     // Everything the command line can get wrong is checked before the model loads.
     sim::ClutterParams p;
@@ -57,8 +62,8 @@ void RegisterSimClutter(CLI::App& sim_cmd) {
       throw UsageError(std::string("--variants: ") + e.what());
     }
     p.scene = SceneFrom(o->cell);
-    p.objects = o->objects == "fit" ? sim::ClutterObjectNames(p.scene.gripper.max_opening_m)
-                                    : sim::ObjectNamesFromSpec(o->objects);
+    p.objects = o->objects == "fit" && p.scene.object_set.empty() ? sim::ClutterObjectNames(p.scene.gripper.max_opening_m)
+                                                                  : sim::CellObjectNames(p.scene, o->objects);
     if (o->objects_per_scene < 1) {
       throw UsageError("--objects-per-scene: must be >= 1, got " + std::to_string(o->objects_per_scene));
     }
@@ -66,6 +71,13 @@ void RegisterSimClutter(CLI::App& sim_cmd) {
     p.rounds = o->rounds;
     p.seed = o->seed;
     p.max_steps = o->max_steps;
+    if (o->depth_noise) p.depth_noise = sim::DepthNoiseParams{};
+    p.vary_looks = o->vary_looks || o->depth_noise;
+    if (!o->failures.empty()) {
+      CheckImageOutput("--failures", o->failures);
+      CheckOutputFile(o->failures);
+      p.keep_failure_frames = true;
+    }
     try {
       p.Validate();
     } catch (const std::invalid_argument& e) {
@@ -90,6 +102,7 @@ void RegisterSimClutter(CLI::App& sim_cmd) {
     }
     const sim::ClutterResult r = sim::RunClutter(p, variants, {{"oracle", sim::MakeOracleClutterPlanner()}});
 #endif
+    if (!o->failures.empty()) WriteImageAtomic(o->failures, sim::ClutterFailureSheet(r));
     if (!o->json) return (void)std::printf("%s", sim::FormatClutterReport(p, r).c_str());
     nlohmann::json j = sim::ClutterJson(p, r);
 #ifdef GRASPKIT_HAS_NETS

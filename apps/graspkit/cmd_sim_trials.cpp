@@ -63,7 +63,7 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--objects", o->objects, "all, table2 (default), paper, or NAME,NAME,...");
+  cmd->add_option("--objects", o->objects, "all, table2 (default; the whole --object-set), paper, or NAME,NAME,...");
   cmd->add_option("--placements", o->placements, "Random placements of each object (default 10)")->check(IntRange(1, 10000));
   cmd->add_option("--clutter", o->clutter, "Objects a scene, 1 to 6: grasped and removed in turn (default 1)")
       ->check(IntRange(1, 6));
@@ -76,14 +76,15 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
       ->needs(det);
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
+  AddObjectSetOptions(cmd, o->cell, false);
   cmd->callback([o] {
     // Everything the command line can get wrong is checked before the model loads.
     sim::TrialsParams p;
-    p.objects = sim::ObjectNamesFromSpec(o->objects);
+    p.scene = SceneFrom(o->cell);
+    p.objects = sim::CellObjectNames(p.scene, o->objects == "table2" && !p.scene.object_set.empty() ? "all" : o->objects);
     p.placements = o->placements;
     p.clutter = o->clutter;
     p.seed = o->seed;
-    p.scene = SceneFrom(o->cell);
     p.Validate();
     std::unique_ptr<sim::GraspSource> source;
     SimDetector detector;

@@ -104,14 +104,16 @@ std::vector<double> ParseNumbers(const std::string& text, const std::string& opt
 
 
 #ifdef GRASPKIT_HAS_SIM
-// The sim commands' shared options (cmd_sim.cpp): which arm, and the high-fidelity models.
+// The sim commands' shared options (cmd_sim.cpp): arm, high-fidelity models, a folder of objects.
 struct CellOpts {
-  std::string robot = "ur5", assets;
+  std::string robot = "ur5", assets, object_set, object_list;
+  double density = sim::kDefaultObjectDensity;
 };
 void AddCellOptions(CLI::App* cmd, CellOpts& o);
-sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError when --assets is not a folder
+void AddObjectSetOptions(CLI::App* cmd, CellOpts& o, bool lab);  // lab: also --object-density
+sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError (bad --assets, no object loads); a line a skip
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
-void RegisterSimClutter(CLI::App& sim_cmd);     // cmd_sim_clutter.cpp
+void RegisterSimClutter(CLI::App& sim_cmd, Tier tier);  // cmd_sim_clutter.cpp
 void RegisterSimCalibration(CLI::App& sim_cmd);  // cmd_sim_calibration.cpp
 // `sim calibration-study` on `app` (its `sim` made when missing): graspkit-lab's simulation studies.
 #endif

@@ -73,7 +73,7 @@ std::optional<std::vector<ObjectPlacement>> PackedLayout(const ClutterParams& p,
   std::vector<Footprint> footprints;
   for (const std::string& name : names) {
     ObjectPlacement op;
-    op.model = BuiltinObject(name);
+    op.model = CellObject(p.scene, name);
     footprints.push_back(FootprintOf(op.model));
     out.push_back(op);
   }
@@ -123,6 +123,30 @@ ClutterSceneType ParseClutterSceneType(const std::string& name) {
   throw std::invalid_argument("unknown scene type '" + name + "' (expected packed or pile)");
 }
 
+const char* ToString(ClutterFailure failure) {
+  switch (failure) {
+    case ClutterFailure::kNone:
+      return "none";
+    case ClutterFailure::kMissed:
+      return "missed";
+    case ClutterFailure::kSlipped:
+      return "slipped";
+    case ClutterFailure::kCollided:
+      return "collided";
+    case ClutterFailure::kUnreachable:
+      return "unreachable";
+  }
+  return "unknown";
+}
+
+ClutterFailure ClassifyClutterFailure(const ClutterStepResult& s) {
+  if (!s.executed || s.success()) return ClutterFailure::kNone;
+  if (s.trial.outcome == TrialOutcome::kUnreachable) return ClutterFailure::kUnreachable;
+  if (s.trial.outcome == TrialOutcome::kDropped) return ClutterFailure::kSlipped;
+  if (!s.displaced.empty() || !s.fell_off.empty()) return ClutterFailure::kCollided;
+  return ClutterFailure::kMissed;
+}
+
 const char* ToString(ClutterStop stop) {
   switch (stop) {
     case ClutterStop::kCleared:
@@ -146,12 +170,12 @@ std::vector<std::string> ParseClutterVariants(const std::string& csv) {
       continue;
     }
     if (v.empty() && i == csv.size()) break;
-    GRASPKIT_CHECK_ARG(v == "oracle" || v == "stage1" || v == "fused", "unknown variant '", v,
-                       "' (expected oracle, stage1 or fused)");
+    GRASPKIT_CHECK_ARG(v == "oracle" || v == "stage1" || v == "fused" || v == "refined", "unknown variant '", v,
+                       "' (expected oracle, stage1, fused or refined)");
     if (std::find(variants.begin(), variants.end(), v) == variants.end()) variants.push_back(v);
     v.clear();
   }
-  GRASPKIT_CHECK_ARG(!variants.empty(), "expected oracle, stage1 and/or fused, got \"\"");
+  GRASPKIT_CHECK_ARG(!variants.empty(), "expected oracle, stage1, fused and/or refined, got \"\"");
   return variants;
 }
 
@@ -168,7 +192,7 @@ void ClutterParams::Validate() const {
   GRASPKIT_CHECK_ARG(!objects.empty(), "clutter needs at least one object");
   std::set<std::string> seen;
   for (const std::string& o : objects) {
-    BuiltinObject(o);
+    CellObject(scene, o);
     GRASPKIT_CHECK_ARG(seen.insert(o).second, "object '", o, "' is listed twice (each object is in a scene once)");
   }
   GRASPKIT_CHECK_ARG(objects_per_scene >= 1, "objects per scene must be >= 1, got ", objects_per_scene);
@@ -193,11 +217,12 @@ void ClutterParams::Validate() const {
                      pile_settle_s);
   GRASPKIT_CHECK_ARG(std::isfinite(settle_s) && settle_s >= 0, "settle time must be >= 0, got ", settle_s);
   trial.Validate();
+  if (depth_noise) depth_noise->Validate();
   if (scene_type == ClutterSceneType::kPacked) {
     // Whether K objects fit at all: the largest K of the pool, many tries.
     std::vector<std::string> largest = objects;
-    std::sort(largest.begin(), largest.end(), [](const std::string& a, const std::string& b) {
-      return FootprintOf(BuiltinObject(a)).area() > FootprintOf(BuiltinObject(b)).area();
+    std::sort(largest.begin(), largest.end(), [this](const std::string& a, const std::string& b) {
+      return FootprintOf(CellObject(scene, a)).area() > FootprintOf(CellObject(scene, b)).area();
     });
     largest.resize(objects_per_scene);
     std::mt19937 g = RoundGenerator(seed, -1, 7);
@@ -205,6 +230,20 @@ void ClutterParams::Validate() const {
                        " do not fit side by side in the packed area (+-", packed_half_range_m.x(), " m x +-",
                        packed_half_range_m.y(), " m, gap ", packed_gap_m, " m)");
   }
+}
+
+SceneParams ClutterRoundCell(const ClutterParams& p, int round) {
+  SceneParams cell = p.scene;
+  if (!p.vary_looks) return cell;
+  std::mt19937 g = RoundGenerator(p.seed, round, 5);
+  const auto U = [&](double lo, double hi) { return lo + (hi - lo) * Uniform01(g); };
+  const double grey = U(0.55, 0.9);
+  cell.platform.rgba = {grey + U(-0.05, 0.05), grey + U(-0.05, 0.05), grey + U(-0.05, 0.05), 1.0};
+  cell.lighting.p_PL = Vector3d(U(-0.4, 0.4), U(-0.4, 0.4), U(1.0, 2.0));
+  cell.lighting.diffuse = U(0.2, 0.5);
+  cell.lighting.headlight_ambient = U(0.15, 0.4);
+  cell.lighting.headlight_diffuse = U(0.15, 0.4);
+  return cell;
 }
 
 std::vector<ObjectPlacement> ClutterLayout(const ClutterParams& p, int round) {
@@ -219,7 +258,7 @@ std::vector<ObjectPlacement> ClutterLayout(const ClutterParams& p, int round) {
   std::vector<ObjectPlacement> out;
   for (const std::string& name : names) {
     ObjectPlacement op;
-    op.model = BuiltinObject(name);
+    op.model = CellObject(p.scene, name);
     op.x_m = (2 * Uniform01(g) - 1) * p.pile_half_range_m;
     op.y_m = (2 * Uniform01(g) - 1) * p.pile_half_range_m;
     op.yaw_rad = (2 * Uniform01(g) - 1) * kPi;
@@ -242,7 +281,7 @@ std::unique_ptr<Scene> BuildSceneWithObjects(const SceneParams& cell, const std:
   for (const ClutterObject& o : objects) {
     // The MJCF placement only has to be valid; the free joint takes the real pose below.
     ObjectPlacement op;
-    op.model = BuiltinObject(o.name);
+    op.model = CellObject(cell, o.name);
     const Vector3d p_PO = o.X_BO.translation() - cell.platform.p_BP;
     op.x_m = std::clamp(p_PO.x(), -half.x(), half.x());
     op.y_m = std::clamp(p_PO.y(), -half.y(), half.y());
@@ -257,7 +296,8 @@ std::unique_ptr<Scene> BuildSceneWithObjects(const SceneParams& cell, const std:
 
 std::unique_ptr<Scene> BuildClutterScene(const ClutterParams& p, int round) {
   const std::vector<ObjectPlacement> layout = ClutterLayout(p, round);
-  SceneParams sp = p.scene;
+  const SceneParams cell = ClutterRoundCell(p, round);
+  SceneParams sp = cell;
   if (p.scene_type == ClutterSceneType::kPacked) {
     sp.objects = layout;
     auto scene = std::make_unique<Scene>(sp);
@@ -267,14 +307,14 @@ std::unique_ptr<Scene> BuildClutterScene(const ClutterParams& p, int round) {
       if (!BelowPlatform(*scene, i)) kept.push_back({scene->object_name(i), scene->ObjectPose(i)});
     }
     if (static_cast<int>(kept.size()) == scene->num_objects()) return scene;
-    return BuildSceneWithObjects(p.scene, kept, 0.0);
+    return BuildSceneWithObjects(cell, kept, 0.0);
   }
   // The pile: drop one object after the other on top of those already there.
   std::mt19937 g = RoundGenerator(p.seed, round, 3);
   std::vector<ClutterObject> settled;
   for (const ObjectPlacement& op : layout) {
     double top = p.scene.platform.p_BP.z();
-    for (const ClutterObject& o : settled) top = std::max(top, o.X_BO.translation().z() + BoundingRadius(BuiltinObject(o.name)));
+    for (const ClutterObject& o : settled) top = std::max(top, o.X_BO.translation().z() + BoundingRadius(CellObject(p.scene, o.name)));
     ClutterObject drop;
     drop.name = op.model.name;
     drop.X_BO.linear() = RandomRotation(g);
@@ -282,13 +322,13 @@ std::unique_ptr<Scene> BuildClutterScene(const ClutterParams& p, int round) {
     drop.X_BO.translation().z() = top + BoundingRadius(op.model) + p.pile_drop_gap_m;
     std::vector<ClutterObject> now = settled;
     now.push_back(drop);
-    auto scene = BuildSceneWithObjects(p.scene, now, p.pile_settle_s);
+    auto scene = BuildSceneWithObjects(cell, now, p.pile_settle_s);
     settled.clear();
     for (int i = 0; i < scene->num_objects(); ++i) {
       if (!BelowPlatform(*scene, i)) settled.push_back({scene->object_name(i), scene->ObjectPose(i)});
     }
   }
-  return BuildSceneWithObjects(p.scene, settled, p.settle_s);
+  return BuildSceneWithObjects(cell, settled, p.settle_s);
 }
 
 ClutterPlanner MakeOracleClutterPlanner() {
@@ -320,7 +360,7 @@ ClutterPlanner MakeOracleClutterPlanner() {
 }
 
 ClutterStepResult ClutterStep(Scene& scene, const ClutterPlanner& planner, const GraspTrialParams& trial,
-                              const TrialObserver& observer) {
+                              const TrialObserver& observer, const ClutterCamera& camera) {
   GRASPKIT_CHECK_ARG(scene.num_objects() >= 1, "a clutter step needs a scene with objects");
   GRASPKIT_CHECK_ARG(static_cast<bool>(planner), "a clutter step needs a planner");
   GraspTrialParams tp = trial;
@@ -331,6 +371,7 @@ ClutterStepResult ClutterStep(Scene& scene, const ClutterPlanner& planner, const
     Renderer renderer(scene);
     r.frame = renderer.Render(scene);
   }
+  if (camera) camera(r.frame);
   try {
     r.proposal = planner(scene, r.frame);
   } catch (const DataError& e) {
@@ -343,35 +384,21 @@ ClutterStepResult ClutterStep(Scene& scene, const ClutterPlanner& planner, const
   }
   const ClutterCandidate& best = r.proposal.ranked.front();
   r.target = best.object >= 0 && best.object < scene.num_objects() ? best.object : -1;
-  std::vector<double> z0(scene.num_objects());
-  for (int i = 0; i < scene.num_objects(); ++i) z0[i] = scene.ObjectCom(i).z();
+  std::vector<Vector3d> p0(scene.num_objects());
+  for (int i = 0; i < scene.num_objects(); ++i) p0[i] = scene.ObjectCom(i);
   r.executed = true;
   r.trial = RunGraspTrial(scene, r.target >= 0 ? r.target : 0, best.pose, tp, observer);
   for (int i = 0; i < scene.num_objects(); ++i) {
-    if (scene.ObjectCom(i).z() - z0[i] >= tp.success_lift_m) {
+    const Vector3d p = scene.ObjectCom(i);
+    if (p.z() - p0[i].z() >= tp.success_lift_m) {
       r.lifted.push_back(i);
     } else if (BelowPlatform(scene, i)) {
       r.fell_off.push_back(i);
+    } else if ((p - p0[i]).head<2>().norm() >= 0.02) {
+      r.displaced.push_back(i);
     }
   }
   return r;
-}
-
-ClutterSummary ClutterResult::Summarize(const std::string& variant) const {
-  ClutterSummary s;
-  for (const ClutterRound& r : rounds) {
-    if (r.variant != variant) continue;
-    ++s.rounds;
-    s.grasps += r.grasps;
-    s.successes += r.successes;
-    s.objects += static_cast<int>(r.objects.size());
-    s.removed += r.removed;
-    for (const ClutterStepRecord& st : r.steps) {
-      s.planning_ms_total += st.planning_ms;
-      ++s.planning_calls;
-    }
-  }
-  return s;
 }
 
 ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::string>& variants,
@@ -385,6 +412,7 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
   const auto wall0 = std::chrono::steady_clock::now();
   ClutterResult result;
   result.variants = variants;
+  const double focal_px = params.scene.camera.fx;
   for (const std::string& v : variants) {
     const ClutterPlanner& planner = planners.at(v);
     for (int round = 0; round < params.rounds; ++round) {
@@ -392,6 +420,7 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
       rr.round = round;
       rr.variant = v;
       std::unique_ptr<Scene> scene = BuildClutterScene(params, round);
+      const SceneParams cell = ClutterRoundCell(params, round);
       for (int i = 0; i < scene->num_objects(); ++i) rr.objects.push_back(scene->object_name(i));
       int failures_in_a_row = 0;
       rr.stop = ClutterStop::kStepLimit;
@@ -408,7 +437,14 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
           rr.stop = ClutterStop::kStepLimit;
           break;
         }
-        const ClutterStepResult s = ClutterStep(*scene, planner, params.trial);
+        ClutterCamera camera;
+        if (params.depth_noise) {
+          camera = [&params, focal_px, round, step](RenderedFrame& f) {
+            ApplyDepthNoise(f, focal_px, *params.depth_noise, params.seed,
+                            static_cast<std::uint32_t>(round) * 1000u + static_cast<std::uint32_t>(step));
+          };
+        }
+        const ClutterStepResult s = ClutterStep(*scene, planner, params.trial, {}, camera);
         ClutterStepRecord rec;
         rec.step = step;
         rec.executed = s.executed;
@@ -434,6 +470,11 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
           rec.message = "the grasp centre lay on no object and nothing came up";
         }
         rec.peak_abs_mz_nm = ZTorqueStats(s.trial.log, s.trial.close_start_s).peak_abs_mz_nm;
+        rec.grasp = s.proposal.ranked.front().grasp;
+        rec.failure = ClassifyClutterFailure(s);
+        if (rec.failure != ClutterFailure::kNone && params.keep_failure_frames) {
+          rec.frame = std::make_shared<const RenderedFrame>(s.frame);
+        }
         rr.steps.push_back(rec);
         ++rr.grasps;
         if (s.success()) {
@@ -451,79 +492,13 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
                             std::count(s.fell_off.begin(), s.fell_off.end(), i) > 0;
           if (!gone) rest.push_back(all[i]);
         }
-        scene = BuildSceneWithObjects(params.scene, rest, params.settle_s);
+        scene = BuildSceneWithObjects(cell, rest, params.settle_s);
       }
       result.rounds.push_back(std::move(rr));
     }
   }
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;
-}
-
-std::string FormatClutterReport(const ClutterParams& p, const ClutterResult& r) {
-  std::string out;
-  Appendf(&out, "graspkit sim clutter: %s scenes, %d objects each, %d round(s) (seed %u), step limit %d, %s\n",
-          ToString(p.scene_type), p.objects_per_scene, p.rounds, p.seed, p.step_limit(), DescribeCell(p.scene).c_str());
-  Appendf(&out, "%-8s %7s %9s %9s %10s %12s   %s\n", "variant", "grasps", "success", "cleared", "ms/grasp", "objects",
-          "rounds ended");
-  for (const std::string& v : r.variants) {
-    const ClutterSummary s = r.Summarize(v);
-    std::map<std::string, int> ends;
-    for (const ClutterRound& rr : r.rounds) {
-      if (rr.variant == v) ++ends[ToString(rr.stop)];
-    }
-    std::string ended;
-    for (const auto& [why, n] : ends) Appendf(&ended, "%s%s %d", ended.empty() ? "" : ", ", why.c_str(), n);
-    Appendf(&out, "%-8s %7d %8.1f%% %8.1f%% %10.1f %5d/%-6d   %s\n", v.c_str(), s.grasps, 100 * s.success_rate(),
-            s.percent_cleared(), s.ms_per_grasp(), s.removed, s.objects, ended.c_str());
-  }
-  Appendf(&out, "(success: grasps that lifted an object; cleared: objects removed of those placed; wall %.1f s)\n",
-          r.wall_time_s);
-  return out;
-}
-
-nlohmann::json ClutterJson(const ClutterParams& p, const ClutterResult& r) {
-  nlohmann::json variants = nlohmann::json::object(), rounds = nlohmann::json::array();
-  for (const std::string& v : r.variants) {
-    const ClutterSummary s = r.Summarize(v);
-    variants[v] = {{"grasps", s.grasps},
-                   {"successes", s.successes},
-                   {"success_rate", s.success_rate()},
-                   {"percent_cleared", s.percent_cleared()},
-                   {"ms_per_grasp", s.ms_per_grasp()},
-                   {"objects", s.objects},
-                   {"removed", s.removed}};
-  }
-  for (const ClutterRound& rr : r.rounds) {
-    nlohmann::json steps = nlohmann::json::array();
-    for (const ClutterStepRecord& st : rr.steps) {
-      steps.push_back({{"step", st.step},
-                       {"executed", st.executed},
-                       {"target", st.target.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.target)},
-                       {"lifted", st.lifted},
-                       {"fell_off", st.fell_off},
-                       {"outcome", st.executed ? nlohmann::json(ToString(st.outcome)) : nlohmann::json(nullptr)},
-                       {"message", st.message},
-                       {"planning_ms", st.planning_ms},
-                       {"peak_abs_mz_nm", st.peak_abs_mz_nm}});
-    }
-    rounds.push_back({{"variant", rr.variant},
-                      {"round", rr.round},
-                      {"objects", rr.objects},
-                      {"grasps", rr.grasps},
-                      {"successes", rr.successes},
-                      {"removed", rr.removed},
-                      {"stop", ToString(rr.stop)},
-                      {"steps", steps}});
-  }
-  return {{"scenes", ToString(p.scene_type)},
-          {"rounds", p.rounds},
-          {"objects_per_scene", p.objects_per_scene},
-          {"seed", p.seed},
-          {"max_steps", p.step_limit()},
-          {"variants", variants},
-          {"per_round", rounds},
-          {"wall_time_s", r.wall_time_s}};
 }
 
 }  // namespace graspkit::sim

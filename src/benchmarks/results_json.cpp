@@ -37,6 +37,12 @@ nlohmann::json VariantJson(const TrialsResult& r, const std::string& variant) {
   return j;
 }
 
+nlohmann::json SkippedJson(const std::vector<SkippedObject>& skipped) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const SkippedObject& s : skipped) j.push_back({{"object", s.folder}, {"reason", s.reason}});
+  return j;
+}
+
 nlohmann::json TrialsJson(const TrialsResult& r) {
   // The headline is the system's own grasp: the fused angle once stage 2 exists (the pipeline's
   // default; "refined" is measured beside it), else the detector's last variant, else the oracle.
@@ -52,6 +58,7 @@ nlohmann::json TrialsJson(const TrialsResult& r) {
   j["scenes_built"] = r.scenes_built;
   j["scene_build_wall_s"] = r.scene_build_wall_s_mean();
   j["variant"] = primary;
+  j["skipped"] = SkippedJson(r.skipped);
   if (r.variants.size() > 1) {
     nlohmann::json v = nlohmann::json::object();
     for (const std::string& name : r.variants) v[name] = VariantJson(r, name);
@@ -90,7 +97,7 @@ nlohmann::json TorqueJson(const TorqueExperimentResult& r) {
                     {"sim_time_s", run.sim_time_s},
                     {"wall_time_s", run.wall_time_s}});
   }
-  return {{"object", r.object}, {"runs", runs}};
+  return {{"object", r.object}, {"runs", runs}, {"skipped", SkippedJson(r.skipped)}};
 }
 
 }  // namespace graspkit::sim

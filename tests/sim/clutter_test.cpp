@@ -60,6 +60,36 @@ ClutterPlanner EmptyCornerPlanner() {
   };
 }
 
+TEST(ClutterReport, WilsonIntervalsMatchTheTextbook) {
+  // Brown, Cai & DasGupta 2001, and Wilson's formula by hand.
+  const ProportionInterval a = WilsonInterval(8, 10);
+  EXPECT_NEAR(a.low, 0.4902, 1e-4);
+  EXPECT_NEAR(a.high, 0.9433, 1e-4);
+  const ProportionInterval all = WilsonInterval(20, 20);
+  EXPECT_NEAR(all.low, 0.8389, 1e-4);
+  EXPECT_DOUBLE_EQ(all.high, 1.0);
+  EXPECT_DOUBLE_EQ(WilsonInterval(0, 0).low, 0.0);
+  EXPECT_DOUBLE_EQ(WilsonInterval(0, 0).high, 1.0);
+  EXPECT_THROW(WilsonInterval(3, 2), std::invalid_argument);
+}
+
+TEST(ClutterReport, FailuresAreNamedByWhatMoved) {
+  ClutterStepResult s;
+  s.executed = true;
+  s.trial.outcome = TrialOutcome::kMissed;
+  EXPECT_EQ(ClassifyClutterFailure(s), ClutterFailure::kMissed);
+  s.displaced = {1};
+  EXPECT_EQ(ClassifyClutterFailure(s), ClutterFailure::kCollided);
+  s.trial.outcome = TrialOutcome::kDropped;
+  EXPECT_EQ(ClassifyClutterFailure(s), ClutterFailure::kSlipped);
+  s.trial.outcome = TrialOutcome::kUnreachable;
+  EXPECT_EQ(ClassifyClutterFailure(s), ClutterFailure::kUnreachable);
+  s.lifted = {0};
+  EXPECT_EQ(ClassifyClutterFailure(s), ClutterFailure::kNone);
+  EXPECT_STREQ(ToString(ClutterFailure::kCollided), "collided");
+  EXPECT_EQ(ParseClutterVariants("refined,oracle"), (std::vector<std::string>{"refined", "oracle"}));
+}
+
 TEST(ClutterParams, NamesTheBadValue) {
   EXPECT_EQ(ErrorOf<std::invalid_argument>([] { ParseClutterSceneType("heap"); }),
             "unknown scene type 'heap' (expected packed or pile)");

@@ -14,14 +14,17 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
 
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/sim/depth_noise.h"
 #include "graspkit/sim/grasp_trial.h"
 #include "graspkit/sim/renderer.h"
 #include "graspkit/sim/scene.h"
@@ -68,6 +71,14 @@ struct ClutterParams {
   double settle_s = 0.3;            ///< Every (re)built scene settles this long before the camera looks. @pre ≥ 0.
   SceneParams scene;                ///< The cell; its `objects` are replaced.
   GraspTrialParams trial;           ///< `lift` is forced on; success_lift_m decides "lifted".
+  /// The camera's errors (depth_noise.h) on every frame a planner sees, drawn from (seed, round,
+  /// step) so that every planner sees the same noise on the same round. Empty: the exact render.
+  std::optional<DepthNoiseParams> depth_noise;
+  /// Light and colours drawn per round from (seed, round): the top light's place and strength,
+  /// the headlight, and the platform's colour (ClutterRoundCell).
+  bool vary_looks = false;
+  /// Keep the frame of every failed grasp (ClutterStepRecord::frame) for a contact sheet.
+  bool keep_failure_frames = false;
 
   /// The step limit in force: max_steps, or 2K when 0.
   int step_limit() const { return max_steps > 0 ? max_steps : 2 * objects_per_scene; }
@@ -81,6 +92,10 @@ struct ClutterObject {
   std::string name;
   Eigen::Isometry3d X_BO = Eigen::Isometry3d::Identity();
 };
+
+/// The cell of round `round`: `params.scene`, with its light and platform colour drawn from
+/// (seed, round) when `vary_looks`.
+SceneParams ClutterRoundCell(const ClutterParams& params, int round);
 
 /// Round `round`'s initial layout: the objects drawn from (seed, round) and, packed, their upright
 /// placements (pile layouts need the physics: BuildClutterScene drops them).
@@ -136,18 +151,36 @@ struct ClutterStepResult {
   GraspTrialResult trial;     ///< The execution (when executed).
   std::vector<int> lifted;    ///< Objects whose centre of mass ended ≥ success_lift_m higher.
   std::vector<int> fell_off;  ///< Objects that ended below the platform top.
+  std::vector<int> displaced;  ///< Objects that stayed but moved ≥ 2 cm across the table.
   bool success() const { return !lifted.empty(); }
 };
 
-/// One step: render the scene, plan, execute the best grasp (close and lift), find what came up.
-/// The scene is left as the execution ends (the arm holding what it lifted).
+/// What the camera does to a rendered frame before a planner sees it (the sensor's errors).
+using ClutterCamera = std::function<void(RenderedFrame& frame)>;
+
+/// One step: render the scene, pass the frame through `camera` (when set), plan, execute the best
+/// grasp (close and lift), find what came up. The scene is left as the execution ends (the arm
+/// holding what it lifted).
 /// @throws std::invalid_argument for a scene without objects or bad trial parameters; DataError as
 ///   Renderer; the planner's other exceptions pass through.
 ClutterStepResult ClutterStep(Scene& scene, const ClutterPlanner& planner, const GraspTrialParams& trial,
-                              const TrialObserver& observer = {});
+                              const TrialObserver& observer = {}, const ClutterCamera& camera = {});
 
 /// Why a round ended.
 enum class ClutterStop { kCleared, kFailures, kStepLimit, kNoGrasp };
+
+/// Why an executed grasp lifted nothing.
+enum class ClutterFailure {
+  kNone,         ///< It lifted something.
+  kMissed,       ///< The jaws closed on nothing (or the grasp centre lay on no object) and nothing moved.
+  kSlipped,      ///< The object came up and fell out during the lift or the hold.
+  kCollided,     ///< The gripper pushed objects aside (≥ 2 cm) or off the table instead of lifting one.
+  kUnreachable,  ///< No IK solution or straight descent: the arm never reached the grasp.
+};
+/// "none", "missed", "slipped", "collided", "unreachable".
+const char* ToString(ClutterFailure failure);
+/// The failure of an executed step: from the trial's outcome and what moved.
+ClutterFailure ClassifyClutterFailure(const ClutterStepResult& step);
 /// "cleared", "failures", "step_limit", "no_grasp".
 const char* ToString(ClutterStop stop);
 
@@ -162,6 +195,10 @@ struct ClutterStepRecord {
   std::string message;
   double planning_ms = 0.0;
   double peak_abs_mz_nm = 0.0;  ///< Platform Z torque from the start of closing.
+  ClutterFailure failure = ClutterFailure::kNone;  ///< Executed and lifted nothing: why.
+  Grasp grasp;  ///< The executed grasp in the image.
+  /// With ClutterParams::keep_failure_frames: what the planner saw before a failed grasp.
+  std::shared_ptr<const RenderedFrame> frame;
 };
 
 /// One round of one planner.
@@ -184,7 +221,17 @@ struct ClutterSummary {
   double success_rate() const { return grasps ? static_cast<double>(successes) / grasps : 0.0; }
   double percent_cleared() const { return objects ? 100.0 * removed / objects : 0.0; }
   double ms_per_grasp() const { return planning_calls ? planning_ms_total / planning_calls : 0.0; }
+  std::map<ClutterFailure, int> failures;  ///< Failed grasps by reason.
 };
+
+/// A 95 % interval of a proportion.
+struct ProportionInterval {
+  double low = 0.0, high = 0.0;
+};
+/// Wilson's score interval (Wilson 1927; Brown, Cai & DasGupta 2001 recommend it for small n) for
+/// `successes` of `trials` at z = 1.96; [0, 1] for no trials.
+/// @throws std::invalid_argument unless 0 ≤ successes ≤ trials.
+ProportionInterval WilsonInterval(int successes, int trials, double z = 1.959963984540054);
 
 /// The whole benchmark.
 struct ClutterResult {
@@ -195,9 +242,10 @@ struct ClutterResult {
 };
 
 /// The planners `sim clutter --variants` names, comma-separated, repeats dropped: "oracle",
-/// "stage1" (the pipeline's top-ranked grasp), "fused" (the pipeline's per-object grasps).
-/// @throws std::invalid_argument for an unknown one ("unknown variant 'x' (expected oracle, stage1
-///   or fused)") or an empty list.
+/// "stage1" (the pipeline's top-ranked grasp), "fused" (the pipeline's per-object grasps),
+/// "refined" (fused, then refined on the object's mask).
+/// @throws std::invalid_argument for an unknown one ("unknown variant 'x' (expected oracle, stage1,
+///   fused or refined)") or an empty list.
 std::vector<std::string> ParseClutterVariants(const std::string& csv);
 
 /// Runs every round with every planner (in the map's order of `variants`): each round starts from
@@ -212,9 +260,19 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
 std::string FormatClutterReport(const ClutterParams& params, const ClutterResult& result);
 
 /// {"scenes", "rounds", "objects_per_scene", "seed", "max_steps",
-///  "variants": {name: {"grasps", "successes", "success_rate", "percent_cleared", "ms_per_grasp",
-///  "objects", "removed"}}, "per_round": [{"variant", "round", "objects", "grasps", "successes",
-///  "removed", "stop", "steps": [...]}], "wall_time_s"}.
+///  "depth_noise", "vary_looks", "skipped": [{"object", "reason"}] (the object set's),
+///  "variants": {name: {"grasps", "successes", "success_rate", "success_rate_ci95": [lo, hi],
+///  "percent_cleared", "percent_cleared_ci95": [lo, hi], "ms_per_grasp", "objects", "removed",
+///  "failure_counts": {reason: n}, "failures": [{"round", "step", "object", "reason", "message"}]}},
+///  "per_round": [{"variant", "round", "objects", "grasps", "successes", "removed", "stop",
+///  "steps": [...]}], "wall_time_s"}. Intervals are Wilson's (95 %); percent cleared's counts every
+///  placed object as one trial.
 nlohmann::json ClutterJson(const ClutterParams& params, const ClutterResult& result);
+
+/// A contact sheet of the failed grasps (those with a kept frame, ClutterParams::keep_failure_frames):
+/// one tile a failure, the frame at half size with the executed grasp drawn and a caption
+/// "VARIANT r3 s1 OBJECT: reason"; `columns` tiles a row; one white tile saying so when there is
+/// none. BGR.
+cv::Mat ClutterFailureSheet(const ClutterResult& result, int columns = 4);
 
 }  // namespace graspkit::sim

@@ -10,6 +10,9 @@
 
 namespace graspkit::sim {
 
+/// The object set's skipped folders: [{"object", "reason"}].
+nlohmann::json SkippedJson(const std::vector<SkippedObject>& skipped);
+
 /// One variant's summary: success_rate, per_object {name: {trials, success}}, torque {trials,
 /// median_peak_abs_mz_nm, mean_peak_abs_mz_nm, mean_abs_mz_nm} and, for a variant other than the
 /// oracle with angles, angle_to_oracle {trials, median_deg, mean_deg}.
@@ -17,12 +20,12 @@ nlohmann::json VariantJson(const TrialsResult& result, const std::string& varian
 
 /// The headline variant's VariantJson (the last variant: the system's own grasp) with source,
 /// realtime_factor, sim_time_s, wall_time_s, physics_steps, step_wall_s, scenes_built,
-/// scene_build_wall_s, variant, "variants" (every variant's, when there are several) and each
+/// scene_build_wall_s, variant, "skipped" (SkippedJson), "variants" (every variant's, when there are several) and each
 /// trial's record.
 nlohmann::json TrialsJson(const TrialsResult& result);
 
 /// {"object", "runs": [{angle_error_deg, peak_abs_mz_nm, mean_abs_mz_nm, outcome, message,
-/// sim_time_s, wall_time_s}]}.
+/// sim_time_s, wall_time_s}], "skipped" (SkippedJson)}.
 nlohmann::json TorqueJson(const TorqueExperimentResult& result);
 
 }  // namespace graspkit::sim
