@@ -2,7 +2,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "cli/cli_util.h"
+#include "test_util.h"
 
 namespace graspkit::test {
 namespace {
@@ -30,6 +34,36 @@ TEST_F(ClutterCli, OracleJsonHasTheSummaryKeys) {
     EXPECT_TRUE(j["variants"]["oracle"].contains(key)) << key;
   ASSERT_EQ(j["per_round"].size(), 1u);
   EXPECT_EQ(j["per_round"][0]["stop"], "cleared");
+}
+
+// Scanned objects from a folder (issue 28): skipped ones named on stderr and in the JSON, the
+// intervals and the failure list beside today's keys, and a contact sheet.
+TEST_F(ClutterCli, AnObjectSetRunsInTheHighFidelityCell) {
+  const std::filesystem::path assets = std::filesystem::path(GRASPKIT_SHARED_DIR) / "assets" / "mujoco";
+  if (!std::filesystem::is_directory(assets / "gso") || !std::filesystem::is_directory(assets / "menagerie"))
+    GTEST_SKIP() << "no GSO assets at " << assets;
+  TempDir tmp;
+  const std::string list = (tmp.path() / "list.txt").string();
+  std::ofstream(list) << "Beta_Glucan\nThreshold_Ramekin_White_Porcelain\nNo_Such_Object\n";
+  const std::string a = Quote(assets.string());
+  const RunResult r = RunGraspkit("sim clutter --assets " + a + " --object-set " + Quote((assets / "gso").string()) +
+                                  " --object-list " + Quote(list) + " --variants oracle --objects-per-scene 1 --rounds 1" +
+                                  " --depth-noise --failures " + Quote(tmp.path() / "f.png") + " --json");
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("skipped object Threshold_Ramekin_White_Porcelain: 110 mm across"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped object No_Such_Object: not in the set"), std::string::npos) << r.err;
+  const nlohmann::json j = r.json();
+  ASSERT_EQ(j["skipped"].size(), 2u);
+  EXPECT_EQ(j["per_round"][0]["objects"][0], "beta_glucan");
+  const nlohmann::json& v = j["variants"]["oracle"];
+  for (const char* key : {"success_rate", "percent_cleared", "success_rate_ci95", "percent_cleared_ci95", "failures"})
+    EXPECT_TRUE(v.contains(key)) << key;
+  EXPECT_LE(v["success_rate_ci95"][0].get<double>(), v["success_rate"].get<double>());
+  EXPECT_TRUE(std::filesystem::exists(tmp.path() / "f.png"));
+  ExpectOneLineError(RunGraspkit("sim clutter --assets " + a + " --object-set " + Quote(tmp.path() / "none")), 1,
+                     "no such object set folder");
+  ExpectOneLineError(RunGraspkit("sim clutter --object-set " + Quote(tmp.path())), 2, "--object-set requires --assets");
 }
 
 TEST_F(ClutterCli, BadValuesAreOneLineErrors) {
