@@ -98,13 +98,16 @@ if(GRASPKIT_HAS_SIM)
   graspkit_library(sim
     sim/calibration_board.cpp
     sim/calibration_views.cpp
+    sim/depth_noise.cpp
     sim/grasp_source.cpp
     sim/grasp_trial.cpp
     sim/layout.cpp
+    sim/object_set.cpp
     sim/objects.cpp
     sim/renderer.cpp
     sim/scene.cpp
     sim/scene_hifi.cpp
+    sim/scene_xml.cpp
     sim/torque_experiment.cpp
     sim/trials.cpp
     sim/xml_lite.cpp)
@@ -208,7 +211,7 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
   endif()
 
   # synth: synthetic Cornell-layout sets with simulation-verified labels (graspkit synth).
-  graspkit_library(synth synth/synth.cpp synth/synth_report.cpp)
+  graspkit_library(synth synth/synth.cpp synth/synth_labels.cpp synth/synth_report.cpp)
   target_link_libraries(graspkit_synth PUBLIC graspkit::sim graspkit::sim_bridge nlohmann_json::nlohmann_json
                         PRIVATE graspkit::config graspkit::vision opencv_imgproc)
 
@@ -221,7 +224,7 @@ if(GRASPKIT_HAS_SIM AND GRASPKIT_WITH_VISION)
 
   # benchmarks: clutter removal (RunClutter, ClutterStep), trial and torque results as JSON and,
   # with the nets layer, the pipeline as a clutter planner and the simulated demo (RunSimulatedDemo).
-  set(_benchmarks_sources benchmarks/clutter.cpp benchmarks/results_json.cpp)
+  set(_benchmarks_sources benchmarks/clutter.cpp benchmarks/clutter_report.cpp benchmarks/results_json.cpp)
   if(GRASPKIT_HAS_NETS)
     list(APPEND _benchmarks_sources benchmarks/clutter_pipeline.cpp benchmarks/simulated_demo.cpp)
   endif()

@@ -13,6 +13,10 @@ struct mjModel_;
 
 namespace graspkit::sim::internal {
 
+// How far past "closed" the finger servo's closing target lies, metres, so that the force limit
+// (not the stiffness) sets the grip force (written into the MJCF, used by Scene::CloseGripper).
+inline constexpr double kFingerOvershoot = 0.03;
+
 // Flange → TCP distance of the built-in gripper (middle of the pads), metres.
 double TcpOffset(const GripperParams& g);
 
@@ -52,6 +56,12 @@ std::string BuildHighFidelityXml(const SceneParams& params, const std::map<std::
 
 // Whether the high-fidelity scene has a YCB model for a built-in object.
 bool HasHighFidelityModel(const std::string& object);
+// Whether the high-fidelity scene builds the object from a model file (its own or a YCB twin).
+bool HasModelFile(const ObjectModel& model);
+
+// An object with a model file alone, on a free joint (object_set.cpp measures it).
+// Throws DataError naming a missing file.
+std::string BuildObjectOnlyXml(const ObjectModel& model);
 
 // Joint, actuator and site names of the two arms.
 inline constexpr const char* kPrimitiveJoints[6] = {"joint1", "joint2", "joint3",

@@ -23,6 +23,7 @@
 #include "graspkit/sim/layout.h"
 #include "graspkit/sim_bridge/frame_image.h"
 #include "graspkit/vision/image_io.h"
+#include "synth_labels.h"
 
 namespace graspkit::sim {
 namespace {
@@ -31,6 +32,10 @@ namespace fs = std::filesystem;
 using Eigen::Matrix2d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
+using synth_labels::LabelImage;
+using synth_labels::LabelObject;
+using synth_labels::LabelText;
+using synth_labels::ObjectLabels;
 
 // ------------------------------------------------------------------ random numbers
 
@@ -91,6 +96,7 @@ bool HighFidelity(const SynthParams& p) { return p.scene.fidelity == SceneFideli
 
 // The footprint synth places object `name` by: its YCB model's in the high-fidelity cell.
 Footprint FootprintFor(const SynthParams& p, const std::string& name) {
+  if (const ObjectModel* m = p.scene.object_set.Find(name)) return FootprintOf(*m);
   return HighFidelity(p) ? YcbFootprint(p.scene.asset_dir, name) : FootprintOf(BuiltinObject(name));
 }
 
@@ -157,209 +163,6 @@ std::vector<int> LargestFirst(const std::vector<Footprint>& fs, const std::vecto
   return order;
 }
 
-// ------------------------------------------------------------------ labels from the mask
-
-class LabelImage {
- public:
-  explicit LabelImage(const RenderedFrame& f) : f_(f) {}
-  // The label at the pixel nearest to p; 0 outside the image.
-  int At(const Vector2d& p) const {
-    const long u = std::lround(p.x()), v = std::lround(p.y());
-    if (u < 0 || v < 0 || u >= f_.width || v >= f_.height) return 0;
-    return f_.segmentation[static_cast<size_t>(v) * f_.width + u];
-  }
-  const RenderedFrame& frame() const { return f_; }
-
- private:
-  const RenderedFrame& f_;
-};
-
-// The run of `label` through p along d: its edges at p + lo·d and p + hi·d, half-way between the
-// last sample on the label and the first off it (0.25 px steps). Empty when p is not on the
-// label or the run is longer than `max_px` either way.
-struct Run {
-  double lo = 0, hi = 0;
-  double length() const { return hi - lo; }
-};
-std::optional<Run> RunThrough(const LabelImage& L, int label, const Vector2d& p, const Vector2d& d,
-                              double max_px) {
-  if (L.At(p) != label) return std::nullopt;
-  constexpr double kStep = 0.25;
-  Run r;
-  for (int sign : {-1, 1}) {
-    double s = 0;
-    while (L.At(p + (s + sign * kStep) * d) == label) {
-      s += sign * kStep;
-      if (std::abs(s) > max_px) return std::nullopt;
-    }
-    (sign < 0 ? r.lo : r.hi) = s + sign * kStep / 2;
-  }
-  return r;
-}
-
-Vector2d Rotate(const Vector2d& d, double a) {
-  return {std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y()};
-}
-
-struct MaskGrasp {
-  Vector2d centre;
-  Vector2d closing;  // unit, pixels
-  double width_px = 0;
-};
-
-// The closing direction through p within ±30° of d that gives the narrowest run (an antipodal
-// pair across the local section: 5° steps, then 1° steps around the best), and the grasp
-// centred on that run.
-std::optional<MaskGrasp> NarrowestThrough(const LabelImage& L, int label, Vector2d p, Vector2d d,
-                                          double max_px) {
-  std::optional<MaskGrasp> best;
-  for (const auto& [span_deg, step_deg] : {std::pair{30.0, 5.0}, std::pair{4.0, 1.0}}) {
-    const Vector2d d0 = best ? best->closing : d;
-    const Vector2d p0 = best ? best->centre : p;
-    for (double a = -span_deg; a <= span_deg + 1e-9; a += step_deg) {
-      const Vector2d da = Rotate(d0, DegToRad(a));
-      const std::optional<Run> r = RunThrough(L, label, p0, da, max_px);
-      if (!r) continue;
-      if (!best || r->length() < best->width_px - 1e-9) {
-        best = MaskGrasp{p0 + (r->lo + r->hi) / 2 * da, da, r->length()};
-      }
-    }
-    if (!best) return std::nullopt;
-  }
-  return best;
-}
-
-// A grasp as its Cornell text gives it back: corners at 0.01 px, then Grasp::FromCorners. What
-// is executed is exactly what is written.
-std::string CornersText(const Grasp& g) {
-  std::string out;
-  char line[64];
-  for (const Eigen::Vector2d& c : g.ToCorners()) {
-    std::snprintf(line, sizeof line, "%.2f %.2f\n", c.x(), c.y());
-    out += line;
-  }
-  return out;
-}
-Grasp AsWritten(const Grasp& g) {
-  Corners c;
-  const std::string text = CornersText(g);
-  std::sscanf(text.c_str(), "%lf %lf %lf %lf %lf %lf %lf %lf", &c[0].x(), &c[0].y(), &c[1].x(), &c[1].y(),
-              &c[2].x(), &c[2].y(), &c[3].x(), &c[3].y());
-  return Grasp::FromCorners(c);
-}
-
-struct ObjectLabels {
-  SynthObject object;
-  std::vector<std::pair<Grasp, double>> grasps;  // with the local width, metres
-};
-
-// The box, and up to M antipodal grasps across the object's mask: centres on runs across its
-// principal axis at evenly spread positions, each turned to the narrowest local section.
-ObjectLabels LabelObject(const SynthParams& p, const SceneParams& cell, double max_opening_m,
-                         const LabelImage& L, int k, const std::string& name) {
-  ObjectLabels out;
-  out.object.label = k + 1;
-  out.object.name = name;
-  const RenderedFrame& f = L.frame();
-  std::vector<cv::Point> pts;
-  for (int v = 0; v < f.height; ++v) {
-    for (int u = 0; u < f.width; ++u) {
-      if (f.segmentation[static_cast<size_t>(v) * f.width + u] == k + 1) pts.emplace_back(u, v);
-    }
-  }
-  out.object.area_px = static_cast<long>(pts.size());
-  if (pts.size() < 3) return out;
-  const cv::RotatedRect rr = cv::minAreaRect(pts);
-  cv::Point2f c[4];
-  rr.points(c);
-  const Vector2d e01(c[1].x - c[0].x, c[1].y - c[0].y), e12(c[2].x - c[1].x, c[2].y - c[1].y);
-  const bool first_long = e01.norm() >= e12.norm();
-  const Vector2d along = first_long ? e01 : e12;
-  out.object.box = {rr.center.x, rr.center.y, along.norm(), (first_long ? e12 : e01).norm(),
-                    WrapHalfPi(std::atan2(-along.y(), along.x()))};
-  if (pts.size() < 30) return out;  // too small a view to grasp from
-
-  // Principal axis of the mask.
-  Vector2d mean = Vector2d::Zero();
-  for (const cv::Point& q : pts) mean += Vector2d(q.x, q.y);
-  mean /= static_cast<double>(pts.size());
-  Matrix2d cov = Matrix2d::Zero();
-  for (const cv::Point& q : pts) {
-    const Vector2d d = Vector2d(q.x, q.y) - mean;
-    cov += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Matrix2d> eig(cov);
-  Vector2d axis = eig.eigenvectors().col(1);                          // the larger eigenvalue
-  if (axis.x() < 0 || (axis.x() == 0 && axis.y() < 0)) axis = -axis;  // a fixed sign
-  const Vector2d across(-axis.y(), axis.x());
-  double t_lo = 1e9, t_hi = -1e9, s_lo = 1e9, s_hi = -1e9;
-  for (const cv::Point& q : pts) {
-    const Vector2d d = Vector2d(q.x, q.y) - mean;
-    t_lo = std::min(t_lo, d.dot(axis));
-    t_hi = std::max(t_hi, d.dot(axis));
-    s_lo = std::min(s_lo, d.dot(across));
-    s_hi = std::max(s_hi, d.dot(across));
-  }
-
-  const CameraIntrinsics& K = cell.camera;
-  const double max_px = 2.0 * max_opening_m * K.fx / 0.3;  // generous: nearer than 0.3 m
-  std::vector<MaskGrasp> found;
-  const int positions = std::max(8, 3 * p.max_candidates);
-  for (int j = 0; j < positions; ++j) {
-    const double t = t_lo + (j + 0.5) / positions * (t_hi - t_lo);
-    // The runs of the mask across the axis at t (two for the open jaws of a wrench, say).
-    bool on = false;
-    double run_start = 0;
-    for (double s = s_lo - 2; s <= s_hi + 2.5; s += 0.5) {
-      const bool here = L.At(mean + t * axis + s * across) == k + 1;
-      if (here && !on) run_start = s;
-      if (!here && on) {
-        const Vector2d seed = mean + t * axis + (run_start + s - 0.5) / 2 * across;
-        if (std::optional<MaskGrasp> g = NarrowestThrough(L, k + 1, seed, across, max_px))
-          found.push_back(*g);
-      }
-      on = here;
-    }
-  }
-
-  // Metric checks, and no two grasps at the same place and angle.
-  std::vector<std::pair<Grasp, double>> kept;
-  for (const MaskGrasp& m : found) {
-    if (L.At(m.centre) != k + 1) continue;
-    const long u = std::lround(m.centre.x()), v = std::lround(m.centre.y());
-    const double z = f.depth_m[static_cast<size_t>(v) * f.width + u];
-    if (!std::isfinite(z) || z <= 0.05 || z >= 5.0) continue;
-    const double px_per_m = K.fx / z;
-    const double width_m = m.width_px / px_per_m;
-    if (width_m < p.min_width_m || width_m + p.opening_margin_m > max_opening_m) continue;
-    Grasp g;
-    g.x = m.centre.x();
-    g.y = m.centre.y();
-    g.theta = WrapHalfPi(std::atan2(-m.closing.y(), m.closing.x()));
-    g.w = m.width_px + p.opening_margin_m * px_per_m;
-    g.h = cell.gripper.jaw_m * px_per_m;
-    const bool repeat = std::any_of(kept.begin(), kept.end(), [&](const auto& o) {
-      return std::hypot(o.first.x - g.x, o.first.y - g.y) < 0.5 * g.h &&
-             GraspAngleDistance(o.first.theta, g.theta) < DegToRad(15.0);
-    });
-    if (!repeat) kept.emplace_back(g, width_m);
-  }
-  // M of them, evenly spread along the object.
-  const int n = static_cast<int>(kept.size());
-  const int m = std::min(n, p.max_candidates);
-  for (int i = 0; i < m; ++i) {
-    const auto& [g, width_m] = kept[static_cast<size_t>((i + 0.5) * n / m)];
-    out.grasps.emplace_back(AsWritten(g), width_m);
-  }
-  return out;
-}
-
-std::string LabelText(const std::vector<Grasp>& grasps) {
-  std::string out;
-  for (const Grasp& g : grasps) out += CornersText(g);
-  return out;
-}
-
 }  // namespace
 
 // ------------------------------------------------------------------ public
@@ -371,8 +174,9 @@ void SynthParams::Validate() const {
   GRASPKIT_CHECK_ARG(scenes >= 1 && scenes <= kSynthLastId - first_id + 1,
                      "the number of scenes must be in [1, ", kSynthLastId - first_id + 1, "] (ids pcd",
                      first_id, "..pcd", kSynthLastId, "), got ", scenes);
+  SynthShardRange(scenes, shard, shards);
   GRASPKIT_CHECK_ARG(!objects.empty(), "synth needs at least one object");
-  for (const std::string& o : objects) BuiltinObject(o);  // names the unknown one and the choices
+  for (const std::string& o : objects) CellObject(scene, o);  // names the unknown one and the choices
   GRASPKIT_CHECK_ARG(max_candidates >= 1 && max_candidates <= 50,
                      "grasp candidates an object must be in [1, 50], got ", max_candidates);
   GRASPKIT_CHECK_ARG(jobs >= 1 && jobs <= 256, "jobs must be in [1, 256], got ", jobs);
@@ -392,20 +196,25 @@ void SynthParams::Validate() const {
                      "opening margin must be in [0, 0.05] m, got ", opening_margin_m);
   GRASPKIT_CHECK_ARG(std::isfinite(min_width_m) && min_width_m >= 0 && min_width_m <= 0.05,
                      "least width must be in [0, 0.05] m, got ", min_width_m);
-  if (HighFidelity(*this)) {
+  if (HighFidelity(*this) && scene.object_set.empty()) {
     std::string with_model;
     for (const std::string& o : BuiltinObjectNames())
       if (HasHighFidelityModel(o)) with_model += (with_model.empty() ? "" : ", ") + o;
-    std::set<std::string> seen;
     for (const std::string& o : objects) {
       GRASPKIT_CHECK_ARG(HasHighFidelityModel(o), "object '", o,
                          "' has no YCB model for the high-fidelity scene (those with one: ", with_model, ")");
+    }
+  }
+  if (HighFidelity(*this)) {
+    std::set<std::string> seen;
+    for (const std::string& o : objects) {
       GRASPKIT_CHECK_ARG(seen.insert(o).second, "object '", o,
-                         "' is listed twice (a YCB model is placed at most once a scene)");
+                         "' is listed twice (a model file is placed at most once a scene)");
     }
   }
   scene.Validate();
   trial.Validate();
+  if (depth_noise) depth_noise->Validate();
   GRASPKIT_CHECK_ARG(max_objects >= 1, "objects a scene must be >= 1, got ", max_objects);
   if (HighFidelity(*this)) {
     GRASPKIT_CHECK_ARG(max_objects <= static_cast<int>(objects.size()), "objects a scene must be at most ",
@@ -419,11 +228,34 @@ void SynthParams::Validate() const {
                      " m placement area with ", clearance_m, " m between them");
 }
 
+std::pair<int, int> SynthShardRange(int scenes, int shard, int shards) {
+  GRASPKIT_CHECK_ARG(shards >= 1 && shard >= 1 && shard <= shards, "shard must be K/N with 1 <= K <= N, got ", shard,
+                     "/", shards);
+  GRASPKIT_CHECK_ARG(shards <= scenes, "shard ", shard, "/", shards, ": more shards than the ", scenes, " scenes");
+  // Block k holds [floor((k-1)·n/N), floor(k·n/N)): in 64 bits, n·N stays exact.
+  const auto bound = [&](int k) { return static_cast<int>(static_cast<long long>(k) * scenes / shards); };
+  return {bound(shard - 1), bound(shard)};
+}
+
+std::pair<int, int> ParseSynthShard(const std::string& text, int scenes) {
+  const size_t slash = text.find('/');
+  auto number = [&](const std::string& s) {
+    GRASPKIT_CHECK_ARG(!s.empty() && s.size() <= 6 && s.find_first_not_of("0123456789") == std::string::npos,
+                       "expected K/N (shard K of N, e.g. 3/8), got '", text, "'");
+    return std::stoi(s);
+  };
+  GRASPKIT_CHECK_ARG(slash != std::string::npos, "expected K/N (shard K of N, e.g. 3/8), got '", text, "'");
+  const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
+  GRASPKIT_CHECK_ARG(n >= 1 && k >= 1 && k <= n, "expected K/N with 1 <= K <= N, got '", text, "'");
+  if (scenes > 0) SynthShardRange(scenes, k, n);
+  return {k, n};
+}
+
 int SynthMaxObjectsThatFit(const SynthParams& p) {
   GRASPKIT_CHECK_ARG(!p.objects.empty(), "synth needs at least one object");
   std::map<std::string, Footprint> footprint;
   for (const std::string& name : p.objects) {
-    BuiltinObject(name);  // names an unknown one before any model is built
+    CellObject(p.scene, name);  // names an unknown one before any model is built
     if (!footprint.count(name)) footprint.emplace(name, FootprintFor(p, name));
   }
   // A YCB model appears once a scene (its MJCF names are its own).
@@ -511,7 +343,7 @@ DrawnScene DrawScene(const SynthParams& p, int index) {
   std::vector<ObjectModel> models;
   std::vector<Footprint> fps;
   for (const std::string& n : names) {
-    models.push_back(BuiltinObject(n));
+    models.push_back(CellObject(p.scene, n));
     if (p.vary_colours) VaryColours(models.back(), looks);
     fps.push_back(HighFidelity(p) ? FootprintFor(p, n) : FootprintOf(models.back()));
   }
@@ -556,20 +388,18 @@ SynthScene Generate(const SynthParams& p, int index) {
   out.scene = drawn.cell;
   out.drawn_objects = drawn.drawn;
   const SceneParams& cell = out.scene;
-  auto settled = [&] {
-    auto s = std::make_unique<Scene>(cell);
-    s->Settle(p.settle_s);
-    return s;
-  };
-  double max_opening_m = 0;  // the cell's gripper: the 2F-85 opens 85 mm
+  // Built and settled once; every grasp runs in an exact copy of that state (Scene::Clone), which
+  // is what building and settling it again would give, without compiling the MJCF again.
+  std::unique_ptr<Scene> settled = std::make_unique<Scene>(cell);
+  settled->Settle(p.settle_s);
+  const double max_opening_m = settled->max_opening_m();  // the cell's gripper: the 2F-85 opens 85 mm
   {
-    std::unique_ptr<Scene> scene = settled();
-    max_opening_m = scene->max_opening_m();
-    Renderer renderer(*scene);
-    out.frame = renderer.Render(*scene);
-    out.camera = scene->camera();
-    out.X_BC = scene->X_BC();
+    Renderer renderer(*settled);
+    out.frame = renderer.Render(*settled);
+    out.camera = settled->camera();
+    out.X_BC = settled->X_BC();
   }
+  if (p.depth_noise) ApplyDepthNoise(out.frame, out.camera.fx, *p.depth_noise, p.seed, static_cast<std::uint32_t>(index));
   const LabelImage L(out.frame);
   GraspTrialParams trial = p.trial;
   trial.lift = true;
@@ -588,7 +418,7 @@ SynthScene Generate(const SynthParams& p, int index) {
         ++out.no_depth;
         continue;
       }
-      std::unique_ptr<Scene> scene = settled();  // every grasp from the rendered state
+      std::unique_ptr<Scene> scene = settled->Clone();  // every grasp from the rendered state
       const GraspTrialResult r = RunGraspTrial(*scene, k, pose, trial);
       c.outcome = r.outcome;
       c.message = r.message;
@@ -659,16 +489,18 @@ SynthSummary RunSynth(const SynthParams& params, const fs::path& dir, const Synt
 
   const auto wall0 = std::chrono::steady_clock::now();
   SynthSummary summary;
-  summary.first_id = params.first_id;
-  summary.last_id = params.first_id + params.scenes - 1;
+  const auto [begin, end] = SynthShardRange(params.scenes, params.shard, params.shards);
+  const int count = end - begin;
+  summary.first_id = params.first_id + begin;
+  summary.last_id = params.first_id + end - 1;
   std::mutex mutex;
-  std::atomic<int> next{0};
+  std::atomic<int> next{begin};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
-  int error_index = params.scenes;
+  int error_index = end;
   int done = 0;
   auto worker = [&] {
-    for (int i; !failed && (i = next++) < params.scenes;) {
+    for (int i; !failed && (i = next++) < end;) {
       try {
         SynthScene s = Generate(params, i);
         WriteSynthScene(dir, s);
@@ -690,7 +522,7 @@ SynthSummary RunSynth(const SynthParams& params, const fs::path& dir, const Synt
         }
         ++done;
         summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        if (progress) progress(done, params.scenes, summary);
+        if (progress) progress(done, count, summary);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
         failed = true;
@@ -707,7 +539,7 @@ SynthSummary RunSynth(const SynthParams& params, const fs::path& dir, const Synt
       }
     }
   };
-  const int threads = std::min(params.jobs, params.scenes);
+  const int threads = std::min(params.jobs, count);
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
