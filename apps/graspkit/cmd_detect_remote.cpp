@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "graspkit/core/file_io.h"
 
 #ifdef GRASPKIT_HAS_SERVE
 #include "graspkit/nets/inference_detector.h"
@@ -62,8 +63,8 @@ void RegisterDetectRemote(CLI::App& app) {
     for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
     serve::ClientParams c;
     c.address = o->server;
-    if (!o->token_file.empty()) c.token = serve::TokenFromFileText(ReadTextFile(o->token_file), "--token-file " + o->token_file);
-    if (!o->ca.empty()) c.tls_root_pem = ReadTextFile(o->ca);
+    if (!o->token_file.empty()) c.token = serve::TokenFromFileText(ReadFileToString(o->token_file), "--token-file " + o->token_file);
+    if (!o->ca.empty()) c.tls_root_pem = ReadFileToString(o->ca);
     serve::DetectChoice choice;
     choice.variant = ParseGraspVariant(o->variant);
     choice.objects = ParseObjectSource(o->objects);

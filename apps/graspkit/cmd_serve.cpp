@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.h"
+#include "graspkit/core/file_io.h"
 
 #ifdef GRASPKIT_HAS_SERVE
 #include "graspkit/nets/model_lookup.h"
@@ -64,10 +65,10 @@ void RegisterServe(CLI::App& app) {
     p.workers = o->workers;
     p.max_queue = o->max_queue;
     p.max_message_bytes = static_cast<std::int64_t>(o->max_message_mb * (1 << 20));
-    if (!o->token_file.empty()) p.token = serve::TokenFromFileText(ReadTextFile(o->token_file), "--token-file " + o->token_file);
+    if (!o->token_file.empty()) p.token = serve::TokenFromFileText(ReadFileToString(o->token_file), "--token-file " + o->token_file);
     if (!o->cert.empty()) {
-      p.tls_cert_pem = ReadTextFile(o->cert);
-      p.tls_key_pem = ReadTextFile(o->key);
+      p.tls_cert_pem = ReadFileToString(o->cert);
+      p.tls_key_pem = ReadFileToString(o->key);
     }
     p.model = nets::ResolveModelPath(o->model);
     p.on_request = [](const serve::RequestLog& l) {
