@@ -2,7 +2,8 @@
 # Writes the fuzzers' seed corpora, one folder per target, from the built graspkit itself: the
 # camera and hand-eye files of `graspkit demo --box -o`, labels and a prediction file of a synthetic
 # Cornell folder, the configurations of `train --print-config`, the fold files and a tiny
-# checkpoint of a two-fold run of a tiny detector. Nothing is copied from a data set.
+# checkpoint of a two-fold run of a tiny detector, and graspkit serve's DetectRequest messages
+# (encoded here by hand, field by field, from the .proto). Nothing is copied from a data set.
 #
 #   fuzz/make_corpus.sh GRASPKIT OUT [GRASPKIT_LAB]   (make fuzz runs it; the CLIs of `make build`;
 #   the lab's defaults to graspkit-lab beside graspkit's build folder)
@@ -20,7 +21,8 @@ mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-for t in cornell_labels rotated_iou json_intrinsics json_hand_eye json_grasps model_config fold_file checkpoint; do
+for t in cornell_labels rotated_iou json_intrinsics json_hand_eye json_grasps model_config fold_file checkpoint \
+         serve_request; do
   mkdir -p "$OUT/$t"
 done
 
@@ -46,6 +48,53 @@ cases = {
 }
 for name, v in cases.items():
     open(out + "/rotated_iou/" + name, "wb").write(struct.pack("<10d", *v))
+PY
+
+# graspkit serve's requests (fuzz/serve_request_fuzz.cpp): a first byte, even for a DetectRequest
+# (proto/graspkit/v1/grasp_service.proto, wire format written here), odd for image bytes whose
+# header alone is read. Small images: the target's limits are 256 px a side.
+python3 - "$OUT/serve_request" <<'PY'
+import struct, sys, zlib
+out = sys.argv[1]
+def varint(n):
+    b = b""
+    while True:
+        c = n & 0x7F; n >>= 7
+        if n: b += bytes([c | 0x80])
+        else: return b + bytes([c])
+def key(f, w): return varint(f << 3 | w)
+def u(f, n): return key(f, 0) + varint(n)
+def d(f, x): return key(f, 1) + struct.pack("<d", x)
+def m(f, body): return key(f, 2) + varint(len(body)) + body
+def chunk(t, data): return struct.pack(">I", len(data)) + t + data + struct.pack(">I", zlib.crc32(t + data))
+def png(w, h, depth16=False, claim=None):
+    cw, ch = claim or (w, h)
+    ihdr = struct.pack(">IIBBBBB", cw, ch, 16 if depth16 else 8, 0 if depth16 else 2, 0, 0, 0)
+    row = (b"\x00" + (b"\x03\xe8" * w if depth16 else bytes([90, 120, 150]) * w))
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(row * h)) + chunk(b"IEND", b"")
+def raw_rgb(w, h): return m(2, u(1, w) + u(2, h) + m(3, bytes([90, 120, 150]) * (w * h)))
+def raw_depth(w, h, z=0.7): return m(1, u(1, w) + u(2, h) + m(3, struct.pack("<f", z) * (w * h)))
+def camera(w, h): return d(1, 20.0) + d(2, 20.0) + d(3, w / 2) + d(4, h / 2) + u(5, w) + u(6, h)
+def pose(x, y, z, qw=1.0): return m(1, d(1, x) + d(2, y) + d(3, z)) + m(2, d(1, qw))
+arm = u(1, 1) + d(2, 0.15) + m(3, b"".join(struct.pack("<d", q) for q in (0, -1.57, 1.57, -1.57, -1.57, 0)))
+jpeg = (b"\xff\xd8" + b"\xff\xe0" + struct.pack(">H", 16) + b"JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00" +
+        b"\xff\xc0" + struct.pack(">HBHHB", 17, 8, 12, 16, 3) + b"\x01\x11\x00\x02\x11\x01\x03\x11\x01" + b"\xff\xd9")
+seeds = {
+    "raw_rgb": m(1, raw_rgb(16, 12)),
+    "raw_rgbd_arm": m(1, raw_rgb(16, 12)) + m(2, raw_depth(16, 12)) + m(3, camera(16, 12)) + m(4, pose(0.5, 0, 0.8)) +
+                    m(5, arm) + m(7, u(1, 2) + u(3, 2) + u(4, 3)),
+    "png_rgb_png16_depth": m(1, m(1, png(16, 12))) + m(2, m(2, m(1, png(16, 12, True)) + d(2, 0.001))) +
+                           m(3, camera(16, 12)) + m(6, m(1, png(16, 12))) + m(7, u(2, 1)),
+    "sizes_differ": m(1, raw_rgb(16, 12)) + m(2, raw_depth(8, 6)),
+    "bomb": m(1, m(1, png(4, 4, claim=(100000, 100000)))),
+    "jpeg_header": m(1, m(1, jpeg)),
+    "nan_camera": m(1, raw_rgb(4, 4)) + m(3, d(1, float("nan")) + d(2, 1.0)),
+}
+for name, body in seeds.items():
+    open(out + "/" + name, "wb").write(b"\x00" + body)
+for name, body in {"png": png(8, 8), "png16": png(8, 8, True), "png_bomb": png(2, 2, claim=(100000, 100000)),
+                   "jpeg": jpeg}.items():
+    open(out + "/header_" + name, "wb").write(b"\x01" + body)
 PY
 
 # A synthetic Cornell folder: the demo image as four samples with the labels of the unit tests'
