@@ -36,13 +36,15 @@ void RegisterServe(CLI::App& app) {
   auto* cmd = app.add_subcommand("serve", "Serve detection over gRPC (graspkit.v1.GraspService) until SIGTERM or Ctrl-C");
   struct Opts {
     std::string listen = "127.0.0.1:50051", model, token_file, cert, key;
-    int workers = 1, max_queue = 16;
+    int workers = 1, threads = 0, max_queue = 16;
     double max_message_mb = 64;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--listen", o->listen, "host:port (default 127.0.0.1:50051, loopback; port 0: any free one)");
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
   cmd->add_option("--workers", o->workers, "Detectors, each on its own thread (default 1)")->check(IntRange(1, 64));
+  cmd->add_option("--threads", o->threads, "LibTorch threads per call (default: the cores over the workers)")
+      ->check(IntRange(0, 256));
   cmd->add_option("--max-queue", o->max_queue, "Calls that may wait for a worker; more: RESOURCE_EXHAUSTED (default 16)")
       ->check(IntRange(1, 100000));
   cmd->add_option("--token-file", o->token_file, "Require authorization: Bearer <the file's token> on every call");
@@ -63,6 +65,7 @@ void RegisterServe(CLI::App& app) {
     serve::ServerParams p;
     p.listen = o->listen;
     p.workers = o->workers;
+    p.threads = o->threads;
     p.max_queue = o->max_queue;
     p.max_message_bytes = static_cast<std::int64_t>(o->max_message_mb * (1 << 20));
     if (!o->token_file.empty()) p.token = serve::TokenFromFileText(ReadFileToString(o->token_file), "--token-file " + o->token_file);
