@@ -14,6 +14,7 @@ find_package(Threads REQUIRED)
 # time). Measured 2026-12-25 on the shared 2-core machine (the whole suite took 19 min there,
 # 6 min on a quiet one); every test binary but calibration_sim_tests keeps fast tests.
 set(GRASPKIT_SLOW_TESTS
+  BenchServeCli.ServerInAChildProcessAnswersAndStopsCleanly
   CalibrateCli.IntrinsicsErrorsAreOneLine
   CalibrateCli.IntrinsicsFromSyntheticViewsRejectingTheBadOnes
   CalibrateHandEyeCli.ErrorsAreOneLine
@@ -344,11 +345,13 @@ if(GRASPKIT_HAS_SERVE)
   graspkit_test_binary(serve_tests SOURCES
       serve/grasp_server_test.cpp
       serve/image_header_test.cpp
+      serve/load_bench_cli_test.cpp
       serve/serve_cli_test.cpp
     LIBS graspkit::serve graspkit::vision graspkit::config gRPC::grpc++ opencv_imgcodecs
     ENV "OMP_WAIT_POLICY=PASSIVE")
-  target_compile_definitions(serve_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>")
-  add_dependencies(serve_tests graspkit)
+  target_compile_definitions(serve_tests PRIVATE GRASPKIT_EXE="$<TARGET_FILE:graspkit>"
+                                                 GRASPKIT_LAB_EXE="$<TARGET_FILE:graspkit-lab>")
+  add_dependencies(serve_tests graspkit graspkit-lab)
   if(TARGET graspkit_python_stubs)
     add_dependencies(serve_tests graspkit_python_stubs)
   endif()

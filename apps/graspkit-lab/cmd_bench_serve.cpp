@@ -20,7 +20,7 @@ void RegisterBenchServe(CLI::App& bench) {
   struct Opts {
     serve::LoadBenchParams p;
     std::string model, image;
-    bool json = false;
+    bool json = false, process = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--clients", o->p.clients, "Concurrent clients (default 8)")->check(IntRange(1, 1024));
@@ -32,13 +32,19 @@ void RegisterBenchServe(CLI::App& bench) {
   cmd->add_option("--image", o->image, "RGB image (default: bench detect's seeded random 640x480 image)");
   cmd->add_option("--warmup", o->p.warmup, "Calls before the measurement (default 2 per client)")->check(IntRange(0, 10000000));
   cmd->add_option("--timeout-s", o->p.timeout_s, "Each call's deadline (default 60)")->check(Positive());
+  cmd->add_flag("--process", o->process, "Run the server as a child process: graspkit serve from beside graspkit-lab");
+  cmd->add_option("--graspkit", o->p.server_executable, "--process with this graspkit program")->check(CLI::ExistingFile);
+  cmd->add_option("--server-log", o->p.server_log, "--process: the server's stderr to this file");
+  cmd->add_option("--server", o->p.address, "Load a running server at host:port instead (loopback)");
+  cmd->add_option("--server-pid", o->p.server_pid, "--server: its pid, for its RSS")->check(IntRange(1, 1 << 30));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
     PipelineInput in;
     in.bgr = image;
     o->p.request = serve::MakeDetectRequest(in, {});
-    o->p.server.model = nets::ResolveModelPath(o->model);
+    if (o->p.address.empty()) o->p.server.model = nets::ResolveModelPath(o->model);
+    if (o->process && o->p.server_executable.empty()) o->p.server_executable = serve::GraspkitBeside();
     serve::SilenceGrpcLogs();
     const serve::LoadBenchResult r = serve::RunLoadBench(o->p);
     if (o->json) return PrintJson(serve::LoadBenchJson(r));
