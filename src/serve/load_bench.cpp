@@ -92,6 +92,16 @@ ServerProcess::ServerProcess(Params params) : params_(std::move(params)) {
                            .string();
     temporary_log_ = true;
   }
+  // A constructor that throws runs no destructor: the child and the temporary log go here.
+  try {
+    Start();
+  } catch (...) {
+    Release();
+    throw;
+  }
+}
+
+void ServerProcess::Start() {
   std::vector<std::string> args{params_.executable, "serve", "--listen", "127.0.0.1:0"};
   args.insert(args.end(), params_.args.begin(), params_.args.end());
   std::vector<char*> argv;
@@ -122,7 +132,6 @@ ServerProcess::ServerProcess(Params params) : params_(std::move(params)) {
                       " before it listened: " + LastLine(log));
     }
     if (std::chrono::steady_clock::now() > deadline) {
-      Stop(0);
       throw DataError(params_.executable + " serve did not listen within " + FormatDouble(params_.start_timeout_s) +
                       " s: " + LastLine(log));
     }
@@ -135,16 +144,19 @@ ServerProcess::ServerProcess(Params params) : params_(std::move(params)) {
   model_ = GraspClient(cp).ModelInfo().model();
 }
 
-ServerProcess::~ServerProcess() {
+void ServerProcess::Release() {
   if (pid_ > 0) {
     ::kill(pid_, SIGKILL);
     ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
   }
   if (temporary_log_) {
     std::error_code ec;
     fs::remove(params_.log_file, ec);
   }
 }
+
+ServerProcess::~ServerProcess() { Release(); }
 
 int ServerProcess::Stop(double grace_s) {
   if (pid_ <= 0) return exit_status_;

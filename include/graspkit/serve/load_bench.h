@@ -54,6 +54,8 @@ class ServerProcess {
   int Stop(double grace_s = 30);
 
  private:
+  void Start();    // spawns it and waits for it
+  void Release();  // kills it if it runs, removes a temporary log
   Params params_;
   bool temporary_log_ = false;
   int pid_ = -1;
