@@ -16,7 +16,8 @@ endfunction()
 add_library(graspkit_fuzz_nets_json STATIC
   ${PROJECT_SOURCE_DIR}/src/nets/fold_file.cpp
   ${PROJECT_SOURCE_DIR}/src/nets/model_config.cpp)
-target_include_directories(graspkit_fuzz_nets_json PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(graspkit_fuzz_nets_json PUBLIC ${PROJECT_SOURCE_DIR}/include
+                           PRIVATE ${PROJECT_SOURCE_DIR}/src)  # nets/config_fields.h, internal
 target_link_libraries(graspkit_fuzz_nets_json PUBLIC graspkit::core graspkit::config nlohmann_json::nlohmann_json)
 
 graspkit_fuzzer(fuzz_rotated_iou rotated_iou_fuzz.cpp graspkit::core)

@@ -152,7 +152,7 @@ struct GraspServer::Impl final : v1::GraspService::CallbackService {
   std::deque<DetectCallReactor*> queue;
   bool closing = false, shut_down = false;
   std::mutex shutdown_mutex;
-  const PipelineParams plan_params;  // PlanGrasp's: the pipeline's defaults
+  const PipelineParams plan_params{};  // PlanGrasp's: the pipeline's defaults
 
   std::unique_ptr<nets::GraspDetector> MakeDetector(bool accurate_inference) {
     if (params.make_detector) return params.make_detector(accurate_inference);
