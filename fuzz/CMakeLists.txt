@@ -15,7 +15,8 @@ endfunction()
 # are fuzzed in a build without LibTorch too (and without its link time).
 add_library(graspkit_fuzz_nets_json STATIC
   ${PROJECT_SOURCE_DIR}/src/nets/fold_file.cpp
-  ${PROJECT_SOURCE_DIR}/src/nets/model_config.cpp)
+  ${PROJECT_SOURCE_DIR}/src/nets/model_config.cpp
+  ${PROJECT_SOURCE_DIR}/src/nets/train_config.cpp)
 target_include_directories(graspkit_fuzz_nets_json PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PROJECT_SOURCE_DIR}/src)  # nets/config_fields.h, internal
 target_link_libraries(graspkit_fuzz_nets_json PUBLIC graspkit::core graspkit::config nlohmann_json::nlohmann_json)
