@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -120,6 +121,13 @@ void CheckOutputFile(const fs::path& path) {
     }
   }
   if (fs::is_directory(path, ec)) throw DataError("cannot write " + path.string() + ": it is a folder");
+}
+
+void CheckWritableOutputFile(const fs::path& path) {
+  CheckOutputFile(path);
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : ".";
+  GRASPKIT_CHECK_DATA(::access(parent.c_str(), W_OK) == 0, "cannot write ", path.string(), ": the folder ",
+                      parent.string(), " is not writable (", std::strerror(errno), ")");
 }
 
 void PrepareOutputFolder(const std::string& flag, const fs::path& dir) {

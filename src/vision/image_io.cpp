@@ -18,7 +18,7 @@ void CheckImageOutput(const std::string& flag, const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   for (const char* known : {".png", ".tiff", ".tif", ".jpg", ".jpeg"}) {
-    if (ext == known) return;
+    if (ext == known) return CheckOutputFile(path);
   }
   throw std::invalid_argument(flag + ": " + path.string() + " is not an image file name (use .png, .tiff, .tif, .jpg or .jpeg)");
 }

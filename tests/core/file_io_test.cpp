@@ -69,6 +69,28 @@ TEST_F(FileIo, MissingFolderNamesThePath) {
   EXPECT_THROW(ReadFileToString(dir_), DataError);
 }
 
+TEST_F(FileIo, WritableOutputFileNeedsItsFolder) {
+  EXPECT_NO_THROW(CheckWritableOutputFile(dir_ / "model.pt"));
+  try {
+    CheckWritableOutputFile(dir_ / "no" / "model.pt");
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(CheckWritableOutputFile(dir_), DataError);  // a folder, not a file
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes into any folder";
+  const fs::path locked = dir_ / "locked";
+  fs::create_directories(locked);
+  fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
+  try {
+    CheckWritableOutputFile(locked / "model.pt");
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not writable"), std::string::npos) << e.what();
+  }
+  fs::permissions(locked, fs::perms::owner_all);
+}
+
 // The pid of a process that has exited and been reaped: no process has it (until reused).
 pid_t DeadPid() {
   const pid_t child = ::fork();

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "graspkit/core/error.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/core/rectangle_metric.h"
+#include "graspkit/vision/image_io.h"
 #include "graspkit/vision/image_view.h"
 #include "graspkit/vision/synthetic_scene.h"
 
@@ -21,6 +25,19 @@ TEST(Draw, JawsRedOpeningBlue) {
   EXPECT_GT(img.at<cv::Vec3b>(50, 30)[2], 100);  // red on a jaw plate (x = 30)
   EXPECT_LT(img.at<cv::Vec3b>(50, 30)[0], 50);
   EXPECT_EQ(img.at<cv::Vec3b>(50, 50), cv::Vec3b(0, 0, 0));
+}
+
+// An image output is checked up front: its extension, then the folder it goes into.
+TEST(ImageIo, ImageOutputChecksNameAndFolder) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  EXPECT_NO_THROW(CheckImageOutput("-o", dir / "out.PNG"));
+  try {
+    CheckImageOutput("-o", dir / "out.txt");
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("-o: ", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(CheckImageOutput("-o", dir / "graspkit-no-such-folder" / "out.png"), DataError);
 }
 
 TEST(Draw, RejectsBadImages) {

@@ -38,6 +38,11 @@ int RemoveStaleTemporaries(const std::filesystem::path& path);
 /// @throws DataError "cannot write X: folder D does not exist" (or "is not a folder", "it is a folder").
 void CheckOutputFile(const std::filesystem::path& path);
 
+/// CheckOutputFile, and the folder the file goes into (the current one for a bare name) is
+/// writable: for an output written only after a long run (a training checkpoint).
+/// @throws DataError as CheckOutputFile, or "cannot write X: the folder D is not writable (REASON)".
+void CheckWritableOutputFile(const std::filesystem::path& path);
+
 /// A folder-valued output (a folder of frames, plots, fold results): created with its parents
 /// when absent. @throws DataError naming `what` (the option or field) when it is, or lies under,
 /// something that is not a folder, or cannot be created.

@@ -11,8 +11,9 @@
 namespace graspkit {
 
 /// Checks up front that `path` names an image file WriteImageAtomic can write: the extension
-/// is .png, .tiff, .tif, .jpg or .jpeg (any case).
-/// @throws std::invalid_argument naming `flag` (the option or field the path came from) and `path`.
+/// is .png, .tiff, .tif, .jpg or .jpeg (any case), then CheckOutputFile (graspkit/core/file_io.h).
+/// @throws std::invalid_argument naming `flag` (the option or field the path came from) and `path`;
+///   DataError as CheckOutputFile.
 void CheckImageOutput(const std::string& flag, const std::filesystem::path& path);
 
 /// Encodes `image` by the extension of `path` (.png, .tiff, .jpg) and writes it atomically.
