@@ -41,4 +41,11 @@ std::filesystem::path ResolveModelPath(const ModelSearch& search) {
 
 std::filesystem::path ResolveModelPath(const std::string& flag) { return ResolveModelPath(DefaultModelSearch(flag)); }
 
+std::filesystem::path ResolveModelFile(const std::string& flag) {
+  const std::filesystem::path model = ResolveModelPath(flag);
+  if (!std::filesystem::is_regular_file(model))
+    throw DataError("--model: no such model file: " + model.string());
+  return model;
+}
+
 }  // namespace graspkit::nets

@@ -157,6 +157,16 @@ nlohmann::json Overlay(nlohmann::json base, const nlohmann::json& over, const st
 }
 }  // namespace
 
+TrainConfig ApplyTrainOverrides(TrainConfig c, const TrainOverrides& o) {
+  if (o.epochs) c.epochs = *o.epochs;
+  if (o.init_weights) c.init_weights = *o.init_weights;
+  if (o.device) c.device = *o.device;
+  if (o.threads) c.threads = *o.threads;
+  if (o.accumulate_steps) c.accumulate_steps = *o.accumulate_steps;
+  c.Validate();
+  return c;
+}
+
 TrainRecipe TrainRecipeFromJson(const nlohmann::json& j, const std::string& what, const TrainRecipe& base) {
   config::ObjectReader r(j, what);
   TrainRecipe out = base;

@@ -136,6 +136,28 @@ TEST(ModelOverrides, GivenBadValuesAreRejectedNotIgnored) {
   EXPECT_EQ(ApplyModelOverrides(base, o).attention_channels, 16);
 }
 
+// `train --epochs ...` over a recipe: a given override replaces the recipe's value and is
+// validated; an absent one keeps it.
+TEST(TrainOverrides, GivenOnesReplaceTheRecipesAndAreValidated) {
+  TrainConfig base;
+  base.epochs = 7;
+  base.device = "cpu";
+  EXPECT_EQ(ApplyTrainOverrides(base, {}).epochs, 7);
+  TrainOverrides o;
+  o.epochs = 3;
+  o.init_weights = "start.pt";
+  o.threads = 4;
+  o.accumulate_steps = 2;
+  const TrainConfig c = ApplyTrainOverrides(base, o);
+  EXPECT_EQ(c.epochs, 3);
+  EXPECT_EQ(c.init_weights, "start.pt");
+  EXPECT_EQ(c.threads, 4);
+  EXPECT_EQ(c.accumulate_steps, 2);
+  EXPECT_EQ(c.device, "cpu");
+  o.epochs = 0;
+  EXPECT_THROW(ApplyTrainOverrides(base, o), std::invalid_argument);
+}
+
 // Issue 14 row 7: a canvas far beyond any camera reached OpenCV's allocator.
 TEST(ModelOverrides, CanvasSizeIsBounded) {
   ModelOverrides o;

@@ -321,6 +321,15 @@ TEST(ModelLookup, ErrorsNameWhatWasTried) {
                 " " + (dir.path() / "b.pt").string() + "); pass --model or train one with `graspkit train`");
 }
 
+TEST(ModelLookup, ModelFileIsCheckedUpFront) {
+  TempDir dir;
+  const std::filesystem::path model = dir.path() / "m.pt";
+  EXPECT_EQ(ErrorOf<DataError>([&] { ResolveModelFile(model.string()); }),
+            "--model: no such model file: " + model.string());
+  WriteText(model, "x");
+  EXPECT_EQ(ResolveModelFile(model.string()), model);
+}
+
 TEST(ModelLookup, DefaultSearchEndsInTheSourceTree) {
   const ModelSearch search = DefaultModelSearch("given.pt");
   EXPECT_EQ(search.explicit_model, "given.pt");

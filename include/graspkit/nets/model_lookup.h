@@ -35,4 +35,9 @@ std::filesystem::path ResolveModelPath(const ModelSearch& search);
 /// @throws graspkit::DataError as ResolveModelPath.
 std::filesystem::path ResolveModelPath(const std::string& flag);
 
+/// ResolveModelPath(flag), checked up front to be a regular file: the model of a command that
+/// does other work before loading it (a scene built, a folder prepared).
+/// @throws graspkit::DataError as ResolveModelPath, or "--model: no such model file: PATH".
+std::filesystem::path ResolveModelFile(const std::string& flag);
+
 }  // namespace graspkit::nets

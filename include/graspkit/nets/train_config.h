@@ -8,10 +8,10 @@
 /// This header does not include LibTorch: the command line and other layers use it freely.
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "graspkit/nets/model_config.h"
 
@@ -101,6 +101,20 @@ nlohmann::json ToJson(const TrainRecipe& recipe);
 /// @throws DataError naming `what` and the key for an unknown key (strict, as every config file),
 ///   a value of the wrong type or out of range.
 TrainRecipe TrainRecipeFromJson(const nlohmann::json& j, const std::string& what, const TrainRecipe& base = {});
+
+/// The training settings a user gives over a recipe (`graspkit train --epochs ...` over
+/// `--config`), as ModelOverrides are the architecture's; unset: the recipe's value.
+struct TrainOverrides {
+  std::optional<int> epochs;
+  std::optional<std::string> init_weights;  ///< A checkpoint to start from (fine-tuning).
+  std::optional<std::string> device;        ///< "cpu", "cuda" or "cuda:N".
+  std::optional<int> threads;
+  std::optional<int> accumulate_steps;
+};
+
+/// `base` with `overrides` applied, validated.
+/// @throws std::invalid_argument naming the first field TrainConfig::Validate rejects.
+TrainConfig ApplyTrainOverrides(TrainConfig base, const TrainOverrides& overrides);
 
 /// Removes the optional keys whose value is what their absence means from a train
 /// configuration's JSON (as EraseAbsentDefaultsOfModel, model_config.h).
