@@ -181,7 +181,8 @@ if(GRASPKIT_WITH_VISION)
   set(_pipeline_sources pipeline/box_demo.cpp pipeline/object_report.cpp pipeline/object_selection.cpp
                         pipeline/pipeline_input_files.cpp pipeline/plan_image_grasp.cpp)
   if(GRASPKIT_HAS_NETS)
-    list(APPEND _pipeline_sources pipeline/evaluation_run.cpp pipeline/grasp_pipeline.cpp pipeline/image_demo.cpp)
+    list(APPEND _pipeline_sources pipeline/detect_run.cpp pipeline/evaluation_run.cpp pipeline/grasp_pipeline.cpp
+                                  pipeline/image_demo.cpp)
   endif()
   graspkit_library(pipeline ${_pipeline_sources})
   target_include_directories(graspkit_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)

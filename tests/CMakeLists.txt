@@ -284,6 +284,8 @@ if(GRASPKIT_HAS_NETS)
 
   # The pipeline with a detector of the test's own: no model file, no training.
   graspkit_test_binary(pipeline_tests SOURCES
+      pipeline/detect_run_test.cpp
+      pipeline/evaluation_run_test.cpp
       pipeline/grasp_pipeline_test.cpp
       pipeline/image_demo_test.cpp
       pipeline/object_selection_test.cpp

@@ -3,6 +3,7 @@
 #include <memory>
 #include <utility>
 
+#include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
 #include "graspkit/data/splits.h"
 #include "graspkit/nets/fold_file.h"
@@ -15,7 +16,16 @@ namespace graspkit {
 
 using nets::LabeledImage;
 
+void EvaluationRunParams::Validate() const {
+  GRASPKIT_CHECK_ARG(!rescore || folds != 0, "--rescore needs --folds");
+  const bool lever =
+      variant_given || inference.tta != nets::TtaMode::kNone || inference.zoom.mode != nets::ZoomMode::kNone;
+  GRASPKIT_CHECK_ARG(score_into.empty() || lever,
+                     "--score-into needs --variant, --tta, --zoom or --accurate");
+}
+
 EvaluationRunResult RunEvaluation(const EvaluationRunParams& p, EvaluationRunObserver* observer) {
+  p.Validate();
   EvaluationRunObserver none;
   EvaluationRunObserver& obs = observer ? *observer : none;
   const bool folds = p.folds != 0;

@@ -44,6 +44,13 @@ struct EvaluationRunParams {
   std::filesystem::path per_image_csv;   ///< Each image's score (nets::PerImageCsv).
   std::filesystem::path misses_dir;      ///< misses.csv and misses.png (nets::WriteMissFiles).
   int misses_count = 24;                 ///< Misses on the contact sheet.
+
+  /// The combinations a command line can get wrong, checked before any data loads: `rescore`
+  /// needs `folds`; `score_into` needs a lever to score with (a given variant, test-time
+  /// augmentation or zoom). The messages name `graspkit-lab eval`'s flags.
+  /// @throws std::invalid_argument "--rescore needs --folds" or "--score-into needs --variant,
+  ///   --tta, --zoom or --accurate".
+  void Validate() const;
 };
 
 /// What RunEvaluation reports while it runs; the folds' training through CrossValidationObserver.
