@@ -333,8 +333,8 @@ if(TARGET graspkit::sim)
         sim/clutter_test.cpp
       LIBS graspkit::benchmarks)
     if(GRASPKIT_HAS_NETS)
-      # The demo's simulated run and its object source, with the shipped model.
-      target_sources(clutter_tests PRIVATE sim/simulated_demo_test.cpp)
+      # The demo's simulated run and its object source, with the shipped model; sim trials' detector report.
+      target_sources(clutter_tests PRIVATE sim/nets_frame_detector_test.cpp sim/simulated_demo_test.cpp)
     endif()
   endif()
 endif()

@@ -100,4 +100,11 @@ nlohmann::json TorqueJson(const TorqueExperimentResult& r) {
   return {{"object", r.object}, {"runs", runs}, {"skipped", SkippedJson(r.skipped)}};
 }
 
+nlohmann::json RenderLookJson(const RenderLookResult& r) {
+  return {{"written", r.written},
+          {"oracle_grasp", GraspToJson(r.oracle_grasp)},
+          {"render_wall_s", r.render_wall_s},
+          {"trial", r.trial_outcome.empty() ? nlohmann::json() : nlohmann::json(r.trial_outcome)}};
+}
+
 }  // namespace graspkit::sim

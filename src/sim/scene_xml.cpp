@@ -281,6 +281,17 @@ ObjectModel CellObject(const SceneParams& cell, const std::string& name) {
   return BuiltinObject(name);
 }
 
+SceneParams CellSceneParams(const CellSpec& spec) {
+  SceneParams p;
+  p.robot = RobotModel::FromName(spec.robot);
+  if (!spec.assets.empty()) {
+    p.fidelity = SceneFidelity::kHighFidelity;
+    p.asset_dir = spec.assets;
+  }
+  if (!spec.object_set.dir.empty()) p.object_set = LoadObjectSet(spec.object_set);
+  return p;
+}
+
 std::vector<std::string> CellObjectNames(const SceneParams& cell, const std::string& spec) {
   if (cell.object_set.empty()) return ObjectNamesFromSpec(spec);
   if (spec == "all" || spec == "fit") return cell.object_set.names();

@@ -1,5 +1,8 @@
 #include "graspkit/sim_bridge/nets_frame_detector.h"
 
+#include <nlohmann/json.hpp>
+
+#include "graspkit/core/text.h"
 #include "graspkit/pipeline/grasp_pipeline.h"
 #include "graspkit/sim_bridge/frame_image.h"
 
@@ -31,6 +34,19 @@ NetsFrameDetector MakeNetsFrameDetector(const std::filesystem::path& model, cons
     return out;
   };
   return d;
+}
+
+nlohmann::json NetsFrameDetectorJson(const NetsFrameDetector& d) {
+  return {{"model", d.params.model.string()}, {"pick", ToString(d.params.pick)},
+          {"describe", d.describe},           {"detections", d.calls()},
+          {"first_ms", d.frame_ms->front()},  {"mean_ms", d.mean_ms_after_first()}};
+}
+
+std::string FormatNetsFrameDetector(const NetsFrameDetector& d) {
+  std::string out;
+  Appendf(&out, "detector: %s, %.1f ms a frame after the first (%.0f ms) over %d frames\n", d.describe.c_str(),
+          d.mean_ms_after_first(), d.frame_ms->front(), d.calls());
+  return out;
 }
 
 }  // namespace graspkit::sim

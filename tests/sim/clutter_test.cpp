@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "error_of.h"
+#include "graspkit/benchmarks/results_json.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/grasp_pose.h"
 #include "graspkit/sim/renderer.h"
@@ -88,6 +88,21 @@ TEST(ClutterReport, FailuresAreNamedByWhatMoved) {
   EXPECT_EQ(ClassifyClutterFailure(s), ClutterFailure::kNone);
   EXPECT_STREQ(ToString(ClutterFailure::kCollided), "collided");
   EXPECT_EQ(ParseClutterVariants("refined,oracle"), (std::vector<std::string>{"refined", "oracle"}));
+}
+
+// `sim render --json`: what was written, the oracle's grasp, and the trial's outcome or null.
+TEST(RenderLookJson, TrialIsNullWithoutTrialFrames) {
+  RenderLookResult r;
+  r.written = {"look.png"};
+  r.oracle_grasp = {320, 240, 60, 20, 0.5};
+  r.render_wall_s = 0.25;
+  nlohmann::json j = RenderLookJson(r);
+  EXPECT_EQ(j.at("written"), nlohmann::json::array({"look.png"}));
+  EXPECT_DOUBLE_EQ(j.at("oracle_grasp").at("x").get<double>(), 320.0);
+  EXPECT_DOUBLE_EQ(j.at("render_wall_s").get<double>(), 0.25);
+  EXPECT_TRUE(j.at("trial").is_null());
+  r.trial_outcome = "lifted";
+  EXPECT_EQ(RenderLookJson(r).at("trial"), "lifted");
 }
 
 TEST(ClutterParams, NamesTheBadValue) {

@@ -117,6 +117,22 @@ TEST(Scene, MissingAssetFolderIsAClearError) {
 // MuJoCo's default error handler calls exit(); the scene's handler throws instead, so a fatal
 // MuJoCo error (here a stack overflow in mj_step, from a deliberately tiny nstack) reaches the
 // caller as DataError and the process goes on.
+// The cell as a command line names it: the arm by name, the high-fidelity models' folder.
+TEST(Scene, CellSpecNamesTheArmAndTheFidelity) {
+  CellSpec spec;
+  spec.robot = "ur5e";
+  SceneParams p = CellSceneParams(spec);
+  EXPECT_EQ(p.robot.name(), RobotModel::FromName("ur5e").name());
+  EXPECT_EQ(p.fidelity, SceneFidelity::kPrimitive);
+  EXPECT_TRUE(p.object_set.empty());
+  spec.assets = "assets";
+  p = CellSceneParams(spec);
+  EXPECT_EQ(p.fidelity, SceneFidelity::kHighFidelity);
+  EXPECT_EQ(p.asset_dir, "assets");
+  spec.robot = "ur10";
+  EXPECT_THROW(CellSceneParams(spec), std::invalid_argument);
+}
+
 TEST(Scene, MujocoErrorsBecomeDataErrors) {
   {
     Scene scene(SceneParams{});

@@ -1,12 +1,13 @@
 #pragma once
 /// @file
-/// The simulation's results as JSON, as `graspkit sim trials --json` and `sim torque --json`
-/// print them (graspkit::benchmarks: the sim layer itself carries no JSON).
+/// The simulation's results as JSON, as `graspkit sim trials --json`, `sim torque --json` and
+/// `sim render --json` print them (graspkit::benchmarks: the sim layer itself carries no JSON).
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim/trials.h"
+#include "graspkit/sim_bridge/render_look.h"
 
 namespace graspkit::sim {
 
@@ -27,5 +28,9 @@ nlohmann::json TrialsJson(const TrialsResult& result);
 /// {"object", "runs": [{angle_error_deg, peak_abs_mz_nm, mean_abs_mz_nm, outcome, message,
 /// sim_time_s, wall_time_s}], "skipped" (SkippedJson)}.
 nlohmann::json TorqueJson(const TorqueExperimentResult& result);
+
+/// `sim render --json` less the command's "object": {"written", "oracle_grasp" (GraspToJson),
+/// "render_wall_s", "trial": the oracle's outcome, or null without trial frames}.
+nlohmann::json RenderLookJson(const RenderLookResult& result);
 
 }  // namespace graspkit::sim

@@ -155,6 +155,20 @@ ObjectModel CellObject(const SceneParams& cell, const std::string& name);
 /// @throws std::invalid_argument naming an unknown object.
 std::vector<std::string> CellObjectNames(const SceneParams& cell, const std::string& spec);
 
+/// A cell as a user names it (the sim commands' --robot, --assets, --object-set).
+struct CellSpec {
+  std::string robot = "ur5";  ///< "ur5" or "ur5e" (RobotModel::FromName).
+  /// The folder of the high-fidelity models (SceneParams::asset_dir); empty: the primitive cell.
+  std::filesystem::path assets;
+  ObjectSetParams object_set;  ///< Read when its `dir` is set (LoadObjectSet); else the built-in objects.
+};
+
+/// The SceneParams of `spec`, its object set loaded (the folders the set left out in
+/// `object_set.skipped`, for the caller to report).
+/// @throws std::invalid_argument for an unknown robot or as ObjectSetParams::Validate; DataError as
+///   LoadObjectSet.
+SceneParams CellSceneParams(const CellSpec& spec);
+
 /// Whether the high-fidelity scene has a YCB model of built-in object `name` (banana, wrench,
 /// screwdriver, hammer: the paper's four); it builds any other from its primitives.
 bool HasHighFidelityModel(const std::string& name);

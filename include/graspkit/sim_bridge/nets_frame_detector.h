@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/sim/grasp_source.h"
 
@@ -34,5 +36,12 @@ struct NetsFrameDetector {
 /// pipeline's rule, on the frame's segmentation; T = the angle-bin width).
 /// @throws DataError when the model is missing or corrupt; std::invalid_argument for bad options.
 NetsFrameDetector MakeNetsFrameDetector(const std::filesystem::path& model, const nets::DetectorOptions& options);
+
+/// The detector's part of `sim trials --json`, after it ran (@pre calls() > 0): {"model",
+/// "pick", "describe", "detections", "first_ms", "mean_ms" (mean_ms_after_first)}.
+nlohmann::json NetsFrameDetectorJson(const NetsFrameDetector& detector);
+
+/// "detector: DESCRIBE, M ms a frame after the first (F ms) over N frames\n". @pre calls() > 0.
+std::string FormatNetsFrameDetector(const NetsFrameDetector& detector);
 
 }  // namespace graspkit::sim
