@@ -31,8 +31,7 @@ void RegisterCompare(CLI::App& app) {
   misses->add_flag("--json", o->json, "Print JSON");
   misses->callback([o] {
     const nets::MissTable t = nets::PoolMissClasses({o->works.begin(), o->works.end()});
-    if (o->json) return PrintJson(nets::MissTableJson(t));
-    std::printf("%s", nets::FormatMissTable(t).c_str());
+    PrintReport(o->json, nets::MissTableJson(t), nets::FormatMissTable(t));
   });
 
   auto* exp = app.add_subcommand("folds-export", "Copy an eval --folds work folder's protocol and fold files without the "
@@ -53,8 +52,7 @@ void RegisterCompare(CLI::App& app) {
   cmd->callback([o] {
     const nets::RunComparison r = nets::CompareRuns(o->a, o->b);
     const std::string a = std::filesystem::path(o->a).string(), b = std::filesystem::path(o->b).string();
-    if (o->json) return PrintJson(nets::RunComparisonJson(r, a, b));
-    std::printf("%s", nets::FormatRunComparison(r, a, b).c_str());
+    PrintReport(o->json, nets::RunComparisonJson(r, a, b), nets::FormatRunComparison(r, a, b));
   });
 }
 #else

@@ -28,7 +28,7 @@ if(GRASPKIT_HAS_SERVE)
 endif()
 
 # The product: flag parsing, one library call, printing (docs/architecture.md).
-add_executable(graspkit main.cpp cmd_calibrate.cpp cmd_calibrate_hand_eye.cpp cmd_dataset.cpp cmd_demo.cpp cmd_ik.cpp
+add_executable(graspkit main.cpp cmd_calibrate.cpp cmd_dataset.cpp cmd_demo.cpp cmd_ik.cpp
                cmd_pose.cpp cmd_synth.cpp cmd_serve.cpp cmd_detect_remote.cpp)
 target_link_libraries(graspkit PRIVATE graspkit_cli)
 install(TARGETS graspkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

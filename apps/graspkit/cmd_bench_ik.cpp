@@ -36,9 +36,9 @@ void RunBenchIk(BenchOptions o) {
       p.record_convergence ? bench::WriteIkBenchPlots(result, o.plots) : std::vector<std::string>{};
   nlohmann::json j = bench::IkBenchJson(result);
   if (p.record_convergence) j["plots"] = plot_files;
-  if (o.json) return PrintJson(j);
-  std::fputs(bench::FormatIkBenchReport(result).c_str(), stdout);
-  for (const std::string& f : plot_files) std::printf("wrote %s\n", f.c_str());
+  std::string text = bench::FormatIkBenchReport(result);
+  for (const std::string& f : plot_files) text += "wrote " + f + "\n";
+  PrintReport(o.json, j, text);
 }
 
 }  // namespace

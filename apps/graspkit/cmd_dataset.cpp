@@ -15,14 +15,16 @@ namespace {
 
 void RegisterStats(CLI::App& dataset) {
   auto* cmd = dataset.add_subcommand("stats", "Count the images and rectangles of a Cornell folder");
-  auto dir = std::make_shared<std::string>();
-  auto json = std::make_shared<bool>(false);
-  cmd->add_option("DIR", *dir, "Cornell root (folders 01..10) or a flat folder of samples")->required();
-  cmd->add_flag("--json", *json, "Print JSON");
-  cmd->callback([dir, json] {
-    const CornellStats st = ComputeCornellStats(ScanCornell(*dir));
-    if (*json) return PrintJson(CornellStatsToJson(st));
-    std::fputs(FormatCornellStats(st).c_str(), stdout);
+  struct Opts {
+    std::string dir;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("DIR", o->dir, "Cornell root (folders 01..10) or a flat folder of samples")->required();
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->callback([o] {
+    const CornellStats st = ComputeCornellStats(ScanCornell(o->dir));
+    PrintReport(o->json, CornellStatsToJson(st), FormatCornellStats(st));
   });
 }
 
@@ -44,7 +46,7 @@ void RegisterToPred(CLI::App& dataset) {
     CheckOutputFile(o->out);
     const Predictions pred = LabelsAsPredictions(ScanCornell(o->dir), shift[0], shift[1]);
     const size_t grasps = CountGrasps(pred);
-    WriteTextFileAtomic(o->out, PredictionsToJson(pred).dump(1) + "\n");
+    WriteFileAtomic(o->out, PredictionsToJson(pred).dump(1) + "\n");
     if (o->json) return PrintJson({{"output", o->out}, {"images", pred.size()}, {"grasps", grasps}});
     std::printf("wrote %zu image(s), %zu grasp(s) to %s\n", pred.size(), grasps, o->out.c_str());
   });
@@ -81,18 +83,14 @@ void RegisterMasks(CLI::App& dataset) {
     params.method = ParseMaskMethod(o->method);
     if (o->height_mm > 0) params.plane.height_threshold_m = o->height_mm / 1000.0;
     const CornellMasksReport r = MaskCornellImages(images, o->out, params);
-    for (const ImageMaskFailure& f : r.failed)
-      std::fprintf(stderr, "graspkit: warning: %s: %s\n", f.image.c_str(), f.reason.c_str());
+    for (const ImageMaskFailure& f : r.failed) PrintWarnings({f.image + ": " + f.reason});
     GRASPKIT_CHECK_DATA(!r.masked.empty() || !r.failed.empty(), o->dir,
                         ": no image has depth (pcdNNNNd.tiff); --method colour masks images without it");
     GRASPKIT_CHECK_DATA(!r.masked.empty(), o->dir, ": no image could be masked; ", r.failed[0].image, ": ",
                         r.failed[0].reason);
-    if (o->json) {
-      nlohmann::json j = CornellMasksReportToJson(r);
-      j.update(nlohmann::json{{"output", o->out}, {"method", o->method}});
-      return PrintJson(j);
-    }
-    std::fputs(FormatCornellMasksReport(r, o->out).c_str(), stdout);
+    nlohmann::json j = CornellMasksReportToJson(r);
+    j.update(nlohmann::json{{"output", o->out}, {"method", o->method}});
+    PrintReport(o->json, j, FormatCornellMasksReport(r, o->out));
   });
 }
 
@@ -121,7 +119,6 @@ void RegisterDraw(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     CheckImageOutput("-o", o->out);
-    CheckOutputFile(o->out);
     cv::Mat image = ReadRgbImage(o->rgb);
     const bool json = std::filesystem::path(o->labels).extension() == ".json";
     RectangleFile labels;
@@ -160,8 +157,7 @@ void RegisterScore(CLI::App& app) {
     std::string folders;
     for (const std::string& d : o->data) folders += (folders.empty() ? "" : ", ") + d;
     GRASPKIT_CHECK_DATA(acc.images() > 0, folders, ": no image with ground truth to score");
-    if (o->json) return PrintJson(ScoreReportJson(acc));
-    std::fputs(FormatScoreReport(acc).c_str(), stdout);
+    PrintReport(o->json, ScoreReportJson(acc), FormatScoreReport(acc));
   });
 }
 

@@ -44,16 +44,12 @@ void RunIk(const IkOptions& o) {
     }
   }
   const IkSolveResult s = SolveIk(model, X_BT, request);
-  if (o.json) PrintJson(bench::IkSolveJson(model.name(), X_BT, s));
-  if (!o.json) std::fputs(bench::FormatIkSolveReport(model.name(), s).c_str(), stdout);
+  PrintReport(o.json, bench::IkSolveJson(model.name(), X_BT, s), bench::FormatIkSolveReport(model.name(), s));
   if (s.success()) return;
   throw std::runtime_error(
       "no IK solution for --pose \"" + o.pose +
       "\": " + (s.ik.reason.empty() ? "the answer misses the 0.001 mm / 0.1 deg tolerance" : s.ik.reason));
 }
-
-// ---------------------------------------------------------------------------------------------
-// graspkit bench ik
 
 }  // namespace
 

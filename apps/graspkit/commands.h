@@ -44,7 +44,7 @@ void RegisterPose(CLI::App& app);
 void RegisterKinematics(CLI::App& app);  // ik
 void RegisterSim(CLI::App& app);         // sim torque | trials | render
 void RegisterSynth(CLI::App& app);       // synth (cmd_synth.cpp)
-void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd_calibrate*.cpp)
+void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd_calibrate.cpp)
 
 // Which executable registers a command: the product (graspkit: one screen of help per command)
 // or the lab (graspkit-lab: the research protocol, every knob).
@@ -65,6 +65,38 @@ int RunCommandLine(CLI::App& app, int argc, char** argv);
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
+// A command's report on stdout: `j` as PrintJson prints it with --json, else `text` as it is.
+void PrintReport(bool json, const nlohmann::json& j, const std::string& text);
+// Each warning on stderr as "graspkit: warning: WARNING".
+void PrintWarnings(const std::vector<std::string>& warnings);
+
+// Whether the option `name` was given on the command line; false for one `cmd` does not have
+// (a lab option in the product).
+bool Given(const CLI::App& cmd, const std::string& name);
+
+// `f()`, a std::invalid_argument it throws reported as the UsageError "FLAG: <its message>".
+template <typename F>
+auto ForFlag(const std::string& flag, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag + ": " + e.what());
+  }
+}
+// A CLI11 check by a library parser: `parse(text)`'s std::invalid_argument message is the error.
+template <typename Parse>
+CLI::Validator ParsedBy(Parse parse, const std::string& name) {
+  return CLI::Validator(
+      [parse](std::string& text) -> std::string {
+        try {
+          parse(text);
+          return {};
+        } catch (const std::invalid_argument& e) {
+          return e.what();
+        }
+      },
+      name, name);
+}
 
 // CLI11 checks. CLI11 prefixes each message with the option's name, so a failure reads
 // "--window: \"abc\" is not a number" or "--threads: must be an integer in [1, 256], got 100000".

@@ -19,6 +19,20 @@ void WriteTextFileAtomic(const fs::path& path, const std::string& text) { WriteF
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
+void PrintReport(bool json, const nlohmann::json& j, const std::string& text) {
+  if (json) return PrintJson(j);
+  std::fputs(text.c_str(), stdout);
+}
+
+bool Given(const CLI::App& cmd, const std::string& name) {
+  const CLI::Option* opt = cmd.get_option_no_throw(name);
+  return opt != nullptr && opt->count() > 0;
+}
+
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
+}
+
 namespace {
 
 // The one number check behind every numeric option (core/text.h CheckNumberText).
@@ -71,7 +85,7 @@ CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale) {
 cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale) {
   std::vector<std::string> warnings;
   cv::Mat depth = graspkit::ReadCameraDepth(path, K, {scale, kDepthScaleFlag}, &warnings);
-  for (const std::string& w : warnings) std::fprintf(stderr, "graspkit: warning: %s\n", w.c_str());
+  PrintWarnings(warnings);
   return depth;
 }
 
