@@ -27,43 +27,35 @@ void RegisterBenchDetect(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "detect", "Time grasp detection on a 640x480 image beside a plain ResNet-18 forward pass (same run, same threads)");
   struct Opts {
-    std::string model, image, device = "cpu", tta = "none";
-    int iterations = 20, threads = 2;
+    std::string model, image;
+    nets::DetectorOptions detector;
+    InferenceFlags inference;  // --tta, --zoom
+    nets::DetectBenchParams params;
     bool json = false;
-    ZoomFlags zoom;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped models/default.pt)");
-  cmd->add_option("--tta", o->tta, "Test-time augmentation: none or flips")->check(CLI::IsMember({"none", "flips"}));
-  o->zoom.Add(cmd);
+  o->inference.AddLevers(cmd);
   cmd->add_option("--image", o->image, "RGB image (default: a seeded random 640x480 image)");
-  cmd->add_option("--iterations", o->iterations, "Timed runs of each")->check(IntRange(1, 10000));
-  cmd->add_option("--threads", o->threads, "Threads (1 to 256)")->check(Threads());
-  cmd->add_option("--device", o->device, "cpu | cuda | cuda:N");
+  cmd->add_option("--iterations", o->params.iterations, "Timed runs of each")->check(IntRange(1, 10000));
+  cmd->add_option("--threads", o->detector.threads, "Threads (1 to 256)")->check(Threads());
+  cmd->add_option("--device", o->detector.device, "cpu | cuda | cuda:N");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const cv::Mat image = o->image.empty() ? nets::DefaultBenchImage() : ReadRgbImage(o->image);
     const std::filesystem::path model = nets::ResolveModelPath(o->model);
-    nets::InferenceOptions inference;
-    inference.zoom = o->zoom.Build();
-    inference.detector = Options(o->device, o->threads);
-    inference.tta = nets::ParseTtaMode(o->tta);
+    const nets::InferenceOptions inference = o->inference.Build(o->detector);
     auto detector = nets::CreateInferenceDetector(model, inference);
-    nets::DetectBenchParams params;
-    params.iterations = o->iterations;
-    if (!o->image.empty()) params.image_file = o->image;
-    const nets::DetectBenchResult b = nets::BenchDetect(*detector, image, inference.detector, params);
-    if (o->json) {
-      nlohmann::json j = nets::BenchDetectJson(b, model);
-      j["tta"] = o->tta;
-      j["zoom"] = {{"mode", o->zoom.mode}};
-      PrintJson(j);
-      return;
+    if (!o->image.empty()) o->params.image_file = o->image;
+    const nets::DetectBenchResult b = nets::BenchDetect(*detector, image, inference.detector, o->params);
+    nlohmann::json j = nets::BenchDetectJson(b, model);
+    j["tta"] = o->inference.tta;
+    j["zoom"] = {{"mode", o->inference.zoom}};
+    std::string text;
+    if (o->inference.tta != "none" || o->inference.zoom != "none") {
+      text = "detector: test-time augmentation " + o->inference.tta + ", zoom " + o->inference.zoom + "\n";
     }
-    if (o->tta != "none" || o->zoom.mode != "none") {
-      std::printf("detector: test-time augmentation %s, zoom %s\n", o->tta.c_str(), o->zoom.mode.c_str());
-    }
-    std::printf("%s", nets::FormatBenchDetectReport(b).c_str());
+    PrintReport(o->json, j, text + nets::FormatBenchDetectReport(b));
   });
 }
 
@@ -83,11 +75,7 @@ void RegisterBenchTrain(CLI::App& bench) {
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->callback([o] {
     const nets::TrainBenchResult r = nets::BenchTrain(o->model.Build(), o->params);
-    if (o->json) {
-      PrintJson(nets::BenchTrainJson(r));
-    } else {
-      std::printf("%s", nets::FormatBenchTrainReport(r).c_str());
-    }
+    PrintReport(o->json, nets::BenchTrainJson(r), nets::FormatBenchTrainReport(r));
   });
 }
 #else

@@ -51,12 +51,11 @@ class EvalProgress : public EvaluationRunObserver {
 
 struct Opts {
   EvaluationRunParams run;  // the flags that are RunEvaluation's parameters as they are
-  std::string device = "cpu", tta = "none";
-  int threads = 2;
-  bool json = false, quiet = false, accurate = false;
+  nets::DetectorOptions detector;
+  InferenceFlags inference;
+  bool json = false, quiet = false;
   ModelFlags model;
   TrainFlags train;
-  ZoomFlags zoom;
 };
 
 // The lab's protocol flags (k-fold training and scoring, the levers).
@@ -75,12 +74,7 @@ void AddLabOptions(CLI::App* cmd, Opts& o) {
                   "with it into this work folder, for compare; trains nothing")
       ->needs(folds)
       ->excludes(rescore);
-  cmd->add_option("--tta", o.tta, "Test-time augmentation: none or flips (4 mirrored views)")
-      ->check(CLI::IsMember({"none", "flips"}))
-      ->excludes(rescore)
-      ->excludes("--accurate");
-  o.zoom.Add(cmd);
-  o.zoom.zoom->excludes(rescore)->excludes("--accurate");
+  for (CLI::Option* lever : o.inference.AddLevers(cmd)) lever->excludes(rescore);
   cmd->add_option("--misses-count", o.run.misses_count, "Misses on the contact sheet (1 to 1000)")->check(IntRange(1, 1000));
   o.model.Add(cmd);
   o.train.Add(cmd);
@@ -96,7 +90,7 @@ void RegisterEval(CLI::App& app, Tier tier) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--data", o->run.data, "Cornell folders (full frames and flat crop folders)")->required();
   cmd->add_option("--model", o->run.model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
-  cmd->add_flag("--accurate", o->accurate, kAccurateHelp);
+  o->inference.AddAccurate(cmd);
   auto* variant =
       cmd->add_option("--variant", o->run.variant,
                       lab ? "Scored grasp: stage1, selected, fused (default) or refined (folds: top-1 unless given)"
@@ -104,29 +98,20 @@ void RegisterEval(CLI::App& app, Tier tier) {
           ->check(lab ? CLI::IsMember({"stage1", "selected", "fused", "refined"}) : CLI::IsMember({"fused", "refined"}));
   cmd->add_option("--per-image", o->run.per_image_csv, "Also write each image's score here (CSV)");
   cmd->add_option("--misses", o->run.misses_dir, "Write misses.csv and misses.png (the worst misses) into this folder");
-  cmd->add_option(lab ? "--eval-threads" : "--threads", o->threads, "Threads (1 to 256)")->check(Threads());
-  cmd->add_option(lab ? "--eval-device" : "--device", o->device, "cpu, cuda or cuda:N");
+  cmd->add_option(lab ? "--eval-threads" : "--threads", o->detector.threads, "Threads (1 to 256)")
+      ->check(Threads());
+  cmd->add_option(lab ? "--eval-device" : "--device", o->detector.device, "cpu, cuda or cuda:N");
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   if (lab) AddLabOptions(cmd, *o);
   cmd->callback([o, variant] {
-    nets::InferenceOptions inference;
-    inference.detector = Options(o->device, o->threads);
-    if (o->accurate) {
-      inference = nets::AccurateInference(inference.detector);
-    } else {
-      inference.zoom = o->zoom.Build();
-      inference.tta = nets::ParseTtaMode(o->tta);
-    }
+    o->run.inference = o->inference.Build(o->detector);
+    o->run.variant_given = variant->count() > 0;
+    o->run.Validate();
     const bool folds = o->run.folds != 0;
-    if (o->run.rescore && !folds) throw UsageError("--rescore needs --folds");
     // k-fold training launched by torchrun or srun: each fold trains data-parallel; rank 0 reports.
     o->run.distributed = folds ? nets::DistributedEnvFromProcess() : nets::DistributedEnv{};
     if (o->run.distributed.rank != 0) o->quiet = true;
-    if (!o->run.score_into.empty() && variant->count() == 0 && inference.tta == nets::TtaMode::kNone &&
-        inference.zoom.mode == nets::ZoomMode::kNone) {
-      throw UsageError("--score-into needs --variant, --tta, --zoom or --accurate");
-    }
     // One checkpoint is scored as it is: architecture and training flags would be ignored.
     const std::string model = o->run.model.empty() ? "the default model" : "the model " + o->run.model;
     if (!folds && !o->model.Given().empty()) {
@@ -138,10 +123,9 @@ void RegisterEval(CLI::App& app, Tier tier) {
     if (!o->run.per_image_csv.empty()) CheckOutputFile(o->run.per_image_csv);
     if (!o->run.misses_dir.empty()) PrepareOutputFolder("--misses", o->run.misses_dir);
     // --rescore only reads a finished work folder: CrossValidate refuses one without protocol.json.
-    if (folds && !o->run.work.empty() && !o->run.rescore && o->run.score_into.empty()) PrepareOutputFolder("--work", o->run.work);
+    if (folds && !o->run.work.empty() && !o->run.rescore && o->run.score_into.empty())
+      PrepareOutputFolder("--work", o->run.work);
     if (!o->run.score_into.empty()) PrepareOutputFolder("--score-into", o->run.score_into);
-    o->run.inference = inference;
-    o->run.variant_given = variant->count() > 0;
     if (folds) {
       o->run.model_config = o->model.Build();
       o->run.train = o->train.Build();
@@ -154,8 +138,7 @@ void RegisterEval(CLI::App& app, Tier tier) {
       std::fprintf(stderr, "%d of %d folds done; run the same command again%s to continue\n", r.folds_completed,
                    o->run.folds, o->run.rescore ? " without --rescore" : "");
     }
-    if (o->json) return PrintJson(r.summary);
-    std::printf("%s", nets::FormatEvaluationSummary(r.summary, o->run.variant).c_str());
+    PrintReport(o->json, r.summary, nets::FormatEvaluationSummary(r.summary, o->run.variant));
   });
 }
 

@@ -1,11 +1,7 @@
 // graspkit train: a recipe (the --config file and a few flags; in the lab every flag) →
 // nets::RunTraining (graspkit/nets/train_run.h), progress on stderr, the result.
 #ifdef GRASPKIT_HAS_NETS
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -47,33 +43,21 @@ class TrainProgress : public Progress {
   std::optional<ScopedInterruptFlag> ctrl_c_;
 };
 
-// CheckOutputFile, and the folder must be writable: checked before any data loads.
-void CheckWritableOutput(const std::filesystem::path& out) {
-  CheckOutputFile(out);
-  const std::filesystem::path parent = out.has_parent_path() ? out.parent_path() : ".";
-  GRASPKIT_CHECK_DATA(::access(parent.c_str(), W_OK) == 0, "cannot write ", out.string(), ": the folder ", parent.string(),
-                      " is not writable (", std::strerror(errno), ")");
-}
-
 struct Opts {
   nets::TrainRunParams run;  // the flags that are RunTraining's parameters as they are
   std::string log, plot, config;
   bool json = false, quiet = false, print_config = false;
-  ModelFlags model;  // the lab's
-  TrainFlags train;  // the lab's; the product's few flags write into train.t
+  nets::TrainOverrides overrides;  // the product's few training flags, over --config
+  ModelFlags model;                // the lab's
+  TrainFlags train;                // the lab's
 };
 
 // The recipe: the product's --config over the defaults, then its flags given; the lab's flags.
-nets::TrainRecipe Recipe(const Opts& o, const CLI::App& cmd, Tier tier) {
-  nets::TrainRecipe r;
+nets::TrainRecipe Recipe(const Opts& o, Tier tier) {
   if (tier == Tier::kLab) return {o.model.Build(), o.train.Build()};
+  nets::TrainRecipe r;
   if (!o.config.empty()) r = nets::TrainRecipeFromJson(ReadJsonFile(o.config), o.config);
-  if (cmd.count("--epochs")) r.train.epochs = o.train.t.epochs;
-  if (cmd.count("--init")) r.train.init_weights = o.train.t.init_weights;
-  if (cmd.count("--device")) r.train.device = o.train.t.device;
-  if (cmd.count("--threads")) r.train.threads = o.train.t.threads;
-  if (cmd.count("--accumulate")) r.train.accumulate_steps = o.train.t.accumulate_steps;
-  r.train.Validate();
+  r.train = nets::ApplyTrainOverrides(r.train, o.overrides);
   return r;
 }
 
@@ -93,11 +77,12 @@ void RegisterTrain(CLI::App& app, Tier tier) {
   cmd->add_flag("--print-config", o->print_config, "Print the recipe as JSON and exit (edit it for --config)");
   if (tier == Tier::kProduct) {
     cmd->add_option("--config", o->config, "Recipe JSON (as --print-config writes; any subset of its keys)");
-    cmd->add_option("--epochs", o->train.t.epochs, "Epochs (default 30)")->check(PositiveInt());
-    cmd->add_option("--init", o->train.t.init_weights, "Start from this checkpoint's weights (fine-tuning)");
-    cmd->add_option("--device", o->train.t.device, "cpu, cuda or cuda:N");
-    cmd->add_option("--threads", o->train.t.threads, "Threads (1 to 256)")->check(Threads());
-    cmd->add_option("--accumulate", o->train.t.accumulate_steps,
+    cmd->add_option("--epochs", o->overrides.epochs, "Epochs (default 30)")->check(PositiveInt());
+    cmd->add_option("--init", o->overrides.init_weights,
+                    "Start from this checkpoint's weights (fine-tuning)");
+    cmd->add_option("--device", o->overrides.device, "cpu, cuda or cuda:N");
+    cmd->add_option("--threads", o->overrides.threads, "Threads (1 to 256)")->check(Threads());
+    cmd->add_option("--accumulate", o->overrides.accumulate_steps,
                     "Sum K micro-batches before each step (a larger batch in the same memory)")
         ->check(PositiveInt());
   } else {
@@ -112,9 +97,9 @@ void RegisterTrain(CLI::App& app, Tier tier) {
   }
   cmd->add_flag("--json", o->json, "Print the result as JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
-  cmd->callback([o, cmd, tier] {
+  cmd->callback([o, tier] {
     nets::TrainRunParams& p = o->run;
-    p.recipe = Recipe(*o, *cmd, tier);
+    p.recipe = Recipe(*o, tier);
     const nets::ModelConfig& model = p.recipe.model;
     const nets::TrainConfig& train = p.recipe.train;
     if (o->print_config) return PrintJson(nets::ToJson(p.recipe));
@@ -130,21 +115,17 @@ void RegisterTrain(CLI::App& app, Tier tier) {
                      train.backbone_weights.c_str(), bw.unused.empty() ? "" : " (fc.* unused)");
       }
     }
-    CheckWritableOutput(p.out);
-    if (!p.export_path.empty()) CheckWritableOutput(p.export_path);
+    CheckWritableOutputFile(p.out);  // before any data loads
+    if (!p.export_path.empty()) CheckWritableOutputFile(p.export_path);
     if (!o->log.empty()) CheckOutputFile(o->log);
-    if (!o->plot.empty()) {
-      CheckImageOutput("--plot", o->plot);
-      CheckOutputFile(o->plot);
-    }
+    if (!o->plot.empty()) CheckImageOutput("--plot", o->plot);
     TrainProgress progress(o->log, o->plot, o->quiet, p.out.string());
     const nets::TrainRunResult r = nets::RunTraining(p, &progress);
     if (r.train.interrupted) {  // main prints "graspkit: <message>" and exits with 128 + SIGINT, as a shell
       throw CLI::RuntimeError("interrupted: checkpoint written to " + p.out.string() + " (resume with --resume)", 130);
     }
     if (p.distributed.rank != 0) return;  // rank 0 exports and reports the run
-    if (o->json) return PrintJson(nets::TrainRunJson(r, p));
-    std::printf("%s", nets::FormatTrainRun(r, p).c_str());
+    PrintReport(o->json, nets::TrainRunJson(r, p), nets::FormatTrainRun(r, p));
   });
 }
 

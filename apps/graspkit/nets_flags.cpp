@@ -99,15 +99,29 @@ nets::TrainConfig TrainFlags::Build() const {
   return c;
 }
 
-void ZoomFlags::Add(CLI::App* cmd) {
-  zoom = cmd->add_option("--zoom", mode, "none, or pool: a second pass on a window around the best grasp, pooled")
-             ->check(CLI::IsMember({"none", "pool"}));
+void InferenceFlags::AddAccurate(CLI::App* cmd) { cmd->add_flag("--accurate", accurate, kAccurateHelp); }
+
+std::vector<CLI::Option*> InferenceFlags::AddLevers(CLI::App* cmd) {
+  std::vector<CLI::Option*> levers = {
+      cmd->add_option("--tta", tta, "Test-time augmentation: none or flips (4 mirrored views)")
+          ->check(CLI::IsMember({"none", "flips"})),
+      cmd->add_option("--zoom", zoom,
+                      "none, or pool: a second pass on a window around the best grasp, pooled")
+          ->check(CLI::IsMember({"none", "pool"})),
+  };
+  if (cmd->get_option_no_throw("--accurate") != nullptr) {
+    for (CLI::Option* lever : levers) lever->excludes("--accurate");
+  }
+  return levers;
 }
 
-nets::ZoomParams ZoomFlags::Build() const {
-  nets::ZoomParams z;
-  z.mode = nets::ParseZoomMode(mode);
-  return z;
+nets::InferenceOptions InferenceFlags::Build(const nets::DetectorOptions& detector) const {
+  if (accurate) return nets::AccurateInference(detector);
+  nets::InferenceOptions o;
+  o.detector = detector;
+  o.tta = nets::ParseTtaMode(tta);
+  o.zoom.mode = nets::ParseZoomMode(zoom);
+  return o;
 }
 
 Progress::Progress(std::string csv, std::string plot, std::string monitor, bool quiet)
@@ -134,15 +148,8 @@ void Progress::OnMonitorProgress(int done, int total) {
 
 void Progress::OnEpoch(const nets::EpochRecord& r, const std::vector<nets::EpochRecord>& history) {
   if (!quiet_) std::fprintf(stderr, "%s%s%30s\n", tty_ ? "\r" : "", nets::FormatEpochLine(r, monitor_).c_str(), "");
-  if (!csv_.empty()) WriteTextFileAtomic(csv_, nets::TrainLogCsv(history, monitor_));
+  if (!csv_.empty()) WriteFileAtomic(csv_, nets::TrainLogCsv(history, monitor_));
   if (!plot_.empty()) WriteImageAtomic(plot_, nets::TrainPlot(history, monitor_));
-}
-
-nets::DetectorOptions Options(const std::string& device, int threads) {
-  nets::DetectorOptions o;
-  o.device = device;
-  o.threads = threads;
-  return o;
 }
 
 void RegisterNets(CLI::App& app, Tier tier) {

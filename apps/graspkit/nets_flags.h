@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "graspkit/nets/cornell_images.h"
 #include "graspkit/nets/grasp_detector.h"
+#include "graspkit/nets/inference_detector.h"
 #include "graspkit/nets/model_config.h"
 #include "graspkit/nets/train_config.h"
 #include "graspkit/nets/train.h"
@@ -49,12 +50,15 @@ struct TrainFlags {
   std::vector<CLI::Option*> options_;
 };
 
-// --zoom none|pool (the lab's eval, detect and bench detect).
-struct ZoomFlags {
-  std::string mode = "none";
-  void Add(CLI::App* cmd);
-  nets::ZoomParams Build() const;
-  CLI::Option* zoom = nullptr;
+// The inference setting: --accurate, or the lab's levers --tta and --zoom (detect, eval, bench detect).
+struct InferenceFlags {
+  std::string tta = "none", zoom = "none";
+  bool accurate = false;
+  void AddAccurate(CLI::App* cmd);
+  // --tta and --zoom; beside --accurate they exclude it. Returns the two options.
+  std::vector<CLI::Option*> AddLevers(CLI::App* cmd);
+  nets::InferenceOptions Build(
+      const nets::DetectorOptions& detector) const;  // AccurateInference with --accurate
 };
 
 // Training progress on stderr: a redrawn bar on a terminal, one line every 10 iterations
@@ -73,8 +77,6 @@ class Progress : public nets::TrainRunObserver {
   std::string csv_, plot_, monitor_;
   bool quiet_, tty_;
 };
-
-nets::DetectorOptions Options(const std::string& device, int threads);
 
 // The help line of --accurate (detect, eval): what it selects, what it costs, where it was measured.
 inline constexpr const char* kAccurateHelp =
