@@ -1,15 +1,11 @@
-// graspkit pose / graspkit demo --box: an image grasp → the gripper pose in the robot base frame.
+// graspkit pose: an image grasp → the gripper pose in the robot base frame.
 #include <cstdio>
 
 #include "commands.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/core/grasp_pose.h"
-#include "graspkit/pipeline/box_demo.h"
 #include "graspkit/vision/image_view.h"
-#ifdef GRASPKIT_HAS_NETS
-#include "graspkit/nets/model_lookup.h"
-#endif
 
 namespace graspkit::cli {
 
@@ -51,36 +47,10 @@ void RegisterPose(CLI::App& app) {
     DepthWindowParams window;
     window.half_window_px = o->window;
     const GripperPose pose = GraspToBase(g, ViewOfDepth(depth), K, X_BC, window);
-    if (!o->json) {
-      std::fputs(FormatGripperPose(g, pose).c_str(), stdout);
-      return;
-    }
     nlohmann::json j = GripperPoseToJson(pose);
     j["grasp"] = GraspToJson(g);
-    PrintJson(j);
+    PrintReport(o->json, j, FormatGripperPose(g, pose));
   });
-}
-
-// `graspkit demo --box` (registered in cmd_demo.cpp): a box on a table seen by an overhead RGB-D
-// camera, the detector's (or the reference) grasp mapped to the base frame, and the joints.
-void RunBoxDemoCommand(const BoxDemoOpts& o) {
-  if (!o.out_dir.empty()) PrepareOutputFolder("-o", o.out_dir);
-#ifndef GRASPKIT_HAS_NETS
-  if (!o.model.empty()) throw UsageError("--model: this graspkit was built without the detector");
-#endif
-  BoxDemoParams params;
-  params.robot = o.robot;
-  params.tool_m = o.tool_m;
-  params.reference = o.reference;
-#ifdef GRASPKIT_HAS_NETS
-  if (!o.reference) params.model = nets::ResolveModelPath(o.model);
-#endif
-  const BoxDemoResult demo = RunBoxDemo(params);
-  if (!o.out_dir.empty()) WriteBoxDemoFolder(demo, o.out_dir);
-  if (o.json) return PrintJson(BoxDemoToJson(demo));
-  std::fputs(FormatBoxDemoReport(demo).c_str(), stdout);
-  if (!o.out_dir.empty())
-    std::printf("wrote r.png d.tiff grasp.png camera.json X_BC.json to %s\n", o.out_dir.c_str());
 }
 
 }  // namespace graspkit::cli

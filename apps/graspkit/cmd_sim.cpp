@@ -8,10 +8,8 @@
 #ifdef GRASPKIT_HAS_SIM
 #include <opencv2/core.hpp>
 
-#include "graspkit/config/json_config.h"
-#include "graspkit/core/angles.h"
-#include "graspkit/core/grasp_pose.h"
 #include "graspkit/benchmarks/results_json.h"
+#include "graspkit/core/angles.h"
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim_bridge/render_look.h"
 #endif
@@ -21,7 +19,7 @@ namespace graspkit::cli {
 #ifdef GRASPKIT_HAS_SIM
 namespace fs = std::filesystem;
 
-void AddCellOptions(CLI::App* cmd, CellOpts& o) {
+void AddCellOptions(CLI::App* cmd, sim::CellSpec& o) {
   cmd->add_option("--robot", o.robot, "Arm of the primitive scene, from its DH table: ur5 or ur5e")
       ->check(CLI::IsMember({"ur5", "ur5e"}));
   cmd->add_option(
@@ -30,24 +28,25 @@ void AddCellOptions(CLI::App* cmd, CellOpts& o) {
       "(shared/assets/mujoco)");
 }
 
-void AddObjectSetOptions(CLI::App* cmd, CellOpts& o, bool lab) {
-  auto* set = cmd->add_option("--object-set", o.object_set, "Objects from this folder of object folders (model.xml each)")
+void AddObjectSetOptions(CLI::App* cmd, sim::CellSpec& o, bool lab) {
+  auto* set = cmd->add_option("--object-set", o.object_set.dir,
+                              "Objects from this folder of object folders (model.xml each)")
                   ->needs(cmd->get_option("--assets"));
-  cmd->add_option("--object-list", o.object_list, "Only the object folders this file names, one a line")->needs(set);
-  if (lab) cmd->add_option("--object-density", o.density, "Density of the set's meshes, kg/m3 (default 400)")->check(FiniteRange(10, 5000));
+  cmd->add_option("--object-list", o.object_set.list_file,
+                  "Only the object folders this file names, one a line")
+      ->needs(set);
+  if (lab) {
+    cmd->add_option("--object-density", o.object_set.density_kg_m3,
+                    "Density of the set's meshes, kg/m3 (default 400)")
+        ->check(FiniteRange(10, 5000));
+  }
 }
 
-sim::SceneParams SceneFrom(const CellOpts& o) {
-  sim::SceneParams p;
-  p.robot = RobotModel::FromName(o.robot);
-  if (!o.assets.empty()) {
-    std::error_code ec;
-    if (!fs::is_directory(o.assets, ec)) throw DataError("--assets: no such folder: " + o.assets);
-    p.fidelity = sim::SceneFidelity::kHighFidelity;
-    p.asset_dir = o.assets;
-  }
-  if (o.object_set.empty()) return p;
-  p.object_set = sim::LoadObjectSet({o.object_set, o.object_list, o.density});
+sim::SceneParams SceneFrom(const sim::CellSpec& o) {
+  std::error_code ec;
+  if (!o.assets.empty() && !fs::is_directory(o.assets, ec))
+    throw DataError("--assets: no such folder: " + o.assets.string());
+  sim::SceneParams p = sim::CellSceneParams(o);
   for (const sim::SkippedObject& s : p.object_set.skipped)
     std::fprintf(stderr, "graspkit: skipped object %s: %s\n", s.folder.c_str(), s.reason.c_str());
   return p;
@@ -70,16 +69,17 @@ void RegisterTorque(CLI::App& sim_cmd) {
   auto* cmd = sim_cmd.add_subcommand(
       "torque", "Paper Fig 14: the platform's Z torque when grasping a fixed object with an angle error");
   struct Opts {
-    CellOpts cell;
-    std::string object, csv, plot;
-    std::vector<double> errors{0.0, 10.0};
+    sim::TorqueExperimentParams p;  // --object, --angle-error
+    sim::CellSpec cell;
+    std::string csv, plot;
     double yaw_deg = 20.0;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--object", o->object, "screwdriver, banana, hammer, wrench (paper), any built-in, or one of --object-set")
+  cmd->add_option("--object", o->p.object,
+                  "screwdriver, banana, hammer, wrench (paper), any built-in, or one of --object-set")
       ->required();
-  cmd->add_option("--angle-error", o->errors,
+  cmd->add_option("--angle-error", o->p.angle_errors_deg,
                   "Angle errors added to the oracle's angle, degrees (comma list)")
       ->delimiter(',')
       ->check(Finite());
@@ -92,62 +92,58 @@ void RegisterTorque(CLI::App& sim_cmd) {
   cmd->callback([o] {
     if (!o->csv.empty()) CheckOutputFile(o->csv);
     if (!o->plot.empty()) CheckOutputFile(o->plot);
-    sim::TorqueExperimentParams p;
-    p.object = o->object;
-    p.angle_errors_deg = o->errors;
+    sim::TorqueExperimentParams& p = o->p;
     p.yaw_rad = DegToRad(o->yaw_deg);
     p.scene = SceneFrom(o->cell);
     const sim::TorqueExperimentResult r = sim::RunTorqueExperiment(p);
-    if (!o->csv.empty()) WriteTextFileAtomic(o->csv, sim::TorqueCsv(r));
+    if (!o->csv.empty()) WriteFileAtomic(o->csv, sim::TorqueCsv(r));
     if (!o->plot.empty()) PlotTorque(o->plot, r);
-    if (o->json) {
-      PrintJson(sim::TorqueJson(r));
-    } else {
-      std::printf("%s", sim::FormatTorqueReport(r, sim::DescribeCell(p.scene)).c_str());
-      if (!o->csv.empty()) std::printf("wrote %s\n", o->csv.c_str());
-      if (!o->plot.empty()) std::printf("wrote %s\n", o->plot.c_str());
+    std::string text = sim::FormatTorqueReport(r, sim::DescribeCell(p.scene));
+    for (const std::string& file : {o->csv, o->plot}) {
+      if (!file.empty()) text += "wrote " + file + "\n";
     }
+    PrintReport(o->json, sim::TorqueJson(r), text);
     // The results are printed either way; without a single grip there is no torque to compare.
     if (const std::string why = r.NoGripMessage(); !why.empty()) throw DataError(why);
   });
 }
 
-
 void RegisterRender(CLI::App& sim_cmd) {
   auto* cmd = sim_cmd.add_subcommand("render", "Render the overhead camera's view of objects on the platform");
   struct Opts {
-    CellOpts cell;
-    std::string object, out, frames, trial_frames, background, spacing = "auto";
-    double x = 0.0, y = 0.0, yaw_deg = 30.0, fps = 10.0;
-    int columns = 3;
+    sim::RenderLookParams p;  // -o, --columns, --x, --y, --frames, --background, --trial-frames, --fps
+    sim::CellSpec cell;
+    std::string object, spacing = "auto";
+    double yaw_deg = 30.0;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
+  sim::RenderLookParams& p = o->p;
   cmd->add_option("--object", o->object, "A built-in object, or NAME,NAME,... on a grid")->required();
-  cmd->add_option("-o,--out", o->out, "The colour image (PNG)")->required();
-  cmd->add_option("--columns", o->columns, "Several objects: a grid this many wide (1 to 16, default 3)")
+  cmd->add_option("-o,--out", p.image, "The colour image (PNG)")->required();
+  cmd->add_option("--columns", p.grid.columns, "Several objects: a grid this many wide (1 to 16, default 3)")
       ->check(IntRange(1, 16));
   cmd->add_option("--spacing", o->spacing, "The grid's pitch \"dx dy\" in metres, or auto: side by side, 1 cm apart (default)");
-  cmd->add_option("--x", o->x, "Where the object (the grid's middle) stands, x in metres")->check(Finite());
-  cmd->add_option("--y", o->y, "... and y in metres (the grid's first row is one pitch further)")->check(Finite());
+  cmd->add_option("--x", p.grid.origin.x_m, "Where the object (the grid's middle) stands, x in metres")
+      ->check(Finite());
+  cmd->add_option("--y", p.grid.origin.y_m, "... and y in metres (the grid's first row is one pitch further)")
+      ->check(Finite());
   cmd->add_option("--yaw", o->yaw_deg, "The objects' yaw, degrees (default 30)")->check(Finite());
-  cmd->add_option("--frames", o->frames, "Also write a Cornell-style frame folder here (r.png, d.tiff, mask.png, ...)");
-  cmd->add_option("--background", o->background, "Also render the empty cell here (PNG), for `detect --background`");
-  cmd->add_option("--trial-frames", o->trial_frames, "Run the oracle's grasp and write its frames here (PNG)");
-  cmd->add_option("--fps", o->fps, "Frame rate of --trial-frames (default 10)")->check(FiniteRange(0.5, 100.0));
+  cmd->add_option("--frames", p.frames,
+                  "Also write a Cornell-style frame folder here (r.png, d.tiff, mask.png, ...)");
+  cmd->add_option("--background", p.background,
+                  "Also render the empty cell here (PNG), for `detect --background`");
+  cmd->add_option("--trial-frames", p.trial_frames, "Run the oracle's grasp and write its frames here (PNG)");
+  cmd->add_option("--fps", p.fps, "Frame rate of --trial-frames (default 10)")
+      ->check(FiniteRange(0.5, 100.0));
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
   cmd->callback([o] {
     // Every output and the layout are checked before anything is rendered or written.
-    sim::RenderLookParams p;
-    CheckImageOutput("-o", o->out);
-    CheckOutputFile(o->out);
-    if (!o->background.empty()) {
-      CheckImageOutput("--background", o->background);
-      CheckOutputFile(o->background);
-    }
-    p.grid.columns = o->columns;
-    p.grid.origin = {o->x, o->y, DegToRad(o->yaw_deg)};
+    sim::RenderLookParams& p = o->p;
+    CheckImageOutput("-o", p.image);
+    if (!p.background.empty()) CheckImageOutput("--background", p.background);
+    p.grid.origin.yaw_rad = DegToRad(o->yaw_deg);
     if (o->spacing != "auto") {
       const std::vector<double> pitch = ParseNumbers(o->spacing, "--spacing", 2, "\"dx dy\" (m)");
       for (double d : pitch) {
@@ -156,29 +152,16 @@ void RegisterRender(CLI::App& sim_cmd) {
       p.grid.pitch_m = Eigen::Vector2d(pitch[0], pitch[1]);
     }
     p.objects = sim::ObjectNamesFromSpec(o->object);
-    try {
-      sim::GridPlacements(p.objects, p.grid);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError("--spacing: " + o->spacing + ": " + e.what());
-    }
+    ForFlag("--spacing: " + o->spacing, [&] { sim::GridPlacements(p.objects, p.grid); });
     p.scene = SceneFrom(o->cell);
-    p.image = o->out;
-    p.background = o->background;
-    p.frames = o->frames;
-    p.trial_frames = o->trial_frames;
-    p.fps = o->fps;
-    if (!o->frames.empty()) PrepareOutputFolder("--frames", o->frames);
-    if (!o->trial_frames.empty()) PrepareOutputFolder("--trial-frames", o->trial_frames);
+    if (!p.frames.empty()) PrepareOutputFolder("--frames", p.frames);
+    if (!p.trial_frames.empty()) PrepareOutputFolder("--trial-frames", p.trial_frames);
     const sim::RenderLookResult r = sim::RenderLook(p);
-    if (o->json) {
-      PrintJson({{"object", o->object},
-                 {"written", r.written},
-                 {"oracle_grasp", GraspToJson(r.oracle_grasp)},
-                 {"render_wall_s", r.render_wall_s},
-                 {"trial", r.trial_outcome.empty() ? nlohmann::json() : nlohmann::json(r.trial_outcome)}});
-      return;
-    }
-    for (const std::string& w : r.written) std::printf("wrote %s\n", w.c_str());
+    nlohmann::json j = sim::RenderLookJson(r);
+    j["object"] = o->object;
+    std::string text;
+    for (const std::string& w : r.written) text += "wrote " + w + "\n";
+    PrintReport(o->json, j, text);
   });
 }
 

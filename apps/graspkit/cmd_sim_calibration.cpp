@@ -11,7 +11,7 @@
 namespace graspkit::cli {
 namespace {
 
-void AddRobotOption(CLI::App* cmd, CellOpts& cell) {
+void AddRobotOption(CLI::App* cmd, sim::CellSpec& cell) {
   cmd->add_option("--robot", cell.robot, "Arm: ur5 (default) or ur5e")->check(CLI::IsMember({"ur5", "ur5e"}));
 }
 
@@ -34,31 +34,28 @@ void RegisterSimStudies(CLI::App& app) {
   auto* cmd = sim_cmd->add_subcommand(
       "calibration-study", "How closely calibration from simulated views finds the true camera and X_BC, by views and method");
   struct Opts {
-    CellOpts cell;
-    std::vector<int> views{5, 10, 15, 25};
-    int seeds = 5;
-    unsigned long long seed = 1;
+    sim::CalibrationStudyParams p;  // --views, --seeds, --seed
+    sim::CellSpec cell;
     bool json = false, quiet = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--views", o->views, "View counts, comma-separated (default 5,10,15,25)")->delimiter(',')->check(IntRange(3, 500));
-  cmd->add_option("--seeds", o->seeds, "View sets per count (default 5)")->check(IntRange(1, 100));
-  cmd->add_option("--seed", o->seed, "First seed (default 1)")->check(Seed());
+  cmd->add_option("--views", o->p.view_counts, "View counts, comma-separated (default 5,10,15,25)")
+      ->delimiter(',')
+      ->check(IntRange(3, 500));
+  cmd->add_option("--seeds", o->p.seeds, "View sets per count (default 5)")->check(IntRange(1, 100));
+  cmd->add_option("--seed", o->p.first_seed, "First seed (default 1)")->check(Seed());
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   AddRobotOption(cmd, o->cell);
   cmd->callback([o] {
-    sim::CalibrationStudyParams params;
-    params.view_counts = o->views;
-    params.seeds = o->seeds;
-    params.first_seed = o->seed;
-    const auto rows = sim::RunCalibrationStudy(SceneFrom(o->cell), params, Progress(o->quiet, "calibrated seeds"));
-    if (o->json) {
-      PrintJson({{"seeds", o->seeds}, {"first_seed", o->seed}, {"robot", o->cell.robot},
-                 {"rows", sim::CalibrationStudyJson(rows)}});
-    } else {
-      std::printf("%s", sim::FormatCalibrationStudy(rows, o->cell.robot, params).c_str());
-    }
+    const sim::CalibrationStudyParams& p = o->p;
+    const auto rows = sim::RunCalibrationStudy(SceneFrom(o->cell), p, Progress(o->quiet, "calibrated seeds"));
+    PrintReport(o->json,
+                {{"seeds", p.seeds},
+                 {"first_seed", p.first_seed},
+                 {"robot", o->cell.robot},
+                 {"rows", sim::CalibrationStudyJson(rows)}},
+                sim::FormatCalibrationStudy(rows, o->cell.robot, p));
   });
 }
 
@@ -66,38 +63,30 @@ void RegisterSimCalibration(CLI::App& sim_cmd) {
   auto* cmd = sim_cmd.add_subcommand(
       "calibration-views", "Render views of a chessboard held by the arm, with the flange poses and the truth, for `calibrate`");
   struct Opts {
-    CellOpts cell;
+    sim::CalibrationViewParams p;  // --n, --seed, --max-tilt
+    sim::CellSpec cell;
     std::string out, setup = "eye-to-hand";
-    int n = 15;
-    unsigned long long seed = 1;
-    double max_tilt_deg = 35.0;
     bool json = false, quiet = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--n", o->n, "How many views (default 15)")->check(IntRange(1, 500));
+  cmd->add_option("--n", o->p.views, "How many views (default 15)")->check(IntRange(1, 500));
   cmd->add_option("-o,--out", o->out, "Folder for view_NNN.png, poses.json, board.json and truth/")->required();
-  cmd->add_option("--seed", o->seed, "Seed of the board poses (default 1)")->check(Seed());
+  cmd->add_option("--seed", o->p.seed, "Seed of the board poses (default 1)")->check(Seed());
   cmd->add_option("--setup", o->setup, "eye-to-hand: the camera fixed, the board in the gripper (the only one)")
       ->check(CLI::IsMember({"eye-to-hand"}));
-  cmd->add_option("--max-tilt", o->max_tilt_deg, "Largest board tilt from the camera's axis, degrees (default 35)")
+  cmd->add_option("--max-tilt", o->p.max_tilt_deg,
+                  "Largest board tilt from the camera's axis, degrees (default 35)")
       ->check(FiniteRange(0.0, 70.0));
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   AddRobotOption(cmd, o->cell);
   cmd->callback([o] {
     PrepareOutputFolder("-o", o->out);
-    sim::CalibrationViewParams params;
-    params.views = o->n;
-    params.seed = o->seed;
-    params.max_tilt_deg = o->max_tilt_deg;
-    const sim::CalibrationViewSet set =
-        sim::RenderCalibrationViews(SceneFrom(o->cell), params, Progress(o->quiet || o->json, "rendered views"));
+    const sim::CalibrationViewSet set = sim::RenderCalibrationViews(
+        SceneFrom(o->cell), o->p, Progress(o->quiet || o->json, "rendered views"));
     const auto written = sim::WriteCalibrationViewFolder(o->out, set);
-    if (o->json) {
-      PrintJson(sim::CalibrationViewSetJson(set, written));
-    } else {
-      std::printf("%s", sim::FormatCalibrationViewSet(set, o->out).c_str());
-    }
+    PrintReport(o->json, sim::CalibrationViewSetJson(set, written),
+                sim::FormatCalibrationViewSet(set, o->out));
   });
 }
 

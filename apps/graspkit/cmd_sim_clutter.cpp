@@ -20,18 +20,19 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
   auto* cmd = sim_cmd.add_subcommand(
       "clutter", "Clutter removal (VGN/GIGA): grasp and remove packed or piled objects until the table is clear");
   struct Opts {
-    CellOpts cell;
+    sim::ClutterParams p;  // --objects-per-scene, --rounds, --seed, --max-steps
+    sim::CellSpec cell;
     std::string scenes = "packed", objects = "fit", variants = "oracle,stage1,fused,refined", model, failures;
-    int objects_per_scene = 5, rounds = 10, threads = 2, max_steps = 0;
-    std::uint32_t seed = 1;
+    int threads = 2;
     bool json = false, rendered_masks = false, depth_noise = false, vary_looks = false;
   };
   auto o = std::make_shared<Opts>();
+  sim::ClutterParams& p = o->p;
   cmd->add_option("--scenes", o->scenes, "packed (upright, side by side; default) or pile (dropped on each other)");
-  cmd->add_option("--objects-per-scene", o->objects_per_scene, "Objects a round starts with (default 5)")
+  cmd->add_option("--objects-per-scene", p.objects_per_scene, "Objects a round starts with (default 5)")
       ->check(IntRange(-1000000, 1000000));
-  cmd->add_option("--rounds", o->rounds, "Rounds per variant (default 10)")->check(IntRange(1, 100000));
-  cmd->add_option("--seed", o->seed, "Seed: round r depends on (seed, r) only")
+  cmd->add_option("--rounds", p.rounds, "Rounds per variant (default 10)")->check(IntRange(1, 100000));
+  cmd->add_option("--seed", p.seed, "Seed: round r depends on (seed, r) only")
       ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--objects", o->objects, "The pool: fit (those the gripper can close on; default), all, or NAME,...");
   cmd->add_option("--variants", o->variants, "Planners: oracle, stage1, fused, refined, comma-separated (default all)");
@@ -41,7 +42,8 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
   if (tier == Tier::kLab) {
     cmd->add_option("--threads", o->threads, "Threads of the detector (default 2)")->check(Threads());
     cmd->add_flag("--vary-looks", o->vary_looks, "Light and platform colour drawn per round");
-    cmd->add_option("--max-steps", o->max_steps, "Step limit of a round (default twice the objects)")->check(IntRange(1, 100000));
+    cmd->add_option("--max-steps", p.max_steps, "Step limit of a round (default twice the objects)")
+        ->check(IntRange(1, 100000));
     cmd->add_flag("--rendered-masks", o->rendered_masks, "Objects from the renderer instead of the model's masks");
   }
   cmd->add_flag("--json", o->json, "Print JSON");
@@ -49,49 +51,25 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
   AddObjectSetOptions(cmd, o->cell, tier == Tier::kLab);
   cmd->callback([o] {
     // Everything the command line can get wrong is checked before the model loads.
-    sim::ClutterParams p;
-    std::vector<std::string> variants;
-    try {
-      p.scene_type = sim::ParseClutterSceneType(o->scenes);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--scenes: ") + e.what());
-    }
-    try {
-      variants = sim::ParseClutterVariants(o->variants);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--variants: ") + e.what());
-    }
+    sim::ClutterParams& p = o->p;
+    p.scene_type = ForFlag("--scenes", [&] { return sim::ParseClutterSceneType(o->scenes); });
+    const std::vector<std::string> variants =
+        ForFlag("--variants", [&] { return sim::ParseClutterVariants(o->variants); });
     p.scene = SceneFrom(o->cell);
     p.objects = o->objects == "fit" && p.scene.object_set.empty() ? sim::ClutterObjectNames(p.scene.gripper.max_opening_m)
                                                                   : sim::CellObjectNames(p.scene, o->objects);
-    if (o->objects_per_scene < 1) {
-      throw UsageError("--objects-per-scene: must be >= 1, got " + std::to_string(o->objects_per_scene));
+    if (p.objects_per_scene < 1) {
+      throw UsageError("--objects-per-scene: must be >= 1, got " + std::to_string(p.objects_per_scene));
     }
-    p.objects_per_scene = o->objects_per_scene;
-    p.rounds = o->rounds;
-    p.seed = o->seed;
-    p.max_steps = o->max_steps;
     if (o->depth_noise) p.depth_noise = sim::DepthNoiseParams{};
     p.vary_looks = o->vary_looks || o->depth_noise;
-    if (!o->failures.empty()) {
-      CheckImageOutput("--failures", o->failures);
-      CheckOutputFile(o->failures);
-      p.keep_failure_frames = true;
-    }
-    try {
-      p.Validate();
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    if (!o->failures.empty()) CheckImageOutput("--failures", o->failures);
+    p.keep_failure_frames = !o->failures.empty();
+    p.Validate();  // its std::invalid_argument: a usage error (exit code 2)
     const bool detector = variants.size() > 1 || variants.front() != "oracle";
 #ifdef GRASPKIT_HAS_NETS
-    std::filesystem::path model;
-    if (detector) {
-      model = nets::ResolveModelPath(o->model);
-      if (!std::filesystem::is_regular_file(model)) throw DataError("--model: no such model file: " + model.string());
-    }
     PipelineParams base;
-    base.model = model;
+    if (detector) base.model = nets::ResolveModelFile(o->model);
     base.detector.threads = o->threads;
     const sim::ClutterPlanners planners = sim::MakeClutterPlanners(variants, p, base, o->rendered_masks);
     const sim::ClutterResult r = sim::RunClutter(p, variants, planners.planners);
@@ -103,13 +81,12 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
     const sim::ClutterResult r = sim::RunClutter(p, variants, {{"oracle", sim::MakeOracleClutterPlanner()}});
 #endif
     if (!o->failures.empty()) WriteImageAtomic(o->failures, sim::ClutterFailureSheet(r));
-    if (!o->json) return (void)std::printf("%s", sim::FormatClutterReport(p, r).c_str());
     nlohmann::json j = sim::ClutterJson(p, r);
 #ifdef GRASPKIT_HAS_NETS
-    j["model"] = detector ? nlohmann::json(model.string()) : nlohmann::json(nullptr);
+    j["model"] = detector ? nlohmann::json(base.model.string()) : nlohmann::json(nullptr);
 #endif
     j["masks"] = o->rendered_masks ? "rendered" : "predicted";
-    PrintJson(j);
+    PrintReport(o->json, j, sim::FormatClutterReport(p, r));
   });
 }
 

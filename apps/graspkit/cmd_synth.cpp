@@ -41,22 +41,27 @@ void RegisterSynth(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "synth", "Synthetic RGB-D scenes in Cornell's layout, each grasp label checked by a simulated lift");
   struct Opts {
+    sim::SynthParams p;  // --n, --seed, --grasps-per-object, --jobs
     std::string out, objects = "all", shard = "1/1";
-    CellOpts cell;
-    int n = 0, max_objects = 3, grasps = 6, jobs = 1;
-    std::uint32_t seed = 1;
+    sim::CellSpec cell;
+    int max_objects = 3;
     bool json = false, quiet = false, depth_noise = false;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--n", o->n, "How many scenes")->required()->check(IntRange(1, sim::kSynthLastId - sim::kSynthFirstId + 1));
+  sim::SynthParams& p = o->p;
+  cmd->add_option("--n", p.scenes, "How many scenes")
+      ->required()
+      ->check(IntRange(1, sim::kSynthLastId - sim::kSynthFirstId + 1));
   cmd->add_option("-o,--out", o->out, "A new or empty folder for them (pcd2000r.png, d.tiff, cpos.txt, ...)")->required();
-  cmd->add_option("--seed", o->seed, "Seed (default 1): the same seed and options give the same bytes")
+  cmd->add_option("--seed", p.seed, "Seed (default 1): the same seed and options give the same bytes")
       ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--objects", o->objects, "all (default), table2, paper, or NAME,NAME,... (of --object-set)");
   cmd->add_option("--max-objects", o->max_objects, "Each scene holds 1 to this many objects (default 3)")
       ->check(IntRange(1, 254));
-  cmd->add_option("--grasps-per-object", o->grasps, "Grasps tried on each object (default 6)")->check(IntRange(1, 50));
-  cmd->add_option("--jobs", o->jobs, "Scenes made in parallel (default 1; the output is the same)")->check(Threads());
+  cmd->add_option("--grasps-per-object", p.max_candidates, "Grasps tried on each object (default 6)")
+      ->check(IntRange(1, 50));
+  cmd->add_option("--jobs", p.jobs, "Scenes made in parallel (default 1; the output is the same)")
+      ->check(Threads());
   cmd->add_option("--shard", o->shard, "K/N: only shard K of N (a job array's task; the N folders hold the whole set)");
   cmd->add_option("--assets", o->cell.assets, "Use the high-fidelity cell (UR5e, 2F-85, YCB objects) from this folder");
   AddObjectSetOptions(cmd, o->cell, false);
@@ -64,33 +69,19 @@ void RegisterSynth(CLI::App& app) {
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
   cmd->callback([o, cmd] {
-    sim::SynthParams p;
-    try {
-      std::tie(p.shard, p.shards) = sim::ParseSynthShard(o->shard, o->n);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--shard: ") + e.what());
-    }
+    sim::SynthParams& p = o->p;
+    std::tie(p.shard, p.shards) =
+        ForFlag("--shard", [&] { return sim::ParseSynthShard(o->shard, p.scenes); });
     p.scene = SceneFrom(o->cell);
-    try {
-      p.objects = sim::SynthObjectsFromSpec(o->objects, p.scene);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--objects: ") + e.what());
-    }
-    p.scenes = o->n;
-    p.seed = o->seed;
-    p.max_candidates = o->grasps;
-    p.jobs = o->jobs;
+    p.objects = ForFlag("--objects", [&] { return sim::SynthObjectsFromSpec(o->objects, p.scene); });
     if (o->depth_noise) p.depth_noise = sim::DepthNoiseParams{};
-    try {
-      p.max_objects = sim::SynthMaxObjects(p, o->max_objects, cmd->count("--max-objects") > 0, o->objects);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--max-objects ") + std::to_string(o->max_objects) + ": " + e.what());
-    }
+    const bool given = cmd->count("--max-objects") > 0;
+    p.max_objects = ForFlag("--max-objects " + std::to_string(o->max_objects),
+                            [&] { return sim::SynthMaxObjects(p, o->max_objects, given, o->objects); });
     p.Validate();
     SynthProgressBar bar{o->quiet};
     const sim::SynthSummary s = sim::RunSynth(p, o->out, std::ref(bar));
-    if (o->json) return PrintJson(sim::SynthSummaryJson(p, o->out, s));
-    std::printf("%s", sim::FormatSynthSummary(p, o->out, s).c_str());
+    PrintReport(o->json, sim::SynthSummaryJson(p, o->out, s), sim::FormatSynthSummary(p, o->out, s));
   });
 }
 

@@ -30,13 +30,6 @@ struct UsageError : std::invalid_argument {
 };
 
 void RegisterDemo(CLI::App& app);  // cmd_demo.cpp
-// `graspkit demo --box` (cmd_pose.cpp): today's box-on-a-table demo.
-struct BoxDemoOpts {
-  std::string out_dir, robot = "ur5", model;
-  double tool_m = 0.15;
-  bool json = false, reference = false;
-};
-void RunBoxDemoCommand(const BoxDemoOpts& o);
 void RegisterDataset(CLI::App& app);
 void RegisterDraw(CLI::App& app);
 void RegisterScore(CLI::App& app);
@@ -59,10 +52,8 @@ void RegisterServe(CLI::App& app);            // serve | detect-remote (cmd_serv
 // a bad command line, 1 for bad data, 130 after Ctrl-C (io.cpp).
 int RunCommandLine(CLI::App& app, int argc, char** argv);
 
-// Helpers shared by the commands (io.cpp); ReadJsonFile is graspkit/config/json_config.h's.
-// Writes via a temporary file in the same folder, fsync and a rename, so a failure never leaves
-// a half-written file nor destroys the old one.
-void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
+// Helpers shared by the commands (io.cpp); ReadJsonFile is graspkit/config/json_config.h's, and
+// every file is written with graspkit/core/file_io.h's WriteFileAtomic.
 // Prints JSON (2-space indent) to stdout.
 void PrintJson(const nlohmann::json& j);
 // A command's report on stdout: `j` as PrintJson prints it with --json, else `text` as it is.
@@ -132,17 +123,13 @@ cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, doub
 
 #ifdef GRASPKIT_HAS_SIM
 // The sim commands' shared options (cmd_sim.cpp): arm, high-fidelity models, a folder of objects.
-struct CellOpts {
-  std::string robot = "ur5", assets, object_set, object_list;
-  double density = sim::kDefaultObjectDensity;
-};
-void AddCellOptions(CLI::App* cmd, CellOpts& o);
-void AddObjectSetOptions(CLI::App* cmd, CellOpts& o, bool lab);  // lab: also --object-density
-sim::SceneParams SceneFrom(const CellOpts& o);  // @throws DataError (bad --assets, no object loads); a line a skip
+void AddCellOptions(CLI::App* cmd, sim::CellSpec& o);
+void AddObjectSetOptions(CLI::App* cmd, sim::CellSpec& o, bool lab);  // lab: also --object-density
+sim::SceneParams SceneFrom(
+    const sim::CellSpec& o);  // @throws DataError (bad --assets, no object loads); a line a skip
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
 void RegisterSimClutter(CLI::App& sim_cmd, Tier tier);  // cmd_sim_clutter.cpp
-void RegisterSimCalibration(CLI::App& sim_cmd);  // cmd_sim_calibration.cpp
-// `sim calibration-study` on `app` (its `sim` made when missing): graspkit-lab's simulation studies.
+void RegisterSimCalibration(CLI::App& sim_cmd);         // cmd_sim_calibration.cpp
 #endif
 
 }  // namespace graspkit::cli

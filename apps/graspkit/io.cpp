@@ -15,8 +15,6 @@
 namespace graspkit::cli {
 namespace fs = std::filesystem;
 
-void WriteTextFileAtomic(const fs::path& path, const std::string& text) { WriteFileAtomic(path, text); }
-
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
 void PrintReport(bool json, const nlohmann::json& j, const std::string& text) {
