@@ -285,6 +285,8 @@ if(GRASPKIT_HAS_NETS)
 
   # The pipeline with a detector of the test's own: no model file, no training.
   graspkit_test_binary(pipeline_tests SOURCES
+      pipeline/detect_run_test.cpp
+      pipeline/evaluation_run_test.cpp
       pipeline/grasp_pipeline_test.cpp
       pipeline/image_demo_test.cpp
       pipeline/object_selection_test.cpp
@@ -332,8 +334,8 @@ if(TARGET graspkit::sim)
         sim/clutter_test.cpp
       LIBS graspkit::benchmarks)
     if(GRASPKIT_HAS_NETS)
-      # The demo's simulated run and its object source, with the shipped model.
-      target_sources(clutter_tests PRIVATE sim/simulated_demo_test.cpp)
+      # The demo's simulated run and its object source, with the shipped model; sim trials' detector report.
+      target_sources(clutter_tests PRIVATE sim/nets_frame_detector_test.cpp sim/simulated_demo_test.cpp)
     endif()
   endif()
 endif()
