@@ -141,7 +141,6 @@ if(GRASPKIT_HAS_NETS)
     nets/test_time_augmentation.cpp
     nets/torch_state_dict.cpp
     nets/torchvision_resnet.cpp
-    nets/angle_targets.cpp
     nets/train.cpp
     nets/train_config.cpp
     nets/train_log.cpp

@@ -254,7 +254,6 @@ if(GRASPKIT_HAS_NETS)
   # What the graspkit CLI sets with mallopt (apps/graspkit/main.cpp): keep freed memory, so that
   # training steps do not fault their activations in again.
   graspkit_test_binary(nets_tests SOURCES
-      nets/angle_targets_test.cpp
       nets/compare_runs_test.cpp
       nets/config_letterbox_test.cpp
       nets/cornell_images_test.cpp

@@ -41,9 +41,6 @@ void ModelFlags::Add(CLI::App* cmd) {
           ->check(IntRange(0, 1024)),
       cmd->add_option("--center-channels", overrides.center_channels, "R-CenterNet head channels (0: none)")
           ->check(IntRange(0, 1024)),
-      cmd->add_option("--angle-targets", overrides.angle_targets,
-                      "Angle targets: single (best match) or multi (every overlapping ground truth's bin)")
-          ->check(CLI::IsMember({"single", "multi"})),
       cmd->add_option("--center-backbone", overrides.center_backbone_channels,
                       "R-CenterNet on a backbone of its own with this many channels, 8 to 1024 (0: on P2)")
           ->check(IntRange(0, 1024))

@@ -7,7 +7,6 @@
 #include <torch/torch.h>
 
 #include "graspkit/core/error.h"
-#include "nets/angle_targets.h"
 #include "nets/box_ops.h"
 #include "nets/grasp_rcnn.h"
 #include "nets/roi_align.h"
@@ -314,8 +313,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   RpnOutput rpn = rpn_(f.maps, images.size(2), images.size(3), &targets);
 
   // Sample proposals (+ the ground-truth boxes themselves) for the head.
-  std::vector<torch::Tensor> boxes, labels, box_targets, soft_labels;
-  const bool multi = config_.head_multi_label_angles;
+  std::vector<torch::Tensor> boxes, labels, box_targets;
   {
     torch::NoGradGuard no_grad;
     for (size_t b = 0; b < targets.size(); ++b) {
@@ -336,10 +334,6 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
       }
       labels.push_back(lab);
       box_targets.push_back(reg);
-      if (multi) {
-        soft_labels.push_back(MultiLabelAngleTargets(iou.index_select(1, pos) >= config_.head_fg_iou, t.labels,
-                                                     config_.angle_bins + 1, neg.numel()));
-      }
     }
   }
   const auto [logits, deltas] = head_(Pool(f, boxes));
@@ -348,9 +342,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   GraspLosses losses;
   losses.rpn_objectness = rpn.loss_objectness;
   losses.rpn_box = rpn.loss_box;
-  losses.head_class = label.numel() == 0 ? logits.sum() * 0.0
-                      : multi           ? SoftCrossEntropy(logits, torch::cat(soft_labels))
-                                        : F::cross_entropy(logits, label);
+  losses.head_class = label.numel() == 0 ? logits.sum() * 0.0 : F::cross_entropy(logits, label);
   const double count = std::max<int64_t>(1, label.numel());
   losses.head_box = pos.numel() == 0 ? deltas.sum() * 0.0
                                      : SmoothL1Sum(deltas.index_select(0, pos), target.index_select(0, pos)) / count;

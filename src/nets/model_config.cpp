@@ -55,7 +55,6 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
-  v("head_multi_label_angles", c.head_multi_label_angles, false);
 }
 
 template <typename V>
@@ -92,6 +91,7 @@ std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
       {"head_box_voting_iou", "box voting", 0.0},
       {"head_quality", "IoU-aware ranking (the grasp head's quality logit)", false},
       {"quality_power", "IoU-aware ranking", 1.0},
+      {"head_multi_label_angles", "multi-label angle targets", false},
   };
 }
 
@@ -251,11 +251,6 @@ ModelConfig ApplyModelOverrides(ModelConfig c, const ModelOverrides& o) {
   if (o.segmentation_channels) c.segmentation_channels = *o.segmentation_channels;
   if (o.center_channels) c.center_channels = *o.center_channels;
   if (o.center_backbone_channels) c.center_backbone_channels = *o.center_backbone_channels;
-  if (o.angle_targets) {
-    GRASPKIT_CHECK_ARG(*o.angle_targets == "single" || *o.angle_targets == "multi",
-                       "--angle-targets: expected single or multi, got \"", *o.angle_targets, "\"");
-    c.head_multi_label_angles = *o.angle_targets == "multi";
-  }
   if (o.input) {
     int w = 0, h = 0;
     char x = 0, extra = 0;

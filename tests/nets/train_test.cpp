@@ -197,26 +197,6 @@ void TrainStageTwoAndCheck(int center_backbone_channels, double angle_tolerance_
   EXPECT_LT(e.object_boxes.median_angle_error_deg, angle_tolerance_deg);
 }
 
-// Multi-label angle targets train as the one-bin targets do (each bar has one grasp, so the
-// targets are the same one-hot rows): the loss falls and the checkpoint records the choice.
-TEST(Train, MultiLabelAngleTargetsTrainAndAreRecorded) {
-  test::TempDir dir;
-  const std::vector<LabeledImage> images = BarImages();
-  Recorder recorder;
-  ModelConfig m = SmallModel();
-  m.head_multi_label_angles = true;
-  TrainConfig t = OverfitTraining();
-  t.epochs = 20;
-  const TrainResult r = TrainDetector(m, t, images, {}, TrainRun{dir.path() / "multi.pt", false}, &recorder);
-  ASSERT_TRUE(r.finished);
-  ASSERT_GE(recorder.losses.size(), 20u);
-  for (double l : recorder.losses) ASSERT_TRUE(std::isfinite(l));
-  EXPECT_LT(recorder.losses.back(), recorder.losses.front());
-  DetectorOptions options;
-  options.threads = 2;
-  EXPECT_TRUE(CreateGraspDetector(dir.path() / "multi.pt", options)->config().head_multi_label_angles);
-}
-
 TEST(Train, StageTwoHeadsLearnTheMasksAndBoxes) { TrainStageTwoAndCheck(0, 10.0); }
 
 // The R-CenterNet head on a backbone of its own learns the same boxes, from scratch and in the

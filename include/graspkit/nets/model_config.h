@@ -82,11 +82,6 @@ struct ModelConfig {
 
   // --- grasp head (no effect on the weights) ---
   double head_fg_iou = 0.5;        ///< Proposal positive at IoU ≥ this with a ground-truth box.
-  /// Training: a positive proposal's angle target is every bin of the ground truths it overlaps at
-  /// head_fg_iou or more, with equal weight (a soft target), instead of the one bin of its best
-  /// match. Cornell places several valid grasps on one box (2026-12-25-fit-diagnosis, "Angle
-  /// targets"). Optional key, absent: false.
-  bool head_multi_label_angles = false;
   int head_batch_per_image = 128;  ///< Proposals sampled per image for the head loss.
   double head_positive_fraction = 0.5;  ///< 0.5 learnt the angles faster than 0.25 (docs/detector.md).
   double head_nms_iou = 0.3;       ///< Per-angle-class NMS of the final grasps.
@@ -123,8 +118,6 @@ struct ModelOverrides {
   std::optional<int> segmentation_channels;  ///< 0 removes the segmentation branch.
   std::optional<int> center_channels;        ///< 0 removes the R-CenterNet head.
   std::optional<int> center_backbone_channels;  ///< > 0: the R-CenterNet head's own backbone.
-  /// "single" (the best match's bin) or "multi" (head_multi_label_angles).
-  std::optional<std::string> angle_targets;
 };
 
 /// `base` with `overrides` applied, validated.
