@@ -19,8 +19,8 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-constexpr BoxCoderWeights kRpnWeights{1.0, 1.0, 1.0, 1.0};
-constexpr BoxCoderWeights kHeadWeights{10.0, 10.0, 5.0, 5.0};
+constexpr BoxCoderWeights kRpnWeights = kRpnBoxWeights;
+constexpr BoxCoderWeights kHeadWeights = kHeadBoxWeights;
 
 // Labels per anchor/proposal: matched ground-truth index, or -1 (background), -2 (ignored).
 // With `low_quality`, each ground truth's best anchors are positive too (Ren et al. §3.1.2).
@@ -162,6 +162,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
       // BatchedNms returns the kept boxes by decreasing score: the best `post_nms` over all levels.
       const torch::Tensor keep = BatchedNms(box, score, level, config_.rpn_nms_iou, post_nms);
       out.proposals.push_back(box.index_select(0, keep));
+      out.candidates.push_back(box);
     }
   }
   if (!train) return out;
@@ -398,7 +399,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   return losses;
 }
 
-std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
+std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, std::vector<DetectionStages>* stages) {
   const PyramidFeatures f = Features(images);
   const RpnOutput rpn = rpn_(f.maps, images.size(2), images.size(3), nullptr);
   // Pad every image's proposals to the same count (repeating the last): the head then always sees
@@ -438,6 +439,18 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images) {
     d.scores = cscores.index_select(0, sel);
     d.bins = cls.index_select(0, sel);
     out.push_back(d);
+    if (stages) {
+      DetectionStages st;
+      st.rpn_candidates = rpn.candidates[b];
+      st.proposals = proposals;
+      st.head_deltas = deltas.narrow(0, start - padded[b].size(0), k);
+      st.head_boxes = box;
+      st.candidate_boxes = cboxes.index_select(0, ok);
+      st.candidate_scores = cscores.index_select(0, ok);
+      st.candidate_bins = cls.index_select(0, ok);
+      st.kept = keep;
+      stages->push_back(st);
+    }
   }
   if (has_segmentation()) {
     const torch::Tensor logits = F::interpolate(segmentation_(f.maps[1]),

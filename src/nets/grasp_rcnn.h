@@ -14,6 +14,7 @@
 #include <torch/nn/pimpl.h>
 
 #include "graspkit/core/grasp.h"
+#include "nets/box_ops.h"
 #include "nets/grasp_head.h"
 #include "graspkit/nets/model_config.h"
 #include "nets/pyramid.h"
@@ -52,6 +53,25 @@ struct RawDetections {
   std::vector<RotatedBox> object_boxes;
 };
 
+/// The delta weights of the RPN (on anchors) and of the grasp head (on proposals; Faster R-CNN's).
+inline constexpr BoxCoderWeights kRpnBoxWeights{1.0, 1.0, 1.0, 1.0};
+inline constexpr BoxCoderWeights kHeadBoxWeights{10.0, 10.0, 5.0, 5.0};
+
+/// What Detect computed on its way to one image's detections (canvas px), for a diagnosis
+/// (nets/diagnose.h): the RPN before and after its NMS, the head's regression per proposal, and
+/// the grasp candidates before the per-angle-class NMS.
+struct DetectionStages {
+  torch::Tensor rpn_candidates;  ///< P×4: RpnOutput::candidates (before the RPN's NMS).
+  torch::Tensor proposals;       ///< K×4: the proposals the head pooled, ranked by objectness.
+  torch::Tensor head_deltas;     ///< K×4: the head's deltas per proposal (kHeadBoxWeights units).
+  torch::Tensor head_boxes;      ///< K×4: the proposals moved by head_deltas, clipped.
+  /// C×4 / C / C: every (proposal, angle bin) pair above head_score_threshold and min_box_size,
+  /// before the NMS; the bin in [0, angle_bins).
+  torch::Tensor candidate_boxes, candidate_scores, candidate_bins;
+  /// Indices into the candidates of RawDetections' rows, in their order (the NMS's survivors).
+  torch::Tensor kept;
+};
+
 /// Grasps (canvas px) → targets: box (x ± w/2, y ± h/2), label AngleToBin(θ) + 1.
 GraspTargets GraspsToTargets(const std::vector<Grasp>& grasps, int angle_bins, torch::Device device);
 
@@ -72,8 +92,9 @@ class GraspRcnnImpl : public torch::nn::Module {
   GraspLosses Losses(const torch::Tensor& images, const std::vector<GraspTargets>& targets,
                      const std::vector<ObjectTargets>* objects = nullptr);
 
-  /// Ranked detections per image. Call in eval mode under torch::NoGradGuard.
-  std::vector<RawDetections> Detect(const torch::Tensor& images);
+  /// Ranked detections per image. Call in eval mode under torch::NoGradGuard. With `stages`,
+  /// one DetectionStages per image is appended to it.
+  std::vector<RawDetections> Detect(const torch::Tensor& images, std::vector<DetectionStages>* stages = nullptr);
 
   const ModelConfig& config() const { return config_; }
   bool has_segmentation() const { return !segmentation_.is_empty(); }

@@ -56,6 +56,9 @@ TORCH_MODULE(RpnHead);
 /// Proposals (per image, K×4 canvas px, detached) and, when training, the RPN losses.
 struct RpnOutput {
   std::vector<torch::Tensor> proposals;
+  /// Per image, the boxes the proposals were chosen from (every level's top anchors decoded,
+  /// clipped and size-filtered), before the NMS: what a diagnosis compares with the proposals.
+  std::vector<torch::Tensor> candidates;
   torch::Tensor loss_objectness;  ///< Mean BCE over the sampled anchors (undefined at inference).
   torch::Tensor loss_box;         ///< Smooth L1 over positives / sampled anchors.
 };
