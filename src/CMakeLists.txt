@@ -127,6 +127,7 @@ if(GRASPKIT_HAS_NETS)
     nets/cross_validate.cpp
     nets/data_parallel.cpp
     nets/detector.cpp
+    nets/diagnose.cpp
     nets/distributed.cpp
     nets/evaluate.cpp
     nets/fold_file.cpp

@@ -257,6 +257,7 @@ if(GRASPKIT_HAS_NETS)
       nets/compare_runs_test.cpp
       nets/config_letterbox_test.cpp
       nets/cornell_images_test.cpp
+      nets/diagnose_test.cpp
       nets/distributed_test.cpp
       nets/fold_file_test.cpp
       nets/miss_detail_test.cpp
