@@ -2,15 +2,15 @@
 // image with Detect's intermediate stages, measured against the canvas ground truth.
 #include "graspkit/nets/diagnose.h"
 
+#include <torch/torch.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <random>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
-#include <torch/torch.h>
 
 #include "graspkit/core/error.h"
 #include "graspkit/core/rectangle_metric.h"
@@ -33,7 +33,8 @@ namespace {
 torch::Tensor ToTensor(const std::vector<CanvasBox>& boxes) {
   std::vector<float> v;
   for (const CanvasBox& b : boxes) {
-    v.insert(v.end(), {static_cast<float>(b.x1), static_cast<float>(b.y1), static_cast<float>(b.x2), static_cast<float>(b.y2)});
+    v.insert(v.end(), {static_cast<float>(b.x1), static_cast<float>(b.y1), static_cast<float>(b.x2),
+                       static_cast<float>(b.y2)});
   }
   return torch::tensor(v, torch::kFloat32).view({-1, 4});
 }
@@ -62,7 +63,8 @@ void Append(std::vector<double>& to, const torch::Tensor& t) {
 torch::Tensor CanvasAnchors(const std::vector<double>& sizes, const ModelConfig& c) {
   const std::vector<int>& strides = FeaturePyramidImpl::Strides();
   std::vector<torch::Tensor> maps;
-  for (int s : strides) maps.push_back(torch::empty({1, 1, (c.input_height + s - 1) / s, (c.input_width + s - 1) / s}));
+  for (int s : strides)
+    maps.push_back(torch::empty({1, 1, (c.input_height + s - 1) / s, (c.input_width + s - 1) / s}));
   return torch::cat(AnchorGenerator(sizes, c.anchor_ratios, strides).Generate(maps));
 }
 
@@ -78,9 +80,9 @@ struct Samples {
 };
 
 // The image's ranking, added to `r` (scores and bins as the candidates; kept the detections' rows).
-void AddRanking(const std::vector<Grasp>& truth, const std::vector<Grasp>& candidates, const torch::Tensor& boxes,
-                const std::vector<double>& bins, const std::vector<int64_t>& kept, double nms_iou, RankingCounts& r,
-                std::vector<double>& first_rank) {
+void AddRanking(const std::vector<Grasp>& truth, const std::vector<Grasp>& candidates,
+                const torch::Tensor& boxes, const std::vector<double>& bins, const std::vector<int64_t>& kept,
+                double nms_iou, RankingCounts& r, std::vector<double>& first_rank) {
   ++r.images;
   std::vector<char> correct(candidates.size());
   for (size_t i = 0; i < candidates.size(); ++i) correct[i] = IsCorrectGrasp(candidates[i], truth) ? 1 : 0;
@@ -98,7 +100,8 @@ void AddRanking(const std::vector<Grasp>& truth, const std::vector<Grasp>& candi
     r.best_of_detections[k] += any_in_first(kept, kDiagnoseBestOfK[k]) ? 1 : 0;
     r.best_of_candidates[k] += any_in_first(by_score, kDiagnoseBestOfK[k]) ? 1 : 0;
   }
-  const auto best_correct = std::find_if(by_score.begin(), by_score.end(), [&](int64_t i) { return correct[i] != 0; });
+  const auto best_correct =
+      std::find_if(by_score.begin(), by_score.end(), [&](int64_t i) { return correct[i] != 0; });
   if (best_correct != by_score.end()) r.any_candidate_correct += 1;
   for (size_t i = 0; i < kept.size(); ++i) {
     if (correct[kept[i]]) {
@@ -148,7 +151,8 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
   std::mt19937_64 rng(0);  // unused without augmentation
 
   std::vector<LabeledImage> images = LoadCornellImages({folder}, {}, ImagePixels::kStreamed);
-  if (options.max_images > 0 && static_cast<int>(images.size()) > options.max_images) images.resize(options.max_images);
+  if (options.max_images > 0 && static_cast<int>(images.size()) > options.max_images)
+    images.resize(options.max_images);
   FolderDiagnosis d;
   d.folder = folder;
   d.alternative_anchors.resize(anchor_sets.size() - 1);
@@ -156,7 +160,8 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
   const double clamp = kHeadBoxWeights[2] * std::log(1000.0 / 16.0);
   d.regression.delta_clamp = clamp;
   for (size_t n = 0; n < images.size(); ++n) {
-    const CanvasSample sample = AugmentToCanvas(PixelsOf(images[n]), images[n].grasps, canvas, plain, fill, rng);
+    const CanvasSample sample =
+        AugmentToCanvas(PixelsOf(images[n]), images[n].grasps, canvas, plain, fill, rng);
     if (progress) progress(folder, static_cast<int>(n + 1), static_cast<int>(images.size()));
     if (sample.grasps.empty()) continue;
     const std::vector<Grasp>& truth = sample.grasps;
@@ -168,9 +173,10 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
       model->Detect(x, &stages);
     }
     const auto cpu = [](const torch::Tensor& v) { return v.to(torch::kCPU).contiguous(); };
-    const DetectionStages st{cpu(stages[0].rpn_candidates), cpu(stages[0].proposals),   cpu(stages[0].head_deltas),
-                             cpu(stages[0].head_boxes),     cpu(stages[0].candidate_boxes), cpu(stages[0].candidate_scores),
-                             cpu(stages[0].candidate_bins), cpu(stages[0].kept)};
+    const DetectionStages st{cpu(stages[0].rpn_candidates),  cpu(stages[0].proposals),
+                             cpu(stages[0].head_deltas),     cpu(stages[0].head_boxes),
+                             cpu(stages[0].candidate_boxes), cpu(stages[0].candidate_scores),
+                             cpu(stages[0].candidate_bins),  cpu(stages[0].kept)};
     ++d.images;
     d.truths += static_cast<int>(t.size(0));
     const std::vector<double> openings = Openings(t);
@@ -213,8 +219,8 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
           Append(s.target[k], target.select(1, k));
           Append(s.predicted[k], predicted.select(1, k));
         }
-        reg.targets_beyond_clamp += static_cast<int>(
-            (target.narrow(1, 2, 2).abs() > clamp).any(1).sum().item<int64_t>());
+        reg.targets_beyond_clamp +=
+            static_cast<int>((target.narrow(1, 2, 2).abs() > clamp).any(1).sum().item<int64_t>());
       }
     }
 
@@ -292,14 +298,17 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
 std::string Pct(int n, int of) { return of > 0 ? Fmt("%.1f %%", 100.0 * n / of) : "–"; }
 
 nlohmann::json SpreadJson(const Spread& s) {
-  return {{"count", s.count}, {"min", s.min}, {"p05", s.p05}, {"p25", s.p25}, {"median", s.median},
-          {"p75", s.p75},     {"p95", s.p95}, {"max", s.max}};
+  return {{"count", s.count},   {"min", s.min}, {"p05", s.p05}, {"p25", s.p25},
+          {"median", s.median}, {"p75", s.p75}, {"p95", s.p95}, {"max", s.max}};
 }
 
 nlohmann::json RecallJson(const RecallTable& t) {
   const auto counts = [](const RecallCounts& c) {
-    return nlohmann::json{{"truths", c.truths}, {"at_0.5", c.at_05}, {"at_0.7", c.at_07},
-                          {"recall_0.5", c.Recall05()}, {"recall_0.7", c.Recall07()}};
+    return nlohmann::json{{"truths", c.truths},
+                          {"at_0.5", c.at_05},
+                          {"at_0.7", c.at_07},
+                          {"recall_0.5", c.Recall05()},
+                          {"recall_0.7", c.Recall07()}};
   };
   nlohmann::json j{{"all", counts(t.all)}};
   for (int b = 0; b < kOpeningBuckets; ++b) j["opening_px"][OpeningBucketLabel(b)] = counts(t.by_opening[b]);
@@ -308,7 +317,8 @@ nlohmann::json RecallJson(const RecallTable& t) {
 
 std::string RecallCell(const RecallCounts& c) {
   if (c.truths == 0) return "– (0)";
-  return Fmt("%.1f / %.1f %%", 100.0 * c.Recall05(), 100.0 * c.Recall07()) + " (" + std::to_string(c.truths) + ")";
+  return Fmt("%.1f / %.1f %%", 100.0 * c.Recall05(), 100.0 * c.Recall07()) + " (" + std::to_string(c.truths) +
+         ")";
 }
 
 std::string SpreadCell(const Spread& s, const char* f = "%.2f") {
@@ -317,11 +327,13 @@ std::string SpreadCell(const Spread& s, const char* f = "%.2f") {
 }
 
 // A Markdown table: one row per line of `rows`, one column per folder.
-std::string Table(const std::string& head, const Diagnosis& d,
-                  const std::vector<std::pair<std::string, std::function<std::string(const FolderDiagnosis&)>>>& rows) {
+std::string Table(
+    const std::string& head, const Diagnosis& d,
+    const std::vector<std::pair<std::string, std::function<std::string(const FolderDiagnosis&)>>>& rows) {
   std::ostringstream os;
   os << "| " << head << " |";
-  for (const FolderDiagnosis& f : d.folders) os << " " << std::filesystem::path(f.folder).filename().string() << " |";
+  for (const FolderDiagnosis& f : d.folders)
+    os << " " << std::filesystem::path(f.folder).filename().string() << " |";
   os << "\n|---|";
   for (size_t i = 0; i < d.folders.size(); ++i) os << "---|";
   os << "\n";
@@ -347,8 +359,8 @@ int OpeningBucket(double opening_px) {
 }
 
 std::string OpeningBucketLabel(int bucket) {
-  GRASPKIT_CHECK_ARG(bucket >= 0 && bucket < kOpeningBuckets, "opening bucket: expected 0..", kOpeningBuckets - 1,
-                     ", got ", bucket);
+  GRASPKIT_CHECK_ARG(bucket >= 0 && bucket < kOpeningBuckets, "opening bucket: expected 0..",
+                     kOpeningBuckets - 1, ", got ", bucket);
   const auto edge = [](double e) { return std::to_string(static_cast<int>(e)); };
   if (bucket == 0) return "<" + edge(kOpeningEdgesPx.front());
   if (bucket == kOpeningBuckets - 1) return ">=" + edge(kOpeningEdgesPx.back());
@@ -388,7 +400,8 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
   GRASPKIT_CHECK_ARG(!folders.empty(), "diagnose: expected at least one data folder");
   for (const std::vector<double>& sizes : options.anchor_sizes) {
     GRASPKIT_CHECK_ARG(sizes.size() == 4, "anchor sizes: expected 4 (P2..P5), got ", sizes.size());
-    for (double v : sizes) GRASPKIT_CHECK_ARG(std::isfinite(v) && v > 0, "anchor sizes: expected > 0, got ", v);
+    for (double v : sizes)
+      GRASPKIT_CHECK_ARG(std::isfinite(v) && v > 0, "anchor sizes: expected > 0, got ", v);
   }
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
@@ -408,8 +421,10 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
   d.config = model->config();
   d.anchor_sizes = options.anchor_sizes;
   std::vector<torch::Tensor> anchor_sets{CanvasAnchors(d.config.anchor_sizes, d.config)};
-  for (const std::vector<double>& sizes : options.anchor_sizes) anchor_sets.push_back(CanvasAnchors(sizes, d.config));
-  for (const std::string& folder : folders) d.folders.push_back(DiagnoseFolder(model, device, folder, anchor_sets, options, progress));
+  for (const std::vector<double>& sizes : options.anchor_sizes)
+    anchor_sets.push_back(CanvasAnchors(sizes, d.config));
+  for (const std::string& folder : folders)
+    d.folders.push_back(DiagnoseFolder(model, device, folder, anchor_sets, options, progress));
   return d;
 }
 
@@ -488,53 +503,65 @@ std::string FormatDiagnosis(const Diagnosis& d) {
   const ModelConfig& c = d.config;
   std::ostringstream os;
   os << "model " << d.model.string() << ": canvas " << c.input_width << "x" << c.input_height << ", anchors "
-     << Join(c.anchor_sizes) << ", " << c.rpn_post_nms_test << " proposals after the RPN's NMS, grasp NMS at IoU "
-     << c.head_nms_iou << "\n\n";
+     << Join(c.anchor_sizes) << ", " << c.rpn_post_nms_test
+     << " proposals after the RPN's NMS, grasp NMS at IoU " << c.head_nms_iou << "\n\n";
 
   std::vector<Row> rows{
-      {"images / ground truths", [](const FolderDiagnosis& f) { return std::to_string(f.images) + " / " + std::to_string(f.truths); }},
-      {"opening w px, median [p05, p95]", [](const FolderDiagnosis& f) { return SpreadCell(f.truth_opening_px, "%.1f"); }},
+      {"images / ground truths",
+       [](const FolderDiagnosis& f) { return std::to_string(f.images) + " / " + std::to_string(f.truths); }},
+      {"opening w px, median [p05, p95]",
+       [](const FolderDiagnosis& f) { return SpreadCell(f.truth_opening_px, "%.1f"); }},
       {"jaw h px", [](const FolderDiagnosis& f) { return SpreadCell(f.truth_jaw_px, "%.1f"); }},
       {"per image: RPN boxes before NMS / proposals / candidates", [](const FolderDiagnosis& f) {
-         return Fmt("%.0f / %.0f / %.0f", f.rpn_candidates_per_image, f.proposals_per_image, f.candidates_per_image);
+         return Fmt("%.0f / %.0f / %.0f", f.rpn_candidates_per_image, f.proposals_per_image,
+                    f.candidates_per_image);
        }}};
   os << Table("ground truth (canvas)", d, rows);
 
   rows.clear();
-  const auto recall_rows = [&](const std::string& name, const std::function<const RecallTable&(const FolderDiagnosis&)>& of) {
+  const auto recall_rows = [&](const std::string& name,
+                               const std::function<const RecallTable&(const FolderDiagnosis&)>& of) {
     rows.push_back({name + ", all", [of](const FolderDiagnosis& f) { return RecallCell(of(f).all); }});
     for (int b = 0; b < kOpeningBuckets; ++b) {
-      rows.push_back({name + ", w " + OpeningBucketLabel(b), [of, b](const FolderDiagnosis& f) { return RecallCell(of(f).by_opening[b]); }});
+      rows.push_back({name + ", w " + OpeningBucketLabel(b),
+                      [of, b](const FolderDiagnosis& f) { return RecallCell(of(f).by_opening[b]); }});
     }
   };
-  recall_rows("anchors " + Join(c.anchor_sizes), [](const FolderDiagnosis& f) -> const RecallTable& { return f.anchors; });
+  recall_rows("anchors " + Join(c.anchor_sizes),
+              [](const FolderDiagnosis& f) -> const RecallTable& { return f.anchors; });
   for (size_t a = 0; a < d.anchor_sizes.size(); ++a) {
     recall_rows("anchors " + Join(d.anchor_sizes[a]),
                 [a](const FolderDiagnosis& f) -> const RecallTable& { return f.alternative_anchors[a]; });
   }
-  recall_rows("RPN before NMS", [](const FolderDiagnosis& f) -> const RecallTable& { return f.rpn_candidates; });
+  recall_rows("RPN before NMS",
+              [](const FolderDiagnosis& f) -> const RecallTable& { return f.rpn_candidates; });
   recall_rows("proposals (" + std::to_string(c.rpn_post_nms_test) + ")",
               [](const FolderDiagnosis& f) -> const RecallTable& { return f.proposals; });
   os << Table("recall of ground-truth boxes at IoU >= 0.5 / 0.7 (truths)", d, rows);
 
   rows.clear();
-  rows.push_back({"a candidate is correct (before the grasp NMS)",
-                  [](const FolderDiagnosis& f) { return Pct(f.ranking.any_candidate_correct, f.ranking.images); }});
+  rows.push_back({"a candidate is correct (before the grasp NMS)", [](const FolderDiagnosis& f) {
+                    return Pct(f.ranking.any_candidate_correct, f.ranking.images);
+                  }});
   for (size_t k = 0; k < kDiagnoseBestOfK.size(); ++k) {
-    rows.push_back({"correct in the top " + std::to_string(kDiagnoseBestOfK[k]) + " detections (after NMS)",
-                    [k](const FolderDiagnosis& f) { return Pct(f.ranking.best_of_detections[k], f.ranking.images); }});
+    rows.push_back(
+        {"correct in the top " + std::to_string(kDiagnoseBestOfK[k]) + " detections (after NMS)",
+         [k](const FolderDiagnosis& f) { return Pct(f.ranking.best_of_detections[k], f.ranking.images); }});
   }
   for (size_t k = 1; k < kDiagnoseBestOfK.size(); ++k) {
-    rows.push_back({"correct in the top " + std::to_string(kDiagnoseBestOfK[k]) + " candidates (no NMS)",
-                    [k](const FolderDiagnosis& f) { return Pct(f.ranking.best_of_candidates[k], f.ranking.images); }});
+    rows.push_back(
+        {"correct in the top " + std::to_string(kDiagnoseBestOfK[k]) + " candidates (no NMS)",
+         [k](const FolderDiagnosis& f) { return Pct(f.ranking.best_of_candidates[k], f.ranking.images); }});
   }
   const auto count = [](int RankingCounts::*m) {
     return [m](const FolderDiagnosis& f) { return std::to_string(f.ranking.*m); };
   };
   rows.push_back({"top-1 wrong: no correct candidate", count(&RankingCounts::wrong_without_correct)});
   rows.push_back({"top-1 wrong: best correct kept, ranked lower", count(&RankingCounts::wrong_kept_below)});
-  rows.push_back({"top-1 wrong: best correct suppressed by the top-1", count(&RankingCounts::wrong_suppressed_by_top1)});
-  rows.push_back({"top-1 wrong: best correct suppressed by another wrong one", count(&RankingCounts::wrong_suppressed_by_other)});
+  rows.push_back(
+      {"top-1 wrong: best correct suppressed by the top-1", count(&RankingCounts::wrong_suppressed_by_top1)});
+  rows.push_back({"top-1 wrong: best correct suppressed by another wrong one",
+                  count(&RankingCounts::wrong_suppressed_by_other)});
   rows.push_back({"top-1 wrong: best correct cut by the detection cap", count(&RankingCounts::wrong_cut)});
   rows.push_back({"rank of the first correct detection, median [p05, p95]",
                   [](const FolderDiagnosis& f) { return SpreadCell(f.ranking.first_correct_rank, "%.0f"); }});
@@ -544,10 +571,13 @@ std::string FormatDiagnosis(const Diagnosis& d) {
   const auto spread = [](Spread RegressionStats::*m) {
     return [m](const FolderDiagnosis& f) { return SpreadCell(f.regression.*m); };
   };
-  rows.push_back({"each truth's best proposal: w / truth w", spread(&RegressionStats::best_proposal_w_ratio)});
-  rows.push_back({"each truth's best proposal: h / truth h", spread(&RegressionStats::best_proposal_h_ratio)});
+  rows.push_back(
+      {"each truth's best proposal: w / truth w", spread(&RegressionStats::best_proposal_w_ratio)});
+  rows.push_back(
+      {"each truth's best proposal: h / truth h", spread(&RegressionStats::best_proposal_h_ratio)});
   rows.push_back({"head positives (IoU >= fg) per image", [](const FolderDiagnosis& f) {
-                    return f.images > 0 ? Fmt("%.1f", static_cast<double>(f.regression.positives) / f.images) : "–";
+                    return f.images > 0 ? Fmt("%.1f", static_cast<double>(f.regression.positives) / f.images)
+                                        : "–";
                   }});
   rows.push_back({"positives: proposal w / truth w", spread(&RegressionStats::proposal_w_ratio)});
   rows.push_back({"positives: after the head, w / truth w", spread(&RegressionStats::decoded_w_ratio)});
@@ -557,20 +587,22 @@ std::string FormatDiagnosis(const Diagnosis& d) {
   rows.push_back({"positives: box IoU, after the head", spread(&RegressionStats::decoded_iou)});
   const char* names[4] = {"dx", "dy", "dw", "dh"};
   for (int k = 0; k < 4; ++k) {
-    rows.push_back({std::string("delta ") + names[k] + ": target", [k](const FolderDiagnosis& f) {
-                      return SpreadCell(f.regression.target_deltas[k]);
-                    }});
-    rows.push_back({std::string("delta ") + names[k] + ": predicted", [k](const FolderDiagnosis& f) {
-                      return SpreadCell(f.regression.predicted_deltas[k]);
-                    }});
+    rows.push_back({std::string("delta ") + names[k] + ": target",
+                    [k](const FolderDiagnosis& f) { return SpreadCell(f.regression.target_deltas[k]); }});
+    rows.push_back({std::string("delta ") + names[k] + ": predicted",
+                    [k](const FolderDiagnosis& f) { return SpreadCell(f.regression.predicted_deltas[k]); }});
   }
-  rows.push_back({"targets beyond the decode clamp (|dw|, |dh| > " + Fmt("%.1f", kHeadBoxWeights[2] * std::log(1000.0 / 16.0)) + ")",
-                  [](const FolderDiagnosis& f) { return std::to_string(f.regression.targets_beyond_clamp); }});
+  rows.push_back(
+      {"targets beyond the decode clamp (|dw|, |dh| > " +
+           Fmt("%.1f", kHeadBoxWeights[2] * std::log(1000.0 / 16.0)) + ")",
+       [](const FolderDiagnosis& f) { return std::to_string(f.regression.targets_beyond_clamp); }});
   rows.push_back({"top-1 w px (its truth's w px)", [](const FolderDiagnosis& f) {
-                    return SpreadCell(f.regression.top1_w_px, "%.1f") + " (" + SpreadCell(f.regression.truth_w_px, "%.1f") + ")";
+                    return SpreadCell(f.regression.top1_w_px, "%.1f") + " (" +
+                           SpreadCell(f.regression.truth_w_px, "%.1f") + ")";
                   }});
   rows.push_back({"top-1 h px (its truth's h px)", [](const FolderDiagnosis& f) {
-                    return SpreadCell(f.regression.top1_h_px, "%.1f") + " (" + SpreadCell(f.regression.truth_h_px, "%.1f") + ")";
+                    return SpreadCell(f.regression.top1_h_px, "%.1f") + " (" +
+                           SpreadCell(f.regression.truth_h_px, "%.1f") + ")";
                   }});
   rows.push_back({"top-1 w / truth w", spread(&RegressionStats::top1_w_ratio)});
   rows.push_back({"top-1 h / truth h", spread(&RegressionStats::top1_h_ratio)});

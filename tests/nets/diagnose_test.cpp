@@ -3,8 +3,9 @@
 #include "graspkit/nets/diagnose.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
 
 #include "nets/checkpoint.h"
 #include "nets/grasp_rcnn.h"
@@ -133,11 +134,11 @@ TEST(Diagnose, TinyModelOverAFolderCountsAddUp) {
   DiagnoseOptions options;
   options.anchor_sizes = {{8, 16, 32, 64}};
   int calls = 0;
-  const Diagnosis d = DiagnoseDetector(checkpoint, {dir.path().string()}, options,
-                                       [&](const std::string&, int, int total) {
-                                         ++calls;
-                                         EXPECT_EQ(total, 3);
-                                       });
+  const Diagnosis d =
+      DiagnoseDetector(checkpoint, {dir.path().string()}, options, [&](const std::string&, int, int total) {
+        ++calls;
+        EXPECT_EQ(total, 3);
+      });
   EXPECT_EQ(calls, 3);
   ASSERT_EQ(d.folders.size(), 1u);
   const FolderDiagnosis& f = d.folders[0];

@@ -14,10 +14,9 @@
 #include <array>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "graspkit/core/grasp.h"
 #include "graspkit/nets/model_config.h"
@@ -79,15 +78,16 @@ struct RankingCounts {
   int images = 0;
   int any_candidate_correct = 0;  ///< Some candidate is correct.
   int top1_correct = 0;
-  std::array<int, kDiagnoseBestOfK.size()> best_of_detections{};  ///< A correct one in the top K after the NMS.
+  std::array<int, kDiagnoseBestOfK.size()>
+      best_of_detections{};  ///< A correct one in the top K after the NMS.
   std::array<int, kDiagnoseBestOfK.size()> best_of_candidates{};  ///< ... in the top K candidates by score.
   // The images whose top-1 is wrong, by the fate of their best-scoring correct candidate:
-  int wrong_without_correct = 0;    ///< No candidate is correct.
-  int wrong_kept_below = 0;         ///< It is a detection, ranked below the top-1.
-  int wrong_suppressed_by_top1 = 0; ///< The NMS removed it for the (wrong) top-1 of its angle bin.
+  int wrong_without_correct = 0;      ///< No candidate is correct.
+  int wrong_kept_below = 0;           ///< It is a detection, ranked below the top-1.
+  int wrong_suppressed_by_top1 = 0;   ///< The NMS removed it for the (wrong) top-1 of its angle bin.
   int wrong_suppressed_by_other = 0;  ///< ... for another wrong detection of its bin.
-  int wrong_cut = 0;                ///< Not suppressed, but beyond detections_per_image.
-  Spread first_correct_rank;        ///< 1-based rank of the first correct detection, where there is one.
+  int wrong_cut = 0;                  ///< Not suppressed, but beyond detections_per_image.
+  Spread first_correct_rank;          ///< 1-based rank of the first correct detection, where there is one.
 };
 
 /// The box regression, canvas px; ratios are predicted / labelled.
