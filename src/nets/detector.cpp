@@ -276,7 +276,7 @@ void ReadWeights(torch::serialize::InputArchive& archive, GraspRcnn& model, cons
 class TorchGraspDetector final : public GraspDetector {
  public:
   TorchGraspDetector(GraspRcnn model, torch::Device device, std::string source)
-      : model_(std::move(model)), device_(device), source_(std::move(source)) {
+      : model_(std::move(model)), device_(device), description_(DescribeModel(model_, device_, source)) {
     model_->eval();
   }
 
@@ -298,25 +298,31 @@ class TorchGraspDetector final : public GraspDetector {
   bool HasSegmentation() const override { return model_->has_segmentation(); }
   bool HasObjectBoxes() const override { return model_->has_center(); }
 
-  std::string Describe() const override {
-    const ModelConfig& c = model_->config();
+  std::string Describe() const override { return description_; }
+
+  const ModelConfig& config() const override { return model_->config(); }
+
+ private:
+  // Once, at construction: graspkit serve puts it into every Detect answer. The count is the
+  // loaded model's own: ParameterCount(config) builds (and initialises) a second model, ~20 ms.
+  static std::string DescribeModel(GraspRcnn& model, torch::Device device, const std::string& source) {
+    const ModelConfig& c = model->config();
+    int64_t parameters = 0;
+    for (const torch::Tensor& p : model->parameters()) parameters += p.numel();
     std::ostringstream os;
     os << "Faster R-CNN grasp detector: ResNet-" << c.backbone_depth << " ×" << c.backbone_width << " + "
        << ToString(c.pyramid) << " (" << c.pyramid_channels << " ch), " << c.angle_bins << " angle bins, input "
        << c.input_width << "x" << c.input_height
        << (c.segmentation_channels > 0 ? ", ASPP segmentation" : "") << (c.center_channels > 0 ? ", R-CenterNet" : "")
        << (c.center_backbone_channels > 0 ? " (own backbone)" : "")
-       << ", " << ParameterCount(c) << " parameters, on "
-       << device_.str() << " (" << source_ << ")";
+       << ", " << parameters << " parameters, on "
+       << device.str() << " (" << source << ")";
     return os.str();
   }
 
-  const ModelConfig& config() const override { return model_->config(); }
-
- private:
   GraspRcnn model_;
   torch::Device device_;
-  std::string source_;
+  std::string description_;
 };
 
 }  // namespace
