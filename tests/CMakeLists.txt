@@ -20,6 +20,7 @@ set(GRASPKIT_SLOW_TESTS
   CalibrateHandEyeCli.ErrorsAreOneLine
   CalibrateHandEyeCli.EyeInHandWritesTheCameraInTheFlange
   CalibrateHandEyeCli.RecoversTheCameraInTheBase
+  CalibrateIntrinsics.DistortionModelsGiveTheirCoefficientCounts
   CalibrateIntrinsics.RecoversADistortedCamera
   CalibrationSimCli.BadOptionsAreOneLine
   CalibrationSimCli.TheSimulatedRigCalibratesBackToItsTruth
@@ -33,6 +34,7 @@ set(GRASPKIT_SLOW_TESTS
   Cli.UsageErrorsExitTwo
   CliShared.StatsAndScoreOnCornell01
   Clutter.TwoFailuresInARowEndTheRound
+  ClutterCli.AnObjectSetRunsInTheHighFidelityCell
   ClutterCli.BadValuesAreOneLineErrors
   ClutterCli.OracleJsonHasTheSummaryKeys
   CompareCli.FoldsExportDropsTheGroundTruthAndCompareReadsTheCopy
@@ -43,8 +45,8 @@ set(GRASPKIT_SLOW_TESTS
   DemoCli.BoxDemoStaysReachable
   DemoCli.MissingModelNamesThePath
   DemoCli.OwnImageStopsAtTheJoints
+  DemoCli.TheDefaultTableGivesFourObjectsEachGraspedOnItself
   DemoCli.TheWholeLoopWritesItsReportAndFiles
-  DistributedCli.*
   DepthCli.AGraspWhereTheLensModelFoldsOverIsADataError
   DepthCli.AWrongScaleNamesTheMedian
   DepthCli.AllHolesIsAnError
@@ -63,6 +65,7 @@ set(GRASPKIT_SLOW_TESTS
   DetectStage2Cli.ObjectsFromDepthAreWhatStandsOnTheTable
   DetectStage2Cli.RefinedVariantAndTestTimeAugmentation
   DetectStage2Cli.WithDepthCameraHandEyeAndRobotEveryPartIsThere
+  DistributedCli.*
   HighFidelityScene.CompilesAndFollowsTheUr5eDhTable
   HighFidelityScene.MeshVerticesStayInTheObjectFrame
   IkCli.BadInputExitsTwo
@@ -71,19 +74,26 @@ set(GRASPKIT_SLOW_TESTS
   MasksCli.Errors
   MasksCli.HeightThresholdAboveTheBoxFindsNothing
   NetsCli.BadValuesAreUsageErrors
+  NetsCli.BenchTrainTimesATrainingStep
   NetsCli.BenchTrainTimesEachVariantAndRejectsUnknownOnes
   NetsCli.FoldsTrainAndTestEachFoldAndResume
   NetsCli.PrintConfigIsStrictJsonThatRoundTrips
   NetsCli.TrainEvalDetectBench
+  ObjectSet.ScannedObjectsLoadIntoTheHighFidelityCell
   ParsersCli.CorruptPngIsOneLine
   ParsersCli.DeepJsonIsOneLineNotACrash
   ParsersCli.LabelFilesWithBadNumbersOrBytesAreOneEscapedLine
   PoseCli.DemoGraspsWithTheDetector
   PoseCli.Errors
   PoseCli.MatchesTheDemo
-  ShippedModel.LoadsAndFindsGraspsOnCornellFrames
+  ProductCli.AccurateIsTheMirrorsAndTheZoom
+  ProductCli.EveryCommandsHelpFitsOneScreen
+  ProductCli.TheResearchProtocolIsTheLabs
+  ProductCli.TrainReadsItsRecipeFromAStrictConfigFile
   ServeCli.BadStartUpIsOneLine
   ServeCli.DetectRemoteEqualsDetectAndTheServerStopsCleanly
+  ServeCli.HelpFitsOneScreen
+  ShippedModel.LoadsAndFindsGraspsOnCornellFrames
   SimCli.Errors
   SimCli.FourObjectsSideBySideAreFourObjectsFromDepth
   SimCli.RenderChecksEveryOutputBeforeWriting
@@ -93,7 +103,9 @@ set(GRASPKIT_SLOW_TESTS
   SimCli.TorquePlotKeepsTheJsonClean
   SimCli.TrialsOracle
   SimCli.TrialsWithTheDetectorReportEveryVariant
+  SimulatedDemo.ObjectsFromTheDepthMeasureBetterThanTheMaskOnItsTables
   SynthCli.BadInputIsOneLineAndWritesNothing
+  SynthCli.ShardsTogetherAreTheWholeSetByteForByte
   SynthCli.WritesACornellFolderThatEveryCommandReads
   SynthScenes.ObjectsLieApartOnThePlatform
   SynthScenes.YcbScenesHaveMasksBoxesAndLiftedLabels
@@ -123,7 +135,8 @@ set(GRASPKIT_SLOW_TESTS
   UsageCli.NonFiniteNumbersNameTheFlag
   UsageCli.NonNumbersAreNamed
   UsageCli.OutputFilesNeedAnExistingFolder
-  UsageCli.ThreadCountsHaveOneRange)
+  UsageCli.ThreadCountsHaveOneRange
+)
 
 # One test binary per layer keeps link time down; each file is one concept's tests.
 # SLOW: every test of the binary is in the slow tier (for binaries whose every test is slow).
