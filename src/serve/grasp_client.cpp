@@ -6,35 +6,37 @@
 #include <grpcpp/grpcpp.h>
 
 #include "graspkit/v1/grasp_service.grpc.pb.h"
+#include "status_code.h"
 
 namespace graspkit::serve {
-namespace {
 
-std::string CodeName(grpc::StatusCode code) {
+std::string StatusCodeName(int code) {
   static const char* const kNames[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED",
                                        "NOT_FOUND", "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED",
                                        "FAILED_PRECONDITION", "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL",
                                        "UNAVAILABLE", "DATA_LOSS", "UNAUTHENTICATED"};
-  const int i = static_cast<int>(code);
-  return i >= 0 && i < 17 ? kNames[i] : "code " + std::to_string(i);
+  return code >= 0 && code < 17 ? kNames[code] : "code " + std::to_string(code);
 }
-
-}  // namespace
 
 struct GraspClient::Impl {
   ClientParams params;
   std::unique_ptr<v1::GraspService::Stub> stub;
 
-  void Prepare(grpc::ClientContext* ctx) const {
-    ctx->set_deadline(std::chrono::system_clock::now() +
-                      std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                          std::chrono::duration<double>(params.timeout_s)));
-    if (!params.token.empty()) ctx->AddMetadata("authorization", "Bearer " + params.token);
-  }
-  void Check(const grpc::Status& s) const {
-    if (s.ok()) return;
-    throw ServiceError(s.error_code(), CodeName(s.error_code()),
-                       OneLine(params.address + ": " + CodeName(s.error_code()) + ": " + s.error_message()));
+  // One unary call with the deadline and the token; a status other than OK is a ServiceError.
+  template <class Response, class Request, class Method>
+  Response Call(Method method, const Request& request) const {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() +
+                     std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                         std::chrono::duration<double>(params.timeout_s)));
+    if (!params.token.empty()) ctx.AddMetadata("authorization", "Bearer " + params.token);
+    Response response;
+    const grpc::Status s = (stub.get()->*method)(&ctx, request, &response);
+    if (!s.ok()) {
+      const std::string name = StatusCodeName(s.error_code());
+      throw ServiceError(s.error_code(), name, OneLine(params.address + ": " + name + ": " + s.error_message()));
+    }
+    return response;
   }
 };
 
@@ -57,27 +59,15 @@ GraspClient::GraspClient(const ClientParams& params) : impl_(std::make_unique<Im
 GraspClient::~GraspClient() = default;
 
 v1::DetectResponse GraspClient::Detect(const v1::DetectRequest& request) {
-  grpc::ClientContext ctx;
-  impl_->Prepare(&ctx);
-  v1::DetectResponse response;
-  impl_->Check(impl_->stub->Detect(&ctx, request, &response));
-  return response;
+  return impl_->Call<v1::DetectResponse>(&v1::GraspService::Stub::Detect, request);
 }
 
 v1::PlanGraspResponse GraspClient::PlanGrasp(const v1::PlanGraspRequest& request) {
-  grpc::ClientContext ctx;
-  impl_->Prepare(&ctx);
-  v1::PlanGraspResponse response;
-  impl_->Check(impl_->stub->PlanGrasp(&ctx, request, &response));
-  return response;
+  return impl_->Call<v1::PlanGraspResponse>(&v1::GraspService::Stub::PlanGrasp, request);
 }
 
 v1::ModelInfoResponse GraspClient::ModelInfo() {
-  grpc::ClientContext ctx;
-  impl_->Prepare(&ctx);
-  v1::ModelInfoResponse response;
-  impl_->Check(impl_->stub->ModelInfo(&ctx, v1::ModelInfoRequest{}, &response));
-  return response;
+  return impl_->Call<v1::ModelInfoResponse>(&v1::GraspService::Stub::ModelInfo, v1::ModelInfoRequest{});
 }
 
 }  // namespace graspkit::serve

@@ -22,6 +22,7 @@
 #include "graspkit/core/text.h"
 #include "graspkit/nets/inference_detector.h"
 #include "graspkit/v1/grasp_service.grpc.pb.h"
+#include "status_code.h"
 
 namespace graspkit::serve {
 namespace {
@@ -30,20 +31,6 @@ using Clock = std::chrono::steady_clock;
 constexpr const char* kServiceName = "graspkit.v1.GraspService";
 
 double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
-const char* CodeName(grpc::StatusCode code) {
-  switch (code) {
-    case grpc::OK: return "OK";
-    case grpc::CANCELLED: return "CANCELLED";
-    case grpc::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
-    case grpc::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
-    case grpc::RESOURCE_EXHAUSTED: return "RESOURCE_EXHAUSTED";
-    case grpc::UNAUTHENTICATED: return "UNAUTHENTICATED";
-    case grpc::UNAVAILABLE: return "UNAVAILABLE";
-    case grpc::INTERNAL: return "INTERNAL";
-    default: return "UNKNOWN";
-  }
-}
 
 // A detector the pipeline of one call borrows from its worker (the pipeline owns its detector).
 class BorrowedDetector final : public nets::GraspDetector {
@@ -169,7 +156,7 @@ struct GraspServer::Impl final : v1::GraspService::CallbackService {
     if (!params.on_request) return;
     RequestLog l;
     l.method = method;
-    l.status = CodeName(status.error_code());
+    l.status = StatusCodeName(status.error_code());
     l.message = status.error_message();
     l.latency_ms = MsSince(arrival);
     l.queue_ms = queue_ms;
