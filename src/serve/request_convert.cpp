@@ -138,19 +138,28 @@ RobotModel RobotFromProto(const v1::Arm& arm) {
   return RobotModel::FromName(arm.robot() == v1::ROBOT_UR5E ? "ur5e" : "ur5").WithTool(X_FT);
 }
 
-// Depth, camera and X_BC together, the depth of the colour image's size (when given).
-void CheckGeometry(bool has_depth, bool has_camera, bool has_pose, const v1::CameraIntrinsics& camera,
-                   const v1::Pose& X_BC, const Size& depth, const Size* colour) {
+// Depth, camera and X_BC together, the depth of the colour image's size (when given), and the
+// arm, which needs them: the fields DetectRequest and PlanGraspRequest share.
+template <class Request>
+void CheckGeometryAndArm(const Request& r, const RequestLimits& limits, const Size* colour) {
+  const bool has_depth = r.has_depth(), has_camera = r.has_camera(), has_pose = r.has_x_bc();
+  Size depth;
+  if (has_depth) depth = CheckDepth(r.depth(), limits);
   if (has_depth != has_camera || has_depth != has_pose) {
     Fail(has_depth ? (has_camera ? "X_BC" : "camera") : (has_camera ? "camera" : "X_BC"),
          "depth, camera and X_BC go together: give all three or none");
   }
-  if (!has_depth) return;
-  CameraFromProto(camera);
-  PoseFromProto(X_BC, "X_BC");
-  const Size k{camera.width(), camera.height()};
-  if (!(k == depth)) Fail("camera", "the intrinsics are for " + k.Text() + " images, the depth is " + depth.Text());
-  if (colour && !(depth == *colour)) Fail("depth", "the depth is " + depth.Text() + ", the colour image " + colour->Text());
+  if (has_depth) {
+    CameraFromProto(r.camera());
+    PoseFromProto(r.x_bc(), "X_BC");
+    const Size k{r.camera().width(), r.camera().height()};
+    if (!(k == depth)) Fail("camera", "the intrinsics are for " + k.Text() + " images, the depth is " + depth.Text());
+    if (colour && !(depth == *colour)) Fail("depth", "the depth is " + depth.Text() + ", the colour image " + colour->Text());
+  }
+  if (r.has_arm()) {
+    CheckArm(r.arm(), "arm");
+    if (!has_depth) Fail("arm", "planning the joints needs depth, camera and X_BC");
+  }
 }
 
 cv::Mat DecodeColour(const v1::ColorImage& image, const std::string& field) {
@@ -231,6 +240,20 @@ JointVector JointsFromProto(const google::protobuf::RepeatedField<double>& q, co
   return out;
 }
 
+// The checked depth, camera, X_BC and arm into `in` (CheckGeometryAndArm first).
+template <class Request>
+void DecodeGeometryAndArm(const Request& r, PipelineInput* in, std::vector<std::string>* warnings) {
+  if (r.has_depth()) {
+    in->camera = CameraFromProto(r.camera());
+    in->X_BC = PoseFromProto(r.x_bc(), "X_BC");
+    in->depth = DecodeDepth(r.depth(), warnings);
+  }
+  if (r.has_arm()) {
+    in->robot = RobotFromProto(r.arm());
+    if (r.arm().current_joints_rad_size() == 6) in->q_current = JointsFromProto(r.arm().current_joints_rad(), "arm");
+  }
+}
+
 }  // namespace
 
 GraspVariant VariantFromProto(int value) {
@@ -298,13 +321,7 @@ Eigen::Isometry3d PoseFromProto(const v1::Pose& pose, const std::string& field) 
 void CheckDetectRequest(const v1::DetectRequest& r, const RequestLimits& limits) {
   if (!r.has_rgb()) Fail("rgb", "required");
   const Size colour = CheckColour(r.rgb(), limits, "rgb");
-  Size depth;
-  if (r.has_depth()) depth = CheckDepth(r.depth(), limits);
-  CheckGeometry(r.has_depth(), r.has_camera(), r.has_x_bc(), r.camera(), r.x_bc(), depth, &colour);
-  if (r.has_arm()) {
-    CheckArm(r.arm(), "arm");
-    if (!r.has_depth()) Fail("arm", "planning the joints needs depth, camera and X_BC");
-  }
+  CheckGeometryAndArm(r, limits, &colour);
   if (r.has_background()) {
     const Size b = CheckColour(r.background(), limits, "background");
     if (!(b == colour)) Fail("background", "the background is " + b.Text() + ", the colour image " + colour.Text());
@@ -329,15 +346,7 @@ DetectCall DecodeDetectRequest(const v1::DetectRequest& r, const RequestLimits& 
   call.choice.top = r.options().has_top() ? static_cast<int>(r.options().top()) : 5;
   PipelineInput& in = call.input;
   in.bgr = DecodeColour(r.rgb(), "rgb");
-  if (r.has_depth()) {
-    in.camera = CameraFromProto(r.camera());
-    in.X_BC = PoseFromProto(r.x_bc(), "X_BC");
-    in.depth = DecodeDepth(r.depth(), &call.warnings);
-  }
-  if (r.has_arm()) {
-    in.robot = RobotFromProto(r.arm());
-    if (r.arm().current_joints_rad_size() == 6) in.q_current = JointsFromProto(r.arm().current_joints_rad(), "arm");
-  }
+  DecodeGeometryAndArm(r, &in, &call.warnings);
   if (r.has_background()) in.background = DecodeColour(r.background(), "background");
   CheckPipelineInput(in);
   return call;
@@ -351,28 +360,12 @@ PlanCall DecodePlanGraspRequest(const v1::PlanGraspRequest& r, const RequestLimi
   for (const auto& [name, v] : fields) CheckFinite(v, std::string("grasp.") + name);
   if (g.w_px() <= 0) Fail("grasp.w_px", "must be > 0, got " + Num(g.w_px()));
   if (g.h_px() <= 0) Fail("grasp.h_px", "must be > 0, got " + Num(g.h_px()));
-  Size depth;
-  if (r.has_depth()) depth = CheckDepth(r.depth(), limits);
-  CheckGeometry(r.has_depth(), r.has_camera(), r.has_x_bc(), r.camera(), r.x_bc(), depth, nullptr);
-  if (r.has_arm()) {
-    CheckArm(r.arm(), "arm");
-    if (!r.has_depth()) Fail("arm", "planning the joints needs depth, camera and X_BC");
-  }
+  CheckGeometryAndArm(r, limits, nullptr);
   PlanCall call;
   call.grasp = GraspFromProto(g);
   PipelineInput& in = call.input;
-  if (r.has_depth()) {
-    in.camera = CameraFromProto(r.camera());
-    in.X_BC = PoseFromProto(r.x_bc(), "X_BC");
-    in.depth = DecodeDepth(r.depth(), nullptr);
-    in.bgr = cv::Mat::zeros(in.depth.size(), CV_8UC3);
-  } else {
-    in.bgr = cv::Mat::zeros(1, 1, CV_8UC3);
-  }
-  if (r.has_arm()) {
-    in.robot = RobotFromProto(r.arm());
-    if (r.arm().current_joints_rad_size() == 6) in.q_current = JointsFromProto(r.arm().current_joints_rad(), "arm");
-  }
+  DecodeGeometryAndArm(r, &in, nullptr);
+  in.bgr = in.depth.empty() ? cv::Mat::zeros(1, 1, CV_8UC3) : cv::Mat::zeros(in.depth.size(), CV_8UC3);
   CheckPipelineInput(in);
   return call;
 }
