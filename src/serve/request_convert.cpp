@@ -107,8 +107,8 @@ CameraIntrinsics CameraFromProto(const v1::CameraIntrinsics& c) {
   K.width = static_cast<int>(std::min<std::uint32_t>(c.width(), 1u << 30));
   K.height = static_cast<int>(std::min<std::uint32_t>(c.height(), 1u << 30));
   K.distortion.assign(c.distortion().begin(), c.distortion().end());
-  for (const char* name : {"fx", "fy", "cx", "cy"}) {
-    const double v = name[0] == 'f' ? (name[1] == 'x' ? K.fx : K.fy) : (name[1] == 'x' ? K.cx : K.cy);
+  const std::pair<const char*, double> fields[] = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}};
+  for (const auto& [name, v] : fields) {
     CheckFinite(v, std::string("camera.") + name);
     if (name[0] == 'f' && v <= 0) Fail(std::string("camera.") + name, "must be > 0, got " + Num(v));
   }
