@@ -28,6 +28,7 @@ void RegisterDetectRemote(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   PipelineInputFiles& f = o->files;
+  f.depth_scale_name = kDepthScaleFlag;  // as detect names it in its depth errors
   cmd->add_option("RGB", o->rgb, "Colour image")->required();
   cmd->add_option("--server", o->server, "host:port of graspkit serve (default 127.0.0.1:50051)");
   cmd->add_option("--token-file", o->token_file, "Send authorization: Bearer <the file's token>");
