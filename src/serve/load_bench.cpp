@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/file_io.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/core/text.h"
 #include "graspkit/serve/grasp_client.h"
@@ -46,13 +47,6 @@ std::string LastLine(const std::string& text) {
     if (!line.empty()) last = line;
   }
   return last;
-}
-
-std::string FileText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // Exit status, or 128 + the signal.
@@ -122,7 +116,7 @@ void ServerProcess::Start() {
   const std::regex port_line("listening on .*, port ([0-9]+)");
   std::smatch m;
   for (;;) {
-    const std::string log = FileText(params_.log_file);
+    const std::string log = ReadFileToString(params_.log_file);  // opened by the spawn
     if (std::regex_search(log, m, port_line)) break;
     int status = 0;
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
