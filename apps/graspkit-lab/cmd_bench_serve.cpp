@@ -1,5 +1,4 @@
 // graspkit-lab bench serve: graspkit serve on loopback under concurrent clients (graspkit/serve/load_bench.h).
-#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -47,8 +46,7 @@ void RegisterBenchServe(CLI::App& bench) {
     if (o->process && o->p.server_executable.empty()) o->p.server_executable = serve::GraspkitBeside();
     serve::SilenceGrpcLogs();
     const serve::LoadBenchResult r = serve::RunLoadBench(o->p);
-    if (o->json) return PrintJson(serve::LoadBenchJson(r));
-    std::printf("%s", serve::FormatLoadBenchReport(r).c_str());
+    PrintReport(o->json, serve::LoadBenchJson(r), serve::FormatLoadBenchReport(r));
   });
 }
 #else
