@@ -1,13 +1,10 @@
 // graspkit train under Ctrl-C, train's checks before any work, and damaged checkpoints, from the
 // command line (issue 14 rows 4, 6, 7, 13, 22). Tiny synthetic folder, no shared data needed.
-#include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -15,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cli/child_process.h"
 #include "cli/cli_util.h"
 #include "graspkit/core/file_io.h"
 #include "test_util.h"
@@ -26,78 +24,6 @@ const std::string kTinyModel =
     " --width 0.125 --channels 16 --head-hidden 16 --input 64x64 --batch 2 --threads 1 --seed 3";
 
 bool BuiltWithNets() { return RunGraspkit("train --print-config").out.find("\"model\"") != std::string::npos; }
-
-// `graspkit-lab ARGS` started without a shell, its stderr on a pipe (stdout to /dev/null).
-class Child {
- public:
-  explicit Child(const std::vector<std::string>& args) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(fds[1], 2);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::close(fds[0]);
-      ::close(fds[1]);
-      std::vector<char*> argv{const_cast<char*>(GRASPKIT_LAB_EXE)};
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(GRASPKIT_LAB_EXE, argv.data());
-      ::_exit(127);
-    }
-    ::close(fds[1]);
-    err_fd_ = fds[0];
-  }
-  ~Child() {
-    if (pid_ > 0 && !reaped_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (err_fd_ >= 0) ::close(err_fd_);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  pid_t pid() const { return pid_; }
-  const std::string& err() const { return err_; }
-
-  // Reads stderr until it contains `needle` (true) or ends / `timeout_s` passes (false).
-  bool WaitForStderr(const std::string& needle, double timeout_s) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (err_.find(needle) == std::string::npos) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0 || !ReadSome(static_cast<int>(left.count()))) return false;
-    }
-    return true;
-  }
-
-  // Reads stderr to its end and waits for the exit. @return the wait status.
-  int Wait() {
-    while (ReadSome(120000)) {
-    }
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    reaped_ = true;
-    return status;
-  }
-
- private:
-  bool ReadSome(int timeout_ms) {
-    pollfd p{err_fd_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) <= 0) return false;
-    char buf[4096];
-    const ssize_t n = ::read(err_fd_, buf, sizeof buf);
-    if (n <= 0) return false;
-    err_.append(buf, static_cast<size_t>(n));
-    return true;
-  }
-
-  pid_t pid_ = -1;
-  int err_fd_ = -1;
-  bool reaped_ = false;
-  std::string err_;
-};
 
 std::vector<std::string> Words(const std::string& s) {
   std::vector<std::string> out;
@@ -129,7 +55,7 @@ TEST_F(TrainCli, InterruptWritesACheckpointThatResumes) {
   std::vector<std::string> args{"train", "--data", dir_.path().string(), "-o", ckpt, "--epochs", "20",
                                 "--checkpoint-every", "0"};
   for (const std::string& w : Words(kTinyModel)) args.push_back(w);
-  Child train(args);
+  ChildProcess train(GRASPKIT_LAB_EXE, args);
   ASSERT_GT(train.pid(), 0);
   ASSERT_TRUE(train.WaitForStderr("training on ", 120)) << train.err();
   ::kill(train.pid(), SIGINT);

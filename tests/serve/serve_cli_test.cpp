@@ -1,11 +1,8 @@
 // graspkit serve and detect-remote as executables on loopback: the help, a corrupt model at
 // start-up, detect-remote against a local detect on the built-in scene, a token, a server killed
 // and restarted, and SIGTERM's clean exit.
-#include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -19,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cli/child_process.h"
 #include "cli/cli_util.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/vision/synthetic_scene.h"
@@ -29,72 +27,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// `graspkit serve ARGS` without a shell, its stderr on a pipe.
+// `graspkit serve ARGS`, its stderr read as it runs.
 class Server {
  public:
-  explicit Server(const std::vector<std::string>& args) {
-    int fds[2];
-    if (::pipe(fds) != 0) return;
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(fds[1], 2);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::close(fds[0]);
-      ::close(fds[1]);
-      std::vector<char*> argv{const_cast<char*>(GRASPKIT_EXE), const_cast<char*>("serve")};
-      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(GRASPKIT_EXE, argv.data());
-      ::_exit(127);
-    }
-    ::close(fds[1]);
-    fd_ = fds[0];
-  }
-  ~Server() {
-    if (pid_ > 0 && !reaped_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (fd_ >= 0) ::close(fd_);
-  }
+  explicit Server(const std::vector<std::string>& args) : child_(GRASPKIT_EXE, WithServe(args)) {}
   // The port from "listening on ..., port N", or 0 when it exits or 120 s pass first.
   int Port() {
     const std::regex port("port ([0-9]+)");
     std::smatch m;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (!std::regex_search(err_, m, port)) {
-      if (std::chrono::steady_clock::now() > deadline || ReadSome(1000) < 0) return 0;
-    }
+    if (!child_.WaitForStderr([&](const std::string& err) { return std::regex_search(err, m, port); }, 120)) return 0;
     return std::stoi(m[1]);
   }
-  void Signal(int sig) { ::kill(pid_, sig); }
+  void Signal(int sig) { child_.Signal(sig); }
   // Reads stderr to its end; the exit code (-1 for a signal).
   int Wait() {
-    while (ReadSome(120000) > 0) {
-    }
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    reaped_ = true;
+    const int status = child_.Wait();
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  const std::string& err() const { return err_; }
+  const std::string& err() const { return child_.err(); }
 
  private:
-  // 1: read some; 0: nothing within the time; -1: the end.
-  int ReadSome(int timeout_ms) {
-    pollfd p{fd_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) <= 0) return 0;
-    char buf[4096];
-    const ssize_t n = ::read(fd_, buf, sizeof buf);
-    if (n <= 0) return -1;
-    err_.append(buf, static_cast<size_t>(n));
-    return 1;
+  static std::vector<std::string> WithServe(std::vector<std::string> args) {
+    args.insert(args.begin(), "serve");
+    return args;
   }
-  pid_t pid_ = -1;
-  int fd_ = -1;
-  bool reaped_ = false;
-  std::string err_;
+  ChildProcess child_;
 };
 
 struct HelpSize {
