@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <regex>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -61,6 +63,23 @@ inline void ExpectOneLineError(const RunResult& r, int code, const std::string& 
   EXPECT_TRUE(r.err.rfind("graspkit: error: ", 0) == 0 || r.err.rfind("graspkit-lab: error: ", 0) == 0) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << "expected \"" << needle << "\" in: " << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// A command's --help: its lines, and the options CLI11 lists (an entry starts with "-" after the
+// indent), -h/--help not counted. Every command's help fits one screen: 40 lines, 15 options.
+struct HelpSize {
+  int lines = 0, options = 0;
+};
+inline HelpSize MeasureHelp(const std::string& help) {
+  HelpSize s;
+  std::istringstream in(help);
+  std::string line;
+  const std::regex option("^\\s+-");
+  while (std::getline(in, line)) {
+    ++s.lines;
+    if (std::regex_search(line, option) && line.find("-h,--help") == std::string::npos) ++s.options;
+  }
+  return s;
 }
 
 }  // namespace graspkit::test

@@ -1,8 +1,6 @@
 // The product and the lab (issue 25): one screen of help per product command, the research
 // protocol only in graspkit-lab, train's recipe file, --accurate on detect and eval.
 #include <fstream>
-#include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,30 +22,12 @@ const std::vector<std::string> kProductCommands = {
     "sim render", "sim calibration-views",
 };
 
-struct HelpSize {
-  int lines = 0, options = 0;
-};
-
-// Lines of the help text, and the options CLI11 lists (an entry starts with "-" after the
-// indent), -h/--help not counted.
-HelpSize Measure(const std::string& help) {
-  HelpSize s;
-  std::istringstream in(help);
-  std::string line;
-  const std::regex option("^\\s+-");
-  while (std::getline(in, line)) {
-    ++s.lines;
-    if (std::regex_search(line, option) && line.find("-h,--help") == std::string::npos) ++s.options;
-  }
-  return s;
-}
-
 TEST(ProductCli, EveryCommandsHelpFitsOneScreen) {
   for (const std::string& c : kProductCommands) {
     if (c.rfind("sim ", 0) == 0 && !BuiltWithSim()) continue;
     const RunResult r = RunGraspkit(c + " --help");
     ASSERT_EQ(r.code, 0) << c << ": " << r.err;
-    const HelpSize s = Measure(r.out);
+    const HelpSize s = MeasureHelp(r.out);
     EXPECT_LE(s.lines, 40) << "graspkit " << c << " --help:\n" << r.out;
     EXPECT_LE(s.options, 15) << "graspkit " << c << " --help:\n" << r.out;
   }

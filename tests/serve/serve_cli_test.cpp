@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -54,26 +53,11 @@ class Server {
   ChildProcess child_;
 };
 
-struct HelpSize {
-  int lines = 0, options = 0;
-};
-HelpSize Measure(const std::string& help) {  // as ProductCli.EveryCommandsHelpFitsOneScreen counts
-  HelpSize s;
-  std::istringstream in(help);
-  std::string line;
-  const std::regex option("^\\s+-");
-  while (std::getline(in, line)) {
-    ++s.lines;
-    if (std::regex_search(line, option) && line.find("-h,--help") == std::string::npos) ++s.options;
-  }
-  return s;
-}
-
 TEST(ServeCli, HelpFitsOneScreen) {
   for (const char* c : {"serve", "detect-remote"}) {
     const RunResult r = RunGraspkit(std::string(c) + " --help");
     ASSERT_EQ(r.code, 0) << r.err;
-    const HelpSize s = Measure(r.out);
+    const HelpSize s = MeasureHelp(r.out);
     EXPECT_LE(s.lines, 40) << r.out;
     EXPECT_LE(s.options, 15) << r.out;
   }
