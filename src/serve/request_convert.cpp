@@ -208,6 +208,18 @@ cv::Mat DecodeDepth(const v1::DepthImage& depth, std::vector<std::string>* warni
   return m;
 }
 
+// The proto's status enums are the pipeline's, shifted by one for UNSPECIFIED = 0: the
+// conversions below add or subtract 1, which holds only while the orders agree.
+constexpr bool StatusesLineUp() {
+  constexpr auto o = [](ObjectStatus x) { return static_cast<int>(x) + 1; };
+  constexpr auto p = [](motion::GraspPlanStatus x) { return static_cast<int>(x) + 1; };
+  return o(ObjectStatus::kOk) == v1::OBJECT_STATUS_OK && o(ObjectStatus::kPoseOnly) == v1::OBJECT_STATUS_POSE_ONLY &&
+         o(ObjectStatus::kNotFromAbove) == v1::OBJECT_STATUS_NOT_FROM_ABOVE &&
+         o(ObjectStatus::kNoDescent) == v1::OBJECT_STATUS_NO_DESCENT && p(motion::GraspPlanStatus::kOk) == v1::PLAN_STATUS_OK &&
+         p(motion::GraspPlanStatus::kNoDescent) == v1::PLAN_STATUS_NO_DESCENT;
+}
+static_assert(StatusesLineUp(), "ObjectStatus / GraspPlanStatus and the proto's enums are out of step");
+
 void GraspToProto(const Grasp& g, v1::ImageGrasp* out) {
   out->set_x_px(g.x);
   out->set_y_px(g.y);
