@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "graspkit/core/interrupt.h"
 #include "graspkit/nets/distributed.h"
+#include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/train.h"
 #include "graspkit/nets/train_run.h"
 #include "nets_flags.h"
@@ -27,13 +28,13 @@ class TrainProgress : public Progress {
     std::fprintf(stderr, "object masks: %d from files, %d colour, %d from depth, %d images without (no stage-2 loss)\n",
                  m.from_file, m.from_colour, m.from_depth, m.without);
   }
-  void OnTrainingStart(const nets::TrainMonitorSplit& sets, std::int64_t parameters) override {
+  void OnTrainingStart(const nets::TrainMonitorSplit& sets, const nets::ModelConfig& model) override {
     ctrl_c_.emplace();  // before the line below: once it is out, Ctrl-C checkpoints
-    Progress::OnTrainingStart(sets, parameters);
+    Progress::OnTrainingStart(sets, model);
     if (quiet()) return;
     std::fprintf(stderr, "training on %zu images, monitoring %zu %s images; %lld parameters; checkpoint %s\n",
-                 sets.train.size(), sets.monitor.size(), sets.monitor_name.c_str(), static_cast<long long>(parameters),
-                 out_.c_str());
+                 sets.train.size(), sets.monitor.size(), sets.monitor_name.c_str(),
+                 static_cast<long long>(nets::ParameterCount(model)), out_.c_str());
   }
   bool ShouldStop() override { return ctrl_c_ && ctrl_c_->raised(); }
   void OnTrainingEnd(const nets::TrainResult&) override { ctrl_c_.reset(); }

@@ -129,7 +129,9 @@ void Progress::OnFolderLoaded(const std::string& dir, std::size_t n) {
   if (!quiet_) std::fprintf(stderr, "loaded %zu images from %s\n", n, dir.c_str());
 }
 
-void Progress::OnTrainingStart(const nets::TrainMonitorSplit& sets, std::int64_t) { monitor_ = sets.monitor_name; }
+void Progress::OnTrainingStart(const nets::TrainMonitorSplit& sets, const nets::ModelConfig&) {
+  monitor_ = sets.monitor_name;
+}
 
 void Progress::OnIteration(const nets::IterationReport& r) {
   if (quiet_ || (!tty_ && r.iteration % 10 != 0 && r.iteration != r.iterations_per_epoch)) return;

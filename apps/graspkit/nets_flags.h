@@ -67,7 +67,7 @@ class Progress : public nets::TrainRunObserver {
  public:
   Progress(std::string csv, std::string plot, std::string monitor, bool quiet);
   void OnFolderLoaded(const std::string& dir, std::size_t images) override;  // "loaded N images from DIR"
-  void OnTrainingStart(const nets::TrainMonitorSplit& sets, std::int64_t parameters) override;  // its monitor
+  void OnTrainingStart(const nets::TrainMonitorSplit& sets, const nets::ModelConfig& model) override;  // its monitor
   void OnIteration(const nets::IterationReport& r) override;
   void OnMonitorProgress(int done, int total) override;
   void OnEpoch(const nets::EpochRecord& r, const std::vector<nets::EpochRecord>& history) override;

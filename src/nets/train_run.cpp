@@ -21,7 +21,7 @@ TrainRunResult RunTraining(const TrainRunParams& p, TrainRunObserver* observer) 
       SplitForTraining(images, p.val_fraction, p.split, p.recipe.train.seed, p.monitor_images);
   r.train_images = sets.train.size();
   r.monitor_set = sets.monitor_name;
-  obs.OnTrainingStart(sets, ParameterCount(model));
+  obs.OnTrainingStart(sets, model);
   r.train = TrainDetector(model, p.recipe.train, sets.train, sets.monitor, {p.out, p.resume}, &obs, p.distributed);
   obs.OnTrainingEnd(r.train);
   r.exported = p.distributed.rank == 0 && !p.export_path.empty() && r.train.finished && !r.train.interrupted;

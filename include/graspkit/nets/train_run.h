@@ -4,7 +4,6 @@
 /// attached, the monitor set split off, TrainDetector, and the model exported when finished.
 
 #include <cstddef>
-#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -43,8 +42,9 @@ class TrainRunObserver : public TrainObserver {
   virtual void OnFolderLoaded(const std::string& /*folder*/, std::size_t /*images*/) {}
   /// The object masks attached (only when the model has a stage-2 head).
   virtual void OnObjectMasks(const ObjectMaskCounts& /*counts*/) {}
-  /// Right before the first iteration: the sets and the model's size.
-  virtual void OnTrainingStart(const TrainMonitorSplit& /*sets*/, std::int64_t /*parameters*/) {}
+  /// Right before the first iteration: the sets and the model trained (ParameterCount gives its
+  /// size; it builds a second model, so an observer that prints it calls it).
+  virtual void OnTrainingStart(const TrainMonitorSplit& /*sets*/, const ModelConfig& /*model*/) {}
   /// Right after the last iteration, before any export.
   virtual void OnTrainingEnd(const TrainResult& /*result*/) {}
 };
