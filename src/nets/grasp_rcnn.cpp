@@ -412,34 +412,37 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, st
     const int64_t k = proposals.size(0);
     RawDetections d;
     const torch::Tensor p = prob.narrow(0, start, k).narrow(1, 1, bins);  // K×bins, background dropped
-    torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, deltas.narrow(0, start, k), kHeadWeights),
-                                  static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
+    const torch::Tensor head_deltas = deltas.narrow(0, start, k);
+    const torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, head_deltas, kHeadWeights),
+                                        static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
     start += padded[b].size(0);
-    // Candidates: every (proposal, angle class) pair above the threshold.
+    // Candidates: every (proposal, angle class) pair above the threshold and wide enough.
     const torch::Tensor flat = p.reshape({-1});
     const torch::Tensor cand = torch::nonzero(flat > config_.head_score_threshold).flatten();
     const torch::Tensor prop = torch::div(cand, bins, "floor");
     const torch::Tensor cls = cand - prop * bins;
-    torch::Tensor cboxes = box.index_select(0, prop), cscores = flat.index_select(0, cand);
+    const torch::Tensor cboxes = box.index_select(0, prop);
     const torch::Tensor wide = ((cboxes.select(1, 2) - cboxes.select(1, 0)) >= config_.min_box_size) &
                                ((cboxes.select(1, 3) - cboxes.select(1, 1)) >= config_.min_box_size);
     const torch::Tensor ok = torch::nonzero(wide).flatten();
-    const torch::Tensor keep = BatchedNms(cboxes.index_select(0, ok), cscores.index_select(0, ok),
-                                          cls.index_select(0, ok), config_.head_nms_iou, config_.detections_per_image);
-    const torch::Tensor sel = ok.index_select(0, keep);
-    d.boxes = cboxes.index_select(0, sel);
-    d.scores = cscores.index_select(0, sel);
-    d.bins = cls.index_select(0, sel);
+    const torch::Tensor cand_boxes = cboxes.index_select(0, ok);
+    const torch::Tensor cand_scores = flat.index_select(0, cand).index_select(0, ok);
+    const torch::Tensor cand_bins = cls.index_select(0, ok);
+    const torch::Tensor keep =
+        BatchedNms(cand_boxes, cand_scores, cand_bins, config_.head_nms_iou, config_.detections_per_image);
+    d.boxes = cand_boxes.index_select(0, keep);
+    d.scores = cand_scores.index_select(0, keep);
+    d.bins = cand_bins.index_select(0, keep);
     out.push_back(d);
     if (stages) {
       DetectionStages st;
       st.rpn_candidates = rpn.candidates[b];
       st.proposals = proposals;
-      st.head_deltas = deltas.narrow(0, start - padded[b].size(0), k);
+      st.head_deltas = head_deltas;
       st.head_boxes = box;
-      st.candidate_boxes = cboxes.index_select(0, ok);
-      st.candidate_scores = cscores.index_select(0, ok);
-      st.candidate_bins = cls.index_select(0, ok);
+      st.candidate_boxes = cand_boxes;
+      st.candidate_scores = cand_scores;
+      st.candidate_bins = cand_bins;
       st.kept = keep;
       stages->push_back(st);
     }
