@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/grasp.h"
 #include "graspkit/core/rectangle_metric.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/nets/cornell_images.h"
@@ -25,8 +26,6 @@
 #include "nets/rpn.h"
 
 namespace graspkit::nets {
-
-CanvasBox GraspBox(const Grasp& g) { return {g.x - g.w / 2, g.y - g.h / 2, g.x + g.w / 2, g.y + g.h / 2}; }
 
 namespace {
 

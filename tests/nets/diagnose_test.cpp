@@ -14,6 +14,7 @@
 namespace graspkit::nets {
 namespace {
 
+// The ground truth is measured as training sees it: GraspsToTargets' boxes.
 TEST(Diagnose, GraspBoxIsTheUnrotatedRectangle) {
   Grasp g;
   g.x = 50;
@@ -21,11 +22,12 @@ TEST(Diagnose, GraspBoxIsTheUnrotatedRectangle) {
   g.w = 20;
   g.h = 10;
   g.theta = 1.0;  // ignored: the angle is the head's class, not the box's
-  const CanvasBox b = GraspBox(g);
-  EXPECT_DOUBLE_EQ(b.x1, 40);
-  EXPECT_DOUBLE_EQ(b.y1, 35);
-  EXPECT_DOUBLE_EQ(b.x2, 60);
-  EXPECT_DOUBLE_EQ(b.y2, 45);
+  const torch::Tensor b = GraspsToTargets({g}, 18, torch::kCPU).boxes.to(torch::kFloat64);
+  ASSERT_EQ(b.sizes(), (std::vector<int64_t>{1, 4}));
+  EXPECT_DOUBLE_EQ(b[0][0].item<double>(), 40);
+  EXPECT_DOUBLE_EQ(b[0][1].item<double>(), 35);
+  EXPECT_DOUBLE_EQ(b[0][2].item<double>(), 60);
+  EXPECT_DOUBLE_EQ(b[0][3].item<double>(), 45);
 }
 
 TEST(Diagnose, BestIousOfHandMadeBoxes) {

@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include "graspkit/core/grasp.h"
 #include "graspkit/nets/model_config.h"
 
 namespace graspkit::nets {
@@ -27,9 +26,6 @@ namespace graspkit::nets {
 struct CanvasBox {
   double x1 = 0, y1 = 0, x2 = 0, y2 = 0;
 };
-
-/// The box a grasp is trained as: opening w along x, jaw h along y, about its centre.
-CanvasBox GraspBox(const Grasp& g);
 
 /// For each box of `truth`, its largest IoU with any box of `candidates` (box_ops' BoxIou, what the
 /// training matches with); 0 when there are no candidates.
