@@ -38,11 +38,7 @@ Batch SyntheticBatch(const ModelConfig& config, int n, std::uint64_t seed) {
   const cv::Size canvas(config.input_width, config.input_height);
   AugmentConfig plain;
   plain.enabled = false;
-  PixelNormalization norm;
-  for (int k = 0; k < 3; ++k) {
-    norm.mean[k] = config.pixel_mean[k];
-    norm.std[k] = config.pixel_std[k];
-  }
+  const PixelNormalization norm = PixelNormalizationOf(config);
   cv::theRNG().state = seed;
   Batch b;
   std::vector<torch::Tensor> images;

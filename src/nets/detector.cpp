@@ -420,11 +420,7 @@ DetectionOutput DetectAllWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::
   const cv::Size canvas(c.input_width, c.input_height);
   const Letterbox box = FitLetterbox(bgr.size(), canvas);
   const cv::Mat input = ApplyLetterbox(bgr, box, canvas, FillColour(c));
-  PixelNormalization norm;
-  for (int k = 0; k < 3; ++k) {
-    norm.mean[k] = c.pixel_mean[k];
-    norm.std[k] = c.pixel_std[k];
-  }
+  const PixelNormalization norm = PixelNormalizationOf(c);
   const torch::Tensor x = BgrImageToTensor(input, norm).unsqueeze(0).to(device);
   const auto t0 = Clock::now();
   const std::vector<RawDetections> d = model->Detect(x);

@@ -140,11 +140,7 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
   const ModelConfig& c = model->config();
   const cv::Size canvas(c.input_width, c.input_height);
   const cv::Scalar fill = FillColour(c);
-  PixelNormalization norm;
-  for (int k = 0; k < 3; ++k) {
-    norm.mean[k] = c.pixel_mean[k];
-    norm.std[k] = c.pixel_std[k];
-  }
+  const PixelNormalization norm = PixelNormalizationOf(c);
   AugmentConfig plain;
   plain.enabled = false;
   std::mt19937_64 rng(0);  // unused without augmentation

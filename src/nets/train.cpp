@@ -428,11 +428,7 @@ TrainResult TrainDetector(const ModelConfig& model_config, const TrainConfig& co
   const cv::Size canvas(model_config.input_width, model_config.input_height);
   const cv::Scalar fill = FillColour(model_config);
   const bool stage2 = model_config.segmentation_channels > 0 || model_config.center_channels > 0;
-  PixelNormalization norm;
-  for (int k = 0; k < 3; ++k) {
-    norm.mean[k] = model_config.pixel_mean[k];
-    norm.std[k] = model_config.pixel_std[k];
-  }
+  const PixelNormalization norm = PixelNormalizationOf(model_config);
 
   const double wall_at_start = state.wall_s;
   auto save = [&] {
