@@ -29,6 +29,12 @@ constexpr const char* kFormat = "graspkit-grasp-rcnn-1";
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+int64_t CountParameters(GraspRcnn& model) {
+  int64_t n = 0;
+  for (const torch::Tensor& p : model->parameters()) n += p.numel();
+  return n;
+}
+
 std::string FirstLine(const std::string& s) {
   const size_t n = s.find('\n');
   return n == std::string::npos ? s : s.substr(0, n);
@@ -307,15 +313,13 @@ class TorchGraspDetector final : public GraspDetector {
   // loaded model's own: ParameterCount(config) builds (and initialises) a second model, ~20 ms.
   static std::string DescribeModel(GraspRcnn& model, torch::Device device, const std::string& source) {
     const ModelConfig& c = model->config();
-    int64_t parameters = 0;
-    for (const torch::Tensor& p : model->parameters()) parameters += p.numel();
     std::ostringstream os;
     os << "Faster R-CNN grasp detector: ResNet-" << c.backbone_depth << " ×" << c.backbone_width << " + "
        << ToString(c.pyramid) << " (" << c.pyramid_channels << " ch), " << c.angle_bins << " angle bins, input "
        << c.input_width << "x" << c.input_height
        << (c.segmentation_channels > 0 ? ", ASPP segmentation" : "") << (c.center_channels > 0 ? ", R-CenterNet" : "")
        << (c.center_backbone_channels > 0 ? " (own backbone)" : "")
-       << ", " << parameters << " parameters, on "
+       << ", " << CountParameters(model) << " parameters, on "
        << device.str() << " (" << source << ")";
     return os.str();
   }
@@ -477,9 +481,7 @@ ModelConfig ReadCheckpointConfig(const std::filesystem::path& checkpoint) {
 
 int64_t ParameterCount(const ModelConfig& config) {
   GraspRcnn model(config);
-  int64_t n = 0;
-  for (const torch::Tensor& p : model->parameters()) n += p.numel();
-  return n;
+  return CountParameters(model);
 }
 
 double ReferenceResNet18ForwardMs(int height, int width, int iterations, const DetectorOptions& options) {
