@@ -5,6 +5,7 @@
 /// progress, history and optimiser state (resumable).
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -40,9 +41,16 @@ struct LoadedCheckpoint {
   std::optional<TrainState> state;
 };
 
+/// A change to a checkpoint's stored configuration made before its model is built: inference
+/// parameters only (rpn_post_nms_test, detections_per_image, ...), which the weights do not hold.
+/// @pre it leaves the architecture as stored (ArchitectureDifferences empty).
+using InferenceEdit = std::function<void(ModelConfig&)>;
+
+/// With `edit`, the model is built from the stored configuration as edited, in the one read.
 /// @throws DataError when the file is missing, not a graspkit checkpoint, or its weights do not
 ///   fit its stored configuration.
-LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device = torch::kCPU);
+LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device = torch::kCPU,
+                                const InferenceEdit& edit = {});
 
 /// Loads the checkpoint's weights into an existing model.
 /// @throws DataError naming each architecture field that differs ("backbone_depth: 34 in the

@@ -2,6 +2,7 @@
 // grasp_detector.h: one translation unit (LibTorch headers are slow to compile).
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -372,10 +373,16 @@ void SaveCheckpoint(const std::filesystem::path& path, GraspRcnn& model, const T
   });
 }
 
-LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device) {
+LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device, const InferenceEdit& edit) {
   torch::serialize::InputArchive archive = OpenArchive(path, torch::kCPU);
+  ModelConfig config = ReadConfig(archive, path);
+  if (edit) {
+    [[maybe_unused]] const ModelConfig stored = config;
+    edit(config);
+    assert(ArchitectureDifferences(stored, config).empty() && "an InferenceEdit changed the architecture");
+  }
   LoadedCheckpoint out;
-  out.model = GraspRcnn(ReadConfig(archive, path));
+  out.model = GraspRcnn(config);
   ReadWeights(archive, out.model, path);
   c10::IValue state;
   if (archive.try_read("train_state", state) && state.isString()) {
@@ -454,16 +461,11 @@ std::unique_ptr<GraspDetector> CreateGraspDetector(const std::filesystem::path& 
   GRASPKIT_CHECK_ARG(options.max_detections >= 0, "max_detections: expected ≥ 0, got ", options.max_detections);
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
-  LoadedCheckpoint loaded = LoadCheckpoint(checkpoint, torch::kCPU);
-  GraspRcnn model = loaded.model;
+  InferenceEdit edit;
   if (options.max_detections > 0) {
-    // The inference parameters are not part of the weights: rebuild with the overrides.
-    ModelConfig c = model->config();
-    c.detections_per_image = options.max_detections;
-    GraspRcnn m(c);
-    LoadWeightsInto(m, checkpoint);
-    model = m;
+    edit = [&](ModelConfig& c) { c.detections_per_image = options.max_detections; };
   }
+  GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU, edit).model;
   model->to(device);
   return std::make_unique<TorchGraspDetector>(model, device, checkpoint.filename().string());
 }

@@ -401,14 +401,9 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
   GRASPKIT_CHECK_ARG(options.proposals >= 0, "proposals: expected ≥ 0, got ", options.proposals);
-  GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU).model;
-  if (options.proposals > 0) {
-    // An inference parameter, not in the weights: rebuild with it (as CreateGraspDetector does).
-    ModelConfig c = model->config();
-    c.rpn_post_nms_test = options.proposals;
-    model = GraspRcnn(c);
-    LoadWeightsInto(model, checkpoint);
-  }
+  InferenceEdit edit;
+  if (options.proposals > 0) edit = [&](ModelConfig& c) { c.rpn_post_nms_test = options.proposals; };
+  GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU, edit).model;
   model->to(device);
   model->eval();
   Diagnosis d;
