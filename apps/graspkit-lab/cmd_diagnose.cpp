@@ -52,8 +52,7 @@ void RegisterDiagnose(CLI::App& app) {
     };
     const nets::Diagnosis d =
         nets::DiagnoseDetector(nets::ResolveModelPath(o->model), o->data, o->options, progress);
-    if (o->json) return PrintJson(nets::DiagnosisJson(d));
-    std::printf("%s", nets::FormatDiagnosis(d).c_str());
+    PrintReport(o->json, nets::DiagnosisJson(d), nets::FormatDiagnosis(d));
   });
 }
 #else
