@@ -392,6 +392,7 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
                            const DiagnoseOptions& options, const DiagnoseProgress& progress) {
   GRASPKIT_CHECK_ARG(options.threads >= 1, "threads: expected ≥ 1, got ", options.threads);
   GRASPKIT_CHECK_ARG(options.max_images >= 0, "max_images: expected ≥ 0, got ", options.max_images);
+  GRASPKIT_CHECK_ARG(options.proposals >= 0, "proposals: expected ≥ 0, got ", options.proposals);
   GRASPKIT_CHECK_ARG(!folders.empty(), "diagnose: expected at least one data folder");
   for (const std::vector<double>& sizes : options.anchor_sizes) {
     GRASPKIT_CHECK_ARG(sizes.size() == 4, "anchor sizes: expected 4 (P2..P5), got ", sizes.size());
@@ -400,7 +401,6 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
   }
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
-  GRASPKIT_CHECK_ARG(options.proposals >= 0, "proposals: expected ≥ 0, got ", options.proposals);
   InferenceEdit edit;
   if (options.proposals > 0) edit = [&](ModelConfig& c) { c.rpn_post_nms_test = options.proposals; };
   GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU, edit).model;
