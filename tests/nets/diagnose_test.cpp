@@ -10,6 +10,7 @@
 #include "nets/checkpoint.h"
 #include "nets/grasp_rcnn.h"
 #include "test_util.h"
+#include "tiny_model.h"
 
 namespace graspkit::nets {
 namespace {
@@ -85,16 +86,9 @@ TEST(Diagnose, SpreadOfASample) {
   EXPECT_EQ(SpreadOf({}).count, 0);
 }
 
+// The nets suites' tiny model without the stage-2 heads: the diagnosis is stage 1's.
 ModelConfig TinyConfig() {
-  ModelConfig c;
-  c.backbone_width = 0.125;
-  c.pyramid_channels = 16;
-  c.attention_channels = 8;
-  c.head_hidden = 32;
-  c.input_width = 96;
-  c.input_height = 64;
-  c.rpn_pre_nms_test = 50;
-  c.rpn_post_nms_test = 20;
+  ModelConfig c = test::TinyConfig();
   c.segmentation_channels = 0;
   c.center_channels = 0;
   return c;

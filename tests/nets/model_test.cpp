@@ -14,28 +14,14 @@
 #include "graspkit/nets/grasp_detector.h"
 #include "nets/grasp_rcnn.h"
 #include "test_util.h"
+#include "tiny_model.h"
 #include "error_of.h"
 
 namespace graspkit::nets {
 namespace {
 
 using test::ErrorOf;
-
-ModelConfig TinyConfig() {
-  ModelConfig c;
-  c.backbone_width = 0.125;
-  c.pyramid_channels = 16;
-  c.attention_channels = 8;
-  c.head_hidden = 32;
-  c.input_width = 96;
-  c.input_height = 64;
-  c.rpn_pre_nms_test = 50;
-  c.rpn_post_nms_test = 20;
-  c.rpn_pre_nms_train = 100;
-  c.rpn_post_nms_train = 50;
-  c.head_batch_per_image = 32;
-  return c;
-}
+using test::TinyConfig;
 
 std::vector<int64_t> Shape(const torch::Tensor& t) { return t.sizes().vec(); }
 
