@@ -115,8 +115,8 @@ if(GRASPKIT_HAS_SIM)
 endif()
 
 # nets: the LibTorch grasp detector (Faster R-CNN + FPN/AFPN), its training and evaluation.
-# Only ops, layers, grasp_rcnn, stage2_heads, detector, train and bench_train include LibTorch (slow to compile). The
-# public headers (include/graspkit/nets) include none; the LibTorch layer's headers are private
+# Only ops, layers, grasp_rcnn, stage2_heads, detector, diagnose, train, bench_train, data_parallel,
+# torch_state_dict and torchvision_resnet include LibTorch (slow to compile). The public headers (include/graspkit/nets) include none; the LibTorch layer's headers are private
 # (src/nets/*.h), and so is LibTorch itself: consumers link it only at link time.
 if(GRASPKIT_HAS_NETS)
   graspkit_library(nets
