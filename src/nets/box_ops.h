@@ -8,6 +8,7 @@
 /// (x ± w/2, y ± h/2) with the angle as a class label.
 
 #include <array>
+#include <cmath>
 
 #include <torch/types.h>
 
@@ -26,7 +27,10 @@ torch::Tensor PairedBoxIou(const torch::Tensor& a, const torch::Tensor& b);
 torch::Tensor EncodeBoxes(const torch::Tensor& reference, const torch::Tensor& target,
                           const BoxCoderWeights& weights);
 
-/// The inverse of EncodeBoxes; dw, dh are clamped at log(1000/16) as in Detectron.
+/// DecodeBoxes' cap on the unweighted dw, dh (Detectron's log(1000/16)): a box grows at most 62.5×.
+inline const double kDecodeMaxLogScale = std::log(1000.0 / 16.0);
+
+/// The inverse of EncodeBoxes; dw, dh (divided by their weights) are clamped at kDecodeMaxLogScale.
 torch::Tensor DecodeBoxes(const torch::Tensor& reference, const torch::Tensor& deltas,
                           const BoxCoderWeights& weights);
 

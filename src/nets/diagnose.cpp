@@ -152,7 +152,7 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
   d.folder = folder;
   d.alternative_anchors.resize(anchor_sets.size() - 1);
   Samples s;
-  const double clamp = kHeadBoxWeights[2] * std::log(1000.0 / 16.0);
+  const double clamp = kHeadBoxWeights[2] * kDecodeMaxLogScale;
   d.regression.delta_clamp = clamp;
   for (size_t n = 0; n < images.size(); ++n) {
     const CanvasSample sample =
@@ -584,7 +584,7 @@ std::string FormatDiagnosis(const Diagnosis& d) {
   }
   rows.push_back(
       {"targets beyond the decode clamp (|dw|, |dh| > " +
-           Fmt("%.1f", kHeadBoxWeights[2] * std::log(1000.0 / 16.0)) + ")",
+           Fmt("%.1f", kHeadBoxWeights[2] * kDecodeMaxLogScale) + ")",
        [](const FolderDiagnosis& f) { return std::to_string(f.regression.targets_beyond_clamp); }});
   rows.push_back({"top-1 w px (its truth's w px)", [](const FolderDiagnosis& f) {
                     return SpreadCell(f.regression.top1_w_px, "%.1f") + " (" +

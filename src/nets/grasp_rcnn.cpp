@@ -18,9 +18,6 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-constexpr BoxCoderWeights kRpnWeights = kRpnBoxWeights;
-constexpr BoxCoderWeights kHeadWeights = kHeadBoxWeights;
-
 // Labels per anchor/proposal: matched ground-truth index, or -1 (background), -2 (ignored).
 // With `low_quality`, each ground truth's best anchors are positive too (Ren et al. §3.1.2).
 torch::Tensor Match(const torch::Tensor& iou /*G×K*/, double fg, double bg, bool low_quality) {
@@ -145,7 +142,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
         const int64_t k = std::min<int64_t>(pre_nms, obj.numel());
         const auto [top, idx] = obj.topk(k);
         torch::Tensor box =
-            DecodeBoxes(anchors[l].index_select(0, idx), deltas[l][b].detach().index_select(0, idx), kRpnWeights);
+            DecodeBoxes(anchors[l].index_select(0, idx), deltas[l][b].detach().index_select(0, idx), kRpnBoxWeights);
         box = ClipBoxes(box, static_cast<double>(image_width), static_cast<double>(image_height));
         boxes.push_back(box);
         scores.push_back(top);
@@ -187,7 +184,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
     if (pos.numel() > 0) {
       pos_deltas.push_back(all_deltas[b].index_select(0, pos));
       pos_targets.push_back(EncodeBoxes(all_anchors.index_select(0, pos),
-                                        t.boxes.index_select(0, matches.index_select(0, pos)), kRpnWeights));
+                                        t.boxes.index_select(0, matches.index_select(0, pos)), kRpnBoxWeights));
     }
   }
   const torch::Tensor lg = torch::cat(sampled_logits), lb = torch::cat(sampled_labels);
@@ -331,7 +328,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
         const torch::Tensor gt = matches.index_select(0, pos);
         lab.narrow(0, 0, pos.numel()).copy_(t.labels.index_select(0, gt));
         reg.narrow(0, 0, pos.numel())
-            .copy_(EncodeBoxes(candidates.index_select(0, pos), t.boxes.index_select(0, gt), kHeadWeights));
+            .copy_(EncodeBoxes(candidates.index_select(0, pos), t.boxes.index_select(0, gt), kHeadBoxWeights));
       }
       labels.push_back(lab);
       box_targets.push_back(reg);
@@ -413,7 +410,7 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, st
     RawDetections d;
     const torch::Tensor p = prob.narrow(0, start, k).narrow(1, 1, bins);  // K×bins, background dropped
     const torch::Tensor head_deltas = deltas.narrow(0, start, k);
-    const torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, head_deltas, kHeadWeights),
+    const torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, head_deltas, kHeadBoxWeights),
                                         static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
     start += padded[b].size(0);
     // Candidates: every (proposal, angle class) pair above the threshold and wide enough.

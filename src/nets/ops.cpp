@@ -86,15 +86,14 @@ torch::Tensor DecodeBoxes(const torch::Tensor& reference, const torch::Tensor& d
                           const BoxCoderWeights& weights) {
   GRASPKIT_CHECK_ARG(reference.dim() == 2 && reference.size(1) == 4 && deltas.sizes() == reference.sizes(),
                      "DecodeBoxes: expected two K×4 tensors, got ", reference.sizes(), " and ", deltas.sizes());
-  const double clamp = std::log(1000.0 / 16.0);
   const torch::Tensor rw = reference.select(1, 2) - reference.select(1, 0);
   const torch::Tensor rh = reference.select(1, 3) - reference.select(1, 1);
   const torch::Tensor rx = reference.select(1, 0) + 0.5 * rw;
   const torch::Tensor ry = reference.select(1, 1) + 0.5 * rh;
   const torch::Tensor x = deltas.select(1, 0) / weights[0] * rw + rx;
   const torch::Tensor y = deltas.select(1, 1) / weights[1] * rh + ry;
-  const torch::Tensor w = torch::exp((deltas.select(1, 2) / weights[2]).clamp_max(clamp)) * rw;
-  const torch::Tensor h = torch::exp((deltas.select(1, 3) / weights[3]).clamp_max(clamp)) * rh;
+  const torch::Tensor w = torch::exp((deltas.select(1, 2) / weights[2]).clamp_max(kDecodeMaxLogScale)) * rw;
+  const torch::Tensor h = torch::exp((deltas.select(1, 3) / weights[3]).clamp_max(kDecodeMaxLogScale)) * rh;
   return torch::stack({x - 0.5 * w, y - 0.5 * h, x + 0.5 * w, y + 0.5 * h}, 1);
 }
 
