@@ -61,6 +61,7 @@ TEST(ModelConfig, RetiredKeysLoadWhenOffAndNameThemselvesOtherwise) {
       {"head_box_voting_iou", 0.0, 0.3},
       {"head_quality", false, true},
       {"quality_power", 1.0, 2.0},
+      {"head_multi_label_angles", false, true},  // written by every checkpoint of its time
   };
   for (const auto& [key, off, on] : retired) {
     nlohmann::json j = ToJson(ModelConfig{});
