@@ -2,6 +2,7 @@
 // grasp_detector.h: one translation unit (LibTorch headers are slow to compile).
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -28,6 +29,12 @@ constexpr const char* kFormat = "graspkit-grasp-rcnn-1";
 
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+int64_t CountParameters(GraspRcnn& model) {
+  int64_t n = 0;
+  for (const torch::Tensor& p : model->parameters()) n += p.numel();
+  return n;
+}
 
 std::string FirstLine(const std::string& s) {
   const size_t n = s.find('\n');
@@ -307,15 +314,13 @@ class TorchGraspDetector final : public GraspDetector {
   // loaded model's own: ParameterCount(config) builds (and initialises) a second model, ~20 ms.
   static std::string DescribeModel(GraspRcnn& model, torch::Device device, const std::string& source) {
     const ModelConfig& c = model->config();
-    int64_t parameters = 0;
-    for (const torch::Tensor& p : model->parameters()) parameters += p.numel();
     std::ostringstream os;
     os << "Faster R-CNN grasp detector: ResNet-" << c.backbone_depth << " ×" << c.backbone_width << " + "
        << ToString(c.pyramid) << " (" << c.pyramid_channels << " ch), " << c.angle_bins << " angle bins, input "
        << c.input_width << "x" << c.input_height
        << (c.segmentation_channels > 0 ? ", ASPP segmentation" : "") << (c.center_channels > 0 ? ", R-CenterNet" : "")
        << (c.center_backbone_channels > 0 ? " (own backbone)" : "")
-       << ", " << parameters << " parameters, on "
+       << ", " << CountParameters(model) << " parameters, on "
        << device.str() << " (" << source << ")";
     return os.str();
   }
@@ -368,10 +373,16 @@ void SaveCheckpoint(const std::filesystem::path& path, GraspRcnn& model, const T
   });
 }
 
-LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device) {
+LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device, const InferenceEdit& edit) {
   torch::serialize::InputArchive archive = OpenArchive(path, torch::kCPU);
+  ModelConfig config = ReadConfig(archive, path);
+  if (edit) {
+    [[maybe_unused]] const ModelConfig stored = config;
+    edit(config);
+    assert(ArchitectureDifferences(stored, config).empty() && "an InferenceEdit changed the architecture");
+  }
   LoadedCheckpoint out;
-  out.model = GraspRcnn(ReadConfig(archive, path));
+  out.model = GraspRcnn(config);
   ReadWeights(archive, out.model, path);
   c10::IValue state;
   if (archive.try_read("train_state", state) && state.isString()) {
@@ -420,11 +431,7 @@ DetectionOutput DetectAllWithModel(GraspRcnn& model, const cv::Mat& bgr, torch::
   const cv::Size canvas(c.input_width, c.input_height);
   const Letterbox box = FitLetterbox(bgr.size(), canvas);
   const cv::Mat input = ApplyLetterbox(bgr, box, canvas, FillColour(c));
-  PixelNormalization norm;
-  for (int k = 0; k < 3; ++k) {
-    norm.mean[k] = c.pixel_mean[k];
-    norm.std[k] = c.pixel_std[k];
-  }
+  const PixelNormalization norm = PixelNormalizationOf(c);
   const torch::Tensor x = BgrImageToTensor(input, norm).unsqueeze(0).to(device);
   const auto t0 = Clock::now();
   const std::vector<RawDetections> d = model->Detect(x);
@@ -454,16 +461,11 @@ std::unique_ptr<GraspDetector> CreateGraspDetector(const std::filesystem::path& 
   GRASPKIT_CHECK_ARG(options.max_detections >= 0, "max_detections: expected ≥ 0, got ", options.max_detections);
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
-  LoadedCheckpoint loaded = LoadCheckpoint(checkpoint, torch::kCPU);
-  GraspRcnn model = loaded.model;
+  InferenceEdit edit;
   if (options.max_detections > 0) {
-    // The inference parameters are not part of the weights: rebuild with the overrides.
-    ModelConfig c = model->config();
-    c.detections_per_image = options.max_detections;
-    GraspRcnn m(c);
-    LoadWeightsInto(m, checkpoint);
-    model = m;
+    edit = [&](ModelConfig& c) { c.detections_per_image = options.max_detections; };
   }
+  GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU, edit).model;
   model->to(device);
   return std::make_unique<TorchGraspDetector>(model, device, checkpoint.filename().string());
 }
@@ -481,9 +483,7 @@ ModelConfig ReadCheckpointConfig(const std::filesystem::path& checkpoint) {
 
 int64_t ParameterCount(const ModelConfig& config) {
   GraspRcnn model(config);
-  int64_t n = 0;
-  for (const torch::Tensor& p : model->parameters()) n += p.numel();
-  return n;
+  return CountParameters(model);
 }
 
 double ReferenceResNet18ForwardMs(int height, int width, int iterations, const DetectorOptions& options) {

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "graspkit/core/error.h"
+#include "graspkit/core/grasp.h"
 #include "graspkit/core/rectangle_metric.h"
 #include "graspkit/core/stats.h"
 #include "graspkit/nets/cornell_images.h"
@@ -25,8 +26,6 @@
 #include "nets/rpn.h"
 
 namespace graspkit::nets {
-
-CanvasBox GraspBox(const Grasp& g) { return {g.x - g.w / 2, g.y - g.h / 2, g.x + g.w / 2, g.y + g.h / 2}; }
 
 namespace {
 
@@ -141,11 +140,7 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
   const ModelConfig& c = model->config();
   const cv::Size canvas(c.input_width, c.input_height);
   const cv::Scalar fill = FillColour(c);
-  PixelNormalization norm;
-  for (int k = 0; k < 3; ++k) {
-    norm.mean[k] = c.pixel_mean[k];
-    norm.std[k] = c.pixel_std[k];
-  }
+  const PixelNormalization norm = PixelNormalizationOf(c);
   AugmentConfig plain;
   plain.enabled = false;
   std::mt19937_64 rng(0);  // unused without augmentation
@@ -157,7 +152,7 @@ FolderDiagnosis DiagnoseFolder(GraspRcnn& model, torch::Device device, const std
   d.folder = folder;
   d.alternative_anchors.resize(anchor_sets.size() - 1);
   Samples s;
-  const double clamp = kHeadBoxWeights[2] * std::log(1000.0 / 16.0);
+  const double clamp = kHeadBoxWeights[2] * kDecodeMaxLogScale;
   d.regression.delta_clamp = clamp;
   for (size_t n = 0; n < images.size(); ++n) {
     const CanvasSample sample =
@@ -397,6 +392,7 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
                            const DiagnoseOptions& options, const DiagnoseProgress& progress) {
   GRASPKIT_CHECK_ARG(options.threads >= 1, "threads: expected ≥ 1, got ", options.threads);
   GRASPKIT_CHECK_ARG(options.max_images >= 0, "max_images: expected ≥ 0, got ", options.max_images);
+  GRASPKIT_CHECK_ARG(options.proposals >= 0, "proposals: expected ≥ 0, got ", options.proposals);
   GRASPKIT_CHECK_ARG(!folders.empty(), "diagnose: expected at least one data folder");
   for (const std::vector<double>& sizes : options.anchor_sizes) {
     GRASPKIT_CHECK_ARG(sizes.size() == 4, "anchor sizes: expected 4 (P2..P5), got ", sizes.size());
@@ -405,15 +401,9 @@ Diagnosis DiagnoseDetector(const std::filesystem::path& checkpoint, const std::v
   }
   const torch::Device device = ParseDevice(options.device);
   at::set_num_threads(options.threads);
-  GRASPKIT_CHECK_ARG(options.proposals >= 0, "proposals: expected ≥ 0, got ", options.proposals);
-  GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU).model;
-  if (options.proposals > 0) {
-    // An inference parameter, not in the weights: rebuild with it (as CreateGraspDetector does).
-    ModelConfig c = model->config();
-    c.rpn_post_nms_test = options.proposals;
-    model = GraspRcnn(c);
-    LoadWeightsInto(model, checkpoint);
-  }
+  InferenceEdit edit;
+  if (options.proposals > 0) edit = [&](ModelConfig& c) { c.rpn_post_nms_test = options.proposals; };
+  GraspRcnn model = LoadCheckpoint(checkpoint, torch::kCPU, edit).model;
   model->to(device);
   model->eval();
   Diagnosis d;
@@ -594,7 +584,7 @@ std::string FormatDiagnosis(const Diagnosis& d) {
   }
   rows.push_back(
       {"targets beyond the decode clamp (|dw|, |dh| > " +
-           Fmt("%.1f", kHeadBoxWeights[2] * std::log(1000.0 / 16.0)) + ")",
+           Fmt("%.1f", kHeadBoxWeights[2] * kDecodeMaxLogScale) + ")",
        [](const FolderDiagnosis& f) { return std::to_string(f.regression.targets_beyond_clamp); }});
   rows.push_back({"top-1 w px (its truth's w px)", [](const FolderDiagnosis& f) {
                     return SpreadCell(f.regression.top1_w_px, "%.1f") + " (" +

@@ -18,9 +18,6 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-constexpr BoxCoderWeights kRpnWeights = kRpnBoxWeights;
-constexpr BoxCoderWeights kHeadWeights = kHeadBoxWeights;
-
 // Labels per anchor/proposal: matched ground-truth index, or -1 (background), -2 (ignored).
 // With `low_quality`, each ground truth's best anchors are positive too (Ren et al. §3.1.2).
 torch::Tensor Match(const torch::Tensor& iou /*G×K*/, double fg, double bg, bool low_quality) {
@@ -145,7 +142,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
         const int64_t k = std::min<int64_t>(pre_nms, obj.numel());
         const auto [top, idx] = obj.topk(k);
         torch::Tensor box =
-            DecodeBoxes(anchors[l].index_select(0, idx), deltas[l][b].detach().index_select(0, idx), kRpnWeights);
+            DecodeBoxes(anchors[l].index_select(0, idx), deltas[l][b].detach().index_select(0, idx), kRpnBoxWeights);
         box = ClipBoxes(box, static_cast<double>(image_width), static_cast<double>(image_height));
         boxes.push_back(box);
         scores.push_back(top);
@@ -187,7 +184,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
     if (pos.numel() > 0) {
       pos_deltas.push_back(all_deltas[b].index_select(0, pos));
       pos_targets.push_back(EncodeBoxes(all_anchors.index_select(0, pos),
-                                        t.boxes.index_select(0, matches.index_select(0, pos)), kRpnWeights));
+                                        t.boxes.index_select(0, matches.index_select(0, pos)), kRpnBoxWeights));
     }
   }
   const torch::Tensor lg = torch::cat(sampled_logits), lb = torch::cat(sampled_labels);
@@ -331,7 +328,7 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
         const torch::Tensor gt = matches.index_select(0, pos);
         lab.narrow(0, 0, pos.numel()).copy_(t.labels.index_select(0, gt));
         reg.narrow(0, 0, pos.numel())
-            .copy_(EncodeBoxes(candidates.index_select(0, pos), t.boxes.index_select(0, gt), kHeadWeights));
+            .copy_(EncodeBoxes(candidates.index_select(0, pos), t.boxes.index_select(0, gt), kHeadBoxWeights));
       }
       labels.push_back(lab);
       box_targets.push_back(reg);
@@ -412,34 +409,37 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, st
     const int64_t k = proposals.size(0);
     RawDetections d;
     const torch::Tensor p = prob.narrow(0, start, k).narrow(1, 1, bins);  // K×bins, background dropped
-    torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, deltas.narrow(0, start, k), kHeadWeights),
-                                  static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
+    const torch::Tensor head_deltas = deltas.narrow(0, start, k);
+    const torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, head_deltas, kHeadBoxWeights),
+                                        static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
     start += padded[b].size(0);
-    // Candidates: every (proposal, angle class) pair above the threshold.
+    // Candidates: every (proposal, angle class) pair above the threshold and wide enough.
     const torch::Tensor flat = p.reshape({-1});
     const torch::Tensor cand = torch::nonzero(flat > config_.head_score_threshold).flatten();
     const torch::Tensor prop = torch::div(cand, bins, "floor");
     const torch::Tensor cls = cand - prop * bins;
-    torch::Tensor cboxes = box.index_select(0, prop), cscores = flat.index_select(0, cand);
+    const torch::Tensor cboxes = box.index_select(0, prop);
     const torch::Tensor wide = ((cboxes.select(1, 2) - cboxes.select(1, 0)) >= config_.min_box_size) &
                                ((cboxes.select(1, 3) - cboxes.select(1, 1)) >= config_.min_box_size);
     const torch::Tensor ok = torch::nonzero(wide).flatten();
-    const torch::Tensor keep = BatchedNms(cboxes.index_select(0, ok), cscores.index_select(0, ok),
-                                          cls.index_select(0, ok), config_.head_nms_iou, config_.detections_per_image);
-    const torch::Tensor sel = ok.index_select(0, keep);
-    d.boxes = cboxes.index_select(0, sel);
-    d.scores = cscores.index_select(0, sel);
-    d.bins = cls.index_select(0, sel);
+    const torch::Tensor cand_boxes = cboxes.index_select(0, ok);
+    const torch::Tensor cand_scores = flat.index_select(0, cand).index_select(0, ok);
+    const torch::Tensor cand_bins = cls.index_select(0, ok);
+    const torch::Tensor keep =
+        BatchedNms(cand_boxes, cand_scores, cand_bins, config_.head_nms_iou, config_.detections_per_image);
+    d.boxes = cand_boxes.index_select(0, keep);
+    d.scores = cand_scores.index_select(0, keep);
+    d.bins = cand_bins.index_select(0, keep);
     out.push_back(d);
     if (stages) {
       DetectionStages st;
       st.rpn_candidates = rpn.candidates[b];
       st.proposals = proposals;
-      st.head_deltas = deltas.narrow(0, start - padded[b].size(0), k);
+      st.head_deltas = head_deltas;
       st.head_boxes = box;
-      st.candidate_boxes = cboxes.index_select(0, ok);
-      st.candidate_scores = cscores.index_select(0, ok);
-      st.candidate_bins = cls.index_select(0, ok);
+      st.candidate_boxes = cand_boxes;
+      st.candidate_scores = cand_scores;
+      st.candidate_bins = cand_bins;
       st.kept = keep;
       stages->push_back(st);
     }

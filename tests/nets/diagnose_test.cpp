@@ -10,10 +10,12 @@
 #include "nets/checkpoint.h"
 #include "nets/grasp_rcnn.h"
 #include "test_util.h"
+#include "tiny_model.h"
 
 namespace graspkit::nets {
 namespace {
 
+// The ground truth is measured as training sees it: GraspsToTargets' boxes.
 TEST(Diagnose, GraspBoxIsTheUnrotatedRectangle) {
   Grasp g;
   g.x = 50;
@@ -21,11 +23,12 @@ TEST(Diagnose, GraspBoxIsTheUnrotatedRectangle) {
   g.w = 20;
   g.h = 10;
   g.theta = 1.0;  // ignored: the angle is the head's class, not the box's
-  const CanvasBox b = GraspBox(g);
-  EXPECT_DOUBLE_EQ(b.x1, 40);
-  EXPECT_DOUBLE_EQ(b.y1, 35);
-  EXPECT_DOUBLE_EQ(b.x2, 60);
-  EXPECT_DOUBLE_EQ(b.y2, 45);
+  const torch::Tensor b = GraspsToTargets({g}, 18, torch::kCPU).boxes.to(torch::kFloat64);
+  ASSERT_EQ(b.sizes(), (std::vector<int64_t>{1, 4}));
+  EXPECT_DOUBLE_EQ(b[0][0].item<double>(), 40);
+  EXPECT_DOUBLE_EQ(b[0][1].item<double>(), 35);
+  EXPECT_DOUBLE_EQ(b[0][2].item<double>(), 60);
+  EXPECT_DOUBLE_EQ(b[0][3].item<double>(), 45);
 }
 
 TEST(Diagnose, BestIousOfHandMadeBoxes) {
@@ -83,16 +86,9 @@ TEST(Diagnose, SpreadOfASample) {
   EXPECT_EQ(SpreadOf({}).count, 0);
 }
 
+// The nets suites' tiny model without the stage-2 heads: the diagnosis is stage 1's.
 ModelConfig TinyConfig() {
-  ModelConfig c;
-  c.backbone_width = 0.125;
-  c.pyramid_channels = 16;
-  c.attention_channels = 8;
-  c.head_hidden = 32;
-  c.input_width = 96;
-  c.input_height = 64;
-  c.rpn_pre_nms_test = 50;
-  c.rpn_post_nms_test = 20;
+  ModelConfig c = test::TinyConfig();
   c.segmentation_channels = 0;
   c.center_channels = 0;
   return c;
