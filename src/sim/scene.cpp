@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <iterator>
 #include <map>
 #include <memory>
 #include <set>
@@ -109,15 +108,15 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
   internal::InstallMujocoHandlers();
   if (params_.fidelity == SceneFidelity::kPrimitive) {
     xml_ = BuildSceneXml(params_);
-    model_.reset(internal::CompileXml(xml_));
+    mj_.model.reset(internal::CompileXml(xml_));
   } else {
     params_.robot = RobotModel::Ur5e();
     xml_ = internal::BuildHighFidelityXml(params_, {});
-    model_.reset(internal::CompileXml(xml_));
+    mj_.model.reset(internal::CompileXml(xml_));
     // YCB meshes keep the scan's origin: raise each object so that its lowest point rests on
     // the platform, then compile again.
     std::map<std::string, double> offsets;
-    const mjModel* m = model_.get();
+    const mjModel* m = mj_.model.get();
     for (const ObjectPlacement& o : params_.objects) {
       if (!internal::HasModelFile(o.model)) continue;
       const int b = mj_name2id(m, mjOBJ_BODY, o.model.name.c_str());
@@ -137,11 +136,11 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
     }
     if (!offsets.empty()) {
       xml_ = internal::BuildHighFidelityXml(params_, offsets);
-      model_.reset(internal::CompileXml(xml_));
+      mj_.model.reset(internal::CompileXml(xml_));
     }
   }
-  data_.reset(mj_makeData(model_.get()));
-  GRASPKIT_CHECK_DATA(data_ != nullptr, "MuJoCo could not allocate the simulation data");
+  mj_.data.reset(mj_makeData(mj_.model.get()));
+  GRASPKIT_CHECK_DATA(mj_.data != nullptr, "MuJoCo could not allocate the simulation data");
   Bind();
 
   const Vector3d cam = params_.platform.p_BP + Vector3d(params_.camera_offset_m.x(),
@@ -172,44 +171,23 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
   ResetArm(q_start_);
 }
 
-Scene::Scene(const Scene& o, CloneTag)
-    : params_(o.params_),
-      xml_(o.xml_),
-      robot_(o.robot_),
-      X_BC_(o.X_BC_),
-      q_start_(o.q_start_),
-      objects_(o.objects_),
-      object_of_body_(o.object_of_body_),
-      arm_damping_(o.arm_damping_),
-      gripper_act_(o.gripper_act_),
-      finger_target_(o.finger_target_),
-      finger_goal_(o.finger_goal_),
-      q_hold_(o.q_hold_),
-      tcp_site_(o.tcp_site_),
-      flange_site_(o.flange_site_),
-      force_adr_(o.force_adr_),
-      torque_adr_(o.torque_adr_),
-      max_opening_m_(o.max_opening_m_),
-      tcp_to_fingertip_m_(o.tcp_to_fingertip_m_) {
-  std::copy(std::begin(o.arm_qpos_), std::end(o.arm_qpos_), arm_qpos_);
-  std::copy(std::begin(o.arm_dof_), std::end(o.arm_dof_), arm_dof_);
-  std::copy(std::begin(o.arm_act_), std::end(o.arm_act_), arm_act_);
-  std::copy(std::begin(o.finger_act_), std::end(o.finger_act_), finger_act_);
-  std::copy(std::begin(o.finger_qpos_), std::end(o.finger_qpos_), finger_qpos_);
-  model_.reset(mj_copyModel(nullptr, o.model_.get()));
-  GRASPKIT_CHECK_DATA(model_ != nullptr, "MuJoCo could not copy the model");
-  data_.reset(mj_copyData(nullptr, model_.get(), o.data_.get()));
-  GRASPKIT_CHECK_DATA(data_ != nullptr, "MuJoCo could not copy the simulation data");
+Scene::Mujoco::Mujoco(const Mujoco& o) {
+  model.reset(mj_copyModel(nullptr, o.model.get()));
+  GRASPKIT_CHECK_DATA(model != nullptr, "MuJoCo could not copy the model");
+  data.reset(mj_copyData(nullptr, model.get(), o.data.get()));
+  GRASPKIT_CHECK_DATA(data != nullptr, "MuJoCo could not copy the simulation data");
 }
 
-std::unique_ptr<Scene> Scene::Clone() const { return std::unique_ptr<Scene>(new Scene(*this, CloneTag{})); }
+Scene::Scene(const Scene&) = default;
+
+std::unique_ptr<Scene> Scene::Clone() const { return std::unique_ptr<Scene>(new Scene(*this)); }
 
 Scene::~Scene() = default;
 Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
 void Scene::Bind() {
-  const mjModel* m = model_.get();
+  const mjModel* m = mj_.model.get();
   const bool hifi = params_.fidelity == SceneFidelity::kHighFidelity;
   for (int i = 0; i < 6; ++i) {
     const int j =
@@ -245,11 +223,11 @@ void Scene::Bind() {
 
   // The tool offset as compiled: the TCP site in DH frame 6 (the flange) at the model's
   // reference configuration.
-  mj_forward(m, data_.get());
+  mj_forward(m, mj_.data.get());
   JointVector q_ref;
-  for (int i = 0; i < 6; ++i) q_ref[i] = data_->qpos[arm_qpos_[i]];
+  for (int i = 0; i < 6; ++i) q_ref[i] = mj_.data->qpos[arm_qpos_[i]];
   const Isometry3d X_BF = LinkFrames(params_.robot, q_ref)[6];
-  const Isometry3d X_BT = Pose(data_->site_xpos + 3 * tcp_site_, data_->site_xmat + 9 * tcp_site_);
+  const Isometry3d X_BT = Pose(mj_.data->site_xpos + 3 * tcp_site_, mj_.data->site_xmat + 9 * tcp_site_);
   Isometry3d X_FT = X_BF.inverse() * X_BT;
   X_FT.linear() = Eigen::Quaterniond(X_FT.linear()).normalized().toRotationMatrix();
   robot_ = params_.robot.WithTool(X_FT);
@@ -287,19 +265,19 @@ int Scene::object_body(int i) const { return objects_.at(i).body; }
 
 Isometry3d Scene::ObjectPose(int i) const {
   const int b = object_body(i);
-  return Pose(data_->xpos + 3 * b, data_->xmat + 9 * b);
+  return Pose(mj_.data->xpos + 3 * b, mj_.data->xmat + 9 * b);
 }
 
 Vector3d Scene::ObjectCom(int i) const {
   const int b = object_body(i);
-  return Vector3d(data_->xipos[3 * b], data_->xipos[3 * b + 1], data_->xipos[3 * b + 2]);
+  return Vector3d(mj_.data->xipos[3 * b], mj_.data->xipos[3 * b + 1], mj_.data->xipos[3 * b + 2]);
 }
 
 Vector3d Scene::ObjectLongAxis(int i) const {
   const int b = object_body(i);
-  const Matrix3d R = Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>>(data_->ximat + 9 * b);
+  const Matrix3d R = Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>>(mj_.data->ximat + 9 * b);
   std::array<int, 3> order{0, 1, 2};
-  const mjtNum* I = model_->body_inertia + 3 * b;
+  const mjtNum* I = mj_.model->body_inertia + 3 * b;
   std::sort(order.begin(), order.end(), [&](int a, int c) { return I[a] < I[c]; });
   for (int k : order) {
     Vector3d axis = R.col(k);
@@ -310,32 +288,32 @@ Vector3d Scene::ObjectLongAxis(int i) const {
 }
 
 int Scene::ObjectOfGeom(int geom_id) const {
-  if (geom_id < 0 || geom_id >= model_->ngeom) return -1;
-  return object_of_body_[model_->geom_bodyid[geom_id]];
+  if (geom_id < 0 || geom_id >= mj_.model->ngeom) return -1;
+  return object_of_body_[mj_.model->geom_bodyid[geom_id]];
 }
 
 void Scene::SetObjectPose(int i, const Isometry3d& X_BO) {
   CheckObjectIndex(i, num_objects());
   GRASPKIT_CHECK_ARG(X_BO.matrix().allFinite(), "the pose of object '", object_name(i), "' must be finite");
-  const mjModel* m = model_.get();
+  const mjModel* m = mj_.model.get();
   const int body = object_body(i);
   const int j = m->body_jntadr[body];
   GRASPKIT_CHECK_ARG(m->body_jntnum[body] == 1 && m->jnt_type[j] == mjJNT_FREE, "object '", object_name(i),
                      "' is fixed to the platform; only a free object can be moved");
   const int q = m->jnt_qposadr[j], v = m->jnt_dofadr[j];
   const Eigen::Quaterniond quat(X_BO.linear());
-  for (int k = 0; k < 3; ++k) data_->qpos[q + k] = X_BO.translation()[k];
-  data_->qpos[q + 3] = quat.w();
-  data_->qpos[q + 4] = quat.x();
-  data_->qpos[q + 5] = quat.y();
-  data_->qpos[q + 6] = quat.z();
-  for (int k = 0; k < 6; ++k) data_->qvel[v + k] = 0;
+  for (int k = 0; k < 3; ++k) mj_.data->qpos[q + k] = X_BO.translation()[k];
+  mj_.data->qpos[q + 3] = quat.w();
+  mj_.data->qpos[q + 4] = quat.x();
+  mj_.data->qpos[q + 5] = quat.y();
+  mj_.data->qpos[q + 6] = quat.z();
+  for (int k = 0; k < 6; ++k) mj_.data->qvel[v + k] = 0;
 }
 
 std::vector<Vector3d> Scene::ObjectMeshVertices(int i) const {
   CheckObjectIndex(i, num_objects());
-  const mjModel* m = model_.get();
-  const mjData* d = data_.get();
+  const mjModel* m = mj_.model.get();
+  const mjData* d = mj_.data.get();
   const Isometry3d X_OB = ObjectPose(i).inverse();
   std::vector<Vector3d> p_OV;
   for (int g = 0; g < m->ngeom; ++g) {
@@ -353,34 +331,34 @@ std::vector<Vector3d> Scene::ObjectMeshVertices(int i) const {
 
 JointVector Scene::ArmPositions() const {
   JointVector q;
-  for (int i = 0; i < 6; ++i) q[i] = data_->qpos[arm_qpos_[i]];
+  for (int i = 0; i < 6; ++i) q[i] = mj_.data->qpos[arm_qpos_[i]];
   return q;
 }
 
 void Scene::ResetArm(const JointVector& q) {
   GRASPKIT_CHECK_ARG(q.allFinite(), "arm configuration must be finite");
   for (int i = 0; i < 6; ++i) {
-    data_->qpos[arm_qpos_[i]] = q[i];
-    data_->qvel[arm_dof_[i]] = 0;
-    data_->ctrl[arm_act_[i]] = q[i];
+    mj_.data->qpos[arm_qpos_[i]] = q[i];
+    mj_.data->qvel[arm_dof_[i]] = 0;
+    mj_.data->ctrl[arm_act_[i]] = q[i];
   }
   q_hold_ = q;
   if (gripper_act_ >= 0) {
     finger_target_ = finger_goal_ = 0.0;
-    data_->ctrl[gripper_act_] = 0.0;
+    mj_.data->ctrl[gripper_act_] = 0.0;
   } else {
     const double half = params_.gripper.max_opening_m / 2;
     for (int k = 0; k < 2; ++k) {
-      data_->qpos[finger_qpos_[k]] = half;
-      data_->ctrl[finger_act_[k]] = half;
+      mj_.data->qpos[finger_qpos_[k]] = half;
+      mj_.data->ctrl[finger_act_[k]] = half;
     }
     finger_target_ = finger_goal_ = half;
   }
-  mj_forward(model_.get(), data_.get());
+  mj_forward(mj_.model.get(), mj_.data.get());
 }
 
 Isometry3d Scene::ToolPose() const {
-  return Pose(data_->site_xpos + 3 * tcp_site_, data_->site_xmat + 9 * tcp_site_);
+  return Pose(mj_.data->site_xpos + 3 * tcp_site_, mj_.data->site_xmat + 9 * tcp_site_);
 }
 
 void Scene::OpenGripper(double opening_m) {
@@ -398,19 +376,19 @@ void Scene::CloseGripper() { finger_goal_ = gripper_act_ >= 0 ? 255.0 : -interna
 double Scene::GripperOpening() const {
   if (gripper_act_ >= 0) {
     // The 2F-85's pads: distance between the two pad bodies along the closing axis.
-    const int l = mj_name2id(model_.get(), mjOBJ_BODY, "rq_left_pad");
-    const int r = mj_name2id(model_.get(), mjOBJ_BODY, "rq_right_pad");
+    const int l = mj_name2id(mj_.model.get(), mjOBJ_BODY, "rq_left_pad");
+    const int r = mj_name2id(mj_.model.get(), mjOBJ_BODY, "rq_right_pad");
     if (l < 0 || r < 0) return 0.0;
-    const Eigen::Map<const Vector3d> pl(data_->xpos + 3 * l), pr(data_->xpos + 3 * r);
+    const Eigen::Map<const Vector3d> pl(mj_.data->xpos + 3 * l), pr(mj_.data->xpos + 3 * r);
     const Vector3d x_T = ToolPose().linear().col(0);
     return std::abs((pl - pr).dot(x_T));
   }
-  return data_->qpos[finger_qpos_[0]] + data_->qpos[finger_qpos_[1]];
+  return mj_.data->qpos[finger_qpos_[0]] + mj_.data->qpos[finger_qpos_[1]];
 }
 
 void Scene::Step(const JointVector& q_des, const JointVector& qd_des) {
-  mjModel* m = model_.get();
-  mjData* d = data_.get();
+  mjModel* m = mj_.model.get();
+  mjData* d = mj_.data.get();
   mj_step1(m, d);
   for (int i = 0; i < 6; ++i) {
     d->ctrl[arm_act_[i]] = q_des[i];
@@ -435,21 +413,21 @@ void Scene::Settle(double duration_s) {
   for (int k = 0; k < n; ++k) Step(q, JointVector::Zero());
 }
 
-double Scene::time() const { return data_->time; }
+double Scene::time() const { return mj_.data->time; }
 
 Wrench Scene::PlatformWrench() const {
   Wrench w;
-  w.force_N = Eigen::Map<const Vector3d>(data_->sensordata + force_adr_);
-  w.torque_Nm = Eigen::Map<const Vector3d>(data_->sensordata + torque_adr_);
+  w.force_N = Eigen::Map<const Vector3d>(mj_.data->sensordata + force_adr_);
+  w.torque_Nm = Eigen::Map<const Vector3d>(mj_.data->sensordata + torque_adr_);
   return w;
 }
 
 int Scene::WarningCount() const {
   int n = 0;
-  for (int i = 0; i < mjNWARNING; ++i) n += data_->warning[i].number;
+  for (int i = 0; i < mjNWARNING; ++i) n += mj_.data->warning[i].number;
   return n;
 }
 
-void Scene::Forward() { mj_forward(model_.get(), data_.get()); }
+void Scene::Forward() { mj_forward(mj_.model.get(), mj_.data.get()); }
 
 }  // namespace graspkit::sim

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 #include "graspkit/core/error.h"
@@ -114,9 +115,6 @@ TEST(Scene, MissingAssetFolderIsAClearError) {
   EXPECT_THROW(Scene{p}, std::invalid_argument);
 }
 
-// MuJoCo's default error handler calls exit(); the scene's handler throws instead, so a fatal
-// MuJoCo error (here a stack overflow in mj_step, from a deliberately tiny nstack) reaches the
-// caller as DataError and the process goes on.
 // The cell as a command line names it: the arm by name, the high-fidelity models' folder.
 TEST(Scene, CellSpecNamesTheArmAndTheFidelity) {
   CellSpec spec;
@@ -133,6 +131,9 @@ TEST(Scene, CellSpecNamesTheArmAndTheFidelity) {
   EXPECT_THROW(CellSceneParams(spec), std::invalid_argument);
 }
 
+// MuJoCo's default error handler calls exit(); the scene's handler throws instead, so a fatal
+// MuJoCo error (here a stack overflow in mj_step, from a deliberately tiny nstack) reaches the
+// caller as DataError and the process goes on.
 TEST(Scene, MujocoErrorsBecomeDataErrors) {
   {
     Scene scene(SceneParams{});
@@ -151,6 +152,38 @@ TEST(Scene, MujocoErrorsBecomeDataErrors) {
   const JointVector q0 = scene.ArmPositions();
   scene.Settle(0.1);
   EXPECT_LT((scene.ArmPositions() - q0).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// A clone is the scene as it is now: stepped the same way, it stays bit for bit the original,
+// and it is its own (moving the copy's object leaves the original's where it is).
+TEST(Scene, ACloneStepsBitForBitAsTheOriginal) {
+  SceneParams p;
+  ObjectPlacement o;
+  o.model = BuiltinObject("banana");
+  p.objects = {o};
+  Scene scene(p);
+  scene.Settle(0.05);
+  const std::unique_ptr<Scene> copy = scene.Clone();
+  EXPECT_EQ(copy->xml(), scene.xml());
+  EXPECT_EQ(copy->time(), scene.time());
+  const JointVector q = scene.start_configuration() + JointVector::Constant(0.02);
+  for (Scene* s : {&scene, copy.get()}) {
+    for (int k = 0; k < 40; ++k) s->Step(q, JointVector::Zero());
+    s->CloseGripper();
+    s->Settle(0.05);
+  }
+  EXPECT_EQ(copy->time(), scene.time());
+  EXPECT_TRUE(copy->ArmPositions() == scene.ArmPositions());
+  EXPECT_TRUE(copy->ToolPose().matrix() == scene.ToolPose().matrix());
+  EXPECT_EQ(copy->GripperOpening(), scene.GripperOpening());
+  EXPECT_TRUE(copy->ObjectPose(0).matrix() == scene.ObjectPose(0).matrix());
+  EXPECT_TRUE(copy->PlatformWrench().force_N == scene.PlatformWrench().force_N);
+  EXPECT_EQ(copy->WarningCount(), scene.WarningCount());
+  Eigen::Isometry3d X_BO = scene.ObjectPose(0);
+  X_BO.translation().x() += 0.05;
+  copy->SetObjectPose(0, X_BO);
+  copy->Forward();
+  EXPECT_NE(copy->ObjectPose(0).translation().x(), scene.ObjectPose(0).translation().x());
 }
 
 // Whether the arm reaches its start pose depends on the whole cell: a DataError naming the

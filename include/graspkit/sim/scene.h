@@ -196,8 +196,7 @@ class Scene {
   ~Scene();
   Scene(Scene&&) noexcept;
   Scene& operator=(Scene&&) noexcept;
-  Scene(const Scene&) = delete;
-  Scene& operator=(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;  // a copy is made by Clone only
 
   /// An exact copy of the scene as it is now: the compiled model (mj_copyModel) and the whole
   /// simulation state (mj_copyData), so stepping the copy gives bit for bit what stepping this
@@ -206,9 +205,9 @@ class Scene {
   /// @throws DataError when MuJoCo cannot allocate the copy.
   std::unique_ptr<Scene> Clone() const;
 
-  const mjModel_* model() const { return model_.get(); }
-  mjData_* data() { return data_.get(); }
-  const mjData_* data() const { return data_.get(); }
+  const mjModel_* model() const { return mj_.model.get(); }
+  mjData_* data() { return mj_.data.get(); }
+  const mjData_* data() const { return mj_.data.get(); }
   const SceneParams& params() const { return params_; }
   const std::string& xml() const { return xml_; }
 
@@ -295,19 +294,29 @@ class Scene {
   struct DataDeleter {
     void operator()(mjData_* d) const;
   };
+  // The compiled model and its simulation state, owned together. Copying copies both
+  // (mj_copyModel, mj_copyData), so Scene's own copy, which Clone uses, is the defaulted one:
+  // every other member is plain data and is copied as it is.
+  struct Mujoco {
+    std::unique_ptr<mjModel_, ModelDeleter> model;
+    std::unique_ptr<mjData_, DataDeleter> data;
+    Mujoco() = default;
+    Mujoco(const Mujoco& other);
+    Mujoco(Mujoco&&) noexcept = default;
+    Mujoco& operator=(Mujoco&&) noexcept = default;
+    Mujoco& operator=(const Mujoco&) = delete;
+  };
   struct ObjectInfo {
     std::string name;
     int body = -1;
     bool fixed = false;
   };
-  struct CloneTag {};
-  Scene(const Scene& other, CloneTag);
+  Scene(const Scene& other);  // Clone's
   void Bind();
 
   SceneParams params_;
   std::string xml_;
-  std::unique_ptr<mjModel_, ModelDeleter> model_;
-  std::unique_ptr<mjData_, DataDeleter> data_;
+  Mujoco mj_;
   RobotModel robot_;
   Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity();
   JointVector q_start_ = JointVector::Zero();
