@@ -236,13 +236,7 @@ SceneParams ClutterRoundCell(const ClutterParams& p, int round) {
   SceneParams cell = p.scene;
   if (!p.vary_looks) return cell;
   std::mt19937 g = RoundGenerator(p.seed, round, 5);
-  const auto U = [&](double lo, double hi) { return lo + (hi - lo) * Uniform01(g); };
-  const double grey = U(0.55, 0.9);
-  cell.platform.rgba = {grey + U(-0.05, 0.05), grey + U(-0.05, 0.05), grey + U(-0.05, 0.05), 1.0};
-  cell.lighting.p_PL = Vector3d(U(-0.4, 0.4), U(-0.4, 0.4), U(1.0, 2.0));
-  cell.lighting.diffuse = U(0.2, 0.5);
-  cell.lighting.headlight_ambient = U(0.15, 0.4);
-  cell.lighting.headlight_diffuse = U(0.15, 0.4);
+  DrawCellLooks(cell, [&g](double lo, double hi) { return lo + (hi - lo) * Uniform01(g); });
   return cell;
 }
 

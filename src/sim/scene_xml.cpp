@@ -292,6 +292,15 @@ SceneParams CellSceneParams(const CellSpec& spec) {
   return p;
 }
 
+void DrawCellLooks(SceneParams& cell, const std::function<double(double lo, double hi)>& uniform) {
+  const double grey = uniform(0.55, 0.9);
+  cell.platform.rgba = {grey + uniform(-0.05, 0.05), grey + uniform(-0.05, 0.05), grey + uniform(-0.05, 0.05), 1.0};
+  cell.lighting.p_PL = Vector3d(uniform(-0.4, 0.4), uniform(-0.4, 0.4), uniform(1.0, 2.0));
+  cell.lighting.diffuse = uniform(0.2, 0.5);
+  cell.lighting.headlight_ambient = uniform(0.15, 0.4);
+  cell.lighting.headlight_diffuse = uniform(0.15, 0.4);
+}
+
 std::vector<std::string> CellObjectNames(const SceneParams& cell, const std::string& spec) {
   if (cell.object_set.empty()) return ObjectNamesFromSpec(spec);
   if (spec == "all" || spec == "fit") return cell.object_set.names();

@@ -327,15 +327,7 @@ DrawnScene DrawScene(const SynthParams& p, int index) {
   cell.camera_height_m += looks.Symmetric(p.camera_shift_m);
   const double tilt = DegToRad(p.camera_tilt_deg);
   cell.camera_rpy_rad += Vector3d(looks.Symmetric(tilt), looks.Symmetric(tilt), looks.Symmetric(tilt));
-  if (p.vary_colours) {
-    const double grey = looks.Uniform(0.55, 0.9);
-    cell.platform.rgba = {grey + looks.Symmetric(0.05), grey + looks.Symmetric(0.05),
-                          grey + looks.Symmetric(0.05), 1.0};
-    cell.lighting.p_PL = Vector3d(looks.Symmetric(0.4), looks.Symmetric(0.4), looks.Uniform(1.0, 2.0));
-    cell.lighting.diffuse = looks.Uniform(0.2, 0.5);
-    cell.lighting.headlight_ambient = looks.Uniform(0.15, 0.4);
-    cell.lighting.headlight_diffuse = looks.Uniform(0.15, 0.4);
-  }
+  if (p.vary_colours) DrawCellLooks(cell, [&looks](double lo, double hi) { return looks.Uniform(lo, hi); });
 
   // The objects, largest first onto free places.
   Rng draw(p.seed, i, kObjects);

@@ -131,6 +131,29 @@ TEST(Scene, CellSpecNamesTheArmAndTheFidelity) {
   EXPECT_THROW(CellSceneParams(spec), std::invalid_argument);
 }
 
+// The looks synth and sim clutter vary: eight draws in a fixed order, each range's ends reached
+// by the ends of the draws.
+TEST(Scene, CellLooksAreEightDrawsWithinTheirRanges) {
+  for (const bool high : {false, true}) {
+    SceneParams cell;
+    int draws = 0;
+    DrawCellLooks(cell, [&](double lo, double hi) {
+      ++draws;
+      return high ? hi : lo;
+    });
+    EXPECT_EQ(draws, 8);
+    const double grey = high ? 0.95 : 0.5;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(cell.platform.rgba[c], grey, 1e-12);
+    EXPECT_EQ(cell.platform.rgba[3], 1.0);
+    EXPECT_NEAR(cell.lighting.p_PL.x(), high ? 0.4 : -0.4, 1e-12);
+    EXPECT_NEAR(cell.lighting.p_PL.z(), high ? 2.0 : 1.0, 1e-12);
+    EXPECT_EQ(cell.lighting.diffuse, high ? 0.5 : 0.2);
+    EXPECT_EQ(cell.lighting.headlight_ambient, high ? 0.4 : 0.15);
+    EXPECT_EQ(cell.lighting.headlight_diffuse, high ? 0.4 : 0.15);
+    cell.Validate();
+  }
+}
+
 // MuJoCo's default error handler calls exit(); the scene's handler throws instead, so a fatal
 // MuJoCo error (here a stack overflow in mj_step, from a deliberately tiny nstack) reaches the
 // caller as DataError and the process goes on.

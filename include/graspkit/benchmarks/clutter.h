@@ -75,7 +75,7 @@ struct ClutterParams {
   /// step) so that every planner sees the same noise on the same round. Empty: the exact render.
   std::optional<DepthNoiseParams> depth_noise;
   /// Light and colours drawn per round from (seed, round): the top light's place and strength,
-  /// the headlight, and the platform's colour (ClutterRoundCell).
+  /// the headlight, and the platform's colour, as synth draws them (DrawCellLooks; ClutterRoundCell).
   bool vary_looks = false;
   /// Keep the frame of every failed grasp (ClutterStepRecord::frame) for a contact sheet.
   bool keep_failure_frames = false;
@@ -94,7 +94,7 @@ struct ClutterObject {
 };
 
 /// The cell of round `round`: `params.scene`, with its light and platform colour drawn from
-/// (seed, round) when `vary_looks`.
+/// (seed, round) by DrawCellLooks when `vary_looks`.
 SceneParams ClutterRoundCell(const ClutterParams& params, int round);
 
 /// Round `round`'s initial layout: the objects drawn from (seed, round) and, packed, their upright

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -168,6 +169,13 @@ struct CellSpec {
 /// @throws std::invalid_argument for an unknown robot or as ObjectSetParams::Validate; DataError as
 ///   LoadObjectSet.
 SceneParams CellSceneParams(const CellSpec& spec);
+
+/// The looks `synth` varies per scene and `sim clutter --vary-looks` per round, drawn into `cell`:
+/// the platform's grey in [0.55, 0.9] with each channel ±0.05 off it, the top light ±0.4 m across
+/// and 1 to 2 m above the platform with diffuse 0.2 to 0.5, and the headlight's ambient and
+/// diffuse in [0.15, 0.4]. `uniform(lo, hi)` is the caller's seeded draw in [lo, hi), called eight
+/// times in a fixed order: the same draws give the same looks.
+void DrawCellLooks(SceneParams& cell, const std::function<double(double lo, double hi)>& uniform);
 
 /// Whether the high-fidelity scene has a YCB model of built-in object `name` (banana, wrench,
 /// screwdriver, hammer: the paper's four); it builds any other from its primitives.
