@@ -10,15 +10,10 @@
 #include <cstring>
 #include <map>
 #include <memory>
-#include <set>
-#include <sstream>
 #include <string>
 
-#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
-#include "graspkit/core/rotation.h"
-#include "mjcf_writer.h"
 #include "scene_internal.h"
 
 namespace graspkit::sim {

@@ -3,20 +3,16 @@
 // scene's runtime is in scene.cpp.
 #include "graspkit/sim/scene.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <cstring>
 #include <map>
-#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/rotation.h"
 #include "mjcf_writer.h"
 #include "scene_internal.h"
@@ -24,7 +20,6 @@
 namespace graspkit::sim {
 namespace {
 
-using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using internal::Num;

@@ -29,7 +29,6 @@ namespace graspkit::sim {
 namespace {
 
 namespace fs = std::filesystem;
-using Eigen::Matrix2d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 using synth_labels::LabelImage;

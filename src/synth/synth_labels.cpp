@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
@@ -11,9 +10,6 @@
 #include <vector>
 
 #include "graspkit/core/angles.h"
-#include "graspkit/core/error.h"
-#include "graspkit/core/file_io.h"
-#include "graspkit/core/grasp_pose.h"
 #include "synth_labels.h"
 
 namespace graspkit::sim::synth_labels {
@@ -21,7 +17,6 @@ namespace {
 
 using Eigen::Matrix2d;
 using Eigen::Vector2d;
-using Eigen::Vector3d;
 
 // The run of `label` through p along d: its edges at p + lo·d and p + hi·d, half-way between the
 // last sample on the label and the first off it (0.25 px steps). Empty when p is not on the
