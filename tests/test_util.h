@@ -1,34 +1,15 @@
 #pragma once
-// Small fixtures the tests write themselves: a scratch folder, Cornell-style samples.
+// Small fixtures the tests write themselves: a scratch folder (temp_dir.h), Cornell-style samples.
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <string>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "temp_dir.h"
+
 namespace graspkit::test {
-
-// A fresh folder under the system temp dir, removed at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() / ("graspkit-test-" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 inline std::string SampleName(int id) {
   char buf[16];

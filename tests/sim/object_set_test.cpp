@@ -15,29 +15,13 @@
 #include "graspkit/sim/depth_noise.h"
 #include "graspkit/sim/layout.h"
 #include "graspkit/sim/scene.h"
-#include <random>
+#include "temp_dir.h"
 
 namespace graspkit::sim {
 namespace {
 namespace fs = std::filesystem;
 
-// A fresh folder, removed at the end (this suite links no OpenCV, so not test_util.h's).
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("graspkit-objset-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using test::TempDir;
 
 // An object folder in the GSO layout whose one collision mesh is a box of sides a x b x c metres
 // given inline (MJCF's mesh vertex list), beside a visual mesh that weighs nothing.
