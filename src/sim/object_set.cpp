@@ -100,20 +100,10 @@ MeasuredObject Measure(const ObjectModel& model) {
   MeasuredObject out;
   out.z_min = 1e300;
   out.z_max = -1e300;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] != body || m->geom_type[g] != mjGEOM_MESH) continue;
-    if (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0) continue;
-    const int mesh = m->geom_dataid[g];
-    const Eigen::Quaterniond q(m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2],
-                               m->geom_quat[4 * g + 3]);
-    const Vector3d pos(m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]);
-    for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
-      const float* p = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
-      const Vector3d p_O = pos + q * Vector3d(p[0], p[1], p[2]);
-      xy.push_back(p_O.head<2>());
-      out.z_min = std::min(out.z_min, p_O.z());
-      out.z_max = std::max(out.z_max, p_O.z());
-    }
+  for (const Vector3d& p_O : internal::CollisionMeshVertices(m.get(), body)) {
+    xy.push_back(p_O.head<2>());
+    out.z_min = std::min(out.z_min, p_O.z());
+    out.z_max = std::max(out.z_max, p_O.z());
   }
   GRASPKIT_CHECK_DATA(xy.size() >= 3, "no collision mesh");
   out.footprint = LeastRectangle(xy);

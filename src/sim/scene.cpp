@@ -49,6 +49,23 @@ void InstallMujocoHandlers() {
   (void)installed;
 }
 
+std::vector<Vector3d> CollisionMeshVertices(const mjModel* m, int body) {
+  std::vector<Vector3d> p_OV;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != body || m->geom_type[g] != mjGEOM_MESH) continue;
+    if (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0) continue;
+    const int mesh = m->geom_dataid[g];
+    const Eigen::Quaterniond q_OG(m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2],
+                                  m->geom_quat[4 * g + 3]);
+    const Vector3d p_OG(m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]);
+    for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
+      const float* p_GV = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
+      p_OV.push_back(p_OG + q_OG * Vector3d(p_GV[0], p_GV[1], p_GV[2]));
+    }
+  }
+  return p_OV;
+}
+
 mjModel_* CompileXml(const std::string& xml) {
   InstallMujocoHandlers();
   // MuJoCo 2.2.2 parses files only: hand it the text through its virtual file system. The VFS
@@ -114,20 +131,12 @@ Scene::Scene(const SceneParams& params) : params_(params), robot_(params.robot) 
     const mjModel* m = mj_.model.get();
     for (const ObjectPlacement& o : params_.objects) {
       if (!internal::HasModelFile(o.model)) continue;
-      const int b = mj_name2id(m, mjOBJ_BODY, o.model.name.c_str());
-      double z_min = 1e9;
-      for (int g = 0; g < m->ngeom; ++g) {
-        if (m->geom_bodyid[g] != b || m->geom_type[g] != mjGEOM_MESH || m->geom_contype[g] == 0) continue;
-        const int mesh = m->geom_dataid[g];
-        Eigen::Quaterniond q(m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2],
-                             m->geom_quat[4 * g + 3]);
-        const Vector3d pos(m->geom_pos[3 * g], m->geom_pos[3 * g + 1], m->geom_pos[3 * g + 2]);
-        for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
-          const float* p = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
-          z_min = std::min(z_min, (pos + q * Vector3d(p[0], p[1], p[2])).z());
-        }
-      }
-      if (z_min < 1e8) offsets[o.model.name] = -z_min;
+      const std::vector<Vector3d> p_OV =
+          internal::CollisionMeshVertices(m, mj_name2id(m, mjOBJ_BODY, o.model.name.c_str()));
+      if (p_OV.empty()) continue;
+      double z_min = p_OV[0].z();
+      for (const Vector3d& p : p_OV) z_min = std::min(z_min, p.z());
+      offsets[o.model.name] = -z_min;
     }
     if (!offsets.empty()) {
       xml_ = internal::BuildHighFidelityXml(params_, offsets);

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "graspkit/sim/scene.h"
 
@@ -62,6 +63,13 @@ bool HasModelFile(const ObjectModel& model);
 // An object with a model file alone, on a free joint (object_set.cpp measures it).
 // Throws DataError naming a missing file.
 std::string BuildObjectOnlyXml(const ObjectModel& model);
+
+// The vertices of body `body`'s collision meshes in the body's frame, p_OV, from the compiled
+// model (each mesh geom's geom_pos and geom_quat). A mesh collides unless its contype and
+// conaffinity are both 0 (MuJoCo pairs contype with the other geom's conaffinity). One rule for
+// what an object stands on: LoadObjectSet measures the stand-in box from these vertices and the
+// high-fidelity Scene rests the same lowest vertex on the platform.
+std::vector<Eigen::Vector3d> CollisionMeshVertices(const mjModel_* m, int body);
 
 // Joint, actuator and site names of the two arms.
 inline constexpr const char* kPrimitiveJoints[6] = {"joint1", "joint2", "joint3",
