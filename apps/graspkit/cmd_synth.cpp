@@ -78,7 +78,7 @@ void RegisterSynth(CLI::App& app) {
     const bool given = cmd->count("--max-objects") > 0;
     p.max_objects = ForFlag("--max-objects " + std::to_string(o->max_objects),
                             [&] { return sim::SynthMaxObjects(p, o->max_objects, given, o->objects); });
-    p.Validate();
+    // RunSynth checks p (its std::invalid_argument: a usage error) before it writes anything.
     SynthProgressBar bar{o->quiet};
     const sim::SynthSummary s = sim::RunSynth(p, o->out, std::ref(bar));
     PrintReport(o->json, sim::SynthSummaryJson(p, o->out, s), sim::FormatSynthSummary(p, o->out, s));
