@@ -3,20 +3,16 @@
 // scene's runtime is in scene.cpp.
 #include "graspkit/sim/scene.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <cstring>
 #include <map>
-#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
 
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/rotation.h"
 #include "mjcf_writer.h"
 #include "scene_internal.h"
@@ -24,7 +20,6 @@
 namespace graspkit::sim {
 namespace {
 
-using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using internal::Num;
@@ -290,6 +285,15 @@ SceneParams CellSceneParams(const CellSpec& spec) {
   }
   if (!spec.object_set.dir.empty()) p.object_set = LoadObjectSet(spec.object_set);
   return p;
+}
+
+void DrawCellLooks(SceneParams& cell, const std::function<double(double lo, double hi)>& uniform) {
+  const double grey = uniform(0.55, 0.9);
+  cell.platform.rgba = {grey + uniform(-0.05, 0.05), grey + uniform(-0.05, 0.05), grey + uniform(-0.05, 0.05), 1.0};
+  cell.lighting.p_PL = Vector3d(uniform(-0.4, 0.4), uniform(-0.4, 0.4), uniform(1.0, 2.0));
+  cell.lighting.diffuse = uniform(0.2, 0.5);
+  cell.lighting.headlight_ambient = uniform(0.15, 0.4);
+  cell.lighting.headlight_diffuse = uniform(0.15, 0.4);
 }
 
 std::vector<std::string> CellObjectNames(const SceneParams& cell, const std::string& spec) {
