@@ -131,9 +131,9 @@ TEST(Scene, CellSpecNamesTheArmAndTheFidelity) {
   EXPECT_THROW(CellSceneParams(spec), std::invalid_argument);
 }
 
-// The looks synth and sim clutter vary: eight draws in a fixed order, each range's ends reached
+// The looks synth and sim clutter vary: ten draws in a fixed order, each range's ends reached
 // by the ends of the draws.
-TEST(Scene, CellLooksAreEightDrawsWithinTheirRanges) {
+TEST(Scene, CellLooksAreTenDrawsWithinTheirRanges) {
   for (const bool high : {false, true}) {
     SceneParams cell;
     int draws = 0;
@@ -141,7 +141,7 @@ TEST(Scene, CellLooksAreEightDrawsWithinTheirRanges) {
       ++draws;
       return high ? hi : lo;
     });
-    EXPECT_EQ(draws, 8);
+    EXPECT_EQ(draws, 10);  // grey, its three tints, the light's x y z, diffuse, the headlight's two
     const double grey = high ? 0.95 : 0.5;
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(cell.platform.rgba[c], grey, 1e-12);
     EXPECT_EQ(cell.platform.rgba[3], 1.0);

@@ -173,7 +173,7 @@ SceneParams CellSceneParams(const CellSpec& spec);
 /// The looks `synth` varies per scene and `sim clutter --vary-looks` per round, drawn into `cell`:
 /// the platform's grey in [0.55, 0.9] with each channel ±0.05 off it, the top light ±0.4 m across
 /// and 1 to 2 m above the platform with diffuse 0.2 to 0.5, and the headlight's ambient and
-/// diffuse in [0.15, 0.4]. `uniform(lo, hi)` is the caller's seeded draw in [lo, hi), called eight
+/// diffuse in [0.15, 0.4]. `uniform(lo, hi)` is the caller's seeded draw in [lo, hi), called ten
 /// times in a fixed order: the same draws give the same looks.
 void DrawCellLooks(SceneParams& cell, const std::function<double(double lo, double hi)>& uniform);
 
