@@ -1,28 +1,20 @@
-// graspkit-lab bench ik | detect | train: timings printed as a table (or JSON).
+// graspkit-lab bench detect | train: timings printed as a table (or JSON). bench ik is
+// apps/graspkit/cmd_bench_ik.cpp, bench serve cmd_bench_serve.cpp.
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.h"
 #include "graspkit/data/cornell.h"
-
-#ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/bench_detect.h"
 #include "graspkit/nets/bench_train.h"
 #include "graspkit/nets/inference_detector.h"
 #include "graspkit/nets/model_lookup.h"
 #include "nets_flags.h"
-#endif
 
 namespace graspkit::cli {
-
-void RegisterBenchIk(CLI::App& bench);  // apps/graspkit/cmd_bench_ik.cpp
-void RegisterUnbuilt(CLI::App& parent, const std::string& name);  // nets_flags.cpp, without the nets layer
-void RegisterBenchServe(CLI::App& bench);  // cmd_bench_serve.cpp
-
 namespace {
 
-#ifdef GRASPKIT_HAS_NETS
 void RegisterBenchDetect(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "detect", "Time grasp detection on a 640x480 image beside a plain ResNet-18 forward pass (same run, same threads)");
@@ -78,20 +70,11 @@ void RegisterBenchTrain(CLI::App& bench) {
     PrintReport(o->json, nets::BenchTrainJson(r), nets::FormatBenchTrainReport(r));
   });
 }
-#else
-void RegisterBenchDetect(CLI::App& bench) { RegisterUnbuilt(bench, "detect"); }
-void RegisterBenchTrain(CLI::App& bench) { RegisterUnbuilt(bench, "train"); }
-#endif
-
 }  // namespace
 
-void RegisterBench(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print a table (or JSON with --json)");
-  bench->require_subcommand(1);
-  RegisterBenchIk(*bench);
-  RegisterBenchDetect(*bench);
-  RegisterBenchTrain(*bench);
-  RegisterBenchServe(*bench);
+void RegisterBenchNets(CLI::App& bench) {
+  RegisterBenchDetect(bench);
+  RegisterBenchTrain(bench);
 }
 
 }  // namespace graspkit::cli

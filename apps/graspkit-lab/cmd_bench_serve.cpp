@@ -3,17 +3,13 @@
 #include <string>
 
 #include "commands.h"
-
-#ifdef GRASPKIT_HAS_SERVE
 #include "graspkit/data/cornell.h"
 #include "graspkit/nets/bench_detect.h"
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/serve/load_bench.h"
-#endif
 
 namespace graspkit::cli {
 
-#ifdef GRASPKIT_HAS_SERVE
 void RegisterBenchServe(CLI::App& bench) {
   auto* cmd = bench.add_subcommand("serve", "Load graspkit serve on loopback: throughput, latency percentiles, statuses, RSS");
   struct Opts {
@@ -49,12 +45,5 @@ void RegisterBenchServe(CLI::App& bench) {
     PrintReport(o->json, serve::LoadBenchJson(r), serve::FormatLoadBenchReport(r));
   });
 }
-#else
-void RegisterBenchServe(CLI::App& bench) {
-  auto* cmd = bench.add_subcommand("serve", "(not built: needs gRPC, scripts/setup)");
-  cmd->allow_extras();
-  cmd->callback([] { throw UsageError("bench serve: built without gRPC (scripts/setup installs it)"); });
-}
-#endif
 
 }  // namespace graspkit::cli

@@ -7,17 +7,12 @@
 #include <vector>
 
 #include "commands.h"
-#ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/compare_runs.h"
 #include "graspkit/nets/fold_file.h"
 #include "graspkit/nets/miss_table.h"
-#endif
 
 namespace graspkit::cli {
 
-void RegisterUnbuilt(CLI::App& parent, const std::string& name);  // nets_flags.cpp, without the nets layer
-
-#ifdef GRASPKIT_HAS_NETS
 void RegisterCompare(CLI::App& app) {
   struct Opts {
     std::vector<std::string> works;
@@ -55,10 +50,5 @@ void RegisterCompare(CLI::App& app) {
     PrintReport(o->json, nets::RunComparisonJson(r, a, b), nets::FormatRunComparison(r, a, b));
   });
 }
-#else
-void RegisterCompare(CLI::App& app) {
-  for (const char* name : {"compare", "misses", "folds-export"}) RegisterUnbuilt(app, name);
-}
-#endif
 
 }  // namespace graspkit::cli

@@ -7,16 +7,11 @@
 #include <vector>
 
 #include "commands.h"
-#ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/diagnose.h"
 #include "graspkit/nets/model_lookup.h"
-#endif
 
 namespace graspkit::cli {
 
-void RegisterUnbuilt(CLI::App& parent, const std::string& name);  // nets_flags.cpp, without the nets layer
-
-#ifdef GRASPKIT_HAS_NETS
 void RegisterDiagnose(CLI::App& app) {
   struct Opts {
     std::string model;
@@ -55,8 +50,5 @@ void RegisterDiagnose(CLI::App& app) {
     PrintReport(o->json, nets::DiagnosisJson(d), nets::FormatDiagnosis(d));
   });
 }
-#else
-void RegisterDiagnose(CLI::App& app) { RegisterUnbuilt(app, "diagnose"); }
-#endif
 
 }  // namespace graspkit::cli

@@ -7,10 +7,6 @@
 #define GRASPKIT_VERSION "unknown"
 #endif
 
-namespace graspkit::cli {
-void RegisterDiagnose(CLI::App& app);  // lab: diagnose (cmd_diagnose.cpp)
-}
-
 int main(int argc, char** argv) {
   CLI::App app{"graspkit-lab: the research protocol of graspkit (k-fold runs, comparisons, benches)", "graspkit-lab"};
   app.set_version_flag("--version", "graspkit-lab " GRASPKIT_VERSION);

@@ -1,5 +1,6 @@
-// graspkit bench ik: the IK solvers compared on the same random reachable poses (paper Figs
+// graspkit-lab bench ik: the IK solvers compared on the same random reachable poses (paper Figs
 // 10-13). The harness is graspkit_bench's (bench/ik_bench.h); this file parses flags and prints.
+// The other benches: bench detect | train (graspkit-lab/cmd_bench.cpp), serve (cmd_bench_serve.cpp).
 #include <algorithm>
 #include <cstdio>
 
@@ -41,8 +42,6 @@ void RunBenchIk(BenchOptions o) {
   PrintReport(o.json, j, text);
 }
 
-}  // namespace
-
 void RegisterBenchIk(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "ik",
@@ -74,6 +73,16 @@ void RegisterBenchIk(CLI::App& bench) {
       "--no-retime", [o](std::int64_t) { o->params.retime = false; },
       "Keep the times of solves interrupted by the scheduler (by default they are timed again)");
   cmd->callback([o] { RunBenchIk(*o); });
+}
+
+}  // namespace
+
+void RegisterBench(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print a table (or JSON with --json)");
+  bench->require_subcommand(1);
+  RegisterBenchIk(*bench);
+  RegisterBenchNets(*bench);  // detect, train
+  RegisterBenchServe(*bench);
 }
 
 }  // namespace graspkit::cli

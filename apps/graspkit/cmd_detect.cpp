@@ -7,12 +7,10 @@
 #include <vector>
 
 #include "commands.h"
-#include "nets_flags.h"
-
-#ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/pipeline/detect_run.h"
 #include "graspkit/pipeline/pipeline_input_files.h"
+#include "nets_flags.h"
 
 namespace graspkit::cli {
 
@@ -116,5 +114,3 @@ void RegisterDetect(CLI::App& app, Tier tier) {
 }
 
 }  // namespace graspkit::cli
-
-#endif

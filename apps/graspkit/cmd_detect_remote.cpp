@@ -7,8 +7,6 @@
 
 #include "commands.h"
 #include "graspkit/core/file_io.h"
-
-#ifdef GRASPKIT_HAS_SERVE
 #include "graspkit/nets/inference_detector.h"
 #include "graspkit/pipeline/detect_run.h"
 #include "graspkit/pipeline/pipeline_input_files.h"
@@ -86,4 +84,3 @@ void RegisterDetectRemote(CLI::App& app) {
 }
 
 }  // namespace graspkit::cli
-#endif

@@ -1,6 +1,5 @@
 // graspkit eval: top-1 accuracy of a model on folders; in the lab also k-fold cross-validation and
 // its levers (graspkit/pipeline/evaluation_run.h). Here: flags → parameters, progress, printing.
-#ifdef GRASPKIT_HAS_NETS
 #include <unistd.h>
 
 #include <cstdio>
@@ -143,5 +142,3 @@ void RegisterEval(CLI::App& app, Tier tier) {
 }
 
 }  // namespace graspkit::cli
-
-#endif  // GRASPKIT_HAS_NETS

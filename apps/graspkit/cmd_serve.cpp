@@ -10,8 +10,6 @@
 
 #include "commands.h"
 #include "graspkit/core/file_io.h"
-
-#ifdef GRASPKIT_HAS_SERVE
 #include "graspkit/nets/model_lookup.h"
 #include "graspkit/serve/grasp_server.h"
 
@@ -93,14 +91,3 @@ void RegisterServe(CLI::App& app) {
 }
 
 }  // namespace graspkit::cli
-#else
-namespace graspkit::cli {
-void RegisterServe(CLI::App& app) {
-  for (const char* name : {"serve", "detect-remote"}) {
-    auto* cmd = app.add_subcommand(name, "(not built: needs libgrpc++-dev and protobuf-compiler-grpc, scripts/setup)");
-    cmd->allow_extras();
-    cmd->callback([name] { throw UsageError(std::string(name) + ": built without gRPC (scripts/setup installs it)"); });
-  }
-}
-}  // namespace graspkit::cli
-#endif

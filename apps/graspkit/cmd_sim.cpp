@@ -2,21 +2,15 @@
 #include <chrono>
 #include <cstdio>
 
-#include "commands.h"
-#include "graspkit/core/error.h"
-
-#ifdef GRASPKIT_HAS_SIM
 #include <opencv2/core.hpp>
 
+#include "commands.h"
 #include "graspkit/benchmarks/results_json.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim_bridge/render_look.h"
-#endif
 
 namespace graspkit::cli {
-
-#ifdef GRASPKIT_HAS_SIM
 namespace fs = std::filesystem;
 
 void AddCellOptions(CLI::App* cmd, sim::CellSpec& o) {
@@ -177,21 +171,5 @@ void RegisterSim(CLI::App& app) {
   RegisterRender(*cmd);
   RegisterSimCalibration(*cmd);
 }
-
-#else
-
-void RegisterSim(CLI::App& app) {
-  auto* cmd = app.add_subcommand("sim", "MuJoCo simulation (not in this build)");
-  cmd->allow_extras();
-  cmd->callback(
-      [] { throw DataError("this graspkit was built without MuJoCo (libmujoco-dev) and EGL: no sim"); });
-}
-
-void RegisterSimStudies(CLI::App& app) {
-  const auto found = app.get_subcommands([](const CLI::App* s) { return s->get_name() == "sim"; });
-  if (found.empty()) RegisterSim(app);  // the same "not in this build" error
-}
-
-#endif
 
 }  // namespace graspkit::cli

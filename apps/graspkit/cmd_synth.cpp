@@ -10,15 +10,9 @@
 #include <tuple>
 
 #include "commands.h"
-#include "graspkit/core/error.h"
-
-#ifdef GRASPKIT_HAS_SIM
 #include "graspkit/synth/synth.h"
-#endif
 
 namespace graspkit::cli {
-
-#ifdef GRASPKIT_HAS_SIM
 namespace {
 
 // One line on stderr after each scene (sim::FormatSynthProgress): redrawn in place on a
@@ -84,17 +78,5 @@ void RegisterSynth(CLI::App& app) {
     PrintReport(o->json, sim::SynthSummaryJson(p, o->out, s), sim::FormatSynthSummary(p, o->out, s));
   });
 }
-
-#else
-
-void RegisterSynth(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("synth", "Synthetic scenes with simulation-verified labels (not in this build)");
-  cmd->allow_extras();
-  cmd->callback(
-      [] { throw DataError("this graspkit was built without MuJoCo (libmujoco-dev) and EGL: no synth"); });
-}
-
-#endif
 
 }  // namespace graspkit::cli

@@ -1,6 +1,5 @@
 // graspkit train: a recipe (the --config file and a few flags; in the lab every flag) →
 // nets::RunTraining (graspkit/nets/train_run.h), progress on stderr, the result.
-#ifdef GRASPKIT_HAS_NETS
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -131,5 +130,3 @@ void RegisterTrain(CLI::App& app, Tier tier) {
 }
 
 }  // namespace graspkit::cli
-
-#endif  // GRASPKIT_HAS_NETS

@@ -44,9 +44,13 @@ void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd
 enum class Tier { kProduct, kLab };
 void RegisterNets(CLI::App& app, Tier tier);  // train | eval | detect (nets_flags.cpp)
 void RegisterCompare(CLI::App& app);          // lab: compare | misses | folds-export (cmd_compare.cpp)
-void RegisterBench(CLI::App& app);            // lab: bench ik | detect | train (cmd_bench.cpp)
+void RegisterDiagnose(CLI::App& app);         // lab: diagnose (cmd_diagnose.cpp)
+void RegisterBench(CLI::App& app);            // lab: bench ik | detect | train | serve (cmd_bench_ik.cpp)
+void RegisterBenchNets(CLI::App& bench);      // lab: bench detect | train (cmd_bench.cpp)
+void RegisterBenchServe(CLI::App& bench);     // lab: bench serve (cmd_bench_serve.cpp)
 void RegisterSimStudies(CLI::App& app);       // lab: sim calibration-study (beside cmd_sim_calibration.cpp)
 void RegisterServe(CLI::App& app);            // serve | detect-remote (cmd_serve.cpp, cmd_detect_remote.cpp)
+// Without their layer, each of these registers its commands as "not built" stubs (not_built.cpp).
 
 // Parses argv into `app` and runs the command: every failure one line on stderr, exit code 2 for
 // a bad command line, 1 for bad data, 130 after Ctrl-C (io.cpp).
@@ -121,7 +125,6 @@ cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, doub
 
 // ParseNumbers (lists such as --pose "x y z r p y") is graspkit/core/text.h's.
 
-#ifdef GRASPKIT_HAS_SIM
 // The sim commands' shared options (cmd_sim.cpp): arm, high-fidelity models, a folder of objects.
 void AddCellOptions(CLI::App* cmd, sim::CellSpec& o);
 void AddObjectSetOptions(CLI::App* cmd, sim::CellSpec& o, bool lab);  // lab: also --object-density
@@ -130,6 +133,5 @@ sim::SceneParams SceneFrom(
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
 void RegisterSimClutter(CLI::App& sim_cmd, Tier tier);  // cmd_sim_clutter.cpp
 void RegisterSimCalibration(CLI::App& sim_cmd);         // cmd_sim_calibration.cpp
-#endif
 
 }  // namespace graspkit::cli

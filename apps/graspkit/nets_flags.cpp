@@ -6,15 +6,10 @@
 #include <string>
 
 #include "commands.h"
-
-#ifdef GRASPKIT_HAS_NETS
 #include "graspkit/nets/train_log.h"
 #include "nets_flags.h"
-#endif
 
 namespace graspkit::cli {
-
-#ifdef GRASPKIT_HAS_NETS
 
 namespace {
 std::string FirstGiven(const std::vector<CLI::Option*>& options) {
@@ -156,19 +151,5 @@ void RegisterNets(CLI::App& app, Tier tier) {
   RegisterEval(app, tier);
   RegisterDetect(app, tier);
 }
-
-#else  // built without GRASPKIT_WITH_NETS: the commands are there and say how to get them
-
-void RegisterUnbuilt(CLI::App& parent, const std::string& name) {
-  auto* cmd = parent.add_subcommand(name, "(not built: configure with -DGRASPKIT_WITH_NETS=ON)");
-  cmd->allow_extras();
-  cmd->callback([name] { throw UsageError(name + ": built without the detector (-DGRASPKIT_WITH_NETS=OFF)"); });
-}
-
-void RegisterNets(CLI::App& app, Tier) {
-  for (const char* name : {"train", "eval", "detect"}) RegisterUnbuilt(app, name);
-}
-
-#endif
 
 }  // namespace graspkit::cli

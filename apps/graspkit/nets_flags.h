@@ -1,7 +1,6 @@
 #pragma once
 // What the detector commands (train, eval, detect, bench) share: the lab's architecture and
 // training flags, the training progress printer.
-#ifdef GRASPKIT_HAS_NETS
 
 #include <string>
 #include <vector>
@@ -86,5 +85,3 @@ inline constexpr const char* kAccurateHelp =
     "get no zoom, only the mirrored views";
 
 }  // namespace graspkit::cli
-
-#endif
