@@ -1,6 +1,5 @@
 // graspkit-lab bench detect | train: timings printed as a table (or JSON). bench ik is
 // apps/graspkit/cmd_bench_ik.cpp, bench serve cmd_bench_serve.cpp.
-#include <cstdio>
 #include <memory>
 #include <string>
 

@@ -2,7 +2,6 @@
 // 10-13). The harness is graspkit_bench's (bench/ik_bench.h); this file parses flags and prints.
 // The other benches: bench detect | train (graspkit-lab/cmd_bench.cpp), serve (cmd_bench_serve.cpp).
 #include <algorithm>
-#include <cstdio>
 
 #include "commands.h"
 #include "ik_bench.h"

@@ -1,6 +1,5 @@
 // graspkit calibrate intrinsics | hand-eye: the camera and where it sits (X_BC, or X_FC for a
 // camera on the flange), from chessboard images and, for hand-eye, the flange pose at each.
-#include <cstdio>
 #include <optional>
 
 #include "commands.h"

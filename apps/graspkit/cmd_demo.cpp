@@ -1,8 +1,6 @@
 // graspkit demo: the whole loop on a built-in scene (graspkit/benchmarks/simulated_demo.h); with
 // --rgb/--depth/--camera/--hand-eye the detection-to-joints part on the user's own image
 // (graspkit/pipeline/image_demo.h); with --box the box-on-a-table demo (graspkit/pipeline/box_demo.h).
-#include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <memory>
 #include <string>

@@ -1,7 +1,6 @@
 // graspkit detect: the pipeline (graspkit/pipeline) on one image — a grasp per object, the ranked
 // grasps, printed and optionally drawn; with depth, intrinsics and hand-eye each object's
 // base-frame pose; with a robot too, the joints that reach it. The lab adds the tuning knobs.
-#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>

@@ -1,7 +1,6 @@
 // graspkit ik: UR joint angles for a tool pose (SPEC §6, paper §3.3). The solving lives in
 // graspkit::core (kinematics/ik_solve.h), the reports in graspkit_bench (bench/ik_bench.h); this
 // file parses flags, calls them and prints. `bench ik` is cmd_bench_ik.cpp.
-#include <cstdio>
 #include <stdexcept>
 
 #include "commands.h"

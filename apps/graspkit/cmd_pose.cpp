@@ -1,6 +1,4 @@
 // graspkit pose: an image grasp → the gripper pose in the robot base frame.
-#include <cstdio>
-
 #include "commands.h"
 #include "graspkit/config/json_config.h"
 #include "graspkit/core/angles.h"

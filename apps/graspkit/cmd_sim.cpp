@@ -1,8 +1,5 @@
 // graspkit sim torque / render: the MuJoCo work cell of SPEC §7-§8 (sim trials: cmd_sim_trials.cpp).
-#include <chrono>
 #include <cstdio>
-
-#include <opencv2/core.hpp>
 
 #include "commands.h"
 #include "graspkit/benchmarks/results_json.h"

@@ -1,8 +1,6 @@
 // graspkit sim clutter: the clutter-removal benchmark of VGN / GIGA in the simulated cell
 // (graspkit/benchmarks/clutter.h): packed or piled objects, grasped and removed one by one by the
 // oracle and by the detector's pipeline (stage 1 alone, and fused).
-#include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <memory>
 

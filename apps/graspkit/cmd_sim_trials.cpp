@@ -1,6 +1,5 @@
 // graspkit sim trials: grasp-and-lift trials at random placements, by the oracle and, beside it,
 // by the detector from the rendered image (graspkit::sim_bridge).
-#include <cstdio>
 #include <limits>
 #include <memory>
 

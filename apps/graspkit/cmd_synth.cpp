@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
-#include <string>
 #include <functional>
+#include <string>
 #include <tuple>
 
 #include "commands.h"

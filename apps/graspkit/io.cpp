@@ -4,12 +4,9 @@
 #include <limits>
 
 #include "commands.h"
-#include "graspkit/config/json_config.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/file_io.h"
 #include "graspkit/core/memory_policy.h"
 #include "graspkit/core/text.h"
-#include "graspkit/data/cornell.h"
 #include "graspkit/pipeline/pipeline_input_files.h"
 
 namespace graspkit::cli {
