@@ -1,10 +1,8 @@
 // graspkit demo: the whole loop on a built-in scene (graspkit/benchmarks/simulated_demo.h); with
 // --rgb/--depth/--camera/--hand-eye the detection-to-joints part on the user's own image
 // (graspkit/pipeline/image_demo.h); with --box the box-on-a-table demo (graspkit/pipeline/box_demo.h).
-#include <limits>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "commands.h"
 #include "graspkit/pipeline/box_demo.h"
@@ -53,9 +51,7 @@ void RunImageDemoCommand(const DemoOpts& o) {
   PipelineInputFiles files = o.files;
   files.robot = o.box.robot;
   files.tool_m = o.box.tool_m;
-  std::vector<std::string> warnings;
-  const PipelineInput input = ReadPipelineInput(files, &warnings);
-  PrintWarnings(warnings);
+  const PipelineInput input = ReadInput(files);
   PipelineParams params;
   params.model = nets::ResolveModelFile(o.model);
   params.detector.threads = o.threads;
@@ -95,8 +91,7 @@ void RegisterDemo(CLI::App& app) {
   auto* model = cmd->add_option("--model", o->model, "Detector model (default: the shipped one)");
   auto* objects = cmd->add_option("--objects", o->objects, "How many objects on the table (default 4)")
                       ->check(IntRange(1, 9));
-  auto* seed = cmd->add_option("--seed", o->seed, "Seed of the table's layout (default 1)")
-                   ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
+  auto* seed = cmd->add_option("--seed", o->seed, "Seed of the table's layout (default 1)")->check(Seed32());
   cmd->add_option("--threads", o->threads, "Threads of the detector (default 2)")->check(Threads());
   cmd->add_option("--robot", o->box.robot, "Arm: ur5 or ur5e")->check(CLI::IsMember({"ur5", "ur5e"}));
   cmd->add_flag("--json", o->json, "Print JSON");

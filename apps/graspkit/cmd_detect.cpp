@@ -3,7 +3,6 @@
 // base-frame pose; with a robot too, the joints that reach it. The lab adds the tuning knobs.
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "commands.h"
 #include "graspkit/nets/model_lookup.h"
@@ -15,10 +14,10 @@ namespace graspkit::cli {
 
 namespace {
 struct Opts {
-  PipelineInputFiles files;  // the input's flags, as ReadPipelineInput takes them
-  DetectRunParams run;       // --top, -o, --device, --threads
+  InputFlags input;     // RGB, --depth, ..., --background
+  DetectRunParams run;  // --top, -o, --device, --threads
   InferenceFlags inference;
-  std::string model, current, variant = "fused", objects = "mask";
+  std::string model, variant = "fused", objects = "mask";
   double mask_threshold = -1.0;  // < 0: the model's
   double object_height_mm = 1000.0 * DefaultDepthObjectParams().height_threshold_m;
   int min_object_px = PipelineParams{}.min_object_area_px;
@@ -41,7 +40,7 @@ void AddLabOptions(CLI::App* cmd, Opts& o) {
 
 // The checks of the flags together, before any file is read.
 void CheckDetectFlags(const Opts& o, const CLI::App& cmd) {
-  if (o.objects == "depth" && o.files.depth.empty())
+  if (o.objects == "depth" && o.input.files.depth.empty())
     throw UsageError("--objects depth needs --depth (with --camera and --hand-eye)");
   if (o.objects != "depth" && Given(cmd, "--object-height-mm")) {
     throw UsageError("--object-height-mm is for --objects depth, not --objects " + o.objects);
@@ -58,24 +57,10 @@ void RegisterDetect(CLI::App& app, Tier tier) {
   const bool lab = tier == Tier::kLab;
   auto* cmd = app.add_subcommand("detect", "Detect a grasp per object in one RGB image; with depth, the robot pose");
   auto o = std::make_shared<Opts>();
-  PipelineInputFiles& f = o->files;
-  f.depth_scale_name = kDepthScaleFlag;
-  cmd->add_option("RGB", f.rgb, "Colour image")->required();
+  cmd->add_option("RGB", o->input.files.rgb, "Colour image")->required();
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
   cmd->add_option("-o,--out", o->run.drawn, "Draw the objects and their grasps into this PNG");
-  auto* depth = cmd->add_option("--depth", f.depth, "Depth image: float32 TIFF in metres, or 16-bit PNG");
-  AddDepthScaleOption(cmd, f.depth_scale)->needs(depth);
-  auto* camera = cmd->add_option("--camera", f.camera, "Camera intrinsics JSON");
-  auto* hand_eye = cmd->add_option("--hand-eye", f.hand_eye, "Hand-eye JSON: the camera in the robot base");
-  depth->needs(camera)->needs(hand_eye);
-  camera->needs(depth);
-  hand_eye->needs(depth);
-  auto* robot = cmd->add_option("--robot", f.robot, "Plan the joints of this arm: ur5 or ur5e")->needs(depth);
-  cmd->add_option("--tool-m", f.tool_m, "Flange to gripper centre, metres (default 0.15)")
-      ->check(FiniteRange(0.0, 0.5))
-      ->needs(robot);
-  cmd->add_option("--current", o->current, "The arm's joints now, \"q1 ... q6\" in radians (default: home)")->needs(robot);
-  cmd->add_option("--background", f.background, "Image of the empty scene: what matches it is ignored");
+  o->input.Add(cmd);
   cmd->add_option("--variant", o->variant,
                   lab ? "Grasp per object: stage1, selected, fused (default) or refined"
                       : "Grasp per object: fused (default) or refined (also follows the object's outline)")
@@ -88,14 +73,7 @@ void RegisterDetect(CLI::App& app, Tier tier) {
   if (lab) AddLabOptions(cmd, *o);
   cmd->callback([o, cmd] {
     CheckDetectFlags(*o, *cmd);
-    PipelineInputFiles& f = o->files;
-    if (!o->current.empty()) {
-      const std::vector<double> q = ParseNumbers(o->current, "--current", 6, "\"q1 ... q6\" (rad)");
-      f.q_current = Eigen::Map<const JointVector>(q.data());
-    }
-    std::vector<std::string> warnings;
-    const PipelineInput input = ReadPipelineInput(f, &warnings);  // every file before the model
-    PrintWarnings(warnings);
+    const PipelineInput input = o->input.Read();  // every file before the model
     PipelineParams& params = o->run.pipeline;
     params.model = nets::ResolveModelPath(o->model);
     params.variant = ParseGraspVariant(o->variant);
@@ -108,7 +86,7 @@ void RegisterDetect(CLI::App& app, Tier tier) {
     o->run.accurate = o->inference.accurate;
     o->run.draw_ranked = Given(*cmd, "--top");
     const DetectRunResult r = RunDetection(input, o->run);
-    PrintReport(o->json, DetectRunJson(r, o->run, f.rgb.string()), FormatDetectRun(r, o->run));
+    PrintReport(o->json, DetectRunJson(r, o->run, o->input.files.rgb.string()), FormatDetectRun(r, o->run));
   });
 }
 

@@ -1,7 +1,6 @@
 // graspkit sim clutter: the clutter-removal benchmark of VGN / GIGA in the simulated cell
 // (graspkit/benchmarks/clutter.h): packed or piled objects, grasped and removed one by one by the
 // oracle and by the detector's pipeline (stage 1 alone, and fused).
-#include <limits>
 #include <memory>
 
 #include "commands.h"
@@ -30,8 +29,7 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
   cmd->add_option("--objects-per-scene", p.objects_per_scene, "Objects a round starts with (default 5)")
       ->check(IntRange(-1000000, 1000000));
   cmd->add_option("--rounds", p.rounds, "Rounds per variant (default 10)")->check(IntRange(1, 100000));
-  cmd->add_option("--seed", p.seed, "Seed: round r depends on (seed, r) only")
-      ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
+  cmd->add_option("--seed", p.seed, "Seed: round r depends on (seed, r) only")->check(Seed32());
   cmd->add_option("--objects", o->objects, "The pool: fit (those the gripper can close on; default), all, or NAME,...");
   cmd->add_option("--variants", o->variants, "Planners: oracle, stage1, fused, refined, comma-separated (default all)");
   cmd->add_option("--model", o->model, "Detector model (default: the shipped one)");

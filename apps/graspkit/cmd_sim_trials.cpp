@@ -1,6 +1,5 @@
 // graspkit sim trials: grasp-and-lift trials at random placements, by the oracle and, beside it,
 // by the detector from the rendered image (graspkit::sim_bridge).
-#include <limits>
 #include <memory>
 
 #include "commands.h"
@@ -31,8 +30,7 @@ void RegisterSimTrials(CLI::App& sim_cmd) {
   cmd->add_option("--clutter", o->p.clutter,
                   "Objects a scene, 1 to 6: grasped and removed in turn (default 1)")
       ->check(IntRange(1, 6));
-  cmd->add_option("--seed", o->p.seed, "Seed of the placements (default 1)")
-      ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
+  cmd->add_option("--seed", o->p.seed, "Seed of the placements (default 1)")->check(Seed32());
   auto* det = cmd->add_option("--detector", o->detector, "Also grasp through this model ('default': the shipped one), beside the oracle");
   det->check([](const std::string& v) { return v.empty() ? std::string("needs a model path or 'default'") : ""; });
   cmd->add_option("--threads", o->threads, "Threads of the detector (default 2)")->check(Threads())->needs(det);

@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <limits>
 #include <memory>
 #include <functional>
 #include <string>
@@ -48,7 +47,7 @@ void RegisterSynth(CLI::App& app) {
       ->check(IntRange(1, sim::kSynthLastId - sim::kSynthFirstId + 1));
   cmd->add_option("-o,--out", o->out, "A new or empty folder for them (pcd2000r.png, d.tiff, cpos.txt, ...)")->required();
   cmd->add_option("--seed", p.seed, "Seed (default 1): the same seed and options give the same bytes")
-      ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
+      ->check(Seed32());
   cmd->add_option("--objects", o->objects, "all (default), table2, paper, or NAME,NAME,... (of --object-set)");
   cmd->add_option("--max-objects", o->max_objects, "Each scene holds 1 to this many objects (default 3)")
       ->check(IntRange(1, 254));

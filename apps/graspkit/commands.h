@@ -18,6 +18,7 @@
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/kinematics/robot_model.h"
 #include "graspkit/core/text.h"
+#include "graspkit/pipeline/pipeline_input_files.h"
 #include "graspkit/sim/scene.h"  // types only: no MuJoCo header
 #include "graspkit/vision/gnuplot.h"
 #include "graspkit/vision/image_io.h"
@@ -115,6 +116,8 @@ CLI::Validator Threads();
 // A seed: a non-negative decimal integer <= max ("must be a non-negative integer, got -1" rather
 // than the unsigned wrap-around).
 CLI::Validator Seed(unsigned long long max = 18446744073709551615ull);
+// The simulator's seeds (std::uint32_t): Seed(4294967295).
+CLI::Validator Seed32();
 
 // Depth for `pose` and `detect`: the --depth-scale option (0 = not given), and the image read at
 // the camera's size with that scale, its depths checked to be plausible (DataError) and a warning
@@ -124,6 +127,18 @@ CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale);
 cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, double scale);
 
 // ParseNumbers (lists such as --pose "x y z r p y") is graspkit/core/text.h's.
+
+// Every file of `files` read and checked (ReadPipelineInput), its warnings on stderr.
+PipelineInput ReadInput(const PipelineInputFiles& files);
+
+// detect's and detect-remote's input beside the RGB image: --depth with --depth-scale, --camera and
+// --hand-eye (the three together), then --robot, --tool-m, --current and --background.
+struct InputFlags {
+  PipelineInputFiles files;  // as ReadPipelineInput takes them
+  std::string current;       // --current "q1 ... q6"
+  void Add(CLI::App* cmd);
+  PipelineInput Read();  // --current parsed into files.q_current, then ReadInput
+};
 
 // The sim commands' shared options (cmd_sim.cpp): arm, high-fidelity models, a folder of objects.
 void AddCellOptions(CLI::App* cmd, sim::CellSpec& o);

@@ -68,6 +68,7 @@ CLI::Validator Seed(unsigned long long max) {
                                 : "an integer in [0, " + std::to_string(max) + "]";
   return NumberCheck(0, static_cast<long double>(max), true, range, "SEED");
 }
+CLI::Validator Seed32() { return Seed(std::numeric_limits<std::uint32_t>::max()); }
 
 CLI::Option* AddDepthScaleOption(CLI::App* cmd, double& scale) {
   return cmd
@@ -82,6 +83,40 @@ cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, doub
   cv::Mat depth = graspkit::ReadCameraDepth(path, K, {scale, kDepthScaleFlag}, &warnings);
   PrintWarnings(warnings);
   return depth;
+}
+
+PipelineInput ReadInput(const PipelineInputFiles& files) {
+  std::vector<std::string> warnings;
+  PipelineInput input = ReadPipelineInput(files, &warnings);
+  PrintWarnings(warnings);
+  return input;
+}
+
+void InputFlags::Add(CLI::App* cmd) {
+  PipelineInputFiles& f = files;
+  f.depth_scale_name = kDepthScaleFlag;
+  auto* depth = cmd->add_option("--depth", f.depth, "Depth image: float32 TIFF in metres, or 16-bit PNG");
+  AddDepthScaleOption(cmd, f.depth_scale)->needs(depth);
+  auto* camera = cmd->add_option("--camera", f.camera, "Camera intrinsics JSON");
+  auto* hand_eye = cmd->add_option("--hand-eye", f.hand_eye, "Hand-eye JSON: the camera in the robot base");
+  depth->needs(camera)->needs(hand_eye);
+  camera->needs(depth);
+  hand_eye->needs(depth);
+  auto* robot = cmd->add_option("--robot", f.robot, "Plan the joints of this arm: ur5 or ur5e")->needs(depth);
+  cmd->add_option("--tool-m", f.tool_m, "Flange to gripper centre, metres (default 0.15)")
+      ->check(FiniteRange(0.0, 0.5))
+      ->needs(robot);
+  cmd->add_option("--current", current, "The arm's joints now, \"q1 ... q6\" in radians (default: home)")
+      ->needs(robot);
+  cmd->add_option("--background", f.background, "Image of the empty scene: what matches it is ignored");
+}
+
+PipelineInput InputFlags::Read() {
+  if (!current.empty()) {
+    const std::vector<double> q = ParseNumbers(current, "--current", 6, "\"q1 ... q6\" (rad)");
+    files.q_current = Eigen::Map<const JointVector>(q.data());
+  }
+  return ReadInput(files);
 }
 
 namespace {
