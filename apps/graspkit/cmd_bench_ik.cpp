@@ -36,9 +36,7 @@ void RunBenchIk(BenchOptions o) {
       p.record_convergence ? bench::WriteIkBenchPlots(result, o.plots) : std::vector<std::string>{};
   nlohmann::json j = bench::IkBenchJson(result);
   if (p.record_convergence) j["plots"] = plot_files;
-  std::string text = bench::FormatIkBenchReport(result);
-  for (const std::string& f : plot_files) text += "wrote " + f + "\n";
-  PrintReport(o.json, j, text);
+  PrintReport(o.json, j, bench::FormatIkBenchReport(result) + WroteLines(plot_files));
 }
 
 void RegisterBenchIk(CLI::App& bench) {

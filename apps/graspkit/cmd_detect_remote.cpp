@@ -6,8 +6,6 @@
 
 #include "commands.h"
 #include "graspkit/core/file_io.h"
-#include "graspkit/nets/inference_detector.h"
-#include "graspkit/pipeline/detect_run.h"
 #include "graspkit/pipeline/pipeline_input_files.h"
 #include "graspkit/serve/grasp_client.h"
 #include "graspkit/serve/grasp_server.h"
@@ -17,13 +15,14 @@ namespace graspkit::cli {
 void RegisterDetectRemote(CLI::App& app) {
   auto* cmd = app.add_subcommand("detect-remote", "detect on a graspkit serve: the same inputs, the same output");
   struct Opts {
-    InputFlags input;  // RGB, --depth, ..., --background
-    std::string server = "127.0.0.1:50051", token_file, ca, variant = "fused", objects = "mask";
+    InputFlags input;            // RGB, --depth, ..., --background
+    serve::ClientParams client;  // --server
+    std::string token_file, ca, variant = "fused", objects = "mask";
     bool json = false, accurate = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("RGB", o->input.files.rgb, "Colour image")->required();
-  cmd->add_option("--server", o->server, "host:port of graspkit serve (default 127.0.0.1:50051)");
+  cmd->add_option("--server", o->client.address, "host:port of graspkit serve (default 127.0.0.1:50051)");
   cmd->add_option("--token-file", o->token_file, "Send authorization: Bearer <the file's token>");
   cmd->add_option("--tls-ca", o->ca, "Use TLS, trusting this PEM certificate (the server's or its CA)");
   o->input.Add(cmd);
@@ -35,32 +34,18 @@ void RegisterDetectRemote(CLI::App& app) {
     if (o->objects == "depth" && o->input.files.depth.empty())
       throw UsageError("--objects depth needs --depth (with --camera and --hand-eye)");
     const PipelineInput input = o->input.Read();
-    serve::ClientParams c;
-    c.address = o->server;
-    if (!o->token_file.empty()) c.token = serve::TokenFromFileText(ReadFileToString(o->token_file), "--token-file " + o->token_file);
+    serve::ClientParams& c = o->client;
+    if (!o->token_file.empty())
+      c.token = serve::TokenFromFileText(ReadFileToString(o->token_file), "--token-file " + o->token_file);
     if (!o->ca.empty()) c.tls_root_pem = ReadFileToString(o->ca);
     serve::DetectChoice choice;
     choice.variant = ParseGraspVariant(o->variant);
     choice.objects = ParseObjectSource(o->objects);
     choice.accurate = o->accurate;
     const v1::DetectResponse response = serve::GraspClient(c).Detect(serve::MakeDetectRequest(input, choice));
-    // Printed by detect's own report: what was asked for as the run's parameters, the model as
-    // the server describes it.
-    DetectRunParams run;
-    run.pipeline.variant = choice.variant;
-    run.pipeline.objects = choice.objects;
-    if (o->accurate) run.inference = nets::AccurateInference();
-    run.accurate = o->accurate;
-    run.top = choice.top;
-    const DetectRunResult r{serve::ResultFromResponse(response), response.model().description()};
-    nlohmann::json j = DetectRunJson(r, run, o->input.files.rgb.string());
-    // What the server ran, in its own words: its checkpoint's file name, variant and inference.
-    j["model"] = response.model().file();
-    j["variant"] = response.variant();
-    j["inference"] = response.inference();
-    j["accurate"] = response.accurate();
-    j["server"] = o->server;
-    PrintReport(o->json, j, FormatDetectRun(r, run));
+    const serve::DetectReport report =
+        serve::ReportDetectResponse(response, choice, o->input.files.rgb.string(), c.address);
+    PrintReport(o->json, report.json, report.text);
   });
 }
 

@@ -4,7 +4,6 @@
 #include <signal.h>
 
 #include <cstdio>
-#include <ctime>
 #include <memory>
 #include <string>
 
@@ -18,32 +17,23 @@ namespace graspkit::cli {
 void RegisterDetectRemote(CLI::App& app);  // cmd_detect_remote.cpp
 
 namespace {
-
-std::string UtcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
+void Log(const std::string& text) { std::fprintf(stderr, "%s\n", serve::ServeLogLine(text).c_str()); }
 }  // namespace
 
 void RegisterServe(CLI::App& app) {
   auto* cmd = app.add_subcommand("serve", "Serve detection over gRPC (graspkit.v1.GraspService) until SIGTERM or Ctrl-C");
   struct Opts {
-    std::string listen = "127.0.0.1:50051", model, token_file, cert, key;
-    int workers = 1, threads = 0, max_queue = 16;
+    serve::ServerParams p;  // --listen, --workers, --threads, --max-queue
+    std::string model, token_file, cert, key;
     double max_message_mb = 64;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--listen", o->listen, "host:port (default 127.0.0.1:50051, loopback; port 0: any free one)");
+  cmd->add_option("--listen", o->p.listen, "host:port (default 127.0.0.1:50051, loopback; port 0: any free one)");
   cmd->add_option("--model", o->model, "Checkpoint (default: $GRASPKIT_MODEL or the shipped model)");
-  cmd->add_option("--workers", o->workers, "Detectors, each on its own thread (default 1)")->check(IntRange(1, 64));
-  cmd->add_option("--threads", o->threads, "LibTorch threads per call (default: the cores over the workers)")
+  cmd->add_option("--workers", o->p.workers, "Detectors, each on its own thread (default 1)")->check(IntRange(1, 64));
+  cmd->add_option("--threads", o->p.threads, "LibTorch threads per call (default: the cores over the workers)")
       ->check(IntRange(0, 256));
-  cmd->add_option("--max-queue", o->max_queue, "Calls that may wait for a worker; more: RESOURCE_EXHAUSTED (default 16)")
+  cmd->add_option("--max-queue", o->p.max_queue, "Calls that may wait for a worker; more: RESOURCE_EXHAUSTED (default 16)")
       ->check(IntRange(1, 100000));
   cmd->add_option("--token-file", o->token_file, "Require authorization: Bearer <the file's token> on every call");
   auto* cert = cmd->add_option("--tls-cert", o->cert, "TLS certificate chain, PEM");
@@ -60,11 +50,7 @@ void RegisterServe(CLI::App& app) {
     sigaddset(&stop, SIGTERM);
     sigaddset(&stop, SIGINT);
     pthread_sigmask(SIG_BLOCK, &stop, nullptr);
-    serve::ServerParams p;
-    p.listen = o->listen;
-    p.workers = o->workers;
-    p.threads = o->threads;
-    p.max_queue = o->max_queue;
+    serve::ServerParams& p = o->p;
     p.max_message_bytes = static_cast<std::int64_t>(o->max_message_mb * (1 << 20));
     if (!o->token_file.empty()) p.token = serve::TokenFromFileText(ReadFileToString(o->token_file), "--token-file " + o->token_file);
     if (!o->cert.empty()) {
@@ -72,20 +58,15 @@ void RegisterServe(CLI::App& app) {
       p.tls_key_pem = ReadFileToString(o->key);
     }
     p.model = nets::ResolveModelPath(o->model);
-    p.on_request = [](const serve::RequestLog& l) {
-      std::fprintf(stderr, "I %s graspkit serve: %s\n", UtcNow().c_str(), serve::FormatRequestLog(l).c_str());
-    };
+    p.on_request = [](const serve::RequestLog& l) { Log(serve::FormatRequestLog(l)); };
     serve::SilenceGrpcLogs();
     serve::GraspServer server(p);
-    std::fprintf(stderr, "I %s graspkit serve: listening on %s, port %d (%s, %d worker(s), queue %d, %s, %s)\n",
-                 UtcNow().c_str(), o->listen.c_str(), server.port(), server.model().file().c_str(), o->workers,
-                 o->max_queue, p.tls_cert_pem.empty() ? "plaintext" : "TLS", p.token.empty() ? "no token" : "token");
+    Log(serve::DescribeListening(p, server));
     int sig = 0;
     sigwait(&stop, &sig);
-    std::fprintf(stderr, "I %s graspkit serve: %s: stopping, calls in flight finish\n", UtcNow().c_str(),
-                 sig == SIGTERM ? "SIGTERM" : "SIGINT");
+    Log(std::string(sig == SIGTERM ? "SIGTERM" : "SIGINT") + ": stopping, calls in flight finish");
     server.Shutdown();
-    std::fprintf(stderr, "I %s graspkit serve: stopped\n", UtcNow().c_str());
+    Log("stopped");
   });
   RegisterDetectRemote(app);
 }

@@ -89,11 +89,8 @@ void RegisterTorque(CLI::App& sim_cmd) {
     const sim::TorqueExperimentResult r = sim::RunTorqueExperiment(p);
     if (!o->csv.empty()) WriteFileAtomic(o->csv, sim::TorqueCsv(r));
     if (!o->plot.empty()) PlotTorque(o->plot, r);
-    std::string text = sim::FormatTorqueReport(r, sim::DescribeCell(p.scene));
-    for (const std::string& file : {o->csv, o->plot}) {
-      if (!file.empty()) text += "wrote " + file + "\n";
-    }
-    PrintReport(o->json, sim::TorqueJson(r), text);
+    PrintReport(o->json, sim::TorqueJson(r),
+                sim::FormatTorqueReport(r, sim::DescribeCell(p.scene)) + WroteLines({o->csv, o->plot}));
     // The results are printed either way; without a single grip there is no torque to compare.
     if (const std::string why = r.NoGripMessage(); !why.empty()) throw DataError(why);
   });
@@ -150,9 +147,7 @@ void RegisterRender(CLI::App& sim_cmd) {
     const sim::RenderLookResult r = sim::RenderLook(p);
     nlohmann::json j = sim::RenderLookJson(r);
     j["object"] = o->object;
-    std::string text;
-    for (const std::string& w : r.written) text += "wrote " + w + "\n";
-    PrintReport(o->json, j, text);
+    PrintReport(o->json, j, WroteLines(r.written));
   });
 }
 

@@ -91,6 +91,14 @@ std::string QuoteForMessage(std::string_view text, std::size_t max_chars) {
   return "\"" + EscapeForMessage(text, max_chars > 2 ? max_chars - 2 : 0) + "\"";
 }
 
+std::string WroteLines(const std::vector<std::string>& files) {
+  std::string out;
+  for (const std::string& f : files) {
+    if (!f.empty()) out += "wrote " + f + "\n";
+  }
+  return out;
+}
+
 std::string FormatClock(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
   const long s = std::lround(seconds);

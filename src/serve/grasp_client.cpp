@@ -5,6 +5,8 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "graspkit/nets/inference_detector.h"
+#include "graspkit/pipeline/detect_run.h"
 #include "graspkit/v1/grasp_service.grpc.pb.h"
 #include "status_code.h"
 
@@ -68,6 +70,25 @@ v1::PlanGraspResponse GraspClient::PlanGrasp(const v1::PlanGraspRequest& request
 
 v1::ModelInfoResponse GraspClient::ModelInfo() {
   return impl_->Call<v1::ModelInfoResponse>(&v1::GraspService::Stub::ModelInfo, v1::ModelInfoRequest{});
+}
+
+DetectReport ReportDetectResponse(const v1::DetectResponse& response, const DetectChoice& choice,
+                                  const std::string& image, const std::string& address) {
+  DetectRunParams run;  // what was asked for; the model as the server describes it
+  run.pipeline.variant = choice.variant;
+  run.pipeline.objects = choice.objects;
+  if (choice.accurate) run.inference = nets::AccurateInference();
+  run.accurate = choice.accurate;
+  run.top = choice.top;
+  const DetectRunResult r{ResultFromResponse(response), response.model().description()};
+  DetectReport report{DetectRunJson(r, run, image), FormatDetectRun(r, run)};
+  // What the server ran, in its own words: its checkpoint's file name, variant and inference.
+  report.json["model"] = response.model().file();
+  report.json["variant"] = response.variant();
+  report.json["inference"] = response.inference();
+  report.json["accurate"] = response.accurate();
+  report.json["server"] = address;
+  return report;
 }
 
 }  // namespace graspkit::serve

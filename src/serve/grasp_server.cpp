@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <condition_variable>
+#include <ctime>
 #include <deque>
 #include <mutex>
 #include <thread>
@@ -81,6 +82,23 @@ bool TokenMatches(std::string_view expected, std::string_view given) {
 
 void SilenceGrpcLogs() {
   gpr_set_log_function([](gpr_log_func_args*) {});
+}
+
+std::string ServeLogLine(const std::string& text) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char now[32];
+  std::strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return "I " + std::string(now) + " graspkit serve: " + text;
+}
+
+std::string DescribeListening(const ServerParams& p, const GraspServer& server) {
+  std::string s;
+  Appendf(&s, "listening on %s, port %d (%s, %d worker(s), queue %d, %s, %s)", p.listen.c_str(),
+          server.port(), server.model().file().c_str(), p.workers, p.max_queue,
+          p.tls_cert_pem.empty() ? "plaintext" : "TLS", p.token.empty() ? "no token" : "token");
+  return s;
 }
 
 std::string TokenFromFileText(const std::string& text, const std::string& what) {

@@ -57,5 +57,11 @@ TEST(NumberList, ErrorsNameTheTextAndTheBadToken) {
             "--pose expects 3 numbers \"x y z\", got \"1 2\"");
 }
 
+TEST(WroteLines, OneLinePerFileGivenInOrder) {
+  EXPECT_EQ(WroteLines({"a.csv", "", "b.png"}), "wrote a.csv\nwrote b.png\n");
+  EXPECT_EQ(WroteLines({}), "");
+  EXPECT_EQ(WroteLines({""}), "");
+}
+
 }  // namespace
 }  // namespace graspkit

@@ -11,6 +11,7 @@
 
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
+#include "graspkit/serve/grasp_client.h"
 #include "serve/serve_test_util.h"
 #include "test_util.h"
 
@@ -66,6 +67,42 @@ TEST(GraspServer, DetectAnswersAsTheLocalPipeline) {
   v1::DetectResponse again;
   ASSERT_TRUE(Detect(*stub, png, &again).ok());
   EXPECT_EQ(again.objects(0).grasp().x_px(), response.objects(0).grasp().x_px());
+}
+
+// detect-remote's report: detect's text and JSON, the model, variant and inference as the server
+// describes them, and the server's address.
+TEST(GraspClient, ReportsADetectAnswerAsDetectDoes) {
+  auto gate = std::make_shared<Gate>();
+  GraspServer server(FakeParams(gate));
+  serve::ClientParams c;
+  c.address = "127.0.0.1:" + std::to_string(server.port());
+  serve::DetectChoice choice;
+  choice.top = 1;
+  const v1::DetectResponse response =
+      serve::GraspClient(c).Detect(serve::MakeDetectRequest(SceneInput(), choice));
+  const serve::DetectReport r = serve::ReportDetectResponse(response, choice, "scene.png", c.address);
+  EXPECT_EQ(r.json.at("server"), c.address);
+  EXPECT_EQ(r.json.at("image"), "scene.png");
+  EXPECT_EQ(r.json.at("model"), response.model().file());
+  EXPECT_EQ(r.json.at("variant"), "fused");
+  EXPECT_EQ(r.json.at("accurate"), false);
+  EXPECT_EQ(r.text.rfind("fake detector, variant fused\n", 0), 0u) << r.text;
+}
+
+TEST(GraspServer, LogLinesNameTheTimeAndTheServer) {
+  const std::string line = serve::ServeLogLine("stopped");
+  ASSERT_EQ(line.size(), std::string("I 2026-12-25T06:40:12Z graspkit serve: stopped").size()) << line;
+  EXPECT_EQ(line.substr(0, 2), "I ");
+  EXPECT_EQ(line.substr(21), "Z graspkit serve: stopped") << line;
+  auto gate = std::make_shared<Gate>();
+  serve::ServerParams p = FakeParams(gate);
+  p.token = "secret";
+  GraspServer server(p);
+  const std::string listening = serve::DescribeListening(p, server);
+  EXPECT_EQ(listening.rfind("listening on 127.0.0.1:0, port " + std::to_string(server.port()) + " (", 0), 0u)
+      << listening;
+  EXPECT_NE(listening.find(", 1 worker(s), queue 16, plaintext, token)"), std::string::npos) << listening;
+  EXPECT_EQ(listening.find("secret"), std::string::npos) << listening;
 }
 
 TEST(GraspServer, PlanGraspAndModelInfo) {

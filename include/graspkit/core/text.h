@@ -24,6 +24,10 @@ std::string EscapeForMessage(std::string_view text, std::size_t max_chars = 80);
 /// key or token) quoted in an error, so that no escape code or binary byte reaches the terminal.
 std::string QuoteForMessage(std::string_view text, std::size_t max_chars = 80);
 
+/// "wrote FILE\n" for each file that is not empty, in order: the last lines of a report that
+/// wrote files.
+std::string WroteLines(const std::vector<std::string>& files);
+
 /// A duration as h:mm:ss ("--:--" when negative or not finite), for progress lines.
 std::string FormatClock(double seconds);
 

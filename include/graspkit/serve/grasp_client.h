@@ -6,7 +6,10 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "graspkit/core/error.h"
+#include "graspkit/serve/request_convert.h"
 #include "graspkit/v1/grasp_service.pb.h"
 
 namespace graspkit::serve {
@@ -51,5 +54,16 @@ class GraspClient {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A Detect answer reported as `graspkit detect` reports its own run (pipeline/detect_run.h
+/// DetectRunJson, FormatDetectRun): `choice` as the run's parameters; in the JSON the model's
+/// file, variant and inference as the server describes them, and "server": `address`.
+struct DetectReport {
+  nlohmann::json json;
+  std::string text;
+};
+/// @throws std::invalid_argument as ResultFromResponse.
+DetectReport ReportDetectResponse(const v1::DetectResponse& response, const DetectChoice& choice,
+                                  const std::string& image, const std::string& address);
 
 }  // namespace graspkit::serve

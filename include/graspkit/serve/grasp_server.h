@@ -97,6 +97,14 @@ namespace graspkit::serve {
 /// line's one-line errors; the server reports each call itself (ServerParams::on_request).
 void SilenceGrpcLogs();
 
+/// One line of `graspkit serve`'s log (stderr), without its newline:
+/// "I 2026-12-25T06:40:12Z graspkit serve: TEXT", the time now in UTC.
+std::string ServeLogLine(const std::string& text);
+
+/// What a started server logs first: "listening on LISTEN, port N (MODEL FILE, W worker(s), queue
+/// Q, plaintext|TLS, no token|token)".
+std::string DescribeListening(const ServerParams& params, const GraspServer& server);
+
 /// A token file's text without its trailing white space.
 /// @throws std::invalid_argument naming `what` when nothing is left or a line break remains.
 std::string TokenFromFileText(const std::string& text, const std::string& what);
