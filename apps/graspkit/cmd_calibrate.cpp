@@ -29,20 +29,11 @@ auto FromFile(const std::string& path, F read) -> decltype(read(nlohmann::json()
   }
 }
 
-CLI::Validator BoardSizeCheck() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        ChessboardSpec board;
-        if (ParseBoardSize(text, board)) return {};
-        return "must be COLSxROWS inner corners, both integers >= 2 (e.g. 9x6), got \"" + text + "\"";
-      },
-      "COLSxROWS", "BOARD");
-}
-
 void AddBoardOptions(CLI::App* cmd, BoardOpts& o) {
   auto* board =
       cmd->add_option("--board", o.board, "Chessboard inner corners COLSxROWS, e.g. 9x6 (needs --square-m)")
-          ->check(BoardSizeCheck());
+          ->check(ParsedBy([](const std::string& size) { return BoardFromSize(size, 0); }, "BOARD",
+                           "COLSxROWS"));
   auto* square =
       cmd->add_option("--square-m", o.square_m, "Side of one chessboard square, metres")->check(Positive());
   auto* file =
@@ -58,10 +49,7 @@ ChessboardSpec BoardFrom(const BoardOpts& o) {
   if (!o.board_file.empty()) return FromFile(o.board_file, ChessboardFromJson);
   if (o.board.empty())
     throw UsageError("the board is required: --board COLSxROWS with --square-m, or --board-file");
-  ChessboardSpec board;
-  ParseBoardSize(o.board, board);
-  board.square_m = o.square_m;
-  return board;
+  return BoardFromSize(o.board, o.square_m);
 }
 
 void RegisterIntrinsics(CLI::App& calibrate) {

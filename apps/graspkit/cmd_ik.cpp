@@ -4,23 +4,11 @@
 #include <stdexcept>
 
 #include "commands.h"
-#include "graspkit/core/angles.h"
 #include "graspkit/core/kinematics/ik_solve.h"
-#include "graspkit/core/rotation.h"
 #include "ik_bench.h"
 
 namespace graspkit::cli {
 namespace {
-
-Eigen::Isometry3d ParsePose(const std::string& text, bool degrees) {
-  const std::vector<double> v = ParseNumbers(
-      text, "--pose", 6, degrees ? "\"x y z roll pitch yaw\" (m, deg)" : "\"x y z roll pitch yaw\" (m, rad)");
-  const double k = degrees ? kPi / 180.0 : 1.0;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() << v[0], v[1], v[2];
-  X.linear() = RotationFromRpy(k * v[3], k * v[4], k * v[5]);
-  return X;
-}
 
 struct IkOptions {
   std::string robot = "ur5", pose, solver = "ga-newton", current;
@@ -30,7 +18,7 @@ struct IkOptions {
 
 void RunIk(const IkOptions& o) {
   const RobotModel model = RobotModel::FromName(o.robot);
-  const Eigen::Isometry3d X_BT = ParsePose(o.pose, o.degrees);
+  const Eigen::Isometry3d X_BT = ParseToolPose(o.pose, "--pose", o.degrees);
   IkRequest request;
   request.solver = ParseIkSolver(o.solver);
   request.ga_newton.seed = o.seed;

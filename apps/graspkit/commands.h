@@ -80,8 +80,9 @@ auto ForFlag(const std::string& flag, F&& f) -> decltype(f()) {
   }
 }
 // A CLI11 check by a library parser: `parse(text)`'s std::invalid_argument message is the error.
+// `desc` is what the help shows after the type ("TEXT:COLSxROWS"); default `name`.
 template <typename Parse>
-CLI::Validator ParsedBy(Parse parse, const std::string& name) {
+CLI::Validator ParsedBy(Parse parse, const std::string& name, const std::string& desc = "") {
   return CLI::Validator(
       [parse](std::string& text) -> std::string {
         try {
@@ -91,7 +92,7 @@ CLI::Validator ParsedBy(Parse parse, const std::string& name) {
           return e.what();
         }
       },
-      name, name);
+      desc.empty() ? name : desc, name);
 }
 
 // CLI11 checks. CLI11 prefixes each message with the option's name, so a failure reads

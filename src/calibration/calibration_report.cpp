@@ -32,6 +32,16 @@ bool ParseBoardSize(const std::string& text, ChessboardSpec& board) {
   return true;
 }
 
+ChessboardSpec BoardFromSize(const std::string& cols_x_rows, double square_m) {
+  ChessboardSpec board;
+  if (!ParseBoardSize(cols_x_rows, board)) {
+    throw std::invalid_argument("must be COLSxROWS inner corners, both integers >= 2 (e.g. 9x6), got \"" +
+                                cols_x_rows + "\"");
+  }
+  board.square_m = square_m;
+  return board;
+}
+
 void CheckImageFolder(const fs::path& dir, const std::string& what) {
   std::error_code ec;
   GRASPKIT_CHECK_DATA(fs::is_directory(dir, ec), what, ": ", dir.string(),

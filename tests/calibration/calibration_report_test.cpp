@@ -31,6 +31,19 @@ TEST(ParseBoardSize, TwoIntegersOfAtLeastTwoAroundAnX) {
   }
 }
 
+TEST(BoardFromSize, TheSizeAndTheSquareOrOneLineNamingTheText) {
+  const ChessboardSpec board = BoardFromSize("9x6", 0.025);
+  EXPECT_EQ(board.cols, 9);
+  EXPECT_EQ(board.rows, 6);
+  EXPECT_DOUBLE_EQ(board.square_m, 0.025);
+  try {
+    BoardFromSize("9by6", 0.025);
+    FAIL() << "9by6 was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "must be COLSxROWS inner corners, both integers >= 2 (e.g. 9x6), got \"9by6\"");
+  }
+}
+
 TEST(CalibrationImages, ListedInNameOrderAnyCase) {
   test::TempDir tmp;
   const cv::Mat px(4, 4, CV_8UC1, cv::Scalar(7));

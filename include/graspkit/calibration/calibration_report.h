@@ -21,6 +21,11 @@ namespace graspkit::calibration {
 /// "9x6" → board.cols = 9, board.rows = 6 (square_m untouched); false, `board` untouched, unless
 /// the text is two decimal integers in [2, 1000] around one 'x'.
 bool ParseBoardSize(const std::string& text, ChessboardSpec& board);
+/// The board `cols_x_rows` ("9x6", as ParseBoardSize reads it) with squares of `square_m`
+/// (unchecked here: ChessboardSpec::Validate checks it).
+/// @throws std::invalid_argument `must be COLSxROWS inner corners, both integers >= 2 (e.g. 9x6),
+///   got "TEXT"`.
+ChessboardSpec BoardFromSize(const std::string& cols_x_rows, double square_m);
 
 /// @throws DataError `<what>: <dir> does not exist` or `... is not a folder`; `what` names the
 ///   folder's source (a command line passes its flag, "--images").

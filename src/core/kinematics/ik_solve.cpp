@@ -10,6 +10,7 @@
 #include "graspkit/core/error.h"
 #include "graspkit/core/kinematics/analytic_ik.h"
 #include "graspkit/core/rotation.h"
+#include "graspkit/core/text.h"
 
 namespace graspkit {
 namespace {
@@ -41,6 +42,16 @@ IkSolver ParseIkSolver(const std::string& name) {
     if (name == ToString(s)) return s;
   }
   throw std::invalid_argument("unknown IK solver \"" + name + "\": expected analytic, ga-newton or newton");
+}
+
+Eigen::Isometry3d ParseToolPose(const std::string& text, const std::string& what, bool degrees) {
+  const std::vector<double> v = ParseNumbers(
+      text, what, 6, degrees ? "\"x y z roll pitch yaw\" (m, deg)" : "\"x y z roll pitch yaw\" (m, rad)");
+  const double k = degrees ? kPi / 180.0 : 1.0;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() << v[0], v[1], v[2];
+  X.linear() = RotationFromRpy(k * v[3], k * v[4], k * v[5]);
+  return X;
 }
 
 void IkTolerances::Validate() const {

@@ -46,6 +46,17 @@ TEST(IkSolver, UnknownNameThrowsNamingItAndTheAllowedOnes) {
   EXPECT_THROW(ParseIkSolver(""), std::invalid_argument);
 }
 
+TEST(ParseToolPose, MetresAndFixedAxisAnglesInRadiansOrDegrees) {
+  const Eigen::Isometry3d X = ParseToolPose("0.4 -0.1 0.3 0.1 -0.2 0.3", "--pose", false);
+  EXPECT_TRUE(X.translation().isApprox(Eigen::Vector3d(0.4, -0.1, 0.3)));
+  EXPECT_TRUE(X.linear().isApprox(RotationFromRpy(0.1, -0.2, 0.3), 1e-12));
+  const Eigen::Isometry3d D = ParseToolPose("0.4 -0.1 0.3 90 0 -45", "--pose", true);
+  EXPECT_TRUE(D.linear().isApprox(RotationFromRpy(kPi / 2, 0, -kPi / 4), 1e-12));
+  const std::string msg = ErrorOf<std::invalid_argument>([] { ParseToolPose("1 2 3", "--pose", true); });
+  EXPECT_NE(msg.find("--pose"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("(m, deg)"), std::string::npos) << msg;
+}
+
 class SolveIkBySolver : public ::testing::TestWithParam<IkSolver> {};
 
 TEST_P(SolveIkBySolver, ForwardKinematicsOfTheAnswerIsTheTarget) {

@@ -40,6 +40,11 @@ const char* ToString(IkSolver solver);
 /// @throws std::invalid_argument naming `name` and the allowed names.
 IkSolver ParseIkSolver(const std::string& name);
 
+/// `text` "x y z roll pitch yaw" → X_BT: the tool position in the base frame (m) and fixed-axis
+/// X-Y-Z angles, R = Rz(yaw) Ry(pitch) Rx(roll), in radians (degrees with `degrees`).
+/// @throws std::invalid_argument as ParseNumbers (core/text.h), naming `what`.
+Eigen::Isometry3d ParseToolPose(const std::string& text, const std::string& what, bool degrees);
+
 /// What counts as a solution: the paper's Newton tolerances (§3.3) and the joint limits.
 struct IkTolerances {
   double position_m = 1e-6;                ///< paper a3 = 0.001 mm, Euclidean, metres. @pre ≥ 0.
