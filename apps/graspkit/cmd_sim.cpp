@@ -1,22 +1,13 @@
 // graspkit sim torque / render: the MuJoCo work cell of SPEC §7-§8 (sim trials: cmd_sim_trials.cpp).
-#include <chrono>
 #include <cstdio>
 
 #include "commands.h"
-#include "graspkit/core/error.h"
-
-#ifdef GRASPKIT_HAS_SIM
-#include <opencv2/core.hpp>
-
 #include "graspkit/benchmarks/results_json.h"
 #include "graspkit/core/angles.h"
 #include "graspkit/sim/torque_experiment.h"
 #include "graspkit/sim_bridge/render_look.h"
-#endif
 
 namespace graspkit::cli {
-
-#ifdef GRASPKIT_HAS_SIM
 namespace fs = std::filesystem;
 
 void AddCellOptions(CLI::App* cmd, sim::CellSpec& o) {
@@ -98,11 +89,8 @@ void RegisterTorque(CLI::App& sim_cmd) {
     const sim::TorqueExperimentResult r = sim::RunTorqueExperiment(p);
     if (!o->csv.empty()) WriteFileAtomic(o->csv, sim::TorqueCsv(r));
     if (!o->plot.empty()) PlotTorque(o->plot, r);
-    std::string text = sim::FormatTorqueReport(r, sim::DescribeCell(p.scene));
-    for (const std::string& file : {o->csv, o->plot}) {
-      if (!file.empty()) text += "wrote " + file + "\n";
-    }
-    PrintReport(o->json, sim::TorqueJson(r), text);
+    PrintReport(o->json, sim::TorqueJson(r),
+                sim::FormatTorqueReport(r, sim::DescribeCell(p.scene)) + WroteLines({o->csv, o->plot}));
     // The results are printed either way; without a single grip there is no torque to compare.
     if (const std::string why = r.NoGripMessage(); !why.empty()) throw DataError(why);
   });
@@ -159,9 +147,7 @@ void RegisterRender(CLI::App& sim_cmd) {
     const sim::RenderLookResult r = sim::RenderLook(p);
     nlohmann::json j = sim::RenderLookJson(r);
     j["object"] = o->object;
-    std::string text;
-    for (const std::string& w : r.written) text += "wrote " + w + "\n";
-    PrintReport(o->json, j, text);
+    PrintReport(o->json, j, WroteLines(r.written));
   });
 }
 
@@ -177,21 +163,5 @@ void RegisterSim(CLI::App& app) {
   RegisterRender(*cmd);
   RegisterSimCalibration(*cmd);
 }
-
-#else
-
-void RegisterSim(CLI::App& app) {
-  auto* cmd = app.add_subcommand("sim", "MuJoCo simulation (not in this build)");
-  cmd->allow_extras();
-  cmd->callback(
-      [] { throw DataError("this graspkit was built without MuJoCo (libmujoco-dev) and EGL: no sim"); });
-}
-
-void RegisterSimStudies(CLI::App& app) {
-  const auto found = app.get_subcommands([](const CLI::App* s) { return s->get_name() == "sim"; });
-  if (found.empty()) RegisterSim(app);  // the same "not in this build" error
-}
-
-#endif
 
 }  // namespace graspkit::cli

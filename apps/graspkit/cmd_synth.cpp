@@ -3,22 +3,15 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <limits>
 #include <memory>
-#include <string>
 #include <functional>
+#include <string>
 #include <tuple>
 
 #include "commands.h"
-#include "graspkit/core/error.h"
-
-#ifdef GRASPKIT_HAS_SIM
 #include "graspkit/synth/synth.h"
-#endif
 
 namespace graspkit::cli {
-
-#ifdef GRASPKIT_HAS_SIM
 namespace {
 
 // One line on stderr after each scene (sim::FormatSynthProgress): redrawn in place on a
@@ -54,7 +47,7 @@ void RegisterSynth(CLI::App& app) {
       ->check(IntRange(1, sim::kSynthLastId - sim::kSynthFirstId + 1));
   cmd->add_option("-o,--out", o->out, "A new or empty folder for them (pcd2000r.png, d.tiff, cpos.txt, ...)")->required();
   cmd->add_option("--seed", p.seed, "Seed (default 1): the same seed and options give the same bytes")
-      ->check(Seed(std::numeric_limits<std::uint32_t>::max()));
+      ->check(Seed32());
   cmd->add_option("--objects", o->objects, "all (default), table2, paper, or NAME,NAME,... (of --object-set)");
   cmd->add_option("--max-objects", o->max_objects, "Each scene holds 1 to this many objects (default 3)")
       ->check(IntRange(1, 254));
@@ -84,17 +77,5 @@ void RegisterSynth(CLI::App& app) {
     PrintReport(o->json, sim::SynthSummaryJson(p, o->out, s), sim::FormatSynthSummary(p, o->out, s));
   });
 }
-
-#else
-
-void RegisterSynth(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("synth", "Synthetic scenes with simulation-verified labels (not in this build)");
-  cmd->allow_extras();
-  cmd->callback(
-      [] { throw DataError("this graspkit was built without MuJoCo (libmujoco-dev) and EGL: no synth"); });
-}
-
-#endif
 
 }  // namespace graspkit::cli

@@ -18,6 +18,7 @@
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/kinematics/robot_model.h"
 #include "graspkit/core/text.h"
+#include "graspkit/pipeline/pipeline_input_files.h"
 #include "graspkit/sim/scene.h"  // types only: no MuJoCo header
 #include "graspkit/vision/gnuplot.h"
 #include "graspkit/vision/image_io.h"
@@ -44,9 +45,13 @@ void RegisterCalibrate(CLI::App& app);   // calibrate intrinsics | hand-eye (cmd
 enum class Tier { kProduct, kLab };
 void RegisterNets(CLI::App& app, Tier tier);  // train | eval | detect (nets_flags.cpp)
 void RegisterCompare(CLI::App& app);          // lab: compare | misses | folds-export (cmd_compare.cpp)
-void RegisterBench(CLI::App& app);            // lab: bench ik | detect | train (cmd_bench.cpp)
+void RegisterDiagnose(CLI::App& app);         // lab: diagnose (cmd_diagnose.cpp)
+void RegisterBench(CLI::App& app);            // lab: bench ik | detect | train | serve (cmd_bench_ik.cpp)
+void RegisterBenchNets(CLI::App& bench);      // lab: bench detect | train (cmd_bench.cpp)
+void RegisterBenchServe(CLI::App& bench);     // lab: bench serve (cmd_bench_serve.cpp)
 void RegisterSimStudies(CLI::App& app);       // lab: sim calibration-study (beside cmd_sim_calibration.cpp)
 void RegisterServe(CLI::App& app);            // serve | detect-remote (cmd_serve.cpp, cmd_detect_remote.cpp)
+// Without their layer, each of these registers its commands as "not built" stubs (not_built.cpp).
 
 // Parses argv into `app` and runs the command: every failure one line on stderr, exit code 2 for
 // a bad command line, 1 for bad data, 130 after Ctrl-C (io.cpp).
@@ -75,8 +80,9 @@ auto ForFlag(const std::string& flag, F&& f) -> decltype(f()) {
   }
 }
 // A CLI11 check by a library parser: `parse(text)`'s std::invalid_argument message is the error.
+// `desc` is what the help shows after the type ("TEXT:COLSxROWS"); default `name`.
 template <typename Parse>
-CLI::Validator ParsedBy(Parse parse, const std::string& name) {
+CLI::Validator ParsedBy(Parse parse, const std::string& name, const std::string& desc = "") {
   return CLI::Validator(
       [parse](std::string& text) -> std::string {
         try {
@@ -86,7 +92,7 @@ CLI::Validator ParsedBy(Parse parse, const std::string& name) {
           return e.what();
         }
       },
-      name, name);
+      desc.empty() ? name : desc, name);
 }
 
 // CLI11 checks. CLI11 prefixes each message with the option's name, so a failure reads
@@ -111,6 +117,8 @@ CLI::Validator Threads();
 // A seed: a non-negative decimal integer <= max ("must be a non-negative integer, got -1" rather
 // than the unsigned wrap-around).
 CLI::Validator Seed(unsigned long long max = 18446744073709551615ull);
+// The simulator's seeds (std::uint32_t): Seed(4294967295).
+CLI::Validator Seed32();
 
 // Depth for `pose` and `detect`: the --depth-scale option (0 = not given), and the image read at
 // the camera's size with that scale, its depths checked to be plausible (DataError) and a warning
@@ -121,7 +129,18 @@ cv::Mat ReadCameraDepth(const std::string& path, const CameraIntrinsics& K, doub
 
 // ParseNumbers (lists such as --pose "x y z r p y") is graspkit/core/text.h's.
 
-#ifdef GRASPKIT_HAS_SIM
+// Every file of `files` read and checked (ReadPipelineInput), its warnings on stderr.
+PipelineInput ReadInput(const PipelineInputFiles& files);
+
+// detect's and detect-remote's input beside the RGB image: --depth with --depth-scale, --camera and
+// --hand-eye (the three together), then --robot, --tool-m, --current and --background.
+struct InputFlags {
+  PipelineInputFiles files;  // as ReadPipelineInput takes them
+  std::string current;       // --current "q1 ... q6"
+  void Add(CLI::App* cmd);
+  PipelineInput Read();  // --current parsed into files.q_current, then ReadInput
+};
+
 // The sim commands' shared options (cmd_sim.cpp): arm, high-fidelity models, a folder of objects.
 void AddCellOptions(CLI::App* cmd, sim::CellSpec& o);
 void AddObjectSetOptions(CLI::App* cmd, sim::CellSpec& o, bool lab);  // lab: also --object-density
@@ -130,6 +149,5 @@ sim::SceneParams SceneFrom(
 void RegisterSimTrials(CLI::App& sim_cmd);      // cmd_sim_trials.cpp
 void RegisterSimClutter(CLI::App& sim_cmd, Tier tier);  // cmd_sim_clutter.cpp
 void RegisterSimCalibration(CLI::App& sim_cmd);         // cmd_sim_calibration.cpp
-#endif
 
 }  // namespace graspkit::cli
