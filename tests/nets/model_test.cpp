@@ -10,6 +10,8 @@
 #include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/file_io.h"
+#include "graspkit/core/rectangle_metric.h"
+#include "graspkit/core/rotated_iou.h"
 #include "nets/checkpoint.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "nets/grasp_rcnn.h"
@@ -457,6 +459,154 @@ TEST(GraspDetector, ReturnsRankedGraspsInOriginalPixels) {
   }
   bad.device = "gpu";
   EXPECT_THROW(CreateGraspDetector(dir.path() / "m.pt", bad), std::invalid_argument);
+}
+
+// Box-aware ranking (ModelConfig::head_bin_quality, issue 27): the target of (RoI, bin) is the
+// rectangle metric's Jaccard index of the refined box at the bin's centre angle, against the
+// truths within 30° of that angle; background RoIs and far bins are 0.
+TEST(BinQuality, TargetsAreTheRotatedJaccardOfEachBinsAngle) {
+  const int bins = 18;
+  const int b0 = AngleToBin(DegToRad(15), bins);  // centre 15°: [10°, 20°)
+  ASSERT_NEAR(RadToDeg(BinToAngle(b0, bins)), 15.0, 1e-9);
+  const Grasp truth{40, 30, 20, 10, DegToRad(15)};
+  const Grasp far_truth{10, 10, 8, 4, DegToRad(-60)};  // 75° from bin b0: never its match
+  // Row 0: the truth's own box; row 1: moved 4 px right; row 2: the truth's box again, background.
+  const torch::Tensor boxes = torch::tensor({30.f, 25.f, 50.f, 35.f, 34.f, 25.f, 54.f, 35.f, 30.f, 25.f, 50.f, 35.f}).view({3, 4});
+  const torch::Tensor q = BinQualityTargets(boxes, 2, {truth, far_truth}, bins);
+  ASSERT_EQ(Shape(q), (std::vector<int64_t>{3, bins}));
+  EXPECT_NEAR(q[0][b0].item<double>(), 1.0, 1e-6);  // at the truth's angle: its own J
+  const Grasp moved{44, 30, 20, 10, DegToRad(15)};
+  EXPECT_NEAR(q[1][b0].item<double>(), RotatedIoU(moved, truth), 1e-6);
+  EXPECT_GT(q[1][b0].item<double>(), 0.5);
+  EXPECT_LT(q[1][b0].item<double>(), 0.9);
+  // A bin 20° away still matches the truth (its rotated box overlaps less); 40° away scores 0.
+  const double j20 = q[0][b0 + 2].item<double>();
+  EXPECT_NEAR(j20, RotatedIoU(Grasp{40, 30, 20, 10, DegToRad(35)}, truth), 1e-6);
+  EXPECT_GT(j20, 0.0);
+  EXPECT_LT(j20, 1.0);
+  EXPECT_EQ(q[0][b0 + 4].item<double>(), 0.0);
+  EXPECT_EQ(q[0][b0 - 4].item<double>(), 0.0);
+  // Every bin: the project's metric (BestMatchingIoU), nothing else.
+  for (int b = 0; b < bins; ++b) {
+    const Grasp g{40, 30, 20, 10, BinToAngle(b, bins)};
+    EXPECT_NEAR(q[0][b].item<double>(), BestMatchingIoU(g, {truth, far_truth}), 1e-6) << "bin " << b;
+  }
+  EXPECT_EQ(q[2].abs().sum().item<double>(), 0.0);  // background
+  EXPECT_EQ(BinQualityTargets(boxes, 2, {}, bins).abs().sum().item<double>(), 0.0);
+  EXPECT_EQ(BinQualityTargets(boxes, 0, {truth}, bins).abs().sum().item<double>(), 0.0);
+  // Bins wrap at ±90°: a truth at 89° matches the bins at −85° and 85°.
+  const torch::Tensor w = BinQualityTargets(boxes.narrow(0, 0, 1), 1, {Grasp{40, 30, 20, 10, DegToRad(89)}}, bins);
+  EXPECT_GT(w[0][0].item<double>(), 0.0);
+  EXPECT_GT(w[0][bins - 1].item<double>(), 0.0);
+}
+
+TEST(BinQuality, HeadPredictsOneLogitPerBinOnlyWhenAskedFor) {
+  torch::manual_seed(2);
+  const torch::Tensor pooled = torch::randn({5, 16, 7, 7});
+  GraspHead with(16, 7, 32, 18, true), without(16, 7, 32, 18);
+  const auto [logits, deltas, quality] = with->forward(pooled);
+  EXPECT_EQ(Shape(logits), (std::vector<int64_t>{5, 19}));
+  EXPECT_EQ(Shape(deltas), (std::vector<int64_t>{5, 4}));
+  EXPECT_EQ(Shape(quality), (std::vector<int64_t>{5, 18}));
+  EXPECT_FALSE(std::get<2>(without->forward(pooled)).defined());
+  EXPECT_EQ(with->named_parameters().size(), without->named_parameters().size() + 2);
+}
+
+// With the lever on, its BCE is in the loss and trains its logits; the detections rank by
+// p(bin) × sigmoid(q)^power. Power 0 gives exactly the ranking of the same weights without it.
+// Off, the model has no new parameter and its configuration no new key.
+TEST(BinQuality, LossTrainsTheLogitsAndPowerZeroRanksAsWithout) {
+  torch::manual_seed(3);
+  ModelConfig c = TinyConfig();
+  c.head_bin_quality = true;
+  c.bin_quality_weight = 2.0;
+  GraspRcnn model(c);
+  model->train();
+  const torch::Tensor images = torch::randn({2, 3, 64, 96});
+  const std::vector<GraspTargets> targets{GraspsToTargets({{40, 30, 20, 10, 0.3}, {60, 20, 16, 8, -1.0}}, 18, torch::kCPU),
+                                          GraspsToTargets({}, 18, torch::kCPU)};
+  const GraspLosses l = model->Losses(images, targets);
+  ASSERT_TRUE(l.head_bin_quality.defined());
+  const double bce = l.head_bin_quality.item<double>();
+  EXPECT_TRUE(std::isfinite(bce));
+  EXPECT_GT(bce, 0.0);
+  EXPECT_NEAR(l.Total().item<double>(),
+              (l.rpn_objectness + l.rpn_box + l.head_class + l.head_box + l.segmentation + l.center).item<double>() +
+                  2.0 * bce,
+              1e-4);
+  l.head_bin_quality.backward();
+  double grad = 0;
+  for (const auto& p : model->named_parameters()) {
+    if (p.key().rfind("head.bin_quality.", 0) == 0) grad += p.value().grad().abs().sum().item<double>();
+  }
+  EXPECT_GT(grad, 0.0);
+  GraspTargets no_angles = targets[0];
+  no_angles.angles = torch::Tensor();
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { model->Losses(images, {no_angles, targets[1]}); }).find("angles"),
+            std::string::npos);
+
+  ModelConfig off_config = TinyConfig();
+  GraspRcnn off(off_config);
+  {
+    torch::NoGradGuard no_grad;
+    model->train();
+    model->Features(images * 3 + 1);  // BN running statistics away from their start
+    const auto on_params = model->named_parameters(), on_buffers = model->named_buffers();
+    for (auto& p : off->named_parameters()) p.value().copy_(on_params[p.key()]);
+    for (auto& b : off->named_buffers()) b.value().copy_(on_buffers[b.key()]);
+  }
+  EXPECT_EQ(off->named_parameters().size() + 2, model->named_parameters().size());
+  nlohmann::json j = ToJson(off_config);
+  EraseAbsentDefaultsOfModel(j);
+  for (const char* key : {"head_bin_quality", "bin_quality_power", "bin_quality_weight"}) EXPECT_FALSE(j.contains(key)) << key;
+  model->eval();
+  off->eval();
+  torch::NoGradGuard no_grad;
+  const RawDetections ranked = model->Detect(images)[0];
+  ASSERT_GT(ranked.scores.size(0), 1);
+  EXPECT_TRUE(torch::all(ranked.scores.slice(0, 0, -1) >= ranked.scores.slice(0, 1)).item<bool>());
+  EXPECT_TRUE(torch::all((ranked.scores >= 0) & (ranked.scores <= 1)).item<bool>());
+  ModelConfig c0 = c;
+  c0.bin_quality_power = 0.0;
+  GraspRcnn power0(c0);  // the same weights, power 0
+  {
+    const auto on_params = model->named_parameters(), on_buffers = model->named_buffers();
+    for (auto& p : power0->named_parameters()) p.value().copy_(on_params[p.key()]);
+    for (auto& b : power0->named_buffers()) b.value().copy_(on_buffers[b.key()]);
+    power0->eval();
+  }
+  const RawDetections a = power0->Detect(images)[0], b = off->Detect(images)[0];
+  EXPECT_TRUE(torch::equal(a.boxes, b.boxes));
+  EXPECT_TRUE(torch::equal(a.scores, b.scores));
+  EXPECT_TRUE(torch::equal(a.bins, b.bins));
+}
+
+TEST(BinQuality, ConfigKeysValidateAndTheRetiredHeadQualityStaysRefused) {
+  ModelConfig c;
+  c.bin_quality_power = 9.0;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { c.Validate(); }).find("bin_quality_power: expected 0..8, got 9"),
+            std::string::npos);
+  c = ModelConfig{};
+  c.bin_quality_weight = -1.0;
+  EXPECT_NE(ErrorOf<std::invalid_argument>([&] { c.Validate(); }).find("bin_quality_weight"), std::string::npos);
+  c = ModelConfig{};
+  c.head_bin_quality = true;
+  c.bin_quality_power = 2.0;
+  nlohmann::json j = ToJson(c);
+  EraseAbsentDefaultsOfModel(j);
+  EXPECT_EQ(j.at("head_bin_quality"), true);
+  EXPECT_EQ(j.at("bin_quality_power"), 2.0);
+  EXPECT_FALSE(j.contains("bin_quality_weight"));  // 1.0 is what its absence means
+  const ModelConfig back = ModelConfigFromJson(j, "m");
+  EXPECT_TRUE(back.head_bin_quality);
+  EXPECT_EQ(back.bin_quality_power, 2.0);
+  j.erase("head_bin_quality");
+  EXPECT_FALSE(ModelConfigFromJson(j, "m").head_bin_quality);
+  // Another architecture: a run with the head does not resume one without.
+  EXPECT_FALSE(ArchitectureDifferences(ModelConfig{}, c).empty());
+  nlohmann::json retired = ToJson(ModelConfig{});
+  retired["head_quality"] = true;
+  EXPECT_THROW(ModelConfigFromJson(retired, "m"), DataError);
 }
 
 }  // namespace
