@@ -118,6 +118,7 @@ set(GRASPKIT_SLOW_TESTS
   TorchvisionWeights.RefusesWithOneLineErrors
   TorchvisionWeights.TrainingStartsFromTheBackboneWeights
   Train.CenterHeadOnItsOwnBackboneLearnsTheBoxes
+  Train.BinQualityHeadTrainsAndItsCheckpointLoads
   Train.InitWeightsStartFromAnotherRunAndRejectAnotherArchitecture
   Train.QualityHeadTrainsAndScoresStayProbabilities
   Train.ResumeContinuesTheRunAndRejectsAnotherArchitecture

@@ -540,6 +540,22 @@ TEST(BinQuality, LossTrainsTheLogitsAndPowerZeroRanksAsWithout) {
     if (p.key().rfind("head.bin_quality.", 0) == 0) grad += p.value().grad().abs().sum().item<double>();
   }
   EXPECT_GT(grad, 0.0);
+  // A few steps on the quality logits alone (same sampling each step): their BCE falls.
+  std::vector<torch::Tensor> quality_params;
+  for (const auto& p : model->named_parameters()) {
+    if (p.key().rfind("head.bin_quality.", 0) == 0) quality_params.push_back(p.value());
+  }
+  torch::optim::SGD sgd(quality_params, torch::optim::SGDOptions(0.5));
+  double first = 0, last = 0;
+  for (int step = 0; step < 5; ++step) {
+    torch::manual_seed(30);
+    sgd.zero_grad();
+    const torch::Tensor bq = model->Losses(images, targets).head_bin_quality;
+    (step == 0 ? first : last) = bq.item<double>();
+    bq.backward();
+    sgd.step();
+  }
+  EXPECT_LT(last, first);
   GraspTargets no_angles = targets[0];
   no_angles.angles = torch::Tensor();
   EXPECT_NE(ErrorOf<std::invalid_argument>([&] { model->Losses(images, {no_angles, targets[1]}); }).find("angles"),
