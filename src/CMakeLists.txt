@@ -21,6 +21,7 @@ graspkit_library(core
   core/grasp_pose.cpp
   core/grasp_refinement.cpp
   core/interrupt.cpp
+  core/jaw_clearance.cpp
   core/memory_policy.cpp
   core/miss_class.cpp
   core/paired_test.cpp

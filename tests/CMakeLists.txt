@@ -171,6 +171,7 @@ graspkit_test_binary(core_tests SOURCES
     core/grasp_pose_test.cpp
     core/grasp_refinement_test.cpp
     core/grasp_test.cpp
+    core/jaw_clearance_test.cpp
     core/json_config_test.cpp
     core/miss_class_test.cpp
     core/paired_test_test.cpp
