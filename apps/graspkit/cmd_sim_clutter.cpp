@@ -45,6 +45,7 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
     cmd->add_option("--max-steps", p.max_steps, "Step limit of a round (default twice the objects)")
         ->check(IntRange(1, 100000));
     cmd->add_flag("--rendered-masks", o->rendered_masks, "Objects from the renderer instead of the model's masks");
+    cmd->add_flag("--jaw-check", p.jaw_check, "Skip grasps whose jaws land on something or close on air (depth)");
   }
   cmd->add_flag("--json", o->json, "Print JSON");
   AddCellOptions(cmd, o->cell);
@@ -78,7 +79,7 @@ void RegisterSimClutter(CLI::App& sim_cmd, Tier tier) {
       throw UsageError("--variants " + o->variants +
                        ": this graspkit was built without the detector (configure with -DGRASPKIT_WITH_NETS=ON)");
     }
-    const sim::ClutterResult r = sim::RunClutter(p, variants, {{"oracle", sim::MakeOracleClutterPlanner()}});
+    const sim::ClutterResult r = sim::RunClutter(p, variants, {{"oracle", sim::MakeOracleClutterPlanner(p.jaw_check)}});
 #endif
     if (!o->failures.empty()) WriteImageAtomic(o->failures, sim::ClutterFailureSheet(r));
     nlohmann::json j = sim::ClutterJson(p, r);

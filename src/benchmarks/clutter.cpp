@@ -325,23 +325,42 @@ std::unique_ptr<Scene> BuildClutterScene(const ClutterParams& p, int round) {
   return BuildSceneWithObjects(cell, settled, p.settle_s);
 }
 
-ClutterPlanner MakeOracleClutterPlanner() {
-  return [](const Scene& scene, const RenderedFrame& frame) {
+ClutterPlanner MakeOracleClutterPlanner(bool alternatives) {
+  return [alternatives](const Scene& scene, const RenderedFrame& frame) {
     (void)frame;
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::pair<double, ClutterCandidate>> scored;
     std::string failure;
+    const auto candidate = [&scene](int i, const OracleParams& op) {
+      const GraspCandidate c = OracleGrasp(scene, i, op);
+      ClutterCandidate cc;
+      cc.object = i;
+      cc.grasp = c.grasp;
+      cc.grasp.score = scene.ObjectCom(i).z();
+      cc.pose = GraspToBaseAtDepth(c.grasp, *c.depth_m, scene.camera(), scene.X_BC());
+      return cc;
+    };
     for (int i = 0; i < scene.num_objects(); ++i) {
       try {
-        const GraspCandidate c = OracleGrasp(scene, i);
-        ClutterCandidate cc;
-        cc.object = i;
-        cc.grasp = c.grasp;
-        cc.grasp.score = scene.ObjectCom(i).z();
-        cc.pose = GraspToBaseAtDepth(c.grasp, *c.depth_m, scene.camera(), scene.X_BC());
+        const ClutterCandidate cc = candidate(i, {});
         scored.emplace_back(cc.grasp.score, cc);
       } catch (const DataError& e) {
         failure = e.what();
+        continue;
+      }
+      if (!alternatives) continue;
+      // The perpendicular grasp, then the principal one off-centre; one that the camera's rays
+      // do not find across the object is left out.
+      OracleParams across, ahead, behind;
+      across.closing_rotation_rad = kPi / 2;
+      ahead.centre_shift_m = 0.015;
+      behind.centre_shift_m = -0.015;
+      for (const OracleParams& op : {across, ahead, behind}) {
+        try {
+          const ClutterCandidate cc = candidate(i, op);
+          scored.emplace_back(cc.grasp.score, cc);
+        } catch (const DataError&) {
+        }
       }
     }
     std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
@@ -350,6 +369,78 @@ ClutterPlanner MakeOracleClutterPlanner() {
     if (p.ranked.empty()) p.failure = failure.empty() ? "no object in view" : failure;
     p.planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return p;
+  };
+}
+
+JawClearanceParams JawClearanceParamsFor(const Scene& scene, const GraspTrialParams& trial, double u, double v) {
+  JawClearanceParams jp;
+  jp.max_opening_m = scene.max_opening_m();
+  jp.opening_margin_m = trial.opening_margin_m;
+  jp.jaw_width_m = scene.jaw_width_m();
+  jp.finger_thickness_m = scene.finger_thickness_m();
+  jp.grasp_depth_m = trial.grasp_depth_m;
+  jp.tcp_to_fingertip_m = scene.tcp_to_fingertip_m();
+  // The ray p_C = t·r (camera depth t) meets z_B = floor where X_BC's z row says so.
+  const CameraIntrinsics& K = scene.camera();
+  const Vector3d r((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+  const Eigen::Isometry3d& X_BC = scene.X_BC();
+  const double down = X_BC.linear().row(2).dot(r);
+  const double floor_z = scene.platform_top_z() + trial.fingertip_clearance_m;
+  const double t = down < 0 ? (floor_z - X_BC.translation().z()) / down : -1;
+  if (std::isfinite(t) && t > 0) jp.max_fingertip_depth_m = t;
+  return jp;
+}
+
+JawClearance CheckClutterJaws(const Scene& scene, const RenderedFrame& frame, const Grasp& grasp,
+                              const GraspTrialParams& trial) {
+  return CheckJawClearance(grasp, frame.depth_view(), scene.camera(),
+                           JawClearanceParamsFor(scene, trial, grasp.x, grasp.y));
+}
+
+ClutterProposal CheckProposalJaws(ClutterProposal proposal, const Scene& scene, const RenderedFrame& frame,
+                                  const GraspTrialParams& trial) {
+  if (proposal.ranked.empty()) return proposal;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> skipped;
+  size_t clear = proposal.ranked.size();
+  for (size_t k = 0; k < proposal.ranked.size(); ++k) {
+    const ClutterCandidate& c = proposal.ranked[k];
+    std::string reason;
+    try {
+      const JawClearance jc = CheckClutterJaws(scene, frame, c.grasp, trial);
+      if (jc) {
+        clear = k;
+        break;
+      }
+      reason = jc.reason;
+    } catch (const std::invalid_argument& e) {
+      reason = e.what();
+    }
+    const std::string name =
+        c.object >= 0 && c.object < scene.num_objects() ? scene.object_name(c.object) : std::string("background");
+    skipped.push_back(name + " (" + reason + ")");
+  }
+  if (clear < proposal.ranked.size()) {
+    std::rotate(proposal.ranked.begin(), proposal.ranked.begin() + static_cast<std::ptrdiff_t>(clear),
+                proposal.ranked.begin() + static_cast<std::ptrdiff_t>(clear) + 1);
+  }
+  if (!skipped.empty()) {
+    std::string note = clear < proposal.ranked.size()
+                           ? "jaw check skipped " + std::to_string(skipped.size()) + ": "
+                           : "jaw check: none of " + std::to_string(skipped.size()) +
+                                 " candidates clear, executing the best: ";
+    constexpr size_t kNamed = 3;
+    for (size_t k = 0; k < skipped.size() && k < kNamed; ++k) note += (k ? "; " : "") + skipped[k];
+    if (skipped.size() > kNamed) note += "; and " + std::to_string(skipped.size() - kNamed) + " more";
+    proposal.jaw_note = note;
+  }
+  proposal.planning_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return proposal;
+}
+
+ClutterPlanner WithJawCheck(ClutterPlanner planner, const GraspTrialParams& trial) {
+  return [planner = std::move(planner), trial](const Scene& scene, const RenderedFrame& frame) {
+    return CheckProposalJaws(planner(scene, frame), scene, frame, trial);
   };
 }
 
@@ -408,7 +499,7 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
   result.variants = variants;
   const double focal_px = params.scene.camera.fx;
   for (const std::string& v : variants) {
-    const ClutterPlanner& planner = planners.at(v);
+    const ClutterPlanner planner = params.jaw_check ? WithJawCheck(planners.at(v), params.trial) : planners.at(v);
     for (int round = 0; round < params.rounds; ++round) {
       ClutterRound rr;
       rr.round = round;
@@ -462,6 +553,9 @@ ClutterResult RunClutter(const ClutterParams& params, const std::vector<std::str
         } else if (s.target < 0 && s.trial.outcome != TrialOutcome::kUnreachable) {
           rec.outcome = TrialOutcome::kMissed;
           rec.message = "the grasp centre lay on no object and nothing came up";
+        }
+        if (!s.proposal.jaw_note.empty()) {
+          rec.message = s.proposal.jaw_note + (rec.message.empty() ? "" : "; " + rec.message);
         }
         rec.peak_abs_mz_nm = ZTorqueStats(s.trial.log, s.trial.close_start_s).peak_abs_mz_nm;
         rec.grasp = s.proposal.ranked.front().grasp;

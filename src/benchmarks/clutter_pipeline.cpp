@@ -70,7 +70,7 @@ ClutterPlanners MakeClutterPlanners(const std::vector<std::string>& variants, co
   const Scene probe(params.scene);  // the cell's table height and fingertip reach
   for (const std::string& v : variants) {
     if (v == "oracle") {
-      out.planners[v] = MakeOracleClutterPlanner();
+      out.planners[v] = MakeOracleClutterPlanner(params.jaw_check);
       continue;
     }
     base.variant = ParseGraspVariant(v);

@@ -131,18 +131,21 @@ nlohmann::json ClutterJson(const ClutterParams& p, const ClutterResult& r) {
                       {"stop", ToString(rr.stop)},
                       {"steps", steps}});
   }
-  return {{"scenes", ToString(p.scene_type)},
-          {"rounds", p.rounds},
-          {"objects_per_scene", p.objects_per_scene},
-          {"seed", p.seed},
-          {"max_steps", p.step_limit()},
-          {"depth_noise", p.depth_noise.has_value()},
-          {"vary_looks", p.vary_looks},
-          {"object_set", p.scene.object_set.dir.string()},
-          {"skipped", SkippedJson(p.scene.object_set.skipped)},
-          {"variants", variants},
-          {"per_round", rounds},
-          {"wall_time_s", r.wall_time_s}};
+  nlohmann::json j = {{"scenes", ToString(p.scene_type)},
+                      {"rounds", p.rounds},
+                      {"objects_per_scene", p.objects_per_scene},
+                      {"seed", p.seed},
+                      {"max_steps", p.step_limit()},
+                      {"depth_noise", p.depth_noise.has_value()},
+                      {"vary_looks", p.vary_looks},
+                      {"object_set", p.scene.object_set.dir.string()},
+                      {"skipped", SkippedJson(p.scene.object_set.skipped)},
+                      {"variants", variants},
+                      {"per_round", rounds},
+                      {"wall_time_s", r.wall_time_s}};
+  // Only when on, so that a run without it reads as before.
+  if (p.jaw_check) j["jaw_check"] = true;
+  return j;
 }
 
 cv::Mat ClutterFailureSheet(const ClutterResult& r, int columns) {

@@ -60,9 +60,13 @@ std::unique_ptr<GraspSource> MakeOracleGraspSource(const OracleParams& params) {
 GraspCandidate OracleGrasp(const Scene& scene, int object, const OracleParams& params) {
   GRASPKIT_CHECK_ARG(object >= 0 && object < scene.num_objects(), "object index ", object,
                      " out of range (the scene has ", scene.num_objects(), " objects)");
-  const Vector3d com = scene.ObjectCom(object);
-  const Vector3d axis = scene.ObjectLongAxis(object);
+  GRASPKIT_CHECK_ARG(std::isfinite(params.closing_rotation_rad) && std::isfinite(params.centre_shift_m),
+                     "oracle closing rotation and centre shift must be finite, got ", params.closing_rotation_rad,
+                     " and ", params.centre_shift_m);
+  const Vector3d axis =
+      Eigen::AngleAxisd(params.closing_rotation_rad, Vector3d::UnitZ()) * scene.ObjectLongAxis(object);
   const Vector3d closing(-axis.y(), axis.x(), 0.0);
+  const Vector3d com = scene.ObjectCom(object) + params.centre_shift_m * axis;
 
   // The object's extent along the closing line through the centre of mass, from the camera's
   // side (vertical rays). The grasp is centred between the two sides, so that both jaws touch

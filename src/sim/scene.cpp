@@ -218,9 +218,19 @@ void Scene::Bind() {
   if (hifi) {
     max_opening_m_ = 0.085;
     tcp_to_fingertip_m_ = 0.019;
+    // The pad's first box (2f85.xml's pad_box1: half sizes along the jaw, the closing axis, the
+    // approach).
+    const int pad = RequireId(m, mjOBJ_BODY, "rq_right_pad", "body");
+    GRASPKIT_CHECK_DATA(m->body_geomnum[pad] >= 1 && m->geom_type[m->body_geomadr[pad]] == mjGEOM_BOX,
+                        "the 2F-85's pad body has no box geom (expected 2f85.xml's pad_box1)");
+    const double* half = m->geom_size + 3 * m->body_geomadr[pad];
+    jaw_width_m_ = 2 * half[0];
+    finger_thickness_m_ = 2 * half[1];
   } else {
     max_opening_m_ = params_.gripper.max_opening_m;
     tcp_to_fingertip_m_ = params_.gripper.pad_length_m / 2;
+    jaw_width_m_ = params_.gripper.jaw_m;
+    finger_thickness_m_ = internal::kPadThickness + internal::kFingerThickness;
   }
   force_adr_ = m->sensor_adr[RequireId(m, mjOBJ_SENSOR, "platform_force", "sensor")];
   torque_adr_ = m->sensor_adr[RequireId(m, mjOBJ_SENSOR, "platform_torque", "sensor")];

@@ -18,6 +18,11 @@ namespace graspkit::sim::internal {
 // (not the stiffness) sets the grip force (written into the MJCF, used by Scene::CloseGripper).
 inline constexpr double kFingerOvershoot = 0.03;
 
+// The built-in gripper's finger along the closing axis: the pad, then the finger plate behind it,
+// metres (scene_xml.cpp builds them; Scene::finger_thickness_m reports their sum).
+inline constexpr double kPadThickness = 0.004;
+inline constexpr double kFingerThickness = 0.01;
+
 // Flange → TCP distance of the built-in gripper (middle of the pads), metres.
 double TcpOffset(const GripperParams& g);
 

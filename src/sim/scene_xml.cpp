@@ -24,6 +24,8 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using internal::Num;
 using internal::kFingerOvershoot;
+using internal::kFingerThickness;
+using internal::kPadThickness;
 using internal::Quat;
 using internal::Vec;
 
@@ -32,8 +34,6 @@ constexpr double kMountLength = 0.02;
 constexpr double kPalmHalfZ = 0.0125;
 constexpr double kFingerBase = kMountLength + 2 * kPalmHalfZ;  // where the fingers hang from
 constexpr double kFingerLength = 0.07;
-constexpr double kPadThickness = 0.004;
-constexpr double kFingerThickness = 0.01;
 constexpr double kPadSphere = 0.002;  // radius of the pad's contact spheres
 constexpr int kPadRows = 5;           // the pad's contact grid is kPadRows × kPadRows
 

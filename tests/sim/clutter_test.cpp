@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -10,8 +11,10 @@
 
 #include "error_of.h"
 #include "graspkit/benchmarks/results_json.h"
+#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/sim/grasp_source.h"
 #include "graspkit/sim/renderer.h"
 #include "sim/egl.h"
 
@@ -211,6 +214,118 @@ TEST_F(Clutter, AStepReportsWhatCameUp) {
   ASSERT_EQ(s.lifted.size(), 1u);
   EXPECT_EQ(s.lifted[0], s.target);
   EXPECT_FALSE(s.trial.log.empty());
+}
+
+// The frame's depth with a block `height_m` above the table under the +x jaw of `g` (a neighbour
+// where there is none), as the jaw check reads it.
+void PaintNeighbourUnderPlusJaw(const Scene& scene, RenderedFrame& frame, const Grasp& g, const GraspTrialParams& trial) {
+  const JawClearance before = CheckClutterJaws(scene, frame, g, trial);
+  const double z = before.centre_depth_m;
+  const CameraIntrinsics& K = scene.camera();
+  const double c = std::cos(g.theta), s = std::sin(g.theta);
+  const double reach = before.open_m / 2 + scene.finger_thickness_m() / 2;
+  const double u0 = g.x + K.fx * reach * c / z, v0 = g.y - K.fy * reach * s / z;
+  const int r = static_cast<int>(std::ceil(K.fx * 0.003 / z));  // a 6 mm post: the shifted grasps miss it
+  for (int v = static_cast<int>(v0) - r; v <= static_cast<int>(v0) + r; ++v) {
+    for (int u = static_cast<int>(u0) - r; u <= static_cast<int>(u0) + r; ++u) {
+      if (u >= 0 && v >= 0 && u < frame.width && v < frame.height) {
+        frame.depth_m[static_cast<size_t>(v) * frame.width + u] = static_cast<float>(z);
+      }
+    }
+  }
+}
+
+TEST_F(Clutter, TheOraclesAlternativesFollowItsGraspAndChangeNothingFirst) {
+  const ClutterParams p = Small(2);
+  auto scene = BuildClutterScene(p, 0);
+  const RenderedFrame frame = Renderer(*scene).Render(*scene);
+  const ClutterProposal plain = MakeOracleClutterPlanner()(*scene, frame);
+  const ClutterProposal alt = MakeOracleClutterPlanner(true)(*scene, frame);
+  ASSERT_EQ(plain.ranked.size(), 2u);
+  ASSERT_GE(alt.ranked.size(), 4u);
+  EXPECT_EQ(alt.ranked[0].object, plain.ranked[0].object);
+  EXPECT_EQ(alt.ranked[0].grasp.x, plain.ranked[0].grasp.x);
+  EXPECT_EQ(alt.ranked[0].grasp.theta, plain.ranked[0].grasp.theta);
+  // Next: the same object, closing along its long axis.
+  EXPECT_EQ(alt.ranked[1].object, plain.ranked[0].object);
+  const double turn = std::abs(std::remainder(alt.ranked[1].grasp.theta - plain.ranked[0].grasp.theta, kPi));
+  EXPECT_NEAR(turn, kPi / 2, 0.05);
+}
+
+TEST_F(Clutter, TheJawCheckSkipsACandidateThatClosesOnAir) {
+  const ClutterParams p = Small(2);
+  auto scene = BuildClutterScene(p, 0);
+  const RenderedFrame frame = Renderer(*scene).Render(*scene);
+  ClutterProposal mixed = EmptyCornerPlanner()(*scene, frame);
+  const ClutterProposal oracle = MakeOracleClutterPlanner()(*scene, frame);
+  mixed.ranked.insert(mixed.ranked.end(), oracle.ranked.begin(), oracle.ranked.end());
+  // The oracle's grasps on a packed table have room.
+  EXPECT_TRUE(CheckClutterJaws(*scene, frame, oracle.ranked[0].grasp, p.trial))
+      << CheckClutterJaws(*scene, frame, oracle.ranked[0].grasp, p.trial).reason;
+  const ClutterProposal checked = CheckProposalJaws(mixed, *scene, frame, p.trial);
+  ASSERT_EQ(checked.ranked.size(), 3u);
+  EXPECT_EQ(checked.ranked[0].object, oracle.ranked[0].object);
+  EXPECT_EQ(checked.ranked[1].object, -1);  // the skipped one keeps its place behind
+  EXPECT_EQ(checked.jaw_note.rfind("jaw check skipped 1: background (nothing between the jaws", 0), 0u)
+      << checked.jaw_note;
+  // Nothing skipped: no note, the order kept.
+  const ClutterProposal clean = CheckProposalJaws(oracle, *scene, frame, p.trial);
+  EXPECT_TRUE(clean.jaw_note.empty()) << clean.jaw_note;
+  EXPECT_EQ(clean.ranked[0].grasp.x, oracle.ranked[0].grasp.x);
+}
+
+TEST_F(Clutter, TheJawCheckTurnsTheOraclesGraspAwayFromANeighbour) {
+  const ClutterParams p = Small(2);
+  auto scene = BuildClutterScene(p, 0);
+  RenderedFrame frame = Renderer(*scene).Render(*scene);
+  const ClutterProposal alt = MakeOracleClutterPlanner(true)(*scene, frame);
+  ASSERT_GE(alt.ranked.size(), 2u);
+  PaintNeighbourUnderPlusJaw(*scene, frame, alt.ranked[0].grasp, p.trial);
+  const JawClearance blocked = CheckClutterJaws(*scene, frame, alt.ranked[0].grasp, p.trial);
+  EXPECT_EQ(blocked.jaw[1], JawFootprint::kBlocked) << blocked.reason;
+  const ClutterProposal checked = CheckProposalJaws(alt, *scene, frame, p.trial);
+  // The same object still comes first, by another of its grasps (here: shifted along its axis,
+  // off the post).
+  EXPECT_EQ(checked.ranked[0].object, alt.ranked[0].object) << checked.jaw_note;
+  const Grasp& chosen = checked.ranked[0].grasp;
+  const Grasp& first = alt.ranked[0].grasp;
+  EXPECT_TRUE(chosen.x != first.x || chosen.y != first.y || chosen.theta != first.theta);
+  EXPECT_TRUE(CheckClutterJaws(*scene, frame, chosen, p.trial));
+  EXPECT_NE(checked.jaw_note.find("(the +x jaw lands on something"), std::string::npos) << checked.jaw_note;
+}
+
+TEST_F(Clutter, WithTheJawCheckTheStepRecordSaysWhatItDid) {
+  ClutterParams p = Small(1);
+  p.max_steps = 1;
+  p.jaw_check = true;
+  const ClutterResult r = RunClutter(p, {"corner"}, {{"corner", EmptyCornerPlanner()}});
+  ASSERT_EQ(r.rounds.at(0).steps.size(), 1u);
+  // Its only grasp fails the check and is executed anyway.
+  EXPECT_EQ(r.rounds[0].steps[0].message.rfind("jaw check: none of 1 candidates clear, executing the best: background (", 0), 0u)
+      << r.rounds[0].steps[0].message;
+  EXPECT_EQ(ClutterJson(p, r).value("jaw_check", false), true);
+  p.jaw_check = false;
+  EXPECT_FALSE(ClutterJson(p, r).contains("jaw_check"));
+}
+
+TEST(OracleGrasp, ANonFiniteTurnOrShiftIsNamed) {
+  const auto scene = BuildClutterScene(Small(1), 0);
+  OracleParams op;
+  op.centre_shift_m = std::nan("");
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([&] { OracleGrasp(*scene, 0, op); }),
+            "oracle closing rotation and centre shift must be finite, got 0 and nan");
+}
+
+TEST_F(Clutter, TheSceneGivesTheJawCheckItsFingers) {
+  const Scene scene(Small(1).scene);
+  EXPECT_EQ(scene.jaw_width_m(), scene.params().gripper.jaw_m);
+  EXPECT_NEAR(scene.finger_thickness_m(), 0.014, 1e-12);
+  const JawClearanceParams jp = JawClearanceParamsFor(scene, GraspTrialParams{}, scene.camera().cx, scene.camera().cy);
+  EXPECT_EQ(jp.max_opening_m, scene.max_opening_m());
+  EXPECT_EQ(jp.tcp_to_fingertip_m, scene.tcp_to_fingertip_m());
+  // The floor: 3 mm above the platform top, seen along the central ray.
+  const Eigen::Vector3d p_B = scene.X_BC() * (jp.max_fingertip_depth_m * Eigen::Vector3d(0, 0, 1));
+  EXPECT_NEAR(p_B.z(), scene.platform_top_z() + 0.003, 1e-9);
 }
 
 }  // namespace

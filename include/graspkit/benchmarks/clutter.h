@@ -24,6 +24,7 @@
 
 #include "graspkit/core/grasp.h"
 #include "graspkit/core/grasp_pose.h"
+#include "graspkit/core/jaw_clearance.h"
 #include "graspkit/sim/depth_noise.h"
 #include "graspkit/sim/grasp_trial.h"
 #include "graspkit/sim/renderer.h"
@@ -79,6 +80,10 @@ struct ClutterParams {
   bool vary_looks = false;
   /// Keep the frame of every failed grasp (ClutterStepRecord::frame) for a contact sheet.
   bool keep_failure_frames = false;
+  /// Check each planner's ranked grasps for room for the jaws in the frame's depth (as the camera
+  /// gives it, noise included; CheckClutterJaws) and execute the first that is clear; the oracle
+  /// then offers alternatives per object (MakeOracleClutterPlanner). Off until measured (issue 28).
+  bool jaw_check = false;
 
   /// The step limit in force: max_steps, or 2K when 0.
   int step_limit() const { return max_steps > 0 ? max_steps : 2 * objects_per_scene; }
@@ -131,6 +136,9 @@ struct ClutterProposal {
   std::vector<ClutterCandidate> ranked;  ///< Best first; empty: no grasp.
   std::string failure;                   ///< Why there is none (empty otherwise).
   double planning_ms = 0.0;              ///< The planner's time for the frame (the pipeline's whole Run).
+  /// What the jaw check did (ClutterParams::jaw_check): the candidates it skipped and why; empty
+  /// without it, or when the best was clear.
+  std::string jaw_note;
 };
 
 /// A grasp planner: the rendered frame of `scene` → ranked grasps with base-frame poses.
@@ -139,8 +147,33 @@ using ClutterPlanner = std::function<ClutterProposal(const Scene& scene, const R
 
 /// The oracle: every object in view, grasped as OracleGrasp does (across its long axis at the
 /// centre of mass, exact depth), ranked by the height of the centre of mass, highest first (the
-/// top of a pile; on a packed table, the tallest object).
-ClutterPlanner MakeOracleClutterPlanner();
+/// top of a pile; on a packed table, the tallest object). With `alternatives` each object's
+/// principal grasp is followed by the perpendicular one (closing along the long axis) and the
+/// principal one shifted ±1.5 cm along the long axis, for the jaw check to choose from; the
+/// first candidate is the same either way.
+ClutterPlanner MakeOracleClutterPlanner(bool alternatives = false);
+
+/// The jaw check's gripper for `scene` driven by `trial`: Scene's max opening, fingertip reach,
+/// jaw width and finger thickness; the trial's opening margin and grasp depth; the fingertips'
+/// floor where the ray through (u, v) meets the plane fingertip_clearance_m above the platform
+/// top (∞ when the ray does not go down).
+JawClearanceParams JawClearanceParamsFor(const Scene& scene, const GraspTrialParams& trial, double u, double v);
+
+/// CheckJawClearance of `grasp` on the frame's depth with JawClearanceParamsFor.
+/// @throws std::invalid_argument as CheckJawClearance.
+JawClearance CheckClutterJaws(const Scene& scene, const RenderedFrame& frame, const Grasp& grasp,
+                              const GraspTrialParams& trial);
+
+/// The proposal with its first candidate whose jaws are clear (CheckClutterJaws) moved to the
+/// front, the others kept in order behind it; `jaw_note` names the candidates skipped before it
+/// ("jaw check skipped 2: mug (the +x jaw lands on ...); ..."). When none is clear the order
+/// stays (the best is executed anyway: the check can be wrong, and giving up ends the round) and
+/// the note says so. Its time is added to planning_ms.
+ClutterProposal CheckProposalJaws(ClutterProposal proposal, const Scene& scene, const RenderedFrame& frame,
+                                  const GraspTrialParams& trial);
+
+/// `planner` followed by CheckProposalJaws.
+ClutterPlanner WithJawCheck(ClutterPlanner planner, const GraspTrialParams& trial);
 
 /// One step's record.
 struct ClutterStepResult {
@@ -265,8 +298,8 @@ std::string FormatClutterReport(const ClutterParams& params, const ClutterResult
 ///  "percent_cleared", "percent_cleared_ci95": [lo, hi], "ms_per_grasp", "objects", "removed",
 ///  "failure_counts": {reason: n}, "failures": [{"round", "step", "object", "reason", "message"}]}},
 ///  "per_round": [{"variant", "round", "objects", "grasps", "successes", "removed", "stop",
-///  "steps": [...]}], "wall_time_s"}. Intervals are Wilson's (95 %); percent cleared's counts every
-///  placed object as one trial.
+///  "steps": [...]}], "wall_time_s"}, and "jaw_check": true when it was on. Intervals are
+///  Wilson's (95 %); percent cleared's counts every placed object as one trial.
 nlohmann::json ClutterJson(const ClutterParams& params, const ClutterResult& result);
 
 /// A contact sheet of the failed grasps (those with a kept frame, ClutterParams::keep_failure_frames):

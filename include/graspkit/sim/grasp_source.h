@@ -65,6 +65,13 @@ class GraspSource {
 struct OracleParams {
   double opening_margin_m = 0.0;  ///< Added to the measured object width in the grasp's w. @pre ≥ 0.
   double angle_offset_rad = 0.0;  ///< Added to θ (the torque experiment's angle error).
+  /// Turns the closing line about the vertical before the object is measured along it, radians
+  /// (π/2: close along the long axis instead of across it). Unlike angle_offset_rad the opening
+  /// follows. @pre finite.
+  double closing_rotation_rad = 0.0;
+  /// Moves the closing line this far from the centre of mass along the jaw direction (the long
+  /// axis, turned with closing_rotation_rad), metres. @pre finite.
+  double centre_shift_m = 0.0;
 };
 
 /// The oracle: centre of mass, principal axis, exact depth.

@@ -278,6 +278,13 @@ class Scene {
   double max_opening_m() const { return max_opening_m_; }
   /// How far the fingertips reach beyond the TCP along the approach axis, metres.
   double tcp_to_fingertip_m() const { return tcp_to_fingertip_m_; }
+  /// A finger's extent across the closing direction (the pad's width along the jaw), metres:
+  /// GripperParams::jaw_m, or the 2F-85's pad box as compiled.
+  double jaw_width_m() const { return jaw_width_m_; }
+  /// A finger's extent along the closing axis, outward from the pad face, metres: the built-in
+  /// gripper's pad and finger plate, or the 2F-85's pad box as compiled (the follower link
+  /// behind it left out).
+  double finger_thickness_m() const { return finger_thickness_m_; }
   /// Sum of MuJoCo's warning counters (instability, buffer overflows) since construction.
   int WarningCount() const;
 
@@ -339,6 +346,7 @@ class Scene {
   int tcp_site_ = -1, flange_site_ = -1;
   int force_adr_ = -1, torque_adr_ = -1;
   double max_opening_m_ = 0.0, tcp_to_fingertip_m_ = 0.0;
+  double jaw_width_m_ = 0.0, finger_thickness_m_ = 0.0;
 };
 
 }  // namespace graspkit::sim
