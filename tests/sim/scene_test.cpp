@@ -318,6 +318,9 @@ TEST_F(HighFidelityScene, CompilesAndFollowsTheUr5eDhTable) {
     EXPECT_LT((X_sim.translation() - X_fk.translation()).norm(), 5e-3) << "q=" << q.transpose();
     EXPECT_LT((X_sim.linear() - X_fk.linear()).norm(), 1e-6) << "q=" << q.transpose();
   }
+  // The 2F-85's fingers as the jaw check takes them: 2f85.xml's pad box, 22 mm by 8 mm.
+  EXPECT_NEAR(scene.jaw_width_m(), 0.022, 1e-9);
+  EXPECT_NEAR(scene.finger_thickness_m(), 0.008, 1e-9);
   // The YCB banana rests on the platform: its lowest point at the platform top.
   scene.ResetArm(scene.start_configuration());
   EXPECT_GT(scene.ObjectPose(0).translation().z(), scene.platform_top_z() - 0.05);
