@@ -66,6 +66,19 @@ TEST_F(ClutterCli, AnObjectSetRunsInTheHighFidelityCell) {
   ExpectOneLineError(RunGraspkit("sim clutter --object-set " + Quote(tmp.path())), 2, "--object-set requires --assets");
 }
 
+// The jaw check is the lab's (issue 28): its JSON says it was on; the product has no such flag.
+TEST_F(ClutterCli, TheLabsJawCheckRunsAndTheProductRefusesIt) {
+  const RunResult r = RunLab(
+      "sim clutter --variants oracle --objects glasses_case,mouse --objects-per-scene 2 --rounds 1 --seed 4 "
+      "--jaw-check --json");
+  if (r.code != 0 && r.err.find("EGL") != std::string::npos) GTEST_SKIP() << "no EGL here: " << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = r.json();
+  EXPECT_EQ(j.value("jaw_check", false), true);
+  EXPECT_EQ(j["per_round"].size(), 1u);
+  ExpectOneLineError(RunGraspkit("sim clutter --jaw-check"), 2, "--jaw-check");
+}
+
 TEST_F(ClutterCli, BadValuesAreOneLineErrors) {
   ExpectOneLineError(RunGraspkit("sim clutter --scenes heap"), 2, "'heap'");
   ExpectOneLineError(RunGraspkit("sim clutter --objects-per-scene 0"), 2, "got 0");
