@@ -118,7 +118,6 @@ set(GRASPKIT_SLOW_TESTS
   TorchvisionWeights.RefusesWithOneLineErrors
   TorchvisionWeights.TrainingStartsFromTheBackboneWeights
   Train.CenterHeadOnItsOwnBackboneLearnsTheBoxes
-  Train.BinQualityHeadTrainsAndItsCheckpointLoads
   Train.InitWeightsStartFromAnotherRunAndRejectAnotherArchitecture
   Train.QualityHeadTrainsAndScoresStayProbabilities
   Train.ResumeContinuesTheRunAndRejectsAnotherArchitecture

@@ -48,16 +48,13 @@ std::string Brief(const std::string& s) {
 }
 
 nlohmann::json LossToJson(const LossValues& l) {
-  nlohmann::json j = {{"total", l.total},
-                      {"rpn_objectness", l.rpn_objectness},
-                      {"rpn_box", l.rpn_box},
-                      {"head_class", l.head_class},
-                      {"head_box", l.head_box},
-                      {"segmentation", l.segmentation},
-                      {"center", l.center}};
-  // Only with ModelConfig::head_bin_quality: a run without it writes what it wrote before.
-  if (l.head_bin_quality != 0.0) j["head_bin_quality"] = l.head_bin_quality;
-  return j;
+  return {{"total", l.total},
+          {"rpn_objectness", l.rpn_objectness},
+          {"rpn_box", l.rpn_box},
+          {"head_class", l.head_class},
+          {"head_box", l.head_box},
+          {"segmentation", l.segmentation},
+          {"center", l.center}};
 }
 
 LossValues LossFromJson(const nlohmann::json& j) {
@@ -70,7 +67,6 @@ LossValues LossFromJson(const nlohmann::json& j) {
   // Absent in checkpoints written before stage 2.
   l.segmentation = j.value("segmentation", 0.0);
   l.center = j.value("center", 0.0);
-  l.head_bin_quality = j.value("head_bin_quality", 0.0);
   return l;
 }
 

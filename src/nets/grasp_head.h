@@ -22,14 +22,12 @@ namespace graspkit::nets {
 class GraspHeadImpl : public torch::nn::Module {
  public:
   /// @param channels C and @param roi_size R of the pooled RoIs (K×C×R×R).
-  /// @param bin_quality also predict a box-quality logit per angle bin (ModelConfig::head_bin_quality).
-  GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins, bool bin_quality = false);
-  /// Pooled RoIs K×C×R×R → class logits K×(bins + 1), box deltas K×4 and, with `bin_quality`,
-  /// the quality logits K×bins (undefined without).
-  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> forward(const torch::Tensor& pooled);
+  GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins);
+  /// Pooled RoIs K×C×R×R → class logits K×(bins + 1) and box deltas K×4.
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& pooled);
 
  private:
-  FastConv2d fc1_{nullptr}, fc2_{nullptr}, cls_{nullptr}, reg_{nullptr}, bin_quality_{nullptr};
+  FastConv2d fc1_{nullptr}, fc2_{nullptr}, cls_{nullptr}, reg_{nullptr};
 };
 TORCH_MODULE(GraspHead);
 

@@ -6,9 +6,7 @@
 
 #include <torch/torch.h>
 
-#include "graspkit/core/angles.h"
 #include "graspkit/core/error.h"
-#include "graspkit/core/rectangle_metric.h"
 #include "nets/box_ops.h"
 #include "nets/grasp_rcnn.h"
 #include "nets/roi_align.h"
@@ -199,8 +197,7 @@ RpnOutput RegionProposalNetworkImpl::forward(const std::vector<torch::Tensor>& f
 
 // ---------------------------------------------------------------- grasp head
 
-GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins,
-                             bool bin_quality) {
+GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden, int64_t angle_bins) {
   fc1_ = register_module("fc1", FastConv2d(channels, hidden, roi_size));
   fc2_ = register_module("fc2", FastConv2d(hidden, hidden, 1));
   cls_ = register_module("cls", FastConv2d(hidden, angle_bins + 1, 1));
@@ -210,65 +207,29 @@ GraspHeadImpl::GraspHeadImpl(int64_t channels, int64_t roi_size, int64_t hidden,
   nn::init::zeros_(cls_->bias);
   nn::init::normal_(reg_->weight, 0.0, 0.001);
   nn::init::zeros_(reg_->bias);
-  if (bin_quality) {
-    bin_quality_ = register_module("bin_quality", FastConv2d(hidden, angle_bins, 1));
-    nn::init::normal_(bin_quality_->weight, 0.0, 0.01);
-    nn::init::zeros_(bin_quality_->bias);
-  }
 }
 
-std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> GraspHeadImpl::forward(const torch::Tensor& pooled) {
+std::pair<torch::Tensor, torch::Tensor> GraspHeadImpl::forward(const torch::Tensor& pooled) {
   torch::Tensor x = torch::relu(fc1_(pooled));  // K×hidden×1×1
   x = torch::relu(fc2_(x));
-  torch::Tensor quality;
-  if (!bin_quality_.is_empty()) quality = bin_quality_(x).flatten(1);
-  return {cls_(x).flatten(1), reg_(x).flatten(1), quality};
+  return {cls_(x).flatten(1), reg_(x).flatten(1)};
 }
 
 // ---------------------------------------------------------------- the detector
 
 GraspTargets GraspsToTargets(const std::vector<Grasp>& grasps, int angle_bins, torch::Device device) {
-  std::vector<float> boxes, angles;
+  std::vector<float> boxes;
   std::vector<int64_t> labels;
   for (const Grasp& g : grasps) {
     if (!g.IsFinite()) continue;
     boxes.insert(boxes.end(), {static_cast<float>(g.x - g.w / 2), static_cast<float>(g.y - g.h / 2),
                                static_cast<float>(g.x + g.w / 2), static_cast<float>(g.y + g.h / 2)});
     labels.push_back(AngleToBin(g.theta, angle_bins) + 1);
-    angles.push_back(static_cast<float>(g.theta));
   }
   GraspTargets t;
   t.boxes = torch::tensor(boxes, torch::kFloat32).view({-1, 4}).to(device);
   t.labels = torch::tensor(labels, torch::kInt64).to(device);
-  t.angles = torch::tensor(angles, torch::kFloat32).to(device);
   return t;
-}
-
-torch::Tensor BinQualityTargets(const torch::Tensor& boxes, int64_t positives, const std::vector<Grasp>& truths,
-                                int angle_bins) {
-  TORCH_INTERNAL_ASSERT(boxes.dim() == 2 && boxes.size(1) == 4 && positives >= 0 && positives <= boxes.size(0));
-  torch::Tensor out = torch::zeros({boxes.size(0), angle_bins}, torch::kFloat32);
-  if (positives == 0 || truths.empty()) return out;
-  // Per bin, the truths its centre angle may match: only those bins can score above 0.
-  const double max_angle_deg = RectangleMetricParams{}.max_angle_deg;
-  std::vector<std::vector<Grasp>> near(static_cast<size_t>(angle_bins));
-  for (int b = 0; b < angle_bins; ++b) {
-    for (const Grasp& g : truths) {
-      if (GraspAngleDistance(BinToAngle(b, angle_bins), g.theta) < DegToRad(max_angle_deg)) near[b].push_back(g);
-    }
-  }
-  const torch::Tensor r = boxes.narrow(0, 0, positives).to(torch::kCPU, torch::kFloat64).contiguous();
-  const double* p = r.data_ptr<double>();
-  float* q = out.data_ptr<float>();
-  for (int64_t i = 0; i < positives; ++i, p += 4) {
-    Grasp g{0.5 * (p[0] + p[2]), 0.5 * (p[1] + p[3]), p[2] - p[0], p[3] - p[1], 0.0};
-    for (int b = 0; b < angle_bins; ++b) {
-      if (near[b].empty()) continue;
-      g.theta = BinToAngle(b, angle_bins);
-      q[i * angle_bins + b] = static_cast<float>(BestMatchingIoU(g, near[b], max_angle_deg));
-    }
-  }
-  return out;
 }
 
 std::vector<Grasp> DetectionsToGrasps(const RawDetections& d, int angle_bins) {
@@ -301,7 +262,7 @@ GraspRcnnImpl::GraspRcnnImpl(const ModelConfig& config) : config_(config) {
   pyramid_ = register_module("pyramid", FeaturePyramid(p));
   rpn_ = register_module("rpn", RegionProposalNetwork(config, config.pyramid_channels));
   head_ = register_module("head", GraspHead(config.pyramid_channels, config.roi_size, config.head_hidden,
-                                            config.angle_bins, config.head_bin_quality));
+                                            config.angle_bins));
   if (config.segmentation_channels > 0) {
     segmentation_ = register_module("segmentation", SegmentationHead(config.pyramid_channels, config.segmentation_channels));
   }
@@ -351,7 +312,6 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
 
   // Sample proposals (+ the ground-truth boxes themselves) for the head.
   std::vector<torch::Tensor> boxes, labels, box_targets;
-  std::vector<int64_t> positives;  // per image: its first positives[b] rows are the sampled positives
   {
     torch::NoGradGuard no_grad;
     for (size_t b = 0; b < targets.size(); ++b) {
@@ -372,10 +332,9 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
       }
       labels.push_back(lab);
       box_targets.push_back(reg);
-      positives.push_back(pos.numel());
     }
   }
-  const auto [logits, deltas, quality] = head_(Pool(f, boxes));
+  const auto [logits, deltas] = head_(Pool(f, boxes));
   const torch::Tensor label = torch::cat(labels), target = torch::cat(box_targets);
   const torch::Tensor pos = torch::nonzero(label > 0).flatten();
   GraspLosses losses;
@@ -385,44 +344,6 @@ GraspLosses GraspRcnnImpl::Losses(const torch::Tensor& images, const std::vector
   const double count = std::max<int64_t>(1, label.numel());
   losses.head_box = pos.numel() == 0 ? deltas.sum() * 0.0
                                      : SmoothL1Sum(deltas.index_select(0, pos), target.index_select(0, pos)) / count;
-  if (quality.defined()) {
-    // BCE over every sampled (RoI, bin) pair: at inference every candidate above the threshold is
-    // ranked, background proposals and wrong bins included, so their low quality is taught too.
-    // The target is of the refined box (decoded with the detached deltas: not a gradient path).
-    losses.bin_quality_weight = config_.bin_quality_weight;
-    torch::Tensor q_target;
-    {
-      torch::NoGradGuard no_grad;
-      std::vector<torch::Tensor> per_image;
-      int64_t start = 0;
-      for (size_t b = 0; b < boxes.size(); ++b) {
-        const int64_t k = boxes[b].size(0), np = positives[b];
-        const GraspTargets& t = targets[b];
-        GRASPKIT_CHECK_ARG(t.angles.defined() && t.angles.numel() == t.boxes.size(0),
-                           "GraspRcnn::Losses: head_bin_quality needs each target's angles (GraspsToTargets), got ",
-                           t.angles.defined() ? t.angles.numel() : -1, " for ", t.boxes.size(0), " boxes");
-        std::vector<Grasp> truths;
-        if (np > 0) {
-          const torch::Tensor tb = t.boxes.to(torch::kCPU, torch::kFloat64).contiguous();
-          const torch::Tensor ta = t.angles.to(torch::kCPU, torch::kFloat64).contiguous();
-          for (int64_t g = 0; g < tb.size(0); ++g) {
-            const double* x = tb.data_ptr<double>() + 4 * g;
-            truths.push_back({0.5 * (x[0] + x[2]), 0.5 * (x[1] + x[3]), x[2] - x[0], x[3] - x[1], ta.data_ptr<double>()[g]});
-          }
-        }
-        const torch::Tensor refined = np > 0 ? DecodeBoxes(boxes[b].narrow(0, 0, np), deltas.detach().narrow(0, start, np),
-                                                           kHeadBoxWeights)
-                                             : boxes[b].narrow(0, 0, 0);
-        torch::Tensor tq = BinQualityTargets(refined, np, truths, config_.angle_bins);
-        if (k > np) tq = torch::cat({tq, torch::zeros({k - np, config_.angle_bins}, tq.options())});
-        per_image.push_back(tq);
-        start += k;
-      }
-      q_target = torch::cat(per_image).to(quality.device(), quality.scalar_type());
-    }
-    losses.head_bin_quality = label.numel() == 0 ? quality.sum() * 0.0
-                                                 : F::binary_cross_entropy_with_logits(quality, q_target);
-  }
   losses.segmentation = torch::zeros({}, images.options());
   losses.center = torch::zeros({}, images.options());
   std::vector<int64_t> with_mask;
@@ -478,12 +399,8 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, st
     const int64_t k = p.size(0), target = config_.rpn_post_nms_test;
     padded.push_back(k > 0 && k < target ? torch::cat({p, p.narrow(0, k - 1, 1).expand({target - k, 4})}) : p);
   }
-  const auto [logits, deltas, quality] = head_(Pool(f, padded));
+  const auto [logits, deltas] = head_(Pool(f, padded));
   const torch::Tensor prob = torch::softmax(logits, 1);
-  // Box-aware ranking: candidates pass the threshold on p(bin); the NMS and the order use
-  // p(bin) × sigmoid(q_bin)^power.
-  torch::Tensor rank;
-  if (quality.defined()) rank = prob.narrow(1, 1, config_.angle_bins) * torch::sigmoid(quality).pow(config_.bin_quality_power);
   std::vector<RawDetections> out;
   int64_t start = 0;
   const int64_t bins = config_.angle_bins;
@@ -492,7 +409,6 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, st
     const int64_t k = proposals.size(0);
     RawDetections d;
     const torch::Tensor p = prob.narrow(0, start, k).narrow(1, 1, bins);  // K×bins, background dropped
-    const torch::Tensor ranked = (rank.defined() ? rank.narrow(0, start, k) : p).reshape({-1});
     const torch::Tensor head_deltas = deltas.narrow(0, start, k);
     const torch::Tensor box = ClipBoxes(DecodeBoxes(proposals, head_deltas, kHeadBoxWeights),
                                         static_cast<double>(images.size(3)), static_cast<double>(images.size(2)));
@@ -507,7 +423,7 @@ std::vector<RawDetections> GraspRcnnImpl::Detect(const torch::Tensor& images, st
                                ((cboxes.select(1, 3) - cboxes.select(1, 1)) >= config_.min_box_size);
     const torch::Tensor ok = torch::nonzero(wide).flatten();
     const torch::Tensor cand_boxes = cboxes.index_select(0, ok);
-    const torch::Tensor cand_scores = ranked.index_select(0, cand).index_select(0, ok);
+    const torch::Tensor cand_scores = flat.index_select(0, cand).index_select(0, ok);
     const torch::Tensor cand_bins = cls.index_select(0, ok);
     const torch::Tensor keep =
         BatchedNms(cand_boxes, cand_scores, cand_bins, config_.head_nms_iou, config_.detections_per_image);

@@ -35,22 +35,17 @@ struct PyramidFeatures {
 struct GraspLosses {
   torch::Tensor rpn_objectness, rpn_box, head_class, head_box;
   torch::Tensor segmentation, center;
-  /// BCE of the per-bin box-quality logits, unweighted (undefined without ModelConfig::head_bin_quality).
-  torch::Tensor head_bin_quality;
-  double bin_quality_weight = 1.0;  ///< ModelConfig::bin_quality_weight.
   /// The weighted sum that training minimises.
   torch::Tensor Total(double segmentation_weight = 1.0, double center_weight = 1.0) const {
-    torch::Tensor t = rpn_objectness + rpn_box + head_class + head_box + segmentation_weight * segmentation +
-                      center_weight * center;
-    return head_bin_quality.defined() ? t + bin_quality_weight * head_bin_quality : t;
+    return rpn_objectness + rpn_box + head_class + head_box + segmentation_weight * segmentation +
+           center_weight * center;
   }
 };
 
 /// Detections of one image on the canvas, ranked by score.
 struct RawDetections {
   torch::Tensor boxes;   ///< D×4 (x1, y1, x2, y2), canvas px; the unrotated grasp rectangle.
-  /// D, probability of the angle class (× sigmoid(quality)^power with ModelConfig::head_bin_quality).
-  torch::Tensor scores;
+  torch::Tensor scores;  ///< D, probability of the angle class.
   torch::Tensor bins;    ///< D int64, angle bin in [0, angle_bins).
   /// The segmentation branch's logits on the canvas, H×W (undefined without the branch).
   torch::Tensor object_logits;
@@ -79,17 +74,6 @@ struct DetectionStages {
 
 /// Grasps (canvas px) → targets: box (x ± w/2, y ± h/2), label AngleToBin(θ) + 1.
 GraspTargets GraspsToTargets(const std::vector<Grasp>& grasps, int angle_bins, torch::Device device);
-
-/// The targets of the per-bin box quality (ModelConfig::head_bin_quality) for one image's RoIs:
-/// K×bins float (CPU), entry (r, b) the rectangle metric's Jaccard index made continuous: the
-/// largest RotatedIoU of the grasp (box r's centre and size, bin b's centre angle) with a truth
-/// whose angle is within RectangleMetricParams's 30° of that centre angle (BestMatchingIoU), 0
-/// when none is. Only the first `positives` rows are computed (the sampled positives; the rest,
-/// background, stay 0).
-/// @param boxes K×4 (x1, y1, x2, y2), canvas px: the refined boxes. @param truths canvas px.
-/// @pre 0 ≤ positives ≤ K (asserted).
-torch::Tensor BinQualityTargets(const torch::Tensor& boxes, int64_t positives, const std::vector<Grasp>& truths,
-                                int angle_bins);
 
 /// Detections → grasps (canvas px): centre and size from the box, θ the bin's centre angle.
 std::vector<Grasp> DetectionsToGrasps(const RawDetections& d, int angle_bins);

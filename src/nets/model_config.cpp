@@ -43,7 +43,6 @@ void VisitStage2Architecture(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels);
   v("center_channels", c.center_channels);
   v("center_backbone_channels", c.center_backbone_channels);
-  v("head_bin_quality", c.head_bin_quality);
 }
 
 // Optional keys: absent means the value given here (not the struct's default).
@@ -52,9 +51,6 @@ void VisitOptionalFields(ModelConfig& c, V&& v) {
   v("segmentation_channels", c.segmentation_channels, 0);
   v("center_channels", c.center_channels, 0);
   v("center_backbone_channels", c.center_backbone_channels, 0);
-  v("head_bin_quality", c.head_bin_quality, false);
-  v("bin_quality_power", c.bin_quality_power, 1.0);
-  v("bin_quality_weight", c.bin_quality_weight, 1.0);
   v("segmentation_threshold", c.segmentation_threshold, 0.5);
   v("center_max_objects", c.center_max_objects, 16);
   v("center_score_threshold", c.center_score_threshold, 0.3);
@@ -95,6 +91,9 @@ std::vector<RetiredKey> RetiredKeys<ModelConfig>() {
       {"head_quality", "IoU-aware ranking (the grasp head's quality logit)", false},
       {"quality_power", "IoU-aware ranking", 1.0},
       {"head_multi_label_angles", "multi-label angle targets", false},
+      {"head_bin_quality", "per-bin quality ranking", false},
+      {"bin_quality_power", "per-bin quality ranking", 1.0},
+      {"bin_quality_weight", "per-bin quality ranking", 1.0},
   };
 }
 
@@ -160,10 +159,6 @@ void ModelConfig::Validate() const {
   CheckFraction(head_nms_iou, "head_nms_iou");
   CheckFraction(head_score_threshold, "head_score_threshold");
   GRASPKIT_CHECK_ARG(detections_per_image >= 1, "detections_per_image: expected ≥ 1, got ", detections_per_image);
-  GRASPKIT_CHECK_ARG(std::isfinite(bin_quality_power) && bin_quality_power >= 0.0 && bin_quality_power <= 8.0,
-                     "bin_quality_power: expected 0..8, got ", bin_quality_power);
-  GRASPKIT_CHECK_ARG(std::isfinite(bin_quality_weight) && bin_quality_weight >= 0.0 && bin_quality_weight <= 100.0,
-                     "bin_quality_weight: expected 0..100, got ", bin_quality_weight);
   GRASPKIT_CHECK_ARG(segmentation_channels == 0 || (segmentation_channels >= 4 && segmentation_channels <= 1024),
                      "segmentation_channels: expected 0 or 4..1024, got ", segmentation_channels);
   GRASPKIT_CHECK_ARG(center_channels == 0 || (center_channels >= 4 && center_channels <= 1024),

@@ -22,7 +22,6 @@ namespace graspkit::nets {
 struct GraspTargets {
   torch::Tensor boxes;   ///< G×4 float, (x1, y1, x2, y2) canvas px.
   torch::Tensor labels;  ///< G int64: angle bin + 1 (0 is background).
-  torch::Tensor angles;  ///< G float, the grasps' θ in radians (for ModelConfig::head_bin_quality).
 };
 
 /// Anchors of every pyramid level.

@@ -81,7 +81,6 @@ LossValues Values(const GraspLosses& l, const TrainConfig& c) {
   v.head_box = l.head_box.item<double>();
   v.segmentation = l.segmentation.item<double>();
   v.center = l.center.item<double>();
-  v.head_bin_quality = l.head_bin_quality.defined() ? l.head_bin_quality.item<double>() : 0.0;
   v.total = l.Total(c.segmentation_weight, c.center_weight).item<double>();
   return v;
 }
@@ -109,7 +108,6 @@ void Accumulate(LossValues& sum, const LossValues& v) {
   sum.head_box += v.head_box;
   sum.segmentation += v.segmentation;
   sum.center += v.center;
-  sum.head_bin_quality += v.head_bin_quality;
 }
 
 LossValues Scaled(LossValues v, double s) {
@@ -120,7 +118,6 @@ LossValues Scaled(LossValues v, double s) {
   v.head_box *= s;
   v.segmentation *= s;
   v.center *= s;
-  v.head_bin_quality *= s;
   return v;
 }
 
@@ -184,10 +181,10 @@ class RunningStats {
   std::vector<torch::Tensor> buffers_, before_, sum_, counters_, counters_before_;
 };
 
-constexpr int kLossFields = 8;
+constexpr int kLossFields = 7;
 void ToArray(const LossValues& v, double* a) {
   const double f[kLossFields] = {v.total, v.rpn_objectness, v.rpn_box, v.head_class,
-                                 v.head_box, v.segmentation, v.center, v.head_bin_quality};
+                                 v.head_box, v.segmentation, v.center};
   std::copy(f, f + kLossFields, a);
 }
 LossValues FromArray(const double* a) {
@@ -199,7 +196,6 @@ LossValues FromArray(const double* a) {
   v.head_box = a[4];
   v.segmentation = a[5];
   v.center = a[6];
-  v.head_bin_quality = a[7];
   return v;
 }
 

@@ -29,21 +29,14 @@ std::string AccuracyColumns(const EpochRecord& r) {
 }  // namespace
 
 std::string TrainLogCsv(const std::vector<EpochRecord>& history, const std::string& monitor) {
-  // The per-bin quality's column only when a run has it (ModelConfig::head_bin_quality): a run
-  // without it writes the file it wrote before.
-  const bool bin_quality = std::any_of(history.begin(), history.end(),
-                                       [](const EpochRecord& r) { return r.loss.head_bin_quality != 0.0; });
   std::ostringstream os;
   os << "epoch,step,lr,loss,rpn_objectness,rpn_box,head_class,head_box,wall_s,monitor_set,monitor_images,"
-        "acc_0.25,acc_0.30,acc_0.35,acc_0.40,segmentation,center"
-     << (bin_quality ? ",head_bin_quality" : "") << "\n";
+        "acc_0.25,acc_0.30,acc_0.35,acc_0.40,segmentation,center\n";
   for (const EpochRecord& r : history) {
     os << r.epoch << "," << r.step << "," << r.lr << "," << r.loss.total << "," << r.loss.rpn_objectness << ","
        << r.loss.rpn_box << "," << r.loss.head_class << "," << r.loss.head_box << "," << r.wall_s << ","
        << monitor << "," << r.monitor_images << AccuracyColumns(r) << "," << r.loss.segmentation << ","
-       << r.loss.center;
-    if (bin_quality) os << "," << r.loss.head_bin_quality;
-    os << "\n";
+       << r.loss.center << "\n";
   }
   return os.str();
 }
@@ -118,7 +111,6 @@ std::string FormatIterationLine(const IterationReport& r) {
   if (r.running.segmentation > 0 || r.running.center > 0) {
     Appendf(&out, "  stage 2 seg %.3f centre %.3f", r.running.segmentation, r.running.center);
   }
-  if (r.running.head_bin_quality > 0) Appendf(&out, "  bin quality %.3f", r.running.head_bin_quality);
   return out;
 }
 

@@ -62,6 +62,9 @@ TEST(ModelConfig, RetiredKeysLoadWhenOffAndNameThemselvesOtherwise) {
       {"head_quality", false, true},
       {"quality_power", 1.0, 2.0},
       {"head_multi_label_angles", false, true},  // written by every checkpoint of its time
+      {"head_bin_quality", false, true},
+      {"bin_quality_power", 1.0, 2.0},
+      {"bin_quality_weight", 1.0, 0.5},
   };
   for (const auto& [key, off, on] : retired) {
     nlohmann::json j = ToJson(ModelConfig{});

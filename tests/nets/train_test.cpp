@@ -14,7 +14,6 @@
 #include "graspkit/nets/evaluate.h"
 #include "graspkit/nets/grasp_detector.h"
 #include "graspkit/nets/train.h"
-#include "graspkit/nets/train_log.h"
 #include "test_util.h"
 
 namespace graspkit::nets {
@@ -242,40 +241,6 @@ TEST(Train, ResumeContinuesTheRunAndRejectsAnotherArchitecture) {
   other.backbone_depth = 34;
   EXPECT_THROW(TrainDetector(other, t, images, {}, run), DataError);
   EXPECT_THROW(TrainDetector(m, t, {}, {}, run), std::invalid_argument);
-}
-
-// Box-aware ranking (ModelConfig::head_bin_quality, issue 27): a few iterations train the
-// per-bin quality (its loss is recorded and falls), the checkpoint records the head and loads
-// with it, the training CSV shows the loss, and the scores stay in [0, 1].
-TEST(Train, BinQualityHeadTrainsAndItsCheckpointLoads) {
-  test::TempDir dir;
-  const std::vector<LabeledImage> images = BarImages();
-  ModelConfig m = SmallModel();
-  m.head_bin_quality = true;
-  TrainConfig t = OverfitTraining();
-  t.epochs = 6;
-  const TrainRun run{dir.path() / "bq.pt", false};
-  const TrainResult r = TrainDetector(m, t, images, {}, run);
-  ASSERT_TRUE(r.finished);
-  ASSERT_EQ(r.history.size(), 6u);
-  EXPECT_GT(r.history.front().loss.head_bin_quality, 0.0);
-  EXPECT_LT(r.history.back().loss.head_bin_quality, r.history.front().loss.head_bin_quality);
-  const std::string csv = TrainLogCsv(r.history, "train");
-  EXPECT_NE(csv.find(",center,head_bin_quality\n"), std::string::npos) << csv;
-  // A run without the head writes the CSV it wrote before.
-  std::vector<EpochRecord> without = r.history;
-  for (EpochRecord& e : without) e.loss.head_bin_quality = 0.0;
-  EXPECT_EQ(TrainLogCsv(without, "train").find("head_bin_quality"), std::string::npos);
-  LoadedCheckpoint c = LoadCheckpoint(run.checkpoint);
-  EXPECT_TRUE(c.model->config().head_bin_quality);
-  ASSERT_TRUE(c.state.has_value());
-  EXPECT_DOUBLE_EQ(c.state->history.back().loss.head_bin_quality, r.history.back().loss.head_bin_quality);
-  const std::vector<Grasp> grasps = DetectWithModel(c.model, images[0].bgr, torch::kCPU);
-  ASSERT_FALSE(grasps.empty());
-  for (const Grasp& g : grasps) {
-    EXPECT_GE(g.score, 0.0);
-    EXPECT_LE(g.score, 1.0);
-  }
 }
 
 // Fine-tuning (TrainConfig::init_weights): the run starts from another run's weights with a fresh

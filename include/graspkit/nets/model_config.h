@@ -65,14 +65,6 @@ struct ModelConfig {
   /// normalised image (stage2_heads.h, CenterBackbone). Absent in older checkpoints: 0.
   /// @pre 0 or in [8, 1024]; > 0 needs center_channels > 0.
   int center_backbone_channels = 0;
-  /// Box-aware ranking per angle bin (issue 27, lab lever; docs/experiments/queue.md row 10): the
-  /// grasp head also predicts one quality logit per angle bin and RoI, trained by BCE against the
-  /// rectangle metric made continuous (the rotated Jaccard index of the refined box at the bin's
-  /// centre angle with the best truth within 30° of it; 0 for background), and the per-bin
-  /// NMS and the order use p(bin) × sigmoid(q_bin)^bin_quality_power (the score threshold stays on
-  /// p(bin)). Not the retired `head_quality`, whose target ignored the angle. Absent in older
-  /// checkpoints: false.
-  bool head_bin_quality = false;
   std::vector<double> pixel_mean{0.485, 0.456, 0.406};  ///< RGB mean of [0,1] pixels. @pre 3 values.
   std::vector<double> pixel_std{0.229, 0.224, 0.225};   ///< RGB std. @pre 3 values > 0.
 
@@ -95,10 +87,6 @@ struct ModelConfig {
   double head_nms_iou = 0.3;       ///< Per-angle-class NMS of the final grasps.
   double head_score_threshold = 0.01;
   int detections_per_image = 50;
-  /// With head_bin_quality: the exponent of sigmoid(q_bin) in the ranking score. @pre in [0, 8].
-  double bin_quality_power = 1.0;
-  /// With head_bin_quality: the weight of its BCE in the training loss. @pre in [0, 100].
-  double bin_quality_weight = 1.0;
 
   // --- stage-2 inference (no effect on the weights; absent in older checkpoints: these defaults)
   double segmentation_threshold = 0.5;  ///< A pixel is object above this probability. @pre in (0, 1).

@@ -22,7 +22,6 @@ namespace graspkit::nets {
 struct LossValues {
   double total = 0, rpn_objectness = 0, rpn_box = 0, head_class = 0, head_box = 0;
   double segmentation = 0, center = 0;  ///< Stage 2 (0 without heads or masks), unweighted.
-  double head_bin_quality = 0;  ///< Per-bin box quality's BCE, unweighted (0 without ModelConfig::head_bin_quality).
 };
 
 /// One line of the training history (one epoch).
