@@ -290,7 +290,12 @@ SceneParams CellSceneParams(const CellSpec& spec) {
 void DrawCellLooks(SceneParams& cell, const std::function<double(double lo, double hi)>& uniform) {
   const double grey = uniform(0.55, 0.9);
   cell.platform.rgba = {grey + uniform(-0.05, 0.05), grey + uniform(-0.05, 0.05), grey + uniform(-0.05, 0.05), 1.0};
-  cell.lighting.p_PL = Vector3d(uniform(-0.4, 0.4), uniform(-0.4, 0.4), uniform(1.0, 2.0));
+  // One draw a statement: the arguments of a call are evaluated in no fixed order (GCC goes right to
+  // left, clang left to right). Height, then y, then x is the order GCC gave the looks measured so far.
+  const double light_z = uniform(1.0, 2.0);
+  const double light_y = uniform(-0.4, 0.4);
+  const double light_x = uniform(-0.4, 0.4);
+  cell.lighting.p_PL = Vector3d(light_x, light_y, light_z);
   cell.lighting.diffuse = uniform(0.2, 0.5);
   cell.lighting.headlight_ambient = uniform(0.15, 0.4);
   cell.lighting.headlight_diffuse = uniform(0.15, 0.4);
