@@ -144,7 +144,10 @@ void VaryColours(ObjectModel& m, Rng& rng) {
   for (PrimitiveGeom& g : m.geoms) {
     auto it = recolour.find(g.rgba);
     if (it == recolour.end()) {
-      const Vector3d target(rng.Uniform01(), rng.Uniform01(), rng.Uniform01());
+      // One draw a statement (a call's arguments are evaluated in no fixed order): blue, green,
+      // red is the order GCC gave the scenes made so far.
+      const double blue = rng.Uniform01(), green = rng.Uniform01(), red = rng.Uniform01();
+      const Vector3d target(red, green, blue);
       it = recolour.emplace(g.rgba, Mix(g.rgba, target, rng.Uniform(0.2, 0.9))).first;
     }
     g.rgba = it->second;
@@ -322,10 +325,15 @@ DrawnScene DrawScene(const SynthParams& p, int index) {
 
   // The camera, colours and lights.
   Rng looks(p.seed, i, kLooks);
-  cell.camera_offset_m += Vector2d(looks.Symmetric(p.camera_shift_m), looks.Symmetric(p.camera_shift_m));
+  // One draw a statement, in the order GCC gave the scenes made so far (it evaluates a call's
+  // arguments right to left; the language fixes no order).
+  const double shift_y = looks.Symmetric(p.camera_shift_m);
+  const double shift_x = looks.Symmetric(p.camera_shift_m);
+  cell.camera_offset_m += Vector2d(shift_x, shift_y);
   cell.camera_height_m += looks.Symmetric(p.camera_shift_m);
   const double tilt = DegToRad(p.camera_tilt_deg);
-  cell.camera_rpy_rad += Vector3d(looks.Symmetric(tilt), looks.Symmetric(tilt), looks.Symmetric(tilt));
+  const double yaw = looks.Symmetric(tilt), pitch = looks.Symmetric(tilt), roll = looks.Symmetric(tilt);
+  cell.camera_rpy_rad += Vector3d(roll, pitch, yaw);
   if (p.vary_colours) DrawCellLooks(cell, [&looks](double lo, double hi) { return looks.Uniform(lo, hi); });
 
   // The objects, largest first onto free places.
