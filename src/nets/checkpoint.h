@@ -48,7 +48,7 @@ using InferenceEdit = std::function<void(ModelConfig&)>;
 
 /// With `edit`, the model is built from the stored configuration as edited, in the one read.
 /// @throws DataError when the file is missing, not a graspkit checkpoint, or its weights do not
-///   fit its stored configuration.
+///   fit its stored configuration; std::invalid_argument when `edit` changes the architecture.
 LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device device = torch::kCPU,
                                 const InferenceEdit& edit = {});
 

@@ -2,7 +2,6 @@
 // grasp_detector.h: one translation unit (LibTorch headers are slow to compile).
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -377,9 +376,13 @@ LoadedCheckpoint LoadCheckpoint(const std::filesystem::path& path, torch::Device
   torch::serialize::InputArchive archive = OpenArchive(path, torch::kCPU);
   ModelConfig config = ReadConfig(archive, path);
   if (edit) {
-    [[maybe_unused]] const ModelConfig stored = config;
+    const ModelConfig stored = config;
     edit(config);
-    assert(ArchitectureDifferences(stored, config).empty() && "an InferenceEdit changed the architecture");
+    // Checked in every build type (an assert is compiled out of the Release build, the only one
+    // `make` makes): weights loaded into another architecture would fail far from the cause.
+    const std::vector<std::string> changed = ArchitectureDifferences(stored, config);
+    GRASPKIT_CHECK_ARG(changed.empty(), "checkpoint ", path.string(),
+                       ": an inference edit may not change the architecture, but changed ", changed.front());
   }
   LoadedCheckpoint out;
   out.model = GraspRcnn(config);

@@ -293,6 +293,22 @@ TEST(Checkpoint, ExportedHalfModelIsSmallerAndAgrees) {
   EXPECT_LT((a - b).abs().max().item<double>(), 0.02 * (a.abs().max().item<double>() + 1e-6));
 }
 
+// An inference edit applies to the stored configuration in the one read; one that would change
+// the architecture is refused, naming the field, in every build type.
+TEST(Checkpoint, InferenceEditAppliesAndMayNotChangeTheArchitecture) {
+  test::TempDir dir;
+  GraspRcnn model(TinyConfig());
+  const auto path = dir.path() / "m.pt";
+  SaveCheckpoint(path, model);
+  const LoadedCheckpoint edited =
+      LoadCheckpoint(path, torch::kCPU, [](ModelConfig& c) { c.rpn_post_nms_test = 7; });
+  EXPECT_EQ(edited.model->config().rpn_post_nms_test, 7);
+  const std::string e = ErrorOf<std::invalid_argument>(
+      [&] { LoadCheckpoint(path, torch::kCPU, [](ModelConfig& c) { c.backbone_depth = 34; }); });
+  EXPECT_NE(e.find("may not change the architecture"), std::string::npos) << e;
+  EXPECT_NE(e.find("backbone_depth"), std::string::npos) << e;
+}
+
 TEST(Checkpoint, MismatchedConfigurationIsAClearError) {
   test::TempDir dir;
   GraspRcnn model(TinyConfig());
